@@ -1,6 +1,7 @@
 """Trajectory validation and the paper's classical fallback strategy.
 
-A straight segment is valid iff it stays in the area and every cell whose centre lies within
+A straight segment is valid iff it stays in the area (the robot's clearance disk inside
+``[0, W] x [0, H]`` at both ends, hence all along) and every cell whose centre lies within
 the robot's clearance radius of the segment is *known free* in the robot's map ``M``. The
 radius used is ``max(clearance, resolution/sqrt(2))``: a segment that crosses a cell's interior
 passes within half a diagonal of its centre, so a valid segment never crosses a cell that is
@@ -97,8 +98,9 @@ class MotionModel:
         return asdict(self)
 
     def in_area(self, x: float, y: float) -> bool:
-        """Whether ``(x, y)`` lies in the area."""
-        return 0.0 <= x <= self.width and 0.0 <= y <= self.height
+        """Whether a robot of radius :attr:`clearance` at ``(x, y)`` lies inside the area."""
+        r = self.clearance
+        return r <= x <= self.width - r and r <= y <= self.height - r
 
     def swept_cells(self, a: Point, b: Point) -> tuple[NDArray[np.intp], NDArray[np.intp], bool]:
         """Cells whose centre is within :attr:`radius` of segment ``a``-``b``.
