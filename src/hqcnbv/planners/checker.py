@@ -89,16 +89,18 @@ def check_planner(
     if not isinstance(p, Planner):
         raise _fail(name, "does not implement reset(context, rng) and plan(obs)")
     opts: Any = getattr(p, "options", None)
-    if opts is None or not dataclasses.is_dataclass(opts):
+    opts_cls: Any = type(opts)
+    is_dataclass = dataclasses.is_dataclass(opts_cls)
+    if opts is None or not is_dataclass:
         raise _fail(name, "`options` must be a dataclass")
     try:
         d = opts.to_dict()
-        again = type(opts).from_dict(json.loads(json.dumps(jsonable(d))))
+        again = opts_cls.from_dict(json.loads(json.dumps(jsonable(d))))
     except Exception as exc:  # noqa: BLE001 - report any failure as a contract break
         raise _fail(name, f"options do not round-trip through to_dict/from_dict: {exc}") from exc
     if jsonable(again.to_dict()) != jsonable(d):
         raise _fail(name, "options change when round-tripped through to_dict/from_dict")
-    if not type(opts).__dataclass_params__.frozen:
+    if not opts_cls.__dataclass_params__.frozen:
         raise _fail(name, "options dataclass must be frozen")
 
     for sc in scenes:

@@ -113,8 +113,8 @@ def _unoccluded(
     rows: NDArray[np.intp], cols: NDArray[np.intp],
 ) -> NDArray[np.bool_]:
     """Exact line-of-sight test from ``(px, py)`` [cells] to the centres of ``(rows, cols)``."""
-    dx: NDArray[np.float64] = cols + 0.5 - px
-    dy: NDArray[np.float64] = rows + 0.5 - py
+    dx = np.asarray(cols + 0.5 - px, dtype=np.float64)
+    dy = np.asarray(rows + 0.5 - py, dtype=np.float64)
     k = int(max(np.abs(dx).max(initial=0.0), np.abs(dy).max(initial=0.0))) + 2
     n = rows.size
     t = np.empty((n, 2 * k + 1))
@@ -132,8 +132,7 @@ def _unoccluded(
     np.clip(mr, 0, n_rows - 1, out=mr)
     hit = blocking[mr, mc] & (length > _EPS)
     hit &= (mr != rows[:, None]) | (mc != cols[:, None])
-    clear: NDArray[np.bool_] = ~hit.any(axis=1)
-    return clear
+    return np.asarray(~hit.any(axis=1), dtype=np.bool_)
 
 
 def visible_cells(
