@@ -1,13 +1,91 @@
-"""Entry point of the ``hqcnbv`` command (placeholder until the CLI lands)."""
+"""Entry point of the ``hqcnbv`` command.
+
+Subcommands are plugins: each lives in ``hqcnbv/cli/<name>.py`` and exports
+``register(subparsers)`` and ``run(args) -> int``. The modules ``run``, ``scenes``, ``circuit``,
+``bound``, ``reproduce`` and ``report`` are loaded when present.
+
+Any :class:`hqcnbv.errors.HqcnbvError` becomes one line on stderr,
+``hqcnbv: <source>: <field>: <message>``, and exit code 2 (no traceback); argparse usage errors
+also exit with 2.
+"""
 
 from __future__ import annotations
 
+import argparse
+import importlib
+import importlib.util
+import logging
 import sys
 
-__all__ = ["main"]
+from hqcnbv import __version__
+from hqcnbv.errors import HqcnbvError
+
+__all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_USAGE"]
+
+log = logging.getLogger(__name__)
+
+SUBCOMMANDS: tuple[str, ...] = ("run", "scenes", "circuit", "bound", "reproduce", "report")
+EXIT_USAGE = 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``hqcnbv`` parser with every subcommand module that is present."""
+    parser = argparse.ArgumentParser(
+        prog="hqcnbv",
+        description="HQC-NBV: hybrid quantum-classical next-best-view planning "
+                    "(Yu and Chen, ICCV 2025), with classical baselines.",
+        epilog="Run 'hqcnbv <command> --help' for the options of a command.",
+    )
+    parser.add_argument("--version", action="version", version=f"hqcnbv {__version__}")
+    parser.add_argument("-v", "--verbose", action="count", default=0,
+                        help="log more: -v for INFO, -vv for DEBUG (to stderr)")
+    sub = parser.add_subparsers(dest="command", title="commands", metavar="<command>")
+    for name in SUBCOMMANDS:
+        modname = f"hqcnbv.cli.{name}"
+        if importlib.util.find_spec(modname) is None:
+            continue
+        try:
+            module = importlib.import_module(modname)
+            module.register(sub)
+        except Exception as exc:  # a broken plugin must not take down the other commands
+            log.warning("command %r is unavailable: %s: %s", name, type(exc).__name__, exc)
+    return parser
+
+
+def _configure_logging(verbosity: int) -> None:
+    level = logging.WARNING if verbosity <= 0 else logging.INFO if verbosity == 1 else (
+        logging.DEBUG)
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s",
+                        stream=sys.stderr)
+    logging.getLogger("hqcnbv").setLevel(level)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
-    sys.stderr.write("hqcnbv: the command line is not built yet\n")
-    return 2
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version (0) and usage errors (2)
+        code = exc.code
+        return code if isinstance(code, int) else (0 if code is None else EXIT_USAGE)
+    _configure_logging(args.verbose)
+    func = getattr(args, "func", None)
+    if func is None:
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    try:
+        return int(func(args))
+    except HqcnbvError as exc:
+        sys.stderr.write(f"hqcnbv: {exc.one_line()}\n")
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        sys.stderr.write("hqcnbv: interrupted\n")
+        return 130
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        sys.stderr.write(f"hqcnbv: {where}{exc.strerror or exc}\n")
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

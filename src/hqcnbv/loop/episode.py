@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["View", "Episode", "COVERAGE_MILESTONES", "jsonable", "write_json_atomic",
-           "TIMING_FIELDS"]
+           "TIMING_FIELDS", "default_file_mode"]
 
 COVERAGE_MILESTONES: tuple[float, ...] = (0.5, 0.7, 0.9, 0.95)
 TIMING_FIELDS = ("plan_time_s", "wall_time_s")
@@ -49,6 +49,13 @@ def jsonable(obj: Any) -> Any:
     return obj
 
 
+def default_file_mode() -> int:
+    """Permission bits of a new file under the current umask (``mkstemp`` would give 0o600)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def write_json_atomic(path: str | Path, data: Any) -> None:
     """Write ``data`` as JSON to ``path`` atomically (temporary file, then rename)."""
     path = Path(path)
@@ -58,6 +65,7 @@ def write_json_atomic(path: str | Path, data: Any) -> None:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             json.dump(jsonable(data), fh, indent=1, allow_nan=False)
             fh.write("\n")
+        os.chmod(tmp, default_file_mode())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

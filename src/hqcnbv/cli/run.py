@@ -1,0 +1,317 @@
+"""``hqcnbv run``: explore one scene with one planner and write the episode and its figures.
+
+Everything is validated (scene, start, camera, planner and its options, the output folder)
+before the run starts and before ``--out`` is created; every file is written atomically, so a
+bad input leaves nothing in ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from hqcnbv.errors import ConfigError
+from hqcnbv.loop import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, Episode, View, explore
+from hqcnbv.planners import make_planner
+from hqcnbv.planners.base import Planner
+from hqcnbv.sensor.camera import Camera
+from hqcnbv.world.pose import Pose
+from hqcnbv.world.scene import Scene, builtin_scenes, load_scene
+
+__all__ = ["register", "run", "HQC_FLAGS", "parse_start", "planner_options", "validate",
+           "write_outputs", "summary_rows"]
+
+log = logging.getLogger(__name__)
+
+#: HQC planner flags -> planner option names (only the flags given are set).
+HQC_FLAGS: dict[str, str] = {
+    "--ansatz": "ansatz",
+    "--hamiltonian": "hamiltonian",
+    "--engine": "engine",
+    "--optimizer": "optimizer",
+    "--iterations": "iterations",
+    "--shots": "shots",
+    "--noise": "noise",
+}
+DEFAULT_COVERAGE = 0.95
+DEFAULT_CAMERA = Camera()
+DEFAULT_CLEARANCE = 0.25
+
+
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows defaults, except the empty ones (``None``, ``False``, ``[]``)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default in (None, False, []) or action.default is argparse.SUPPRESS:
+            return action.help
+        return super()._get_help_string(action)
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``run`` subcommand."""
+    p = subparsers.add_parser(
+        "run", help="explore a scene with a planner; write episode.json and episode.png",
+        description="Explore one scene with one planner (Algorithm 1 of the paper) and write "
+                    "DIR/episode.json, DIR/episode.png (and DIR/episode.gif with --gif). "
+                    "All input is validated before DIR is created.",
+        formatter_class=_Formatter)
+    p.add_argument("--scene", required=True, metavar="S",
+                   help=f"a built-in scene ({', '.join(builtin_scenes())}, case-insensitive), "
+                        "a scene YAML file, or a ROS map_server YAML file")
+    p.add_argument("--planner", default="hqc", metavar="NAME",
+                   help="planner name: hqc (the paper's HQC-NBV), rhnbv, frontier, greedy or "
+                        "random (a baseline); an unknown name is an error that lists every "
+                        "registered planner")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the planner's random generator (same seed, same episode)")
+    p.add_argument("--max-views", type=int, default=DEFAULT_MAX_VIEWS, metavar="N",
+                   help="view budget, the start view included (the loop's default)")
+    p.add_argument("--coverage", type=float, default=DEFAULT_COVERAGE, metavar="C",
+                   help="stop once coverage (observed free / all free cells) reaches C, in (0, 1]")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--gif", action="store_true", help="also write DIR/episode.gif (one frame "
+                   "per view)")
+    p.add_argument("--start", metavar="x,y,theta", default=None,
+                   help="start pose [units, units, rad]; for a ROS map in the map frame (the "
+                        "frame of its origin); default the scene's start (ROS maps: the free "
+                        "cell with the largest clearance); write --start=-1,2,0 when x is "
+                        "negative")
+    p.add_argument("--resolution", type=float, default=None, metavar="R",
+                   help="grid cell size [units/cell]; default the scene's own (ROS maps are "
+                        "resampled conservatively)")
+    p.add_argument("--fov", type=float, default=DEFAULT_CAMERA.fov, metavar="RAD",
+                   help="camera field of view [rad], in (0, 2*pi] (the paper: 2*pi/3)")
+    p.add_argument("--range", type=float, default=DEFAULT_CAMERA.range, metavar="UNITS",
+                   dest="range_", help="camera range [units] (the paper: 8)")
+    p.add_argument("--clearance", type=float, default=DEFAULT_CLEARANCE, metavar="UNITS",
+                   help="robot clearance radius [units]")
+    p.add_argument("--stall-views", default=str(DEFAULT_STALL_VIEWS), metavar="N",
+                   help="stop after N consecutive views that observe nothing new ('none': "
+                        "never)")
+    p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                   help="set a planner option (VALUE is parsed as YAML); repeatable; "
+                        "overrides --options")
+    p.add_argument("--options", default=None, metavar="FILE.yaml",
+                   help="planner options as a YAML mapping")
+    hqc = p.add_argument_group("HQC planner (only with --planner hqc; each sets the planner "
+                               "option of the same name, only if given)")
+    hqc.add_argument("--ansatz", choices=("FA", "NE", "IG", "EG"), default=None,
+                     help="entanglement of the ansatz: FA full bidirectional, NE none, IG "
+                          "intra-group only, EG inter-group only")
+    hqc.add_argument("--hamiltonian", choices=("CH", "NC", "SQX"), default=None,
+                     help="Hamiltonian: CH complete (X and XX coherence terms), NC no "
+                          "coherence terms, SQX single-qubit X coherence terms only")
+    hqc.add_argument("--engine", default=None, metavar="NAME",
+                     help="circuit engine: statevector, qiskit or aer")
+    hqc.add_argument("--optimizer", default=None, metavar="NAME",
+                     help="optimizer: adaptive-spsa, spsa, cobyla, powell or exact")
+    hqc.add_argument("--iterations", type=int, default=None, metavar="N",
+                     help="optimizer iterations per view")
+    hqc.add_argument("--shots", type=int, default=None, metavar="N",
+                     help="measurement shots (for the readout's majority vote)")
+    hqc.add_argument("--noise", default=None, metavar="SPEC",
+                     help="noise model name, passed to the aer engine")
+    p.set_defaults(func=run)
+
+
+def parse_start(text: str) -> Pose:
+    """Parse ``"x,y,theta"`` into a :class:`Pose` (finite numbers) or raise ``ConfigError``."""
+    parts = [s.strip() for s in text.split(",")]
+    if len(parts) != 3:
+        raise ConfigError(f"expected x,y,theta (three numbers), got {text!r}", source="--start")
+    try:
+        vals = [float(s) for s in parts]
+    except ValueError:
+        raise ConfigError(f"expected x,y,theta (three numbers), got {text!r}",
+                          source="--start") from None
+    if not all(math.isfinite(v) for v in vals):
+        raise ConfigError(f"expected finite numbers, got {text!r}", source="--start")
+    return Pose(*vals)
+
+
+def _finite(value: float, flag: str, *, positive: bool = False, non_negative: bool = False,
+            upper: float | None = None) -> float:
+    ok = math.isfinite(value) and (not positive or value > 0) and (
+        not non_negative or value >= 0) and (upper is None or value <= upper)
+    if not ok:
+        want = "a positive number" if positive else (
+            "a non-negative number" if non_negative else "a finite number")
+        if upper is not None:
+            want += f" <= {upper:g}"
+        raise ConfigError(f"must be {want}, got {value!r}", source=flag)
+    return float(value)
+
+
+def planner_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The planner options from ``--options``, ``--option`` and the HQC flags, in that order."""
+    opts: dict[str, Any] = {}
+    if args.options is not None:
+        path = Path(args.options)
+        try:
+            data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise ConfigError(f"cannot read: {exc.strerror or exc}", source=str(path)) from None
+        except UnicodeDecodeError:
+            raise ConfigError("not a UTF-8 text file", source=str(path)) from None
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            raise ConfigError(f"malformed YAML ({getattr(exc, 'problem', None) or exc})",
+                              source=str(path),
+                              field=f"line {mark.line + 1}" if mark is not None else None
+                              ) from None
+        if data is None:
+            data = {}
+        if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):
+            raise ConfigError("expected a mapping of option names to values", source=str(path))
+        opts.update(data)
+    for item in args.option:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ConfigError(f"expected KEY=VALUE, got {item!r}", source="--option")
+        try:
+            opts[key] = yaml.safe_load(value) if value.strip() else None
+        except yaml.YAMLError:
+            raise ConfigError(f"value of {key} is not valid YAML: {value!r}",
+                              source="--option", field=key) from None
+    given = {flag: getattr(args, name) for flag, name in HQC_FLAGS.items()
+             if getattr(args, name, None) is not None}
+    if given and args.planner != "hqc":
+        flag = next(iter(given))
+        raise ConfigError(f"only applies to --planner hqc (got --planner {args.planner})",
+                          source=flag)
+    for flag, value in given.items():
+        opts[HQC_FLAGS[flag]] = value
+    return opts
+
+
+def validate(args: argparse.Namespace) -> tuple[Scene, Planner, Camera, int | None, Path]:
+    """Check every input of ``run`` and build what it needs; nothing is written.
+
+    Returns
+    -------
+    scene, planner, camera, stall_views, out
+    """
+    if args.max_views < 1:
+        raise ConfigError(f"must be a positive integer, got {args.max_views}",
+                          source="--max-views")
+    if not (math.isfinite(args.coverage) and 0.0 < args.coverage <= 1.0):
+        raise ConfigError(f"must be in (0, 1], got {args.coverage!r}", source="--coverage")
+    if args.seed < 0:
+        raise ConfigError(f"must be a non-negative integer, got {args.seed}", source="--seed")
+    fov = _finite(args.fov, "--fov", positive=True, upper=2.0 * math.pi)
+    rng = _finite(args.range_, "--range", positive=True)
+    _finite(args.clearance, "--clearance", non_negative=True)
+    resolution = (None if args.resolution is None
+                  else _finite(args.resolution, "--resolution", positive=True))
+    stall: int | None
+    if str(args.stall_views).strip().lower() == "none":
+        stall = None
+    else:
+        try:
+            stall = int(args.stall_views)
+        except ValueError:
+            raise ConfigError(f"expected a positive integer or 'none', got "
+                              f"{args.stall_views!r}", source="--stall-views") from None
+        if stall < 1:
+            raise ConfigError(f"expected a positive integer or 'none', got {stall}",
+                              source="--stall-views")
+    start = parse_start(args.start) if args.start is not None else None
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError("exists and is not a directory", source=str(out), field="--out")
+    anc = out
+    while not anc.exists():
+        anc = anc.parent
+    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
+        raise ConfigError(f"cannot create or write in {str(anc)!r}", source=str(out),
+                          field="--out")
+    camera = Camera(fov=fov, range=rng)
+    options = planner_options(args)
+    planner = make_planner(args.planner, options)
+    scene = load_scene(args.scene, resolution=resolution, start=start)
+    return scene, planner, camera, stall, out
+
+
+def summary_rows(episode: Episode) -> list[tuple[str, str]]:
+    """The summary table's rows: ``(quantity, value)``."""
+    def views_to(level: float) -> str:
+        n = episode.views_to(level)
+        return "not reached" if n is None else str(n)
+
+    eff = episode.efficiency
+    return [
+        ("scene", f"{episode.scene.get('name')} (hash {episode.scene.get('hash')})"),
+        ("planner", str(episode.planner.get("name"))),
+        ("seed", str(episode.seed)),
+        ("views", str(len(episode.views))),
+        ("coverage", f"{100 * episode.final_coverage:.2f} %"),
+        ("path length", f"{episode.total_path_length:.3f} units"),
+        ("efficiency", "n/a (no movement)" if eff is None else f"{eff:.3f} %/unit"),
+        ("views to 90 %", views_to(0.9)),
+        ("views to 95 %", views_to(0.95)),
+        ("fallbacks", str(sum(v.fallback for v in episode.views))),
+        ("terminated by", episode.terminated_by),
+        ("time", f"{episode.wall_time_s:.2f} s"),
+    ]
+
+
+def write_outputs(scene: Scene, episode: Episode, out: Path, *, gif: bool) -> list[Path]:
+    """Write ``episode.json``, ``episode.png`` (and ``episode.gif``) atomically into ``out``."""
+    from hqcnbv.plotting import plot_episode, save_figure, save_gif
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "episode.json"]
+    episode.save(written[0])
+    artists = plot_episode(scene, episode)
+    fig = artists[0].figure
+    assert fig is not None
+    written.append(save_figure(fig, out / "episode.png"))  # type: ignore[arg-type]
+    if gif:
+        written.append(save_gif(scene, episode, out / "episode.gif"))
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``hqcnbv run``; returns the exit code."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.table import Table
+
+    scene, planner, camera, stall, out = validate(args)
+    log.info("scene %s (%s), planner %s %s", scene.name, scene.description, planner.name,
+             planner.options)
+    err = Console(stderr=True)
+    progress = Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                        TextColumn("coverage {task.fields[coverage]:5.1f} % / "
+                                   f"{100 * args.coverage:.0f} %"),
+                        TextColumn("view {task.completed:.0f}/{task.total:.0f}"),
+                        TimeElapsedColumn(), console=err, transient=False)
+    with progress:
+        task = progress.add_task(f"{scene.name} {planner.name}", total=args.max_views,
+                                 coverage=0.0)
+
+        def callback(n: int, view: View) -> None:
+            progress.update(task, completed=n, coverage=100.0 * view.coverage)
+
+        episode = explore(scene, planner, coverage_target=args.coverage,
+                          max_views=args.max_views, seed=args.seed, camera=camera,
+                          clearance=args.clearance, stall_views=stall, callback=callback)
+        progress.update(task, total=len(episode.views), completed=len(episode.views))
+    written = write_outputs(scene, episode, out, gif=args.gif)
+    table = Table(title=f"hqcnbv run: {scene.name} / {planner.name}")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    for k, v in summary_rows(episode):
+        table.add_row(k, v)
+    console = Console()
+    console.print(table)
+    for path in written:
+        console.print(f"wrote {path}")
+    return 0

@@ -1,0 +1,83 @@
+"""Shared plotting helpers: new axes without pyplot, atomic saving, the colour scheme."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from hqcnbv.loop.episode import default_file_mode
+
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = ["new_axes", "save_figure", "atomic_path", "default_mode", "OBSTACLE", "FOV",
+           "OBSERVED", "PATH"]
+
+OBSTACLE = "#d62728"  # red, as in the paper's Fig. 5
+FOV = "#1f77b4"  # blue wedges
+OBSERVED = "#2ca02c"  # green dots
+PATH = "#222222"
+
+
+def new_axes(ax: Axes | None = None, *, figsize: tuple[float, float] = (6.0, 6.0)) -> Axes:
+    """``ax`` itself, or the axes of a new Agg-backed figure (no pyplot, no display)."""
+    if ax is not None:
+        return ax
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig.add_subplot()
+
+
+class atomic_path:
+    """Context manager: a temporary path next to ``path``, renamed onto it on success.
+
+    Examples
+    --------
+    >>> with atomic_path("out/x.png") as tmp:  # doctest: +SKIP
+    ...     fig.savefig(tmp, format="png")
+    """
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.tmp: Path | None = None
+
+    def __enter__(self) -> Path:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.",
+                                   suffix=self.path.suffix or ".tmp")
+        os.close(fd)
+        self.tmp = Path(tmp)
+        return self.tmp
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
+        assert self.tmp is not None
+        if exc_type is None:
+            os.chmod(self.tmp, default_mode())
+            os.replace(self.tmp, self.path)
+        else:
+            self.tmp.unlink(missing_ok=True)
+
+
+default_mode = default_file_mode
+
+
+def save_figure(fig: Figure, path: str | Path, *, dpi: float = 120.0) -> Path:
+    """Save ``fig`` to ``path`` atomically (temporary file, then rename) with Agg.
+
+    The format follows the suffix (``.png`` by default).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    path = Path(path)
+    if not isinstance(fig.canvas, FigureCanvasAgg):
+        FigureCanvasAgg(fig)
+    fmt = path.suffix[1:].lower() or "png"
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=fmt, dpi=dpi, bbox_inches="tight", pad_inches=0.1)
+    return path

@@ -1,0 +1,71 @@
+"""Optimizers of HQC-NBV (paper section 4.2.3, Algorithm 1) and the exact ground-state solver.
+
+Registered names: ``adaptive-spsa`` (the paper's), ``spsa`` (plain Spall SPSA), ``cobyla``,
+``powell`` (scipy baselines) and ``exact`` (diagonalisation; call ``solve(h)``).
+
+Examples
+--------
+>>> import numpy as np
+>>> opt = make_optimizer("spsa", {"iterations": 20})
+>>> res = opt.minimize(lambda t: np.sum(t**2, axis=1), np.ones(2), rng=np.random.default_rng(0))
+>>> res.n_evaluations == 3 * 20 + 2 * 25 + 1
+True
+"""
+
+from __future__ import annotations
+
+from hqcnbv.quantum.optimizers.base import (
+    BatchObjective,
+    CountedObjective,
+    Optimizer,
+    OptimizeResult,
+    make_optimizer,
+    optimizer_class,
+    optimizer_names,
+    register_optimizer,
+)
+from hqcnbv.quantum.optimizers.exact import (
+    ExactOptions,
+    ExactSolver,
+    exact_ground_state,
+    ground_energy,
+    ground_space_probabilities,
+    lowest_eigenpairs,
+)
+from hqcnbv.quantum.optimizers.scipy_opt import Cobyla, Powell, ScipyOptions
+from hqcnbv.quantum.optimizers.spsa import (
+    SPSA,
+    AdaptiveLearningRate,
+    AdaptiveSPSA,
+    AdaptiveSPSAOptions,
+    SPSAOptions,
+    calibrate_gain,
+    spsa_evaluation_count,
+)
+
+__all__ = [
+    "BatchObjective",
+    "CountedObjective",
+    "OptimizeResult",
+    "Optimizer",
+    "make_optimizer",
+    "optimizer_class",
+    "optimizer_names",
+    "register_optimizer",
+    "ExactOptions",
+    "ExactSolver",
+    "exact_ground_state",
+    "ground_energy",
+    "ground_space_probabilities",
+    "lowest_eigenpairs",
+    "Cobyla",
+    "Powell",
+    "ScipyOptions",
+    "SPSA",
+    "AdaptiveLearningRate",
+    "AdaptiveSPSA",
+    "AdaptiveSPSAOptions",
+    "SPSAOptions",
+    "calibrate_gain",
+    "spsa_evaluation_count",
+]

@@ -1,0 +1,569 @@
+"""Real occupancy maps in the ROS ``map_server`` format (a YAML file naming a PGM image).
+
+Format (ROS ``map_server`` and Nav2 ``map_io``):
+
+- ``image``: the occupancy image, relative to the YAML file (or absolute). PGM ``P5`` (binary,
+  8 or 16 bit) and ``P2`` (ASCII) are parsed here, ``#`` comments included; any other image
+  format is read with Pillow and, like ``map_server``, its colour channels are averaged.
+- ``resolution`` [m/pixel], ``origin: [x, y, yaw]`` the pose of the lower-left pixel's
+  corner in the map frame [m, m, rad], ``negate`` (0/1), ``occupied_thresh`` and
+  ``free_thresh`` (required, as in ``map_server``), ``mode`` (optional, default ``trinary``).
+- A pixel value ``x`` (``0..maxval``) reads as ``p = (maxval - x) / maxval`` when ``negate`` is
+  0 and ``p = x / maxval`` when it is 1; ``p > occupied_thresh`` is occupied,
+  ``p < free_thresh`` is free, anything else unknown (``trinary``). In ``scale`` mode the
+  in-between values are partial occupancies in ROS; for a boolean ground truth they are
+  treated like unknown. ``raw`` mode carries no free/occupied semantics and is rejected.
+- Image row 0 is the top of the map; it is flipped so that our row 0 is the bottom.
+
+Conventions of this loader (recorded in the scene description):
+
+- One scene unit is one metre. The scene's area ``[0, W] x [0, H]`` is the image's extent:
+  scene ``(0, 0)`` is the map-frame ``origin``; with a non-zero yaw the scene axes are the
+  image's axes (a map-frame pose is rotated by ``-yaw`` after subtracting the origin).
+- Unknown pixels count as occupied in the ground truth (outside the building).
+- With ``resolution=R`` different from the map's own, the grid is resampled: a cell is
+  occupied if any map pixel overlapping its interior is occupied or unknown (conservative).
+  If the image extent is not a whole number of cells, the last row/column of cells is padded
+  with occupied space (outside the image is unknown).
+- ``start`` is given in the **map frame** (the frame of ``origin``), like a ROS pose; without
+  one the start is the free cell centre with the largest clearance (Euclidean distance
+  transform of the free space, the area border counting as an obstacle), ties broken by the
+  distance to the area centre, then by row, then by column; heading 0.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from numpy.typing import NDArray
+
+from hqcnbv.errors import MapError
+from hqcnbv.world.grid import FREE, OCCUPIED, UNKNOWN
+from hqcnbv.world.pose import Pose, wrap_angle
+from hqcnbv.world.scene import DEFAULT_RESOLUTION, Scene
+
+__all__ = [
+    "RosMap",
+    "MAP_KEYS",
+    "read_pgm",
+    "read_ros_map",
+    "classify",
+    "resample_occupied",
+    "largest_clearance_start",
+    "map_to_scene",
+    "scene_to_map",
+    "load_ros_map",
+]
+
+log = logging.getLogger(__name__)
+
+MAP_KEYS: frozenset[str] = frozenset(
+    {"image", "mode", "resolution", "origin", "negate", "occupied_thresh", "free_thresh"})
+_REQUIRED = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+_MODES = ("trinary", "scale")
+_WS = b" \t\r\n\v\f"
+_EPS = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class RosMap:
+    """A parsed ROS map.
+
+    Attributes
+    ----------
+    yaml_path : Path
+        The map's YAML file.
+    image_path : Path
+        The occupancy image.
+    resolution : float
+        Pixel size [m/pixel].
+    origin : tuple of float
+        Map-frame pose of the lower-left pixel's corner ``(x, y, yaw)`` [m, m, rad].
+    negate : bool
+        Whether white means occupied.
+    occupied_thresh, free_thresh : float
+        Occupancy probability thresholds, in ``[0, 1]``.
+    mode : str
+        ``"trinary"`` or ``"scale"``.
+    maxval : int
+        The image's maximum pixel value.
+    pixels : ndarray of int, shape (n_rows, n_cols)
+        Pixel values, row 0 at the **bottom** (already flipped).
+    states : ndarray of int8, shape (n_rows, n_cols)
+        ``FREE`` / ``OCCUPIED`` / ``UNKNOWN`` per pixel, row 0 at the bottom.
+    """
+
+    yaml_path: Path
+    image_path: Path
+    resolution: float
+    origin: tuple[float, float, float]
+    negate: bool
+    occupied_thresh: float
+    free_thresh: float
+    mode: str
+    maxval: int
+    pixels: NDArray[np.int64] = field(repr=False)
+    states: NDArray[np.int8] = field(repr=False)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(n_rows, n_cols)`` of the image [pixels]."""
+        return (int(self.pixels.shape[0]), int(self.pixels.shape[1]))
+
+    @property
+    def occupied(self) -> NDArray[np.bool_]:
+        """Ground truth at the map's resolution: occupied or unknown pixels are ``True``."""
+        return np.asarray(self.states != FREE)
+
+
+# --------------------------------------------------------------------------- PGM
+
+
+def _header_tokens(data: bytes, pos: int, n: int, src: str) -> tuple[list[bytes], int]:
+    """Read ``n`` whitespace-separated header tokens from ``pos``, skipping ``#`` comments."""
+    tokens: list[bytes] = []
+    size = len(data)
+    while len(tokens) < n:
+        while pos < size and data[pos] in _WS:
+            pos += 1
+        if pos >= size:
+            raise MapError("truncated header (expected width, height and maxval)",
+                           source=src, field="header")
+        if data[pos] == ord("#"):
+            while pos < size and data[pos] not in b"\r\n":
+                pos += 1
+            continue
+        start = pos
+        while pos < size and data[pos] not in _WS and data[pos] != ord("#"):
+            pos += 1
+        tokens.append(data[start:pos])
+    return tokens, pos
+
+
+def _header_int(tok: bytes, what: str, src: str, lo: int, hi: int) -> int:
+    if not tok.isdigit():
+        raise MapError(f"{what} must be a decimal integer, got {tok[:20]!r}", source=src,
+                       field="header")
+    v = int(tok)
+    if not lo <= v <= hi:
+        raise MapError(f"{what} must be in [{lo}, {hi}], got {v}", source=src, field="header")
+    return v
+
+
+def read_pgm(path: str | Path) -> tuple[NDArray[np.int64], int]:
+    """Parse a PGM image (``P5`` binary, 8 or 16 bit big-endian, or ``P2`` ASCII).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.pgm`` file.
+
+    Returns
+    -------
+    pixels : ndarray of int64, shape (height, width)
+        Pixel values as stored, row 0 at the **top** (image order).
+    maxval : int
+        The image's maximum value (1..65535).
+
+    Raises
+    ------
+    MapError
+        Naming the file and ``header`` or ``pixels``.
+    """
+    src = str(path)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise MapError(f"cannot read: {exc.strerror or exc}", source=src) from None
+    magic = data[:2]
+    if magic not in (b"P2", b"P5") or (len(data) > 2 and data[2] not in _WS + b"#"):
+        raise MapError(f"not a PGM image (magic {data[:2]!r}, expected b'P2' or b'P5')",
+                       source=src, field="header")
+    tokens, pos = _header_tokens(data, 2, 3, src)
+    width = _header_int(tokens[0], "width", src, 1, 1 << 20)
+    height = _header_int(tokens[1], "height", src, 1, 1 << 20)
+    maxval = _header_int(tokens[2], "maxval", src, 1, 65535)
+    n = width * height
+    if magic == b"P5":
+        if pos >= len(data):
+            raise MapError("no pixel data after the header", source=src, field="pixels")
+        pos += 1  # exactly one whitespace byte separates maxval from the raster
+        bps = 1 if maxval < 256 else 2
+        raster = data[pos:pos + n * bps]
+        if len(raster) < n * bps:
+            raise MapError(f"truncated pixel data: expected {n * bps} bytes for "
+                           f"{width} x {height} pixels, got {len(raster)}", source=src,
+                           field="pixels")
+        dtype = np.uint8 if bps == 1 else np.dtype(">u2")
+        values = np.frombuffer(raster, dtype=dtype).astype(np.int64)
+    else:
+        try:
+            text = data[pos:].decode("ascii")
+        except UnicodeDecodeError:
+            raise MapError("non-ASCII bytes in a P2 (ASCII) image", source=src,
+                           field="pixels") from None
+        words = re.sub(r"#[^\r\n]*", " ", text).split()
+        if len(words) != n:
+            raise MapError(f"expected {n} pixel values for {width} x {height} pixels, "
+                           f"got {len(words)}", source=src, field="pixels")
+        bad = next((w for w in words if not w.isdigit()), None)
+        if bad is not None:
+            raise MapError(f"pixel value {bad[:20]!r} is not a non-negative integer",
+                           source=src, field="pixels")
+        values = np.array([int(w) for w in words], dtype=np.int64)
+    if values.size and int(values.max()) > maxval:
+        raise MapError(f"pixel value {int(values.max())} exceeds maxval {maxval}",
+                       source=src, field="pixels")
+    return values.reshape(height, width), maxval
+
+
+def _read_other_image(path: Path) -> tuple[NDArray[np.int64], int, NDArray[np.bool_] | None]:
+    """Non-PGM images via Pillow: channel average (as ``map_server``), alpha < 255 mask."""
+    from PIL import Image, UnidentifiedImageError
+
+    src = str(path)
+    try:
+        with Image.open(path) as im:
+            im.load()
+            has_alpha = im.mode in ("RGBA", "LA", "PA") or (
+                im.mode == "P" and "transparency" in im.info)
+            if im.mode in ("I;16", "I;16B", "I;16L", "I"):
+                arr = np.asarray(im, dtype=np.int64)
+                return arr, (65535 if im.mode.startswith("I;16") else int(arr.max() or 1)), None
+            rgba = np.asarray(im.convert("RGBA" if has_alpha else "RGB"), dtype=np.int64)
+    except UnidentifiedImageError:
+        raise MapError("not a readable image (expected PGM P2/P5 or a format Pillow reads)",
+                       source=src, field="header") from None
+    except OSError as exc:
+        raise MapError(f"cannot read: {exc.strerror or exc}", source=src) from None
+    avg = np.round(rgba[..., :3].mean(axis=2)).astype(np.int64)
+    alpha = (rgba[..., 3] < 255) if has_alpha else None
+    return avg, 255, alpha
+
+
+# --------------------------------------------------------------------------- YAML
+
+
+def _num(d: dict[str, Any], key: str, src: str, *, lo: float | None = None,
+         positive: bool = False) -> float:
+    v = d[key]
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        raise MapError(f"expected a finite number, got {v!r}", source=src, field=key)
+    if positive and v <= 0:
+        raise MapError(f"must be positive, got {v!r}", source=src, field=key)
+    if lo is not None and v < lo:
+        raise MapError(f"must be >= {lo}, got {v!r}", source=src, field=key)
+    return float(v)
+
+
+def classify(pixels: NDArray[Any], maxval: int, *, negate: bool, occupied_thresh: float,
+             free_thresh: float, mode: str = "trinary",
+             transparent: NDArray[np.bool_] | None = None) -> NDArray[np.int8]:
+    """Per-pixel ``FREE`` / ``OCCUPIED`` / ``UNKNOWN`` by the ``map_server`` rules.
+
+    Parameters
+    ----------
+    pixels : ndarray of int
+        Pixel values in ``[0, maxval]``.
+    maxval : int
+        The image's maximum value.
+    negate : bool
+        ``p = x / maxval`` if true, else ``p = (maxval - x) / maxval``.
+    occupied_thresh, free_thresh : float
+        ``p > occupied_thresh`` is occupied, ``p < free_thresh`` free.
+    mode : str
+        ``"trinary"`` or ``"scale"`` (in-between and transparent pixels are unknown).
+    transparent : ndarray of bool, optional
+        Pixels whose alpha is below 255 (used in ``scale`` mode only, as in ROS).
+
+    Examples
+    --------
+    >>> classify(np.array([[0, 205, 254]]), 255, negate=False, occupied_thresh=0.65,
+    ...          free_thresh=0.196).tolist()
+    [[100, -1, 0]]
+    """
+    x = np.asarray(pixels, dtype=np.float64)
+    p = x / maxval if negate else (maxval - x) / maxval
+    out = np.full(x.shape, UNKNOWN, dtype=np.int8)
+    out[p > occupied_thresh] = OCCUPIED
+    out[p < free_thresh] = FREE
+    if mode == "scale" and transparent is not None:
+        out[transparent] = UNKNOWN
+    return out
+
+
+def read_ros_map(yaml_path: str | Path) -> RosMap:
+    """Read and validate a ROS map (YAML + image).
+
+    Raises
+    ------
+    MapError
+        Naming the file (the YAML or the image) and the field at fault.
+    """
+    ypath = Path(yaml_path)
+    src = str(ypath)
+    try:
+        text = ypath.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise MapError(f"cannot read: {exc.strerror or exc}", source=src) from None
+    except UnicodeDecodeError:
+        raise MapError("not a UTF-8 text file", source=src) from None
+    try:
+        d = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark is not None else None
+        raise MapError(f"malformed YAML ({getattr(exc, 'problem', None) or exc})", source=src,
+                       field=where) from None
+    if not isinstance(d, dict):
+        raise MapError("a map file must be a mapping", source=src)
+    d = {str(k): v for k, v in d.items()}
+    unknown = sorted(set(d) - MAP_KEYS)
+    if unknown:
+        known = ", ".join(sorted(MAP_KEYS))
+        raise MapError(f"unknown key(s) {', '.join(unknown)} (known: {known})", source=src,
+                       field=unknown[0])
+    for key in _REQUIRED:
+        if key not in d:
+            raise MapError("missing", source=src, field=key)
+    if not isinstance(d["image"], str) or not d["image"].strip():
+        raise MapError("expected a file name", source=src, field="image")
+    resolution = _num(d, "resolution", src, positive=True)
+    origin = d["origin"]
+    if not isinstance(origin, list) or len(origin) != 3:
+        raise MapError("expected [x, y, yaw]", source=src, field="origin")
+    for i, v in enumerate(origin):
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise MapError(f"expected a finite number, got {v!r}", source=src,
+                           field=f"origin[{i}]")
+    negate = d["negate"]
+    if negate not in (0, 1) or (not isinstance(negate, bool | int)):
+        raise MapError(f"expected 0 or 1, got {negate!r}", source=src, field="negate")
+    occ = _num(d, "occupied_thresh", src)
+    free = _num(d, "free_thresh", src)
+    for key, v in (("occupied_thresh", occ), ("free_thresh", free)):
+        if not 0.0 <= v <= 1.0:
+            raise MapError(f"must be in [0, 1], got {v!r}", source=src, field=key)
+    if free > occ:
+        raise MapError(f"free_thresh {free} is above occupied_thresh {occ}", source=src,
+                       field="free_thresh")
+    mode = d.get("mode", "trinary")
+    if mode == "raw":
+        raise MapError("mode 'raw' is not supported: raw pixel values carry no free/occupied "
+                       "thresholds (use trinary or scale)", source=src, field="mode")
+    if mode not in _MODES:
+        raise MapError(f"unknown mode {mode!r} (use trinary or scale)", source=src, field="mode")
+    ipath = Path(d["image"])
+    if not ipath.is_absolute():
+        ipath = ypath.parent / ipath
+    if not ipath.is_file():
+        raise MapError(f"image {str(ipath)!r} does not exist", source=src, field="image")
+    with open(ipath, "rb") as fh:
+        head = fh.read(2)
+    transparent = None
+    if head in (b"P2", b"P5"):
+        pixels, maxval = read_pgm(ipath)
+    else:
+        pixels, maxval, transparent = _read_other_image(ipath)
+    states = classify(pixels, maxval, negate=bool(negate), occupied_thresh=occ,
+                      free_thresh=free, mode=str(mode), transparent=transparent)
+    pixels = np.ascontiguousarray(pixels[::-1])
+    states = np.ascontiguousarray(states[::-1])
+    return RosMap(ypath, ipath, resolution, (float(origin[0]), float(origin[1]),
+                                             float(origin[2])), bool(negate), occ, free,
+                  str(mode), maxval, pixels, states)
+
+
+# --------------------------------------------------------------------------- grid
+
+
+def resample_occupied(occupied: NDArray[np.bool_], src_resolution: float,
+                      dst_resolution: float) -> NDArray[np.bool_]:
+    """Resample a ground-truth grid conservatively.
+
+    A destination cell is occupied if any source cell overlapping its interior is occupied.
+    The destination covers ``ceil(extent / dst_resolution)`` cells per axis; the part beyond
+    the source's extent counts as occupied.
+
+    Parameters
+    ----------
+    occupied : ndarray of bool, shape (n_rows, n_cols)
+        Source grid, row 0 at the bottom.
+    src_resolution, dst_resolution : float
+        Cell sizes [units/cell].
+
+    Examples
+    --------
+    >>> g = np.zeros((4, 4), dtype=bool); g[0, 3] = True
+    >>> resample_occupied(g, 1.0, 2.0).tolist()
+    [[False, True], [False, False]]
+    """
+    src = np.asarray(occupied, dtype=bool)
+    if math.isclose(src_resolution, dst_resolution, rel_tol=1e-12):
+        return src.copy()
+    ratio = dst_resolution / src_resolution
+
+    def axis(n_src: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        n_dst = max(1, math.ceil(n_src / ratio - _EPS))
+        k = np.arange(n_dst)
+        lo = np.floor(k * ratio + _EPS).astype(np.intp)
+        hi = np.ceil((k + 1) * ratio - _EPS).astype(np.intp)
+        return lo, np.maximum(hi, lo + 1)
+
+    r_lo, r_hi = axis(src.shape[0])
+    c_lo, c_hi = axis(src.shape[1])
+    # Summed-area table, padded with occupied cells for the part beyond the source.
+    n_r = max(int(r_hi[-1]), src.shape[0])
+    n_c = max(int(c_hi[-1]), src.shape[1])
+    big = np.ones((n_r, n_c), dtype=np.int64)
+    big[:src.shape[0], :src.shape[1]] = src
+    sat = np.zeros((n_r + 1, n_c + 1), dtype=np.int64)
+    sat[1:, 1:] = big.cumsum(axis=0).cumsum(axis=1)
+    rl, rh = r_lo[:, None], r_hi[:, None]
+    cl, ch = c_lo[None, :], c_hi[None, :]
+    total = sat[rh, ch] - sat[rl, ch] - sat[rh, cl] + sat[rl, cl]
+    return np.asarray(total > 0)
+
+
+def largest_clearance_start(occupied: NDArray[np.bool_], resolution: float) -> Pose:
+    """The free cell centre farthest from any obstacle or the area border (heading 0).
+
+    Ties are broken by the distance to the area centre, then by row, then by column.
+
+    Parameters
+    ----------
+    occupied : ndarray of bool
+        Ground truth, row 0 at the bottom.
+    resolution : float
+        Cell size [units/cell].
+
+    Raises
+    ------
+    MapError
+        If there is no free cell.
+    """
+    from scipy.ndimage import distance_transform_edt
+
+    free = np.pad(~np.asarray(occupied, dtype=bool), 1, constant_values=False)
+    dist = np.asarray(distance_transform_edt(free))[1:-1, 1:-1]
+    best = float(dist.max()) if dist.size else 0.0
+    if best <= 0.0:
+        raise MapError("the map has no free cell", field="image")
+    rows, cols = np.nonzero(dist == best)
+    n_rows, n_cols = occupied.shape
+    # Squared distance to the centre in half-cell units (exact integers).
+    centre = (2 * rows + 1 - n_rows) ** 2 + (2 * cols + 1 - n_cols) ** 2
+    i = int(np.lexsort((cols, rows, centre))[0])
+    return Pose(float((cols[i] + 0.5) * resolution), float((rows[i] + 0.5) * resolution), 0.0)
+
+
+def map_to_scene(pose: Pose, origin: tuple[float, float, float]) -> Pose:
+    """A map-frame pose in scene coordinates: ``R(-yaw) (p - origin)``, ``theta - yaw``."""
+    ox, oy, yaw = origin
+    dx, dy = pose.x - ox, pose.y - oy
+    c, s = math.cos(yaw), math.sin(yaw)
+    return Pose(c * dx + s * dy, -s * dx + c * dy, wrap_angle(pose.theta - yaw)
+                if yaw else pose.theta)
+
+
+def scene_to_map(pose: Pose, origin: tuple[float, float, float]) -> Pose:
+    """The inverse of :func:`map_to_scene`."""
+    ox, oy, yaw = origin
+    c, s = math.cos(yaw), math.sin(yaw)
+    return Pose(ox + c * pose.x - s * pose.y, oy + s * pose.x + c * pose.y,
+                wrap_angle(pose.theta + yaw) if yaw else pose.theta)
+
+
+def load_ros_map(yaml_path: str | Path, *, resolution: float | None = None,
+                 start: Pose | None = None) -> Scene:
+    """Load a ROS ``map_server`` map as a :class:`Scene` (see the module docstring).
+
+    Parameters
+    ----------
+    yaml_path : str or Path
+        The map's YAML file.
+    resolution : float, optional
+        Grid cell size [m/cell]; default the scene default (0.25) or the map's own if that is
+        coarser. A value coarser than the map's resamples conservatively (any occupied or
+        unknown pixel makes its cell occupied). At a map's own 0.05 m the 8-unit camera range
+        spans 160 cells and a view costs about a second, hence the default.
+    start : Pose, optional
+        Start pose in the **map frame** [m, m, rad]; default the free cell with the largest
+        clearance.
+
+    Returns
+    -------
+    Scene
+        ``raster`` = ground truth (unknown = occupied), ``obstacles=()``, name = the file stem,
+        ``source`` = the YAML path; the description records the origin.
+
+    Raises
+    ------
+    MapError
+        Naming the file and field at fault.
+
+    Examples
+    --------
+    >>> s = load_ros_map("tests/data/maps/depot.yaml", resolution=0.25)  # doctest: +SKIP
+    >>> s.shape  # doctest: +SKIP
+    (62, 121)
+    """
+    rmap = read_ros_map(yaml_path)
+    src = str(yaml_path)
+    res = max(rmap.resolution, DEFAULT_RESOLUTION)
+    if resolution is not None:
+        if (isinstance(resolution, bool) or not isinstance(resolution, int | float)
+                or not math.isfinite(resolution) or resolution <= 0):
+            raise MapError(f"must be a positive number, got {resolution!r}", source=src,
+                           field="resolution")
+        res = float(resolution)
+    ext_w = rmap.shape[1] * rmap.resolution
+    ext_h = rmap.shape[0] * rmap.resolution
+    if res > min(ext_w, ext_h) + _EPS:
+        raise MapError(f"{res} is larger than the map ({ext_w:g} x {ext_h:g})", source=src,
+                       field="resolution")
+    grid = resample_occupied(rmap.occupied, rmap.resolution, res)
+    n_rows, n_cols = grid.shape
+    width, height = round(n_cols * res, 9), round(n_rows * res, 9)
+    if start is None:
+        try:
+            pose = largest_clearance_start(grid, res)
+        except MapError as exc:
+            raise MapError(exc.message, source=src, field="image") from None
+        how = "largest clearance"
+    else:
+        pose = map_to_scene(Pose(float(start[0]), float(start[1]), float(start[2])),
+                            rmap.origin)
+        how = "given"
+        if not all(math.isfinite(v) for v in pose):
+            raise MapError("expected finite numbers", source=src, field="start")
+        if not (0.0 <= pose.x <= width and 0.0 <= pose.y <= height):
+            ox, oy, _ = rmap.origin
+            raise MapError(f"start ({start[0]:g}, {start[1]:g}) (map frame) is outside the map "
+                           f"[{ox:g}, {ox + width:g}] x [{oy:g}, {oy + height:g}]",
+                           source=src, field="start")
+        row = min(n_rows - 1, int(math.floor(pose.y / res)))
+        col = min(n_cols - 1, int(math.floor(pose.x / res)))
+        if grid[row, col]:
+            raise MapError(f"start ({start[0]:g}, {start[1]:g}) (map frame) is in an occupied "
+                           "or unknown cell", source=src, field="start")
+    ox, oy, yaw = rmap.origin
+    n_px = rmap.states.size
+    frac_free = float(np.count_nonzero(rmap.states == FREE)) / n_px
+    frac_unknown = float(np.count_nonzero(rmap.states == UNKNOWN)) / n_px
+    desc = (f"ROS map {rmap.image_path.name}: {rmap.shape[1]} x {rmap.shape[0]} px at "
+            f"{rmap.resolution:g} m/px, mode {rmap.mode}, {100 * frac_free:.1f} % free, "
+            f"{100 * frac_unknown:.1f} % unknown (counted as occupied); grid {n_cols} x "
+            f"{n_rows} cells at {res:g} m/cell; scene (0, 0) = map frame ({ox:g}, {oy:g}), "
+            f"yaw {yaw:g} rad; start {how}")
+    log.info("loaded %s", desc)
+    grid.setflags(write=False)
+    return Scene(name=Path(yaml_path).stem, width=width, height=height, start=pose,
+                 obstacles=(), resolution=res, description=desc, raster=grid, source=src)
