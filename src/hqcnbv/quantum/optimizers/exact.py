@@ -102,7 +102,13 @@ def _start_vector(dim: int) -> NDArray[np.float64]:
 
 
 def _sparse_matrix(h: SparsePauliOp) -> Any:
-    return h.to_matrix(sparse=True)
+    """CSR matrix of ``h``; real when ``h`` has no imaginary entries (ARPACK's real symmetric
+    driver is tens of times faster than the complex one for the HQC Hamiltonians, which hold
+    only I, X and Z factors)."""
+    mat = h.to_matrix(sparse=True).tocsr()
+    if mat.nnz == 0 or not np.any(mat.data.imag):
+        mat = scipy.sparse.csr_matrix((mat.data.real, mat.indices, mat.indptr), shape=mat.shape)
+    return mat
 
 
 def lowest_eigenpairs(h: SparsePauliOp, k: int = 1, *, method: str = "auto",
@@ -132,6 +138,14 @@ def lowest_eigenpairs(h: SparsePauliOp, k: int = 1, *, method: str = "auto",
     use_dense = method == "dense" or (method == "auto" and dim <= dense_max_dim) or k >= dim - 1
     if not use_dense:
         mat = _sparse_matrix(h)
+        off_diagonal = mat - scipy.sparse.diags(mat.diagonal())
+        if k == 1 and off_diagonal.count_nonzero() == 0:
+            # Diagonal (Z-only) Hamiltonian: the lowest entry is exact; pick the first minimum.
+            diag = np.real(mat.diagonal())
+            i = int(np.argmin(diag))
+            vec = np.zeros((dim, 1), dtype=np.complex128)
+            vec[i, 0] = 1.0
+            return np.array([diag[i]], dtype=np.float64), vec
         try:
             vals, vecs = scipy.sparse.linalg.eigsh(mat, k=k, which="SA", v0=_start_vector(dim))
             order = np.argsort(vals)
