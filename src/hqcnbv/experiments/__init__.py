@@ -1,1 +1,60 @@
-"""experiments."""
+"""The paper's section-6 experiments: task table, sweep runner, results, figures, report.
+
+>>> from hqcnbv.experiments import quick_suite, build_tasks
+>>> len(build_tasks(quick_suite())) > 0
+True
+"""
+
+from __future__ import annotations
+
+from hqcnbv.experiments.claims import Check, ClaimResult, evaluate_claims, verdict
+from hqcnbv.experiments.report import ReportSummary, build_report, load_suite, save_suite
+from hqcnbv.experiments.results import Results, RunSeries, write_results_csv
+from hqcnbv.experiments.runner import (
+    SweepSummary,
+    execute_task,
+    open_executor,
+    run_sweep,
+    strip_timing,
+)
+from hqcnbv.experiments.tasks import (
+    Arm,
+    Experiment,
+    SuiteConfig,
+    TaskSpec,
+    build_tasks,
+    config_hash,
+    default_experiments,
+    default_suite,
+    quick_suite,
+    seed_sequence,
+)
+
+__all__ = [
+    "Arm",
+    "Check",
+    "ClaimResult",
+    "Experiment",
+    "ReportSummary",
+    "Results",
+    "RunSeries",
+    "SuiteConfig",
+    "SweepSummary",
+    "TaskSpec",
+    "build_report",
+    "build_tasks",
+    "config_hash",
+    "default_experiments",
+    "default_suite",
+    "evaluate_claims",
+    "execute_task",
+    "load_suite",
+    "open_executor",
+    "quick_suite",
+    "run_sweep",
+    "save_suite",
+    "seed_sequence",
+    "strip_timing",
+    "verdict",
+    "write_results_csv",
+]

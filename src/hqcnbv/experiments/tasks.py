@@ -1,0 +1,498 @@
+"""The experiments of the paper's section 6 as data: arms, experiments, the suite and its tasks.
+
+An *experiment* is a set of *arms* (a labelled planner with options) run on a set of scenes;
+a *task* is one run: scene x planner x options x seed. Tasks shared by several experiments
+(e.g. HQC-NBV with the full ansatz and the complete Hamiltonian on S1 appears in E1, E2, E4
+and E5) are run once: a task is identified by the hash of its full configuration.
+
+Seeds are derived with :class:`numpy.random.SeedSequence` as
+``SeedSequence(entropy=master_seed, spawn_key=(seed_index,))``: a run's seed depends only on
+the master seed and its seed index, never on which other runs exist, and every arm sees the
+same seeds (common random numbers across planners).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from hqcnbv.errors import ConfigError, HqcnbvError
+
+__all__ = [
+    "Arm",
+    "Experiment",
+    "SuiteConfig",
+    "TaskSpec",
+    "EXPERIMENT_IDS",
+    "BOUND_PLANNER",
+    "default_experiments",
+    "stand_in_experiments",
+    "default_suite",
+    "quick_suite",
+    "build_tasks",
+    "config_hash",
+    "canonical_json",
+    "seed_sequence",
+    "resolve_options",
+]
+
+#: The experiment identifiers of the default table, in order.
+EXPERIMENT_IDS: tuple[str, ...] = ("E1", "E2", "E3", "E4", "E5", "E6", "T")
+
+#: Pseudo-planner name of the offline oracle bound (not an online planner).
+BOUND_PLANNER = "oracle"
+
+#: Experiment kinds: coverage curves, optimiser convergence, sample panels, timing.
+KINDS = ("coverage", "convergence", "samples", "timing")
+
+
+def canonical_json(obj: Any) -> str:
+    """Canonical JSON: sorted keys, no whitespace, strict (no NaN)."""
+    from hqcnbv.loop import jsonable
+
+    return json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def config_hash(config: Mapping[str, Any]) -> str:
+    """SHA-256 (first 16 hex digits) of the canonical JSON of a run configuration."""
+    return hashlib.sha256(canonical_json(config).encode("utf-8")).hexdigest()[:16]
+
+
+def seed_sequence(master_seed: int, seed_index: int) -> np.random.SeedSequence:
+    """The seed of run ``seed_index``: ``SeedSequence(entropy=master_seed, spawn_key=(i,))``."""
+    return np.random.SeedSequence(entropy=master_seed, spawn_key=(seed_index,))
+
+
+def _check_label(label: str, what: str) -> None:
+    if not label or any(ch.isspace() or ch in ":;," for ch in label):
+        raise ConfigError(f"must be non-empty without spaces, ':', ';' or ',', got {label!r}",
+                          field=what)
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One curve of an experiment: a labelled planner with options.
+
+    Parameters
+    ----------
+    label : str
+        Short label used in figures, tables and claims (e.g. ``"FA"``, ``"RH-NBV"``).
+    planner : str
+        Registered planner name, or ``"oracle"`` for the offline bound.
+    options : Mapping
+        Planner options (merged over the suite's per-planner defaults).
+    """
+
+    label: str
+    planner: str
+    options: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        _check_label(self.label, "arm.label")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"label": self.label, "planner": self.planner, "options": dict(self.options)}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Arm:
+        return cls(str(d["label"]), str(d["planner"]), dict(d.get("options") or {}))
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One experiment: arms x scenes x seeds.
+
+    Parameters
+    ----------
+    id : str
+        ``"E1"`` ... ``"E6"``, ``"T"`` (timing) or any label.
+    title : str
+        What it shows.
+    figure : str
+        The paper's figure it reproduces (e.g. ``"Fig. 2"``; ``""`` beyond the paper).
+    scenes : tuple of str
+        Scene names.
+    arms : tuple of Arm
+        The compared arms.
+    kind : str
+        ``"coverage"``, ``"convergence"``, ``"samples"`` or ``"timing"``.
+    seeds : int, optional
+        Number of seeds (default: the suite's).
+    max_views : int, optional
+        View budget for every scene (default: the suite's per-scene budget).
+    """
+
+    id: str
+    title: str
+    figure: str
+    scenes: tuple[str, ...]
+    arms: tuple[Arm, ...]
+    kind: str = "coverage"
+    seeds: int | None = None
+    max_views: int | None = None
+
+    def __post_init__(self) -> None:
+        _check_label(self.id, "experiment.id")
+        if self.kind not in KINDS:
+            raise ConfigError(f"must be one of {', '.join(KINDS)}, got {self.kind!r}",
+                              field=f"{self.id}.kind")
+        labels = [a.label for a in self.arms]
+        if len(set(labels)) != len(labels):
+            raise ConfigError(f"duplicate arm labels {labels}", field=f"{self.id}.arms")
+
+    def arm(self, label: str) -> Arm:
+        """The arm labelled ``label``."""
+        for a in self.arms:
+            if a.label == label:
+                return a
+        raise KeyError(label)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"id": self.id, "title": self.title, "figure": self.figure,
+                "scenes": list(self.scenes), "arms": [a.to_dict() for a in self.arms],
+                "kind": self.kind, "seeds": self.seeds, "max_views": self.max_views}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Experiment:
+        return cls(str(d["id"]), str(d.get("title", "")), str(d.get("figure", "")),
+                   tuple(d["scenes"]), tuple(Arm.from_dict(a) for a in d["arms"]),
+                   str(d.get("kind", "coverage")), d.get("seeds"), d.get("max_views"))
+
+
+def _hqc(**options: Any) -> dict[str, Any]:
+    return dict(options)
+
+
+def default_experiments() -> tuple[Experiment, ...]:
+    """The paper's section-6 experiments plus the extensions (greedy, oracle, exact, timing).
+
+    - E1 entanglement ablation (Fig. 2): ansatz FA / NE / IG / EG, Hamiltonian CH, S1, S2.
+    - E2 coherence ablation (Fig. 3): Hamiltonian CH / NC / SQX, ansatz FA, S1, S2.
+    - E3 convergence (Fig. 4 left): the cost traces of E2's runs (same tasks).
+    - E4 scaling (Fig. 4 right): HQC-NBV on S1-S4, with the oracle bound.
+    - E5 comparison (Figs. 6, 7): HQC-NBV vs RH-NBV vs frontier on S1-S4, plus greedy, the
+      oracle bound and HQC-NBV with the ``exact`` optimiser as the control.
+    - E6 sample views (Fig. 5): panels of HQC-NBV's first seed on S1-S3.
+    - T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer).
+    """
+    hqc = _hqc(ansatz="FA", hamiltonian="CH")
+    main = Arm("HQC-NBV", "hqc", hqc)
+    oracle = Arm("oracle", BOUND_PLANNER, {})
+    return (
+        Experiment("E1", "Entanglement ablation: coverage against views", "Fig. 2",
+                   ("S1", "S2"),
+                   tuple(Arm(a, "hqc", _hqc(ansatz=a, hamiltonian="CH"))
+                         for a in ("FA", "NE", "IG", "EG"))),
+        Experiment("E2", "Coherence ablation: coverage against views", "Fig. 3", ("S1", "S2"),
+                   tuple(Arm(h, "hqc", _hqc(ansatz="FA", hamiltonian=h))
+                         for h in ("CH", "NC", "SQX"))),
+        Experiment("E3", "Convergence of one optimisation: normalised gap against iteration",
+                   "Fig. 4 (left)", ("S1", "S2"),
+                   tuple(Arm(h, "hqc", _hqc(ansatz="FA", hamiltonian=h))
+                         for h in ("CH", "NC", "SQX")), kind="convergence"),
+        Experiment("E4", "Scaling: HQC-NBV coverage against views on S1-S4", "Fig. 4 (right)",
+                   ("S1", "S2", "S3", "S4"), (main, oracle)),
+        Experiment("E5", "Comparison with classical planners", "Figs. 6, 7",
+                   ("S1", "S2", "S3", "S4"),
+                   (main, Arm("RH-NBV", "rhnbv"), Arm("Frontier", "frontier"),
+                    Arm("Greedy", "greedy"),
+                    Arm("HQC-exact", "hqc", _hqc(ansatz="FA", hamiltonian="CH",
+                                                 optimizer="exact")),
+                    oracle)),
+        Experiment("E6", "Sample views planned by HQC-NBV", "Fig. 5", ("S1", "S2", "S3"),
+                   (main,), kind="samples"),
+        Experiment("T", "Planning time per view by engine", "", ("S1",),
+                   tuple(Arm(e, "hqc", _hqc(ansatz="FA", hamiltonian="CH", engine=e))
+                         for e in ("statevector", "qiskit", "aer")),
+                   kind="timing", seeds=2, max_views=10),
+    )
+
+
+def stand_in_experiments(planner: str = "random",
+                         experiments: Sequence[Experiment] | None = None
+                         ) -> tuple[Experiment, ...]:
+    """The experiment table with every arm replaced by a stand-in planner (tests, smoke runs).
+
+    Ids, labels, kinds and scenes are kept, so the claims, figures and report are exercised
+    end to end; arm ``i`` of an experiment gets ``{"max_step": 1.0 + 0.75 * (i % 4),
+    "tries": 20 + i}`` (options of the ``random`` planner) so that arms differ. Oracle arms
+    are dropped.
+    """
+    out = []
+    for e in experiments if experiments is not None else default_experiments():
+        arms = tuple(Arm(a.label, planner, {"max_step": 1.0 + 0.75 * (i % 4), "tries": 20 + i})
+                     for i, a in enumerate(a for a in e.arms if a.planner != BOUND_PLANNER))
+        out.append(replace(e, arms=arms))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class SuiteConfig:
+    """Everything that defines a reproduction sweep.
+
+    Parameters
+    ----------
+    experiments : tuple of Experiment
+        The experiment table.
+    seeds : int
+        Seeds per arm and scene (an experiment may use fewer).
+    master_seed : int
+        Entropy of every run's :class:`~numpy.random.SeedSequence`.
+    max_views : Mapping of str to int
+        View budget per scene (the start view counts); ``"*"`` is the fallback.
+    coverage_target : float
+        The loop's coverage target; 1.0 runs to the budget so that curves extend.
+    stall_views : int, optional
+        The loop stops after this many views without new cells (``None``: never).
+    resolution : float, optional
+        Override every scene's grid resolution [units/cell] (``None``: the scene's own).
+    planner_defaults : Mapping of str to Mapping
+        Options applied to every arm of a planner before the arm's own options.
+    oracle_levels : tuple of float
+        Coverage levels of the oracle bound.
+    stop_level : float
+        Path length and efficiency are measured at the first view reaching this coverage
+        (or the run's last view if it never does).
+    sample_views : tuple of tuple of int
+        E6: groups of consecutive views to draw.
+    quick : bool
+        Whether this is the small CI configuration.
+    only : tuple of str
+        Experiment ids selected (empty: all).
+    """
+
+    experiments: tuple[Experiment, ...]
+    seeds: int = 10
+    master_seed: int = 2025
+    max_views: Mapping[str, int] = field(
+        default_factory=lambda: {"S1": 40, "S2": 40, "S3": 40, "S4": 80, "*": 40})
+    coverage_target: float = 1.0
+    stall_views: int | None = 10
+    resolution: float | None = None
+    planner_defaults: Mapping[str, Mapping[str, Any]] = field(
+        default_factory=lambda: {"hqc": {"engine": "statevector"}})
+    oracle_levels: tuple[float, ...] = (0.9, 0.95)
+    stop_level: float = 0.95
+    sample_views: tuple[tuple[int, ...], ...] = ((2, 3, 4), (6, 7, 8))
+    quick: bool = False
+    only: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if isinstance(self.seeds, bool) or not isinstance(self.seeds, int) or self.seeds < 1:
+            raise ConfigError(f"must be a positive integer, got {self.seeds!r}", field="seeds")
+        if isinstance(self.master_seed, bool) or not isinstance(self.master_seed, int) \
+                or self.master_seed < 0:
+            raise ConfigError(f"must be a non-negative integer, got {self.master_seed!r}",
+                              field="master_seed")
+        if not 0.0 < self.coverage_target <= 1.0:
+            raise ConfigError(f"must be in (0, 1], got {self.coverage_target!r}",
+                              field="coverage_target")
+        known = {e.id for e in self.experiments}
+        unknown = [o for o in self.only if o not in known]
+        if unknown:
+            raise ConfigError(f"unknown experiment(s) {', '.join(unknown)} "
+                              f"(known: {', '.join(e.id for e in self.experiments)})",
+                              source="--only")
+
+    def views_for(self, scene: str, experiment: Experiment | None = None) -> int:
+        """The view budget of ``scene`` (an experiment's own budget wins)."""
+        if experiment is not None and experiment.max_views is not None:
+            return experiment.max_views
+        mv = dict(self.max_views)
+        return int(mv.get(scene, mv.get("*", 40)))
+
+    def selected(self) -> tuple[Experiment, ...]:
+        """The experiments selected by ``only``."""
+        return tuple(e for e in self.experiments if not self.only or e.id in self.only)
+
+    def experiment(self, exp_id: str) -> Experiment | None:
+        """The experiment ``exp_id`` if it is selected."""
+        for e in self.selected():
+            if e.id == exp_id:
+                return e
+        return None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "experiments": [e.to_dict() for e in self.experiments],
+            "seeds": self.seeds, "master_seed": self.master_seed,
+            "max_views": dict(self.max_views), "coverage_target": self.coverage_target,
+            "stall_views": self.stall_views, "resolution": self.resolution,
+            "planner_defaults": {k: dict(v) for k, v in self.planner_defaults.items()},
+            "oracle_levels": list(self.oracle_levels), "stop_level": self.stop_level,
+            "sample_views": [list(g) for g in self.sample_views],
+            "quick": self.quick, "only": list(self.only),
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> SuiteConfig:
+        try:
+            return cls(
+                experiments=tuple(Experiment.from_dict(e) for e in d["experiments"]),
+                seeds=int(d["seeds"]), master_seed=int(d["master_seed"]),
+                max_views={str(k): int(v) for k, v in d["max_views"].items()},
+                coverage_target=float(d["coverage_target"]),
+                stall_views=d.get("stall_views"), resolution=d.get("resolution"),
+                planner_defaults={k: dict(v) for k, v in d.get("planner_defaults", {}).items()},
+                oracle_levels=tuple(float(x) for x in d.get("oracle_levels", (0.9, 0.95))),
+                stop_level=float(d.get("stop_level", 0.95)),
+                sample_views=tuple(tuple(int(v) for v in g) for g in d.get("sample_views", ())),
+                quick=bool(d.get("quick", False)), only=tuple(d.get("only", ())),
+            )
+        except HqcnbvError:
+            raise
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(f"malformed suite description ({exc!r})", source="suite.json") \
+                from None
+
+
+def default_suite(*, seeds: int = 10, master_seed: int = 2025,
+                  only: Sequence[str] = ()) -> SuiteConfig:
+    """The full reproduction: every experiment, ``seeds`` seeds, 40 views (80 on S4)."""
+    return SuiteConfig(default_experiments(), seeds=seeds, master_seed=master_seed,
+                       only=tuple(only))
+
+
+def quick_suite(*, seeds: int = 2, master_seed: int = 2025,
+                only: Sequence[str] = ()) -> SuiteConfig:
+    """A small configuration for CI that still exercises every experiment and figure.
+
+    Two seeds, 6 views (8 on S4), scenes at 0.5 units/cell, 10 optimiser iterations and 64
+    shots for ``hqc``; timing with one seed and 3 views; no oracle bound (its MILP takes tens
+    of seconds per scene even on a coarse lattice).
+    """
+    exps = []
+    for e in default_experiments():
+        if e.kind == "timing":
+            e = replace(e, seeds=1, max_views=3)
+        # the oracle's MILP takes tens of seconds per scene even on a coarse lattice: not CI
+        e = replace(e, arms=tuple(a for a in e.arms if a.planner != BOUND_PLANNER))
+        exps.append(e)
+    return SuiteConfig(
+        tuple(exps), seeds=seeds, master_seed=master_seed,
+        max_views={"S1": 6, "S2": 6, "S3": 6, "S4": 8, "*": 6},
+        resolution=0.5,
+        planner_defaults={"hqc": {"engine": "statevector", "iterations": 10, "shots": 64}},
+        sample_views=((2, 3), (4, 5)), quick=True, only=tuple(only),
+    )
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """One run of the sweep.
+
+    Attributes
+    ----------
+    id : str
+        Hash of ``config`` (the run file is ``runs/<id>.json``).
+    config : Mapping
+        The full run configuration (JSON): kind (``"episode"`` or ``"bound"``), scene,
+        scene hash, resolution, planner, resolved options, seed (entropy and spawn key),
+        seed index, coverage target, view budget, stall views (episode) or levels (bound).
+    memberships : tuple of (str, str)
+        ``(experiment id, arm label)`` pairs using this run.
+    """
+
+    id: str
+    config: Mapping[str, Any]
+    memberships: tuple[tuple[str, str], ...]
+
+    @property
+    def scene(self) -> str:
+        return str(self.config["scene"])
+
+    @property
+    def planner(self) -> str:
+        return str(self.config["planner"])
+
+    @property
+    def seed_index(self) -> int:
+        return int(self.config.get("seed_index", 0))
+
+    @property
+    def cost(self) -> float:
+        """Rough relative cost used to schedule expensive tasks first."""
+        weight = 20.0 if self.planner == "hqc" else (5.0 if self.planner == BOUND_PLANNER else 1.0)
+        return weight * float(self.config.get("max_views", 10))
+
+
+def resolve_options(planner: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    """Every option of ``planner`` (defaults filled in), so that the run hash covers them.
+
+    If the planner is not registered (yet) or rejects the options, the given options are
+    returned unchanged; the run then fails cleanly and is recorded with the error.
+    """
+    if planner == BOUND_PLANNER:
+        return dict(options)
+    from hqcnbv.planners import make_planner
+
+    try:
+        opts = make_planner(planner, dict(options)).options
+    except HqcnbvError:
+        return dict(options)
+    from hqcnbv.loop import jsonable
+
+    resolved = opts.to_dict() if hasattr(opts, "to_dict") else dict(options)
+    return dict(jsonable(resolved))
+
+
+def _scene_hash(name: str, resolution: float | None, cache: dict[tuple[str, float | None], str]
+                ) -> str | None:
+    key = (name, resolution)
+    if key not in cache:
+        from hqcnbv.world import load_scene
+
+        try:
+            cache[key] = load_scene(name, resolution=resolution).geometry_hash
+        except HqcnbvError:
+            cache[key] = ""
+    return cache[key] or None
+
+
+def build_tasks(suite: SuiteConfig) -> list[TaskSpec]:
+    """Every run of the selected experiments, deduplicated by configuration hash.
+
+    The order is deterministic: experiment table order, then scene, arm and seed.
+    """
+    by_id: dict[str, tuple[dict[str, Any], list[tuple[str, str]]]] = {}
+    resolved: dict[str, dict[str, Any]] = {}
+    scene_hashes: dict[tuple[str, float | None], str] = {}
+    for exp in suite.selected():
+        n_seeds = exp.seeds if exp.seeds is not None else suite.seeds
+        n_seeds = min(n_seeds, suite.seeds)
+        for scene in exp.scenes:
+            for arm in exp.arms:
+                merged = {**dict(suite.planner_defaults.get(arm.planner, {})), **arm.options}
+                key = f"{arm.planner}|{canonical_json(merged)}"
+                if key not in resolved:
+                    resolved[key] = resolve_options(arm.planner, merged)
+                base: dict[str, Any] = {
+                    "scene": scene,
+                    "scene_hash": _scene_hash(scene, suite.resolution, scene_hashes),
+                    "resolution": suite.resolution,
+                    "planner": arm.planner,
+                    "options": resolved[key],
+                }
+                if arm.planner == BOUND_PLANNER:
+                    seeds: Iterable[int] = (0,)
+                    base.update(kind="bound", levels=list(suite.oracle_levels))
+                else:
+                    seeds = range(n_seeds)
+                    base.update(kind="episode", coverage_target=suite.coverage_target,
+                                max_views=suite.views_for(scene, exp),
+                                stall_views=suite.stall_views)
+                for i in seeds:
+                    cfg = dict(base, seed_index=i,
+                               seed={"entropy": suite.master_seed, "spawn_key": [i]})
+                    tid = config_hash(cfg)
+                    if tid not in by_id:
+                        by_id[tid] = (cfg, [])
+                    member = (exp.id, arm.label)
+                    if member not in by_id[tid][1]:
+                        by_id[tid][1].append(member)
+    return [TaskSpec(tid, cfg, tuple(members)) for tid, (cfg, members) in by_id.items()]

@@ -1,0 +1,264 @@
+"""The ``greedy`` planner: the classical next-best view on the robot's map.
+
+Every view, candidate viewpoints are sampled in reachable known free space: ``n_candidates``
+random reachable traversable cells (drawn with the planner's generator), the reachable goal
+of every frontier (as the ``frontier`` planner computes it) and the current position, each
+with ``n_headings`` evenly spaced headings. Each candidate is scored by its gain (the number
+of unknown cells its camera would see, :func:`hqcnbv.planners.gain.view_gain`, counted as an
+area ``cells * resolution**2`` [units^2]) against the shortest-path distance ``d`` [units]
+through known free space:
+
+- ``utility="difference"`` (default): ``gain - distance_weight * d``;
+- ``utility="exponential"``: ``gain * exp(-distance_weight * d)`` (Gonzalez-Banos and
+  Latombe 2002; the form RH-NBV uses).
+
+The robot goes to the best candidate along the smoothed shortest path. The planner finishes
+(``done``) when no candidate has a positive gain. A viewpoint whose view left the map
+unchanged is never proposed again (option ``tabu``; see :class:`GreedyOptions`).
+
+The gains of all headings at one position come from one visibility computation: occlusion
+does not depend on the heading, so the cells visible with field of view ``fov`` at heading
+``theta`` are the cells visible with a full circle that pass the camera's own wedge test
+(:func:`heading_gains`, equal to :func:`~hqcnbv.planners.gain.view_gain` for each heading).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqcnbv.errors import ConfigError
+from hqcnbv.planners.base import (
+    Observation,
+    OptionsMixin,
+    PlanningContext,
+    Proposal,
+    check_positive,
+    register_planner,
+)
+from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
+from hqcnbv.planners.gain import visible_unknown
+from hqcnbv.planners.paths import reachable_distances, shortest_path
+from hqcnbv.sensor.camera import Camera
+from hqcnbv.world.grid import OCCUPIED, UNKNOWN, cell_of
+from hqcnbv.world.pose import Pose
+
+__all__ = ["GreedyPlanner", "GreedyOptions", "heading_gains", "even_headings"]
+
+_UTILITIES = ("difference", "exponential")
+
+
+def even_headings(n: int) -> NDArray[np.float64]:
+    """``n`` evenly spaced headings ``2*pi*k/n`` wrapped into ``[-pi, pi)`` [rad]."""
+    th = 2.0 * np.pi * np.arange(n) / n
+    return np.asarray((th + np.pi) % (2.0 * np.pi) - np.pi, dtype=np.float64)
+
+
+def heading_gains(m: NDArray[np.int8], x: float, y: float,
+                  headings: Sequence[float] | NDArray[np.float64],
+                  camera: Camera, resolution: float, *,
+                  blocking: NDArray[np.bool_] | None = None) -> NDArray[np.int64]:
+    """:func:`~hqcnbv.planners.gain.view_gain` at ``(x, y)`` for several headings at once.
+
+    Parameters
+    ----------
+    m : ndarray of int8
+        The robot's map.
+    x, y : float
+        Camera position [units].
+    headings : sequence of float
+        Headings [rad].
+    camera : Camera
+        The camera (its ``fov`` and ``range``).
+    resolution : float
+        Cell size [units/cell].
+    blocking : ndarray of bool, optional
+        ``m == OCCUPIED`` precomputed.
+
+    Returns
+    -------
+    ndarray of int64
+        Number of unknown cells visible per heading.
+    """
+    full = Camera(fov=2.0 * math.pi, range=camera.range)
+    rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution, blocking=blocking)
+    th = np.asarray(headings, dtype=np.float64)
+    if camera.fov >= 2.0 * math.pi - 1e-12 or rows.size == 0:
+        return np.full(th.size, rows.size, dtype=np.int64)
+    dx = (cols + 0.5) * resolution - x
+    dy = (rows + 0.5) * resolution - y
+    at_camera = dx * dx + dy * dy < 1e-18
+    base = np.arctan2(dy, dx)
+    # the wedge test of hqcnbv.sensor.camera.candidate_cells, heading by heading
+    ang = base[None, :] - th[:, None]
+    ang = (ang + math.pi) % (2.0 * math.pi) - math.pi
+    inside = (np.abs(ang) <= camera.fov / 2.0 + 1e-12) | at_camera[None, :]
+    return np.asarray(inside.sum(axis=1), dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class GreedyOptions(OptionsMixin):
+    """Options of the ``greedy`` planner.
+
+    Parameters
+    ----------
+    n_candidates : int
+        Random reachable positions sampled per view (besides the frontier goals and the
+        current position).
+    n_headings : int
+        Headings tried at every position, evenly spaced from 0.
+    frontier_candidates : bool
+        Also try the reachable goal of every frontier.
+    distance_weight : float
+        ``lambda``: [units^2 of gain per unit of path] for ``difference``, [1/units] for
+        ``exponential``.
+    utility : str
+        ``"difference"`` or ``"exponential"`` (see the module notes).
+    max_distance : float, optional
+        Ignore positions further than this along the path [units]; ``None``: no limit.
+    min_frontier_size : float
+        Frontiers shorter than this [units] give no candidate (as the ``frontier`` planner).
+    snap_distance : float, optional
+        Largest distance from a frontier cell to its goal [units]; ``None``: the motion
+        radius plus two cells.
+    tabu : bool
+        Never propose again a viewpoint (cell of the position, heading) whose view left the
+        map unchanged. The gain model is optimistic (unknown cells do not occlude), so a
+        viewpoint can keep a positive predicted gain that no view realises; without this the
+        planner would propose it forever.
+    """
+
+    n_candidates: int = 48
+    n_headings: int = 16
+    frontier_candidates: bool = True
+    distance_weight: float = 0.5
+    utility: str = "difference"
+    max_distance: float | None = None
+    min_frontier_size: float = 0.75
+    snap_distance: float | None = None
+    tabu: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("n_candidates", "n_headings"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int):
+                raise ConfigError(f"must be an integer, got {v!r}", field=name)
+        check_positive(self.n_candidates, "n_candidates", allow_zero=True)
+        check_positive(self.n_headings, "n_headings")
+        check_positive(self.distance_weight, "distance_weight", allow_zero=True)
+        check_positive(self.min_frontier_size, "min_frontier_size", allow_zero=True)
+        if self.max_distance is not None:
+            check_positive(self.max_distance, "max_distance")
+        if self.snap_distance is not None:
+            check_positive(self.snap_distance, "snap_distance", allow_zero=True)
+        if self.utility not in _UTILITIES:
+            raise ConfigError(f"must be one of {', '.join(_UTILITIES)}, got {self.utility!r}",
+                              field="utility")
+
+
+@register_planner("greedy")
+class GreedyPlanner:
+    """Classical next-best view: the best sampled viewpoint by gain against path distance."""
+
+    name = "greedy"
+    Options = GreedyOptions
+
+    def __init__(self, options: GreedyOptions | None = None):
+        self.options = options or GreedyOptions()
+        self._rng = np.random.default_rng(0)
+        self._context: PlanningContext | None = None
+        self._tabu: set[tuple[int, int, int]] = set()
+        self._last: tuple[int, int, int] | None = None
+        self._last_known = -1
+
+    def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
+        self._context = context
+        self._rng = np.random.default_rng(rng)
+        self._tabu = set()
+        self._last = None
+        self._last_known = -1
+
+    @property
+    def tabu(self) -> frozenset[tuple[int, int, int]]:
+        """Viewpoints never proposed again: ``(row, col, heading index)``."""
+        return frozenset(self._tabu)
+
+    def plan(self, obs: Observation) -> Proposal:
+        o, ctx = self.options, obs.context
+        m, res, motion = obs.map, ctx.resolution, ctx.motion
+        here = (obs.pose.x, obs.pose.y)
+        known = int(np.count_nonzero(m != UNKNOWN))
+        if o.tabu and self._last is not None and known <= self._last_known:
+            self._tabu.add(self._last)
+        self._last = None
+        self._last_known = known
+        field = reachable_distances(m, here, motion)
+        reach = field.reachable
+        if o.max_distance is not None:
+            reach = reach & (field.distance <= o.max_distance + 1e-9)
+        n_cols = m.shape[1]
+        flat = np.flatnonzero(reach.ravel())
+        # candidate positions: (x, y, path distance, goal cell or None for "stay")
+        cands: list[tuple[float, float, float, tuple[int, int] | None, str]] = [
+            (here[0], here[1], 0.0, None, "current")]
+        n_frontier = 0
+        if o.frontier_candidates:
+            snap = (motion.radius + 2.0 * res) if o.snap_distance is None else o.snap_distance
+            frontiers = find_frontiers(m, res, min_size=o.min_frontier_size)
+            for a in frontier_approaches(frontiers, field, m, snap_distance=snap):
+                if a is None or not reach[a.goal]:
+                    continue
+                cands.append((a.point[0], a.point[1], a.distance, a.goal, "frontier"))
+                n_frontier += 1
+        n_random = min(o.n_candidates, int(flat.size))
+        if n_random:
+            pick = self._rng.choice(flat.size, size=n_random, replace=False)
+            for f in np.sort(flat[pick]):
+                r, c = divmod(int(f), n_cols)
+                cx, cy = field.centre(r, c)
+                cands.append((cx, cy, float(field.distance[r, c]), (r, c), "random"))
+        headings = even_headings(o.n_headings)
+        blocking = m == OCCUPIED
+        best: tuple[float, int, int, int] | None = None  # utility, cand, heading, gain
+        n_scored = 0
+        for i, (x, y, d, _, _) in enumerate(cands):
+            gains = heading_gains(m, x, y, headings, ctx.camera, res, blocking=blocking)
+            n_scored += gains.size
+            if self._tabu:
+                r, c = cell_of(x, y, res)
+                for k in range(gains.size):
+                    if (r, c, k) in self._tabu:
+                        gains[k] = 0
+            area = gains.astype(np.float64) * res * res
+            if o.utility == "difference":
+                util = area - o.distance_weight * d
+            else:
+                util = area * math.exp(-o.distance_weight * d)
+            util = np.where(gains > 0, util, -np.inf)
+            k = int(np.argmax(util))
+            if gains[k] > 0 and (best is None or util[k] > best[0]):
+                best = (float(util[k]), i, k, int(gains[k]))
+        diag: dict[str, object] = {
+            "n_candidates": n_scored,
+            "n_tabu": len(self._tabu),
+            "n_positions": len(cands),
+            "n_frontier_positions": n_frontier,
+            "n_reachable_cells": int(flat.size),
+        }
+        if best is None:
+            diag["reason"] = "no candidate has positive gain"
+            return Proposal(obs.pose, done=True, diagnostics=diag)
+        best_util, i, k, gain = best
+        x, y, d, goal, kind = cands[i]
+        theta = float(headings[k])
+        self._last = (*cell_of(x, y, res), k)
+        via: tuple[tuple[float, float], ...] = ()
+        if goal is not None:
+            path = shortest_path(m, field, goal[0], goal[1], motion)
+            via = tuple(path[1:-1])
+        diag.update({"gain": gain, "utility": best_util, "path_distance": d, "kind": kind})
+        return Proposal(Pose(x, y, theta), via=via, diagnostics=diag)

@@ -1,0 +1,174 @@
+"""End-to-end tests of ``hqcnbv reproduce`` and ``hqcnbv report``."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from hqcnbv.cli import report as report_cli
+from hqcnbv.cli import reproduce as reproduce_cli
+from hqcnbv.errors import HqcnbvError
+from hqcnbv.experiments import tasks as tasks_mod
+from hqcnbv.experiments.claims import VERDICTS
+from hqcnbv.planners import base as planner_base
+from hqcnbv.planners.base import Proposal
+from hqcnbv.planners.random import RandomPlanner
+
+
+class _TracePlanner(RandomPlanner):
+    """``random`` plus synthetic optimiser diagnostics (cost trace, final and ground energy)."""
+
+    name = "test-traces"
+
+    def plan(self, obs):  # type: ignore[no-untyped-def]
+        p = super().plan(obs)
+        n, e0 = 30, -5.0
+        rate = 0.05 * self.options.max_step
+        trace = e0 + 4.0 * np.exp(-rate * np.arange(n)) + 0.05 * self._rng.standard_normal(n)
+        diag = {**p.diagnostics, "cost_trace": trace.tolist(), "final_energy": float(trace[-1]),
+                "ground_energy": e0, "evaluations": 2 * n}
+        return Proposal(p.pose, p.via, p.done, diag)
+
+
+def _cli(*argv: str) -> int:
+    parser = argparse.ArgumentParser(prog="hqcnbv")
+    sub = parser.add_subparsers()
+    reproduce_cli.register(sub)
+    report_cli.register(sub)
+    args = parser.parse_args(list(argv))
+    return int(args.func(args))
+
+
+@pytest.fixture
+def stand_in(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The default table with every arm on the test-traces planner (in-process only)."""
+    monkeypatch.setitem(planner_base._REGISTRY, "test-traces", _TracePlanner)
+    table = tasks_mod.stand_in_experiments("test-traces", tasks_mod.default_experiments())
+    monkeypatch.setattr(tasks_mod, "default_experiments", lambda: table)
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _per_run(rows: list[dict[str, str]], member: str, scene: str) -> dict[str, list[dict]]:
+    out: dict[str, list[dict[str, Any]]] = {}
+    for r in rows:
+        if r["kind"] == "episode" and r["status"] == "ok" and r["scene"] == scene \
+                and member in r["memberships"].split():
+            out.setdefault(r["run_id"], []).append(r)
+    for v in out.values():
+        v.sort(key=lambda r: int(r["view"]))
+    return out
+
+
+def test_quick_sweep_end_to_end(tmp_path: Path, stand_in: None, capsys) -> None:
+    out = tmp_path / "q"
+    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", "1",
+                "--no-progress") == 0
+    for name in ("fig2_entanglement.png", "fig3_coherence.png", "fig4_convergence.png",
+                 "fig4_scaling.png", "fig6_comparison.png", "fig7_metrics.png",
+                 "fig5_samples_S1.png", "fig5_samples_S2.png", "fig5_samples_S3.png"):
+        assert (out / name).stat().st_size > 1000, name
+    text = (out / "REPORT.md").read_text()
+    for needle in ("CPUs", "Packages:", "master seed 2025", "Wall time:", "## Claims",
+                   "### Verdict rules", "## Planning time per view", "SeedSequence"):
+        assert needle in text, needle
+    claims = json.loads((out / "claims.json").read_text())["claims"]
+    assert [c["number"] for c in claims] == list(range(1, 12))
+    assert all(c["verdict"] in VERDICTS for c in claims)
+    for c in claims:
+        assert f"| {c['number']} | {c['figure']} |" in text and f"**{c['verdict']}**" in text
+
+    # recompute numbers from results.csv alone and compare with the report's
+    rows = _rows(out / "results.csv")
+    views = {rid: [float(r["coverage"]) for r in rs]
+             for rid, rs in _per_run(rows, "E5:HQC-NBV", "S1").items()}
+    cov16 = [cv[min(16, len(cv)) - 1] for cv in views.values()]
+    c6 = claims[5]["values"]["HQC-NBV"]
+    assert c6["n"] == 2 and c6["mean"] == pytest.approx(float(np.mean(cov16)), abs=1e-12)
+    assert f"HQC-NBV {100 * np.mean(cov16):.1f} ± {100 * np.std(cov16, ddof=1):.1f} %" \
+        in claims[5]["ours"]
+    assert claims[5]["ours"].replace("|", "\\|") in text
+
+    def views_to_90(member: str, scene: str) -> list[int]:
+        out_ = []
+        for rs in _per_run(rows, member, scene).values():
+            hit = [int(r["view"]) for r in rs if float(r["coverage"]) >= 0.9 - 1e-12]
+            out_.append(hit[0] if hit else int(rs[0]["max_views"]))
+        return out_
+
+    fa, ne = views_to_90("E1:FA", "S1"), views_to_90("E1:NE", "S1")
+    extra = 100 * (np.mean(ne) / np.mean(fa) - 1)
+    assert claims[0]["values"]["S1"]["extra_pct"] == pytest.approx(extra, abs=1e-9)
+
+    gaps = []
+    for rs in _per_run(rows, "E3:CH", "S2").values():
+        g = [float(r["final_gap"]) for r in rs if r["final_gap"]]
+        gaps.append(np.mean(g))
+    assert len(gaps) == 2
+    assert claims[3]["values"]["S2"]["final_gap"]["CH"]["mean"] == pytest.approx(np.mean(gaps))
+    assert claims[3]["verdict"] != "no data"
+
+    # the report step alone rebuilds the same numbers; a rerun recomputes nothing
+    before = (out / "results.csv").read_text()
+    assert _cli("report", str(out)) == 0
+    assert (out / "results.csv").read_text() == before
+    assert json.loads((out / "claims.json").read_text())["claims"] == claims
+    capsys.readouterr()
+    mtimes = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
+    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", "1", "--no-progress",
+                "--no-report") == 0
+    assert "0 run" in capsys.readouterr().out
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()} == mtimes
+    sessions = json.loads((out / "sweep.json").read_text())["sessions"]
+    assert [s["ran"] for s in sessions] == [len(mtimes), 0]
+
+
+def test_failed_runs_exit_1_and_are_reported(tmp_path: Path, monkeypatch) -> None:
+    table = tuple(
+        tasks_mod.Experiment(e.id, e.title, e.figure, e.scenes[:1],
+                             (*e.arms[:1], tasks_mod.Arm("Ghost", "no-such-planner")), e.kind,
+                             1, 3)
+        for e in tasks_mod.stand_in_experiments() if e.id in ("E1", "E5"))
+    monkeypatch.setattr(tasks_mod, "default_experiments", lambda: table)
+    out = tmp_path / "f"
+    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", "1",
+                "--no-progress") == 1
+    text = (out / "REPORT.md").read_text()
+    assert "no-such-planner" in text and "UnknownNameError" in text
+
+
+def test_report_needs_a_sweep_directory(tmp_path: Path) -> None:
+    with pytest.raises(HqcnbvError, match="suite.json"):
+        _cli("report", str(tmp_path))
+
+
+def test_only_rejects_unknown_experiment(tmp_path: Path) -> None:
+    with pytest.raises(HqcnbvError, match="E42"):
+        _cli("reproduce", "--quick", "--only", "E42", "--out", str(tmp_path))
+
+
+@pytest.mark.slow
+def test_real_planners_timing_table(tmp_path: Path) -> None:
+    """The real (registered) hqc planner on the quick timing experiment, all three engines."""
+    out = tmp_path / "t"
+    code = _cli("reproduce", "--quick", "--only", "T", "--seeds", "1", "--out", str(out),
+                "--workers", "1", "--no-progress")
+    assert code in (0, 1)
+    recs = [json.loads(p.read_text()) for p in (out / "runs").glob("*.json")]
+    assert len(recs) == 3
+    for r in recs:
+        assert r["status"] in ("ok", "failed")
+        if r["status"] == "failed":
+            assert r["error"]["traceback"]
+        else:
+            assert len(r["episode"]["views"]) == 3
+    assert "## Planning time per view" in (out / "REPORT.md").read_text()
