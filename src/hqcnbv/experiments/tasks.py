@@ -182,7 +182,9 @@ def default_experiments() -> tuple[Experiment, ...]:
     """
     hqc = _hqc(ansatz="FA", hamiltonian="CH")
     main = Arm("HQC-NBV", "hqc", hqc)
-    oracle = Arm("oracle", BOUND_PLANNER, {})
+    # No MILP in the sweep: on S1-S4 HiGHS proves nothing within minutes (see the oracle's
+    # docs); greedy cover (upper) and Lagrangian/counting (lower) bounds are reported.
+    oracle = Arm("oracle", BOUND_PLANNER, {"milp": False})
     return (
         Experiment("E1", "Entanglement ablation: coverage against views", "Fig. 2",
                    ("S1", "S2"),

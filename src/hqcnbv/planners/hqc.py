@@ -58,8 +58,21 @@ DEFAULT_OFFSETS: tuple[float, ...] = (math.pi / 4, -math.pi / 8, math.pi / 8, 0.
 are +-pi/8, the least favoured pi/4; over the four main directions the 16 move directions
 are every ``pi/8``."""
 
+RANKED_STEPS: tuple[float, ...] = (3.0, 6.0, 9.0, 12.0)
+"""Step lengths [units] of the map-ranked decoding (tuned on the tuning scenes, not S1-S4)."""
+
+RANKED_OFFSETS: tuple[float, ...] = (-3 * math.pi / 16, -math.pi / 16, math.pi / 16,
+                                     3 * math.pi / 16)
+"""Offsets [rad] of the map-ranked decoding: 4 directions x 4 offsets = 16 evenly spaced
+move bearings, each main direction covering its own quadrant."""
+
+TUNED_ADAPTIVE_SPSA: dict[str, Any] = {"decay": True, "target_magnitude": 0.3}
+"""Adaptive-SPSA options used when ``optimizer_options`` is not given (tuned on the tuning
+scenes, not S1-S4; see docs/paper-mapping.md)."""
+
 _ANSATZ = ("FA", "NE", "IG", "EG")
 _READOUTS = ("majority", "sign")
+_DECODE_MODES = ("ranked", "tables")
 
 
 def _nested(value: Any, cls: Any, name: str) -> Any:
@@ -105,6 +118,13 @@ class HQCOptions(OptionsMixin):
     decode : DecodeTables
         Step lengths, offsets and headings (defaults :data:`DEFAULT_STEPS`,
         :data:`DEFAULT_OFFSETS`, 16 headings).
+    decode_mode : {"ranked", "tables"}
+        DecodeParameters(q, v_t, M). ``"tables"``: the bits index fixed tables (step,
+        offset, heading), the move optionally clipped (``clip``). ``"ranked"`` (default): the
+        direction and orientation bits decode as with tables; the distance and adjustment
+        bits index the decodable moves of the chosen direction *ranked by their view gain in
+        M* -- the code that ``H_dist + H_adj`` makes cheapest decodes to the best move, the
+        next cheapest to the second best, and so on. Needs ``features.e_mode="candidates"``.
     clip : bool
         Map-aware decoding (the paper's DecodeParameters takes ``M``): shorten a decoded move
         that would leave known-free space to the point the robot can validly reach along it,
@@ -114,7 +134,8 @@ class HQCOptions(OptionsMixin):
         Standard deviation of ``theta_0`` [rad].
     engine_options, optimizer_options : mapping, optional
         Passed to ``make_engine`` / ``make_optimizer`` (``iterations`` comes from
-        ``iterations``).
+        ``iterations``). ``optimizer_options=None`` with ``adaptive-spsa`` uses
+        :data:`TUNED_ADAPTIVE_SPSA`.
     reference_ground : bool
         Record the exact ground energy of ``H`` in the diagnostics.
     """
@@ -131,9 +152,9 @@ class HQCOptions(OptionsMixin):
     readout: str = "majority"
     weights: HamiltonianWeights = field(default_factory=HamiltonianWeights)
     structure: HamiltonianStructure = field(default_factory=HamiltonianStructure)
-    features: FeatureOptions = field(default_factory=FeatureOptions)
-    decode: DecodeTables = field(default_factory=lambda: DecodeTables(
-        steps=DEFAULT_STEPS, offsets=DEFAULT_OFFSETS))
+    features: FeatureOptions = None  # type: ignore[assignment]  # resolved by decode_mode
+    decode: DecodeTables = None  # type: ignore[assignment]  # resolved by decode_mode
+    decode_mode: str = "ranked"
     clip: bool = True
     init_scale: float = 0.1
     engine_options: Mapping[str, Any] | None = None
@@ -144,14 +165,22 @@ class HQCOptions(OptionsMixin):
         object.__setattr__(self, "weights", _nested(self.weights, HamiltonianWeights, "weights"))
         object.__setattr__(self, "structure",
                            _nested(self.structure, HamiltonianStructure, "structure"))
-        object.__setattr__(self, "features", _nested(self.features, FeatureOptions, "features"))
+        ranked = self.decode_mode == "ranked"
+        feats: Any = self.features
+        if feats is None or isinstance(feats, Mapping):  # unspecified keys keep the defaults
+            base_f = {"e_mode": "candidates", "unknown_decay": None} if ranked else {}
+            feats = {**base_f, **dict(feats or {})}
+        object.__setattr__(self, "features", _nested(feats, FeatureOptions, "features"))
         dec: Any = self.decode
         if dec is None or isinstance(dec, Mapping):  # unspecified tables keep the defaults
-            dec = {"steps": DEFAULT_STEPS, "offsets": DEFAULT_OFFSETS, **dict(dec or {})}
+            base = ({"steps": RANKED_STEPS, "offsets": RANKED_OFFSETS} if ranked
+                    else {"steps": DEFAULT_STEPS, "offsets": DEFAULT_OFFSETS})
+            dec = {**base, **dict(dec or {})}
         object.__setattr__(self, "decode", _nested(dec, DecodeTables, "decode"))
         for name, value, allowed in (("ansatz", self.ansatz, _ANSATZ),
                                      ("hamiltonian", self.hamiltonian, VARIANTS),
-                                     ("readout", self.readout, _READOUTS)):
+                                     ("readout", self.readout, _READOUTS),
+                                     ("decode_mode", self.decode_mode, _DECODE_MODES)):
             if value not in allowed:
                 raise ConfigError(f"must be one of {', '.join(allowed)}, got {value!r}",
                                   field=name)
@@ -168,6 +197,9 @@ class HQCOptions(OptionsMixin):
             v = getattr(self, name)
             if v is not None and not isinstance(v, Mapping):
                 raise ConfigError("expected a mapping", field=name)
+        if ranked and self.features.e_mode != "candidates":
+            raise ConfigError("decode_mode 'ranked' needs features.e_mode 'candidates'",
+                              field="decode_mode")
         if self.noise is not None and self.engine != "aer":
             raise ConfigError("a noise model needs engine 'aer'", field="noise")
 
@@ -202,7 +234,8 @@ class HQCPlanner:
         self.tables.step_table(self.layout)
         self.tables.offset_table(self.layout)
         self.tables.heading_table(self.layout)
-        opt_opts = dict(o.optimizer_options or {})
+        opt_opts = dict(o.optimizer_options if o.optimizer_options is not None else
+                        (TUNED_ADAPTIVE_SPSA if o.optimizer == "adaptive-spsa" else {}))
         if o.optimizer != "exact":
             opt_opts.setdefault("iterations", o.iterations)
         self.optimizer: Any = make_optimizer(o.optimizer, opt_opts)
@@ -295,7 +328,10 @@ class HQCPlanner:
         dec = decode(bitstring, obs.pose, layout=self.layout, tables=self.tables)
         target = dec.target
         clipped = False
-        if o.clip:
+        ranked: dict[str, Any] = {}
+        if o.decode_mode == "ranked":
+            target, ranked = self._ranked(f, h, dec)
+        elif o.clip:
             target, clipped = self._clip(obs, target)
         diag.update(
             hamiltonian=pauli_terms(h),
@@ -307,11 +343,53 @@ class HQCPlanner:
             decoded=dec.to_dict(),
             clipped=clipped,
         )
+        if ranked:
+            diag["ranked"] = ranked
         if o.reference_ground:
             from hqcnbv.quantum.optimizers import ground_energy
 
             diag["ground_energy"] = float(ground_energy(h))
         return Proposal(target, diagnostics=diag)
+
+    def move_code_order(self, h: Any) -> list[int]:
+        """Move codes ``a * n_dist + s`` (adjustment value ``a``, distance value ``s``) sorted
+        by their energy under the Z terms of ``H`` on the distance and adjustment qubits
+        (cheapest first; ties by code)."""
+        lay = self.layout
+        n_dist, n_adj = 1 << len(lay.dist), 1 << len(lay.adj)
+        qubits = set(lay.dist) | set(lay.adj)
+        terms = []
+        for label, coeff in zip(h.paulis.to_labels(), h.coeffs, strict=True):
+            on = [q for q in range(lay.n_qubits) if label[lay.n_qubits - 1 - q] != "I"]
+            if on and set(on) <= qubits and all(label[lay.n_qubits - 1 - q] == "Z" for q in on):
+                terms.append((on, float(np.real(coeff))))
+
+        def energy(code: int) -> float:
+            a, s = divmod(code, n_dist)
+            bits: dict[int, int] = {}
+            for i, q in enumerate(lay.dist):
+                bits[q] = (s >> (len(lay.dist) - 1 - i)) & 1
+            for i, q in enumerate(lay.adj):
+                bits[q] = (a >> (len(lay.adj) - 1 - i)) & 1
+            return sum(c * math.prod(1 - 2 * bits[q] for q in on) for on, c in terms)
+
+        return sorted(range(n_dist * n_adj), key=lambda code: (energy(code), code))
+
+    def _ranked(self, f: Features, h: Any, dec: Any) -> tuple[Pose, dict[str, Any]]:
+        """Map-ranked DecodeParameters: the measured move code's energy rank picks the move of
+        the same rank (by view gain) among the chosen direction's candidates."""
+        n_dist = 1 << len(self.layout.dist)
+        n_per = len(f.candidates) // 4
+        order = self.move_code_order(h)
+        code = dec.adjust_index * n_dist + dec.distance_index
+        rank = order.index(code)
+        block = f.candidates[dec.direction * n_per:(dec.direction + 1) * n_per]
+        by_gain = sorted(range(n_per), key=lambda i: (-block[i][2], i))
+        j = by_gain[rank]
+        x, y, gain, best_heading = block[j]
+        info = {"code": code, "rank": rank, "candidate": j, "gain": gain,
+                "best_heading": best_heading}
+        return Pose(float(x), float(y), dec.heading), info
 
     def _clip(self, obs: Observation, target: Pose) -> tuple[Pose, bool]:
         """Shorten the move to the validly reachable point along it in ``M``, backed off by

@@ -598,6 +598,7 @@ def oracle_bound(
     prune: bool = True,
     merge: bool = True,
     lagrange_iterations: int = 300,
+    milp: bool = True,
 ) -> OracleBound:
     """The fewest views reaching each coverage level (reads the ground truth).
 
@@ -621,6 +622,10 @@ def oracle_bound(
         HiGHS's branch-and-bound node limit per level (a work budget).
     prune, merge : bool
         Dominance pruning of candidates and merging of equivalent cells (both exact).
+    milp : bool
+        Solve the exact MILP (default). ``False`` keeps only the greedy cover (upper bound)
+        and the counting and Lagrangian lower bounds: minutes faster on S1-S4, where HiGHS
+        proves nothing within its limit anyway.
     lagrange_iterations : int
         Subgradient steps of the Lagrangian lower bound (0: skip it); a lower bound that holds
         when the MILP stops at its limit before its own bound is useful.
@@ -658,8 +663,11 @@ def oracle_bound(
             continue
         greedy = greedy_cover(red.mat, red.weights, need)
         ts = time.perf_counter()
-        mr = solve_cover_milp(red.mat, red.weights, need, time_limit=time_limit,
-                              node_limit=node_limit)
+        if milp:
+            mr = solve_cover_milp(red.mat, red.weights, need, time_limit=time_limit,
+                                  node_limit=node_limit)
+        else:
+            mr = _MilpResult(None, None, "skipped", "MILP skipped (milp=False)", None, 0)
         solve_time = time.perf_counter() - ts
         best, source = mr.chosen, "milp"
         if greedy is not None and (best is None or len(greedy) < len(best)):
@@ -692,7 +700,7 @@ def oracle_bound(
     settings = {"spacing": spacing, "headings": headings, "camera": camera.to_dict(),
                 "clearance": clearance, "time_limit": time_limit, "node_limit": node_limit,
                 "prune": prune, "merge": merge,
-                "lagrange_iterations": lagrange_iterations}
+                "lagrange_iterations": lagrange_iterations, "milp": milp}
     stats = {"n_free": n_free, "start_cells": n_start, "positions": cands.n_positions,
              "candidates": len(cands.poses), "candidates_nonempty": red.n_nonempty,
              "candidates_after_pruning": int(red.kept.size), "cells_residual": coverable,

@@ -95,7 +95,7 @@ __all__ = [
 CARDINALS: tuple[str, ...] = ("E", "N", "W", "S")
 DIAGONALS: tuple[str, ...] = ("NE", "NW", "SW", "SE")
 
-_E_MODES = ("reachable", "density")
+_E_MODES = ("reachable", "density", "candidates")
 _WEIGHTINGS = ("visible", "all")
 _NORMALISE = ("sector_area", "in_area")
 _COVERAGE = ("known", "known_free")
@@ -214,7 +214,11 @@ class Features:
         What the ``e_k`` measure: ``"density"``, ``"view_gain"`` or ``"geodesic"``.
     anticipated : tuple of (x, y)
         Probe positions [units] per sector (E, N, W, S, NE, NW, SW, SE) in ``"reachable"``
-        mode; empty otherwise.
+        and ``"candidates"`` modes (the best candidate's position per sector); empty otherwise.
+    candidates : tuple of (x, y, gain, heading)
+        ``"candidates"`` mode: every decodable move, ordered by (direction, adjustment value,
+        distance value), with the position the robot would reach [units], its best view gain
+        [weighted cells] and the heading of that gain [rad]; empty otherwise.
     """
 
     e_E: float
@@ -237,6 +241,7 @@ class Features:
     frontier: bool
     source: str = "density"
     anticipated: tuple[tuple[float, float], ...] = ()
+    candidates: tuple[tuple[float, float, float, float], ...] = ()
 
     @property
     def proximity(self) -> float:
@@ -251,6 +256,7 @@ class Features:
         d = asdict(self)
         d["b"] = list(self.b)
         d["anticipated"] = [list(p) for p in self.anticipated]
+        d["candidates"] = [list(p) for p in self.candidates]
         return d
 
     @classmethod
@@ -258,6 +264,8 @@ class Features:
         d = dict(d)
         d["b"] = tuple(int(v) for v in d["b"])
         d["anticipated"] = tuple(tuple(float(v) for v in p) for p in d.get("anticipated", ()))
+        d["candidates"] = tuple(tuple(float(v) for v in p)  # type: ignore[misc]
+                                for p in d.get("candidates", ()))
         return cls(**d)
 
 
@@ -466,6 +474,7 @@ def compute_features(
 
     anticipated: dict[str, tuple[float, float]] = {}
     best_heading: dict[str, float] = {}
+    candidates: tuple[tuple[float, float, float, float], ...] = ()
     source = "density"
     if o.e_mode == "density":
         masks = sector_masks(np.arctan2(dy, dx))
@@ -495,7 +504,34 @@ def compute_features(
         else:
             cell_w = np.ones(m.shape)
         gains: dict[str, float] = {}
-        for k, a in _SECTOR_ANGLES.items():
+        if o.e_mode == "candidates":
+            cand = _candidate_moves(m, blocking, pose, context, layout, tables, o.margin,
+                                    cell_w, headings)
+            candidates = cand
+            n_per = len(cand) // 4
+            move_angles = []
+            for d_i, k in enumerate(CARDINALS):
+                block = cand[d_i * n_per:(d_i + 1) * n_per]
+                j = max(range(n_per), key=lambda i: (block[i][2], -i))
+                gains[k] = block[j][2]
+                best_heading[k] = block[j][3]
+                anticipated[k] = (block[j][0], block[j][1])
+            offsets = tables.offset_table(layout)
+            for d_i in range(4):
+                for a_i in range(len(offsets)):
+                    move_angles.append(_SECTOR_ANGLES[CARDINALS[d_i]] + offsets[a_i])
+            for k in DIAGONALS:  # best candidate whose move bearing lies in the sector
+                centre = _SECTOR_ANGLES[k]
+                best_g, best_i = 0.0, -1
+                for i, (_px, _py, g, _h) in enumerate(cand):
+                    ang = move_angles[i // len(tables.step_table(layout))]
+                    if abs((ang - centre + math.pi) % (2 * math.pi) - math.pi) < math.pi / 4 \
+                            and g > best_g:
+                        best_g, best_i = g, i
+                gains[k] = best_g
+                anticipated[k] = (cand[best_i][0], cand[best_i][1]) if best_i >= 0 \
+                    else (pose.x, pose.y)
+        for k, a in (() if o.e_mode == "candidates" else _SECTOR_ANGLES.items()):
             px, py = reachable_point(m, pose, (pose.x + probe * math.cos(a),
                                                pose.y + probe * math.sin(a)), motion,
                                      margin=o.margin)
@@ -504,10 +540,10 @@ def compute_features(
             vr, vc = visible_cells(blocking, p, cam360, res)
             unk = m[vr, vc] == UNKNOWN
             vr, vc = vr[unk], vc[unk]
-            g = _fov_gains((vc + 0.5) * res - p.x, (vr + 0.5) * res - p.y, headings, camera,
-                           cell_w[vr, vc])
-            best = int(np.argmax(g))
-            gains[k] = float(g[best])
+            gk = _fov_gains((vc + 0.5) * res - p.x, (vr + 0.5) * res - p.y, headings, camera,
+                            cell_w[vr, vc])
+            best = int(np.argmax(gk))
+            gains[k] = float(gk[best])
             best_heading[k] = float(headings[best])
         e = {k: min(gains[k] / wedge, 1.0) for k in gains}
         if not any(e.values()):
@@ -571,7 +607,56 @@ def compute_features(
         target_angle=float(target), b=b, radius=radius, n_unknown=n_unknown,
         frontier=has_frontier(m), source=source,
         anticipated=tuple(anticipated.get(k, (pose.x, pose.y)) for k in (*CARDINALS, *DIAGONALS)),
+        candidates=candidates,
     )
+
+
+def _candidate_moves(m: NDArray[np.int8], blocking: NDArray[np.bool_], pose: Pose,
+                     context: PlanningContext, layout: Any, tables: Any, margin: float,
+                     cell_w: NDArray[np.float64], headings: tuple[float, ...],
+                     ) -> tuple[tuple[float, float, float, float], ...]:
+    """Every decodable move ``(direction, adjustment, distance)`` in that order: the position
+    the robot would reach under the loop's motion rules (:func:`reachable_point`, backed off by
+    ``margin`` when cut short), the best weighted view gain over the table headings there,
+    and that heading. Positions reached by several moves are evaluated once."""
+    from hqcnbv.quantum.encoding import DIRECTION_ANGLES
+
+    res = context.resolution
+    motion = context.motion
+    cam360 = Camera(fov=2.0 * math.pi, range=context.camera.range)
+    cache: dict[tuple[float, float], tuple[float, float]] = {}
+    out: list[tuple[float, float, float, float]] = []
+    steps = tables.step_table(layout)
+    longest = max(steps)
+    here = (pose.x, pose.y)
+    for base in DIRECTION_ANGLES:
+        for off in tables.offset_table(layout):
+            ux, uy = math.cos(base + off), math.sin(base + off)
+            # One bisection per bearing: a prefix of a valid move is valid, so the furthest
+            # valid point towards the longest step answers every step on this bearing
+            # exactly as reachable_point would (up to the bisection tolerance).
+            far = motion.furthest_valid(m, here, (pose.x + longest * ux, pose.y + longest * uy))
+            reach = math.hypot(far[0] - pose.x, far[1] - pose.y)
+            for step in steps:
+                if step <= reach + 1e-12:
+                    dist = step
+                else:  # cut short: back off by the margin, or stay when too little is left
+                    dist = reach - margin if margin > 0.0 else reach
+                    if reach < motion.stay_threshold or dist < motion.stay_threshold:
+                        dist = 0.0
+                px, py = pose.x + dist * ux, pose.y + dist * uy
+                key = (round(px, 9), round(py, 9))
+                if key not in cache:
+                    vr, vc = visible_cells(blocking, Pose(px, py, pose.theta), cam360, res)
+                    unk = m[vr, vc] == UNKNOWN
+                    vr, vc = vr[unk], vc[unk]
+                    g = _fov_gains((vc + 0.5) * res - px, (vr + 0.5) * res - py, headings,
+                                   context.camera, cell_w[vr, vc])
+                    best = int(np.argmax(g))
+                    cache[key] = (float(g[best]), float(headings[best]))
+                gain, heading = cache[key]
+                out.append((float(px), float(py), gain, heading))
+    return tuple(out)
 
 
 def _cell(x: float, y: float, res: float, shape: tuple[int, ...]) -> tuple[int, int]:

@@ -98,10 +98,10 @@ class HamiltonianWeights(OptionsMixin):
 
     l_dir: float = 1.0
     l_diag: float = 1.0
-    l_dist: float = 1.0
-    l_adj: float = 1.0
-    l_orient: float = 2.0
-    l_orient_x: float = 0.3
+    l_dist: float = 3.0
+    l_adj: float = 3.0
+    l_orient: float = 20.0
+    l_orient_x: float = 0.1
     gamma: float = 0.7
     l_couple: float = 0.25
     l_coh: float = 0.2
