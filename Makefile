@@ -28,7 +28,7 @@ run: $(STAMP_RUN)
 test: $(STAMP_TEST)
 	$(BIN)/ruff check src tests benchmarks
 	$(BIN)/mypy
-	$(BIN)/pytest -n 2
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(BIN)/pytest -n 2
 
 bench: $(STAMP_RUN)
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done

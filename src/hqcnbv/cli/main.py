@@ -15,6 +15,7 @@ import argparse
 import importlib
 import importlib.util
 import logging
+import os
 import sys
 
 from hqcnbv import __version__
@@ -60,8 +61,23 @@ def _configure_logging(verbosity: int) -> None:
     logging.getLogger("hqcnbv").setLevel(level)
 
 
+def _single_threaded_blas() -> None:
+    """Default BLAS to one thread (a user's own setting wins).
+
+    The workloads are small matrices (1024-dim states, 1024 x 1024 Hamiltonians), often run by
+    several worker processes: threaded BLAS only oversubscribes the cores (measured: a
+    1024 x 1024 ``eigh`` took 19 s threaded and 0.28 s single-threaded on a loaded 2-core
+    machine). It takes effect when numpy is first imported, i.e. by the subcommands.
+    """
+    if "numpy" in sys.modules:
+        return
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
+    _single_threaded_blas()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
