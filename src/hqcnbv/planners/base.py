@@ -16,8 +16,9 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from hqcnbv.errors import ConfigError, UnknownNameError
+from hqcnbv.errors import ConfigError
 from hqcnbv.motion.model import MotionModel, Point
+from hqcnbv.registry import Registry
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.pose import Pose
 
@@ -176,7 +177,12 @@ def check_positive(value: float, name: str, *, allow_zero: bool = False) -> None
                           f"got {value!r}", field=name)
 
 
-_REGISTRY: dict[str, Callable[..., Planner]] = {}
+def _load_builtin() -> None:
+    import hqcnbv.planners._builtin  # noqa: F401  (registers the shipped planners)
+
+
+_PLANNERS = Registry("planner", _load_builtin)
+_REGISTRY = _PLANNERS.classes
 
 
 def register_planner(name: str) -> Callable[[type], type]:
@@ -185,29 +191,17 @@ def register_planner(name: str) -> Callable[[type], type]:
     The class must have an ``Options`` attribute (a frozen dataclass with ``from_dict``) and
     take ``options`` as its only constructor argument.
     """
-
-    def deco(cls: type) -> type:
-        cls.name = name  # type: ignore[attr-defined]
-        _REGISTRY[name] = cls
-        return cls
-
-    return deco
+    return _PLANNERS.register(name)
 
 
 def planner_names() -> list[str]:
     """Names of every registered planner."""
-    _load_builtin()
-    return sorted(_REGISTRY)
+    return _PLANNERS.names()
 
 
 def planner_class(name: str) -> Any:
     """The registered class for ``name``."""
-    _load_builtin()
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        raise UnknownNameError(f"unknown planner {name!r} (known: {', '.join(sorted(_REGISTRY))})",
-                               source="planner") from None
+    return _PLANNERS.get(name)
 
 
 def make_planner(name: str, options: Mapping[str, Any] | Any | None = None) -> Planner:
@@ -218,13 +212,4 @@ def make_planner(name: str, options: Mapping[str, Any] | Any | None = None) -> P
     >>> make_planner("random").name
     'random'
     """
-    cls = planner_class(name)
-    if options is None or isinstance(options, Mapping):
-        opts = cls.Options.from_dict(options, source=f"planner {name}")
-    else:
-        opts = options
-    return cls(opts)  # type: ignore[no-any-return]
-
-
-def _load_builtin() -> None:
-    import hqcnbv.planners._builtin  # noqa: F401  (registers the shipped planners)
+    return _PLANNERS.make(name, options)  # type: ignore[no-any-return]

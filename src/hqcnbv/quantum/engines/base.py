@@ -26,8 +26,9 @@ import numpy as np
 from numpy.typing import NDArray
 from qiskit.quantum_info import SparsePauliOp
 
-from hqcnbv.errors import ConfigError, UnknownNameError
+from hqcnbv.errors import ConfigError
 from hqcnbv.quantum.ansatz import Ansatz
+from hqcnbv.registry import Registry
 
 __all__ = [
     "Engine",
@@ -102,40 +103,28 @@ class Engine(Protocol):
 # ---------------------------------------------------------------------------------------------
 # registry
 
-_REGISTRY: dict[str, Callable[..., Any]] = {}
-
-
-def register_engine(name: str) -> Callable[[type], type]:
-    """Class decorator: register an engine class (with an ``Options`` attribute)."""
-
-    def deco(cls: type) -> type:
-        cls.name = name  # type: ignore[attr-defined]
-        _REGISTRY[name] = cls
-        return cls
-
-    return deco
-
-
 def _load_builtin() -> None:
     import hqcnbv.quantum.engines.aer  # noqa: F401
     import hqcnbv.quantum.engines.qiskit_engine  # noqa: F401
     import hqcnbv.quantum.engines.statevector  # noqa: F401
 
 
+_ENGINES = Registry("engine", _load_builtin)
+
+
+def register_engine(name: str) -> Callable[[type], type]:
+    """Class decorator: register an engine class (with an ``Options`` attribute)."""
+    return _ENGINES.register(name)
+
+
 def engine_names() -> list[str]:
     """Names of every registered engine."""
-    _load_builtin()
-    return sorted(_REGISTRY)
+    return _ENGINES.names()
 
 
 def engine_class(name: str) -> Any:
     """The registered class for ``name``."""
-    _load_builtin()
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        raise UnknownNameError(f"unknown engine {name!r} (known: {', '.join(sorted(_REGISTRY))})",
-                               source="engine") from None
+    return _ENGINES.get(name)
 
 
 def make_engine(name: str, options: Mapping[str, Any] | Any | None = None) -> Engine:
@@ -146,12 +135,7 @@ def make_engine(name: str, options: Mapping[str, Any] | Any | None = None) -> En
     >>> make_engine("statevector").name
     'statevector'
     """
-    cls = engine_class(name)
-    if options is None or isinstance(options, Mapping):
-        opts = cls.Options.from_dict(options, source=f"engine {name}")
-    else:
-        opts = options
-    return cls(opts)  # type: ignore[no-any-return]
+    return _ENGINES.make(name, options)  # type: ignore[no-any-return]
 
 
 # ---------------------------------------------------------------------------------------------

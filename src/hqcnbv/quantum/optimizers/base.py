@@ -19,8 +19,9 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from hqcnbv.errors import ConfigError, UnknownNameError
+from hqcnbv.errors import ConfigError
 from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.registry import Registry
 
 __all__ = [
     "BatchObjective",
@@ -206,7 +207,13 @@ def check_choice(value: Any, name: str, choices: tuple[str, ...]) -> None:
                           field=name)
 
 
-_REGISTRY: dict[str, type] = {}
+def _load_builtin() -> None:
+    import hqcnbv.quantum.optimizers.exact  # noqa: F401
+    import hqcnbv.quantum.optimizers.scipy_opt  # noqa: F401
+    import hqcnbv.quantum.optimizers.spsa  # noqa: F401
+
+
+_OPTIMIZERS = Registry("optimizer", _load_builtin)
 
 
 def register_optimizer(name: str) -> Callable[[type], type]:
@@ -215,30 +222,17 @@ def register_optimizer(name: str) -> Callable[[type], type]:
     The class must have an ``Options`` attribute (a frozen dataclass with ``from_dict``) and
     take ``options`` as its only constructor argument.
     """
-
-    def deco(cls: type) -> type:
-        cls.name = name  # type: ignore[attr-defined]
-        _REGISTRY[name] = cls
-        return cls
-
-    return deco
+    return _OPTIMIZERS.register(name)
 
 
 def optimizer_names() -> list[str]:
     """Names of every registered optimizer."""
-    _load_builtin()
-    return sorted(_REGISTRY)
+    return _OPTIMIZERS.names()
 
 
 def optimizer_class(name: str) -> Any:
     """The registered class for ``name``; :class:`UnknownNameError` if there is none."""
-    _load_builtin()
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        known = ", ".join(sorted(_REGISTRY))
-        raise UnknownNameError(f"unknown optimizer {name!r} (known: {known})",
-                               source="optimizer") from None
+    return _OPTIMIZERS.get(name)
 
 
 def make_optimizer(name: str, options: Mapping[str, Any] | Any | None = None) -> Optimizer:
@@ -249,19 +243,4 @@ def make_optimizer(name: str, options: Mapping[str, Any] | Any | None = None) ->
     >>> make_optimizer("spsa", {"iterations": 10}).options.iterations
     10
     """
-    cls = optimizer_class(name)
-    if options is None or isinstance(options, Mapping):
-        opts = cls.Options.from_dict(options, source=f"optimizer {name}")
-    elif isinstance(options, cls.Options):
-        opts = options
-    else:
-        raise ConfigError(f"expected a mapping or {cls.Options.__name__}, "
-                          f"got {type(options).__name__}", source=f"optimizer {name}",
-                          field="options")
-    return cls(opts)  # type: ignore[no-any-return]
-
-
-def _load_builtin() -> None:
-    import hqcnbv.quantum.optimizers.exact  # noqa: F401
-    import hqcnbv.quantum.optimizers.scipy_opt  # noqa: F401
-    import hqcnbv.quantum.optimizers.spsa  # noqa: F401
+    return _OPTIMIZERS.make(name, options)  # type: ignore[no-any-return]
