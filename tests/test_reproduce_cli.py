@@ -70,8 +70,18 @@ def _per_run(rows: list[dict[str, str]], member: str, scene: str) -> dict[str, l
 
 
 def test_quick_sweep_end_to_end(tmp_path: Path, stand_in: None, capsys) -> None:
-    out = tmp_path / "q"
-    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", "1",
+    _check_quick_sweep(tmp_path / "q", capsys, workers="1")
+
+
+@pytest.mark.slow
+def test_quick_sweep_end_to_end_with_the_real_planners(tmp_path: Path, capsys) -> None:
+    # the real --quick configuration: hqc (every ansatz and Hamiltonian), rhnbv, frontier,
+    # greedy, the exact control and the engine timing, on a 2-process pool
+    _check_quick_sweep(tmp_path / "real", capsys, workers="2")
+
+
+def _check_quick_sweep(out: Path, capsys: Any, *, workers: str) -> None:
+    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", workers,
                 "--no-progress") == 0
     for name in ("fig2_entanglement.png", "fig3_coherence.png", "fig4_convergence.png",
                  "fig4_scaling.png", "fig6_comparison.png", "fig7_metrics.png",
@@ -124,8 +134,8 @@ def test_quick_sweep_end_to_end(tmp_path: Path, stand_in: None, capsys) -> None:
     assert json.loads((out / "claims.json").read_text())["claims"] == claims
     capsys.readouterr()
     mtimes = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
-    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", "1", "--no-progress",
-                "--no-report") == 0
+    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", workers,
+                "--no-progress", "--no-report") == 0
     assert "0 run" in capsys.readouterr().out
     assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()} == mtimes
     sessions = json.loads((out / "sweep.json").read_text())["sessions"]
