@@ -1,7 +1,4 @@
-"""The quantum part of HQC-NBV: encoding, ansatz, engines (and Hamiltonian, optimizers).
-
-Other modules add their re-exports below; keep this a plain list of imports.
-"""
+"""The quantum part of HQC-NBV: encoding, features, Hamiltonian, ansatz, engines, optimizers."""
 
 from __future__ import annotations
 
@@ -30,6 +27,20 @@ from hqcnbv.quantum.engines import (
     make_engine,
     sample_counts,
 )
+from hqcnbv.quantum.features import FeatureOptions, Features, compute_features
+from hqcnbv.quantum.hamiltonian import (
+    HamiltonianStructure,
+    HamiltonianWeights,
+    build_hamiltonian,
+    hamiltonian_components,
+)
+from hqcnbv.quantum.optimizers import (
+    Optimizer,
+    OptimizeResult,
+    exact_ground_state,
+    make_optimizer,
+    optimizer_names,
+)
 
 __all__ = [
     "ANSATZ_VARIANTS",
@@ -51,4 +62,16 @@ __all__ = [
     "engine_names",
     "make_engine",
     "sample_counts",
+    "Features",
+    "FeatureOptions",
+    "compute_features",
+    "HamiltonianStructure",
+    "HamiltonianWeights",
+    "build_hamiltonian",
+    "hamiltonian_components",
+    "OptimizeResult",
+    "Optimizer",
+    "exact_ground_state",
+    "make_optimizer",
+    "optimizer_names",
 ]
