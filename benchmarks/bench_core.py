@@ -10,24 +10,15 @@ Run: ``.venv/bin/python benchmarks/bench_core.py``
 from __future__ import annotations
 
 import statistics
-import time
 
 import numpy as np
 
+from _timing import median_ms
 from hqcnbv.loop import explore
 from hqcnbv.planners import make_planner
 from hqcnbv.sensor import Camera, candidate_cells, observe
 from hqcnbv.sensor.camera import _unoccluded
 from hqcnbv.world import Pose, load_scene, new_map
-
-
-def _median_ms(fn, repeats: int) -> float:
-    ts = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(ts)
 
 
 def main() -> None:
@@ -50,19 +41,19 @@ def main() -> None:
             m[rows[ok], cols[ok]] = np.where(scene.occupancy[rows[ok], cols[ok]], 100, 0)
 
     per_view = [
-        _median_ms(lambda p=p: observe(scene.occupancy, new_map(scene.shape), p, cam,
+        median_ms(lambda p=p: observe(scene.occupancy, new_map(scene.shape), p, cam,
                                        scene.resolution), 15)
         for p in poses
     ]
     obs_ms = statistics.median(per_view)
-    ours = _median_ms(update_all, 5) / len(poses)
-    ref = _median_ms(reference_all, 5) / len(poses)
+    ours = median_ms(update_all, 5) / len(poses)
+    ref = median_ms(reference_all, 5) / len(poses)
 
     def episode() -> None:
         e = explore(scene, make_planner("random"), max_views=60, seed=1, stall_views=None)
         e.to_dict()
 
-    ep_ms = _median_ms(episode, 5)
+    ep_ms = median_ms(episode, 5)
     print("S4 (160 x 160 cells), poses of a 60-view random episode")
     print(f"  observation update, median over poses : {obs_ms:7.3f} ms   (target 2 ms)")
     print(f"  mean per update, whole episode         : {ours:7.3f} ms")

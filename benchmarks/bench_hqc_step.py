@@ -13,12 +13,10 @@ Run: ``OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_hqc_step.py [--repeat
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
-from collections.abc import Callable
 
 import numpy as np
 
+from _timing import median_ms
 from hqcnbv.loop.world import World
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import make_planner
@@ -26,15 +24,6 @@ from hqcnbv.planners.base import Observation, PlanningContext
 from hqcnbv.quantum.optimizers import ground_energy
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world import load_scene
-
-
-def median_ms(fn: Callable[[], object], repeats: int) -> float:
-    ts = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(ts)
 
 
 def main() -> int:
