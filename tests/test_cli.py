@@ -141,3 +141,18 @@ def test_option_values_are_yaml_and_override_the_options_file(tmp_path: Path) ->
                                  "flag=true", "--option", "name=abc"))
     assert opts == {"max_step": 3.0, "tries": 20, "via": [[1, 2], [3, 4]], "flag": True,
                     "name": "abc"}
+
+
+def test_run_hqc_with_quantum_flags(tmp_path: Path) -> None:
+    out = tmp_path / "hqc"
+    code = main(["run", "--scene", "S1", "--planner", "hqc", "--ansatz", "IG", "--hamiltonian",
+                 "SQX", "--engine", "aer", "--optimizer", "spsa", "--iterations", "5",
+                 "--shots", "64", "--max-views", "3", "--out", str(out)])
+    assert code == 0
+    ep = Episode.load(out / "episode.json")
+    opts = ep.planner["options"]
+    assert (opts["ansatz"], opts["hamiltonian"], opts["engine"], opts["optimizer"],
+            opts["iterations"], opts["shots"]) == ("IG", "SQX", "aer", "spsa", 5, 64)
+    assert len(ep.views) == 3 and ep.views[-1].coverage > ep.views[0].coverage
+    assert ep.views[1].diagnostics["engine"] == "aer"
+    assert (out / "episode.png").stat().st_size > 1000
