@@ -2,7 +2,8 @@
 
 Same circuit for all (FA, 10 qubits, L = 5, 100 parameters) and a Hamiltonian of the HQC
 shape (Z, ZZ, X, XX terms, 30 terms). Prints ms per parameter set (best of several repeats,
-wall clock) and ratios against Aer measured in the same run. No assertions.
+wall clock) and ratios against Aer measured in the same run, for the statevector engine's
+compiled kernel (default) and its NumPy path. No assertions.
 
 Run: ``.venv/bin/python benchmarks/bench_engines.py [--repeats 5]``
 """
@@ -64,11 +65,13 @@ def main() -> None:
     print(f"circuit: FA, {ansatz.n_qubits} qubits, L={ansatz.layers}, {ansatz.n_params} "
           f"parameters, {ansatz.circuit.count_ops()['cx']} CNOTs; Hamiltonian: {h.size} terms")
 
-    sv = make_engine("statevector").prepare(ansatz, h)
+    sv = make_engine("statevector").prepare(ansatz, h)  # the compiled kernel (default)
+    sv_np = make_engine("statevector", {"kernel": "numpy"}).prepare(ansatz, h)
     aer = EstimatorV2()
     qk = StatevectorEstimator()
     # sanity: the three agree on the batch
     e_sv = sv.energies(thetas)
+    print(f"max |numba kernel - numpy path| = {np.abs(e_sv - sv_np.energies(thetas)).max():.2e}")
     e_aer = np.asarray(aer.run([(ansatz.circuit, h, thetas)]).result()[0].data.evs)
     e_qk = np.asarray(qk.run([(ansatz.circuit, h, thetas)]).result()[0].data.evs)
     print(f"max |statevector - aer| = {np.abs(e_sv - e_aer).max():.2e}, "
@@ -76,9 +79,10 @@ def main() -> None:
 
     r = args.repeats
     rows: dict[str, float] = {}
-    for b in (1, 3, 64):
-        batch = thetas[:b]
-        rows[f"statevector B={b}"] = best_per_set(lambda x=batch: sv.energies(x), b,
+    for label, prob in (("statevector", sv), ("statevector kernel=numpy", sv_np)):
+        for b in (1, 3, 64):
+            batch = thetas[:b]
+            rows[f"{label} B={b}"] = best_per_set(lambda x=batch, p=prob: p.energies(x), b,
                                                   max(1, 64 // b), r)
     rows["aer EstimatorV2, one call per set"] = best_per_set(
         lambda: aer.run([(ansatz.circuit, h, thetas[0])]).result(), 1, 10, r)
@@ -97,6 +101,9 @@ def main() -> None:
         print(f"{k:<{width}}  {v:9.4f}  {aer_one / v:11.1f}  {aer_64 / v:9.1f}")
     print("targets: statevector >= 100x faster than aer one-call-per-set and >= 10x faster "
           "than aer batched-64, per parameter set")
+    for b in (1, 3, 64):
+        print(f"compiled kernel vs numpy path at B={b}: "
+              f"{rows[f'statevector kernel=numpy B={b}'] / rows[f'statevector B={b}']:.1f}x")
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ from hqcnbv.quantum.engines import (
     simulate,
 )
 from hqcnbv.quantum.engines.aer import NoiseSpec
+from hqcnbv.quantum.engines.statevector import KERNELS
 from hqcnbv.world.pose import Pose
 
 
@@ -74,14 +75,35 @@ def test_statevector_matches_qiskit_states_and_energies(q_p: int, variant: str) 
                          order=order)
         h = random_hamiltonian(a.n_qubits, rng)
         th = rng.uniform(-np.pi, np.pi, size=(3, a.n_params))
-        psi = simulate(a, th)
-        for b in range(3):
-            ref = Statevector(a.circuit.assign_parameters(th[b])).data
-            np.testing.assert_allclose(psi[b], ref, atol=1e-10, rtol=0)
+        for kernel in KERNELS:
+            psi = simulate(a, th, kernel=kernel)
+            for b in range(3):
+                ref = Statevector(a.circuit.assign_parameters(th[b])).data
+                np.testing.assert_allclose(psi[b], ref, atol=1e-10, rtol=0)
         want = reference(a, h, th)
-        for method in ("masks", "groups", "auto"):
-            pr = make_engine("statevector", {"energy": method}).prepare(a, h)
-            np.testing.assert_allclose(pr.energies(th), want, atol=1e-10, rtol=0)
+        for kernel in KERNELS:
+            for method in ("masks", "groups", "auto"):
+                pr = make_engine("statevector", {"energy": method, "kernel": kernel}).prepare(
+                    a, h)
+                np.testing.assert_allclose(pr.energies(th), want, atol=1e-10, rtol=0)
+
+
+@pytest.mark.parametrize("q_p", [3, 5])
+def test_kernels_agree_beyond_the_default_size(q_p: int) -> None:
+    """The compiled kernel's two memory layouts are chosen from n; check other sizes against
+    the NumPy path (13 qubits: Qiskit references would be slow) and identity-padded layers."""
+    rng = np.random.default_rng(q_p)
+    a = build_ansatz(QubitLayout(q_p), variant="FA", layers=2, order="rx-ent-ry")
+    h = random_hamiltonian(a.n_qubits, rng, terms=12)
+    th = rng.uniform(-np.pi, np.pi, size=(4, a.n_params))
+    th[1] = 0.0  # every rotation the identity: the kernel skips identity matrices
+    np.testing.assert_allclose(simulate(a, th), simulate(a, th, kernel="numpy"), atol=1e-12)
+    e = [make_engine("statevector", {"kernel": k}).prepare(a, h).energies(th) for k in KERNELS]
+    np.testing.assert_allclose(e[0], e[1], atol=1e-10, rtol=0)
+    with pytest.raises(ConfigError, match="kernel"):
+        simulate(a, th, kernel="cuda")
+    with pytest.raises(ConfigError, match="kernel"):
+        make_engine("statevector", {"kernel": "cuda"})
 
 
 def test_statevector_hqc_shape_uses_two_groups() -> None:

@@ -208,3 +208,21 @@ def test_other_qp_layout_sizes() -> None:
     z_dist = [k for k, _ in pauli_terms(h) if k.count("Z") == 1
               and 12 - k.index("Z") in lay.dist]
     assert len(z_dist) == 3
+
+
+def test_fast_operator_builder_equals_from_sparse_list() -> None:
+    from hqcnbv.quantum.hamiltonian import _op
+
+    terms = [("Z", [0], 0.5), ("XX", [1, 3], -0.25), ("YZ", [2, 0], 1.5), ("Y", [3], 0.1),
+             ("ZZ", [0, 1], 0.5)]
+    want = SparsePauliOp.from_sparse_list([(p, q, c) for p, q, c in terms], num_qubits=4)
+    got = _op(terms, 4)
+    assert got == want
+    np.testing.assert_allclose(got.to_matrix(), want.to_matrix(), atol=0)
+    assert _op([], 3) == SparsePauliOp.from_sparse_list([("", [], 0.0)], num_qubits=3)
+    with pytest.raises(ConfigError, match="qubits"):
+        _op([("ZZ", [1, 1], 1.0)], 4)
+    with pytest.raises(ConfigError, match="qubits"):
+        _op([("Z", [4], 1.0)], 4)
+    with pytest.raises(ConfigError, match="Pauli"):
+        _op([("Q", [0], 1.0)], 4)

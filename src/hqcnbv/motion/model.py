@@ -32,6 +32,27 @@ def polyline_length(points: list[Point] | tuple[Point, ...]) -> float:
                      for a, b in zip(points[:-1], points[1:], strict=True)))
 
 
+def _axis_limit(a: float, u: float, lo: float, hi: float, length: float) -> float:
+    """Largest ``t`` in ``[0, length]`` with ``lo <= a + t*u <= hi`` as computed in floating
+    point, for ``a`` in ``[lo, hi]`` (the coordinate is monotone in ``t``). The closed form
+    ``(hi - a) / u`` (or ``(lo - a) / u``) is exact up to rounding unless ``|u|`` is tiny (a
+    bearing a rounding error off an axis), where the coordinate moves by whole ulps only:
+    bisection on the floating-point test then."""
+    if lo <= a + length * u <= hi:
+        return length
+    t = ((hi - a) if u > 0.0 else (lo - a)) / u
+    if abs(u) >= 1e-6:
+        return min(max(t, 0.0), length)
+    ok, bad = 0.0, length
+    while bad - ok > 1e-12 * max(length, 1.0):
+        mid = 0.5 * (ok + bad)
+        if lo <= a + mid * u <= hi:
+            ok = mid
+        else:
+            bad = mid
+    return ok
+
+
 @dataclass(frozen=True)
 class Execution:
     """What the robot actually did for one proposal.
@@ -177,6 +198,123 @@ class MotionModel:
             else:
                 hi = mid
         return (a[0] + lo * (b[0] - a[0]), a[1] + lo * (b[1] - a[1]))
+
+    def ray_reach(self, m: NDArray[np.int8], a: Point, angles: NDArray[np.float64] | list[float]
+                  | tuple[float, ...], length: float) -> NDArray[np.float64]:
+        """Length of the longest valid straight move from ``a`` along each bearing, capped.
+
+        The exact, vectorised counterpart of :meth:`furthest_valid` for many bearings at once.
+        The move of length ``t`` along bearing ``phi`` ends at
+        ``(a[0] + t * math.cos(phi), a[1] + t * math.sin(phi))``; the returned ``t`` is itself
+        valid under :meth:`segment_is_valid` (checked with its own arithmetic) and lies at most
+        about ``1e-5`` [units] below the true boundary of the valid prefix (typically ``1e-9``),
+        where :meth:`furthest_valid`'s bisection stops up to ``resolution / 8`` below it.
+
+        Parameters
+        ----------
+        m : ndarray of int8, shape (n_rows, n_cols)
+            The robot's map ``M``.
+        a : (x, y)
+            Start position [units].
+        angles : array_like of float, shape (n,)
+            Bearings [rad] from +x, counter-clockwise.
+        length : float
+            Cap [units]: the longest move considered.
+
+        Returns
+        -------
+        ndarray of float, shape (n,)
+            Reach per bearing [units], in ``[0, length]``; all 0 when standing at ``a`` is
+            invalid.
+
+        Notes
+        -----
+        Closed form: the distance from a fixed cell centre ``c`` to the segment ``a``-``a+t*u``
+        does not increase with ``t``, so the valid lengths form a prefix. With ``s`` the
+        along-bearing and ``h`` the perpendicular offset of ``c`` from ``a``, a blocking centre
+        (not known free, or outside the grid) first comes within :attr:`radius` at
+        ``t = s - sqrt(radius**2 - h**2)`` (when ``s > 0`` and ``|h| <= radius``); the area
+        limits of :meth:`in_area` bound ``t`` linearly. Only blocking cells with a free
+        4-neighbour need testing: when ``radius > resolution / sqrt(2)`` (always, see
+        :attr:`radius`), the disk that first touches a blocking centre already holds that
+        centre's 4-neighbour nearest to the disk's centre strictly inside, so that neighbour is
+        free. The radius is inflated by ``1e-10`` [units^2] in the closed form (a margin far
+        above rounding); the end points are then re-checked with :meth:`swept_cells`'
+        arithmetic and shortened in the rare case rounding still fails them.
+        """
+        ang = np.atleast_1d(np.asarray(angles, dtype=np.float64)).reshape(-1)
+        out = np.zeros(ang.shape, dtype=np.float64)
+        ax, ay = float(a[0]), float(a[1])
+        length = float(length)
+        if ang.size == 0 or not (math.isfinite(ax) and math.isfinite(ay)):
+            return out
+        if not self.segment_is_valid(m, (ax, ay), (ax, ay)) or not length > 0.0:
+            return out
+        ux = np.array([math.cos(v) for v in ang.tolist()], dtype=np.float64)
+        uy = np.array([math.sin(v) for v in ang.tolist()], dtype=np.float64)
+        res, rad, cl = self.resolution, self.radius, self.clearance
+        x_hi, y_hi = self.width - cl, self.height - cl
+        t = np.array([min(_axis_limit(ax, cx, cl, x_hi, length),
+                          _axis_limit(ay, cy, cl, y_hi, length))
+                      for cx, cy in zip(ux.tolist(), uy.tolist(), strict=True)])
+
+        # blocking cells with a free 4-neighbour, in a window around the reachable disk
+        n_rows, n_cols = m.shape
+        ext = length + rad + 2.0 * res
+        pad = int(math.ceil(rad / res)) + 2  # outside-grid cells that can matter
+        c0 = max(int(math.floor((ax - ext) / res)), -pad)
+        c1 = min(int(math.floor((ax + ext) / res)) + 1, n_cols + pad)
+        r0 = max(int(math.floor((ay - ext) / res)), -pad)
+        r1 = min(int(math.floor((ay + ext) / res)) + 1, n_rows + pad)
+        free = np.zeros((r1 - r0, c1 - c0), dtype=bool)
+        gr0, gr1, gc0, gc1 = max(r0, 0), min(r1, n_rows), max(c0, 0), min(c1, n_cols)
+        if gr1 > gr0 and gc1 > gc0:
+            free[gr0 - r0:gr1 - r0, gc0 - c0:gc1 - c0] = m[gr0:gr1, gc0:gc1] == FREE
+        touch = np.zeros_like(free)
+        touch[1:, :] |= free[:-1, :]
+        touch[:-1, :] |= free[1:, :]
+        touch[:, 1:] |= free[:, :-1]
+        touch[:, :-1] |= free[:, 1:]
+        rr, cc = np.nonzero(touch & ~free)
+        cx = (cc + c0 + 0.5) * res  # the same arithmetic as swept_cells
+        cy = (rr + r0 + 0.5) * res
+        ox, oy = cx - ax, cy - ay
+        near = ox * ox + oy * oy <= (length + rad + res) ** 2
+        cx, cy, ox, oy = cx[near], cy[near], ox[near], oy[near]
+        s = ux[:, None] * ox[None, :] + uy[:, None] * oy[None, :]
+        h = ux[:, None] * oy[None, :] - uy[:, None] * ox[None, :]
+        q2 = (rad * rad + 1e-10) - h * h
+        hit = (s > 0.0) & (q2 >= 0.0)
+        t_hit = np.where(hit, s - np.sqrt(np.maximum(q2, 0.0)), np.inf).min(axis=1, initial=np.inf)
+        t = np.minimum(t, np.maximum(t_hit, 0.0))
+        # pairs (bearing, centre) for the exact re-check: closed-form distance to the segment
+        # within 1e-6 of the radius (rounding cannot move any other centre inside it)
+        d2 = np.where(s <= 0.0, (ox * ox + oy * oy)[None, :],
+                      np.where(s >= t[:, None], (s - t[:, None]) ** 2 + h * h, h * h))
+        bi, bk = np.nonzero(d2 <= (rad + 1e-6) ** 2)
+        # shorten what rounding still makes invalid, re-checked with in_area's and
+        # swept_cells' own arithmetic, backing off by 1e-9, 2e-9, 4e-9, ... [units]
+        rad2 = rad * rad
+        xx, yy = cx[bk], cy[bk]
+        back = np.full(t.shape, 1e-9)
+        for _ in range(80):
+            px, py = ax + t * ux, ay + t * uy
+            bad = ~((cl <= px) & (px <= x_hi) & (cl <= py) & (py <= y_hi))
+            if bi.size:
+                dx, dy = px[bi] - ax, py[bi] - ay
+                l2 = dx * dx + dy * dy
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    f = np.where(l2 > 0.0,
+                                 np.clip(((xx - ax) * dx + (yy - ay) * dy) / l2, 0.0, 1.0), 0.0)
+                ex = xx - (ax + f * dx)
+                ey = yy - (ay + f * dy)
+                bad[bi[ex * ex + ey * ey <= rad2]] = True
+            bad &= t > 0.0
+            if not bad.any():
+                break
+            t[bad] = np.maximum(t[bad] - back[bad], 0.0)
+            back[bad] *= 2.0
+        return t
 
     def execute(self, m: NDArray[np.int8], start: Pose, target: Pose,
                 via: tuple[Point, ...] = ()) -> Execution:

@@ -61,7 +61,8 @@ def even_headings(n: int) -> NDArray[np.float64]:
 def heading_gains(m: NDArray[np.int8], x: float, y: float,
                   headings: Sequence[float] | NDArray[np.float64],
                   camera: Camera, resolution: float, *,
-                  blocking: NDArray[np.bool_] | None = None) -> NDArray[np.int64]:
+                  blocking: NDArray[np.bool_] | None = None,
+                  unknown: NDArray[np.bool_] | None = None) -> NDArray[np.int64]:
     """:func:`~hqcnbv.planners.gain.view_gain` at ``(x, y)`` for several headings at once.
 
     Parameters
@@ -76,8 +77,8 @@ def heading_gains(m: NDArray[np.int8], x: float, y: float,
         The camera (its ``fov`` and ``range``).
     resolution : float
         Cell size [units/cell].
-    blocking : ndarray of bool, optional
-        ``m == OCCUPIED`` precomputed.
+    blocking, unknown : ndarray of bool, optional
+        ``m == OCCUPIED`` and ``m == UNKNOWN`` precomputed.
 
     Returns
     -------
@@ -85,7 +86,8 @@ def heading_gains(m: NDArray[np.int8], x: float, y: float,
         Number of unknown cells visible per heading.
     """
     full = Camera(fov=2.0 * math.pi, range=camera.range)
-    rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution, blocking=blocking)
+    rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution, blocking=blocking,
+                                 unknown=unknown)
     th = np.asarray(headings, dtype=np.float64)
     if camera.fov >= 2.0 * math.pi - 1e-12 or rows.size == 0:
         return np.full(th.size, rows.size, dtype=np.int64)
@@ -222,11 +224,12 @@ class GreedyPlanner:
                 cx, cy = field.centre(r, c)
                 cands.append((cx, cy, float(field.distance[r, c]), (r, c), "random"))
         headings = even_headings(o.n_headings)
-        blocking = m == OCCUPIED
+        blocking, unknown = m == OCCUPIED, m == UNKNOWN
         best: tuple[float, int, int, int] | None = None  # utility, cand, heading, gain
         n_scored = 0
         for i, (x, y, d, _, _) in enumerate(cands):
-            gains = heading_gains(m, x, y, headings, ctx.camera, res, blocking=blocking)
+            gains = heading_gains(m, x, y, headings, ctx.camera, res, blocking=blocking,
+                                  unknown=unknown)
             n_scored += gains.size
             if self._tabu:
                 r, c = cell_of(x, y, res)

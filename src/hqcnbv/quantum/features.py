@@ -304,19 +304,17 @@ def has_frontier(m: NDArray[np.int8]) -> bool:
     return bool(np.any(g2 & (m == UNKNOWN)))
 
 
-def _counted_unknown(m: NDArray[np.int8], blocking: NDArray[np.bool_], pose: Pose, radius: float,
-                     resolution: float, weighting: str
+def _counted_unknown(m: NDArray[np.int8], blocking: NDArray[np.bool_], unknown: NDArray[np.bool_],
+                     pose: Pose, radius: float, resolution: float, weighting: str
                      ) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp],
                                 NDArray[np.intp]]:
     """Counted unknown cells and all in-area disc cells (rows, cols each)."""
     cam = Camera(fov=2.0 * math.pi, range=radius)
     disc_r, disc_c = candidate_cells(m.shape, pose, cam, resolution)
     if weighting == "visible":
-        rows, cols = visible_cells(blocking, pose, cam, resolution)
-    else:
-        rows, cols = disc_r, disc_c
-    unk = m[rows, cols] == UNKNOWN
-    return rows[unk], cols[unk], disc_r, disc_c
+        return (*visible_cells(blocking, pose, cam, resolution, among=unknown), disc_r, disc_c)
+    unk = unknown[disc_r, disc_c]
+    return disc_r[unk], disc_c[unk], disc_r, disc_c
 
 
 def _nearest_obstacle(blocking: NDArray[np.bool_], pose: Pose, width: float, height: float,
@@ -404,18 +402,41 @@ _SECTOR_ANGLES: dict[str, float] = {
 }
 
 
-def _fov_gains(dx: NDArray[np.float64], dy: NDArray[np.float64],
+def _fov_gains(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
                headings: tuple[float, ...], camera: Camera,
                weight: NDArray[np.float64]) -> NDArray[np.float64]:
     """Summed ``weight`` of the given unknown cells (offsets [units]) inside the camera wedge
-    of each heading (the cells are already known to be visible and within range)."""
+    of each heading (the cells are already known to be visible and within range).
+
+    A cell is inside the wedge of heading ``h`` when its bearing is within ``fov / 2 + 1e-12``
+    [rad] of ``h`` (modulo ``2 pi``); a cell at zero distance is inside every wedge. The
+    bearings are sorted once and each wedge summed from a cumulative sum of the weights by
+    binary search, on the unwrapped interval and its two ``2 pi`` shifts (O((N + H) log N)
+    instead of an H x N membership matrix).
+    """
+    n_h = len(headings)
     if dx.size == 0:
-        return np.zeros(len(headings), dtype=np.float64)
+        return np.zeros(n_h, dtype=np.float64)
+    weight = np.asarray(weight, dtype=np.float64)
+    half = camera.fov / 2.0 + 1e-12
+    if half >= math.pi:  # the wedge is the whole circle
+        return np.full(n_h, float(weight.sum()), dtype=np.float64)
+    at_pose = np.hypot(dx, dy) < 1e-12
+    everywhere = 0.0
+    if at_pose.any():
+        everywhere = float(weight[at_pose].sum())
+        dx, dy, weight = dx[~at_pose], dy[~at_pose], weight[~at_pose]
     bearing = np.arctan2(dy, dx)
+    order = np.argsort(bearing, kind="stable")
+    b = bearing[order]
+    cum = np.concatenate(([0.0], np.cumsum(weight[order])))
     h = np.asarray(headings, dtype=np.float64)
-    diff = np.abs((bearing[None, :] - h[:, None] + math.pi) % (2 * math.pi) - math.pi)
-    inside = (diff <= camera.fov / 2.0 + 1e-12) | (np.hypot(dx, dy)[None, :] < 1e-12)
-    return np.asarray(inside @ weight, dtype=np.float64)
+    two_pi = 2.0 * math.pi
+    h = np.where(np.abs(h) > math.pi, (h + math.pi) % two_pi - math.pi, h)
+    lo = np.concatenate((h - half, h - half - two_pi, h - half + two_pi))
+    hi = np.concatenate((h + half, h + half - two_pi, h + half + two_pi))
+    total = cum[np.searchsorted(b, hi, side="right")] - cum[np.searchsorted(b, lo, side="left")]
+    return np.asarray(total.reshape(3, n_h).sum(axis=0) + everywhere, dtype=np.float64)
 
 
 def compute_features(
@@ -458,10 +479,12 @@ def compute_features(
     res = context.resolution
     camera = context.camera
     blocking = m == OCCUPIED
+    unknown = m == UNKNOWN
     diag = math.hypot(context.width, context.height)
     radius = float(o.radius if o.radius is not None else camera.range)
     while True:
-        rows, cols, disc_r, disc_c = _counted_unknown(m, blocking, pose, radius, res, o.weighting)
+        rows, cols, disc_r, disc_c = _counted_unknown(m, blocking, unknown, pose, radius, res,
+                                                      o.weighting)
         if rows.size or not o.adaptive_radius or radius >= diag:
             break
         radius = min(2.0 * radius, diag)
@@ -505,8 +528,10 @@ def compute_features(
             cell_w = np.ones(m.shape)
         gains: dict[str, float] = {}
         if o.e_mode == "candidates":
-            cand = _candidate_moves(m, blocking, pose, context, layout, tables, o.margin,
-                                    cell_w, headings)
+            # the counted cells are the 360-degree view from the pose when R is the range
+            here = (rows, cols) if o.weighting == "visible" and radius == camera.range else None
+            cand = _candidate_moves(m, blocking, unknown, pose, context, layout, tables,
+                                    o.margin, cell_w, headings, here)
             candidates = cand
             n_per = len(cand) // 4
             move_angles = []
@@ -520,13 +545,14 @@ def compute_features(
             for d_i in range(4):
                 for a_i in range(len(offsets)):
                     move_angles.append(_SECTOR_ANGLES[CARDINALS[d_i]] + offsets[a_i])
+            n_steps = len(tables.step_table(layout))
             for k in DIAGONALS:  # best candidate whose move bearing lies in the sector
                 centre = _SECTOR_ANGLES[k]
                 best_g, best_i = 0.0, -1
                 for i, (_px, _py, g, _h) in enumerate(cand):
-                    ang = move_angles[i // len(tables.step_table(layout))]
-                    if abs((ang - centre + math.pi) % (2 * math.pi) - math.pi) < math.pi / 4 \
-                            and g > best_g:
+                    ang = move_angles[i // n_steps]
+                    if g > best_g and \
+                            abs((ang - centre + math.pi) % (2 * math.pi) - math.pi) < math.pi / 4:
                         best_g, best_i = g, i
                 gains[k] = best_g
                 anticipated[k] = (cand[best_i][0], cand[best_i][1]) if best_i >= 0 \
@@ -537,9 +563,7 @@ def compute_features(
                                      margin=o.margin)
             p = Pose(px, py, pose.theta)
             anticipated[k] = (px, py)
-            vr, vc = visible_cells(blocking, p, cam360, res)
-            unk = m[vr, vc] == UNKNOWN
-            vr, vc = vr[unk], vc[unk]
+            vr, vc = visible_cells(blocking, p, cam360, res, among=unknown)
             gk = _fov_gains((vc + 0.5) * res - p.x, (vr + 0.5) * res - p.y, headings, camera,
                             cell_w[vr, vc])
             best = int(np.argmax(gk))
@@ -588,7 +612,7 @@ def compute_features(
     elif source == "geodesic":
         target = mean_bearing
     else:
-        target = _best_gain_heading(m, blocking, pose, context, headings)
+        target = _best_gain_heading(blocking, unknown, pose, context, headings)
     target = (target + math.pi) % (2.0 * math.pi) - math.pi
 
     bits = heading_bits(target, layout=layout, tables=tables)
@@ -611,51 +635,59 @@ def compute_features(
     )
 
 
-def _candidate_moves(m: NDArray[np.int8], blocking: NDArray[np.bool_], pose: Pose,
-                     context: PlanningContext, layout: Any, tables: Any, margin: float,
-                     cell_w: NDArray[np.float64], headings: tuple[float, ...],
+def _candidate_moves(m: NDArray[np.int8], blocking: NDArray[np.bool_],
+                     unknown: NDArray[np.bool_], pose: Pose, context: PlanningContext,
+                     layout: Any, tables: Any, margin: float, cell_w: NDArray[np.float64],
+                     headings: tuple[float, ...],
+                     here: tuple[NDArray[np.intp], NDArray[np.intp]] | None = None,
                      ) -> tuple[tuple[float, float, float, float], ...]:
     """Every decodable move ``(direction, adjustment, distance)`` in that order: the position
     the robot would reach under the loop's motion rules (:func:`reachable_point`, backed off by
     ``margin`` when cut short), the best weighted view gain over the table headings there,
-    and that heading. Positions reached by several moves are evaluated once."""
+    and that heading. Positions reached by several moves are evaluated once; ``here``, when
+    given, are the visible unknown cells of the 360-degree view from the pose itself.
+
+    The reach of each bearing is exact (:meth:`MotionModel.ray_reach`: a prefix of a valid
+    move is valid, so the longest valid move towards the longest step answers every step on
+    that bearing). :func:`reachable_point` uses the fallback's bisection instead, which stops
+    up to ``resolution / 8`` short of the boundary; a cut-short candidate therefore lies up to
+    that much further along its bearing than :func:`reachable_point` would put it, and a step
+    that ends within that distance of the boundary counts as valid here.
+    """
     from hqcnbv.quantum.encoding import DIRECTION_ANGLES
 
     res = context.resolution
     motion = context.motion
     cam360 = Camera(fov=2.0 * math.pi, range=context.camera.range)
+    steps = [float(v) for v in tables.step_table(layout)]
+    longest = max(steps)
+    angles = [base + off for base in DIRECTION_ANGLES for off in tables.offset_table(layout)]
+    reaches = motion.ray_reach(m, (pose.x, pose.y), angles, longest).tolist()
+    stay, x0, y0 = motion.stay_threshold, pose.x, pose.y
     cache: dict[tuple[float, float], tuple[float, float]] = {}
     out: list[tuple[float, float, float, float]] = []
-    steps = tables.step_table(layout)
-    longest = max(steps)
-    here = (pose.x, pose.y)
-    for base in DIRECTION_ANGLES:
-        for off in tables.offset_table(layout):
-            ux, uy = math.cos(base + off), math.sin(base + off)
-            # One bisection per bearing: a prefix of a valid move is valid, so the furthest
-            # valid point towards the longest step answers every step on this bearing
-            # exactly as reachable_point would (up to the bisection tolerance).
-            far = motion.furthest_valid(m, here, (pose.x + longest * ux, pose.y + longest * uy))
-            reach = math.hypot(far[0] - pose.x, far[1] - pose.y)
-            for step in steps:
-                if step <= reach + 1e-12:
-                    dist = step
-                else:  # cut short: back off by the margin, or stay when too little is left
-                    dist = reach - margin if margin > 0.0 else reach
-                    if reach < motion.stay_threshold or dist < motion.stay_threshold:
-                        dist = 0.0
-                px, py = pose.x + dist * ux, pose.y + dist * uy
-                key = (round(px, 9), round(py, 9))
-                if key not in cache:
-                    vr, vc = visible_cells(blocking, Pose(px, py, pose.theta), cam360, res)
-                    unk = m[vr, vc] == UNKNOWN
-                    vr, vc = vr[unk], vc[unk]
-                    g = _fov_gains((vc + 0.5) * res - px, (vr + 0.5) * res - py, headings,
-                                   context.camera, cell_w[vr, vc])
-                    best = int(np.argmax(g))
-                    cache[key] = (float(g[best]), float(headings[best]))
-                gain, heading = cache[key]
-                out.append((float(px), float(py), gain, heading))
+    for ang, reach in zip(angles, reaches, strict=True):
+        ux, uy = math.cos(ang), math.sin(ang)
+        # cut short: back off by the margin, or stay when too little is left
+        short = reach - margin if margin > 0.0 else reach
+        if reach < stay or short < stay:
+            short = 0.0
+        for step in steps:
+            dist = step if step <= reach + 1e-12 else short
+            px, py = x0 + dist * ux, y0 + dist * uy
+            key = (round(px, 9), round(py, 9))
+            hit = cache.get(key)
+            if hit is None:
+                if here is not None and px == x0 and py == y0:
+                    vr, vc = here
+                else:
+                    vr, vc = visible_cells(blocking, Pose(px, py, pose.theta), cam360, res,
+                                           among=unknown)
+                g = _fov_gains((vc + 0.5) * res - px, (vr + 0.5) * res - py, headings,
+                               context.camera, cell_w[vr, vc])
+                best = int(np.argmax(g))
+                hit = cache[key] = (float(g[best]), float(headings[best]))
+            out.append((float(px), float(py), hit[0], hit[1]))
     return tuple(out)
 
 
@@ -665,14 +697,14 @@ def _cell(x: float, y: float, res: float, shape: tuple[int, ...]) -> tuple[int, 
     return r, c
 
 
-def _best_gain_heading(m: NDArray[np.int8], blocking: NDArray[np.bool_], pose: Pose,
+def _best_gain_heading(blocking: NDArray[np.bool_], unknown: NDArray[np.bool_], pose: Pose,
                        context: PlanningContext, headings: tuple[float, ...]) -> float:
     """The table heading whose camera view from ``pose`` sees the most unknown cells."""
     best, best_gain = pose.theta, -1
     for h in headings:
-        rows, cols = visible_cells(blocking, Pose(pose.x, pose.y, float(h)), context.camera,
-                                   context.resolution)
-        g = int(np.count_nonzero(m[rows, cols] == UNKNOWN))
+        rows, _cols = visible_cells(blocking, Pose(pose.x, pose.y, float(h)), context.camera,
+                                    context.resolution, among=unknown)
+        g = int(rows.size)
         if g > best_gain:
             best, best_gain = float(h), g
     return best

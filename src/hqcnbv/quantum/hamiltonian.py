@@ -39,7 +39,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from qiskit.quantum_info import SparsePauliOp
+import numpy as np
+from qiskit.quantum_info import PauliList, SparsePauliOp
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.planners.base import OptionsMixin
@@ -49,6 +50,7 @@ __all__ = [
     "HamiltonianWeights",
     "HamiltonianStructure",
     "VARIANTS",
+    "COMPONENTS",
     "build_hamiltonian",
     "hamiltonian_components",
     "h_dir",
@@ -62,6 +64,8 @@ __all__ = [
 ]
 
 VARIANTS: tuple[str, ...] = ("CH", "NC", "SQX")
+COMPONENTS: tuple[str, ...] = ("dir", "dist", "adj", "orient", "coh")
+"""The five components of ``H``, in the order they are summed."""
 _ZZ_MODES = ("parity", "paper")
 _COUPLINGS = ("adjacent", "all", "none")
 
@@ -144,11 +148,27 @@ class HamiltonianStructure(OptionsMixin):
 
 
 def _op(terms: Sequence[Term], n: int) -> SparsePauliOp:
-    """A SparsePauliOp from ``(paulis, qubits, coeff)`` terms (identity if empty)."""
+    """A SparsePauliOp from ``(paulis, qubits, coeff)`` terms (``0 * I`` if empty).
+
+    The same operator as ``SparsePauliOp.from_sparse_list`` (tested), built from the
+    symplectic arrays in one go: from_sparse_list costs ~2 ms per component here, a sizeable
+    part of a planning step.
+    """
     if not terms:
-        return SparsePauliOp.from_sparse_list([("", [], 0.0)], num_qubits=n)
-    return SparsePauliOp.from_sparse_list([(p, list(q), float(c)) for p, q, c in terms],
-                                          num_qubits=n)
+        terms = [("", [], 0.0)]
+    z = np.zeros((len(terms), n), dtype=bool)
+    x = np.zeros((len(terms), n), dtype=bool)
+    for i, (paulis, qubits, _c) in enumerate(terms):
+        if len(set(qubits)) != len(qubits) or not all(0 <= q < n for q in qubits):
+            raise ConfigError(f"bad qubits {list(qubits)} for {paulis!r} on {n} qubits",
+                              field="qubits")
+        for ch, q in zip(paulis, qubits, strict=True):
+            if ch not in "XYZ":
+                raise ConfigError(f"unknown Pauli {ch!r}", field="paulis")
+            z[i, q] = ch in "YZ"
+            x[i, q] = ch in "XY"
+    return SparsePauliOp(PauliList.from_symplectic(z, x),
+                         np.array([float(c) for _, _, c in terms], dtype=np.complex128))
 
 
 def _layout(layout: Any) -> Any:
@@ -284,13 +304,27 @@ def hamiltonian_components(
     ``CH``: all terms; ``NC``: no ``H_coh`` and no orientation X terms (identity ``coh``);
     ``SQX``: ``H_coh``'s single-qubit X terms only.
     """
+    n = _layout(layout).n_qubits
+    terms = _component_terms(features, variant=variant, weights=weights, layout=layout,
+                             structure=structure)
+    return {k: _op(terms[k], n) for k in COMPONENTS}
+
+
+def _component_terms(
+    features: Features,
+    *,
+    variant: str,
+    weights: HamiltonianWeights | None,
+    layout: Any,
+    structure: HamiltonianStructure | None,
+) -> dict[str, list[Term]]:
+    """The terms of :func:`hamiltonian_components`, component by component."""
     if variant not in VARIANTS:
         raise ConfigError(f"must be one of {', '.join(VARIANTS)}, got {variant!r}",
                           field="hamiltonian")
     layout = _layout(layout)
     w = weights or HamiltonianWeights()
     s = structure or HamiltonianStructure()
-    n = layout.n_qubits
     orient = _orient_z_terms(features, w, layout, s.couple)
     if variant != "NC" or s.nc_keeps_orient_x:
         orient += _orient_x_terms(features, w, layout)
@@ -300,11 +334,11 @@ def hamiltonian_components(
     elif variant == "SQX":
         coh = _coh_x_terms(features, w, layout)
     return {
-        "dir": _op(_dir_terms(features, w, layout, s.zz_mode), n),
-        "dist": _op(_dist_terms(features, w, layout), n),
-        "adj": _op(_adj_terms(features, w, layout), n),
-        "orient": _op(orient, n),
-        "coh": _op(coh, n),
+        "dir": _dir_terms(features, w, layout, s.zz_mode),
+        "dist": _dist_terms(features, w, layout),
+        "adj": _adj_terms(features, w, layout),
+        "orient": orient,
+        "coh": coh,
     }
 
 
@@ -327,12 +361,10 @@ def build_hamiltonian(
     >>> build_hamiltonian(f, layout=QubitLayout()).num_qubits
     10
     """
-    comps = hamiltonian_components(features, variant=variant, weights=weights, layout=layout,
-                                   structure=structure)
-    total = comps["dir"]
-    for k in ("dist", "adj", "orient", "coh"):
-        total = total + comps[k]
-    return total.simplify(atol=1e-12)
+    terms = _component_terms(features, variant=variant, weights=weights, layout=layout,
+                             structure=structure)
+    return _op([t for k in COMPONENTS for t in terms[k]],
+               _layout(layout).n_qubits).simplify(atol=1e-12)
 
 
 def pauli_terms(op: SparsePauliOp) -> list[list[Any]]:

@@ -1,6 +1,11 @@
-"""A fast exact simulator of the HQC ansatz family, batched over parameter vectors (NumPy only).
+"""A fast exact simulator of the HQC ansatz family, batched over parameter vectors.
 
-How it works (``n`` qubits, state index ``k`` with qubit ``i`` in bit ``i``):
+Two implementations of the same program (option ``kernel``): the compiled kernel of
+:mod:`hqcnbv.quantum.engines._kernel` (default; one parameter set at a time, the whole circuit
+and the energy in one call) and the batched NumPy path described here, kept as the reference
+the benchmarks compare with. Both agree with Qiskit to 1e-10 (tested).
+
+How the NumPy path works (``n`` qubits, state index ``k`` with qubit ``i`` in bit ``i``):
 
 - The gate list (:attr:`Ansatz.blocks`) is cut into *segments* of single-qubit gates and
   *permutations*. Consecutive single-qubit blocks (``H``, the ``R_x`` of one layer and the
@@ -40,6 +45,7 @@ from qiskit.quantum_info import SparsePauliOp
 from hqcnbv.errors import ConfigError
 from hqcnbv.planners.base import OptionsMixin
 from hqcnbv.quantum.ansatz import Ansatz, Block
+from hqcnbv.quantum.engines import _kernel
 from hqcnbv.quantum.engines.base import (
     check_problem,
     check_shots,
@@ -51,7 +57,11 @@ from hqcnbv.quantum.engines.base import (
     sample_counts,
 )
 
-__all__ = ["StatevectorOptions", "StatevectorEngine", "StatevectorProblem", "simulate"]
+__all__ = ["KERNELS", "StatevectorOptions", "StatevectorEngine", "StatevectorProblem",
+           "simulate"]
+
+KERNELS: tuple[str, ...] = ("numba", "numpy")
+"""Implementations of the simulator: the compiled kernel (default) and the NumPy path."""
 
 _H = np.array([[1.0, 1.0], [1.0, -1.0]], dtype=np.complex128) / np.sqrt(2.0)
 _SDG = np.array([[1.0, 0.0], [0.0, -1j]], dtype=np.complex128)
@@ -77,17 +87,26 @@ class StatevectorOptions(OptionsMixin):
     max_batch : int
         Largest number of parameter sets simulated at once (bounds memory:
         ``max_batch * 2^n * 16`` bytes per array).
+    kernel : str
+        ``"numba"`` (default): the compiled kernel of :mod:`._kernel` (one parameter set at a
+        time, whole circuit and energy in one call; exact energies always in the ``"groups"``
+        form, so ``energy`` applies to the NumPy path only). ``"numpy"``: the batched NumPy
+        path described in the module docstring (the reference the benchmarks compare with).
     """
 
     shots: int | None = None
     seed: int | None = None
     max_batch: int = 256
     energy: str = "auto"
+    kernel: str = "numba"
 
     def __post_init__(self) -> None:
         if self.energy not in ("auto", "groups", "masks"):
             raise ConfigError(f"must be auto, groups or masks, got {self.energy!r}",
                               field="energy")
+        if self.kernel not in KERNELS:
+            raise ConfigError(f"must be one of {', '.join(KERNELS)}, got {self.kernel!r}",
+                              field="kernel")
         check_shots(self.shots)
         if self.seed is not None and (not isinstance(self.seed, int) or self.seed < 0):
             raise ConfigError(f"must be a non-negative integer or null, got {self.seed!r}",
@@ -128,6 +147,7 @@ def _permutation(pairs: tuple[tuple[int, int], ...], n: int) -> NDArray[np.intp]
 
 
 _I2 = np.eye(2, dtype=np.complex128)
+_KERNEL_MIN_QUBITS = 6  # from here on the kernel uses its two memory layouts (see _kernel.py)
 _RY_S = np.array([[0.0, -1.0], [1.0, 0.0]], dtype=np.complex128)  # R_y = cos I + sin (-iY)
 _RX_S = np.array([[0.0, -1j], [-1j, 0.0]], dtype=np.complex128)  # R_x = cos I + sin (-iX)
 
@@ -165,13 +185,16 @@ class _Program:
         bc = np.zeros_like(a)
         bs = np.zeros_like(a)
         idx = np.zeros((n_seg, n_j, n), dtype=np.intp)
+        kinds = np.zeros((n_seg, n_j, n), dtype=np.int8)  # the kernel's gate codes
         for si, seg in enumerate(segs):
             for j in range(n_j):
                 if j >= len(seg):
                     a[si, j] = _I2
                 elif seg[j].kind == "h":
                     a[si, j] = _H
+                    kinds[si, j] = 1
                 else:
+                    kinds[si, j] = 2 if seg[j].kind == "ry" else 3
                     bc[si, j] = _I2
                     bs[si, j] = _RY_S if seg[j].kind == "ry" else _RX_S
                     idx[si, j] = seg[j].params
@@ -180,10 +203,45 @@ class _Program:
         while steps and steps[0][0] == "perm":
             steps.pop(0)
         self.steps = steps
+        # the same program as flat arrays for the compiled kernel (see _kernel.py)
+        codes: list[tuple[int, int]] = []
+        perms: list[NDArray[np.intp]] = []
+        for kind, what in steps:
+            if kind == "rot":
+                codes.append((0, int(what)))  # type: ignore[arg-type]
+            else:
+                assert isinstance(what, np.ndarray)
+                codes.append((1, len(perms)))
+                perms.append(what)
+        ks = np.arange(1 << n, dtype=np.int64)
+        low = n // 2 if n >= _KERNEL_MIN_QUBITS else 0
+        self.to_a = (ks >> low) | ((ks & ((1 << low) - 1)) << (n - low))  # A[k] = B[to_a[k]]
+        self.to_b = ((ks << low) & ((1 << n) - 1)) | (ks >> (n - low))  # B[j] = A[to_b[j]]
+        gathers = np.array([(p, self.to_a[p]) for p in perms], dtype=np.int64).reshape(
+            len(perms), 2, 1 << n)
+        # qubits whose last gate is a lone R_x (see _kernel.energies: dropped before an X
+        # measurement)
+        self.last_rx = np.zeros(n, dtype=bool)
+        if steps and steps[-1][0] == "rot":
+            last = kinds[int(steps[-1][1])]  # type: ignore[arg-type]
+            self.last_rx = (np.count_nonzero(last, axis=0) == 1) & np.any(last == 3, axis=0)
+        self.kernel_args = (kinds, idx.astype(np.int64),
+                            np.array(codes, dtype=np.int64).reshape(len(codes), 2),
+                            gathers, low, self.to_b, self.to_a)
         self._kron_segs = [int(w) for k, w in steps[1:] if k == "rot"]
 
+    def run_kernel(self, thetas: NDArray[np.float64]) -> NDArray[np.complex128]:
+        """:meth:`run` by the compiled kernel."""
+        out = np.empty((thetas.shape[0], 1 << self.n), dtype=np.complex128)
+        if not self.steps:
+            out[:] = 0.0
+            out[:, 0] = 1.0
+            return out
+        _kernel.states(np.ascontiguousarray(thetas, dtype=np.float64), *self.kernel_args, out)
+        return out
+
     def run(self, thetas: NDArray[np.float64]) -> NDArray[np.complex128]:
-        """States ``(B, 2^n)`` for parameter sets ``(B, P)``."""
+        """States ``(B, 2^n)`` for parameter sets ``(B, P)`` (NumPy path)."""
         n = self.n
         b = thetas.shape[0]
         if not self.steps:
@@ -264,66 +322,93 @@ def _apply_chunks(psi: NDArray[np.complex128], k_lo_t: NDArray[np.complex128],
     return s.reshape(b, -1)
 
 
-def simulate(ansatz: Ansatz, thetas: NDArray[np.float64]) -> NDArray[np.complex128]:
-    """Statevectors of ``ansatz`` at a batch of parameter sets, ``(B, P) -> (B, 2^n)``."""
+def simulate(ansatz: Ansatz, thetas: NDArray[np.float64], *,
+             kernel: str = "numba") -> NDArray[np.complex128]:
+    """Statevectors of ``ansatz`` at a batch of parameter sets, ``(B, P) -> (B, 2^n)``.
+
+    ``kernel`` is ``"numba"`` (default) or ``"numpy"`` (see :class:`StatevectorOptions`).
+    """
+    if kernel not in KERNELS:
+        raise ConfigError(f"must be one of {', '.join(KERNELS)}, got {kernel!r}", field="kernel")
     a = check_thetas(thetas, ansatz.n_params, batch=True)
-    return _Program(ansatz).run(a)
+    prog = _Program(ansatz)
+    return prog.run_kernel(a) if kernel == "numba" else prog.run(a)
 
 
 class StatevectorProblem:
     """A prepared ansatz + Hamiltonian for the fast simulator (see the module docstring)."""
 
     def __init__(self, ansatz: Ansatz, hamiltonian: SparsePauliOp, options: StatevectorOptions,
-                 rng: np.random.Generator | None) -> None:
+                 rng: np.random.Generator | None, *, program: _Program | None = None) -> None:
         check_problem(ansatz, hamiltonian)
         self.ansatz = ansatz
         self.options = options
         self.n_evaluations = 0
-        self._program = _Program(ansatz)
+        self._program = program if program is not None else _Program(ansatz)
         n = ansatz.n_qubits
         terms = pauli_terms(hamiltonian)
         ks = np.arange(1 << n, dtype=np.int64)
-        # X-mask form: E = sum_m sum_k conj(psi[k ^ m]) w_m(k) psi[k]
-        masks = sorted(set(terms.x.tolist()))
-        w = np.zeros((len(masks), 1 << n), dtype=np.complex128)
-        for i, m in enumerate(masks):
-            for j in np.flatnonzero(terms.x == m):
-                z = int(terms.z[j])
-                phase = 1j ** int(np.bitwise_count(np.int64(m & z)))
-                sign = 1.0 - 2.0 * (np.bitwise_count(ks & z) & 1)
-                w[i] += terms.coeffs[j] * phase * sign
-        self._diag = w[masks.index(0)].real.copy() if 0 in masks else None
-        off = [i for i, m in enumerate(masks) if m != 0]
-        self._off_w = w[off]
-        self._off_idx = np.array([ks ^ masks[i] for i in off], dtype=np.intp).reshape(
-            len(off), 1 << n)
         # measurement-group form: E = c0 + sum_g sum_k |(R_g psi)[k]|^2 v_g(k)
         self._constant, groups = measurement_groups(terms)
+        numpy_groups = (options.kernel == "numpy" or options.shots is not None
+                        or not self._program.steps)
         self._groups: list[tuple[tuple[NDArray[np.complex128], NDArray[np.complex128],
                                        NDArray[np.complex128]] | None,
                                  NDArray[np.float64]]] = []
         for g in groups:
             rot = None
-            if set(g.basis) != {"Z"}:
+            if set(g.basis) != {"Z"} and numpy_groups:
                 mats = np.stack([_H if c == "X" else _H @ _SDG if c == "Y" else _I2
                                  for c in g.basis])
                 k_lo_t, k_mid, k_hi = _chunk_krons(mats[None], self._program.chunks)
                 rot = (k_lo_t[0], k_mid[0], k_hi[0])
             signs = 1.0 - 2.0 * (np.bitwise_count(ks[:, None] & g.masks[None, :]) & 1)
             self._groups.append((rot, signs @ g.coeffs))
+        # the groups again as flat arrays for the compiled kernel
+        g_mats = np.array([[_H if c == "X" else _H @ _SDG if c == "Y" else _I2 for c in g.basis]
+                           for g in groups], dtype=np.complex128).reshape(len(groups), n, 2, 2)
+        g_w = np.array([w for _, w in self._groups], dtype=np.float64).reshape(
+            len(groups), 1 << n)
+        self._kernel_energy = (
+            float(self._constant),
+            np.array([set(g.basis) != {"Z"} for g in groups], dtype=np.int8),
+            g_mats,
+            np.array([[c == "X" and bool(self._program.last_rx[q]) for q, c in enumerate(g.basis)]
+                      for g in groups], dtype=np.int8).reshape(len(groups), n),
+            np.ascontiguousarray(np.stack([g_w, g_w[:, self._program.to_b]], axis=1)))
+        masks = sorted(set(terms.x.tolist()))
+        off = [m for m in masks if m != 0]
         method = options.energy
         if method == "auto":
             method = "groups" if len(self._groups) <= len(off) else "masks"
-        self.energy_method = method
+        self.energy_method = "groups" if options.kernel == "numba" else method
+        if self.energy_method == "masks":
+            # X-mask form: E = sum_m sum_k conj(psi[k ^ m]) w_m(k) psi[k]
+            w = np.zeros((len(masks), 1 << n), dtype=np.complex128)
+            for i, m in enumerate(masks):
+                for j in np.flatnonzero(terms.x == m):
+                    z = int(terms.z[j])
+                    phase = 1j ** int(np.bitwise_count(np.int64(m & z)))
+                    sign = 1.0 - 2.0 * (np.bitwise_count(ks & z) & 1)
+                    w[i] += terms.coeffs[j] * phase * sign
+            self._diag = w[masks.index(0)].real.copy() if 0 in masks else None
+            self._off_w = w[[i for i, m in enumerate(masks) if m != 0]]
+            self._off_idx = np.array([ks ^ m for m in off], dtype=np.intp).reshape(
+                len(off), 1 << n)
         self._rng = rng
         if options.shots is not None and rng is None:
             raise ConfigError("finite shots need the engine option 'seed' or an rng passed "
                               "to prepare(..., rng=...)", field="shots")
 
+    def _run(self, thetas: NDArray[np.float64]) -> NDArray[np.complex128]:
+        if self.options.kernel == "numba":
+            return self._program.run_kernel(thetas)
+        return self._program.run(thetas)
+
     def states(self, thetas: NDArray[np.float64]) -> NDArray[np.complex128]:
         """Statevectors ``(B, 2^n)`` (does not count as evaluations)."""
         a = check_thetas(thetas, self.ansatz.n_params, batch=True)
-        return self._program.run(a)
+        return self._run(a)
 
     def _group_probs(self, psi: NDArray[np.complex128],
                      rot: tuple[NDArray[np.complex128], NDArray[np.complex128],
@@ -361,9 +446,14 @@ class StatevectorProblem:
         """Energies ``<H>`` of a batch ``(B, P) -> (B,)``; counts ``B`` evaluations."""
         a = check_thetas(thetas, self.ansatz.n_params, batch=True)
         out = np.empty(a.shape[0])
+        if self.options.shots is None and self.options.kernel == "numba" and self._program.steps:
+            _kernel.energies(np.ascontiguousarray(a), *self._program.kernel_args,
+                             *self._kernel_energy, out)
+            self.n_evaluations += a.shape[0]
+            return out
         step = self.options.max_batch
         for i in range(0, a.shape[0], step):
-            psi = self._program.run(a[i:i + step])
+            psi = self._run(a[i:i + step])
             out[i:i + step] = self._exact(psi) if self.options.shots is None \
                 else self._sampled(psi)
         self.n_evaluations += a.shape[0]
@@ -372,7 +462,7 @@ class StatevectorProblem:
     def probabilities(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
         """Exact outcome probabilities ``(P,) -> (2^n,)``."""
         a = check_thetas(theta, self.ansatz.n_params, batch=False)
-        psi = self._program.run(a[None, :])[0]
+        psi = self._run(a[None, :])[0]
         return psi.real ** 2 + psi.imag ** 2  # type: ignore[no-any-return]
 
     def sample(self, theta: NDArray[np.float64], shots: int,
@@ -390,9 +480,13 @@ class StatevectorEngine:
 
     def __init__(self, options: StatevectorOptions | None = None) -> None:
         self.options = options or StatevectorOptions()
+        self._last: tuple[Ansatz, _Program] | None = None  # the compiled program of the
+        # last ansatz: a planner prepares the same ansatz with a new Hamiltonian every view
 
     def prepare(self, ansatz: Ansatz, hamiltonian: SparsePauliOp, *,
                 rng: np.random.Generator | None = None) -> StatevectorProblem:
         """Bind to ``ansatz`` and ``hamiltonian``; ``rng`` feeds the shot emulation."""
+        if self._last is None or self._last[0] is not ansatz:
+            self._last = (ansatz, _Program(ansatz))
         return StatevectorProblem(ansatz, hamiltonian, self.options,
-                                  resolve_rng(self.options.seed, rng))
+                                  resolve_rng(self.options.seed, rng), program=self._last[1])

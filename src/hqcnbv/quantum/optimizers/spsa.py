@@ -307,6 +307,7 @@ class AdaptiveLearningRate:
         self.costs: list[float] = []
         self.events: list[str] = []
         self._since_best = 0
+        self._lo = self._hi = math.nan  # min and max of ``costs``
 
     def update(self, cost: float) -> float:
         """Record the next cost ``c_i`` and return ``eta_i``.
@@ -318,11 +319,14 @@ class AdaptiveLearningRate:
         cost = float(cost)
         if not self.costs:
             self.costs.append(cost)
+            self._lo = self._hi = cost
             return self.eta
         prev = self.costs
-        lo, hi = min(min(prev), cost), max(max(prev), cost)
+        best = self._lo  # min(prev), kept running (this is called once per iteration)
+        lo, hi = min(best, cost), max(self._hi, cost)
         tau = o.rtol * (hi - lo) + o.atol
-        ref = float(np.mean(prev[-o.progress_window:]))
+        window = prev[-o.progress_window:]
+        ref = sum(window) / len(window)
         d = ref - cost
         if d > tau:
             event, delta = "up", o.kappa_up * self.eta
@@ -330,13 +334,14 @@ class AdaptiveLearningRate:
             event, delta = "down", -o.kappa_down * self.eta
         else:
             event, delta = "hold", 0.0
-        if cost < min(prev) - tau:
+        if cost < best - tau:
             self._since_best = 0
         else:
             self._since_best += 1
         if self._since_best >= o.stagnation_window and event != "down":
             event, delta = "stagnation", o.kappa_stagnation * self.eta
             self._since_best = 0
+        self._lo, self._hi = lo, hi
         m = self.eta * self.u  # the momentum term m_t
         new = self.eta + o.momentum * m + (1.0 - o.momentum) * delta
         new = min(max(new, self.eta_min), self.eta_max)
@@ -408,24 +413,32 @@ def _run(name: str, fun: BatchObjective, x0: NDArray[np.float64], rng: np.random
     costs: list[float] = []
     rates: list[float] = []
     batch = np.empty((1 + 2 * r, p))
+    # every iteration's perturbations in one draw (the same stream as one draw per iteration)
+    perturbations = bernoulli_perturbations(rng, n * r, p).reshape(n, r, p)
+    decay = rule is not None and rule.options.decay
     for k in range(n):
         ck = o.c / (k + 1.0) ** o.gamma
-        d = bernoulli_perturbations(rng, r, p)
+        d = perturbations[k]
+        step = ck * d
         batch[0] = x
-        batch[1::2] = x + ck * d
-        batch[2::2] = x - ck * d
+        np.add(x, step, out=batch[1::2])
+        np.subtract(x, step, out=batch[2::2])
         f = obj(batch)
-        costs.append(float(f[0]))
-        g = ((f[1::2] - f[2::2]) / (2.0 * ck)) @ d / r
+        f0 = float(f[0])
+        costs.append(f0)
+        if r == 1:
+            g = d[0] * (float(f[1] - f[2]) / (2.0 * ck))
+        else:
+            g = ((f[1::2] - f[2::2]) / (2.0 * ck)) @ d / r
         if rule is None:
             eta = a / (big_a + k + 1.0) ** o.alpha
         else:
-            eta = rule.update(f[0])
-            if rule.options.decay:
+            eta = rule.update(f0)
+            if decay:
                 eta *= ((big_a + 1.0) / (big_a + k + 1.0)) ** o.alpha
         rates.append(eta)
         x = x - eta * g
-        iterates.append(x.copy())
+        iterates.append(x)
     costs.append(obj.one(x))
     if o.return_point == "best":
         i = int(np.argmin(costs))
