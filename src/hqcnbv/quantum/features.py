@@ -67,7 +67,7 @@ target heading's bits (bit 1 <-> ``Z = -1``).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -253,7 +253,9 @@ class Features:
         return float(getattr(self, f"e_{name}"))
 
     def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
+        # field by field: dataclasses.asdict deep-copies the candidate tuples (measured ~5 ms
+        # a planning step); every field is a number, a bool, a string or a tuple of numbers
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
         d["b"] = list(self.b)
         d["anticipated"] = [list(p) for p in self.anticipated]
         d["candidates"] = [list(p) for p in self.candidates]

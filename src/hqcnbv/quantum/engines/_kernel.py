@@ -126,6 +126,55 @@ def _hadamard(re: NDArray[np.float64], im: NDArray[np.float64], s: int) -> None:
             b_i[k] = r * (ai - bi)
 
 
+@njit(cache=True, nogil=True, fastmath=True)
+def _butterfly_real(re: NDArray[np.float64], im: NDArray[np.float64], s: int,
+                    u00: float, u01: float, u10: float, u11: float) -> None:
+    """:func:`_butterfly` for a real matrix (``R_y``; half the flops)."""
+    size = re.shape[0]
+    for blk in range(0, size, 2 * s):
+        a_r = re[blk:blk + s]
+        a_i = im[blk:blk + s]
+        b_r = re[blk + s:blk + 2 * s]
+        b_i = im[blk + s:blk + 2 * s]
+        for k in range(s):
+            ar, ai, br, bi = a_r[k], a_i[k], b_r[k], b_i[k]
+            a_r[k] = u00 * ar + u01 * br
+            a_i[k] = u00 * ai + u01 * bi
+            b_r[k] = u10 * ar + u11 * br
+            b_i[k] = u10 * ai + u11 * bi
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def _butterfly_rx(re: NDArray[np.float64], im: NDArray[np.float64], s: int, c: float,
+                  sn: float) -> None:
+    """:func:`_butterfly` for ``[[c, -i sn], [-i sn, c]]`` (``R_x``; half the flops)."""
+    size = re.shape[0]
+    for blk in range(0, size, 2 * s):
+        a_r = re[blk:blk + s]
+        a_i = im[blk:blk + s]
+        b_r = re[blk + s:blk + 2 * s]
+        b_i = im[blk + s:blk + 2 * s]
+        for k in range(s):
+            ar, ai, br, bi = a_r[k], a_i[k], b_r[k], b_i[k]
+            a_r[k] = c * ar + sn * bi
+            a_i[k] = c * ai - sn * br
+            b_r[k] = c * br + sn * ai
+            b_i[k] = c * bi - sn * ar
+
+
+@njit(cache=True, nogil=True)
+def _transpose(src: NDArray[np.float64], dst: NDArray[np.float64], n_r: int, n_c: int) -> None:
+    """``dst[c, j * n_r + i] = src[c, i * n_c + j]``: the state viewed as an ``n_r x n_c``
+    matrix, transposed (the switch between the two memory layouts)."""
+    for part in range(2):
+        a = src[part]
+        b = dst[part]
+        for i in range(n_r):
+            row = a[i * n_c:(i + 1) * n_c]
+            for j in range(n_c):
+                b[j * n_r + i] = row[j]
+
+
 @njit(cache=True, nogil=True)
 def _gather(src: NDArray[np.float64], idx: NDArray[np.int64],
             dst: NDArray[np.float64]) -> None:
@@ -142,8 +191,9 @@ def _gather(src: NDArray[np.float64], idx: NDArray[np.int64],
 def _apply_phase(x: NDArray[np.float64], mats: NDArray[np.complex128], layout: int,
                  low: int) -> None:
     """Apply the matrices of the qubits whose stride in ``layout`` is at least ``2^low``
-    (identities skipped, Hadamards by :func:`_hadamard`). Fusing two or three qubits into
-    one pass was measured no faster: the butterflies are compute-bound."""
+    (identities skipped; Hadamards, real matrices and ``R_x`` by their cheaper butterflies).
+    Fusing two or three qubits into one pass was measured no faster: the butterflies are
+    compute-bound."""
     n = mats.shape[0]
     r = 1.0 / math.sqrt(2.0)
     for q in range(n):
@@ -155,6 +205,13 @@ def _apply_phase(x: NDArray[np.float64], mats: NDArray[np.complex128], layout: i
         s = 1 << (q if layout == 0 else (q - low if q >= low else n - low + q))
         if u[0, 0] == r and u[0, 1] == r and u[1, 0] == r and u[1, 1] == -r:
             _hadamard(x[0], x[1], s)
+        elif (u[0, 0].imag == 0 and u[0, 1].imag == 0 and u[1, 0].imag == 0
+              and u[1, 1].imag == 0):
+            _butterfly_real(x[0], x[1], s, u[0, 0].real, u[0, 1].real, u[1, 0].real,
+                            u[1, 1].real)
+        elif (u[0, 0] == u[1, 1] and u[0, 1] == u[1, 0] and u[0, 0].imag == 0
+              and u[0, 1].real == 0):
+            _butterfly_rx(x[0], x[1], s, u[0, 0].real, -u[0, 1].imag)
         else:
             _butterfly(x[0], x[1], s, u)
 
@@ -167,14 +224,19 @@ def _apply_layer(buf: NDArray[np.float64], cur: int, layout: int, mats: NDArray[
 
     Two memory layouts of the state: ``A`` (0; qubit ``q`` at memory bit ``q``) and ``B`` (1;
     the index rotated right by ``low`` bits, so qubit ``q < low`` sits at memory bit
-    ``n - low + q`` and qubit ``q >= low`` at bit ``q - low``). Every qubit is applied in the
-    layout where its stride is at least ``2^low``, with one gather (into the other buffer)
-    between. Returns the new ``(cur, layout)``.
+    ``n - low + q`` and qubit ``q >= low`` at bit ``q - low``; i.e. ``B`` is ``A`` viewed as a
+    ``2^(n-low) x 2^low`` matrix and transposed). Every qubit is applied in the layout where
+    its stride is at least ``2^low``, with one transposition (into the other buffer) between.
+    Returns the new ``(cur, layout)``.
     """
     _apply_phase(buf[cur], mats, layout, low)
     if low == 0:
         return cur, layout
-    _gather(buf[cur], to_b if layout == 0 else to_a, buf[1 - cur])
+    n_lo, n_hi = 1 << low, to_b.shape[0] >> low
+    if layout == 0:  # A viewed as (2^(n-low), 2^low) -> B = its transpose (see to_b)
+        _transpose(buf[cur], buf[1 - cur], n_hi, n_lo)
+    else:
+        _transpose(buf[cur], buf[1 - cur], n_lo, n_hi)
     cur, layout = 1 - cur, 1 - layout
     _apply_phase(buf[cur], mats, layout, low)
     return cur, layout
