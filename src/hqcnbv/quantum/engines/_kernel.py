@@ -13,8 +13,11 @@ Representation (shared with the NumPy path; see :class:`statevector._Program`):
   (3); the gates of a segment act in ``j`` order.
 - ``steps[t] = (kind, arg)``: segment ``arg`` (kind 0) or gather permutation ``perms[arg]``
   (kind 1, ``psi'[k] = psi[perm[k]]``). The first step is a segment acting on ``|0...0>``.
-- The state is held as separate real and imaginary arrays (index ``k``, qubit ``i`` in bit
-  ``i``), which lets the compiler vectorise the butterflies of qubits ``>= 3``.
+- The state is held as separate real and imaginary arrays, in one of two memory layouts (the
+  natural index, or the index rotated by ``low = n // 2`` bits; see :func:`_apply_layer`), so
+  that every butterfly runs over contiguous runs of at least ``2^low`` amplitudes, which the
+  compiler vectorises; the layout switch is a transposition, and each CNOT permutation
+  gathers from either layout into the natural one.
 - Energy: ``E = c_0 + sum_g sum_k |(R_g psi)[k]|^2 w_g[k]`` over qubit-wise commuting groups
   ``g``; ``R_g`` is one ``2x2`` matrix per qubit (``rot[g, q]``; ``has_rot[g] = 0`` for the
   all-Z group, which needs no rotation).
