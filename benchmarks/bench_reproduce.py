@@ -10,10 +10,14 @@ oracle bound is estimated from its build time plus its solver limit per level un
 
 The ``aer`` line replaces the time per view of every ``hqc`` class (except the ``exact``
 optimizer control, kept as measured) by the one measured with ``engine="aer"`` on the same
-scene.
+scene. Oracle bounds are measured when the suite computes them without the MILP (the
+default), else estimated from the solver's time limit. One short warm-up run first pays the
+one-off costs (imports, loading the compiled kernel) that a worker pays once, not per view.
 
-``--full`` instead runs ``hqcnbv reproduce`` (default suite, 10 seeds) for real into a
-temporary directory and prints the measured wall time (15 minutes target on 2 cores).
+``--full`` runs ``hqcnbv reproduce`` (default suite, 10 seeds) for real into a temporary
+directory and prints the MEASURED wall time (15 minutes target on 2 cores), then the sample
+estimate and, beside the measured time, the aer time EXTRAPOLATED from it: measured time x
+(sampled aer suite cost / sampled statevector suite cost).
 
     .venv/bin/python benchmarks/bench_reproduce.py [--sample-views 5] [--workers 2] [--full]
 """
@@ -64,6 +68,7 @@ def main() -> int:
     ap.add_argument("--full", action="store_true", help="run the real suite and time it")
     args = ap.parse_args()
 
+    measured = None
     if args.full:
         from hqcnbv.cli import reproduce
 
@@ -71,15 +76,13 @@ def main() -> int:
         ns = argparse.Namespace(
             out=out, seeds=args.seeds, master_seed=2025, only=None, quick=False, engine=None,
             iterations=None, workers=args.workers, scheduler=None, dask_local=None,
-            max_tasks=None, no_retry_failed=False, no_progress=False, no_report=False)
+            max_tasks=None, no_retry_failed=False, no_progress=True, no_report=False)
         t0 = time.perf_counter()
         code = reproduce.run(ns)
-        wall = time.perf_counter() - t0
+        measured = time.perf_counter() - t0
         print(f"MEASURED full suite ({args.seeds} seeds, {args.workers} workers, statevector): "
-              f"{wall:.1f} s = {wall / 60:.1f} min (target 15 min; ratio {wall / TARGET_S:.2f}); "
-              f"exit {code}; output {out}")
-        return 0
-
+              f"{measured:.1f} s = {measured / 60:.1f} min (target 15 min; ratio "
+              f"{measured / TARGET_S:.2f}); exit {code}; output {out}")
     tasks = build_tasks(default_suite(seeds=args.seeds))
     groups: dict[tuple[str, str, str, str], list[TaskSpec]] = defaultdict(list)
     for t in tasks:
@@ -88,12 +91,14 @@ def main() -> int:
     aer_per_view: dict[str, float] = {}
     print(f"default suite: {len(tasks)} tasks, {len(groups)} cost classes; sampling "
           f"{args.sample_views} views per class (seed 0)")
+    warm = min((t for t in tasks if t.planner == "hqc"), key=lambda x: x.seed_index)
+    sample(warm, 1)  # warm-up: imports and the compiled kernel, paid once per worker
     total = total_aer = 0.0
     missing = []
     for key, ts in sorted(groups.items()):
         t = min(ts, key=lambda x: x.seed_index)
         if key[0] == BOUND_PLANNER:
-            if args.oracle:
+            if args.oracle or not (t.config.get("options") or {}).get("milp", True):
                 t0 = time.perf_counter()
                 rec = execute_task("bench", dict(t.config))
                 est = time.perf_counter() - t0
@@ -130,11 +135,17 @@ def main() -> int:
     print(f"EXTRAPOLATED full suite, aer engine:  {wall_aer:.0f} s = {wall_aer / 60:.1f} min "
           f"(aer/statevector ratio {wall_aer / wall if wall else float('nan'):.2f}; aer "
           f"per view sampled on {sorted(aer_per_view)})")
+    if measured is not None and total:
+        aer_s = measured * total_aer / total
+        print(f"MEASURED statevector {measured:.0f} s = {measured / 60:.1f} min; aer "
+              f"EXTRAPOLATED from it (x {total_aer / total:.2f}): {aer_s:.0f} s = "
+              f"{aer_s / 60:.1f} min")
     hqc = [v for k, v in per_view.items() if k[0] == "hqc" and k[1] == "statevector"
            and k[2] == "adaptive-spsa" and v == v]
     if hqc:
-        print(f"hqc statevector time per view: median {1000 * statistics.median(hqc):.0f} ms "
-              f"(target 50 ms per planning step)")
+        print(f"hqc statevector time per view of an episode: median "
+              f"{1000 * statistics.median(hqc):.0f} ms (planning incl. the diagnostics' exact "
+              f"ground energy, sensing, records; the planning step alone: bench_hqc_step.py)")
     if missing:
         print(f"not estimated (planner failed): {missing}")
     return 0
