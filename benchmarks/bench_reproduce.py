@@ -91,7 +91,9 @@ def main() -> int:
     aer_per_view: dict[str, float] = {}
     print(f"default suite: {len(tasks)} tasks, {len(groups)} cost classes; sampling "
           f"{args.sample_views} views per class (seed 0)")
-    warm = min((t for t in tasks if t.planner == "hqc"), key=lambda x: x.seed_index)
+    warm = min((t for t in tasks if t.planner == "hqc"
+                and (t.config.get("options") or {}).get("engine") == "statevector"),
+               key=lambda x: x.seed_index)
     sample(warm, 1)  # warm-up: imports and the compiled kernel, paid once per worker
     total = total_aer = 0.0
     missing = []
