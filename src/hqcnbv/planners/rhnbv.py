@@ -63,7 +63,7 @@ from hqcnbv.planners.base import (
     register_planner,
 )
 from hqcnbv.planners.gain import view_gain
-from hqcnbv.world.grid import OCCUPIED
+from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose, wrap_angle
 
 __all__ = ["RhnbvOptions", "RhnbvPlanner", "RrtTree", "branch_gain"]
@@ -259,10 +259,12 @@ class RhnbvPlanner:
         self.history = []
 
     # -- tree growth ---------------------------------------------------------------------
-    def _extend(self, tree: RrtTree, m: NDArray[np.int8], blocking: NDArray[np.bool_],
+    def _extend(self, tree: RrtTree, m: NDArray[np.int8],
+                masks: tuple[NDArray[np.bool_], NDArray[np.bool_]],
                 motion: MotionModel, context: PlanningContext, tx: float, ty: float,
                 theta: float | None) -> bool:
-        """One extension towards ``(tx, ty)``; ``theta`` None draws a random yaw."""
+        """One extension towards ``(tx, ty)``; ``theta`` None draws a random yaw; ``masks`` are
+        ``(m == OCCUPIED, m == UNKNOWN)``."""
         o = self.options
         parent = tree.nearest(tx, ty)
         ox, oy = tree.position(parent)
@@ -284,7 +286,7 @@ class RhnbvPlanner:
         if theta is None:
             theta = float(self._rng.uniform(-math.pi, math.pi))
         g = view_gain(m, Pose(nx, ny, theta), context.camera, context.resolution,
-                      blocking=blocking)
+                      blocking=masks[0], unknown=masks[1])
         tree.add(nx, ny, theta, parent, float(g))
         return True
 
@@ -293,7 +295,7 @@ class RhnbvPlanner:
         context = obs.context
         motion = context.motion
         m = obs.map
-        blocking = m == OCCUPIED
+        masks = (m == OCCUPIED, m == UNKNOWN)  # precomputed for every gain
         rng = self._rng
         tree = RrtTree(obs.pose, zero_gain=o.zero_gain, lam=o.degressive_coeff)
         self.tree = tree
@@ -301,7 +303,7 @@ class RhnbvPlanner:
         reinserted = 0
         if o.reinsert_branch:
             for p in self.memory:
-                if self._extend(tree, m, blocking, motion, context, p.x, p.y, p.theta):
+                if self._extend(tree, m, masks, motion, context, p.x, p.y, p.theta):
                     counter += 1
                     reinserted += 1
         rad = motion.radius
@@ -318,7 +320,7 @@ class RhnbvPlanner:
                 return self._back_to_previous(obs, tree, counter, loop_count, reinserted)
             tx = float(rng.uniform(lo_x, hi_x)) if hi_x > lo_x else 0.5 * context.width
             ty = float(rng.uniform(lo_y, hi_y)) if hi_y > lo_y else 0.5 * context.height
-            if self._extend(tree, m, blocking, motion, context, tx, ty, None):
+            if self._extend(tree, m, masks, motion, context, tx, ty, None):
                 counter += 1
             loop_count += 1
         best = tree.best

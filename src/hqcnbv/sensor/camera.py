@@ -167,15 +167,15 @@ def visible_cells(
     -----
     A summed-area table first clears every candidate whose bounding box (camera cell to target
     cell) holds no blocking cell but the target; only the rest is traversed exactly. With a
-    360-degree camera and ``among`` disjoint from ``blocking`` (a planner's gain: unknown
-    cells, known-occupied blockers), an angular screening decides most cells first (see
+    360-degree camera and ``among`` (a planner's gain: the unknown cells, with the known
+    occupied ones blocking), an angular screening decides most cells first (see
     :func:`_visible_screened`; the result is the same, tested cell for cell).
     """
     if among is not None:
         if among.shape != blocking.shape:
             raise ConfigError(f"shape {among.shape} differs from the map's {blocking.shape}",
                               field="among")
-        if camera.fov >= 2.0 * math.pi - 1e-12 and not np.any(among & blocking):
+        if camera.fov >= 2.0 * math.pi - 1e-12:
             return _visible_screened(blocking, among, pose, camera, resolution)
     return _visible_exact(blocking, pose, camera, resolution, among)
 
@@ -274,8 +274,9 @@ def _visible_screened(blocking: NDArray[np.bool_], unknown: NDArray[np.bool_], p
                       camera: Camera, resolution: float
                       ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """``_visible_exact(blocking, pose, camera, resolution, unknown)``, same arrays in the
-    same order, faster for a 360-degree camera; ``unknown`` and ``blocking`` must be disjoint
-    (the map's unknown and known-occupied cells).
+    same order, faster for a 360-degree camera. When some tested cell is itself blocking (not
+    so for a map's unknown cells and known-occupied blockers), everything goes to the exact
+    traversal.
 
     The sensor's rule (a candidate is visible unless the segment to its centre crosses the
     interior of a blocking cell over a parameter length above ``1e-9``) is decided in three
@@ -305,6 +306,8 @@ def _visible_screened(blocking: NDArray[np.bool_], unknown: NDArray[np.bool_], p
     rows, cols = rows[keep], cols[keep]
     if rows.size == 0:
         return rows, cols
+    if blocking[rows, cols].any():  # a blocking target is visible itself: not screened here
+        return _visible_exact(blocking, pose, camera, resolution, unknown)
     reach = camera.range / resolution + 2.0
     r0, r1 = max(int(math.floor(py - reach)), 0), min(int(math.floor(py + reach)) + 1, n_rows)
     c0, c1 = max(int(math.floor(px - reach)), 0), min(int(math.floor(px + reach)) + 1, n_cols)

@@ -85,6 +85,15 @@ def _product_state(mats: NDArray[np.complex128], re: NDArray[np.float64],
         size *= 2
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _halves(re: NDArray[np.float64], im: NDArray[np.float64], blk: int, s: int
+            ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                       NDArray[np.float64]]:
+    """Views of the pair halves of block ``blk``: amplitudes ``blk .. blk+s`` (bit clear) and
+    ``blk+s .. blk+2s`` (bit set), real and imaginary parts."""
+    return re[blk:blk + s], im[blk:blk + s], re[blk + s:blk + 2 * s], im[blk + s:blk + 2 * s]
+
+
 @njit(cache=True, nogil=True, fastmath=True)
 def _butterfly(re: NDArray[np.float64], im: NDArray[np.float64], s: int,
                u: NDArray[np.complex128]) -> None:
@@ -98,10 +107,7 @@ def _butterfly(re: NDArray[np.float64], im: NDArray[np.float64], s: int,
     u10r, u10i = u[1, 0].real, u[1, 0].imag
     u11r, u11i = u[1, 1].real, u[1, 1].imag
     for blk in range(0, size, 2 * s):
-        a_r = re[blk:blk + s]
-        a_i = im[blk:blk + s]
-        b_r = re[blk + s:blk + 2 * s]
-        b_i = im[blk + s:blk + 2 * s]
+        a_r, a_i, b_r, b_i = _halves(re, im, blk, s)
         for k in range(s):
             ar, ai, br, bi = a_r[k], a_i[k], b_r[k], b_i[k]
             a_r[k] = u00r * ar - u00i * ai + u01r * br - u01i * bi
@@ -117,10 +123,7 @@ def _hadamard(re: NDArray[np.float64], im: NDArray[np.float64], s: int) -> None:
     size = re.shape[0]
     r = 1.0 / math.sqrt(2.0)
     for blk in range(0, size, 2 * s):
-        a_r = re[blk:blk + s]
-        a_i = im[blk:blk + s]
-        b_r = re[blk + s:blk + 2 * s]
-        b_i = im[blk + s:blk + 2 * s]
+        a_r, a_i, b_r, b_i = _halves(re, im, blk, s)
         for k in range(s):
             ar, ai, br, bi = a_r[k], a_i[k], b_r[k], b_i[k]
             a_r[k] = r * (ar + br)
@@ -135,10 +138,7 @@ def _butterfly_real(re: NDArray[np.float64], im: NDArray[np.float64], s: int,
     """:func:`_butterfly` for a real matrix (``R_y``; half the flops)."""
     size = re.shape[0]
     for blk in range(0, size, 2 * s):
-        a_r = re[blk:blk + s]
-        a_i = im[blk:blk + s]
-        b_r = re[blk + s:blk + 2 * s]
-        b_i = im[blk + s:blk + 2 * s]
+        a_r, a_i, b_r, b_i = _halves(re, im, blk, s)
         for k in range(s):
             ar, ai, br, bi = a_r[k], a_i[k], b_r[k], b_i[k]
             a_r[k] = u00 * ar + u01 * br
@@ -153,10 +153,7 @@ def _butterfly_rx(re: NDArray[np.float64], im: NDArray[np.float64], s: int, c: f
     """:func:`_butterfly` for ``[[c, -i sn], [-i sn, c]]`` (``R_x``; half the flops)."""
     size = re.shape[0]
     for blk in range(0, size, 2 * s):
-        a_r = re[blk:blk + s]
-        a_i = im[blk:blk + s]
-        b_r = re[blk + s:blk + 2 * s]
-        b_i = im[blk + s:blk + 2 * s]
+        a_r, a_i, b_r, b_i = _halves(re, im, blk, s)
         for k in range(s):
             ar, ai, br, bi = a_r[k], a_i[k], b_r[k], b_i[k]
             a_r[k] = c * ar + sn * bi

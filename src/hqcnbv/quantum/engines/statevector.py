@@ -43,7 +43,7 @@ from numpy.typing import NDArray
 from qiskit.quantum_info import SparsePauliOp
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.planners.base import OptionsMixin, check_choice
 from hqcnbv.quantum.ansatz import Ansatz, Block
 from hqcnbv.quantum.engines import _kernel
 from hqcnbv.quantum.engines.base import (
@@ -101,12 +101,8 @@ class StatevectorOptions(OptionsMixin):
     kernel: str = "numba"
 
     def __post_init__(self) -> None:
-        if self.energy not in ("auto", "groups", "masks"):
-            raise ConfigError(f"must be auto, groups or masks, got {self.energy!r}",
-                              field="energy")
-        if self.kernel not in KERNELS:
-            raise ConfigError(f"must be one of {', '.join(KERNELS)}, got {self.kernel!r}",
-                              field="kernel")
+        check_choice(self.energy, "energy", ("auto", "groups", "masks"))
+        check_choice(self.kernel, "kernel", KERNELS)
         check_shots(self.shots)
         if self.seed is not None and (not isinstance(self.seed, int) or self.seed < 0):
             raise ConfigError(f"must be a non-negative integer or null, got {self.seed!r}",
@@ -328,8 +324,7 @@ def simulate(ansatz: Ansatz, thetas: NDArray[np.float64], *,
 
     ``kernel`` is ``"numba"`` (default) or ``"numpy"`` (see :class:`StatevectorOptions`).
     """
-    if kernel not in KERNELS:
-        raise ConfigError(f"must be one of {', '.join(KERNELS)}, got {kernel!r}", field="kernel")
+    check_choice(kernel, "kernel", KERNELS)
     a = check_thetas(thetas, ansatz.n_params, batch=True)
     prog = _Program(ansatz)
     return prog.run_kernel(a) if kernel == "numba" else prog.run(a)

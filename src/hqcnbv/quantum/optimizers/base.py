@@ -20,7 +20,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.planners.base import (  # noqa: F401  (the option validators, re-exported)
+    OptionsMixin,
+    check_choice,
+    check_int,
+    check_real,
+)
 from hqcnbv.registry import Registry
 
 __all__ = [
@@ -178,33 +183,6 @@ def as_start_point(x0: Any) -> NDArray[np.float64]:
     if x is None or x.size == 0 or not np.all(np.isfinite(x)):
         raise ConfigError("must be a non-empty 1-D vector of finite numbers", field="x0")
     return x
-
-
-def check_int(value: Any, name: str, *, minimum: int = 0) -> None:
-    """Raise :class:`ConfigError` naming ``name`` unless ``value`` is an int >= ``minimum``."""
-    if not isinstance(value, int | np.integer) or isinstance(value, bool) or value < minimum:
-        raise ConfigError(f"must be an integer >= {minimum}, got {value!r}", field=name)
-
-
-def check_real(value: Any, name: str, *, low: float = -math.inf, high: float = math.inf,
-               low_open: bool = False, high_open: bool = False) -> None:
-    """Raise :class:`ConfigError` naming ``name`` unless ``value`` is a finite real in range."""
-    ok = (isinstance(value, int | float | np.floating) and not isinstance(value, bool)
-          and math.isfinite(value))
-    if ok:
-        ok = (value > low if low_open else value >= low) and (
-            value < high if high_open else value <= high)
-    if not ok:
-        lo, hi = ("(" if low_open else "["), (")" if high_open else "]")
-        raise ConfigError(f"must be a finite number in {lo}{low}, {high}{hi}, got {value!r}",
-                          field=name)
-
-
-def check_choice(value: Any, name: str, choices: tuple[str, ...]) -> None:
-    """Raise :class:`ConfigError` naming ``name`` unless ``value`` is one of ``choices``."""
-    if value not in choices:
-        raise ConfigError(f"must be one of {', '.join(map(repr, choices))}, got {value!r}",
-                          field=name)
 
 
 def _load_builtin() -> None:
