@@ -35,7 +35,6 @@ from hqcnbv.experiments.claims import exceeds, within
 from hqcnbv.experiments.report import save_suite, save_tasks
 from hqcnbv.experiments.results import smooth, trace_gaps, trace_metrics
 from hqcnbv.experiments.runner import load_record, run_path
-from hqcnbv.planners import base as planner_base
 from hqcnbv.planners.random import RandomPlanner
 
 
@@ -296,6 +295,8 @@ _BOMB = {"armed": True, "resets": 0}
 class _Bomb(RandomPlanner):
     """``random``, but the second episode raises KeyboardInterrupt while armed."""
 
+    name = "test-bomb"
+
     def reset(self, context, rng):  # type: ignore[no-untyped-def]
         _BOMB["resets"] += 1
         if _BOMB["armed"] and _BOMB["resets"] == 2:
@@ -303,8 +304,9 @@ class _Bomb(RandomPlanner):
         super().reset(context, rng)
 
 
-def test_keyboard_interrupt_stops_and_rerun_resumes(tmp_path: Path, monkeypatch) -> None:
-    monkeypatch.setitem(planner_base._REGISTRY, "test-bomb", _Bomb)
+def test_keyboard_interrupt_stops_and_rerun_resumes(tmp_path: Path, monkeypatch,
+                                                    temp_planner) -> None:
+    temp_planner(_Bomb)
     monkeypatch.setitem(_BOMB, "armed", True)
     monkeypatch.setitem(_BOMB, "resets", 0)
     tasks = build_tasks(tiny_suite(arms=(Arm("A", "test-bomb", {}),), seeds=3))

@@ -17,7 +17,7 @@ PINNED = json.loads((Path(__file__).parent / "data" / "pinned_episodes.json").re
 
 
 @pytest.mark.parametrize("case", PINNED["episodes"],
-                         ids=lambda c: f"{c['planner']}-{c['scene']}-{c['seed']}-{len(c['options'])}")
+                         ids=lambda c: f"{c['planner']}-{c['scene']}-{c['seed']}")
 def test_pinned_episode_is_unchanged(case: dict) -> None:
     ep = explore(load_scene(case["scene"]), make_planner(case["planner"], case["options"]),
                  max_views=case["max_views"], seed=case["seed"])

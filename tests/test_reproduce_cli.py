@@ -16,7 +16,6 @@ from hqcnbv.cli import reproduce as reproduce_cli
 from hqcnbv.errors import HqcnbvError
 from hqcnbv.experiments import tasks as tasks_mod
 from hqcnbv.experiments.claims import VERDICTS
-from hqcnbv.planners import base as planner_base
 from hqcnbv.planners.base import Proposal
 from hqcnbv.planners.random import RandomPlanner
 
@@ -46,9 +45,9 @@ def _cli(*argv: str) -> int:
 
 
 @pytest.fixture
-def stand_in(monkeypatch: pytest.MonkeyPatch) -> None:
+def stand_in(monkeypatch: pytest.MonkeyPatch, temp_planner) -> None:
     """The default table with every arm on the test-traces planner (in-process only)."""
-    monkeypatch.setitem(planner_base._REGISTRY, "test-traces", _TracePlanner)
+    temp_planner(_TracePlanner)
     table = tasks_mod.stand_in_experiments("test-traces", tasks_mod.default_experiments())
     monkeypatch.setattr(tasks_mod, "default_experiments", lambda: table)
 

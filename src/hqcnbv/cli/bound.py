@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.loop.episode import write_json_atomic
+from hqcnbv.foundation.io import write_json_atomic
 from hqcnbv.planners.oracle import GROUND_TRUTH_NOTE, OracleBound, oracle_bound
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.scene import load_scene

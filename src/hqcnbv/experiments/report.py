@@ -32,7 +32,7 @@ from hqcnbv.experiments.claims import RULES, ClaimResult, evaluate_claims
 from hqcnbv.experiments.results import Results, RunSeries, stat, write_results_csv
 from hqcnbv.experiments.runner import load_record, run_path
 from hqcnbv.experiments.tasks import BOUND_PLANNER, Experiment, SuiteConfig, TaskSpec
-from hqcnbv.loop import write_json_atomic
+from hqcnbv.foundation.io import write_json_atomic
 
 __all__ = [
     "ReportSummary",

@@ -33,7 +33,7 @@ import numpy as np
 
 from hqcnbv import __version__
 from hqcnbv.experiments.tasks import TaskSpec
-from hqcnbv.loop import write_json_atomic
+from hqcnbv.foundation.io import jsonable, strip_timing, write_json_atomic
 
 __all__ = [
     "RUN_SCHEMA",
@@ -49,8 +49,6 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 RUN_SCHEMA = "hqcnbv.run/1"
-_TIMING_KEYS = frozenset({"plan_time_s", "wall_time_s", "plan_times_s", "elapsed_s",
-                          "time_s", "timing"})
 
 
 def run_path(out_dir: str | Path, task_id: str) -> Path:
@@ -65,15 +63,6 @@ def load_record(path: str | Path) -> dict[str, Any] | None:
     except (OSError, ValueError):
         return None
     return data if isinstance(data, dict) and data.get("schema") == RUN_SCHEMA else None
-
-
-def strip_timing(obj: Any) -> Any:
-    """A copy of a record without wall-clock fields (for comparing runs)."""
-    if isinstance(obj, Mapping):
-        return {k: strip_timing(v) for k, v in obj.items() if k not in _TIMING_KEYS}
-    if isinstance(obj, list):
-        return [strip_timing(v) for v in obj]
-    return obj
 
 
 def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
@@ -92,7 +81,6 @@ def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _run_bound(config: Mapping[str, Any]) -> dict[str, Any]:
-    from hqcnbv.loop import jsonable
     from hqcnbv.world import load_scene
 
     try:

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from hqcnbv.errors import ConfigError, HqcnbvError
+from hqcnbv.foundation.io import jsonable
 
 __all__ = [
     "Arm",
@@ -53,7 +54,6 @@ KINDS = ("coverage", "convergence", "samples", "timing")
 
 def canonical_json(obj: Any) -> str:
     """Canonical JSON: sorted keys, no whitespace, strict (no NaN)."""
-    from hqcnbv.loop import jsonable
 
     return json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":"), allow_nan=False)
 
@@ -437,7 +437,6 @@ def resolve_options(planner: str, options: Mapping[str, Any]) -> dict[str, Any]:
         opts = make_planner(planner, dict(options)).options
     except HqcnbvError:
         return dict(options)
-    from hqcnbv.loop import jsonable
 
     resolved = opts.to_dict() if hasattr(opts, "to_dict") else dict(options)
     return dict(jsonable(resolved))

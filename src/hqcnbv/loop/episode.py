@@ -7,69 +7,17 @@ fields (``plan_time_s``, ``wall_time_s``).
 from __future__ import annotations
 
 import json
-import math
-import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+from hqcnbv.foundation.io import TIMING_FIELDS, default_file_mode, jsonable, write_json_atomic
 
 __all__ = ["View", "Episode", "COVERAGE_MILESTONES", "jsonable", "write_json_atomic",
            "TIMING_FIELDS", "default_file_mode"]
 
 COVERAGE_MILESTONES: tuple[float, ...] = (0.5, 0.7, 0.9, 0.95)
-TIMING_FIELDS = ("plan_time_s", "wall_time_s")
-
-
-def jsonable(obj: Any) -> Any:
-    """Convert numpy scalars/arrays, tuples and dataclasses into plain JSON values.
-
-    Non-finite floats become ``None`` so that the record is strict JSON.
-    """
-    if isinstance(obj, Mapping):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, np.bool_ | bool):
-        return bool(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.floating | float):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    if isinstance(obj, complex | np.complexfloating):
-        return [jsonable(obj.real), jsonable(obj.imag)]
-    if hasattr(obj, "to_dict"):
-        return jsonable(obj.to_dict())
-    return obj
-
-
-def default_file_mode() -> int:
-    """Permission bits of a new file under the current umask (``mkstemp`` would give 0o600)."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-def write_json_atomic(path: str | Path, data: Any) -> None:
-    """Write ``data`` as JSON to ``path`` atomically (temporary file, then rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(jsonable(data), fh, indent=1, allow_nan=False)
-            fh.write("\n")
-        os.chmod(tmp, default_file_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 @dataclass(frozen=True)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from hqcnbv.planners.base import (
+    PLANNERS,
     Observation,
     OptionsMixin,
     Planner,
@@ -15,6 +16,7 @@ from hqcnbv.planners.base import (
 )
 
 __all__ = [
+    "PLANNERS",
     "Observation",
     "OptionsMixin",
     "Planner",

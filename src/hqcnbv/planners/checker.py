@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from hqcnbv.errors import HqcnbvError
-from hqcnbv.loop.episode import TIMING_FIELDS, jsonable
+from hqcnbv.foundation.io import jsonable, strip_timing
 from hqcnbv.loop.explore import explore
 from hqcnbv.planners.base import Planner, Proposal, make_planner
 from hqcnbv.world.scene import Scene, load_scene
@@ -40,13 +40,7 @@ def _fail(name: str, msg: str) -> PlannerCheckError:
     return PlannerCheckError(msg, source=f"planner {name}")
 
 
-def _strip_timing(d: Any) -> Any:
-    if isinstance(d, dict):
-        return {k: _strip_timing(v) for k, v in d.items()
-                if k not in TIMING_FIELDS and not k.endswith("_time_s")}
-    if isinstance(d, list):
-        return [_strip_timing(v) for v in d]
-    return d
+_strip_timing = strip_timing
 
 
 def check_planner(

@@ -59,7 +59,6 @@ from hqcnbv.planners.base import (
     PlanningContext,
     Proposal,
     check_positive,
-    register_planner,
 )
 from hqcnbv.planners.frontiers import Approach, find_frontiers, frontier_approaches
 from hqcnbv.planners.greedy import even_headings, heading_gains
@@ -173,7 +172,6 @@ def unknown_heading(m: NDArray[np.int8], x: float, y: float, camera: Camera,
     return math.atan2(my, mx)
 
 
-@register_planner("frontier")
 class FrontierPlanner:
     """Frontier exploration: go to the cheapest reachable frontier, blacklist hopeless ones."""
 

@@ -38,7 +38,6 @@ from hqcnbv.planners.base import (
     PlanningContext,
     Proposal,
     check_positive,
-    register_planner,
 )
 from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import visible_unknown
@@ -162,7 +161,6 @@ class GreedyOptions(OptionsMixin):
                               field="utility")
 
 
-@register_planner("greedy")
 class GreedyPlanner:
     """Classical next-best view: the best sampled viewpoint by gain against path distance."""
 

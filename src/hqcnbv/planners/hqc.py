@@ -29,7 +29,6 @@ from hqcnbv.planners.base import (
     OptionsMixin,
     PlanningContext,
     Proposal,
-    register_planner,
 )
 from hqcnbv.quantum.encoding import DecodeTables, QubitLayout, decode
 from hqcnbv.quantum.features import FeatureOptions, Features, compute_features, reachable_point
@@ -211,7 +210,6 @@ class HQCOptions(OptionsMixin):
         return d
 
 
-@register_planner("hqc")
 class HQCPlanner:
     """HQC-NBV: a variational circuit minimising a map-derived Hamiltonian picks the next view.
 

@@ -13,7 +13,6 @@ from hqcnbv.planners.base import (
     PlanningContext,
     Proposal,
     check_positive,
-    register_planner,
 )
 from hqcnbv.world.pose import Pose
 
@@ -46,7 +45,6 @@ class RandomOptions(OptionsMixin):
             raise ConfigError("must be >= min_step", field="max_step")
 
 
-@register_planner("random")
 class RandomPlanner:
     """Uniformly random direction, length and heading; the first valid move wins."""
 

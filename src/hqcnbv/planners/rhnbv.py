@@ -60,7 +60,6 @@ from hqcnbv.planners.base import (
     PlanningContext,
     Proposal,
     check_positive,
-    register_planner,
 )
 from hqcnbv.planners.gain import view_gain
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
@@ -226,7 +225,6 @@ class RrtTree:
         return out[::-1]
 
 
-@register_planner("rhnbv")
 class RhnbvPlanner:
     """Receding-horizon NBV (nbvplanner) on the robot's 2D map; see the module docstring.
 

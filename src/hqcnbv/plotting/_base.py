@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
-from hqcnbv.loop.episode import default_file_mode
+from hqcnbv.foundation.io import atomic_path, default_file_mode
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -32,36 +30,6 @@ def new_axes(ax: Axes | None = None, *, figsize: tuple[float, float] = (6.0, 6.0
     fig = Figure(figsize=figsize)
     FigureCanvasAgg(fig)
     return fig.add_subplot()
-
-
-class atomic_path:
-    """Context manager: a temporary path next to ``path``, renamed onto it on success.
-
-    Examples
-    --------
-    >>> with atomic_path("out/x.png") as tmp:  # doctest: +SKIP
-    ...     fig.savefig(tmp, format="png")
-    """
-
-    def __init__(self, path: str | Path):
-        self.path = Path(path)
-        self.tmp: Path | None = None
-
-    def __enter__(self) -> Path:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.",
-                                   suffix=self.path.suffix or ".tmp")
-        os.close(fd)
-        self.tmp = Path(tmp)
-        return self.tmp
-
-    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
-        assert self.tmp is not None
-        if exc_type is None:
-            os.chmod(self.tmp, default_mode())
-            os.replace(self.tmp, self.path)
-        else:
-            self.tmp.unlink(missing_ok=True)
 
 
 default_mode = default_file_mode

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.world.pose import Pose, wrap_angle
 
 __all__ = [

@@ -74,7 +74,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import OptionsMixin, PlanningContext
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.planners.base import PlanningContext
 from hqcnbv.sensor.camera import Camera, candidate_cells, visible_cells
 from hqcnbv.world.grid import FREE, OCCUPIED, UNKNOWN, known_fraction
 from hqcnbv.world.pose import Pose

@@ -43,7 +43,7 @@ import numpy as np
 from qiskit.quantum_info import PauliList, SparsePauliOp
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.quantum.features import Features
 
 __all__ = [

@@ -8,13 +8,13 @@ from __future__ import annotations
 
 from hqcnbv.quantum.engines.aer import AerEngine, AerOptions, NoiseSpec, parse_noise
 from hqcnbv.quantum.engines.base import (
+    ENGINES,
     Engine,
     PreparedProblem,
     engine_names,
     make_engine,
     measurement_groups,
     pauli_terms,
-    register_engine,
     sample_counts,
 )
 from hqcnbv.quantum.engines.qiskit_engine import QiskitEngine, QiskitOptions
@@ -25,7 +25,7 @@ __all__ = [
     "PreparedProblem",
     "engine_names",
     "make_engine",
-    "register_engine",
+    "ENGINES",
     "sample_counts",
     "pauli_terms",
     "measurement_groups",

@@ -35,7 +35,7 @@ from qiskit.circuit import QuantumCircuit
 from qiskit.quantum_info import SparsePauliOp
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.quantum.ansatz import Ansatz
 from hqcnbv.quantum.engines.base import (
     MeasurementGroup,
@@ -45,7 +45,6 @@ from hqcnbv.quantum.engines.base import (
     check_unit,
     measurement_groups,
     pauli_terms,
-    register_engine,
     resolve_rng,
 )
 
@@ -304,7 +303,6 @@ def _group_estimate(group: MeasurementGroup, outcomes: NDArray[np.int64]) -> NDA
     return np.asarray(means @ group.coeffs, dtype=np.float64)
 
 
-@register_engine("aer")
 class AerEngine:
     """Qiskit Aer primitives, optionally with finite precision, shots and noise."""
 

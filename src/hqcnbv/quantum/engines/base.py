@@ -18,7 +18,6 @@ Conventions shared by every engine:
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -27,15 +26,15 @@ from numpy.typing import NDArray
 from qiskit.quantum_info import SparsePauliOp
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.registry import Registry
 from hqcnbv.quantum.ansatz import Ansatz
-from hqcnbv.registry import Registry
 
 __all__ = [
     "Engine",
     "PreparedProblem",
     "PauliTerms",
     "MeasurementGroup",
-    "register_engine",
+    "ENGINES",
     "make_engine",
     "engine_names",
     "engine_class",
@@ -103,39 +102,16 @@ class Engine(Protocol):
 # ---------------------------------------------------------------------------------------------
 # registry
 
-def _load_builtin() -> None:
-    import hqcnbv.quantum.engines.aer  # noqa: F401
-    import hqcnbv.quantum.engines.qiskit_engine  # noqa: F401
-    import hqcnbv.quantum.engines.statevector  # noqa: F401
+ENGINES = Registry("engine", {
+    "statevector": "hqcnbv.quantum.engines.statevector:StatevectorEngine",
+    "qiskit": "hqcnbv.quantum.engines.qiskit_engine:QiskitEngine",
+    "aer": "hqcnbv.quantum.engines.aer:AerEngine",
+}, group="hqcnbv.engines")
+"""Every engine by name; other packages add theirs through the ``hqcnbv.engines`` entry points."""
 
-
-_ENGINES = Registry("engine", _load_builtin)
-
-
-def register_engine(name: str) -> Callable[[type], type]:
-    """Class decorator: register an engine class (with an ``Options`` attribute)."""
-    return _ENGINES.register(name)
-
-
-def engine_names() -> list[str]:
-    """Names of every registered engine."""
-    return _ENGINES.names()
-
-
-def engine_class(name: str) -> Any:
-    """The registered class for ``name``."""
-    return _ENGINES.get(name)
-
-
-def make_engine(name: str, options: Mapping[str, Any] | Any | None = None) -> Engine:
-    """Build a registered engine from its options (a mapping or the options dataclass).
-
-    Examples
-    --------
-    >>> make_engine("statevector").name
-    'statevector'
-    """
-    return _ENGINES.make(name, options)  # type: ignore[no-any-return]
+engine_names = ENGINES.names
+engine_class = ENGINES.get
+make_engine = ENGINES.make
 
 
 # ---------------------------------------------------------------------------------------------

@@ -16,13 +16,12 @@ from numpy.typing import NDArray
 from qiskit.primitives import StatevectorEstimator
 from qiskit.quantum_info import SparsePauliOp, Statevector
 
-from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.quantum.ansatz import Ansatz
 from hqcnbv.quantum.engines.base import (
     check_problem,
     check_thetas,
     pauli_terms,
-    register_engine,
     sample_counts,
 )
 
@@ -64,7 +63,6 @@ class QiskitProblem:
         return sample_counts(self.probabilities(theta), shots, rng)
 
 
-@register_engine("qiskit")
 class QiskitEngine:
     """Qiskit ``StatevectorEstimator`` / ``Statevector``: the exact reference."""
 

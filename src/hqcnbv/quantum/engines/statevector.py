@@ -43,7 +43,8 @@ from numpy.typing import NDArray
 from qiskit.quantum_info import SparsePauliOp
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import OptionsMixin, check_choice
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_choice
 from hqcnbv.quantum.ansatz import Ansatz, Block
 from hqcnbv.quantum.engines import _kernel
 from hqcnbv.quantum.engines.base import (
@@ -52,7 +53,6 @@ from hqcnbv.quantum.engines.base import (
     check_thetas,
     measurement_groups,
     pauli_terms,
-    register_engine,
     resolve_rng,
     sample_counts,
 )
@@ -466,7 +466,6 @@ class StatevectorProblem:
         return sample_counts(self.probabilities(theta), shots, rng)
 
 
-@register_engine("statevector")
 class StatevectorEngine:
     """The default engine: exact (or shot-emulated) batched statevector simulation."""
 

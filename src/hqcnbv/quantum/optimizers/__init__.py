@@ -15,6 +15,7 @@ True
 from __future__ import annotations
 
 from hqcnbv.quantum.optimizers.base import (
+    OPTIMIZERS,
     BatchObjective,
     CountedObjective,
     Optimizer,
@@ -22,7 +23,6 @@ from hqcnbv.quantum.optimizers.base import (
     make_optimizer,
     optimizer_class,
     optimizer_names,
-    register_optimizer,
 )
 from hqcnbv.quantum.optimizers.exact import (
     ExactOptions,
@@ -51,7 +51,7 @@ __all__ = [
     "make_optimizer",
     "optimizer_class",
     "optimizer_names",
-    "register_optimizer",
+    "OPTIMIZERS",
     "ExactOptions",
     "ExactSolver",
     "exact_ground_state",

@@ -12,7 +12,7 @@ Budgets are counts (iterations, evaluations), never wall-clock time.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -20,26 +20,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import (  # noqa: F401  (the option validators, re-exported)
-    OptionsMixin,
-    check_choice,
-    check_int,
-    check_real,
-)
-from hqcnbv.registry import Registry
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.registry import Registry
 
 __all__ = [
     "BatchObjective",
     "OptimizeResult",
     "Optimizer",
     "CountedObjective",
-    "register_optimizer",
+    "OPTIMIZERS",
     "make_optimizer",
     "optimizer_names",
     "optimizer_class",
-    "check_int",
-    "check_real",
-    "check_choice",
     "as_start_point",
 ]
 
@@ -185,40 +177,15 @@ def as_start_point(x0: Any) -> NDArray[np.float64]:
     return x
 
 
-def _load_builtin() -> None:
-    import hqcnbv.quantum.optimizers.exact  # noqa: F401
-    import hqcnbv.quantum.optimizers.scipy_opt  # noqa: F401
-    import hqcnbv.quantum.optimizers.spsa  # noqa: F401
+OPTIMIZERS = Registry("optimizer", {
+    "adaptive-spsa": "hqcnbv.quantum.optimizers.spsa:AdaptiveSPSA",
+    "spsa": "hqcnbv.quantum.optimizers.spsa:SPSA",
+    "cobyla": "hqcnbv.quantum.optimizers.scipy_opt:Cobyla",
+    "powell": "hqcnbv.quantum.optimizers.scipy_opt:Powell",
+    "exact": "hqcnbv.quantum.optimizers.exact:ExactSolver",
+}, group="hqcnbv.optimizers")
+"""Every optimizer by name; other packages add theirs through ``hqcnbv.optimizers`` entry points."""
 
-
-_OPTIMIZERS = Registry("optimizer", _load_builtin)
-
-
-def register_optimizer(name: str) -> Callable[[type], type]:
-    """Class decorator: register an optimizer class under ``name``.
-
-    The class must have an ``Options`` attribute (a frozen dataclass with ``from_dict``) and
-    take ``options`` as its only constructor argument.
-    """
-    return _OPTIMIZERS.register(name)
-
-
-def optimizer_names() -> list[str]:
-    """Names of every registered optimizer."""
-    return _OPTIMIZERS.names()
-
-
-def optimizer_class(name: str) -> Any:
-    """The registered class for ``name``; :class:`UnknownNameError` if there is none."""
-    return _OPTIMIZERS.get(name)
-
-
-def make_optimizer(name: str, options: Mapping[str, Any] | Any | None = None) -> Optimizer:
-    """Build a registered optimizer from its options (a mapping or the options dataclass).
-
-    Examples
-    --------
-    >>> make_optimizer("spsa", {"iterations": 10}).options.iterations
-    10
-    """
-    return _OPTIMIZERS.make(name, options)  # type: ignore[no-any-return]
+optimizer_names = OPTIMIZERS.names
+optimizer_class = OPTIMIZERS.get
+make_optimizer = OPTIMIZERS.make

@@ -36,14 +36,11 @@ import scipy.sparse.linalg
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_choice, check_int, check_real
 from hqcnbv.quantum.optimizers.base import (
     BatchObjective,
     OptimizeResult,
-    check_choice,
-    check_int,
-    check_real,
-    register_optimizer,
 )
 
 if TYPE_CHECKING:
@@ -220,7 +217,6 @@ def ground_space_probabilities(h: SparsePauliOp, tol: float = 1e-8, *, method: s
     return np.asarray(probs / probs.sum(), dtype=np.float64)
 
 
-@register_optimizer("exact")
 class ExactSolver:
     """Exact diagonalisation of the Hamiltonian; the planner calls :meth:`solve`."""
 

@@ -36,16 +36,14 @@ import numpy as np
 import scipy.optimize
 from numpy.typing import NDArray
 
-from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_int, check_real
 from hqcnbv.quantum.optimizers.base import (
     BatchObjective,
     BudgetExhausted,
     CountedObjective,
     OptimizeResult,
     as_start_point,
-    check_int,
-    check_real,
-    register_optimizer,
 )
 
 __all__ = ["ScipyOptions", "Cobyla", "Powell"]
@@ -130,7 +128,6 @@ class _ScipyBase:
                               cost_trace=tuple(trace), message=message)
 
 
-@register_optimizer("cobyla")
 class Cobyla(_ScipyBase):
     """scipy's COBYLA (PRIMA) with an exact evaluation budget."""
 
@@ -141,7 +138,6 @@ class Cobyla(_ScipyBase):
         return {"maxiter": budget, "rhobeg": self.options.rhobeg}
 
 
-@register_optimizer("powell")
 class Powell(_ScipyBase):
     """scipy's modified Powell method with an exact evaluation budget."""
 

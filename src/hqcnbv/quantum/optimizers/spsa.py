@@ -136,16 +136,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import OptionsMixin
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_choice, check_int, check_real
 from hqcnbv.quantum.optimizers.base import (
     BatchObjective,
     CountedObjective,
     OptimizeResult,
     as_start_point,
-    check_choice,
-    check_int,
-    check_real,
-    register_optimizer,
 )
 
 __all__ = [
@@ -454,7 +451,6 @@ def _run(name: str, fun: BatchObjective, x0: NDArray[np.float64], rng: np.random
                           cost_trace=tuple(costs), learning_rates=tuple(rates), message=msg)
 
 
-@register_optimizer("spsa")
 class SPSA:
     """Plain SPSA (Spall) with calibrated gain; see the module docstring."""
 
@@ -470,7 +466,6 @@ class SPSA:
         return _run(self.name, fun, x0, rng, self.options, adaptive=False)
 
 
-@register_optimizer("adaptive-spsa")
 class AdaptiveSPSA:
     """The paper's adaptive SPSA (section 4.2.3); see the module docstring for the rule."""
 

@@ -1,0 +1,35 @@
+"""The foundation layer: options, validation, I/O and registries.
+
+Nothing here imports any other part of the package except :mod:`hqcnbv.errors`.
+"""
+
+from __future__ import annotations
+
+from hqcnbv.foundation.io import (
+    TIMING_FIELDS,
+    atomic_path,
+    default_file_mode,
+    jsonable,
+    strip_timing,
+    write_json_atomic,
+    write_text_atomic,
+)
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.registry import Registry
+from hqcnbv.foundation.validation import check_choice, check_int, check_positive, check_real
+
+__all__ = [
+    "OptionsMixin",
+    "Registry",
+    "TIMING_FIELDS",
+    "atomic_path",
+    "check_choice",
+    "check_int",
+    "check_positive",
+    "check_real",
+    "default_file_mode",
+    "jsonable",
+    "strip_timing",
+    "write_json_atomic",
+    "write_text_atomic",
+]
