@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
 from hqcnbv.planners import Observation, OptionsMixin, PlanningContext, Proposal, planner_names
-from hqcnbv.planners.checker import PlannerCheckError, check_planner
+from hqcnbv.testing import PlannerCheckError, check_planner
 from hqcnbv.world import Pose
 
 FAST_OPTIONS = {"hqc": {"iterations": 10, "shots": 64}}
@@ -53,9 +54,82 @@ class _BadDiagnostics(_GlobalRandom):
         return Proposal(obs.pose, diagnostics={"obj": object()})
 
 
+class _WritesMap(_GlobalRandom):
+    """Re-enables writing on the read-only view and marks a cell free."""
+
+    def plan(self, obs: Observation) -> Proposal:
+        obs.map.setflags(write=True)
+        obs.map[0, 0] = 0 if obs.map[0, 0] != 0 else 100
+        return Proposal(obs.pose)
+
+
+class _NotAProposal(_GlobalRandom):
+    def plan(self, obs: Observation) -> Proposal:
+        return tuple(obs.pose)  # type: ignore[return-value]
+
+
+class _NanPose(_GlobalRandom):
+    def plan(self, obs: Observation) -> Proposal:
+        return Proposal(Pose(math.nan, obs.pose.y, 0.0))
+
+
+class _NanWaypoint(_GlobalRandom):
+    def plan(self, obs: Observation) -> Proposal:
+        return Proposal(obs.pose, via=((math.inf, 1.0),))
+
+
+class _DoneAtOnce(_GlobalRandom):
+    """Keeps the contract: a done proposal's pose is ignored, even a non-finite one."""
+
+    def plan(self, obs: Observation) -> Proposal:
+        return Proposal(Pose(math.nan, math.nan, math.nan), done=True)
+
+
 @pytest.mark.parametrize(("cls", "msg"), [(_GlobalRandom, "not deterministic"),
                                           (_OutOfArea, "outside the area"),
-                                          (_BadDiagnostics, "JSON")])
+                                          (_BadDiagnostics, "JSON"),
+                                          (_WritesMap, "changed the map"),
+                                          (_NotAProposal, "not Proposal"),
+                                          (_NanPose, "non-finite pose"),
+                                          (_NanWaypoint, "non-finite waypoint")])
 def test_checker_catches_broken_planners(cls: type, msg: str) -> None:
     with pytest.raises(PlannerCheckError, match=msg):
         check_planner(cls, scenes=("S2",), max_views=3)
+
+
+def test_done_proposal_needs_no_pose() -> None:
+    check_planner(_DoneAtOnce, scenes=("S2",), max_views=3)
+
+
+class _NoName(_GlobalRandom):
+    name = ""
+
+
+class _MutableOptions(_GlobalRandom):
+    def __init__(self) -> None:
+        super().__init__()
+        self.options = _Mutable()
+
+
+@dataclass
+class _Mutable(OptionsMixin):
+    step: float = 1.0
+
+
+@pytest.mark.parametrize(("cls", "msg"), [(_NoName, "no string `name`"),
+                                          (_MutableOptions, "frozen")])
+def test_checker_checks_name_and_options(cls: type, msg: str) -> None:
+    with pytest.raises(PlannerCheckError, match=msg):
+        check_planner(cls, scenes=("S2",), max_views=2)
+
+
+def test_old_import_path_warns_and_is_the_same_checker() -> None:
+    import hqcnbv.planners.checker as old
+    import hqcnbv.testing
+
+    with pytest.warns(DeprecationWarning, match="hqcnbv.testing.check_planner"):
+        assert old.check_planner is hqcnbv.testing.check_planner
+    with pytest.warns(DeprecationWarning, match="hqcnbv.testing.PlannerCheckError"):
+        assert old.PlannerCheckError is hqcnbv.testing.PlannerCheckError
+    with pytest.raises(AttributeError):
+        old.no_such_name  # noqa: B018

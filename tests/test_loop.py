@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.io import strip_timing
 from hqcnbv.loop import Episode, explore
 from hqcnbv.planners import Observation, OptionsMixin, PlanningContext, Proposal, make_planner
-from hqcnbv.planners.checker import _strip_timing
 from hqcnbv.world import Pose, load_scene
 
 
@@ -22,7 +22,7 @@ def _run(seed: int, scene: str = "S1", views: int = 15) -> Episode:
 
 def test_same_seed_same_episode_and_different_seed_differs() -> None:
     a, b, c = _run(3), _run(3), _run(4)
-    assert _strip_timing(a.to_dict()) == _strip_timing(b.to_dict())
+    assert strip_timing(a.to_dict()) == strip_timing(b.to_dict())
     assert [v.x for v in a.views] != [v.x for v in c.views]
 
 
@@ -110,11 +110,17 @@ def test_footprint_is_known_but_not_covered() -> None:
     assert ep2.views[1].new_cells == 0 and ep2.views[1].coverage == ep2.views[0].coverage
 
 
-@pytest.mark.parametrize("kw", [{"coverage_target": 0.0}, {"coverage_target": 1.5},
-                                {"max_views": 0}, {"seed": -1}, {"stall_views": 0}])
-def test_bad_loop_options(kw: dict) -> None:
-    with pytest.raises(ConfigError):
+@pytest.mark.parametrize(("kw", "field"), [({"coverage_target": 0.0}, "coverage"),
+                                           ({"coverage_target": 1.5}, "coverage"),
+                                           ({"max_views": 0}, "max_views"),
+                                           ({"max_views": True}, "max_views"),
+                                           ({"seed": -1}, "seed"),
+                                           ({"seed": 1.5}, "seed"),
+                                           ({"stall_views": 0}, "stall_views")])
+def test_bad_loop_options(kw: dict, field: str) -> None:
+    with pytest.raises(ConfigError) as err:
         explore(load_scene("S1"), make_planner("random"), **kw)
+    assert err.value.field == field
 
 
 def test_start_pose_is_first_view() -> None:

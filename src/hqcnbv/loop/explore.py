@@ -1,42 +1,24 @@
-"""The exploration loop of the paper's Algorithm 1."""
+"""The exploration loop of the paper's Algorithm 1: a rollout of a planner over the
+:class:`~hqcnbv.loop.env.ExplorationEnv`, and the replay of a recorded episode."""
 
 from __future__ import annotations
 
 import logging
-import math
 import time
 from collections.abc import Callable
-from typing import Any
 
-import numpy as np
-
-from hqcnbv import __version__
-from hqcnbv.errors import ConfigError
-from hqcnbv.loop.episode import Episode, View, jsonable
+from hqcnbv.loop.env import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, ExplorationEnv, Seed
+from hqcnbv.loop.episode import Episode, View
 from hqcnbv.loop.world import World
 from hqcnbv.motion.model import MotionModel
-from hqcnbv.planners.base import Observation, Planner, PlanningContext
+from hqcnbv.planners.base import Planner
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.pose import Pose
 from hqcnbv.world.scene import Scene
 
-__all__ = ["explore", "replay", "DEFAULT_MAX_VIEWS", "DEFAULT_STALL_VIEWS"]
+__all__ = ["explore", "rollout", "replay", "DEFAULT_MAX_VIEWS", "DEFAULT_STALL_VIEWS"]
 
 log = logging.getLogger(__name__)
-
-DEFAULT_MAX_VIEWS = 100
-DEFAULT_STALL_VIEWS = 10
-
-Seed = int | np.random.SeedSequence | None
-
-
-def _seed_sequence(seed: Seed) -> tuple[np.random.SeedSequence, int | None]:
-    if isinstance(seed, np.random.SeedSequence):
-        ent = seed.entropy
-        return seed, ent if isinstance(ent, int) else None
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
-        raise ConfigError(f"must be a non-negative integer, got {seed!r}", field="seed")
-    return np.random.SeedSequence(seed), seed
 
 
 def explore(
@@ -87,82 +69,49 @@ def explore(
     >>> len(ep.views)
     3
     """
-    if not (isinstance(coverage_target, int | float) and 0.0 < coverage_target <= 1.0):
-        raise ConfigError(f"must be in (0, 1], got {coverage_target!r}", field="coverage")
-    if isinstance(max_views, bool) or not isinstance(max_views, int) or max_views < 1:
-        raise ConfigError(f"must be a positive integer, got {max_views!r}", field="max_views")
-    if stall_views is not None and (not isinstance(stall_views, int) or stall_views < 1):
-        raise ConfigError(f"must be a positive integer, got {stall_views!r}", field="stall_views")
-    camera = camera or Camera()
-    motion = MotionModel(scene.width, scene.height, scene.resolution, clearance)
-    context = PlanningContext(scene.width, scene.height, scene.resolution, camera, motion)
-    ss, seed_value = _seed_sequence(seed)
-    t_start = time.perf_counter()
-    planner.reset(context, np.random.default_rng(ss))
+    env = ExplorationEnv(scene, camera=camera, clearance=clearance,
+                         coverage_target=coverage_target, max_views=max_views,
+                         stall_views=stall_views)
+    return rollout(env, planner, seed=seed, callback=callback)
 
-    world = World(scene, camera, motion)
-    pose = scene.start
-    new = world.view(pose)
-    views = [View(pose.x, pose.y, pose.theta, world.coverage, 0.0, 0.0, False, 0.0, new,
-                  ((pose.x, pose.y),))]
+
+def rollout(
+    env: ExplorationEnv,
+    planner: Planner,
+    *,
+    seed: Seed = None,
+    callback: Callable[[int, View], None] | None = None,
+) -> Episode:
+    """Run one episode of ``planner`` in ``env`` and return its record.
+
+    Resets ``env`` with ``seed`` and the planner with the environment's context and
+    generator, then steps the planner's proposals, timed, until the episode ends.
+
+    Parameters
+    ----------
+    env : ExplorationEnv
+        The environment (reset here).
+    planner : Planner
+        The planner (reset here).
+    seed : int or SeedSequence, optional
+        Seeds the planner's generator.
+    callback : callable, optional
+        Called as ``callback(view_number, view)`` after every recorded view.
+    """
+    obs, start = env.reset(seed=seed)
+    planner.reset(env.context, env.planner_rng)
     if callback:
-        callback(1, views[0])
-    total = 0.0
-    stalled = 0
-    terminated = "max_views"
-    while True:
-        if views[-1].coverage >= coverage_target - 1e-12:
-            terminated = "coverage"
-            break
-        if len(views) >= max_views:
-            terminated = "max_views"
-            break
-        if stall_views is not None and stalled >= stall_views:
-            terminated = "stalled"
-            break
-        ro_map = world.map.view()
-        ro_map.setflags(write=False)
-        obs = Observation(ro_map, pose, len(views), context)
+        callback(1, start)
+    while not env.done:
         t0 = time.perf_counter()
         proposal = planner.plan(obs)
-        plan_time = time.perf_counter() - t0
-        if proposal.done:
-            terminated = "planner_done"
+        result = env.step(proposal, plan_time_s=time.perf_counter() - t0)
+        if result.view is None:
             log.info("planner %s reports nothing left to explore", planner.name)
-            break
-        target = Pose(float(proposal.pose[0]), float(proposal.pose[1]), float(proposal.pose[2]))
-        execution = motion.execute(world.map, pose, target, tuple(proposal.via))
-        pose = execution.pose
-        step = execution.length
-        total += step
-        new = world.view(pose)
-        stalled = stalled + 1 if new == 0 else 0
-        planned = (target.x, target.y, target.theta)
-        view = View(pose.x, pose.y, pose.theta, world.coverage, total, step,
-                    execution.fallback, plan_time, new, execution.path,
-                    planned if all(math.isfinite(v) for v in planned) else None,
-                    jsonable(dict(proposal.diagnostics)))
-        views.append(view)
-        if callback:
-            callback(len(views), view)
-    settings: dict[str, Any] = {
-        "camera": camera.to_dict(),
-        "clearance": clearance,
-        "stall_views": stall_views,
-        "resolution": scene.resolution,
-    }
-    return Episode(
-        scene={"name": scene.name, "hash": scene.geometry_hash},
-        planner={"name": planner.name, "options": jsonable(planner.options)},
-        seed=seed_value,
-        coverage_target=float(coverage_target),
-        max_views=max_views,
-        views=tuple(views),
-        terminated_by=terminated,
-        settings=settings,
-        package_version=__version__,
-        wall_time_s=time.perf_counter() - t_start,
-    )
+        elif callback:
+            callback(env.n_views, result.view)
+        obs = result.observation
+    return env.episode(planner)
 
 
 def replay(scene: Scene, episode: Episode, *, camera: Camera | None = None,
@@ -170,6 +119,22 @@ def replay(scene: Scene, episode: Episode, *, camera: Camera | None = None,
     """Re-observe an episode's views; the world after each view (for rendering).
 
     The sensor is deterministic, so the maps are those the run saw.
+
+    Parameters
+    ----------
+    scene : Scene
+        The episode's scene.
+    episode : Episode
+        The record to replay.
+    camera : Camera, optional
+        Sensor model (default: the episode's).
+    clearance : float, optional
+        Robot clearance radius [units] (default: the episode's).
+
+    Returns
+    -------
+    list of World
+        One snapshot per view, the start view first.
     """
     settings = episode.settings
     if camera is None:
