@@ -3,11 +3,33 @@
 The gain of a pose is the number of *unknown* cells its camera would see, with known
 occupied cells occluding and unknown cells not occluding (the optimistic model of
 nbvplanner). It reuses the sensor's exact ray casting.
+
+Notes
+-----
+The gains of many headings at one position come from one visibility computation
+(:func:`heading_gains`): occlusion does not depend on the heading, so the cells a camera of
+field of view ``fov`` sees at heading ``theta`` are the cells a 360-degree camera sees that
+pass the camera's own wedge test (:func:`hqcnbv.sensor.camera.candidate_cells`):
+
+- a cell whose centre is at the camera (squared distance below 1e-18 [units^2]) is in every
+  wedge;
+- otherwise the cell is in the wedge iff ``|wrap(bearing - theta)| <= fov / 2 + 1e-12``
+  [rad], with ``bearing = atan2(dy, dx)`` from the camera to the cell centre and ``wrap``
+  into ``[-pi, pi)`` as ``(a + pi) % (2 pi) - pi``;
+- with ``fov >= 2 pi - 1e-12`` every cell is in every wedge.
+
+:func:`wedge_sums` evaluates this rule for ``H`` headings and ``N`` cells in
+O((N + H) log N): the bearings are sorted once and each wedge is summed from a cumulative sum
+by binary search, on the wedge's interval and its two ``2 pi`` shifts. Cells whose bearing
+lies within 1e-9 [rad] of a wedge edge are then decided by the wrap test itself, so the
+result equals the camera's rule exactly, not just up to rounding.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import math
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -16,7 +38,17 @@ from hqcnbv.sensor.camera import Camera, visible_cells
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
-__all__ = ["view_gain", "view_gains", "visible_unknown"]
+__all__ = [
+    "view_gain",
+    "view_gains",
+    "visible_unknown",
+    "heading_gains",
+    "wedge_sums",
+    "even_headings",
+]
+
+_TWO_PI = 2.0 * math.pi
+_EDGE = 1e-9  # [rad] bearings this close to a wedge edge are decided by the wrap test
 
 
 def visible_unknown(
@@ -54,3 +86,144 @@ def view_gains(m: NDArray[np.int8], poses: Iterable[Pose], camera: Camera,
     blocking, unknown = m == OCCUPIED, m == UNKNOWN
     return np.array([view_gain(m, p, camera, resolution, blocking=blocking, unknown=unknown)
                      for p in poses], dtype=np.int64)
+
+
+def even_headings(n: int) -> NDArray[np.float64]:
+    """``n`` evenly spaced headings ``2*pi*k/n`` wrapped into ``[-pi, pi)`` [rad]."""
+    th = _TWO_PI * np.arange(n) / n
+    return np.asarray((th + np.pi) % _TWO_PI - np.pi, dtype=np.float64)
+
+
+def wedge_sums(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
+               headings: Sequence[float] | NDArray[np.float64], fov: float,
+               weight: NDArray[np.floating[Any]] | None = None) -> NDArray[Any]:
+    """Per heading, the number (or summed weight) of the given cells inside the camera wedge.
+
+    Parameters
+    ----------
+    dx, dy : ndarray of float, shape (N,)
+        Offsets from the camera to the cell centres [units] (cells already known to be
+        visible and within range).
+    headings : sequence of float, length H
+        Camera headings [rad] (any real value).
+    fov : float
+        Field of view [rad].
+    weight : ndarray of float, shape (N,), optional
+        Weight of each cell; ``None`` counts cells.
+
+    Returns
+    -------
+    ndarray, shape (H,)
+        int64 counts when ``weight`` is None, else float64 sums of ``weight``.
+
+    Notes
+    -----
+    The wedge rule of the module notes, evaluated by sorted bearings and binary search.
+    """
+    th = np.asarray(headings, dtype=np.float64).ravel()
+    n_h = th.size
+    dx = np.asarray(dx, dtype=np.float64)
+    dy = np.asarray(dy, dtype=np.float64)
+    counting = weight is None
+    w: NDArray[Any] = (np.ones(dx.size, dtype=np.int64) if weight is None
+                       else np.asarray(weight, dtype=np.float64))
+    out_dtype = np.int64 if counting else np.float64
+    if dx.size == 0:
+        return np.zeros(n_h, dtype=out_dtype)
+    half = fov / 2.0 + 1e-12
+    if fov >= _TWO_PI - 1e-12 or half >= math.pi:  # the wedge is the whole circle
+        return np.full(n_h, w.sum(), dtype=out_dtype)
+    at_camera = dx * dx + dy * dy < 1e-18
+    everywhere = w[at_camera].sum()
+    if at_camera.any():
+        dx, dy, w = dx[~at_camera], dy[~at_camera], w[~at_camera]
+    bearing = np.arctan2(dy, dx)
+    order = np.argsort(bearing, kind="stable")
+    b = bearing[order]
+    ws = w[order]
+    h = np.where(np.abs(th) > math.pi, (th + math.pi) % _TWO_PI - math.pi, th)
+    lo = np.concatenate((h - half, h - half - _TWO_PI, h - half + _TWO_PI))
+    hi = np.concatenate((h + half, h + half - _TWO_PI, h + half + _TWO_PI))
+    i_lo = np.searchsorted(b, lo, side="left")
+    i_hi = np.searchsorted(b, hi, side="right")
+    if counting:
+        total = (i_hi - i_lo).reshape(3, n_h).sum(axis=0) + everywhere
+    else:
+        cum = np.concatenate(([0.0], np.cumsum(ws)))
+        total = (cum[i_hi] - cum[i_lo]).reshape(3, n_h).sum(axis=0) + everywhere
+    total = np.asarray(total, dtype=out_dtype)
+    _settle_edges(total, b, ws, th, lo, hi, half)
+    return total
+
+
+def _settle_edges(total: NDArray[Any], b: NDArray[np.float64], ws: NDArray[Any],
+                  th: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64],
+                  half: float) -> None:
+    """Correct ``total`` in place where a bearing within :data:`_EDGE` of a wedge edge was
+    counted differently by the interval search than by the camera's wrap test."""
+    n_h = th.size
+    edges = np.concatenate((lo, hi))
+    first = np.searchsorted(b, edges - _EDGE, side="left")
+    last = np.searchsorted(b, edges + _EDGE, side="right")
+    near = np.flatnonzero(last > first)
+    if near.size == 0:
+        return
+    lo3, hi3 = lo.reshape(3, n_h), hi.reshape(3, n_h)
+    for j in np.unique(near % n_h):
+        k = np.concatenate([np.arange(first[e], last[e]) for e in near if e % n_h == j])
+        k = np.unique(k)
+        bk = b[k]
+        by_search = np.zeros(k.size, dtype=bool)
+        for s in range(3):
+            by_search |= (lo3[s, j] <= bk) & (bk <= hi3[s, j])
+        ang = bk - th[j]
+        ang = (ang + math.pi) % _TWO_PI - math.pi
+        by_camera = np.abs(ang) <= half
+        for i in np.flatnonzero(by_search != by_camera):
+            total[j] += ws[k[i]] if by_camera[i] else -ws[k[i]]
+
+
+def heading_gains(m: NDArray[np.int8], x: float, y: float,
+                  headings: Sequence[float] | NDArray[np.float64],
+                  camera: Camera, resolution: float, *,
+                  blocking: NDArray[np.bool_] | None = None,
+                  unknown: NDArray[np.bool_] | None = None,
+                  weight: NDArray[np.floating[Any]] | None = None) -> NDArray[Any]:
+    """:func:`view_gain` at ``(x, y)`` for several headings from one visibility computation.
+
+    Parameters
+    ----------
+    m : ndarray of int8
+        The robot's map.
+    x, y : float
+        Camera position [units].
+    headings : sequence of float
+        Headings [rad].
+    camera : Camera
+        The camera (its ``fov`` [rad] and ``range`` [units]).
+    resolution : float
+        Cell size [units/cell].
+    blocking, unknown : ndarray of bool, optional
+        ``m == OCCUPIED`` and ``m == UNKNOWN`` precomputed.
+    weight : ndarray of float, shape of ``m``, optional
+        Per-cell weight; ``None`` counts cells.
+
+    Returns
+    -------
+    ndarray, one entry per heading
+        int64 numbers of visible unknown cells when ``weight`` is None (each equal to
+        ``view_gain(m, Pose(x, y, heading), camera, resolution)``), else float64 sums of
+        ``weight[row, col]`` over those cells.
+
+    Notes
+    -----
+    The visible unknown cells of a 360-degree camera of the same range, split into wedges by
+    :func:`wedge_sums` (the camera's wedge rule, see the module notes).
+    """
+    full = Camera(fov=_TWO_PI, range=camera.range)
+    rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution, blocking=blocking,
+                                 unknown=unknown)
+    dx = (cols + 0.5) * resolution - x
+    dy = (rows + 0.5) * resolution - y
+    return wedge_sums(dx, dy, headings, camera.fov,
+                      None if weight is None else weight[rows, cols])
