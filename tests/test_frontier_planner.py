@@ -12,9 +12,8 @@ from hqcnbv.loop import explore
 from hqcnbv.motion import MotionModel
 from hqcnbv.planners import Observation, PlanningContext, make_planner
 from hqcnbv.planners.frontier import FrontierOptions, FrontierPlanner, unknown_heading
-from hqcnbv.planners.gain import view_gain
-from hqcnbv.planners.greedy import even_headings
-from hqcnbv.planners.paths import traversable_mask
+from hqcnbv.planners.gain import even_headings, view_gain
+from hqcnbv.planners.geometry import traversable_mask
 from hqcnbv.sensor import Camera
 from hqcnbv.world import FREE, OCCUPIED, UNKNOWN, Pose, load_scene
 

@@ -9,7 +9,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hqcnbv.motion import MotionModel
-from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches, frontier_mask
+from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
+from hqcnbv.planners.geometry import frontier_mask
 from hqcnbv.planners.paths import reachable_distances
 from hqcnbv.world import FREE, OCCUPIED, UNKNOWN
 
@@ -19,18 +20,6 @@ U, F, O = UNKNOWN, FREE, OCCUPIED
 
 def _cells(mask: np.ndarray) -> set[tuple[int, int]]:
     return {(int(r), int(c)) for r, c in zip(*np.nonzero(mask), strict=True)}
-
-
-def test_frontier_cells_on_hand_made_map() -> None:
-    m = np.array([
-        [F, F, F, U, U],
-        [F, O, F, U, U],
-        [F, F, F, F, U],
-        [U, F, O, F, F],
-    ], dtype=np.int8)
-    # free cells with an unknown 4-neighbour (outside the grid is not unknown)
-    expected = {(0, 2), (1, 2), (2, 0), (2, 3), (3, 1), (3, 4)}
-    assert _cells(frontier_mask(m)) == expected
 
 
 def test_diagonal_cells_join_one_frontier_4_separated_ones_do_not() -> None:
@@ -69,19 +58,13 @@ def test_no_frontier_on_a_fully_known_or_unknown_map() -> None:
 
 
 @given(st.integers(3, 9), st.integers(3, 9), st.data())
-def test_frontier_mask_matches_definition(n_rows: int, n_cols: int, data: st.DataObject) -> None:
+def test_clusters_partition_the_frontier_cells(n_rows: int, n_cols: int,
+                                               data: st.DataObject) -> None:
     vals = data.draw(st.lists(st.sampled_from([U, F, O]), min_size=n_rows * n_cols,
                               max_size=n_rows * n_cols))
     m = np.array(vals, dtype=np.int8).reshape(n_rows, n_cols)
-    mask = frontier_mask(m)
-    for r in range(n_rows):
-        for c in range(n_cols):
-            nbrs = [(r + dr, c + dc) for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1))]
-            unk = any(0 <= a < n_rows and 0 <= b < n_cols and m[a, b] == U for a, b in nbrs)
-            assert mask[r, c] == (m[r, c] == F and unk)
-    # the clusters partition the frontier cells
     cells = [c for f in find_frontiers(m, RES) for c in f.cells]
-    assert len(cells) == len(set(cells)) and set(cells) == _cells(mask)
+    assert len(cells) == len(set(cells)) and set(cells) == _cells(frontier_mask(m))
 
 
 def test_approach_snaps_to_nearest_reachable_traversable_cell() -> None:

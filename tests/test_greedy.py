@@ -1,4 +1,4 @@
-"""The ``greedy`` planner (classical next-best view) and the per-heading gain helper."""
+"""The ``greedy`` planner (classical next-best view)."""
 
 from __future__ import annotations
 
@@ -6,15 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.loop import explore
 from hqcnbv.motion import MotionModel
 from hqcnbv.planners import Observation, PlanningContext, make_planner
-from hqcnbv.planners.gain import view_gain
-from hqcnbv.planners.greedy import GreedyOptions, GreedyPlanner, even_headings, heading_gains
+from hqcnbv.planners.gain import even_headings, view_gain
+from hqcnbv.planners.greedy import GreedyOptions, GreedyPlanner
 from hqcnbv.planners.paths import reachable_distances
 from hqcnbv.sensor import Camera
 from hqcnbv.world import FREE, OCCUPIED, UNKNOWN, Pose, load_scene
@@ -44,26 +42,6 @@ def _scene_map() -> np.ndarray:
     m[8:12, 5:8] = OCCUPIED
     m[15:20, 14:17] = OCCUPIED  # known obstacle in the unknown part: it occludes
     return m
-
-
-def test_even_headings() -> None:
-    np.testing.assert_allclose(even_headings(4), [0.0, math.pi / 2, -math.pi, -math.pi / 2])
-
-
-@settings(max_examples=30)
-@given(st.integers(6, 14), st.data())
-def test_heading_gains_equal_view_gain(n: int, data: st.DataObject) -> None:
-    vals = data.draw(st.lists(st.sampled_from([UNKNOWN, UNKNOWN, FREE, OCCUPIED]),
-                              min_size=n * n, max_size=n * n))
-    m = np.array(vals, dtype=np.int8).reshape(n, n)
-    x = data.draw(st.floats(0.01, n * RES - 0.01))
-    y = data.draw(st.floats(0.01, n * RES - 0.01))
-    fov = data.draw(st.sampled_from([0.3, 2.0 * math.pi / 3.0, 3.5, 2.0 * math.pi]))
-    cam = Camera(fov=fov, range=data.draw(st.sampled_from([0.6, 1.5, 8.0])))
-    headings = list(even_headings(8)) + [data.draw(st.floats(-math.pi, math.pi))]
-    got = heading_gains(m, x, y, headings, cam, RES)
-    ref = [view_gain(m, Pose(x, y, th), cam, RES) for th in headings]
-    assert got.tolist() == ref
 
 
 @pytest.mark.parametrize("weight", [0.0, 0.5])

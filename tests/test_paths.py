@@ -12,17 +12,15 @@ from hypothesis import strategies as st
 
 from hqcnbv.errors import PlanningError
 from hqcnbv.motion import MotionModel, polyline_length
+from hqcnbv.planners.geometry import clearance_footprint, diagonal_footprint, traversable_mask
 from hqcnbv.planners.paths import (
     START,
     UNREACHED,
-    clearance_footprint,
-    diagonal_footprint,
     path_cells,
     path_to,
     reachable_distances,
     shortest_path,
     smooth,
-    traversable_mask,
 )
 from hqcnbv.world import FREE, OCCUPIED, UNKNOWN
 
@@ -76,45 +74,6 @@ def _maps(draw: st.DrawFn) -> np.ndarray:
     vals = draw(st.lists(st.sampled_from([FREE, FREE, FREE, FREE, OCCUPIED, UNKNOWN]),
                          min_size=n * n, max_size=n * n))
     return np.array(vals, dtype=np.int8).reshape(n, n)
-
-
-# --- footprints -------------------------------------------------------------------------
-
-@pytest.mark.parametrize("clearance", [0.0, 0.1, 0.25, 0.4, 0.55, 0.6, 0.8])
-def test_footprints_match_the_loops_swept_cells(clearance: float) -> None:
-    motion = _motion((40, 40), clearance)
-    a = _centre(20, 20)
-    for struct, b in ((clearance_footprint(motion), a),
-                      (diagonal_footprint(motion, 1), _centre(21, 21)),
-                      (diagonal_footprint(motion, -1), _centre(21, 19))):
-        k = struct.shape[0] // 2
-        rr, cc = np.nonzero(struct)
-        mine = {(int(r) - k, int(c) - k) for r, c in zip(rr, cc, strict=True)}
-        rows, cols, outside = motion.swept_cells(a, b)
-        loop = {(int(r) - 20, int(c) - 20) for r, c in zip(rows, cols, strict=True)}
-        assert not outside
-        assert mine == loop
-
-
-def test_traversable_on_hand_made_map() -> None:
-    m = np.full((6, 7), FREE, dtype=np.int8)
-    m[2, 3] = OCCUPIED
-    motion = _motion(m.shape)  # radius 0.25 = one cell: the disk is the cell and 4-neighbours
-    t = traversable_mask(m, motion)
-    expected = np.zeros(m.shape, dtype=bool)
-    expected[1:5, 1:6] = True  # border rows/cols: the disk leaves the grid
-    for r, c in ((2, 3), (1, 3), (3, 3), (2, 2), (2, 4)):
-        expected[r, c] = False
-    np.testing.assert_array_equal(t, expected)
-
-
-@given(_maps(), st.sampled_from([0.0, 0.25, 0.4, 0.6]))
-def test_traversable_is_the_loops_standing_rule(m: np.ndarray, clearance: float) -> None:
-    motion = _motion(m.shape, clearance)
-    t = traversable_mask(m, motion)
-    for r in range(m.shape[0]):
-        for c in range(m.shape[1]):
-            assert t[r, c] == motion.segment_is_valid(m, _centre(r, c), _centre(r, c))
 
 
 # --- distances --------------------------------------------------------------------------

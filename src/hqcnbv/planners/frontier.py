@@ -52,16 +52,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import (
-    Observation,
-    OptionsMixin,
-    PlanningContext,
-    Proposal,
-    check_positive,
-)
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_choice, check_int, check_positive
+from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.frontiers import Approach, find_frontiers, frontier_approaches
-from hqcnbv.planners.greedy import even_headings, heading_gains
+from hqcnbv.planners.gain import even_headings, heading_gains
 from hqcnbv.planners.paths import reachable_distances, shortest_path
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.grid import UNKNOWN
@@ -126,24 +121,14 @@ class FrontierOptions(OptionsMixin):
         check_positive(self.gain_scale, "gain_scale", allow_zero=True)
         check_positive(self.min_frontier_size, "min_frontier_size", allow_zero=True)
         check_positive(self.same_goal_tolerance, "same_goal_tolerance", allow_zero=True)
-        for name in ("n_headings", "progress_views", "blacklist_tolerance"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int):
-                raise ConfigError(f"must be an integer, got {v!r}", field=name)
-        check_positive(self.n_headings, "n_headings")
-        check_positive(self.progress_views, "progress_views")
-        check_positive(self.blacklist_tolerance, "blacklist_tolerance", allow_zero=True)
+        check_int(self.n_headings, "n_headings", minimum=1)
+        check_int(self.progress_views, "progress_views", minimum=1)
+        check_int(self.blacklist_tolerance, "blacklist_tolerance", minimum=0)
         if self.snap_distance is not None:
             check_positive(self.snap_distance, "snap_distance", allow_zero=True)
-        if self.distance not in _DISTANCES:
-            raise ConfigError(f"must be one of {', '.join(_DISTANCES)}, got {self.distance!r}",
-                              field="distance")
-        if self.size not in _SIZES:
-            raise ConfigError(f"must be one of {', '.join(_SIZES)}, got {self.size!r}",
-                              field="size")
-        if self.heading not in _HEADINGS:
-            raise ConfigError(f"must be one of {', '.join(_HEADINGS)}, got {self.heading!r}",
-                              field="heading")
+        check_choice(self.distance, "distance", _DISTANCES)
+        check_choice(self.size, "size", _SIZES)
+        check_choice(self.heading, "heading", _HEADINGS)
 
 
 def unknown_heading(m: NDArray[np.int8], x: float, y: float, camera: Camera,
@@ -280,9 +265,10 @@ class FrontierPlanner:
         gx, gy = a.point
         theta: float | None = None
         if o.heading == "gain":
-            gains = heading_gains(m, gx, gy, even_headings(o.n_headings), ctx.camera, res)
+            headings = even_headings(o.n_headings)
+            gains = heading_gains(m, gx, gy, headings, ctx.camera, res)
             if gains.max() > 0:
-                theta = float(even_headings(o.n_headings)[int(np.argmax(gains))])
+                theta = float(headings[int(np.argmax(gains))])
         if theta is None:
             theta = unknown_heading(m, gx, gy, ctx.camera, res)
         if theta is None:

@@ -1,10 +1,10 @@
 """Frontier detection on the robot's map, and reachable approach points for frontiers.
 
 A *frontier cell* is a known free cell with at least one unknown 4-neighbour (Yamauchi 1997:
-"open cells adjacent to unknown cells"); cells outside the grid are not unknown (the area
-border is a wall). A *frontier* is an 8-connected cluster of frontier cells, kept if its
-length (cells times the resolution, as explore_lite measures ``size * resolution``) is at
-least ``min_size`` [units].
+"open cells adjacent to unknown cells"; :func:`hqcnbv.planners.geometry.frontier_mask`); cells
+outside the grid are not unknown (the area border is a wall). A *frontier* is an 8-connected
+cluster of frontier cells, kept if its length (cells times the resolution, as explore_lite
+measures ``size * resolution``) is at least ``min_size`` [units].
 
 The ROS package explore_lite marks the *unknown* side instead (unknown cells with a free
 4-neighbour); both sides of the boundary give the same clusters up to one cell of offset. We
@@ -34,13 +34,13 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from hqcnbv.planners.geometry import frontier_mask
 from hqcnbv.planners.paths import DistanceField
-from hqcnbv.world.grid import FREE, UNKNOWN
+from hqcnbv.world.grid import FREE
 
 __all__ = [
     "Frontier",
     "Approach",
-    "frontier_mask",
     "find_frontiers",
     "frontier_approaches",
 ]
@@ -116,27 +116,6 @@ class Approach:
     point: tuple[float, float]
     distance: float
     snap: float
-
-
-def frontier_mask(m: NDArray[np.int8]) -> NDArray[np.bool_]:
-    """Frontier cells of map ``m``: known free cells with an unknown 4-neighbour.
-
-    Parameters
-    ----------
-    m : ndarray of int8, shape (n_rows, n_cols)
-        The robot's map (-1 unknown, 0 free, 100 occupied).
-
-    Returns
-    -------
-    ndarray of bool, shape (n_rows, n_cols)
-    """
-    unknown = m == UNKNOWN
-    near = np.zeros_like(unknown)
-    near[1:, :] |= unknown[:-1, :]
-    near[:-1, :] |= unknown[1:, :]
-    near[:, 1:] |= unknown[:, :-1]
-    near[:, :-1] |= unknown[:, 1:]
-    return (m == FREE) & near
 
 
 def find_frontiers(m: NDArray[np.int8], resolution: float, *,

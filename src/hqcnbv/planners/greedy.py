@@ -16,89 +16,31 @@ The robot goes to the best candidate along the smoothed shortest path. The plann
 (``done``) when no candidate has a positive gain. A viewpoint whose view left the map
 unchanged is never proposed again (option ``tabu``; see :class:`GreedyOptions`).
 
-The gains of all headings at one position come from one visibility computation: occlusion
-does not depend on the heading, so the cells visible with field of view ``fov`` at heading
-``theta`` are the cells visible with a full circle that pass the camera's own wedge test
-(:func:`heading_gains`, equal to :func:`~hqcnbv.planners.gain.view_gain` for each heading).
+The gains of all headings at one position come from one visibility computation
+(:func:`hqcnbv.planners.gain.heading_gains`, equal to
+:func:`~hqcnbv.planners.gain.view_gain` for each heading).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
-from hqcnbv.errors import ConfigError
-from hqcnbv.planners.base import (
-    Observation,
-    OptionsMixin,
-    PlanningContext,
-    Proposal,
-    check_positive,
-)
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_choice, check_int, check_positive
+from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
-from hqcnbv.planners.gain import visible_unknown
+from hqcnbv.planners.gain import even_headings, heading_gains
+from hqcnbv.planners.geometry import cell_index
 from hqcnbv.planners.paths import reachable_distances, shortest_path
-from hqcnbv.sensor.camera import Camera
-from hqcnbv.world.grid import OCCUPIED, UNKNOWN, cell_of
+from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
-__all__ = ["GreedyPlanner", "GreedyOptions", "heading_gains", "even_headings"]
+__all__ = ["GreedyPlanner", "GreedyOptions"]
 
 _UTILITIES = ("difference", "exponential")
-
-
-def even_headings(n: int) -> NDArray[np.float64]:
-    """``n`` evenly spaced headings ``2*pi*k/n`` wrapped into ``[-pi, pi)`` [rad]."""
-    th = 2.0 * np.pi * np.arange(n) / n
-    return np.asarray((th + np.pi) % (2.0 * np.pi) - np.pi, dtype=np.float64)
-
-
-def heading_gains(m: NDArray[np.int8], x: float, y: float,
-                  headings: Sequence[float] | NDArray[np.float64],
-                  camera: Camera, resolution: float, *,
-                  blocking: NDArray[np.bool_] | None = None,
-                  unknown: NDArray[np.bool_] | None = None) -> NDArray[np.int64]:
-    """:func:`~hqcnbv.planners.gain.view_gain` at ``(x, y)`` for several headings at once.
-
-    Parameters
-    ----------
-    m : ndarray of int8
-        The robot's map.
-    x, y : float
-        Camera position [units].
-    headings : sequence of float
-        Headings [rad].
-    camera : Camera
-        The camera (its ``fov`` and ``range``).
-    resolution : float
-        Cell size [units/cell].
-    blocking, unknown : ndarray of bool, optional
-        ``m == OCCUPIED`` and ``m == UNKNOWN`` precomputed.
-
-    Returns
-    -------
-    ndarray of int64
-        Number of unknown cells visible per heading.
-    """
-    full = Camera(fov=2.0 * math.pi, range=camera.range)
-    rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution, blocking=blocking,
-                                 unknown=unknown)
-    th = np.asarray(headings, dtype=np.float64)
-    if camera.fov >= 2.0 * math.pi - 1e-12 or rows.size == 0:
-        return np.full(th.size, rows.size, dtype=np.int64)
-    dx = (cols + 0.5) * resolution - x
-    dy = (rows + 0.5) * resolution - y
-    at_camera = dx * dx + dy * dy < 1e-18
-    base = np.arctan2(dy, dx)
-    # the wedge test of hqcnbv.sensor.camera.candidate_cells, heading by heading
-    ang = base[None, :] - th[:, None]
-    ang = (ang + math.pi) % (2.0 * math.pi) - math.pi
-    inside = (np.abs(ang) <= camera.fov / 2.0 + 1e-12) | at_camera[None, :]
-    return np.asarray(inside.sum(axis=1), dtype=np.int64)
 
 
 @dataclass(frozen=True)
@@ -144,21 +86,15 @@ class GreedyOptions(OptionsMixin):
     tabu: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("n_candidates", "n_headings"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int):
-                raise ConfigError(f"must be an integer, got {v!r}", field=name)
-        check_positive(self.n_candidates, "n_candidates", allow_zero=True)
-        check_positive(self.n_headings, "n_headings")
+        check_int(self.n_candidates, "n_candidates", minimum=0)
+        check_int(self.n_headings, "n_headings", minimum=1)
         check_positive(self.distance_weight, "distance_weight", allow_zero=True)
         check_positive(self.min_frontier_size, "min_frontier_size", allow_zero=True)
         if self.max_distance is not None:
             check_positive(self.max_distance, "max_distance")
         if self.snap_distance is not None:
             check_positive(self.snap_distance, "snap_distance", allow_zero=True)
-        if self.utility not in _UTILITIES:
-            raise ConfigError(f"must be one of {', '.join(_UTILITIES)}, got {self.utility!r}",
-                              field="utility")
+        check_choice(self.utility, "utility", _UTILITIES)
 
 
 class GreedyPlanner:
@@ -230,7 +166,7 @@ class GreedyPlanner:
                                   unknown=unknown)
             n_scored += gains.size
             if self._tabu:
-                r, c = cell_of(x, y, res)
+                r, c = cell_index(x, y, res, m.shape)
                 for k in range(gains.size):
                     if (r, c, k) in self._tabu:
                         gains[k] = 0
@@ -256,7 +192,7 @@ class GreedyPlanner:
         best_util, i, k, gain = best
         x, y, d, goal, kind = cands[i]
         theta = float(headings[k])
-        self._last = (*cell_of(x, y, res), k)
+        self._last = (*cell_index(x, y, res, m.shape), k)
         via: tuple[tuple[float, float], ...] = ()
         if goal is not None:
             path = shortest_path(m, field, goal[0], goal[1], motion)

@@ -5,10 +5,10 @@ whose centre lies within the effective radius ``r = MotionModel.radius`` of the 
 known free and inside the grid. This module builds the matching grid graph:
 
 - a cell is *traversable* iff every cell whose centre is within ``r`` of its centre is known
-  free and inside the grid (the erosion of known free space by the clearance disk,
-  :func:`traversable_mask`), and its centre is at least ``MotionModel.clearance`` from the
-  area's border (``MotionModel.in_area``; the area is convex, so a segment between two such
-  points stays in it);
+  free and inside the grid (the erosion of known free space by the clearance disk), and its
+  centre is at least ``MotionModel.clearance`` from the area's border
+  (``MotionModel.in_area``; the area is convex, so a segment between two such points stays in
+  it): :func:`hqcnbv.planners.geometry.traversable_mask`;
 - axis edges join 4-neighbouring traversable cells (cost one cell): the cells near an axis
   step between two cell centres are exactly those near either end, so such a step is valid;
 - diagonal edges (cost ``sqrt(2)`` cells) join 8-neighbours whose whole swept set (the cells
@@ -18,10 +18,12 @@ known free and inside the grid. This module builds the matching grid graph:
   reach with a valid straight move (checked with ``MotionModel.segment_is_valid``).
 
 Distances to every cell come from one run of ``scipy.sparse.csgraph.dijkstra`` from the robot
-node. The footprints are computed in cell units with a relative tolerance of 1e-6 towards
-*including* a cell, so the graph is never more permissive than the loop; every edge of a grid
-path is therefore valid, and :func:`smooth` shortcuts a path only through segments that
-``MotionModel.segment_is_valid`` accepts, so smoothed paths pass ``path_is_valid``.
+node. The footprints (:func:`hqcnbv.planners.geometry.clearance_footprint` and
+:func:`~hqcnbv.planners.geometry.diagonal_footprint`) are computed in cell units with a
+relative tolerance of 1e-6 towards *including* a cell, so the graph is never more permissive
+than the loop; every edge of a grid path is therefore valid, and :func:`smooth` shortcuts a
+path only through segments that ``MotionModel.segment_is_valid`` accepts, so smoothed paths
+pass ``path_is_valid``.
 
 Examples
 --------
@@ -45,21 +47,18 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from hqcnbv.errors import PlanningError
 from hqcnbv.motion.model import MotionModel, Point
+from hqcnbv.planners.geometry import clearance_footprint, diagonal_footprint, traversable_mask
 from hqcnbv.world.grid import FREE
 
 __all__ = [
     "START",
     "UNREACHED",
     "DistanceField",
-    "clearance_footprint",
-    "diagonal_footprint",
-    "traversable_mask",
     "reachable_distances",
     "path_cells",
     "path_to",
@@ -71,9 +70,6 @@ START: int = -2
 """Predecessor value of a cell entered straight from the robot's position."""
 UNREACHED: int = -1
 """Predecessor value of an unreachable cell."""
-
-_TOL = 1e-6
-
 
 @dataclass(frozen=True, eq=False)
 class DistanceField:
@@ -89,7 +85,7 @@ class DistanceField:
         :data:`START` for cells entered straight from the start position, :data:`UNREACHED`
         where unreachable.
     traversable : ndarray of bool, shape (n_rows, n_cols)
-        :func:`traversable_mask` of the map.
+        :func:`hqcnbv.planners.geometry.traversable_mask` of the map.
     start : tuple of float
         The robot's position ``(x, y)`` [units].
     resolution : float
@@ -119,89 +115,6 @@ class DistanceField:
     def centre(self, row: int, col: int) -> Point:
         """Centre of cell ``(row, col)`` ``(x, y)`` [units]."""
         return ((col + 0.5) * self.resolution, (row + 0.5) * self.resolution)
-
-
-def _disk_offsets(rad_cells: float) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    k = int(math.ceil(rad_cells)) + 1
-    d = np.arange(-k, k + 1)
-    dr, dc = np.meshgrid(d, d, indexing="ij")
-    lim = rad_cells * rad_cells * (1.0 + _TOL) + _TOL
-    near = dr * dr + dc * dc <= lim
-    return dr[near], dc[near]
-
-
-def _centred(dr: NDArray[np.intp], dc: NDArray[np.intp]) -> NDArray[np.bool_]:
-    k = int(max(np.abs(dr).max(), np.abs(dc).max()))
-    s = np.zeros((2 * k + 1, 2 * k + 1), dtype=bool)
-    s[dr + k, dc + k] = True
-    return s
-
-
-def clearance_footprint(motion: MotionModel) -> NDArray[np.bool_]:
-    """The clearance disk as a centred structuring element.
-
-    Element ``[k + dr, k + dc]`` is True iff the cell at offset ``(dr, dc)`` has its centre
-    within ``motion.radius`` of the centre cell's centre (with a relative tolerance of 1e-6
-    towards inclusion).
-
-    Returns
-    -------
-    ndarray of bool, shape (2k+1, 2k+1)
-    """
-    return _centred(*_disk_offsets(motion.radius / motion.resolution))
-
-
-def diagonal_footprint(motion: MotionModel, direction: int = 1) -> NDArray[np.bool_]:
-    """Cells near a diagonal step, as a structuring element centred on the step's start.
-
-    Parameters
-    ----------
-    motion : MotionModel
-        Gives the radius and resolution.
-    direction : int
-        ``+1``: the step from a cell centre to the centre of ``(row + 1, col + 1)``;
-        ``-1``: to ``(row + 1, col - 1)``.
-
-    Returns
-    -------
-    ndarray of bool
-        True at offsets of cells whose centre is within ``motion.radius`` of the segment
-        (tolerance as in :func:`clearance_footprint`).
-    """
-    rad = motion.radius / motion.resolution
-    k = int(math.ceil(rad)) + 2
-    d = np.arange(-k, k + 1)
-    dr, dc = np.meshgrid(d, d, indexing="ij")
-    bx, by = float(direction), 1.0
-    t = np.clip((dc * bx + dr * by) / 2.0, 0.0, 1.0)
-    ex, ey = dc - t * bx, dr - t * by
-    near = ex * ex + ey * ey <= rad * rad * (1.0 + _TOL) + _TOL
-    return _centred(dr[near], dc[near])
-
-
-def traversable_mask(m: NDArray[np.int8], motion: MotionModel) -> NDArray[np.bool_]:
-    """Cells where the robot may stand: its whole clearance disk is known free and in the grid.
-
-    Also the loop's area rule: the centre is at least ``motion.clearance`` from the border.
-
-    Parameters
-    ----------
-    m : ndarray of int8
-        The robot's map.
-    motion : MotionModel
-        Gives the clearance radius (centre rule of :meth:`MotionModel.swept_cells`).
-    """
-    free = m == FREE
-    ok = np.asarray(ndimage.binary_erosion(free, structure=clearance_footprint(motion),
-                                           border_value=0), dtype=bool)
-    # the loop's area rule (MotionModel.in_area): the clearance disk inside the area
-    res, c = motion.resolution, motion.clearance
-    n_rows, n_cols = m.shape
-    x = (np.arange(n_cols) + 0.5) * res
-    y = (np.arange(n_rows) + 0.5) * res
-    ok &= ((c <= y) & (y <= motion.height - c))[:, None]
-    ok &= ((c <= x) & (x <= motion.width - c))[None, :]
-    return ok
 
 
 def _start_edges(m: NDArray[np.int8], trav: NDArray[np.bool_], start: Point,

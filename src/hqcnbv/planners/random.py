@@ -7,13 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hqcnbv.planners.base import (
-    Observation,
-    OptionsMixin,
-    PlanningContext,
-    Proposal,
-    check_positive,
-)
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_int, check_positive, check_real
+from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.world.pose import Pose
 
 __all__ = ["RandomPlanner", "RandomOptions"]
@@ -38,11 +34,8 @@ class RandomOptions(OptionsMixin):
     def __post_init__(self) -> None:
         check_positive(self.min_step, "min_step")
         check_positive(self.max_step, "max_step")
-        check_positive(self.tries, "tries")
-        if self.max_step < self.min_step:
-            from hqcnbv.errors import ConfigError
-
-            raise ConfigError("must be >= min_step", field="max_step")
+        check_int(self.tries, "tries", minimum=1)
+        check_real(self.max_step, "max_step", low=self.min_step)
 
 
 class RandomPlanner:

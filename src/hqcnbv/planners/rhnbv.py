@@ -53,14 +53,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_int, check_positive
 from hqcnbv.motion.model import MotionModel
-from hqcnbv.planners.base import (
-    Observation,
-    OptionsMixin,
-    PlanningContext,
-    Proposal,
-    check_positive,
-)
+from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.gain import view_gain
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose, wrap_angle
@@ -131,11 +127,8 @@ class RhnbvOptions(OptionsMixin):
         check_positive(self.zero_gain, "zero_gain", allow_zero=True)
         check_positive(self.overshoot, "overshoot", allow_zero=True)
         for name in ("initial_iterations", "cutoff_iterations", "failure_factor"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ConfigError(f"must be a positive integer, got {v!r}", field=name)
-        if self.cutoff_iterations < self.initial_iterations:
-            raise ConfigError("must be >= initial_iterations", field="cutoff_iterations")
+            check_int(getattr(self, name), name, minimum=1)
+        check_int(self.cutoff_iterations, "cutoff_iterations", minimum=self.initial_iterations)
         if not isinstance(self.reinsert_branch, bool):
             raise ConfigError(f"must be a boolean, got {self.reinsert_branch!r}",
                               field="reinsert_branch")
