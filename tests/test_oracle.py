@@ -13,9 +13,9 @@ import scipy.sparse as sp
 from hqcnbv.errors import ConfigError
 from hqcnbv.planners.oracle import (
     OracleBound,
-    _dominated,
     candidate_views,
     counting_bound,
+    dominated_rows,
     greedy_cover,
     lagrangian_bound,
     oracle_bound,
@@ -109,7 +109,7 @@ def test_dominated_rows():
     for i, r in enumerate(rows):
         for c in r:
             m[i, c] = True
-    np.testing.assert_array_equal(_dominated(m.tocsr()),
+    np.testing.assert_array_equal(dominated_rows(m.tocsr()),
                                   [True, False, False, True, True, False])
 
 

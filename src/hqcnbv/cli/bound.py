@@ -10,7 +10,8 @@ from typing import Any
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import write_json_atomic
-from hqcnbv.planners.oracle import GROUND_TRUTH_NOTE, OracleBound, oracle_bound
+from hqcnbv.foundation.validation import check_real
+from hqcnbv.planners.oracle import GROUND_TRUTH_NOTE, OracleBound, OracleOptions, oracle_bound
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.scene import load_scene
 
@@ -18,14 +19,12 @@ __all__ = ["register", "run", "format_table"]
 
 
 def _levels(text: str) -> tuple[float, ...]:
+    """The ``--levels`` flag as numbers (their range is checked by :class:`OracleOptions`)."""
     try:
-        out = tuple(float(x) for x in text.split(",") if x.strip())
+        return tuple(float(x) for x in text.split(",") if x.strip())
     except ValueError:
         raise ConfigError(f"expected comma-separated numbers, got {text!r}",
                           source="--levels") from None
-    if not out:
-        raise ConfigError("give at least one level", source="--levels")
-    return out
 
 
 def register(subparsers: Any) -> None:
@@ -86,13 +85,13 @@ def format_table(b: OracleBound) -> str:
 def run(args: argparse.Namespace) -> int:
     """Compute and print the bound."""
     scene = load_scene(args.scene)
-    if not (math.isfinite(args.fov) and 0.0 < args.fov <= 360.0):
-        raise ConfigError(f"must be in (0, 360], got {args.fov!r}", source="--fov")
+    check_real(args.fov, "--fov", low=0.0, low_open=True, high=360.0)
     camera = Camera(fov=math.radians(args.fov), range=args.cam_range)
-    b = oracle_bound(scene, levels=_levels(args.levels), spacing=args.spacing,
-                     headings=args.headings, camera=camera, clearance=args.clearance,
-                     time_limit=args.time_limit, node_limit=args.node_limit,
-                     lagrange_iterations=args.lagrange_iterations)
+    options = OracleOptions(levels=_levels(args.levels), spacing=args.spacing,
+                            headings=args.headings, camera=camera, clearance=args.clearance,
+                            time_limit=args.time_limit, node_limit=args.node_limit,
+                            lagrange_iterations=args.lagrange_iterations)
+    b = oracle_bound(scene, options=options)
     sys.stdout.write(format_table(b))
     if args.json is not None:
         write_json_atomic(args.json, b.to_dict())

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
-import inspect
 import json
 import logging
 import multiprocessing
@@ -81,24 +80,14 @@ def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _run_bound(config: Mapping[str, Any]) -> dict[str, Any]:
+    from hqcnbv.planners.oracle import OracleOptions, oracle_bound
     from hqcnbv.world import load_scene
 
-    try:
-        from hqcnbv.planners.oracle import oracle_bound
-    except ImportError as exc:
-        raise RuntimeError(f"the oracle bound is not available ({exc})") from None
     scene = load_scene(config["scene"], resolution=config.get("resolution"))
-    kwargs: dict[str, Any] = dict(config.get("options") or {})
-    params = inspect.signature(oracle_bound).parameters
-    seed = np.random.SeedSequence(entropy=config["seed"]["entropy"],
-                                  spawn_key=tuple(config["seed"]["spawn_key"]))
-    if "rng" in params:
-        kwargs["rng"] = np.random.default_rng(seed)
-    elif "seed" in params:
-        kwargs["seed"] = seed
-    bound = oracle_bound(scene, levels=tuple(config.get("levels", (0.9, 0.95))), **kwargs)
-    out = bound.to_dict() if hasattr(bound, "to_dict") else bound
-    return dict(jsonable(out))
+    options = OracleOptions.from_dict({**dict(config.get("options") or {}),
+                                       "levels": config.get("levels", OracleOptions.levels)},
+                                      source="bound options")
+    return dict(jsonable(oracle_bound(scene, options=options).to_dict()))
 
 
 def execute_task(task_id: str, config: Mapping[str, Any]) -> dict[str, Any]:
