@@ -21,7 +21,7 @@ from hqcnbv.loop.world import World
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import Observation, PlanningContext
-from hqcnbv.quantum.optimizers import ground_energy
+from hqcnbv.quantum.exact import ground_energy
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world import load_scene
 

@@ -42,7 +42,7 @@ def main() -> None:
             for value in values:
                 opts = {key: value, "iterations": args.iterations}
                 if key == "engine" and value == "aer" and args.noise:
-                    opts["noise"] = args.noise
+                    opts["engine_options"] = {"noise": args.noise}
                 t0 = time.perf_counter()
                 ep = explore(scene, make_planner("hqc", opts), max_views=args.views, seed=0)
                 print(f"{name:5} {key:12} {value:14} {len(ep.views):5d} {ep.final_coverage:8.3f} "

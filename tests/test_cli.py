@@ -127,7 +127,10 @@ def test_hqc_flags_map_onto_planner_options_only_when_given(tmp_path: Path) -> N
                                   "7", "--shots", "9", "--noise", "depolarizing"))
     assert every == {"ansatz": "FA", "hamiltonian": "SQX", "engine": "aer",
                      "optimizer": "cobyla", "iterations": 7, "shots": 9,
-                     "noise": "depolarizing"}
+                     "engine_options": {"noise": "depolarizing"}}
+    merged = planner_options(_args("--planner", "hqc", "--option", "engine_options={seed: 3}",
+                                   "--noise", "p1=0.01"))
+    assert merged == {"engine_options": {"seed": 3, "noise": "p1=0.01"}}
     with pytest.raises(ConfigError) as exc:
         planner_options(_args("--planner", "random", "--iterations", "3"))
     assert exc.value.source == "--iterations"

@@ -11,17 +11,14 @@ from qiskit import QuantumCircuit
 from qiskit.quantum_info import Statevector
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.planners.hqc.decoding import decode
+from hqcnbv.planners.hqc.tables import DIRECTION_ANGLES, DIRECTIONS, DecodeTables, heading_bits
 from hqcnbv.quantum.encoding import (
-    DIRECTION_ANGLES,
-    DIRECTIONS,
-    DecodeTables,
     QubitLayout,
     bits_of,
     bits_of_index,
     bitstring_of,
-    decode,
     group_value,
-    heading_bits,
     index_of_bits,
 )
 from hqcnbv.world.pose import Pose

@@ -7,8 +7,9 @@ import pytest
 from qiskit.quantum_info import SparsePauliOp, Statevector
 
 from hqcnbv.errors import ConfigError, UnknownNameError
+from hqcnbv.planners.hqc.decoding import decode
 from hqcnbv.quantum.ansatz import ANSATZ_ORDERS, ANSATZ_VARIANTS, Ansatz, build_ansatz
-from hqcnbv.quantum.encoding import QubitLayout, bits_of, decode
+from hqcnbv.quantum.encoding import QubitLayout, bits_of
 from hqcnbv.quantum.engines import (
     Engine,
     PreparedProblem,

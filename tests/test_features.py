@@ -10,17 +10,18 @@ import pytest
 from hqcnbv.errors import ConfigError
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.base import PlanningContext
-from hqcnbv.quantum.encoding import DecodeTables, QubitLayout
-from hqcnbv.quantum.features import (
+from hqcnbv.planners.hqc.features import (
     FeatureOptions,
     Features,
     compute_features,
     geodesic_to_frontier,
     has_frontier,
-    reachable_point,
     sector_masks,
     standable,
 )
+from hqcnbv.planners.hqc.moves import reachable_point
+from hqcnbv.planners.hqc.tables import DecodeTables
+from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.grid import FREE, OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose

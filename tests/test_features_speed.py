@@ -15,8 +15,8 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.loop import World
 from hqcnbv.motion import MotionModel
 from hqcnbv.planners import Observation, PlanningContext, make_planner
-from hqcnbv.quantum import features as feat
-from hqcnbv.quantum.features import reachable_point
+from hqcnbv.planners.hqc.moves import reachable_point
+from hqcnbv.planners.hqc.views import fov_gains
 from hqcnbv.sensor import Camera, visible_cells
 from hqcnbv.sensor.camera import _visible_exact, _visible_screened
 from hqcnbv.world import FREE, OCCUPIED, UNKNOWN, Pose, load_scene
@@ -27,7 +27,7 @@ FULL = Camera(fov=2.0 * math.pi, range=8.0)
 # -- references -----------------------------------------------------------------------------
 def fov_gains_reference(dx: np.ndarray, dy: np.ndarray, headings: tuple[float, ...],
                         camera: Camera, weight: np.ndarray) -> np.ndarray:
-    """The (headings x cells) membership-matrix implementation that ``_fov_gains`` replaced."""
+    """The (headings x cells) membership-matrix implementation that ``fov_gains`` replaced."""
     if dx.size == 0:
         return np.zeros(len(headings), dtype=np.float64)
     bearing = np.arctan2(dy, dx)
@@ -202,7 +202,7 @@ def test_visible_among_equals_the_filtered_full_result() -> None:
     assert info.value.field == "among"
 
 
-# -- 3. _fov_gains ------------------------------------------------------------------------------
+# -- 3. fov_gains -------------------------------------------------------------------------------
 def test_fov_gains_equal_the_matrix_reference() -> None:
     rng = np.random.default_rng(5)
     headings = tuple(((2 * math.pi * k / 16) + math.pi) % (2 * math.pi) - math.pi
@@ -219,16 +219,16 @@ def test_fov_gains_equal_the_matrix_reference() -> None:
         dx, dy = dist * np.cos(bearing), dist * np.sin(bearing)
         dx[-3:], dy[-3:] = 0.0, 0.0  # cells at the pose count for every heading
         weight = rng.uniform(0.0, 1.0, n)
-        got = feat._fov_gains(dx, dy, headings, cam, weight)
+        got = fov_gains(dx, dy, headings, cam, weight)
         want = fov_gains_reference(dx, dy, headings, cam, weight)
         np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-9)
         ones = np.ones(n)  # integer weights: exact
-        assert np.array_equal(feat._fov_gains(dx, dy, headings, cam, ones),
+        assert np.array_equal(fov_gains(dx, dy, headings, cam, ones),
                               fov_gains_reference(dx, dy, headings, cam, ones))
     odd = (4.0, -3.5, math.pi)  # headings outside [-pi, pi) are wrapped
-    np.testing.assert_allclose(feat._fov_gains(dx, dy, odd, Camera(), weight),
+    np.testing.assert_allclose(fov_gains(dx, dy, odd, Camera(), weight),
                                fov_gains_reference(dx, dy, odd, Camera(), weight), atol=1e-9)
-    assert feat._fov_gains(dx[:0], dy[:0], headings, Camera(), weight[:0]).tolist() == [0.0] * 16
+    assert fov_gains(dx[:0], dy[:0], headings, Camera(), weight[:0]).tolist() == [0.0] * 16
 
 
 # -- 4. screened 360-degree visibility (sensor.camera._visible_screened) --------------------
@@ -349,8 +349,9 @@ def test_candidates_match_the_motion_rules_and_the_reference_gains(scene: str,
 
 
 def test_candidate_steps_use_the_exact_reach() -> None:
-    from hqcnbv.quantum.encoding import DecodeTables, QubitLayout
-    from hqcnbv.quantum.features import FeatureOptions, compute_features
+    from hqcnbv.planners.hqc.features import FeatureOptions, compute_features
+    from hqcnbv.planners.hqc.tables import DecodeTables
+    from hqcnbv.quantum.encoding import QubitLayout
 
     m = np.full((40, 40), FREE, dtype=np.int8)
     m[:, 24:] = UNKNOWN  # x >= 6 unknown: east from (2, 5) the reach is exactly `limit`

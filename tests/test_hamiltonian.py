@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 from qiskit.quantum_info import SparsePauliOp
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.quantum.encoding import DIRECTIONS, QubitLayout, decode
-from hqcnbv.quantum.features import Features
-from hqcnbv.quantum.hamiltonian import (
+from hqcnbv.planners.hqc.decoding import decode
+from hqcnbv.planners.hqc.features import Features
+from hqcnbv.planners.hqc.hamiltonian import (
     HamiltonianStructure,
     HamiltonianWeights,
     build_hamiltonian,
@@ -23,7 +23,9 @@ from hqcnbv.quantum.hamiltonian import (
     hamiltonian_components,
     pauli_terms,
 )
-from hqcnbv.quantum.optimizers import exact_ground_state
+from hqcnbv.planners.hqc.tables import DIRECTIONS
+from hqcnbv.quantum.encoding import QubitLayout
+from hqcnbv.quantum.exact import exact_ground_state
 
 LAYOUT = QubitLayout()
 W = HamiltonianWeights(l_dir=1.0, l_diag=1.0, l_dist=2.0, l_adj=4.0, l_orient=8.0,
@@ -180,7 +182,7 @@ def test_ground_state_of_nc_decodes_to_intended_move() -> None:
 
     steps = (1.0, 2.0, 3.0, 4.0)
     offsets = (math.pi / 4, -math.pi / 8, math.pi / 8, 0.0)
-    from hqcnbv.quantum.encoding import DecodeTables
+    from hqcnbv.planners.hqc.tables import DecodeTables
 
     d = decode(format(k, "010b"), Pose(0.0, 0.0, 0.0), layout=LAYOUT,
                tables=DecodeTables(steps=steps, offsets=offsets))
@@ -211,7 +213,7 @@ def test_other_qp_layout_sizes() -> None:
 
 
 def test_fast_operator_builder_equals_from_sparse_list() -> None:
-    from hqcnbv.quantum.hamiltonian import _op
+    from hqcnbv.planners.hqc.hamiltonian import _op
 
     terms = [("Z", [0], 0.5), ("XX", [1, 3], -0.25), ("YZ", [2, 0], 1.5), ("Y", [3], 0.1),
              ("ZZ", [0, 1], 0.5)]

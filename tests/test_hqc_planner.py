@@ -58,9 +58,32 @@ def test_options_roundtrip_and_nested_mappings() -> None:
     again = HQCOptions.from_dict(json.loads(json.dumps(o.to_dict())))
     assert again == o
     for bad in ({"ansatz": "XX"}, {"hamiltonian": "Q"}, {"readout": "vote"},
-                {"iterations": -1}, {"noise": "depolarizing"}, {"weights": 3}):
+                {"iterations": -1}, {"weights": 3}, {"engine_options": {"noise": "p1=0.1"}},
+                {"clip": False}, {"clip": True}, {"decode_mode": "tables", "clip": "yes"}):
         with pytest.raises(ConfigError):
             HQCOptions.from_dict(bad)
+    with pytest.warns(DeprecationWarning, match="noise"), pytest.raises(ConfigError):
+        HQCOptions.from_dict({"noise": "depolarizing"})  # the statevector engine has no noise
+
+
+def test_noise_option_moves_into_the_engine_options() -> None:
+    with pytest.warns(DeprecationWarning, match="engine_options"):
+        o = HQCOptions.from_dict({"engine": "aer", "noise": "p1=0.01"})
+    assert o == HQCOptions(engine="aer", engine_options={"noise": "p1=0.01"})
+    assert "noise" not in o.to_dict()
+    with pytest.warns(DeprecationWarning):
+        kept = HQCOptions.from_dict({"engine": "aer", "noise": "p1=0.01",
+                                     "engine_options": {"noise": "p2=0.02"}})
+    assert kept.engine_options == {"noise": "p2=0.02"}
+
+
+def test_clip_is_a_tables_mode_option() -> None:
+    assert HQCOptions().clip is None  # ranked: the candidates are reachable points already
+    assert HQCOptions(decode_mode="tables").clip is True
+    assert HQCOptions(decode_mode="tables", clip=False).clip is False
+    with pytest.raises(ConfigError) as err:
+        HQCOptions(clip=True)
+    assert err.value.field == "clip" and "tables" in err.value.message
 
 
 def test_planner_is_registered() -> None:
@@ -116,13 +139,29 @@ def test_diagnostics_are_complete_and_json() -> None:
 
 
 def test_clip_keeps_the_move_in_known_free_space() -> None:
-    # the east half is unknown: any decoded move east must be cut short (margin 1 unit)
-    obs = small_obs(half_known(), Pose(4.5, 5.0, 0.0))
+    # tables mode: a decoded move that would leave the known-free west half (here: over the
+    # west border) must be cut short (margin 1 unit)
+    here = (3.0, 5.0)
+    obs = small_obs(half_known(), Pose(*here, 0.0))
+    n_clipped = 0
     for seed in range(4):
-        p = make_planner("hqc", {**FAST, "optimizer": "exact"})
-        p.reset(obs.context, np.random.default_rng(seed))
-        prop = p.plan(obs)
-        assert obs.context.motion.segment_is_valid(obs.map, (4.5, 5.0), prop.pose[:2])
+        opts = {**FAST, "optimizer": "exact", "decode_mode": "tables"}
+        props = {}
+        for clip in (True, False):
+            p = make_planner("hqc", {**opts, "clip": clip})
+            p.reset(obs.context, np.random.default_rng(seed))
+            props[clip] = p.plan(obs)
+        prop, raw = props[True], props[False]
+        assert obs.context.motion.segment_is_valid(obs.map, here, prop.pose[:2])
+        # without clip the proposal is the decoded target, which the same draw makes invalid
+        # whenever the clipped one was shortened
+        assert raw.pose == Pose(*raw.diagnostics["decoded"]["target"])
+        assert not raw.diagnostics["clipped"]
+        if prop.diagnostics["clipped"]:
+            n_clipped += 1
+            assert prop.pose != raw.pose
+            assert not obs.context.motion.segment_is_valid(obs.map, here, raw.pose[:2])
+    assert n_clipped > 0
 
 
 def test_exact_optimizer_samples_the_ground_state() -> None:

@@ -13,7 +13,8 @@ from hqcnbv.motion import MotionModel
 from hqcnbv.planners import Observation, PlanningContext, make_planner
 from hqcnbv.planners.gain import view_gain
 from hqcnbv.planners.hqc import HQCOptions
-from hqcnbv.quantum.encoding import bitstring_of, decode
+from hqcnbv.planners.hqc.decoding import decode, ranked_move
+from hqcnbv.quantum.encoding import bitstring_of
 from hqcnbv.sensor import Camera
 from hqcnbv.world import Pose, load_scene
 
@@ -61,7 +62,7 @@ def test_cheapest_code_decodes_to_best_candidate_of_direction() -> None:
             bits[q] = 1
         dec = decode(bitstring_of(bits), obs.pose, layout=planner.layout,  # type: ignore[attr-defined]
                      tables=planner.tables)  # type: ignore[attr-defined]
-        target, info = planner._ranked(f, h, dec)  # type: ignore[attr-defined]
+        target, info = ranked_move(dec, f.candidates, order, planner.layout)  # type: ignore[attr-defined]
         block = f.candidates[direction * 16:(direction + 1) * 16]
         assert info["rank"] == 0
         assert info["gain"] == max(c[2] for c in block)

@@ -14,16 +14,19 @@ from qiskit import QuantumCircuit
 from qiskit.quantum_info import SparsePauliOp, Statevector
 
 from hqcnbv.errors import ConfigError, UnknownNameError
-from hqcnbv.quantum.optimizers import (
-    AdaptiveLearningRate,
-    AdaptiveSPSAOptions,
+from hqcnbv.quantum.exact import (
+    ExactOptions,
     ExactSolver,
-    OptimizeResult,
-    SPSAOptions,
     exact_ground_state,
     ground_energy,
     ground_space_probabilities,
     lowest_eigenpairs,
+)
+from hqcnbv.quantum.optimizers import (
+    AdaptiveLearningRate,
+    AdaptiveSPSAOptions,
+    OptimizeResult,
+    SPSAOptions,
     make_optimizer,
     optimizer_names,
     spsa_evaluation_count,
@@ -156,9 +159,10 @@ def test_test_simulator_matches_qiskit_statevector() -> None:
 # registry, options, records
 
 def test_registry_names_and_unknown() -> None:
-    assert optimizer_names() == ["adaptive-spsa", "cobyla", "exact", "powell", "spsa"]
-    with pytest.raises(UnknownNameError):
-        make_optimizer("adam")
+    assert optimizer_names() == ["adaptive-spsa", "cobyla", "powell", "spsa"]
+    for name in ("adam", "exact"):  # exact is a solver beside the optimizers
+        with pytest.raises(UnknownNameError):
+            make_optimizer(name)
 
 
 @pytest.mark.parametrize("name, options, field", [
@@ -174,7 +178,6 @@ def test_registry_names_and_unknown() -> None:
     ("adaptive-spsa", {"decay": "yes"}, "decay"),
     ("cobyla", {"max_evaluations": 0}, "max_evaluations"),
     ("powell", {"iterations": 1.5}, "iterations"),
-    ("exact", {"method": "qr"}, "method"),
 ])
 def test_option_validation_names_the_field(name: str, options: dict[str, object],
                                            field: str) -> None:
@@ -506,8 +509,7 @@ def test_exact_sparse_path_matches_dense(method: str) -> None:
     terms += [("YY", [0, 3], 0.3)]
     op = SparsePauliOp.from_sparse_list(terms, num_qubits=n)
     ref_vals, ref_vecs = np.linalg.eigh(op.to_matrix())
-    solver = make_optimizer("exact", {"method": method})
-    assert isinstance(solver, ExactSolver)
+    solver = ExactSolver(ExactOptions.from_dict({"method": method}))
     e, v = solver.solve(op)
     assert e == pytest.approx(ref_vals[0], abs=1e-10)
     assert abs(np.vdot(ref_vecs[:, 0], v)) == pytest.approx(1.0, abs=1e-8)
@@ -536,7 +538,9 @@ def test_ground_space_probabilities_degenerate() -> None:
                                atol=1e-12)
 
 
-def test_exact_minimize_raises_config_error() -> None:
+def test_exact_options_validated_and_round_trip() -> None:
     with pytest.raises(ConfigError) as err:
-        make_optimizer("exact").minimize(sphere, np.zeros(2), rng=np.random.default_rng(0))
-    assert err.value.field == "optimizer" and "solve" in err.value.message
+        ExactOptions.from_dict({"method": "qr"})
+    assert err.value.field == "method"
+    o = ExactOptions(method="dense", dense_max_dim=8)
+    assert ExactOptions.from_dict(json.loads(json.dumps(o.to_dict()))) == o

@@ -29,7 +29,8 @@ __all__ = ["register", "run", "HQC_FLAGS", "parse_start", "planner_options", "va
 
 log = logging.getLogger(__name__)
 
-#: HQC planner flags -> planner option names (only the flags given are set).
+#: HQC planner flags -> planner option names (only the flags given are set); a dotted name
+#: sets a key of a nested mapping (``engine_options.noise``: the aer engine's noise model).
 HQC_FLAGS: dict[str, str] = {
     "--ansatz": "ansatz",
     "--hamiltonian": "hamiltonian",
@@ -37,7 +38,7 @@ HQC_FLAGS: dict[str, str] = {
     "--optimizer": "optimizer",
     "--iterations": "iterations",
     "--shots": "shots",
-    "--noise": "noise",
+    "--noise": "engine_options.noise",
 }
 DEFAULT_COVERAGE = 0.95
 DEFAULT_CAMERA = Camera()
@@ -100,7 +101,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--options", default=None, metavar="FILE.yaml",
                    help="planner options as a YAML mapping")
     hqc = p.add_argument_group("HQC planner (only with --planner hqc; each sets the planner "
-                               "option of the same name, only if given)")
+                               "option of the same name, only if given; --noise sets "
+                               "engine_options.noise)")
     hqc.add_argument("--ansatz", choices=("FA", "NE", "IG", "EG"), default=None,
                      help="entanglement of the ansatz: FA full bidirectional, NE none, IG "
                           "intra-group only, EG inter-group only")
@@ -116,7 +118,8 @@ def register(subparsers: Any) -> None:
     hqc.add_argument("--shots", type=int, default=None, metavar="N",
                      help="measurement shots (for the readout's majority vote)")
     hqc.add_argument("--noise", default=None, metavar="SPEC",
-                     help="noise model name, passed to the aer engine")
+                     help="noise model of the aer engine, e.g. p1=0.001,p2=0.01,readout=0.02 "
+                          "(the planner option engine_options.noise)")
     p.set_defaults(func=run)
 
 
@@ -180,14 +183,22 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
         except yaml.YAMLError:
             raise ConfigError(f"value of {key} is not valid YAML: {value!r}",
                               source="--option", field=key) from None
-    given = {flag: getattr(args, name) for flag, name in HQC_FLAGS.items()
-             if getattr(args, name, None) is not None}
+    given = {flag: getattr(args, flag[2:]) for flag in HQC_FLAGS
+             if getattr(args, flag[2:], None) is not None}
     if given and args.planner != "hqc":
         flag = next(iter(given))
         raise ConfigError(f"only applies to --planner hqc (got --planner {args.planner})",
                           source=flag)
     for flag, value in given.items():
-        opts[HQC_FLAGS[flag]] = value
+        key, _, sub = HQC_FLAGS[flag].partition(".")
+        if sub:
+            nested = opts.get(key)
+            if nested is not None and not isinstance(nested, dict):
+                raise ConfigError(f"expected a mapping to set {sub} in", source=flag,
+                                  field=key)
+            opts[key] = {**(nested or {}), sub: value}
+        else:
+            opts[key] = value
     return opts
 
 

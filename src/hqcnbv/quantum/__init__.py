@@ -1,7 +1,16 @@
-"""The quantum part of HQC-NBV: encoding, features, Hamiltonian, ansatz, engines, optimizers."""
+"""Generic variational-circuit machinery: qubit layout and bits, ansatz, engines, optimizers,
+the exact ground-state solver and readout.
+
+What turns a map into a Hamiltonian and a measurement into a view (features, the five-component
+Hamiltonian, the decode tables) belongs to the ``hqc`` planner, :mod:`hqcnbv.planners.hqc`;
+this package imports nothing above itself.
+"""
 
 from __future__ import annotations
 
+from typing import Any
+
+from hqcnbv.quantum._deprecated import moved, no_attribute
 from hqcnbv.quantum.ansatz import (
     ANSATZ_VARIANTS,
     Ansatz,
@@ -9,15 +18,10 @@ from hqcnbv.quantum.ansatz import (
     initial_parameters,
 )
 from hqcnbv.quantum.encoding import (
-    DIRECTIONS,
-    Decoded,
-    DecodeTables,
     QubitLayout,
     bits_of,
     bitstring_of,
-    decode,
     group_value,
-    heading_bits,
     index_of_bits,
 )
 from hqcnbv.quantum.engines import (
@@ -27,17 +31,10 @@ from hqcnbv.quantum.engines import (
     make_engine,
     sample_counts,
 )
-from hqcnbv.quantum.features import FeatureOptions, Features, compute_features
-from hqcnbv.quantum.hamiltonian import (
-    HamiltonianStructure,
-    HamiltonianWeights,
-    build_hamiltonian,
-    hamiltonian_components,
-)
+from hqcnbv.quantum.exact import ExactSolver, exact_ground_state, ground_energy
 from hqcnbv.quantum.optimizers import (
     Optimizer,
     OptimizeResult,
-    exact_ground_state,
     make_optimizer,
     optimizer_names,
 )
@@ -47,31 +44,45 @@ __all__ = [
     "Ansatz",
     "build_ansatz",
     "initial_parameters",
-    "DIRECTIONS",
-    "DecodeTables",
-    "Decoded",
     "QubitLayout",
     "bits_of",
     "bitstring_of",
-    "decode",
     "group_value",
-    "heading_bits",
     "index_of_bits",
     "Engine",
     "PreparedProblem",
     "engine_names",
     "make_engine",
     "sample_counts",
-    "Features",
-    "FeatureOptions",
-    "compute_features",
-    "HamiltonianStructure",
-    "HamiltonianWeights",
-    "build_hamiltonian",
-    "hamiltonian_components",
+    "ExactSolver",
+    "exact_ground_state",
+    "ground_energy",
     "OptimizeResult",
     "Optimizer",
-    "exact_ground_state",
     "make_optimizer",
     "optimizer_names",
 ]
+
+_MOVED: dict[str, str] = {
+    **dict.fromkeys(("DIRECTIONS", "DecodeTables", "heading_bits"), "tables"),
+    **dict.fromkeys(("Decoded", "decode"), "decoding"),
+    **dict.fromkeys(("Features", "FeatureOptions", "compute_features"), "features"),
+    **dict.fromkeys(("HamiltonianStructure", "HamiltonianWeights", "build_hamiltonian",
+                     "hamiltonian_components"), "hamiltonian"),
+}
+"""Moved name -> its module in :mod:`hqcnbv.planners.hqc`."""
+
+
+def __getattr__(name: str) -> Any:
+    """Deprecated aliases of the names that moved to the ``hqc`` planner (removed in 0.3)."""
+    if name in _MOVED:
+        from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
+            decoding,
+            features,
+            hamiltonian,
+            tables,
+        )
+        homes = {"tables": tables, "decoding": decoding, "features": features,
+                 "hamiltonian": hamiltonian}
+        return moved(__name__, name, homes[_MOVED[name]])
+    raise no_attribute(__name__, name)

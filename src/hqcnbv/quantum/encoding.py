@@ -1,4 +1,4 @@
-"""Qubit encoding of a viewpoint and its decoding (paper section 4.2.1-4.2.2).
+"""Qubit layout of a viewpoint and the bit conventions (paper section 4.2.1).
 
 The ``n = 2 + 2*(q_p - 2) + q_p`` qubits are split into four consecutive groups:
 
@@ -18,55 +18,52 @@ Bit conventions (pinned by tests):
 - Inside a group the **first** qubit of the group is the **most significant** bit of the
   group's value. This matches the paper's significance weights ``2^-(i+1)`` (``i = 0`` is the
   heaviest bit) in ``H_dist``, ``H_adj`` and ``H_orient``.
-- The main direction is read from ``(q0, q1)`` as the value ``2*q0 + q1``:
-  ``(0,0) = E``, ``(0,1) = N``, ``(1,0) = W``, ``(1,1) = S``. Qubit 0 set means W or S and
-  qubit 1 set means N or S. This follows the signs of the paper's ``H_dir``: with
-  ``alpha_Z1 = lambda_dir * tanh(e_W + e_S - e_E - e_N)`` a positive coefficient (W/S more
-  unexplored) lowers the energy of ``Z_0 = -1``, i.e. of qubit 0 = 1; likewise
-  ``alpha_Z2`` and qubit 1 for N/S.
 
-The move is ``target = pose + step * (cos, sin)(direction_angle + offset)`` and the new camera
-heading is the absolute table heading selected by the orientation bits.
+What the group values mean as a move (the decode tables, DecodeParameters) belongs to the
+``hqc`` planner: :mod:`hqcnbv.planners.hqc.tables` and :mod:`hqcnbv.planners.hqc.decoding`.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.world.pose import Pose, wrap_angle
+from hqcnbv.quantum._deprecated import moved, no_attribute
 
 __all__ = [
     "QubitLayout",
-    "DIRECTIONS",
-    "DIRECTION_ANGLES",
     "GROUP_NAMES",
-    "DecodeTables",
-    "Decoded",
     "bits_of",
     "group_value",
     "group_bits",
     "index_of_bits",
     "bits_of_index",
     "bitstring_of",
-    "decode",
-    "heading_bits",
-    "heading_index",
 ]
 
-DIRECTIONS: tuple[str, str, str, str] = ("E", "N", "W", "S")
-"""Main directions by value ``2*q0 + q1`` of the direction group."""
-
-DIRECTION_ANGLES: tuple[float, float, float, float] = (0.0, math.pi / 2, math.pi, -math.pi / 2)
-"""Angles of :data:`DIRECTIONS` [rad] from +x, counter-clockwise."""
-
 GROUP_NAMES: tuple[str, str, str, str] = ("dir", "dist", "adj", "orient")
+
+_MOVED_TABLES = frozenset({"DIRECTIONS", "DIRECTION_ANGLES", "DecodeTables", "heading_bits",
+                           "heading_index"})
+_MOVED_DECODING = frozenset({"Decoded", "decode"})
+
+
+def __getattr__(name: str) -> Any:
+    """Deprecated aliases of the decode tables and decoding (moved to the ``hqc`` planner)."""
+    if name in _MOVED_TABLES:
+        from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
+            tables,
+        )
+        return moved(__name__, name, tables)
+    if name in _MOVED_DECODING:
+        from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
+            decoding,
+        )
+        return moved(__name__, name, decoding)
+    raise no_attribute(__name__, name)
 
 
 @dataclass(frozen=True)
@@ -196,207 +193,3 @@ def group_value(bits: Sequence[int], group: Sequence[int]) -> int:
     for q in group:
         v = (v << 1) | int(bits[q])
     return v
-
-
-@dataclass(frozen=True)
-class DecodeTables(OptionsMixin):
-    """Lookup tables from group values to physical quantities.
-
-    ``None`` entries derive from the layout's ``q_p`` (see the ``*_table`` methods).
-
-    Parameters
-    ----------
-    steps : tuple of float, optional
-        Step length per distance value [units], ``2^(q_p-2)`` entries, value 0 first. Default:
-        ``max_step * (k + 1) / 2^(q_p-2)``, i.e. ``(1, 2, 3, 4)`` for ``q_p = 4``. Larger values
-        mean longer steps, so the paper's positive ``alpha_Z_dist`` (which favours bits set)
-        pushes to long steps when obstacles are far.
-    offsets : tuple of float, optional
-        Angular offset per adjustment value [rad], ``2^(q_p-2)`` entries. Default: evenly
-        spaced by ``(pi/2) / 2^(q_p-2)`` and centred on the main direction,
-        ``(-3pi/16, -pi/16, pi/16, 3pi/16)`` for ``q_p = 4``. With 4 main directions this
-        gives ``4 * 2^(q_p-2)`` evenly spaced move directions (16 for ``q_p = 4``, every
-        ``pi/8``), and each main direction covers exactly its own quadrant
-        ``[-pi/4, pi/4]`` around the cardinal axis, symmetric, so no direction is favoured.
-    headings : tuple of float, optional
-        Absolute camera heading per orientation value [rad], ``2^q_p`` entries. Default:
-        ``wrap(2*pi*k / 2^q_p)``, i.e. 16 headings every ``pi/8`` starting at +x.
-    max_step : float
-        Longest derived step [units]; default 4, half the paper's sensor range of 8.
-    """
-
-    steps: tuple[float, ...] | None = None
-    offsets: tuple[float, ...] | None = None
-    headings: tuple[float, ...] | None = None
-    max_step: float = 4.0
-
-    def __post_init__(self) -> None:
-        if not (isinstance(self.max_step, int | float) and math.isfinite(self.max_step)
-                and self.max_step > 0):
-            raise ConfigError(f"must be a positive number, got {self.max_step!r}",
-                              field="max_step")
-        for name in ("steps", "offsets", "headings"):
-            v = getattr(self, name)
-            if v is None:
-                continue
-            if isinstance(v, list):  # from_dict / YAML give lists
-                v = tuple(v)
-                object.__setattr__(self, name, v)
-            if not isinstance(v, tuple) or not v or not all(
-                    isinstance(x, int | float) and math.isfinite(x) for x in v):
-                raise ConfigError(f"must be a non-empty tuple of finite numbers, got {v!r}",
-                                  field=name)
-        if self.steps is not None and any(s < 0 for s in self.steps):
-            raise ConfigError(f"steps must be non-negative, got {self.steps!r}", field="steps")
-
-    @classmethod
-    def for_camera(cls, camera_range: float, *, fraction: float = 0.5) -> DecodeTables:
-        """Tables whose longest step is ``fraction * camera_range`` [units]."""
-        return cls(max_step=fraction * camera_range)
-
-    @staticmethod
-    def _sized(values: tuple[float, ...], n: int, name: str) -> tuple[float, ...]:
-        if len(values) != n:
-            raise ConfigError(f"needs {n} entries for this layout, got {len(values)}",
-                              field=name)
-        return tuple(float(v) for v in values)
-
-    def step_table(self, layout: QubitLayout) -> tuple[float, ...]:
-        """Step length per distance value [units]."""
-        n = 1 << len(layout.dist)
-        if self.steps is not None:
-            return self._sized(self.steps, n, "steps")
-        return tuple(self.max_step * (k + 1) / n for k in range(n))
-
-    def offset_table(self, layout: QubitLayout) -> tuple[float, ...]:
-        """Angular offset per adjustment value [rad]."""
-        n = 1 << len(layout.adj)
-        if self.offsets is not None:
-            return self._sized(self.offsets, n, "offsets")
-        spacing = (math.pi / 2) / n
-        return tuple((k + 0.5 - n / 2) * spacing for k in range(n))
-
-    def heading_table(self, layout: QubitLayout) -> tuple[float, ...]:
-        """Absolute camera heading per orientation value [rad], wrapped into ``[-pi, pi)``."""
-        n = 1 << len(layout.orient)
-        if self.headings is not None:
-            return tuple(wrap_angle(h) for h in self._sized(self.headings, n, "headings"))
-        return tuple(wrap_angle(2 * math.pi * k / n) for k in range(n))
-
-
-@dataclass(frozen=True)
-class Decoded:
-    """A decoded measurement outcome.
-
-    Attributes
-    ----------
-    bitstring : str
-        The Qiskit bitstring decoded.
-    direction : int
-        Main direction value (index into :data:`DIRECTIONS`).
-    direction_name : str
-        ``"E"``, ``"N"``, ``"W"`` or ``"S"``.
-    distance_index, adjust_index, orient_index : int
-        Group values.
-    step : float
-        Step length [units].
-    offset : float
-        Angular offset added to the main direction [rad].
-    move_angle : float
-        ``direction angle + offset``, wrapped [rad].
-    heading : float
-        New absolute camera heading [rad].
-    target : Pose
-        ``(x + step*cos(move_angle), y + step*sin(move_angle), heading)``.
-    """
-
-    bitstring: str
-    direction: int
-    direction_name: str
-    distance_index: int
-    adjust_index: int
-    orient_index: int
-    step: float
-    offset: float
-    move_angle: float
-    heading: float
-    target: Pose
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-serialisable form."""
-        return {
-            "bitstring": self.bitstring, "direction": self.direction,
-            "direction_name": self.direction_name, "distance_index": self.distance_index,
-            "adjust_index": self.adjust_index, "orient_index": self.orient_index,
-            "step": self.step, "offset": self.offset, "move_angle": self.move_angle,
-            "heading": self.heading, "target": list(self.target),
-        }
-
-
-def decode(bitstring: str, pose: Pose, *, layout: QubitLayout | None = None,
-           tables: DecodeTables | None = None) -> Decoded:
-    """Decode a measured bitstring into the next viewpoint.
-
-    Parameters
-    ----------
-    bitstring : str
-        Qiskit bitstring (qubit 0 rightmost) of ``layout.n_qubits`` characters.
-    pose : Pose
-        The current pose ``(x [units], y [units], theta [rad])``.
-    layout : QubitLayout, optional
-        Default ``QubitLayout()`` (10 qubits).
-    tables : DecodeTables, optional
-        Default ``DecodeTables()``.
-
-    Returns
-    -------
-    Decoded
-        The decoded move; ``target`` may be invalid (the caller validates it).
-    """
-    layout = layout or QubitLayout()
-    tables = tables or DecodeTables()
-    bits = bits_of(bitstring, layout)
-    d = group_value(bits, layout.dir)
-    k_dist = group_value(bits, layout.dist)
-    k_adj = group_value(bits, layout.adj)
-    k_or = group_value(bits, layout.orient)
-    step = tables.step_table(layout)[k_dist]
-    offset = tables.offset_table(layout)[k_adj]
-    heading = tables.heading_table(layout)[k_or]
-    move = wrap_angle(DIRECTION_ANGLES[d] + offset)
-    x, y, _ = pose
-    target = Pose(float(x + step * math.cos(move)), float(y + step * math.sin(move)), heading)
-    return Decoded(bitstring=bitstring, direction=d, direction_name=DIRECTIONS[d],
-                   distance_index=k_dist, adjust_index=k_adj, orient_index=k_or, step=step,
-                   offset=offset, move_angle=move, heading=heading, target=target)
-
-
-def heading_index(angle: float, *, layout: QubitLayout | None = None,
-                  tables: DecodeTables | None = None) -> int:
-    """Orientation value whose table heading is nearest ``angle`` [rad] (circular distance)."""
-    layout = layout or QubitLayout()
-    tables = tables or DecodeTables()
-    table = np.asarray(tables.heading_table(layout))
-    diff = np.abs((table - float(angle) + math.pi) % (2 * math.pi) - math.pi)
-    return int(np.argmin(diff))
-
-
-def heading_bits(angle: float, *, layout: QubitLayout | None = None,
-                 tables: DecodeTables | None = None) -> tuple[int, ...]:
-    """Orientation-group bits of the table heading nearest ``angle``.
-
-    Returns the bits in group order: element ``i`` is the bit of qubit
-    ``layout.orient[i]``, so element 0 is the most significant bit. This is the target for the
-    paper's ``b_i`` in ``alpha_Z_orient,i``: since ``Z`` has eigenvalue ``+1`` on bit 0, the
-    term ``alpha * Z_i`` with ``alpha = lambda * ... * b_i`` is minimised at the target bit
-    when ``b_i = 2*bit_i - 1``.
-
-    Parameters
-    ----------
-    angle : float
-        Desired heading [rad].
-    """
-    layout = layout or QubitLayout()
-    k = heading_index(angle, layout=layout, tables=tables)
-    n = len(layout.orient)
-    return tuple((k >> (n - 1 - i)) & 1 for i in range(n))

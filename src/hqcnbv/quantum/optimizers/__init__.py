@@ -1,7 +1,8 @@
-"""Optimizers of HQC-NBV (paper section 4.2.3, Algorithm 1) and the exact ground-state solver.
+"""Variational optimizers of HQC-NBV (paper section 4.2.3, Algorithm 1).
 
-Registered names: ``adaptive-spsa`` (the paper's), ``spsa`` (plain Spall SPSA), ``cobyla``,
-``powell`` (scipy baselines) and ``exact`` (diagonalisation; call ``solve(h)``).
+Registered names: ``adaptive-spsa`` (the paper's), ``spsa`` (plain Spall SPSA), ``cobyla`` and
+``powell`` (scipy baselines). The exact ground-state control is a solver beside them,
+:mod:`hqcnbv.quantum.exact`.
 
 Examples
 --------
@@ -14,6 +15,9 @@ True
 
 from __future__ import annotations
 
+from typing import Any
+
+from hqcnbv.quantum._deprecated import moved, no_attribute
 from hqcnbv.quantum.optimizers.base import (
     OPTIMIZERS,
     BatchObjective,
@@ -23,14 +27,6 @@ from hqcnbv.quantum.optimizers.base import (
     make_optimizer,
     optimizer_class,
     optimizer_names,
-)
-from hqcnbv.quantum.optimizers.exact import (
-    ExactOptions,
-    ExactSolver,
-    exact_ground_state,
-    ground_energy,
-    ground_space_probabilities,
-    lowest_eigenpairs,
 )
 from hqcnbv.quantum.optimizers.scipy_opt import Cobyla, Powell, ScipyOptions
 from hqcnbv.quantum.optimizers.spsa import (
@@ -52,12 +48,6 @@ __all__ = [
     "optimizer_class",
     "optimizer_names",
     "OPTIMIZERS",
-    "ExactOptions",
-    "ExactSolver",
-    "exact_ground_state",
-    "ground_energy",
-    "ground_space_probabilities",
-    "lowest_eigenpairs",
     "Cobyla",
     "Powell",
     "ScipyOptions",
@@ -69,3 +59,15 @@ __all__ = [
     "calibrate_gain",
     "spsa_evaluation_count",
 ]
+
+_MOVED = frozenset({"ExactOptions", "ExactSolver", "exact_ground_state", "ground_energy",
+                    "ground_space_probabilities", "lowest_eigenpairs"})
+
+
+def __getattr__(name: str) -> Any:
+    """Deprecated aliases of the exact solver's names (moved to :mod:`hqcnbv.quantum.exact`)."""
+    if name in _MOVED:
+        from hqcnbv.quantum import exact
+
+        return moved(__name__, name, exact)
+    raise no_attribute(__name__, name)

@@ -182,7 +182,6 @@ OPTIMIZERS = Registry("optimizer", {
     "spsa": "hqcnbv.quantum.optimizers.spsa:SPSA",
     "cobyla": "hqcnbv.quantum.optimizers.scipy_opt:Cobyla",
     "powell": "hqcnbv.quantum.optimizers.scipy_opt:Powell",
-    "exact": "hqcnbv.quantum.optimizers.exact:ExactSolver",
 }, group="hqcnbv.optimizers")
 """Every optimizer by name; other packages add theirs through ``hqcnbv.optimizers`` entry points."""
 

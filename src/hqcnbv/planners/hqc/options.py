@@ -1,0 +1,210 @@
+"""The options of the ``hqc`` planner and the tuned defaults they resolve to."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_choice, check_int, check_positive
+from hqcnbv.planners.hqc.features import FeatureOptions
+from hqcnbv.planners.hqc.hamiltonian import VARIANTS, HamiltonianStructure, HamiltonianWeights
+from hqcnbv.planners.hqc.tables import DecodeTables
+from hqcnbv.quantum.ansatz import ANSATZ_VARIANTS
+from hqcnbv.quantum.engines.base import ENGINES
+
+__all__ = ["HQCOptions", "DEFAULT_STEPS", "DEFAULT_OFFSETS", "RANKED_STEPS", "RANKED_OFFSETS",
+           "TUNED_ADAPTIVE_SPSA", "EXACT", "DECODE_MODES", "READOUTS"]
+
+DEFAULT_STEPS: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0)
+"""Step length per distance value [units]: the all-ones value (which the positive
+``alpha_dist`` favours, since ``Z = -1`` on bit 1) is the longest step, so far from obstacles
+the ground state moves furthest."""
+
+DEFAULT_OFFSETS: tuple[float, ...] = (math.pi / 4, -math.pi / 8, math.pi / 8, 0.0)
+"""Angular offset per adjustment value [rad]: the all-ones value (favoured by the positive
+``alpha_adj``, more strongly the less is explored) is no adjustment, the next favoured values
+are +-pi/8, the least favoured pi/4; over the four main directions the 16 move directions
+are every ``pi/8``."""
+
+RANKED_STEPS: tuple[float, ...] = (3.0, 6.0, 9.0, 12.0)
+"""Step lengths [units] of the map-ranked decoding (tuned on the tuning scenes, not S1-S4)."""
+
+RANKED_OFFSETS: tuple[float, ...] = (-3 * math.pi / 16, -math.pi / 16, math.pi / 16,
+                                     3 * math.pi / 16)
+"""Offsets [rad] of the map-ranked decoding: 4 directions x 4 offsets = 16 evenly spaced
+move bearings, each main direction covering its own quadrant."""
+
+TUNED_ADAPTIVE_SPSA: dict[str, Any] = {"decay": True, "target_magnitude": 0.3}
+"""Adaptive-SPSA options used when ``optimizer_options`` is not given (tuned on the tuning
+scenes, not S1-S4; see docs/paper-mapping.md)."""
+
+EXACT = "exact"
+"""The ``optimizer`` value that samples the exact ground state
+(:class:`hqcnbv.quantum.exact.ExactSolver`) instead of a variational state."""
+
+READOUTS: tuple[str, ...] = ("majority", "sign")
+DECODE_MODES: tuple[str, ...] = ("ranked", "tables")
+
+
+def _nested(value: Any, cls: Any, name: str) -> Any:
+    if isinstance(value, cls):
+        return value
+    if value is None or isinstance(value, Mapping):
+        return cls.from_dict(value, source=name)
+    raise ConfigError(f"expected a mapping, got {type(value).__name__}", field=name)
+
+
+@dataclass(frozen=True)
+class HQCOptions(OptionsMixin):
+    """Options of the ``hqc`` planner (the CLI maps its flags onto these names).
+
+    Parameters
+    ----------
+    ansatz : {"FA", "NE", "IG", "EG"}
+        Ansatz variant (paper section 6.1).
+    hamiltonian : {"CH", "NC", "SQX"}
+        Hamiltonian variant.
+    engine : {"statevector", "qiskit", "aer"}
+        Energy/sampling engine (any name of ``hqcnbv.quantum.engines.ENGINES``).
+    optimizer : {"adaptive-spsa", "spsa", "cobyla", "powell", "exact"}
+        A variational optimizer of ``hqcnbv.quantum.optimizers.OPTIMIZERS``, or ``"exact"``:
+        no optimisation, the shots are drawn from the exact ground state of ``H``
+        (:class:`hqcnbv.quantum.exact.ExactSolver`, the experiments' control).
+    iterations : int
+        ``N_iter``, the optimizer's iteration budget.
+    shots : int
+        Measurement shots for the majority vote.
+    layers : int
+        Ansatz depth ``L``.
+    q_p : int
+        Qubits per parameter (10 qubits for 4).
+    readout : {"majority", "sign"}
+        MajorityVote of the shots, or the signs of ``<Z_i>`` from the shots.
+    weights : HamiltonianWeights
+        Every lambda and gamma.
+    structure : HamiltonianStructure
+        Structural Hamiltonian choices (``zz_mode`` ...).
+    features : FeatureOptions
+        Feature definitions.
+    decode : DecodeTables
+        Step lengths, offsets and headings (defaults :data:`RANKED_STEPS` and
+        :data:`RANKED_OFFSETS` in ranked mode, :data:`DEFAULT_STEPS` and
+        :data:`DEFAULT_OFFSETS` in tables mode; 16 headings).
+    decode_mode : {"ranked", "tables"}
+        DecodeParameters(q, v_t, M) (:mod:`hqcnbv.planners.hqc.decoding`). ``"tables"``: the
+        bits index fixed tables (step, offset, heading), the move optionally clipped
+        (``clip``). ``"ranked"`` (default): the direction and orientation bits decode as with
+        tables; the distance and adjustment bits index the decodable moves of the chosen
+        direction *ranked by their view gain in M*. Needs ``features.e_mode="candidates"``.
+    clip : bool, optional
+        ``decode_mode="tables"`` only (the ranked candidates are reachable points already, so
+        a value with ``"ranked"`` is an error): shorten a decoded move that would leave
+        known-free space to the point the robot can validly reach along it, backed off by
+        ``features.margin`` (``None``: on in tables mode; the loop's fallback would otherwise
+        stop the robot flush against unexplored space).
+    init_scale : float
+        Standard deviation of ``theta_0`` [rad].
+    engine_options, optimizer_options : mapping, optional
+        Options of the engine (checked against its ``Options``; the ``aer`` noise model is
+        ``engine_options={"noise": ...}``) and of the optimizer or the exact solver
+        (``iterations`` comes from ``iterations``). ``optimizer_options=None`` with
+        ``adaptive-spsa`` uses :data:`TUNED_ADAPTIVE_SPSA`.
+    reference_ground : bool
+        Record the exact ground energy of ``H`` in the diagnostics.
+    """
+
+    ansatz: str = "FA"
+    hamiltonian: str = "CH"
+    engine: str = "statevector"
+    optimizer: str = "adaptive-spsa"
+    iterations: int = 150
+    shots: int = 1024
+    layers: int = 5
+    q_p: int = 4
+    readout: str = "majority"
+    weights: HamiltonianWeights = field(default_factory=HamiltonianWeights)
+    structure: HamiltonianStructure = field(default_factory=HamiltonianStructure)
+    features: FeatureOptions = None  # type: ignore[assignment]  # resolved by decode_mode
+    decode: DecodeTables = None  # type: ignore[assignment]  # resolved by decode_mode
+    decode_mode: str = "ranked"
+    clip: bool | None = None
+    init_scale: float = 0.1
+    engine_options: Mapping[str, Any] | None = None
+    optimizer_options: Mapping[str, Any] | None = None
+    reference_ground: bool = True
+
+    def __post_init__(self) -> None:
+        check_choice(self.decode_mode, "decode_mode", DECODE_MODES)
+        self._resolve_nested(ranked=self.decode_mode == "ranked")
+        check_choice(self.ansatz, "ansatz", ANSATZ_VARIANTS)
+        check_choice(self.hamiltonian, "hamiltonian", VARIANTS)
+        check_choice(self.readout, "readout", READOUTS)
+        check_int(self.iterations, "iterations", minimum=0)
+        for name in ("shots", "layers", "q_p"):
+            check_int(getattr(self, name), name, minimum=1)
+        check_positive(self.init_scale, "init_scale", allow_zero=True)
+        for name in ("engine_options", "optimizer_options"):
+            v = getattr(self, name)
+            if v is not None and not isinstance(v, Mapping):
+                raise ConfigError("expected a mapping", field=name)
+        if self.decode_mode == "ranked":
+            if self.features.e_mode != "candidates":
+                raise ConfigError("decode_mode 'ranked' needs features.e_mode 'candidates'",
+                                  field="decode_mode")
+            if self.clip is not None:
+                raise ConfigError("applies only with decode_mode 'tables' (ranked candidates "
+                                  "are reachable points already)", field="clip")
+        elif self.clip is None:
+            object.__setattr__(self, "clip", True)
+        elif not isinstance(self.clip, bool):
+            raise ConfigError(f"expected true or false, got {self.clip!r}", field="clip")
+        if self.engine_options is not None:
+            try:
+                ENGINES.get(self.engine).Options.from_dict(self.engine_options,
+                                                           source=f"engine {self.engine}")
+            except ConfigError as exc:
+                raise ConfigError(exc.message, field=f"engine_options.{exc.field}"
+                                  if exc.field else "engine_options") from None
+
+    def _resolve_nested(self, *, ranked: bool) -> None:
+        """Mappings to option records; unspecified feature and table keys keep the mode's
+        defaults."""
+        object.__setattr__(self, "weights", _nested(self.weights, HamiltonianWeights, "weights"))
+        object.__setattr__(self, "structure",
+                           _nested(self.structure, HamiltonianStructure, "structure"))
+        feats: Any = self.features
+        if feats is None or isinstance(feats, Mapping):
+            base_f = {"e_mode": "candidates", "unknown_decay": None} if ranked else {}
+            feats = {**base_f, **dict(feats or {})}
+        object.__setattr__(self, "features", _nested(feats, FeatureOptions, "features"))
+        dec: Any = self.decode
+        if dec is None or isinstance(dec, Mapping):
+            base = ({"steps": RANKED_STEPS, "offsets": RANKED_OFFSETS} if ranked
+                    else {"steps": DEFAULT_STEPS, "offsets": DEFAULT_OFFSETS})
+            dec = {**base, **dict(dec or {})}
+        object.__setattr__(self, "decode", _nested(dec, DecodeTables, "decode"))
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any] | None, *, source: str = "options") -> Any:
+        """:meth:`OptionsMixin.from_dict`; a ``noise`` key (deprecated, removed in 0.3) moves
+        into ``engine_options``."""
+        d = dict(d or {})
+        if "noise" in d:
+            warnings.warn("the hqc option 'noise' is deprecated and removed in 0.3; use "
+                          "engine_options: {noise: ...}", DeprecationWarning, stacklevel=2)
+            noise = d.pop("noise")
+            if noise is not None:
+                d["engine_options"] = {"noise": noise, **dict(d.get("engine_options") or {})}
+        return super().from_dict(d, source=source)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = super().to_dict()
+        for name in ("engine_options", "optimizer_options"):
+            v = getattr(self, name)
+            d[name] = dict(v) if v is not None else None
+        return d
