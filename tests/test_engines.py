@@ -87,6 +87,8 @@ def test_statevector_matches_qiskit_states_and_energies(q_p: int, variant: str) 
                 pr = make_engine("statevector", {"energy": method, "kernel": kernel}).prepare(
                     a, h)
                 np.testing.assert_allclose(pr.energies(th), want, atol=1e-10, rtol=0)
+                if method != "auto":  # the form asked for, with either kernel
+                    assert pr.energy_method == method
 
 
 @pytest.mark.parametrize("q_p", [3, 5])
@@ -132,8 +134,13 @@ def test_probabilities_and_batch_consistency() -> None:
     p = pr.probabilities(th[2])
     ref = Statevector(a.circuit.assign_parameters(th[2])).probabilities()
     np.testing.assert_allclose(p, ref, atol=1e-12)
-    small = make_engine("statevector", {"max_batch": 4}).prepare(a, h)
-    np.testing.assert_allclose(small.energies(th), batch, atol=1e-13)
+    for kernel in KERNELS:  # batches of states, at most max_batch at a time
+        for energy in ("groups", "masks"):
+            small = make_engine("statevector", {"max_batch": 4, "kernel": kernel,
+                                                "energy": energy}).prepare(a, h)
+            np.testing.assert_allclose(small.energies(th), batch, atol=1e-12)
+    with pytest.raises(ConfigError):
+        make_engine("statevector", {"max_batch": 0})
 
 
 def test_n_evaluations_counted_exactly() -> None:

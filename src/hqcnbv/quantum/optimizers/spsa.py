@@ -1,5 +1,9 @@
 r"""SPSA and the paper's adaptive SPSA (section 4.2.3, Algorithm 1).
 
+Longer than 400 lines: this docstring is the specification of the loop both optimizers share
+(about 160 lines: the update, the exact evaluation count, the returned point, the adaptive
+learning-rate rule), kept beside the one loop that implements it.
+
 Both optimizers run the loop of Algorithm 1 with ``N = iterations`` (``N_iter``)::
 
     for k = 0 .. N-1:
