@@ -34,7 +34,8 @@ from collections import defaultdict
 from typing import Any
 
 from hqcnbv.experiments import build_tasks, default_suite, execute_task
-from hqcnbv.experiments.tasks import BOUND_PLANNER, TaskSpec
+from hqcnbv.experiments.table import BOUND_PLANNER
+from hqcnbv.experiments.tasks import TaskSpec
 
 TARGET_S = 15 * 60.0
 
@@ -100,7 +101,7 @@ def main() -> int:
     for key, ts in sorted(groups.items()):
         t = min(ts, key=lambda x: x.seed_index)
         if key[0] == BOUND_PLANNER:
-            if args.oracle or not (t.config.get("options") or {}).get("milp", True):
+            if args.oracle or not (t.config.get("options") or {}).get("exact", True):
                 t0 = time.perf_counter()
                 rec = execute_task("bench", dict(t.config))
                 est = time.perf_counter() - t0

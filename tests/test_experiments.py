@@ -32,9 +32,9 @@ from hqcnbv.experiments import (
     verdict,
 )
 from hqcnbv.experiments.claims import exceeds, within
-from hqcnbv.experiments.report import save_suite, save_tasks
-from hqcnbv.experiments.results import smooth, trace_gaps, trace_metrics
+from hqcnbv.experiments.directory import save_suite, save_tasks
 from hqcnbv.experiments.runner import load_record, run_path
+from hqcnbv.experiments.stats import smooth, trace_gaps, trace_metrics
 from hqcnbv.planners.random import RandomPlanner
 
 
@@ -370,12 +370,63 @@ def test_local_cluster_equals_serial(tmp_path: Path) -> None:
 
 
 def test_stand_in_table_keeps_ids_and_labels() -> None:
-    from hqcnbv.experiments.tasks import default_experiments, stand_in_experiments
+    from hqcnbv.experiments.table import default_experiments, stand_in_experiments
 
     for e, s in zip(default_experiments(), stand_in_experiments(), strict=True):
         assert (e.id, e.kind, e.scenes) == (s.id, s.kind, s.scenes)
         assert [a.label for a in e.arms if a.planner != "oracle"] == [a.label for a in s.arms]
         assert {a.planner for a in s.arms} <= {"random"}
+
+
+def _table_problems(experiments: tuple[Experiment, ...], claims: tuple) -> list[str]:
+    """What is inconsistent between an experiment table and a claims table."""
+    ids = [e.id for e in experiments]
+    problems = [f"duplicate experiment id {i}" for i in sorted(set(ids)) if ids.count(i) > 1]
+    by_id = {e.id: e for e in experiments}
+    for c in claims:
+        exp = by_id.get(c.experiment)
+        if exp is None:
+            problems.append(f"claim {c.number}: no experiment {c.experiment}")
+            continue
+        problems += [f"claim {c.number}: {c.experiment} has no arm {a}"
+                     for a in c.arms if a not in {arm.label for arm in exp.arms}]
+        problems += [f"claim {c.number}: {c.experiment} has no scene {s}"
+                     for s in c.scenes if s not in exp.scenes]
+    return problems
+
+
+def test_claims_and_experiment_tables_are_consistent() -> None:
+    from hqcnbv.experiments import CLAIMS, EXPERIMENTS
+    from hqcnbv.experiments.table import EXPERIMENT_IDS, FIGURE_NAMES
+
+    assert _table_problems(EXPERIMENTS, CLAIMS) == []
+    assert [c.number for c in CLAIMS] == list(range(1, 12))
+    assert EXPERIMENT_IDS == ("E1", "E2", "E3", "E4", "E5", "E6", "T")
+    assert {k.removesuffix("-metrics") for k in FIGURE_NAMES} <= set(EXPERIMENT_IDS)
+    # the check itself finds a claim reading a missing experiment, arm or scene, and a
+    # duplicate id
+    broken = (replace(CLAIMS[0], experiment="E9"), replace(CLAIMS[1], arms=("IG", "XX")),
+              replace(CLAIMS[5], scenes=("S7",)))
+    assert len(_table_problems(EXPERIMENTS, broken)) == 3
+    assert _table_problems((*EXPERIMENTS, EXPERIMENTS[0]), ()) == ["duplicate experiment id E1"]
+    with pytest.raises(Exception, match="duplicate experiment ids"):
+        SuiteConfig((*EXPERIMENTS, EXPERIMENTS[0]))
+
+
+@pytest.mark.parametrize("old, name, new", [
+    ("tasks", "Arm", "table"), ("tasks", "stand_in_experiments", "table"),
+    ("tasks", "EXPERIMENT_IDS", "table"), ("results", "stat", "stats"),
+    ("results", "SMOOTH_WINDOW", "stats"), ("report", "FIGURE_NAMES", "table"),
+    ("report", "save_suite", "directory")])
+def test_moved_names_keep_a_deprecated_alias(old: str, name: str, new: str) -> None:
+    import importlib
+
+    old_mod = importlib.import_module(f"hqcnbv.experiments.{old}")
+    new_mod = importlib.import_module(f"hqcnbv.experiments.{new}")
+    with pytest.warns(DeprecationWarning, match=f"hqcnbv.experiments.{new}"):
+        assert getattr(old_mod, name) is getattr(new_mod, name)
+    with pytest.raises(AttributeError):
+        old_mod.no_such_name  # noqa: B018
 
 
 def test_quick_suite_is_small() -> None:

@@ -14,6 +14,7 @@ import pytest
 from hqcnbv.cli import report as report_cli
 from hqcnbv.cli import reproduce as reproduce_cli
 from hqcnbv.errors import HqcnbvError
+from hqcnbv.experiments import table as table_mod
 from hqcnbv.experiments import tasks as tasks_mod
 from hqcnbv.experiments.claims import VERDICTS
 from hqcnbv.planners.base import Proposal
@@ -48,7 +49,7 @@ def _cli(*argv: str) -> int:
 def stand_in(monkeypatch: pytest.MonkeyPatch, temp_planner) -> None:
     """The default table with every arm on the test-traces planner (in-process only)."""
     temp_planner(_TracePlanner)
-    table = tasks_mod.stand_in_experiments("test-traces", tasks_mod.default_experiments())
+    table = table_mod.stand_in_experiments("test-traces", table_mod.default_experiments())
     monkeypatch.setattr(tasks_mod, "default_experiments", lambda: table)
 
 
@@ -143,10 +144,10 @@ def _check_quick_sweep(out: Path, capsys: Any, *, workers: str) -> None:
 
 def test_failed_runs_exit_1_and_are_reported(tmp_path: Path, monkeypatch) -> None:
     table = tuple(
-        tasks_mod.Experiment(e.id, e.title, e.figure, e.scenes[:1],
-                             (*e.arms[:1], tasks_mod.Arm("Ghost", "no-such-planner")), e.kind,
+        table_mod.Experiment(e.id, e.title, e.figure, e.scenes[:1],
+                             (*e.arms[:1], table_mod.Arm("Ghost", "no-such-planner")), e.kind,
                              1, 3)
-        for e in tasks_mod.stand_in_experiments() if e.id in ("E1", "E5"))
+        for e in table_mod.stand_in_experiments() if e.id in ("E1", "E5"))
     monkeypatch.setattr(tasks_mod, "default_experiments", lambda: table)
     out = tmp_path / "f"
     assert _cli("reproduce", "--quick", "--out", str(out), "--workers", "1",

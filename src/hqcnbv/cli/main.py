@@ -1,8 +1,7 @@
 """Entry point of the ``hqcnbv`` command.
 
-Subcommands are plugins: each lives in ``hqcnbv/cli/<name>.py`` and exports
-``register(subparsers)`` and ``run(args) -> int``. The modules ``run``, ``scenes``, ``circuit``,
-``bound``, ``reproduce`` and ``report`` are loaded when present.
+The subcommands are listed in :data:`COMMANDS`: each is a module that exports
+``register(subparsers)`` and ``run(args) -> int``.
 
 Any :class:`hqcnbv.errors.HqcnbvError` becomes one line on stderr,
 ``hqcnbv: <source>: <field>: <message>``, and exit code 2 (no traceback); argparse usage errors
@@ -13,24 +12,35 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import importlib.util
 import logging
 import os
 import sys
+from collections.abc import Mapping
 
 from hqcnbv import __version__
 from hqcnbv.errors import HqcnbvError
 
-__all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_USAGE"]
+__all__ = ["main", "build_parser", "COMMANDS", "SUBCOMMANDS", "EXIT_USAGE"]
 
-log = logging.getLogger(__name__)
-
-SUBCOMMANDS: tuple[str, ...] = ("run", "scenes", "circuit", "bound", "reproduce", "report")
+#: The subcommands, in the order of ``hqcnbv --help``: name -> module.
+COMMANDS: Mapping[str, str] = {
+    "run": "hqcnbv.cli.run",
+    "scenes": "hqcnbv.cli.scenes",
+    "circuit": "hqcnbv.cli.circuit",
+    "bound": "hqcnbv.cli.bound",
+    "reproduce": "hqcnbv.cli.reproduce",
+    "report": "hqcnbv.cli.report",
+}
+SUBCOMMANDS: tuple[str, ...] = tuple(COMMANDS)
 EXIT_USAGE = 2
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``hqcnbv`` parser with every subcommand module that is present."""
+    """The ``hqcnbv`` parser with every subcommand of :data:`COMMANDS`.
+
+    The subcommand modules are imported here, not at the top of this module, so that
+    :func:`main` sets the BLAS thread default before they import numpy.
+    """
     parser = argparse.ArgumentParser(
         prog="hqcnbv",
         description="HQC-NBV: hybrid quantum-classical next-best-view planning "
@@ -41,15 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="count", default=0,
                         help="log more: -v for INFO, -vv for DEBUG (to stderr)")
     sub = parser.add_subparsers(dest="command", title="commands", metavar="<command>")
-    for name in SUBCOMMANDS:
-        modname = f"hqcnbv.cli.{name}"
-        if importlib.util.find_spec(modname) is None:
-            continue
-        try:
-            module = importlib.import_module(modname)
-            module.register(sub)
-        except Exception as exc:  # a broken plugin must not take down the other commands
-            log.warning("command %r is unavailable: %s: %s", name, type(exc).__name__, exc)
+    for module in COMMANDS.values():
+        importlib.import_module(module).register(sub)
     return parser
 
 

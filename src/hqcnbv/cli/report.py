@@ -4,9 +4,21 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
-__all__ = ["register", "run"]
+from hqcnbv.experiments.report import ReportSummary, build_report
+from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
+from hqcnbv.plotting.figures import write_report_figures
+
+__all__ = ["register", "run", "rebuild"]
+
+
+def rebuild(out_dir: str | Path, *, suite: SuiteConfig | None = None,
+            tasks: Sequence[TaskSpec] | None = None) -> ReportSummary:
+    """results.csv, claims.json, the figures and REPORT.md of ``out_dir``, rebuilt."""
+    return build_report(out_dir, suite=suite, tasks=tasks, figures=write_report_figures)
 
 
 def register(subparsers: Any) -> None:
@@ -21,9 +33,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Rebuild the report; exit 0."""
-    from hqcnbv.experiments.report import build_report
-
-    rep = build_report(args.dir)
+    rep = rebuild(args.dir)
     verdicts = ", ".join(f"{c.number}: {c.verdict}" for c in rep.claims)
     sys.stdout.write(f"report: {rep.report} ({len(rep.figures)} figures; {rep.n_ok} runs, "
                      f"{rep.n_failed} failed, {rep.n_missing} not run); claims {verdicts}\n")

@@ -91,7 +91,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the sweep, then rebuild the report; exit 1 if some runs failed, 130 if interrupted."""
     from pathlib import Path
 
-    from hqcnbv.experiments.report import append_session, build_report, save_suite, save_tasks
+    from hqcnbv.cli.report import rebuild
+    from hqcnbv.experiments.directory import append_session, save_suite, save_tasks
     from hqcnbv.experiments.runner import open_executor, run_sweep
     from hqcnbv.experiments.tasks import build_tasks
 
@@ -132,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
                      f"{session['wall_time_s']:.1f} s\n")
     n_failed = 0
     if not args.no_report:
-        rep = build_report(out, suite=suite, tasks=tasks)
+        rep = rebuild(out, suite=suite, tasks=tasks)
         n_failed = rep.n_failed
         verdicts = ", ".join(f"{c.number}: {c.verdict}" for c in rep.claims)
         sys.stdout.write(f"report: {rep.report} ({len(rep.figures)} figures); claims {verdicts}\n")

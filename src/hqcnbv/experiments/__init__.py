@@ -1,4 +1,5 @@
-"""The paper's section-6 experiments: task table, sweep runner, results, figures, report.
+"""The paper's section-6 experiments: experiment table, tasks, sweep runner, results, claims,
+report (the report's figures are drawn by :mod:`hqcnbv.plotting.figures`).
 
 >>> from hqcnbv.experiments import quick_suite, build_tasks
 >>> len(build_tasks(quick_suite())) > 0
@@ -7,8 +8,16 @@ True
 
 from __future__ import annotations
 
-from hqcnbv.experiments.claims import Check, ClaimResult, evaluate_claims, verdict
-from hqcnbv.experiments.report import ReportSummary, build_report, load_suite, save_suite
+from hqcnbv.experiments.claims import (
+    CLAIMS,
+    Check,
+    ClaimResult,
+    ClaimSpec,
+    evaluate_claims,
+    verdict,
+)
+from hqcnbv.experiments.directory import load_suite, save_suite
+from hqcnbv.experiments.report import ReportData, ReportFigures, ReportSummary, build_report
 from hqcnbv.experiments.results import Results, RunSeries, write_results_csv
 from hqcnbv.experiments.runner import (
     SweepSummary,
@@ -17,14 +26,12 @@ from hqcnbv.experiments.runner import (
     run_sweep,
     strip_timing,
 )
+from hqcnbv.experiments.table import EXPERIMENTS, Arm, Experiment, default_experiments
 from hqcnbv.experiments.tasks import (
-    Arm,
-    Experiment,
     SuiteConfig,
     TaskSpec,
     build_tasks,
     config_hash,
-    default_experiments,
     default_suite,
     quick_suite,
     seed_sequence,
@@ -32,9 +39,14 @@ from hqcnbv.experiments.tasks import (
 
 __all__ = [
     "Arm",
+    "CLAIMS",
     "Check",
     "ClaimResult",
+    "ClaimSpec",
+    "EXPERIMENTS",
     "Experiment",
+    "ReportData",
+    "ReportFigures",
     "ReportSummary",
     "Results",
     "RunSeries",

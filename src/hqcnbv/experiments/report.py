@@ -1,14 +1,9 @@
-"""Rebuilding ``results.csv``, the figures and ``REPORT.md`` from ``DIR/runs/``.
+"""Rebuilding ``results.csv``, ``claims.json`` and ``REPORT.md`` from ``DIR/runs/``.
 
-The sweep directory::
-
-    DIR/suite.json      the suite configuration (every experiment, arm, option)
-    DIR/tasks.json      the task list (id, config, memberships) of the last sweep
-    DIR/sweep.json      the sweep sessions (start, wall time, backend, counts)
-    DIR/runs/<id>.json  one record per run (see :mod:`hqcnbv.experiments.runner`)
-    DIR/results.csv     one row per run and view (rebuilt)
-    DIR/claims.json     the claims, checks, verdicts and numbers (rebuilt)
-    DIR/REPORT.md       the report, PNG figures beside it (rebuilt)
+The sweep directory is described in :mod:`hqcnbv.experiments.directory`. The figures are drawn
+by the plotting layer: :func:`build_report` takes the drawing function
+(:func:`hqcnbv.plotting.figures.write_report_figures`, which ``hqcnbv report`` and
+``hqcnbv reproduce`` pass) and embeds the figures it returns.
 """
 
 from __future__ import annotations
@@ -16,98 +11,40 @@ from __future__ import annotations
 import datetime as _dt
 import importlib.metadata
 import json
-import logging
 import os
 import platform
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from hqcnbv.errors import ConfigError
-from hqcnbv.experiments import figures as figs
+from hqcnbv.experiments import directory, table
+from hqcnbv.experiments._moved import moved_names
 from hqcnbv.experiments.claims import RULES, ClaimResult, evaluate_claims
-from hqcnbv.experiments.results import Results, RunSeries, stat, write_results_csv
+from hqcnbv.experiments.directory import load_sessions, load_suite, load_tasks
+from hqcnbv.experiments.results import Results, RunSeries, write_results_csv
 from hqcnbv.experiments.runner import load_record, run_path
-from hqcnbv.experiments.tasks import BOUND_PLANNER, Experiment, SuiteConfig, TaskSpec
-from hqcnbv.foundation.io import write_json_atomic
+from hqcnbv.experiments.stats import stat
+from hqcnbv.experiments.table import BOUND_PLANNER, Experiment
+from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec, build_tasks
+from hqcnbv.foundation.io import write_json_atomic, write_text_atomic
 
 __all__ = [
+    "ReportData",
+    "ReportFigures",
     "ReportSummary",
     "build_report",
-    "save_suite",
-    "load_suite",
-    "save_tasks",
-    "load_tasks",
-    "append_session",
     "machine_info",
-    "FIGURE_NAMES",
 ]
 
-log = logging.getLogger(__name__)
-
-#: PNG file names of the figures by experiment id (others: ``<id>_coverage.png``).
-FIGURE_NAMES: Mapping[str, str] = {
-    "E1": "fig2_entanglement.png", "E2": "fig3_coherence.png", "E3": "fig4_convergence.png",
-    "E4": "fig4_scaling.png", "E5": "fig6_comparison.png", "E5-metrics": "fig7_metrics.png",
-    "E6": "fig5_samples_{scene}.png",
-}
+#: Names that moved, by the module they moved to (aliases for one release).
+__getattr__ = moved_names(__name__, {"FIGURE_NAMES": table, "save_suite": directory,
+                                     "save_tasks": directory, "append_session": directory})
 
 _PACKAGES = ("hqcnbv", "numpy", "scipy", "qiskit", "qiskit-aer", "matplotlib", "dask",
              "distributed", "rich")
-
-
-def save_suite(out_dir: str | Path, suite: SuiteConfig) -> None:
-    """Write ``DIR/suite.json``."""
-    write_json_atomic(Path(out_dir) / "suite.json", suite.to_dict())
-
-
-def load_suite(out_dir: str | Path) -> SuiteConfig:
-    """Read ``DIR/suite.json``."""
-    path = Path(out_dir) / "suite.json"
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except OSError:
-        raise ConfigError("not a reproduction directory (no suite.json; run `hqcnbv "
-                          "reproduce --out DIR` first)", source=str(path)) from None
-    except ValueError as exc:
-        raise ConfigError(f"malformed JSON ({exc})", source=str(path)) from None
-    return SuiteConfig.from_dict(data)
-
-
-def save_tasks(out_dir: str | Path, tasks: Sequence[TaskSpec]) -> None:
-    """Write ``DIR/tasks.json`` (the report uses exactly these tasks)."""
-    write_json_atomic(Path(out_dir) / "tasks.json",
-                      [{"id": t.id, "config": dict(t.config),
-                        "memberships": [list(m) for m in t.memberships]} for t in tasks])
-
-
-def load_tasks(out_dir: str | Path) -> list[TaskSpec] | None:
-    """Read ``DIR/tasks.json``; ``None`` if absent."""
-    path = Path(out_dir) / "tasks.json"
-    if not path.exists():
-        return None
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        return [TaskSpec(d["id"], d["config"], tuple((str(e), str(a)) for e, a in
-                                                     d["memberships"])) for d in data]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise ConfigError(f"malformed task list ({exc!r})", source=str(path)) from None
-
-
-def append_session(out_dir: str | Path, session: Mapping[str, Any]) -> None:
-    """Append one sweep session to ``DIR/sweep.json``."""
-    path = Path(out_dir) / "sweep.json"
-    sessions: list[Any] = []
-    if path.exists():
-        try:
-            sessions = list(json.loads(path.read_text(encoding="utf-8")).get("sessions", []))
-        except (OSError, ValueError, AttributeError):
-            sessions = []
-    sessions.append(dict(session))
-    write_json_atomic(path, {"sessions": sessions})
 
 
 def machine_info() -> dict[str, Any]:
@@ -122,6 +59,50 @@ def machine_info() -> dict[str, Any]:
             "processor": platform.processor() or platform.machine(),
             "cpu_count": os.cpu_count(), "python": platform.python_version(),
             "packages": versions}
+
+
+@dataclass(frozen=True)
+class ReportData:
+    """What a report is built from; the figures are drawn from it too.
+
+    Attributes
+    ----------
+    out_dir : Path
+        The sweep directory (figures are written into it).
+    suite : SuiteConfig
+        The suite.
+    tasks : tuple of TaskSpec
+        The suite's tasks.
+    records : Mapping
+        Run records by task id (tasks not run yet have none).
+    results : Results
+        The results table read back from ``results.csv``.
+    claims : tuple of ClaimResult
+        The claims evaluated on ``results``.
+    """
+
+    out_dir: Path
+    suite: SuiteConfig
+    tasks: tuple[TaskSpec, ...]
+    records: Mapping[str, Mapping[str, Any]]
+    results: Results
+    claims: tuple[ClaimResult, ...]
+
+
+@dataclass(frozen=True)
+class ReportFigures:
+    """The figures drawn for a report.
+
+    Attributes
+    ----------
+    paths : tuple of (str, Path)
+        ``(experiment id, PNG)`` in the order they are embedded.
+    samples_drawing : str
+        What drew the sample panels (``"none"`` without any).
+    """
+
+    paths: tuple[tuple[str, Path], ...] = ()
+    samples_drawing: str = "none"
 
 
 @dataclass(frozen=True)
@@ -212,8 +193,9 @@ def _mark(p: bool | None) -> str:
 
 
 def build_report(out_dir: str | Path, *, suite: SuiteConfig | None = None,
-                 tasks: Sequence[TaskSpec] | None = None) -> ReportSummary:
-    """Rebuild ``results.csv``, ``claims.json``, the figures and ``REPORT.md`` from ``runs/``.
+                 tasks: Sequence[TaskSpec] | None = None,
+                 figures: Callable[[ReportData], ReportFigures] | None = None) -> ReportSummary:
+    """Rebuild ``results.csv``, ``claims.json`` and ``REPORT.md`` from ``runs/``.
 
     Parameters
     ----------
@@ -223,9 +205,11 @@ def build_report(out_dir: str | Path, *, suite: SuiteConfig | None = None,
         Default: ``DIR/suite.json``.
     tasks : sequence of TaskSpec, optional
         Default: ``DIR/tasks.json`` (else rebuilt from the suite).
+    figures : callable, optional
+        Draws the figures into ``DIR`` and returns them, e.g.
+        :func:`hqcnbv.plotting.figures.write_report_figures`; ``None``: a report without
+        figures.
     """
-    from hqcnbv.experiments.tasks import build_tasks
-
     out = Path(out_dir)
     suite = suite or load_suite(out)
     if tasks is None:
@@ -237,37 +221,14 @@ def build_report(out_dir: str | Path, *, suite: SuiteConfig | None = None,
     claims = evaluate_claims(results, stop_level=suite.stop_level)
     write_json_atomic(out / "claims.json", {"claims": [c.to_dict() for c in claims],
                                            "rules": list(RULES)})
+    data = ReportData(out, suite, tuple(tasks), records, results, tuple(claims))
+    drawn = figures(data) if figures is not None else ReportFigures()
 
-    figures: list[tuple[str, Path]] = []
-    samples_used = "none"
-    for exp in suite.selected():
-        try:
-            if exp.kind == "coverage":
-                name = FIGURE_NAMES.get(exp.id, f"{exp.id}_coverage.png")
-                figures.append((exp.id, figs.coverage_figure(results, exp, suite, out / name)))
-                if exp.id == "E5":
-                    figures.append((exp.id, figs.metrics_figure(
-                        results, exp, suite, out / FIGURE_NAMES["E5-metrics"])))
-            elif exp.kind == "convergence":
-                name = FIGURE_NAMES.get(exp.id, f"{exp.id}_convergence.png")
-                figures.append((exp.id, figs.convergence_figure(records, tasks, exp,
-                                                                out / name)))
-            elif exp.kind == "samples":
-                used = _samples(out, exp, suite, tasks, records, figures)
-                samples_used = used or samples_used
-        except Exception:  # noqa: BLE001 - a broken figure must not lose the report
-            log.exception("figure of %s failed", exp.id)
-
-    summary_counts = _counts(tasks, records)
+    counts = _counts(tasks, records)
     report_path = out / "REPORT.md"
-    text = _render(out, suite, tasks, records, results, claims, figures, samples_used,
-                   summary_counts)
-    tmp = report_path.with_suffix(".md.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, report_path)
-    return ReportSummary(report_path, csv_path, tuple(p for _, p in figures), tuple(claims),
-                         len(tasks), summary_counts[0], summary_counts[1], summary_counts[2],
-                         samples_used)
+    write_text_atomic(report_path, _render(data, drawn, counts))
+    return ReportSummary(report_path, csv_path, tuple(p for _, p in drawn.paths), tuple(claims),
+                         len(tasks), counts[0], counts[1], counts[2], drawn.samples_drawing)
 
 
 def _counts(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, Any]]
@@ -277,41 +238,11 @@ def _counts(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, Any]]
     return ok, failed, len(tasks) - ok - failed
 
 
-def _samples(out: Path, exp: Experiment, suite: SuiteConfig, tasks: Sequence[TaskSpec],
-             records: Mapping[str, Mapping[str, Any]], figures: list[tuple[str, Path]]
-             ) -> str | None:
-    from hqcnbv.loop import Episode
-    from hqcnbv.world import load_scene
-
-    views = [v for group in suite.sample_views for v in group]
-    used = None
-    for scene in exp.scenes:
-        for arm in exp.arms:
-            cands = [t for t in tasks if (exp.id, arm.label) in t.memberships
-                     and t.scene == scene and records.get(t.id, {}).get("status") == "ok"]
-            if not cands:
-                continue
-            t = min(cands, key=lambda t: t.seed_index)
-            ep = Episode.from_dict(records[t.id]["episode"])
-            sc = load_scene(scene, resolution=t.config.get("resolution"))
-            name = FIGURE_NAMES.get(exp.id, "{scene}_samples.png").format(scene=scene)
-            if len(exp.arms) > 1:
-                name = name.replace(".png", f"_{arm.label}.png")
-            path, used = figs.samples_figure(sc, ep, views, out / name)
-            figures.append((exp.id, path))
-    return used
-
-
-def _render(out: Path, suite: SuiteConfig, tasks: Sequence[TaskSpec],
-            records: Mapping[str, Mapping[str, Any]], results: Results,
-            claims: Sequence[ClaimResult], figures: Sequence[tuple[str, Path]],
-            samples_used: str, counts: tuple[int, int, int]) -> str:
+def _render(data: ReportData, figures: ReportFigures, counts: tuple[int, int, int]) -> str:
+    out, suite, tasks, records = data.out_dir, data.suite, data.tasks, data.records
+    results, claims = data.results, data.claims
     info = machine_info()
-    sessions: list[Mapping[str, Any]] = []
-    try:
-        sessions = json.loads((out / "sweep.json").read_text(encoding="utf-8"))["sessions"]
-    except (OSError, ValueError, KeyError):
-        sessions = []
+    sessions = load_sessions(out)
     run_wall = sum(float(r.get("wall_time_s") or 0.0) for r in records.values())
     versions = sorted({str(r.get("package_version")) for r in records.values()})
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
@@ -376,14 +307,12 @@ def _render(out: Path, suite: SuiteConfig, tasks: Sequence[TaskSpec],
             f"{a.label} = `{a.planner}` {json.dumps(dict(a.options), sort_keys=True)}"
             for a in exp.arms) + f". Scenes: {', '.join(exp.scenes)}.")
         L.append("")
-        for eid, p in figures:
+        for eid, p in figures.paths:
             if eid == exp.id:
                 L += [f"![{exp.id}]({p.name})", ""]
         if exp.kind == "samples":
-            L += [f"Drawn with: {samples_used}"
-                  + (" (hqcnbv.plotting.episode.plot_strip was not available)"
-                     if samples_used == "fallback" else "")
-                  + f"; views {[v for g in suite.sample_views for v in g]} of seed 0.", ""]
+            L += [f"Drawn with: {figures.samples_drawing}; views "
+                  f"{[v for g in suite.sample_views for v in g]} of seed 0.", ""]
         if exp.kind in ("coverage", "timing"):
             L += _experiment_table(results, exp, suite) + [""]
 

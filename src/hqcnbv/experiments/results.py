@@ -13,19 +13,14 @@ step_length, new_cells, fallback, plan_time_s, final_energy, ground_energy, cost
 final_gap, iters_to_tol, iterations, evaluations, lower_bound, error``. ``memberships`` lists
 the ``experiment:arm`` pairs using the run, separated by spaces.
 
-Convergence metrics of one optimisation (one planning step of ``hqc``), comparable across
-Hamiltonians whose raw energies are not: the *normalised gap* of iteration ``i`` is
-``g_i = (c_i - E0) / (c_0 - E0)``, the fraction of the initial gap to the Hamiltonian's own
-exact ground energy ``E0`` that remains (1 at the start, 0 at the ground state).
-``final_gap`` is that of the step's final energy; ``iters_to_tol`` is the first iteration
-(1-based) at which the trailing moving average (window :data:`SMOOTH_WINDOW`) of ``g`` falls
-to :data:`GAP_TOL` or below, empty if it never does; ``iterations`` is the trace's length
-(comparisons count a step that never converges at ``iterations``).
+The convergence columns (``cost_start``, ``final_gap``, ``iters_to_tol``, ``iterations``) are
+defined in :mod:`hqcnbv.experiments.stats`.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
@@ -36,30 +31,26 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from hqcnbv.experiments import stats
+from hqcnbv.experiments._moved import moved_names
+from hqcnbv.experiments.stats import trace_metrics
 from hqcnbv.experiments.tasks import TaskSpec
+from hqcnbv.foundation.io import write_text_atomic
 
 __all__ = [
     "CSV_COLUMNS",
-    "GAP_TOL",
-    "SMOOTH_WINDOW",
-    "Stat",
     "RunSeries",
     "BoundRow",
     "Results",
-    "stat",
-    "smooth",
-    "trace_gaps",
-    "trace_metrics",
     "bound_views",
     "bound_lower",
     "results_rows",
     "write_results_csv",
 ]
 
-#: Remaining fraction of the initial gap that counts as converged.
-GAP_TOL = 0.10
-#: Trailing moving-average window of the smoothed cost [iterations].
-SMOOTH_WINDOW = 10
+#: Names that moved to :mod:`hqcnbv.experiments.stats` (aliases for one release).
+__getattr__ = moved_names(__name__, dict.fromkeys(
+    ("GAP_TOL", "SMOOTH_WINDOW", "Stat", "stat", "smooth", "trace_gaps"), stats))
 
 CSV_COLUMNS: tuple[str, ...] = (
     "run_id", "status", "kind", "scene", "planner", "engine", "options", "memberships",
@@ -70,132 +61,26 @@ CSV_COLUMNS: tuple[str, ...] = (
 )
 
 
-@dataclass(frozen=True)
-class Stat:
-    """Mean, sample standard deviation (ddof 1; 0 for one value) and count."""
-
-    mean: float
-    std: float
-    n: int
-
-    def fmt(self, digits: int = 1, scale: float = 1.0, unit: str = "") -> str:
-        """``"mean ± std (n=N)"``; ``"n/a"`` without data."""
-        if self.n == 0 or not math.isfinite(self.mean):
-            return "n/a"
-        return (f"{self.mean * scale:.{digits}f} ± {self.std * scale:.{digits}f}{unit} "
-                f"(n={self.n})")
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"mean": self.mean, "std": self.std, "n": self.n}
-
-
-def stat(values: Iterable[float]) -> Stat:
-    """:class:`Stat` of the finite values in ``values``."""
-    arr = np.asarray([v for v in values if v is not None and math.isfinite(v)], dtype=float)
-    if arr.size == 0:
-        return Stat(math.nan, math.nan, 0)
-    std = float(np.std(arr, ddof=1)) if arr.size > 1 else 0.0
-    return Stat(float(np.mean(arr)), std, int(arr.size))
-
-
-def smooth(values: Sequence[float] | NDArray[np.float64], window: int = SMOOTH_WINDOW
-           ) -> NDArray[np.float64]:
-    """Trailing moving average with a growing window at the start."""
-    x = np.asarray(values, dtype=float)
-    if x.size == 0:
-        return x
-    c = np.cumsum(np.insert(x, 0, 0.0))
-    idx = np.arange(1, x.size + 1)
-    lo = np.maximum(0, idx - window)
-    return (c[idx] - c[lo]) / (idx - lo)
-
-
-def trace_gaps(cost_trace: Sequence[float], ground_energy: float) -> NDArray[np.float64] | None:
-    """Normalised gaps ``(c_i - E0) / (c_0 - E0)``; ``None`` if the start is at the ground."""
-    c = np.asarray([math.nan if v is None else v for v in cost_trace], dtype=float)
-    if c.size == 0 or not math.isfinite(c[0]) or not math.isfinite(ground_energy):
-        return None
-    scale = c[0] - ground_energy
-    if scale <= 1e-9 * max(1.0, abs(ground_energy)):
-        return None
-    return np.asarray((c - ground_energy) / scale, dtype=float)
-
-
-def trace_metrics(cost_trace: Sequence[float], final_energy: float | None,
-                  ground_energy: float | None, *, tol: float = GAP_TOL,
-                  window: int = SMOOTH_WINDOW) -> dict[str, float | None]:
-    """``cost_start``, ``final_gap`` and ``iters_to_tol`` of one optimisation (see module)."""
-    out: dict[str, float | None] = {"cost_start": None, "final_gap": None, "iters_to_tol": None,
-                                    "iterations": float(len(cost_trace)) if cost_trace else None}
-    if ground_energy is None or not cost_trace:
-        return out
-    out["cost_start"] = float(cost_trace[0]) if cost_trace[0] is not None else None
-    gaps = trace_gaps(cost_trace, float(ground_energy))
-    if gaps is None:
-        return out
-    scale = float(cost_trace[0]) - float(ground_energy)
-    final = final_energy if final_energy is not None else cost_trace[-1]
-    out["final_gap"] = (float(final) - float(ground_energy)) / scale
-    sm = smooth(gaps, window)
-    hit = np.flatnonzero(sm <= tol)
-    out["iters_to_tol"] = float(hit[0] + 1) if hit.size else None
-    return out
+def _level_record(bound: Mapping[str, Any] | None, level: float) -> Mapping[str, Any] | None:
+    for item in (bound or {}).get("levels") or ():
+        if abs(float(item["level"]) - level) < 1e-9:
+            return item  # type: ignore[no-any-return]
+    return None
 
 
 def bound_views(bound: Mapping[str, Any] | None, level: float) -> int | None:
-    """Views the oracle bound needs for ``level``, read from its ``to_dict()`` record.
+    """Views the oracle bound needs for ``level`` (the smallest cover found; ``None``: none).
 
-    Reads :class:`hqcnbv.planners.oracle.OracleBound` records (``levels[i].best_views``, the
-    smallest cover found) and also accepts ``{"views_to": {"0.9": n}}``, ``{"views": {"0.9": n}}``,
-    ``{"levels": [...], "views": [...]}`` and ``{"bounds": [{"level", "views"}]}``.
+    ``bound`` is an :class:`hqcnbv.planners.oracle.OracleBound` record (``to_dict()``).
     """
-    if not bound:
-        return None
-
-    def from_map(m: Mapping[str, Any]) -> int | None:
-        for k, v in m.items():
-            try:
-                if abs(float(k) - level) < 1e-9:
-                    return None if v is None else int(v)
-            except (TypeError, ValueError):
-                continue
-        return None
-
-    levels = bound.get("levels")
-    if isinstance(levels, list) and levels and isinstance(levels[0], Mapping):
-        for item in levels:  # hqcnbv.planners.oracle.OracleBound.to_dict()
-            if abs(float(item.get("level", -1)) - level) < 1e-9:
-                n = item.get(key_best) if (key_best := "best_views") in item else item.get("views")
-                return None if n is None else int(n)
-        return None
-    for key in ("views_to", "views_needed", "views"):
-        v = bound.get(key)
-        if isinstance(v, Mapping):
-            return from_map(v)
-        if isinstance(v, list) and isinstance(bound.get("levels"), list):
-            for lv, n in zip(bound["levels"], v, strict=False):
-                if abs(float(lv) - level) < 1e-9:
-                    return None if n is None else int(n)
-            return None
-    for key in ("bounds", "results"):
-        v = bound.get(key)
-        if isinstance(v, list):
-            for item in v:
-                if isinstance(item, Mapping) and abs(float(item.get("level", -1)) - level) < 1e-9:
-                    n = item.get("views", item.get("n_views"))
-                    return None if n is None else int(n)
-    return None
+    n = (_level_record(bound, level) or {}).get("best_views")
+    return None if n is None else int(n)
 
 
 def bound_lower(bound: Mapping[str, Any] | None, level: float) -> int | None:
     """The proven lower bound on the views for ``level`` (``None`` if not recorded)."""
-    levels = (bound or {}).get("levels")
-    if isinstance(levels, list):
-        for item in levels:
-            if isinstance(item, Mapping) and abs(float(item.get("level", -1)) - level) < 1e-9:
-                n = item.get("lower_bound")
-                return None if n is None else int(n)
-    return None
+    n = (_level_record(bound, level) or {}).get("lower_bound")
+    return None if n is None else int(n)
 
 
 def _fmt(v: Any) -> str:
@@ -274,21 +159,12 @@ def _float(v: Any) -> float | None:
 def write_results_csv(path: str | Path, tasks: Sequence[TaskSpec],
                       records: Mapping[str, Mapping[str, Any]]) -> int:
     """Write ``results.csv`` (atomically); returns the number of rows."""
-    import os
-    import tempfile
-
-    path = Path(path)
     rows = results_rows(tasks, records)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=CSV_COLUMNS, restval="")
-            w.writeheader()
-            w.writerows(rows)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, restval="")
+    w.writeheader()
+    w.writerows(rows)
+    write_text_atomic(path, buf.getvalue())
     return len(rows)
 
 

@@ -1,9 +1,9 @@
-"""The experiments of the paper's section 6 as data: arms, experiments, the suite and its tasks.
+"""The suite and its tasks: which runs a reproduction makes, and how they are seeded.
 
-An *experiment* is a set of *arms* (a labelled planner with options) run on a set of scenes;
-a *task* is one run: scene x planner x options x seed. Tasks shared by several experiments
-(e.g. HQC-NBV with the full ansatz and the complete Hamiltonian on S1 appears in E1, E2, E4
-and E5) are run once: a task is identified by the hash of its full configuration.
+A *task* is one run: scene x planner x options x seed, for the experiments of the table
+(:mod:`hqcnbv.experiments.table`). Tasks shared by several experiments (e.g. HQC-NBV with the
+full ansatz and the complete Hamiltonian on S1 appears in E1, E2, E4 and E5) are run once: a
+task is identified by the hash of its full configuration.
 
 Seeds are derived with :class:`numpy.random.SeedSequence` as
 ``SeedSequence(entropy=master_seed, spawn_key=(seed_index,))``: a run's seed depends only on
@@ -22,17 +22,15 @@ from typing import Any
 import numpy as np
 
 from hqcnbv.errors import ConfigError, HqcnbvError
+from hqcnbv.experiments import table
+from hqcnbv.experiments._moved import moved_names
+from hqcnbv.experiments.table import BOUND_PLANNER, Experiment, default_experiments
 from hqcnbv.foundation.io import jsonable
+from hqcnbv.foundation.validation import check_int, check_real
 
 __all__ = [
-    "Arm",
-    "Experiment",
     "SuiteConfig",
     "TaskSpec",
-    "EXPERIMENT_IDS",
-    "BOUND_PLANNER",
-    "default_experiments",
-    "stand_in_experiments",
     "default_suite",
     "quick_suite",
     "build_tasks",
@@ -42,14 +40,9 @@ __all__ = [
     "resolve_options",
 ]
 
-#: The experiment identifiers of the default table, in order.
-EXPERIMENT_IDS: tuple[str, ...] = ("E1", "E2", "E3", "E4", "E5", "E6", "T")
-
-#: Pseudo-planner name of the offline oracle bound (not an online planner).
-BOUND_PLANNER = "oracle"
-
-#: Experiment kinds: coverage curves, optimiser convergence, sample panels, timing.
-KINDS = ("coverage", "convergence", "samples", "timing")
+#: Names that moved to :mod:`hqcnbv.experiments.table` (aliases for one release).
+__getattr__ = moved_names(__name__, dict.fromkeys(
+    ("Arm", "EXPERIMENT_IDS", "KINDS", "stand_in_experiments"), table))
 
 
 def canonical_json(obj: Any) -> str:
@@ -66,171 +59,6 @@ def config_hash(config: Mapping[str, Any]) -> str:
 def seed_sequence(master_seed: int, seed_index: int) -> np.random.SeedSequence:
     """The seed of run ``seed_index``: ``SeedSequence(entropy=master_seed, spawn_key=(i,))``."""
     return np.random.SeedSequence(entropy=master_seed, spawn_key=(seed_index,))
-
-
-def _check_label(label: str, what: str) -> None:
-    if not label or any(ch.isspace() or ch in ":;," for ch in label):
-        raise ConfigError(f"must be non-empty without spaces, ':', ';' or ',', got {label!r}",
-                          field=what)
-
-
-@dataclass(frozen=True)
-class Arm:
-    """One curve of an experiment: a labelled planner with options.
-
-    Parameters
-    ----------
-    label : str
-        Short label used in figures, tables and claims (e.g. ``"FA"``, ``"RH-NBV"``).
-    planner : str
-        Registered planner name, or ``"oracle"`` for the offline bound.
-    options : Mapping
-        Planner options (merged over the suite's per-planner defaults).
-    """
-
-    label: str
-    planner: str
-    options: Mapping[str, Any] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        _check_label(self.label, "arm.label")
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"label": self.label, "planner": self.planner, "options": dict(self.options)}
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> Arm:
-        return cls(str(d["label"]), str(d["planner"]), dict(d.get("options") or {}))
-
-
-@dataclass(frozen=True)
-class Experiment:
-    """One experiment: arms x scenes x seeds.
-
-    Parameters
-    ----------
-    id : str
-        ``"E1"`` ... ``"E6"``, ``"T"`` (timing) or any label.
-    title : str
-        What it shows.
-    figure : str
-        The paper's figure it reproduces (e.g. ``"Fig. 2"``; ``""`` beyond the paper).
-    scenes : tuple of str
-        Scene names.
-    arms : tuple of Arm
-        The compared arms.
-    kind : str
-        ``"coverage"``, ``"convergence"``, ``"samples"`` or ``"timing"``.
-    seeds : int, optional
-        Number of seeds (default: the suite's).
-    max_views : int, optional
-        View budget for every scene (default: the suite's per-scene budget).
-    """
-
-    id: str
-    title: str
-    figure: str
-    scenes: tuple[str, ...]
-    arms: tuple[Arm, ...]
-    kind: str = "coverage"
-    seeds: int | None = None
-    max_views: int | None = None
-
-    def __post_init__(self) -> None:
-        _check_label(self.id, "experiment.id")
-        if self.kind not in KINDS:
-            raise ConfigError(f"must be one of {', '.join(KINDS)}, got {self.kind!r}",
-                              field=f"{self.id}.kind")
-        labels = [a.label for a in self.arms]
-        if len(set(labels)) != len(labels):
-            raise ConfigError(f"duplicate arm labels {labels}", field=f"{self.id}.arms")
-
-    def arm(self, label: str) -> Arm:
-        """The arm labelled ``label``."""
-        for a in self.arms:
-            if a.label == label:
-                return a
-        raise KeyError(label)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"id": self.id, "title": self.title, "figure": self.figure,
-                "scenes": list(self.scenes), "arms": [a.to_dict() for a in self.arms],
-                "kind": self.kind, "seeds": self.seeds, "max_views": self.max_views}
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> Experiment:
-        return cls(str(d["id"]), str(d.get("title", "")), str(d.get("figure", "")),
-                   tuple(d["scenes"]), tuple(Arm.from_dict(a) for a in d["arms"]),
-                   str(d.get("kind", "coverage")), d.get("seeds"), d.get("max_views"))
-
-
-def _hqc(**options: Any) -> dict[str, Any]:
-    return dict(options)
-
-
-def default_experiments() -> tuple[Experiment, ...]:
-    """The paper's section-6 experiments plus the extensions (greedy, oracle, exact, timing).
-
-    - E1 entanglement ablation (Fig. 2): ansatz FA / NE / IG / EG, Hamiltonian CH, S1, S2.
-    - E2 coherence ablation (Fig. 3): Hamiltonian CH / NC / SQX, ansatz FA, S1, S2.
-    - E3 convergence (Fig. 4 left): the cost traces of E2's runs (same tasks).
-    - E4 scaling (Fig. 4 right): HQC-NBV on S1-S4, with the oracle bound.
-    - E5 comparison (Figs. 6, 7): HQC-NBV vs RH-NBV vs frontier on S1-S4, plus greedy, the
-      oracle bound and HQC-NBV with the ``exact`` optimiser as the control.
-    - E6 sample views (Fig. 5): panels of HQC-NBV's first seed on S1-S3.
-    - T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer).
-    """
-    hqc = _hqc(ansatz="FA", hamiltonian="CH")
-    main = Arm("HQC-NBV", "hqc", hqc)
-    # No MILP in the sweep: on S1-S4 HiGHS proves nothing within minutes (see the oracle's
-    # docs); greedy cover (upper) and Lagrangian/counting (lower) bounds are reported.
-    oracle = Arm("oracle", BOUND_PLANNER, {"milp": False})
-    return (
-        Experiment("E1", "Entanglement ablation: coverage against views", "Fig. 2",
-                   ("S1", "S2"),
-                   tuple(Arm(a, "hqc", _hqc(ansatz=a, hamiltonian="CH"))
-                         for a in ("FA", "NE", "IG", "EG"))),
-        Experiment("E2", "Coherence ablation: coverage against views", "Fig. 3", ("S1", "S2"),
-                   tuple(Arm(h, "hqc", _hqc(ansatz="FA", hamiltonian=h))
-                         for h in ("CH", "NC", "SQX"))),
-        Experiment("E3", "Convergence of one optimisation: normalised gap against iteration",
-                   "Fig. 4 (left)", ("S1", "S2"),
-                   tuple(Arm(h, "hqc", _hqc(ansatz="FA", hamiltonian=h))
-                         for h in ("CH", "NC", "SQX")), kind="convergence"),
-        Experiment("E4", "Scaling: HQC-NBV coverage against views on S1-S4", "Fig. 4 (right)",
-                   ("S1", "S2", "S3", "S4"), (main, oracle)),
-        Experiment("E5", "Comparison with classical planners", "Figs. 6, 7",
-                   ("S1", "S2", "S3", "S4"),
-                   (main, Arm("RH-NBV", "rhnbv"), Arm("Frontier", "frontier"),
-                    Arm("Greedy", "greedy"),
-                    Arm("HQC-exact", "hqc", _hqc(ansatz="FA", hamiltonian="CH",
-                                                 optimizer="exact")),
-                    oracle)),
-        Experiment("E6", "Sample views planned by HQC-NBV", "Fig. 5", ("S1", "S2", "S3"),
-                   (main,), kind="samples"),
-        Experiment("T", "Planning time per view by engine", "", ("S1",),
-                   tuple(Arm(e, "hqc", _hqc(ansatz="FA", hamiltonian="CH", engine=e))
-                         for e in ("statevector", "qiskit", "aer")),
-                   kind="timing", seeds=2, max_views=10),
-    )
-
-
-def stand_in_experiments(planner: str = "random",
-                         experiments: Sequence[Experiment] | None = None
-                         ) -> tuple[Experiment, ...]:
-    """The experiment table with every arm replaced by a stand-in planner (tests, smoke runs).
-
-    Ids, labels, kinds and scenes are kept, so the claims, figures and report are exercised
-    end to end; arm ``i`` of an experiment gets ``{"max_step": 1.0 + 0.75 * (i % 4),
-    "tries": 20 + i}`` (options of the ``random`` planner) so that arms differ. Oracle arms
-    are dropped.
-    """
-    out = []
-    for e in experiments if experiments is not None else default_experiments():
-        arms = tuple(Arm(a.label, planner, {"max_step": 1.0 + 0.75 * (i % 4), "tries": 20 + i})
-                     for i, a in enumerate(a for a in e.arms if a.planner != BOUND_PLANNER))
-        out.append(replace(e, arms=arms))
-    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -285,17 +113,13 @@ class SuiteConfig:
     only: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        if isinstance(self.seeds, bool) or not isinstance(self.seeds, int) or self.seeds < 1:
-            raise ConfigError(f"must be a positive integer, got {self.seeds!r}", field="seeds")
-        if isinstance(self.master_seed, bool) or not isinstance(self.master_seed, int) \
-                or self.master_seed < 0:
-            raise ConfigError(f"must be a non-negative integer, got {self.master_seed!r}",
-                              field="master_seed")
-        if not 0.0 < self.coverage_target <= 1.0:
-            raise ConfigError(f"must be in (0, 1], got {self.coverage_target!r}",
-                              field="coverage_target")
-        known = {e.id for e in self.experiments}
-        unknown = [o for o in self.only if o not in known]
+        check_int(self.seeds, "seeds", minimum=1)
+        check_int(self.master_seed, "master_seed")
+        check_real(self.coverage_target, "coverage_target", low=0.0, high=1.0, low_open=True)
+        ids = [e.id for e in self.experiments]
+        if len(set(ids)) != len(ids):
+            raise ConfigError(f"duplicate experiment ids {ids}", field="experiments")
+        unknown = [o for o in self.only if o not in ids]
         if unknown:
             raise ConfigError(f"unknown experiment(s) {', '.join(unknown)} "
                               f"(known: {', '.join(e.id for e in self.experiments)})",

@@ -1,8 +1,10 @@
-"""The figures of the reproduction (PNG), drawn from the results table and the run records.
+"""The figures of the reproduction report (PNG), drawn from the results table and run records.
 
-Computation never plots: every function here takes results that exist and only draws them.
-matplotlib is imported lazily and used through :class:`matplotlib.figure.Figure` (no pyplot
-state, no display needed).
+:func:`write_report_figures` draws every figure of a report into the sweep directory; it is
+the ``figures`` argument that ``hqcnbv report`` and ``hqcnbv reproduce`` pass to
+:func:`hqcnbv.experiments.report.build_report`. File names come from
+:data:`hqcnbv.experiments.table.FIGURE_NAMES`. matplotlib is imported lazily and used through
+:class:`matplotlib.figure.Figure` (no pyplot state, no display needed).
 """
 
 from __future__ import annotations
@@ -15,8 +17,15 @@ from typing import Any
 
 import numpy as np
 
-from hqcnbv.experiments.results import SMOOTH_WINDOW, Results, RunSeries, smooth, trace_gaps
-from hqcnbv.experiments.tasks import BOUND_PLANNER, Experiment, SuiteConfig, TaskSpec
+from hqcnbv.experiments.report import ReportData, ReportFigures
+from hqcnbv.experiments.results import Results, RunSeries
+from hqcnbv.experiments.stats import SMOOTH_WINDOW, smooth, trace_gaps
+from hqcnbv.experiments.table import BOUND_PLANNER, CONTROL_ARMS, FIGURE_NAMES, Experiment
+from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
+from hqcnbv.foundation.io import atomic_path
+from hqcnbv.loop.episode import Episode
+from hqcnbv.plotting.episode import plot_strip
+from hqcnbv.world.scene import Scene, load_scene
 
 __all__ = [
     "coverage_figure",
@@ -24,6 +33,7 @@ __all__ = [
     "metrics_figure",
     "samples_figure",
     "convergence_curves",
+    "write_report_figures",
 ]
 
 log = logging.getLogger(__name__)
@@ -44,8 +54,8 @@ def _figure(n_panels: int, *, width: float = 4.2, height: float = 3.4) -> tuple[
 
 
 def _save(fig: Any, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=100)
     return path
 
 
@@ -84,7 +94,7 @@ def coverage_figure(results: Results, experiment: Experiment, suite: SuiteConfig
                 ax.plot([], [], color=color, label=f"{arm.label} (missing)")
                 continue
             curves = 100.0 * np.asarray([r.curve(n) for r in runs])
-            style = "--" if arm.label.endswith("exact") else "-"
+            style = "--" if arm.label in CONTROL_ARMS else "-"
             _band(ax, x, curves, color, arm.label, style)
         if level_line is not None:
             ax.axhline(100 * level_line, color="0.6", lw=0.8, ls=":")
@@ -189,79 +199,57 @@ def metrics_figure(results: Results, experiment: Experiment, suite: SuiteConfig,
     return _save(fig, Path(path))
 
 
-def _fallback_strip(scene: Any, episode: Any, views: Sequence[int]) -> Any:
-    """A minimal strip: obstacles red, observed cells green, FOV wedge blue, path black."""
-    from matplotlib.patches import Wedge
-
-    from hqcnbv.loop import replay
-
-    states = replay(scene, episode)
-    fig, axes = _figure(len(views), width=2.8, height=2.9)
-    occ = np.asarray(scene.occupancy)
-    cam = episode.settings.get("camera", {}) if episode.settings else {}
-    fov = float(cam.get("fov", 2 * math.pi / 3))
-    reach = float(cam.get("range", 8.0))
-    extent = (0.0, scene.width, 0.0, scene.height)
-    for ax, k in zip(axes, views, strict=True):
-        k = min(max(1, k), len(states))
-        img = np.ones(occ.shape + (3,))
-        img[states[k - 1].observed] = (0.55, 0.85, 0.55)
-        img[occ] = (0.85, 0.2, 0.2)
-        ax.imshow(img, origin="lower", extent=extent, interpolation="nearest")
-        pts = np.asarray([(v.x, v.y) for v in episode.views[:k]])
-        ax.plot(pts[:, 0], pts[:, 1], "k.-", lw=0.8, ms=3)
-        v = episode.views[k - 1]
-        ax.add_patch(Wedge((v.x, v.y), reach, math.degrees(v.theta - fov / 2),
-                           math.degrees(v.theta + fov / 2), color="tab:blue", alpha=0.25))
-        ax.set_title(f"view {k}: {100 * v.coverage:.1f} %", fontsize=8)
-        ax.set_xticks([])
-        ax.set_yticks([])
-    return fig
-
-
-def samples_figure(scene: Any, episode: Any, views: Sequence[int], path: str | Path
-                   ) -> tuple[Path, str]:
-    """Panels after the chosen views; returns the path and which drawing was used.
-
-    Uses ``hqcnbv.plotting.episode.plot_strip(scene, episode, views=[...])`` when it exists,
-    else a minimal drawing of our own (``"fallback"``).
-    """
+def samples_figure(scene: Scene, episode: Episode, views: Sequence[int], path: str | Path
+                   ) -> Path:
+    """Panels after the chosen views (:func:`hqcnbv.plotting.plot_strip`); views beyond the
+    episode are left out (its last view if none is left)."""
     views = [k for k in views if 1 <= k <= len(episode.views)] or [len(episode.views)]
-    fig = None
-    used = "fallback"
-    plot_strip: Any = None
-    try:
-        from hqcnbv.plotting.episode import plot_strip
-    except ImportError:
-        plot_strip = None
-    if plot_strip is not None:
-        try:
-            out = plot_strip(scene, episode, views=list(views))
-            fig = _as_figure(out)
+    return _save(plot_strip(scene, episode, views=list(views)), Path(path))
+
+
+def _samples(data: ReportData, exp: Experiment, figures: list[tuple[str, Path]]) -> str | None:
+    """Draw the sample panels of every arm and scene of ``exp`` (each arm's first seed)."""
+    views = [v for group in data.suite.sample_views for v in group]
+    used = None
+    for scene in exp.scenes:
+        for arm in exp.arms:
+            cands = [t for t in data.tasks if (exp.id, arm.label) in t.memberships
+                     and t.scene == scene and data.records.get(t.id, {}).get("status") == "ok"]
+            if not cands:
+                continue
+            t = min(cands, key=lambda t: t.seed_index)
+            ep = Episode.from_dict(data.records[t.id]["episode"])
+            sc = load_scene(scene, resolution=t.config.get("resolution"))
+            name = FIGURE_NAMES.get(exp.id, "{scene}_samples.png").format(scene=scene)
+            if len(exp.arms) > 1:
+                name = name.replace(".png", f"_{arm.label}.png")
+            figures.append((exp.id, samples_figure(sc, ep, views, data.out_dir / name)))
             used = "plot_strip"
-        except Exception as exc:  # noqa: BLE001 - a plotting problem must not lose the report
-            log.warning("plot_strip failed (%s); using the fallback drawing", exc)
-            fig = None
-    if fig is None:
-        fig = _fallback_strip(scene, episode, views)
-        used = "fallback"
-    _save(fig, Path(path))
-    return Path(path), used
+    return used
 
 
-def _as_figure(out: Any) -> Any:
-    """The Figure of whatever ``plot_strip`` returned (a Figure, an Axes or a list of them)."""
-    cand = out
-    if isinstance(out, tuple | list) and out:
-        cand = next((o for o in out if hasattr(o, "savefig")), out[0])
-        if isinstance(cand, np.ndarray | list | tuple):
-            cand = np.ravel(np.asarray(cand, dtype=object))[0]
-    if isinstance(cand, np.ndarray):
-        cand = cand.ravel()[0]
-    if hasattr(cand, "savefig"):
-        return cand
-    if hasattr(cand, "figure"):
-        return cand.figure
-    if hasattr(cand, "get_figure"):
-        return cand.get_figure()
-    raise TypeError(f"plot_strip returned {type(out).__name__}, not a figure")
+def write_report_figures(data: ReportData) -> ReportFigures:
+    """Draw the figures of every selected experiment into ``data.out_dir``.
+
+    A figure that fails is logged and left out, so that the report is still written.
+    """
+    out, suite, results = data.out_dir, data.suite, data.results
+    figures: list[tuple[str, Path]] = []
+    samples_used = "none"
+    for exp in suite.selected():
+        try:
+            if exp.kind == "coverage":
+                name = FIGURE_NAMES.get(exp.id, f"{exp.id}_coverage.png")
+                figures.append((exp.id, coverage_figure(results, exp, suite, out / name)))
+                metrics = FIGURE_NAMES.get(f"{exp.id}-metrics")
+                if metrics is not None:
+                    figures.append((exp.id, metrics_figure(results, exp, suite, out / metrics)))
+            elif exp.kind == "convergence":
+                name = FIGURE_NAMES.get(exp.id, f"{exp.id}_convergence.png")
+                figures.append((exp.id, convergence_figure(data.records, data.tasks, exp,
+                                                           out / name)))
+            elif exp.kind == "samples":
+                samples_used = _samples(data, exp, figures) or samples_used
+        except Exception:  # noqa: BLE001 - a broken figure must not lose the report
+            log.exception("figure of %s failed", exp.id)
+    return ReportFigures(tuple(figures), samples_used)

@@ -1,0 +1,68 @@
+"""The claims table: the paper's eleven quantitative claims, what they read, how they are checked.
+
+Each row (:class:`~hqcnbv.experiments.claims.rules.ClaimSpec`) names the paper's statement,
+the experiment, arms and scenes of the experiment table (:mod:`hqcnbv.experiments.table`) it
+reads, the paper's numbers, and the check (:mod:`hqcnbv.experiments.claims.checks`). The
+verdict of every claim follows one rule (:func:`~hqcnbv.experiments.claims.rules.verdict`).
+"""
+
+from __future__ import annotations
+
+from hqcnbv.experiments.claims import checks
+from hqcnbv.experiments.claims.rules import ClaimData, ClaimResult, ClaimSpec
+from hqcnbv.experiments.results import Results
+from hqcnbv.experiments.table import CLASSICAL, FRONTIER, HQC_NBV, RH_NBV
+
+__all__ = ["CLAIMS", "evaluate_claims"]
+
+_S12 = ("S1", "S2")
+_S123 = ("S1", "S2", "S3")
+
+#: The claims, in the paper's order.
+CLAIMS: tuple[ClaimSpec, ...] = (
+    ClaimSpec(1, "Fig. 2", "NE needs 31.58 % (S1) and 52.63 % (S2) more views than FA to reach "
+              "90 %", "E1", ("FA", "NE"), _S12, {"level": 0.9, "S1": 31.58, "S2": 52.63},
+              checks.more_views_to_level),
+    ClaimSpec(2, "Fig. 2", "IG beats EG, and EG beats NE, on S1 and S2", "E1", ("IG", "EG", "NE"),
+              _S12, {}, checks.coverage_order),
+    ClaimSpec(3, "Fig. 3", "NC never exceeds 86 % on S1 and averages 75 % on S2; SQX is in "
+              "between", "E2", ("CH", "NC", "SQX"), _S12, {"max": 86, "mean": 75},
+              checks.coherence_ceiling),
+    ClaimSpec(4, "Fig. 4 (left)", "CH reaches a lower final cost in fewer iterations than NC and "
+              "SQX (ours: gap to each Hamiltonian's exact ground energy normalised by the "
+              "initial gap, per-run mean over all planning steps; smoothing window "
+              "{smooth_window})", "E3", ("CH", "NC", "SQX"), _S12, {}, checks.convergence),
+    ClaimSpec(5, "Fig. 4 (right)", "S1-S3 are explored within 15 views; S4 needs 56 views, "
+              "about 4x (ours: 'explored' = 90 % coverage)", "E4", (HQC_NBV,),
+              ("S1", "S2", "S3", "S4"),
+              {"level": 0.9, "views": 15, "last_views": 56, "ratio": 4, "ratio_tol": 1},
+              checks.scaling),
+    ClaimSpec(6, "Fig. 6 (a)", "S1: 95.8 % within 16 views, where the classical methods reach "
+              "at most 80.6 % with 16", "E5", (HQC_NBV, *CLASSICAL), ("S1",),
+              {"views": 16, "coverage": 95.8, "others": 80.6}, checks.coverage_lead),
+    ClaimSpec(7, "Fig. 6 (b)", "S2: 95.5 % in 11 views, where RH-NBV needs almost twice the "
+              "views for 82.4 %", "E5", (HQC_NBV, RH_NBV), ("S2",),
+              {"views": 11, "coverage": 95.5, "level": 0.824}, checks.coverage_and_views),
+    ClaimSpec(8, "Fig. 6 (c)", "S3: frontier stops early, near 83.6 %; HQC reaches 92.2 % "
+              "within 13 views", "E5", (HQC_NBV, FRONTIER), ("S3",),
+              {"stopper": 83.6, "views": 13, "coverage": 92.2}, checks.stops_early),
+    ClaimSpec(9, "Fig. 7 (a)", "Path length 20.2-42.8 % shorter than RH-NBV (S2: 32 against 56 "
+              "units) (ours: path up to {stop_pct} % coverage or the end of the run)", "E5",
+              (HQC_NBV, RH_NBV), _S123, {"range": (20.2, 42.8), "S2": (32, 56)},
+              checks.path_reduction),
+    ClaimSpec(10, "Fig. 7 (b)", "Exploration efficiency (coverage per unit of path) 7.9-49.2 % "
+              "higher than the classical methods", "E5", (HQC_NBV, *CLASSICAL), _S123,
+              {"range": (7.9, 49.2)}, checks.efficiency_gain),
+    ClaimSpec(11, "Fig. 6", "HQC varies less across runs in views 5-10", "E5",
+              (HQC_NBV, *CLASSICAL), _S123, {"views": (5, 10)}, checks.spread_over_seeds),
+)
+
+
+def evaluate_claims(results: Results, *, stop_level: float = 0.95) -> list[ClaimResult]:
+    """Check every claim of :data:`CLAIMS` against ``results``."""
+    out = []
+    for spec in CLAIMS:
+        ours, found, values = spec.check(ClaimData(results, spec.experiment, stop_level), spec)
+        out.append(ClaimResult(spec.number, spec.figure, spec.statement(stop_level), ours,
+                               tuple(found), values))
+    return out

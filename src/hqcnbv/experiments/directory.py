@@ -1,0 +1,87 @@
+"""The sweep directory: what ``hqcnbv reproduce --out DIR`` writes, and reading it back.
+
+::
+
+    DIR/suite.json      the suite configuration (every experiment, arm, option)
+    DIR/tasks.json      the task list (id, config, memberships) of the last sweep
+    DIR/sweep.json      the sweep sessions (start, wall time, backend, counts)
+    DIR/runs/<id>.json  one record per run (see :mod:`hqcnbv.experiments.runner`)
+    DIR/results.csv     one row per run and view (rebuilt, :mod:`hqcnbv.experiments.results`)
+    DIR/claims.json     the claims, checks, verdicts and numbers (rebuilt)
+    DIR/REPORT.md       the report, PNG figures beside it (rebuilt,
+                        :mod:`hqcnbv.experiments.report`)
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from hqcnbv.errors import ConfigError
+from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
+from hqcnbv.foundation.io import write_json_atomic
+
+__all__ = [
+    "save_suite",
+    "load_suite",
+    "save_tasks",
+    "load_tasks",
+    "append_session",
+    "load_sessions",
+]
+
+
+def save_suite(out_dir: str | Path, suite: SuiteConfig) -> None:
+    """Write ``DIR/suite.json``."""
+    write_json_atomic(Path(out_dir) / "suite.json", suite.to_dict())
+
+
+def load_suite(out_dir: str | Path) -> SuiteConfig:
+    """Read ``DIR/suite.json``."""
+    path = Path(out_dir) / "suite.json"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except OSError:
+        raise ConfigError("not a reproduction directory (no suite.json; run `hqcnbv "
+                          "reproduce --out DIR` first)", source=str(path)) from None
+    except ValueError as exc:
+        raise ConfigError(f"malformed JSON ({exc})", source=str(path)) from None
+    return SuiteConfig.from_dict(data)
+
+
+def save_tasks(out_dir: str | Path, tasks: Sequence[TaskSpec]) -> None:
+    """Write ``DIR/tasks.json`` (the report uses exactly these tasks)."""
+    write_json_atomic(Path(out_dir) / "tasks.json",
+                      [{"id": t.id, "config": dict(t.config),
+                        "memberships": [list(m) for m in t.memberships]} for t in tasks])
+
+
+def load_tasks(out_dir: str | Path) -> list[TaskSpec] | None:
+    """Read ``DIR/tasks.json``; ``None`` if absent."""
+    path = Path(out_dir) / "tasks.json"
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        return [TaskSpec(d["id"], d["config"], tuple((str(e), str(a)) for e, a in
+                                                     d["memberships"])) for d in data]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ConfigError(f"malformed task list ({exc!r})", source=str(path)) from None
+
+
+def append_session(out_dir: str | Path, session: Mapping[str, Any]) -> None:
+    """Append one sweep session to ``DIR/sweep.json``."""
+    sessions = load_sessions(out_dir)
+    sessions.append(dict(session))
+    write_json_atomic(Path(out_dir) / "sweep.json", {"sessions": sessions})
+
+
+def load_sessions(out_dir: str | Path) -> list[dict[str, Any]]:
+    """The sweep sessions in ``DIR/sweep.json`` (none if it is absent or unreadable)."""
+    try:
+        data = json.loads((Path(out_dir) / "sweep.json").read_text(encoding="utf-8"))
+        return [dict(s) for s in data["sessions"]]
+    except (OSError, ValueError, KeyError, TypeError):
+        return []

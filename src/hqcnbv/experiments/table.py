@@ -1,0 +1,234 @@
+"""The experiment table: the paper's section-6 experiments and their arms, as data.
+
+An *experiment* is a set of *arms* (a labelled planner with options) run on a set of scenes.
+:data:`EXPERIMENTS` is the one place where experiment ids, arm labels, scenes and budgets are
+written; the suite, the claims (:data:`hqcnbv.experiments.claims.CLAIMS`), the report and the
+figures read them from here.
+
+- E1 entanglement ablation (Fig. 2): ansatz FA / NE / IG / EG, Hamiltonian CH, S1, S2.
+- E2 coherence ablation (Fig. 3): Hamiltonian CH / NC / SQX, ansatz FA, S1, S2.
+- E3 convergence (Fig. 4 left): the cost traces of E2's runs (same tasks).
+- E4 scaling (Fig. 4 right): HQC-NBV on S1-S4, with the oracle bound.
+- E5 comparison (Figs. 6, 7): HQC-NBV vs RH-NBV vs frontier on S1-S4, plus greedy, the oracle
+  bound and HQC-NBV with the ``exact`` optimiser as the control.
+- E6 sample views (Fig. 5): panels of HQC-NBV's first seed on S1-S3.
+- T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer).
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.validation import check_choice
+
+__all__ = [
+    "Arm",
+    "Experiment",
+    "KINDS",
+    "BOUND_PLANNER",
+    "HQC_NBV",
+    "RH_NBV",
+    "FRONTIER",
+    "GREEDY",
+    "HQC_EXACT",
+    "ORACLE",
+    "CLASSICAL",
+    "CONTROL_ARMS",
+    "ANSATZE",
+    "HAMILTONIANS",
+    "ENGINES",
+    "EXPERIMENTS",
+    "EXPERIMENT_IDS",
+    "FIGURE_NAMES",
+    "default_experiments",
+    "stand_in_experiments",
+]
+
+#: Experiment kinds: coverage curves, optimiser convergence, sample panels, timing.
+KINDS: tuple[str, ...] = ("coverage", "convergence", "samples", "timing")
+
+#: Pseudo-planner name of the offline oracle bound (not an online planner).
+BOUND_PLANNER = "oracle"
+
+#: Arm labels of the planners compared in E4-E6.
+HQC_NBV = "HQC-NBV"
+RH_NBV = "RH-NBV"
+FRONTIER = "Frontier"
+GREEDY = "Greedy"
+HQC_EXACT = "HQC-exact"
+ORACLE = "oracle"
+#: The paper's classical baselines.
+CLASSICAL: tuple[str, ...] = (RH_NBV, FRONTIER)
+#: Control arms (drawn dashed): HQC-NBV with the exact ground state instead of the optimiser.
+CONTROL_ARMS: tuple[str, ...] = (HQC_EXACT,)
+#: Arm labels of the ablations (each is also the option value it sets).
+ANSATZE: tuple[str, ...] = ("FA", "NE", "IG", "EG")
+HAMILTONIANS: tuple[str, ...] = ("CH", "NC", "SQX")
+ENGINES: tuple[str, ...] = ("statevector", "qiskit", "aer")
+
+
+def _check_label(label: str, what: str) -> None:
+    if not label or any(ch.isspace() or ch in ":;," for ch in label):
+        raise ConfigError(f"must be non-empty without spaces, ':', ';' or ',', got {label!r}",
+                          field=what)
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One curve of an experiment: a labelled planner with options.
+
+    Parameters
+    ----------
+    label : str
+        Short label used in figures, tables and claims (e.g. ``"FA"``, ``"RH-NBV"``).
+    planner : str
+        Registered planner name, or ``"oracle"`` for the offline bound.
+    options : Mapping
+        Planner options (merged over the suite's per-planner defaults).
+    """
+
+    label: str
+    planner: str
+    options: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        _check_label(self.label, "arm.label")
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"label": self.label, "planner": self.planner, "options": dict(self.options)}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Arm:
+        return cls(str(d["label"]), str(d["planner"]), dict(d.get("options") or {}))
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """One experiment: arms x scenes x seeds.
+
+    Parameters
+    ----------
+    id : str
+        ``"E1"`` ... ``"E6"``, ``"T"`` (timing) or any label.
+    title : str
+        What it shows.
+    figure : str
+        The paper's figure it reproduces (e.g. ``"Fig. 2"``; ``""`` beyond the paper).
+    scenes : tuple of str
+        Scene names.
+    arms : tuple of Arm
+        The compared arms.
+    kind : str
+        ``"coverage"``, ``"convergence"``, ``"samples"`` or ``"timing"``.
+    seeds : int, optional
+        Number of seeds (default: the suite's).
+    max_views : int, optional
+        View budget for every scene (default: the suite's per-scene budget).
+    """
+
+    id: str
+    title: str
+    figure: str
+    scenes: tuple[str, ...]
+    arms: tuple[Arm, ...]
+    kind: str = "coverage"
+    seeds: int | None = None
+    max_views: int | None = None
+
+    def __post_init__(self) -> None:
+        _check_label(self.id, "experiment.id")
+        check_choice(self.kind, f"{self.id}.kind", KINDS)
+        labels = [a.label for a in self.arms]
+        if len(set(labels)) != len(labels):
+            raise ConfigError(f"duplicate arm labels {labels}", field=f"{self.id}.arms")
+
+    def arm(self, label: str) -> Arm:
+        """The arm labelled ``label``."""
+        for a in self.arms:
+            if a.label == label:
+                return a
+        raise KeyError(label)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"id": self.id, "title": self.title, "figure": self.figure,
+                "scenes": list(self.scenes), "arms": [a.to_dict() for a in self.arms],
+                "kind": self.kind, "seeds": self.seeds, "max_views": self.max_views}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Experiment:
+        return cls(str(d["id"]), str(d.get("title", "")), str(d.get("figure", "")),
+                   tuple(d["scenes"]), tuple(Arm.from_dict(a) for a in d["arms"]),
+                   str(d.get("kind", "coverage")), d.get("seeds"), d.get("max_views"))
+
+
+def _hqc(ansatz: str = "FA", hamiltonian: str = "CH", **options: Any) -> dict[str, Any]:
+    """Options of an ``hqc`` arm: the ansatz and Hamiltonian first, then the rest."""
+    return {"ansatz": ansatz, "hamiltonian": hamiltonian, **options}
+
+
+_MAIN = Arm(HQC_NBV, "hqc", _hqc())
+# No exact (MILP) cover in the sweep: on S1-S4 HiGHS proves nothing within minutes (see the
+# oracle's docs); greedy cover (upper) and Lagrangian/counting (lower) bounds are reported.
+_ORACLE = Arm(ORACLE, BOUND_PLANNER, {"exact": False})
+
+#: The experiment table (do not mutate: :func:`default_experiments` hands out copies).
+EXPERIMENTS: tuple[Experiment, ...] = (
+    Experiment("E1", "Entanglement ablation: coverage against views", "Fig. 2", ("S1", "S2"),
+               tuple(Arm(a, "hqc", _hqc(ansatz=a)) for a in ANSATZE)),
+    Experiment("E2", "Coherence ablation: coverage against views", "Fig. 3", ("S1", "S2"),
+               tuple(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS)),
+    Experiment("E3", "Convergence of one optimisation: normalised gap against iteration",
+               "Fig. 4 (left)", ("S1", "S2"),
+               tuple(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS),
+               kind="convergence"),
+    Experiment("E4", "Scaling: HQC-NBV coverage against views on S1-S4", "Fig. 4 (right)",
+               ("S1", "S2", "S3", "S4"), (_MAIN, _ORACLE)),
+    Experiment("E5", "Comparison with classical planners", "Figs. 6, 7",
+               ("S1", "S2", "S3", "S4"),
+               (_MAIN, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"), Arm(GREEDY, "greedy"),
+                Arm(HQC_EXACT, "hqc", _hqc(optimizer="exact")), _ORACLE)),
+    Experiment("E6", "Sample views planned by HQC-NBV", "Fig. 5", ("S1", "S2", "S3"),
+               (_MAIN,), kind="samples"),
+    Experiment("T", "Planning time per view by engine", "", ("S1",),
+               tuple(Arm(e, "hqc", _hqc(engine=e)) for e in ENGINES),
+               kind="timing", seeds=2, max_views=10),
+)
+
+#: The experiment identifiers of the table, in order.
+EXPERIMENT_IDS: tuple[str, ...] = tuple(e.id for e in EXPERIMENTS)
+
+#: PNG file names of the report's figures by experiment id; ``"<id>-metrics"`` names the
+#: path-length and efficiency bars drawn beside that experiment's coverage figure, and
+#: ``{scene}`` is filled in per scene.
+FIGURE_NAMES: Mapping[str, str] = {
+    "E1": "fig2_entanglement.png", "E2": "fig3_coherence.png", "E3": "fig4_convergence.png",
+    "E4": "fig4_scaling.png", "E5": "fig6_comparison.png", "E5-metrics": "fig7_metrics.png",
+    "E6": "fig5_samples_{scene}.png",
+}
+
+
+def default_experiments() -> tuple[Experiment, ...]:
+    """A copy of :data:`EXPERIMENTS` (the paper's section 6 plus greedy, oracle, exact, timing)."""
+    return copy.deepcopy(EXPERIMENTS)
+
+
+def stand_in_experiments(planner: str = "random",
+                         experiments: Sequence[Experiment] | None = None
+                         ) -> tuple[Experiment, ...]:
+    """The experiment table with every arm replaced by a stand-in planner (tests, smoke runs).
+
+    Ids, labels, kinds and scenes are kept, so the claims, figures and report are exercised
+    end to end; arm ``i`` of an experiment gets ``{"max_step": 1.0 + 0.75 * (i % 4),
+    "tries": 20 + i}`` (options of the ``random`` planner) so that arms differ. Oracle arms
+    are dropped.
+    """
+    out = []
+    for e in experiments if experiments is not None else default_experiments():
+        arms = tuple(Arm(a.label, planner, {"max_step": 1.0 + 0.75 * (i % 4), "tries": 20 + i})
+                     for i, a in enumerate(a for a in e.arms if a.planner != BOUND_PLANNER))
+        out.append(replace(e, arms=arms))
+    return tuple(out)
