@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 from typing import Any
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.world.scene import Scene, builtin_scenes, load_scene
 
-__all__ = ["register", "run", "scene_rows"]
+__all__ = ["register", "run", "scene_rows", "image_formats"]
 
 
 def register(subparsers: Any) -> None:
@@ -23,8 +24,8 @@ def register(subparsers: Any) -> None:
                    help="scene to draw: a built-in name (case-insensitive), a scene YAML or "
                         "a ROS map YAML")
     p.add_argument("--out", metavar="FILE.png", default=None,
-                   help="image file to write with --show (format from the suffix; written "
-                        "atomically)")
+                   help="image file to write with --show (format from the suffix: png, pdf, "
+                        "svg, jpg, ...; written atomically)")
     p.add_argument("--resolution", type=float, default=None, metavar="R",
                    help="grid cell size [units/cell] for --show (default the scene's own)")
     p.set_defaults(func=run)
@@ -38,6 +39,32 @@ def scene_rows(scene: Scene) -> list[str]:
             f"{n_cols} x {n_rows} @ {scene.resolution:g}",
             str(len(scene.obstacles)) if scene.raster is None else "raster",
             str(scene.n_free), f"({x:g}, {y:g}, {theta:g})", scene.description]
+
+
+def image_formats() -> tuple[str, ...]:
+    """File suffixes (without the dot) that ``--out`` may have: matplotlib's Agg formats but
+    ``pgf``, which needs a LaTeX installation at save time."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    return tuple(sorted(set(FigureCanvasAgg.get_supported_filetypes()) - {"pgf"}))
+
+
+def _check_out(out: Path) -> None:
+    """``--out``: an image suffix (none means PNG), not a folder, in a folder that can be
+    written."""
+    formats = image_formats()
+    if out.suffix and out.suffix[1:].lower() not in formats:
+        raise ConfigError(f"suffix {out.suffix!r} is not an image format (use one of "
+                          f"{', '.join(formats)})", source=str(out), field="--out")
+    if out.is_dir():
+        raise ConfigError("is a directory (give an image file name)", source=str(out),
+                          field="--out")
+    anc = out.parent
+    while not anc.exists() and anc != anc.parent:
+        anc = anc.parent
+    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
+        raise ConfigError(f"cannot create or write in {str(anc)!r}", source=str(out),
+                          field="--out")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -65,9 +92,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"must be a positive number, got {args.resolution!r}",
                           source="--resolution")
     out = Path(args.out)
-    if out.is_dir():
-        raise ConfigError("is a directory (give an image file name)", source=str(out),
-                          field="--out")
+    _check_out(out)
     scene = load_scene(args.show, resolution=args.resolution)
     from hqcnbv.plotting import plot_scene, save_figure
 

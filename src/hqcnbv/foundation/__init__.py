@@ -14,11 +14,15 @@ from hqcnbv.foundation.io import (
     write_json_atomic,
     write_text_atomic,
 )
+from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.registry import Registry
 from hqcnbv.foundation.validation import check_choice, check_int, check_positive, check_real
+from hqcnbv.foundation.yamlio import load_yaml_file, load_yaml_text
 
 __all__ = [
+    "DEFAULT_LIMITS",
+    "Limits",
     "OptionsMixin",
     "Registry",
     "TIMING_FIELDS",
@@ -29,6 +33,8 @@ __all__ = [
     "check_real",
     "default_file_mode",
     "jsonable",
+    "load_yaml_file",
+    "load_yaml_text",
     "strip_timing",
     "write_json_atomic",
     "write_text_atomic",

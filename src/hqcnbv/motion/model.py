@@ -11,13 +11,15 @@ not known free (and known-free cells are free in the ground truth).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
-from typing import Any
+from dataclasses import KW_ONLY, InitVar, dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_positive
 from hqcnbv.world.grid import FREE
 from hqcnbv.world.pose import Pose
 
@@ -78,7 +80,7 @@ class Execution:
 
 
 @dataclass(frozen=True)
-class MotionModel:
+class MotionModel(OptionsMixin):
     """The robot's motion rules in an area ``[0, width] x [0, height]``.
 
     Parameters
@@ -88,10 +90,19 @@ class MotionModel:
     resolution : float
         Grid cell size [units/cell].
     clearance : float
-        Robot clearance radius [units].
+        Robot clearance radius [units], at most ``Limits.max_clearance_cells`` cells: every
+        motion check allocates the clearance disk's bounding square.
     min_move : float
         Below this executed distance [units] the fallback stays and only turns; ``None``
         means one cell.
+    limits : Limits, optional
+        Keyword only, not stored: the limits ``clearance`` is checked against (default
+        :data:`~hqcnbv.foundation.limits.DEFAULT_LIMITS`).
+
+    Raises
+    ------
+    ConfigError
+        Naming the field at fault.
     """
 
     width: float
@@ -99,10 +110,21 @@ class MotionModel:
     resolution: float
     clearance: float = 0.25
     min_move: float | None = None
+    _: KW_ONLY
+    limits: InitVar[Limits | None] = None
 
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.clearance) and self.clearance >= 0.0):
-            raise ConfigError(f"must be a non-negative number, got {self.clearance!r}",
+    def __post_init__(self, limits: Limits | None) -> None:
+        for name in ("width", "height", "resolution"):
+            check_positive(getattr(self, name), name)
+        check_positive(self.clearance, "clearance", allow_zero=True)
+        if self.min_move is not None:
+            check_positive(self.min_move, "min_move", allow_zero=True)
+        lim = DEFAULT_LIMITS if limits is None else limits
+        cells = self.clearance / self.resolution
+        if not cells <= lim.max_clearance_cells:
+            raise ConfigError(f"{self.clearance:g} [units] is {cells:.6g} cells at resolution "
+                              f"{self.resolution:g}, above the limit of "
+                              f"{lim.max_clearance_cells:g} cells (Limits.max_clearance_cells)",
                               field="clearance")
 
     @property
@@ -114,9 +136,6 @@ class MotionModel:
     def stay_threshold(self) -> float:
         """Executed distance [units] below which the fallback stays in place."""
         return self.resolution if self.min_move is None else self.min_move
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
 
     def in_area(self, x: float, y: float) -> bool:
         """Whether a robot of radius :attr:`clearance` at ``(x, y)`` lies inside the area."""

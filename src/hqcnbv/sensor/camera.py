@@ -12,13 +12,16 @@ This is the vectorised form of Amanatides and Woo's grid traversal.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import KW_ONLY, InitVar, dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_positive, check_real
 from hqcnbv.world.grid import FREE, OCCUPIED
 from hqcnbv.world.pose import Pose
 
@@ -29,7 +32,7 @@ _PIECES = 4
 
 
 @dataclass(frozen=True)
-class Camera:
+class Camera(OptionsMixin):
     """A camera with a horizontal field of view and a maximum range.
 
     Parameters
@@ -37,26 +40,29 @@ class Camera:
     fov : float
         Field of view [rad], in ``(0, 2*pi]``; the paper uses ``2*pi/3``.
     range : float
-        Maximum ray distance [units]; the paper uses 8.
+        Maximum ray distance [units], at most ``Limits.max_range``; the paper uses 8.
+    limits : Limits, optional
+        Keyword only, not stored: the limits ``range`` is checked against (default
+        :data:`~hqcnbv.foundation.limits.DEFAULT_LIMITS`).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``fov`` or ``range``.
     """
 
     fov: float = 2.0 * math.pi / 3.0
     range: float = 8.0
+    _: KW_ONLY
+    limits: InitVar[Limits | None] = None
 
-    def __post_init__(self) -> None:
-        if not (isinstance(self.fov, int | float) and math.isfinite(self.fov)
-                and 0.0 < self.fov <= 2.0 * math.pi + 1e-12):
-            raise ConfigError(f"must be in (0, 2*pi], got {self.fov!r}", field="fov")
-        if not (isinstance(self.range, int | float) and math.isfinite(self.range)
-                and self.range > 0.0):
-            raise ConfigError(f"must be a positive number, got {self.range!r}", field="range")
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Camera:
-        return cls(**d)
+    def __post_init__(self, limits: Limits | None) -> None:
+        check_real(self.fov, "fov", low=0.0, low_open=True, high=2.0 * math.pi + 1e-12)
+        check_positive(self.range, "range")
+        lim = DEFAULT_LIMITS if limits is None else limits
+        if self.range > lim.max_range:
+            raise ConfigError(f"{self.range:g} [units] is above the limit of "
+                              f"{lim.max_range:g} (Limits.max_range)", field="range")
 
 
 def candidate_cells(

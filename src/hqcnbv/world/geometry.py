@@ -6,6 +6,9 @@ Rasterisation rules (documented in ``docs/paper-mapping.md``):
   lines (the built-in scenes) therefore rasterise exactly;
 - a polygon marks every cell whose centre lies inside it, plus every cell that contains one
   of its vertices or whose box a polygon edge crosses (so thin slanted walls stay closed).
+
+Polygons must be simple (no two edges meet except neighbours at their shared vertex, each
+corner given once) and have a non-zero area; :class:`Polygon` refuses any other.
 """
 
 from __future__ import annotations
@@ -17,7 +20,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Rect", "Polygon", "Obstacle", "rasterise", "obstacle_from_dict"]
+from hqcnbv.errors import SceneError
+
+__all__ = ["Rect", "Polygon", "Obstacle", "rasterise", "obstacle_from_dict", "polygon_defect"]
+
+_PAIR_BATCH = 250_000  # edge pairs tested per vectorised batch (bounds the work arrays)
 
 
 @dataclass(frozen=True)
@@ -43,9 +50,20 @@ class Rect:
 
 @dataclass(frozen=True)
 class Polygon:
-    """A simple polygon given by its vertices ``((x0, y0), (x1, y1), ...)`` [units]."""
+    """A simple polygon given by its vertices ``((x0, y0), (x1, y1), ...)`` [units].
+
+    Raises
+    ------
+    SceneError
+        If it is not simple or has zero area (see :func:`polygon_defect`).
+    """
 
     points: tuple[tuple[float, float], ...]
+
+    def __post_init__(self) -> None:
+        why = polygon_defect(self.points)
+        if why is not None:
+            raise SceneError(why, field="polygon")
 
     def bounds(self) -> tuple[float, float, float, float]:
         """``(xmin, ymin, xmax, ymax)`` of the vertices [units]."""
@@ -125,8 +143,6 @@ def rasterise(
 
 def obstacle_from_dict(d: Any, *, source: str | None = None, field: str = "obstacle") -> Obstacle:
     """Parse ``{"rect": [xmin, ymin, xmax, ymax]}`` or ``{"polygon": [[x, y], ...]}``."""
-    from hqcnbv.errors import SceneError
-
     if not isinstance(d, dict) or len(d) != 1:
         raise SceneError("expected one key, 'rect' or 'polygon'", source=source, field=field)
     (kind, value), = d.items()
@@ -145,14 +161,15 @@ def obstacle_from_dict(d: Any, *, source: str | None = None, field: str = "obsta
             tuple(_numbers(p, 2, source=source, field=f"{field}.polygon[{i}]"))
             for i, p in enumerate(value)
         )
-        return Polygon(pts)  # type: ignore[arg-type]
+        try:
+            return Polygon(pts)  # type: ignore[arg-type]
+        except SceneError as exc:
+            raise SceneError(exc.message, source=source, field=f"{field}.polygon") from None
     raise SceneError(f"unknown obstacle kind {kind!r} (use 'rect' or 'polygon')",
                      source=source, field=field)
 
 
 def _numbers(value: Any, n: int, *, source: str | None, field: str) -> list[float]:
-    from hqcnbv.errors import SceneError
-
     if not isinstance(value, list | tuple) or len(value) != n:
         raise SceneError(f"expected a list of {n} numbers", source=source, field=field)
     out = []
@@ -161,3 +178,117 @@ def _numbers(value: Any, n: int, *, source: str | None, field: str) -> list[floa
             raise SceneError(f"expected finite numbers, got {v!r}", source=source, field=field)
         out.append(float(v))
     return out
+
+
+def _fmt(p: NDArray[np.float64]) -> str:
+    return f"({p[0]:g}, {p[1]:g})"
+
+
+def _orient(a: NDArray[np.float64], b: NDArray[np.float64],
+            c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Sign of the turn ``a -> b -> c`` per row: +1 left, -1 right, 0 collinear."""
+    cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    return np.sign(cross)
+
+
+def _on_box(a: NDArray[np.float64], b: NDArray[np.float64],
+            c: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether ``c`` lies in the bounding box of segment ``a``-``b`` (per row)."""
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    return np.asarray(np.all((lo <= c) & (c <= hi), axis=1))
+
+
+def _segments_meet(a: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64],
+                   d: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether closed segments ``a``-``b`` and ``c``-``d`` share a point (per row)."""
+    o1, o2 = _orient(a, b, c), _orient(a, b, d)
+    o3, o4 = _orient(c, d, a), _orient(c, d, b)
+    meet = (o1 * o2 < 0) & (o3 * o4 < 0)
+    meet |= (o1 == 0) & _on_box(a, b, c)
+    meet |= (o2 == 0) & _on_box(a, b, d)
+    meet |= (o3 == 0) & _on_box(c, d, a)
+    meet |= (o4 == 0) & _on_box(c, d, b)
+    return np.asarray(meet)
+
+
+def _first_contact(p: NDArray[np.float64]) -> tuple[int, int] | None:
+    """The first pair of edges ``(i, j)``, ``i < j``, that meet where they should not.
+
+    Edge ``i`` runs from point ``i`` to point ``i + 1`` (cyclically). Non-neighbouring edges
+    must not share any point; neighbours must not overlap beyond their shared vertex (a
+    spike: the second edge runs back along the first). Only pairs whose bounding boxes
+    overlap in ``x`` are tested, in batches, so the work is proportional to those pairs.
+    """
+    n = p.shape[0]
+    q = np.roll(p, -1, axis=0)
+    lo, hi = np.minimum(p, q), np.maximum(p, q)
+    order = np.argsort(lo[:, 0], kind="stable")
+    stop = np.searchsorted(lo[order, 0], hi[order, 0], side="right")
+    counts = np.maximum(stop - np.arange(n) - 1, 0)
+    ends = np.cumsum(counts)
+    hits: list[tuple[int, int]] = []
+    k0 = 0
+    while k0 < n and not hits:
+        base = int(ends[k0 - 1]) if k0 else 0
+        k1 = min(n, max(k0 + 1, int(np.searchsorted(ends, base + _PAIR_BATCH, side="right"))))
+        c = counts[k0:k1]
+        first = np.repeat(np.arange(k0, k1), c)
+        second = first + 1 + np.arange(int(c.sum())) - np.repeat(np.cumsum(c) - c, c)
+        i, j = order[first], order[second]
+        i, j = np.minimum(i, j), np.maximum(i, j)
+        keep = (lo[i, 1] <= hi[j, 1]) & (lo[j, 1] <= hi[i, 1])
+        i, j = i[keep], j[keep]
+        wrap = (i == 0) & (j == n - 1)
+        neighbours = (j == i + 1) | wrap
+        bad = ~neighbours & _segments_meet(p[i], q[i], p[j], q[j])
+        # neighbours: edge ``a`` then edge ``b`` through their shared vertex
+        a, b = np.where(wrap, j, i), np.where(wrap, i, j)
+        da, db = q[a] - p[a], q[b] - p[b]
+        spike = ((da[:, 0] * db[:, 1] - da[:, 1] * db[:, 0]) == 0) & (
+            (da * db).sum(axis=1) < 0)
+        bad |= neighbours & spike
+        hits = sorted(zip(i[bad].tolist(), j[bad].tolist(), strict=True))
+        k0 = k1
+    return hits[0] if hits else None
+
+
+def polygon_defect(points: Any) -> str | None:
+    """Why ``points`` is not a simple polygon with non-zero area, or ``None`` if it is.
+
+    Parameters
+    ----------
+    points : sequence of (x, y)
+        The vertices [units], each corner once (the polygon closes itself).
+
+    Examples
+    --------
+    >>> polygon_defect([(0, 0), (2, 0), (2, 2), (0, 2)]) is None
+    True
+    >>> polygon_defect([(0, 0), (2, 2), (2, 0), (0, 2)])
+    'not simple: edge 0 (0, 0)-(2, 2) meets edge 2 (2, 0)-(0, 2)'
+    """
+    p = np.asarray(points, dtype=np.float64)
+    n = p.shape[0]
+    if n < 3:
+        return "a polygon needs at least 3 points"
+    q = np.roll(p, -1, axis=0)
+    same = np.flatnonzero(np.all(p == q, axis=1))
+    if same.size:
+        i = int(same[0])
+        which = ("the last point repeats the first" if i == n - 1
+                 else f"point {i + 1} repeats point {i}")
+        return f"{which} {_fmt(q[i])} (give each corner once; the polygon closes itself)"
+    extent = float(np.max(p.max(axis=0) - p.min(axis=0)))
+    d = p - p[0]
+    far = d[int(np.argmax((d * d).sum(axis=1)))]
+    if float(np.max(np.abs(d[:, 0] * far[1] - d[:, 1] * far[0]))) <= 1e-12 * extent * extent:
+        return "has zero area (every point on one line)"
+    pair = _first_contact(p)
+    if pair is not None:
+        i, j = pair
+        return (f"not simple: edge {i} {_fmt(p[i])}-{_fmt(q[i])} meets edge {j} "
+                f"{_fmt(p[j])}-{_fmt(q[j])}")
+    area = 0.5 * abs(float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1])))
+    if area <= 1e-12 * extent * extent:
+        return f"has zero area ({area:g} square units for an extent of {extent:g} units)"
+    return None

@@ -3,8 +3,9 @@
 Format (ROS ``map_server`` and Nav2 ``map_io``):
 
 - ``image``: the occupancy image, relative to the YAML file (or absolute). PGM ``P5`` (binary,
-  8 or 16 bit) and ``P2`` (ASCII) are parsed here, ``#`` comments included; any other image
-  format is read with Pillow and, like ``map_server``, its colour channels are averaged.
+  8 or 16 bit) and ``P2`` (ASCII) are parsed natively, ``#`` comments included; any other
+  image format is read with Pillow and, like ``map_server``, its colour channels are averaged
+  (:mod:`hqcnbv.world.mapimage`).
 - ``resolution`` [m/pixel], ``origin: [x, y, yaw]`` the pose of the lower-left pixel's
   corner in the map frame [m, m, rad], ``negate`` (0/1), ``occupied_thresh`` and
   ``free_thresh`` (required, as in ``map_server``), ``mode`` (optional, default ``trinary``).
@@ -29,25 +30,31 @@ Conventions of this loader (recorded in the scene description):
   one the start is the free cell centre with the largest clearance (Euclidean distance
   transform of the free space, the area border counting as an obstacle), ties broken by the
   distance to the area centre, then by row, then by column; heading 0.
+
+Limits (:class:`~hqcnbv.foundation.limits.Limits`), each checked before the allocation it
+bounds: the YAML file's size and content (:mod:`hqcnbv.foundation.yamlio`), the image's pixel
+count (from the image header, before decoding) and the resampled grid's cell count.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 
 from hqcnbv.errors import MapError
+from hqcnbv.foundation.limits import Limits
+from hqcnbv.foundation.yamlio import load_yaml_file
 from hqcnbv.world.grid import FREE, OCCUPIED, UNKNOWN
+from hqcnbv.world.mapgrid import largest_clearance_start, resample_occupied, resampled_shape
+from hqcnbv.world.mapimage import read_image, read_pgm
 from hqcnbv.world.pose import Pose, wrap_angle
-from hqcnbv.world.scene import DEFAULT_RESOLUTION, Scene
+from hqcnbv.world.scenemodel import DEFAULT_RESOLUTION, Scene, check_grid_cells
 
 __all__ = [
     "RosMap",
@@ -68,8 +75,7 @@ MAP_KEYS: frozenset[str] = frozenset(
     {"image", "mode", "resolution", "origin", "negate", "occupied_thresh", "free_thresh"})
 _REQUIRED = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
 _MODES = ("trinary", "scale")
-_WS = b" \t\r\n\v\f"
-_EPS = 1e-9
+_EPS = 1e-9  # [m] tolerance of the resolution-versus-extent check
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,131 +129,6 @@ class RosMap:
         return np.asarray(self.states != FREE)
 
 
-# --------------------------------------------------------------------------- PGM
-
-
-def _header_tokens(data: bytes, pos: int, n: int, src: str) -> tuple[list[bytes], int]:
-    """Read ``n`` whitespace-separated header tokens from ``pos``, skipping ``#`` comments."""
-    tokens: list[bytes] = []
-    size = len(data)
-    while len(tokens) < n:
-        while pos < size and data[pos] in _WS:
-            pos += 1
-        if pos >= size:
-            raise MapError("truncated header (expected width, height and maxval)",
-                           source=src, field="header")
-        if data[pos] == ord("#"):
-            while pos < size and data[pos] not in b"\r\n":
-                pos += 1
-            continue
-        start = pos
-        while pos < size and data[pos] not in _WS and data[pos] != ord("#"):
-            pos += 1
-        tokens.append(data[start:pos])
-    return tokens, pos
-
-
-def _header_int(tok: bytes, what: str, src: str, lo: int, hi: int) -> int:
-    if not tok.isdigit():
-        raise MapError(f"{what} must be a decimal integer, got {tok[:20]!r}", source=src,
-                       field="header")
-    v = int(tok)
-    if not lo <= v <= hi:
-        raise MapError(f"{what} must be in [{lo}, {hi}], got {v}", source=src, field="header")
-    return v
-
-
-def read_pgm(path: str | Path) -> tuple[NDArray[np.int64], int]:
-    """Parse a PGM image (``P5`` binary, 8 or 16 bit big-endian, or ``P2`` ASCII).
-
-    Parameters
-    ----------
-    path : str or Path
-        The ``.pgm`` file.
-
-    Returns
-    -------
-    pixels : ndarray of int64, shape (height, width)
-        Pixel values as stored, row 0 at the **top** (image order).
-    maxval : int
-        The image's maximum value (1..65535).
-
-    Raises
-    ------
-    MapError
-        Naming the file and ``header`` or ``pixels``.
-    """
-    src = str(path)
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise MapError(f"cannot read: {exc.strerror or exc}", source=src) from None
-    magic = data[:2]
-    if magic not in (b"P2", b"P5") or (len(data) > 2 and data[2] not in _WS + b"#"):
-        raise MapError(f"not a PGM image (magic {data[:2]!r}, expected b'P2' or b'P5')",
-                       source=src, field="header")
-    tokens, pos = _header_tokens(data, 2, 3, src)
-    width = _header_int(tokens[0], "width", src, 1, 1 << 20)
-    height = _header_int(tokens[1], "height", src, 1, 1 << 20)
-    maxval = _header_int(tokens[2], "maxval", src, 1, 65535)
-    n = width * height
-    if magic == b"P5":
-        if pos >= len(data):
-            raise MapError("no pixel data after the header", source=src, field="pixels")
-        pos += 1  # exactly one whitespace byte separates maxval from the raster
-        bps = 1 if maxval < 256 else 2
-        raster = data[pos:pos + n * bps]
-        if len(raster) < n * bps:
-            raise MapError(f"truncated pixel data: expected {n * bps} bytes for "
-                           f"{width} x {height} pixels, got {len(raster)}", source=src,
-                           field="pixels")
-        dtype = np.uint8 if bps == 1 else np.dtype(">u2")
-        values = np.frombuffer(raster, dtype=dtype).astype(np.int64)
-    else:
-        try:
-            text = data[pos:].decode("ascii")
-        except UnicodeDecodeError:
-            raise MapError("non-ASCII bytes in a P2 (ASCII) image", source=src,
-                           field="pixels") from None
-        words = re.sub(r"#[^\r\n]*", " ", text).split()
-        if len(words) != n:
-            raise MapError(f"expected {n} pixel values for {width} x {height} pixels, "
-                           f"got {len(words)}", source=src, field="pixels")
-        bad = next((w for w in words if not w.isdigit()), None)
-        if bad is not None:
-            raise MapError(f"pixel value {bad[:20]!r} is not a non-negative integer",
-                           source=src, field="pixels")
-        values = np.array([int(w) for w in words], dtype=np.int64)
-    if values.size and int(values.max()) > maxval:
-        raise MapError(f"pixel value {int(values.max())} exceeds maxval {maxval}",
-                       source=src, field="pixels")
-    return values.reshape(height, width), maxval
-
-
-def _read_other_image(path: Path) -> tuple[NDArray[np.int64], int, NDArray[np.bool_] | None]:
-    """Non-PGM images via Pillow: channel average (as ``map_server``), alpha < 255 mask."""
-    from PIL import Image, UnidentifiedImageError
-
-    src = str(path)
-    try:
-        with Image.open(path) as im:
-            im.load()
-            has_alpha = im.mode in ("RGBA", "LA", "PA") or (
-                im.mode == "P" and "transparency" in im.info)
-            if im.mode in ("I;16", "I;16B", "I;16L", "I"):
-                arr = np.asarray(im, dtype=np.int64)
-                return arr, (65535 if im.mode.startswith("I;16") else int(arr.max() or 1)), None
-            rgba = np.asarray(im.convert("RGBA" if has_alpha else "RGB"), dtype=np.int64)
-    except UnidentifiedImageError:
-        raise MapError("not a readable image (expected PGM P2/P5 or a format Pillow reads)",
-                       source=src, field="header") from None
-    except OSError as exc:
-        raise MapError(f"cannot read: {exc.strerror or exc}", source=src) from None
-    avg = np.round(rgba[..., :3].mean(axis=2)).astype(np.int64)
-    alpha = (rgba[..., 3] < 255) if has_alpha else None
-    return avg, 255, alpha
-
-
 # --------------------------------------------------------------------------- YAML
 
 
@@ -299,8 +180,16 @@ def classify(pixels: NDArray[Any], maxval: int, *, negate: bool, occupied_thresh
     return out
 
 
-def read_ros_map(yaml_path: str | Path) -> RosMap:
+def read_ros_map(yaml_path: str | Path, *, limits: Limits | None = None) -> RosMap:
     """Read and validate a ROS map (YAML + image).
+
+    Parameters
+    ----------
+    yaml_path : str or Path
+        The map's YAML file.
+    limits : Limits, optional
+        File size, YAML and image pixel limits; default
+        :data:`~hqcnbv.foundation.limits.DEFAULT_LIMITS`.
 
     Raises
     ------
@@ -309,19 +198,7 @@ def read_ros_map(yaml_path: str | Path) -> RosMap:
     """
     ypath = Path(yaml_path)
     src = str(ypath)
-    try:
-        text = ypath.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise MapError(f"cannot read: {exc.strerror or exc}", source=src) from None
-    except UnicodeDecodeError:
-        raise MapError("not a UTF-8 text file", source=src) from None
-    try:
-        d = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else None
-        raise MapError(f"malformed YAML ({getattr(exc, 'problem', None) or exc})", source=src,
-                       field=where) from None
+    d = load_yaml_file(ypath, limits=limits, error=MapError)
     if not isinstance(d, dict):
         raise MapError("a map file must be a mapping", source=src)
     d = {str(k): v for k, v in d.items()}
@@ -365,13 +242,7 @@ def read_ros_map(yaml_path: str | Path) -> RosMap:
         ipath = ypath.parent / ipath
     if not ipath.is_file():
         raise MapError(f"image {str(ipath)!r} does not exist", source=src, field="image")
-    with open(ipath, "rb") as fh:
-        head = fh.read(2)
-    transparent = None
-    if head in (b"P2", b"P5"):
-        pixels, maxval = read_pgm(ipath)
-    else:
-        pixels, maxval, transparent = _read_other_image(ipath)
+    pixels, maxval, transparent = read_image(ipath, limits=limits)
     states = classify(pixels, maxval, negate=bool(negate), occupied_thresh=occ,
                       free_thresh=free, mode=str(mode), transparent=transparent)
     pixels = np.ascontiguousarray(pixels[::-1])
@@ -379,89 +250,6 @@ def read_ros_map(yaml_path: str | Path) -> RosMap:
     return RosMap(ypath, ipath, resolution, (float(origin[0]), float(origin[1]),
                                              float(origin[2])), bool(negate), occ, free,
                   str(mode), maxval, pixels, states)
-
-
-# --------------------------------------------------------------------------- grid
-
-
-def resample_occupied(occupied: NDArray[np.bool_], src_resolution: float,
-                      dst_resolution: float) -> NDArray[np.bool_]:
-    """Resample a ground-truth grid conservatively.
-
-    A destination cell is occupied if any source cell overlapping its interior is occupied.
-    The destination covers ``ceil(extent / dst_resolution)`` cells per axis; the part beyond
-    the source's extent counts as occupied.
-
-    Parameters
-    ----------
-    occupied : ndarray of bool, shape (n_rows, n_cols)
-        Source grid, row 0 at the bottom.
-    src_resolution, dst_resolution : float
-        Cell sizes [units/cell].
-
-    Examples
-    --------
-    >>> g = np.zeros((4, 4), dtype=bool); g[0, 3] = True
-    >>> resample_occupied(g, 1.0, 2.0).tolist()
-    [[False, True], [False, False]]
-    """
-    src = np.asarray(occupied, dtype=bool)
-    if math.isclose(src_resolution, dst_resolution, rel_tol=1e-12):
-        return src.copy()
-    ratio = dst_resolution / src_resolution
-
-    def axis(n_src: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-        n_dst = max(1, math.ceil(n_src / ratio - _EPS))
-        k = np.arange(n_dst)
-        lo = np.floor(k * ratio + _EPS).astype(np.intp)
-        hi = np.ceil((k + 1) * ratio - _EPS).astype(np.intp)
-        return lo, np.maximum(hi, lo + 1)
-
-    r_lo, r_hi = axis(src.shape[0])
-    c_lo, c_hi = axis(src.shape[1])
-    # Summed-area table, padded with occupied cells for the part beyond the source.
-    n_r = max(int(r_hi[-1]), src.shape[0])
-    n_c = max(int(c_hi[-1]), src.shape[1])
-    big = np.ones((n_r, n_c), dtype=np.int64)
-    big[:src.shape[0], :src.shape[1]] = src
-    sat = np.zeros((n_r + 1, n_c + 1), dtype=np.int64)
-    sat[1:, 1:] = big.cumsum(axis=0).cumsum(axis=1)
-    rl, rh = r_lo[:, None], r_hi[:, None]
-    cl, ch = c_lo[None, :], c_hi[None, :]
-    total = sat[rh, ch] - sat[rl, ch] - sat[rh, cl] + sat[rl, cl]
-    return np.asarray(total > 0)
-
-
-def largest_clearance_start(occupied: NDArray[np.bool_], resolution: float) -> Pose:
-    """The free cell centre farthest from any obstacle or the area border (heading 0).
-
-    Ties are broken by the distance to the area centre, then by row, then by column.
-
-    Parameters
-    ----------
-    occupied : ndarray of bool
-        Ground truth, row 0 at the bottom.
-    resolution : float
-        Cell size [units/cell].
-
-    Raises
-    ------
-    MapError
-        If there is no free cell.
-    """
-    from scipy.ndimage import distance_transform_edt
-
-    free = np.pad(~np.asarray(occupied, dtype=bool), 1, constant_values=False)
-    dist = np.asarray(distance_transform_edt(free))[1:-1, 1:-1]
-    best = float(dist.max()) if dist.size else 0.0
-    if best <= 0.0:
-        raise MapError("the map has no free cell", field="image")
-    rows, cols = np.nonzero(dist == best)
-    n_rows, n_cols = occupied.shape
-    # Squared distance to the centre in half-cell units (exact integers).
-    centre = (2 * rows + 1 - n_rows) ** 2 + (2 * cols + 1 - n_cols) ** 2
-    i = int(np.lexsort((cols, rows, centre))[0])
-    return Pose(float((cols[i] + 0.5) * resolution), float((rows[i] + 0.5) * resolution), 0.0)
 
 
 def map_to_scene(pose: Pose, origin: tuple[float, float, float]) -> Pose:
@@ -482,7 +270,7 @@ def scene_to_map(pose: Pose, origin: tuple[float, float, float]) -> Pose:
 
 
 def load_ros_map(yaml_path: str | Path, *, resolution: float | None = None,
-                 start: Pose | None = None) -> Scene:
+                 start: Pose | None = None, limits: Limits | None = None) -> Scene:
     """Load a ROS ``map_server`` map as a :class:`Scene` (see the module docstring).
 
     Parameters
@@ -497,6 +285,9 @@ def load_ros_map(yaml_path: str | Path, *, resolution: float | None = None,
     start : Pose, optional
         Start pose in the **map frame** [m, m, rad]; default the free cell with the largest
         clearance.
+    limits : Limits, optional
+        File, image pixel and grid cell limits; default
+        :data:`~hqcnbv.foundation.limits.DEFAULT_LIMITS`.
 
     Returns
     -------
@@ -515,7 +306,7 @@ def load_ros_map(yaml_path: str | Path, *, resolution: float | None = None,
     >>> s.shape  # doctest: +SKIP
     (62, 121)
     """
-    rmap = read_ros_map(yaml_path)
+    rmap = read_ros_map(yaml_path, limits=limits)
     src = str(yaml_path)
     res = max(rmap.resolution, DEFAULT_RESOLUTION)
     if resolution is not None:
@@ -529,6 +320,9 @@ def load_ros_map(yaml_path: str | Path, *, resolution: float | None = None,
     if res > min(ext_w, ext_h) + _EPS:
         raise MapError(f"{res} is larger than the map ({ext_w:g} x {ext_h:g})", source=src,
                        field="resolution")
+    n_r, n_c = resampled_shape(rmap.shape, rmap.resolution, res)
+    check_grid_cells(n_c, n_r, limits=limits, error=MapError, source=src, field="resolution",
+                     what=f"the {ext_w:g} x {ext_h:g} m map at resolution {res:g}")
     grid = resample_occupied(rmap.occupied, rmap.resolution, res)
     n_rows, n_cols = grid.shape
     width, height = round(n_cols * res, 9), round(n_rows * res, 9)

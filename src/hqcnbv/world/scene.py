@@ -1,199 +1,26 @@
-"""Scenes: a bounded 2D area, its obstacles, a grid resolution and a start pose.
+"""Scenes by name or file: the built-in scenes, scene YAML files and ROS maps.
 
 A scene is loaded from a YAML file (see ``docs/scenes.md``) or by the name of a built-in
 scene (``S1``..``S4``, case-insensitive), or from a real ROS map (:mod:`hqcnbv.world.rosmap`).
-The area border is a wall: nothing outside ``[0, W] x [0, H]`` exists.
+Files are read with :func:`hqcnbv.foundation.yamlio.load_yaml_file` (duplicate keys and
+aliases are errors, ``1e9`` is a number). The scene itself, its validation and its limits
+are in :mod:`hqcnbv.world.scenemodel`, whose names this module also exports.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
-import math
-from dataclasses import dataclass, field
-from functools import cached_property
 from importlib import resources
 from pathlib import Path
-from typing import Any
-
-import numpy as np
-import yaml
-from numpy.typing import NDArray
 
 from hqcnbv.errors import SceneError, UnknownNameError
-from hqcnbv.world.geometry import Obstacle, obstacle_from_dict, rasterise
+from hqcnbv.foundation.limits import Limits
+from hqcnbv.foundation.yamlio import load_yaml_file
 from hqcnbv.world.pose import Pose
+from hqcnbv.world.rosmap import load_ros_map
+from hqcnbv.world.scenemodel import DEFAULT_RESOLUTION, Scene, check_grid_cells, scene_from_dict
 
-__all__ = ["Scene", "load_scene", "builtin_scenes", "scene_from_dict", "DEFAULT_RESOLUTION"]
-
-DEFAULT_RESOLUTION = 0.25
-_KEYS = {"name", "description", "size", "resolution", "start", "obstacles"}
-
-
-@dataclass(frozen=True, eq=False)
-class Scene:
-    """A bounded area ``[0, width] x [0, height]`` [units] with obstacles.
-
-    Parameters
-    ----------
-    name : str
-        Scene name, e.g. ``"S1"``.
-    width, height : float
-        Size of the area [units].
-    start : Pose
-        Start pose ``(x, y, theta)`` [units, units, rad].
-    obstacles : tuple of Rect or Polygon
-        Obstacles [units].
-    resolution : float
-        Grid cell size [units/cell].
-    description : str
-        Free text.
-    raster : ndarray of bool, optional
-        Ground-truth occupancy given directly (real maps); overrides ``obstacles``.
-    source : str, optional
-        The file the scene came from.
-    """
-
-    name: str
-    width: float
-    height: float
-    start: Pose
-    obstacles: tuple[Obstacle, ...] = ()
-    resolution: float = DEFAULT_RESOLUTION
-    description: str = ""
-    raster: NDArray[np.bool_] | None = field(default=None, repr=False)
-    source: str | None = None
-
-    @property
-    def shape(self) -> tuple[int, int]:
-        """``(n_rows, n_cols)`` of the grid."""
-        if self.raster is not None:
-            return (int(self.raster.shape[0]), int(self.raster.shape[1]))
-        return (
-            int(round(self.height / self.resolution)),
-            int(round(self.width / self.resolution)),
-        )
-
-    @cached_property
-    def occupancy(self) -> NDArray[np.bool_]:
-        """Ground-truth occupancy grid, ``True`` = occupied, indexed ``[row, col]`` (read-only)."""
-        if self.raster is not None:
-            grid = np.array(self.raster, dtype=bool)
-        else:
-            grid = rasterise(self.obstacles, self.shape, self.resolution)
-        grid.setflags(write=False)
-        return grid
-
-    @cached_property
-    def geometry_hash(self) -> str:
-        """SHA-256 (first 16 hex digits) of the geometry: size, resolution, start, grid."""
-        h = hashlib.sha256()
-        head = {"size": [self.width, self.height], "resolution": self.resolution,
-                "start": list(self.start)}
-        h.update(json.dumps(head, sort_keys=True).encode())
-        h.update(np.packbits(self.occupancy).tobytes())
-        return h.hexdigest()[:16]
-
-    @property
-    def n_free(self) -> int:
-        """Number of free ground-truth cells."""
-        return int(np.count_nonzero(~self.occupancy))
-
-    def with_start(self, start: Pose) -> Scene:
-        """A copy with another start pose (validated)."""
-        s = Scene(self.name, self.width, self.height, start, self.obstacles, self.resolution,
-                  self.description, self.raster, self.source)
-        _check_start(s, source=self.source)
-        return s
-
-    def to_dict(self) -> dict[str, Any]:
-        """The scene as its YAML mapping (real-map rasters are not included)."""
-        return {
-            "name": self.name,
-            "description": self.description,
-            "size": [self.width, self.height],
-            "resolution": self.resolution,
-            "start": list(self.start),
-            "obstacles": [ob.to_dict() for ob in self.obstacles],
-        }
-
-    @classmethod
-    def from_dict(cls, d: Any, *, source: str | None = None) -> Scene:
-        """Build and validate a scene from its YAML mapping."""
-        return scene_from_dict(d, source=source)
-
-
-def _number(v: Any, *, source: str | None, field: str, positive: bool = False) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-        raise SceneError(f"expected a finite number, got {v!r}", source=source, field=field)
-    if positive and v <= 0:
-        raise SceneError(f"must be positive, got {v!r}", source=source, field=field)
-    return float(v)
-
-
-def _check_start(scene: Scene, *, source: str | None) -> None:
-    x, y, _ = scene.start
-    if not (0.0 <= x <= scene.width and 0.0 <= y <= scene.height):
-        raise SceneError(f"start ({x}, {y}) is outside the area "
-                         f"[0, {scene.width}] x [0, {scene.height}]", source=source, field="start")
-    n_rows, n_cols = scene.shape
-    row = min(n_rows - 1, int(math.floor(y / scene.resolution)))
-    col = min(n_cols - 1, int(math.floor(x / scene.resolution)))
-    inside = bool(scene.occupancy[row, col]) or any(ob.contains(x, y) for ob in scene.obstacles)
-    if inside:
-        raise SceneError(f"start ({x}, {y}) is inside an obstacle", source=source, field="start")
-
-
-def scene_from_dict(d: Any, *, source: str | None = None) -> Scene:
-    """Validate a scene mapping (as read from YAML) and build the :class:`Scene`.
-
-    Raises
-    ------
-    SceneError
-        Naming ``source`` and the field at fault.
-    """
-    if not isinstance(d, dict):
-        raise SceneError("a scene file must be a mapping", source=source)
-    unknown = sorted(set(map(str, d)) - _KEYS)
-    if unknown:
-        raise SceneError(f"unknown key(s) {', '.join(unknown)}", source=source, field=unknown[0])
-    for key in ("size", "start"):
-        if key not in d:
-            raise SceneError("missing", source=source, field=key)
-    name = d.get("name", Path(source).stem if source else "scene")
-    if not isinstance(name, str | int):
-        raise SceneError("expected a string", source=source, field="name")
-    size = d["size"]
-    if not isinstance(size, list) or len(size) != 2:
-        raise SceneError("expected [W, H]", source=source, field="size")
-    width = _number(size[0], source=source, field="size[0]", positive=True)
-    height = _number(size[1], source=source, field="size[1]", positive=True)
-    res = _number(d.get("resolution", DEFAULT_RESOLUTION), source=source, field="resolution",
-                  positive=True)
-    if res > min(width, height):
-        raise SceneError("larger than the area", source=source, field="resolution")
-    start = d["start"]
-    if not isinstance(start, list) or len(start) != 3:
-        raise SceneError("expected [x, y, theta]", source=source, field="start")
-    pose = Pose(*(_number(v, source=source, field=f"start[{i}]") for i, v in enumerate(start)))
-    raw_obs = d.get("obstacles") or []
-    if not isinstance(raw_obs, list):
-        raise SceneError("expected a list", source=source, field="obstacles")
-    obstacles = []
-    for i, ob in enumerate(raw_obs):
-        f = f"obstacles[{i}]"
-        o = obstacle_from_dict(ob, source=source, field=f)
-        xmin, ymin, xmax, ymax = o.bounds()
-        tol = 1e-9
-        if xmin < -tol or ymin < -tol or xmax > width + tol or ymax > height + tol:
-            raise SceneError(f"outside the area [0, {width}] x [0, {height}]", source=source,
-                             field=f)
-        obstacles.append(o)
-    desc = d.get("description", "")
-    scene = Scene(str(name), width, height, pose, tuple(obstacles), res,
-                  str(desc) if desc is not None else "", None, source)
-    _check_start(scene, source=source)
-    return scene
+__all__ = ["Scene", "load_scene", "builtin_scenes", "scene_from_dict", "check_grid_cells",
+           "DEFAULT_RESOLUTION"]
 
 
 def builtin_scenes() -> list[str]:
@@ -202,24 +29,8 @@ def builtin_scenes() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
 
 
-def _read_yaml(path: Path) -> Any:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise SceneError(f"cannot read: {exc.strerror or exc}", source=str(path)) from None
-    except UnicodeDecodeError:
-        raise SceneError("not a UTF-8 text file", source=str(path)) from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else None
-        raise SceneError(f"malformed YAML ({getattr(exc, 'problem', None) or exc})",
-                         source=str(path), field=where) from None
-
-
 def load_scene(name_or_path: str | Path, *, resolution: float | None = None,
-               start: Pose | None = None) -> Scene:
+               start: Pose | None = None, limits: Limits | None = None) -> Scene:
     """Load a built-in scene by name (``"S1"``, case-insensitive), a scene YAML, or a ROS map.
 
     A YAML file with an ``image`` key is read as a ROS ``map_server`` map.
@@ -232,6 +43,17 @@ def load_scene(name_or_path: str | Path, *, resolution: float | None = None,
         Override the grid resolution [units/cell].
     start : Pose, optional
         Override the start pose.
+    limits : Limits, optional
+        Grid, file and YAML limits; default
+        :data:`~hqcnbv.foundation.limits.DEFAULT_LIMITS`. Raise ``max_cells`` to load a
+        bigger grid knowingly, e.g. ``limits=Limits(max_cells=10**8)``.
+
+    Raises
+    ------
+    SceneError, MapError
+        Naming the file and field at fault, any limit exceeded included.
+    UnknownNameError
+        No built-in scene or file of that name.
 
     Examples
     --------
@@ -242,7 +64,7 @@ def load_scene(name_or_path: str | Path, *, resolution: float | None = None,
     names = {n.lower(): n for n in builtin_scenes()}
     if text.lower() in names and not Path(text).exists():
         path = Path(str(resources.files("hqcnbv.world") / "scenes" / f"{names[text.lower()]}.yaml"))
-        data = _read_yaml(path)
+        data = load_yaml_file(path, limits=limits, error=SceneError)
         src = names[text.lower()]
     else:
         path = Path(text)
@@ -250,17 +72,15 @@ def load_scene(name_or_path: str | Path, *, resolution: float | None = None,
             raise UnknownNameError(
                 f"no built-in scene or file named {text!r} (built-in: {', '.join(names.values())})",
                 source="scene")
-        data = _read_yaml(path)
+        data = load_yaml_file(path, limits=limits, error=SceneError)
         src = str(path)
         if isinstance(data, dict) and "image" in data:
-            from hqcnbv.world.rosmap import load_ros_map
-
-            return load_ros_map(path, resolution=resolution, start=start)
+            return load_ros_map(path, resolution=resolution, start=start, limits=limits)
     if resolution is not None:
         if not isinstance(data, dict):
             raise SceneError("a scene file must be a mapping", source=src)
         data = dict(data, resolution=resolution)
-    scene = scene_from_dict(data, source=src)
+    scene = scene_from_dict(data, source=src, limits=limits)
     if start is not None:
         scene = scene.with_start(start)
     return scene

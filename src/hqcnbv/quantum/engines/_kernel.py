@@ -21,20 +21,70 @@ Representation (shared with the NumPy path; see :class:`statevector._Program`):
 - Energy: ``E = c_0 + sum_g sum_k |(R_g psi)[k]|^2 w_g[k]`` over qubit-wise commuting groups
   ``g``; ``R_g`` is one ``2x2`` matrix per qubit (``rot[g, q]``; ``has_rot[g] = 0`` for the
   all-Z group, which needs no rotation).
+
+Compiled code is cached in a user directory, never in the package (which may be a read-only
+install): ``$NUMBA_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/hqcnbv/numba`` (default
+``~/.cache/hqcnbv/numba``). When that directory cannot be created or written, the kernels are
+compiled in memory on first use in each process instead (same results, no cache).
 """
 
 from __future__ import annotations
 
 import math
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numba import njit
+from numba.core import config as _config
 from numpy.typing import NDArray
 
-__all__ = ["energies", "states"]
+__all__ = ["energies", "states", "CACHE_DIR"]
+
+_NUMBA_CONFIG: Any = _config  # its settings are module attributes made at run time
 
 
-@njit(cache=True, nogil=True)
+def _writable_cache_dir() -> str | None:
+    """The cache directory of the module docstring if it can be created and written."""
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    xdg = os.environ.get("XDG_CACHE_HOME", "")  # a relative one is ignored, as XDG says
+    base = Path(xdg if os.path.isabs(xdg) else os.path.expanduser("~/.cache"))
+    if not (user or base.is_absolute()):  # no home: no cache (never a relative "~/.cache")
+        return None
+    path = Path(user) if user else base / "hqcnbv" / "numba"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=path).close()
+    except OSError:
+        return None
+    return str(path)
+
+
+CACHE_DIR: str | None = _writable_cache_dir()
+"""Where compiled kernels are cached; ``None``: not cached (nothing writable)."""
+
+
+def _jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """``njit(nogil=True, **options)``, cached in :data:`CACHE_DIR` if any. numba picks the
+    directory at decoration, trying ``config.CACHE_DIR`` before the package's ``__pycache__``:
+    set only around the decoration, it stays as it was for anyone else's functions."""
+    def wrap(func: Callable[..., Any]) -> Any:
+        if CACHE_DIR is None:
+            return njit(cache=False, nogil=True, **options)(func)
+        saved = _NUMBA_CONFIG.CACHE_DIR
+        _NUMBA_CONFIG.CACHE_DIR = CACHE_DIR
+        try:
+            return njit(cache=True, nogil=True, **options)(func)
+        finally:
+            _NUMBA_CONFIG.CACHE_DIR = saved
+
+    return wrap
+
+
+@_jit()
 def _segment_matrices(theta: NDArray[np.float64], kinds: NDArray[np.int8],
                       index: NDArray[np.int64], out: NDArray[np.complex128]) -> None:
     """``out[s, q]`` = product of the gates of segment ``s`` on qubit ``q`` (2x2)."""
@@ -64,7 +114,7 @@ def _segment_matrices(theta: NDArray[np.float64], kinds: NDArray[np.int8],
             out[s, q, 1, 1] = m11
 
 
-@njit(cache=True, nogil=True)
+@_jit()
 def _product_state(mats: NDArray[np.complex128], re: NDArray[np.float64],
                    im: NDArray[np.float64]) -> None:
     """``re + i im`` = the product state ``(x_q M_q)|0...0>`` of per-qubit matrices
@@ -85,7 +135,7 @@ def _product_state(mats: NDArray[np.complex128], re: NDArray[np.float64],
         size *= 2
 
 
-@njit(cache=True, nogil=True, inline="always")
+@_jit(inline="always")
 def _halves(re: NDArray[np.float64], im: NDArray[np.float64], blk: int, s: int
             ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
                        NDArray[np.float64]]:
@@ -94,7 +144,7 @@ def _halves(re: NDArray[np.float64], im: NDArray[np.float64], blk: int, s: int
     return re[blk:blk + s], im[blk:blk + s], re[blk + s:blk + 2 * s], im[blk + s:blk + 2 * s]
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@_jit(fastmath=True)
 def _butterfly(re: NDArray[np.float64], im: NDArray[np.float64], s: int,
                u: NDArray[np.complex128]) -> None:
     """Apply the 2x2 matrix ``u`` to the memory bit of stride ``s`` in place.
@@ -116,7 +166,7 @@ def _butterfly(re: NDArray[np.float64], im: NDArray[np.float64], s: int,
             b_i[k] = u10r * ai + u10i * ar + u11r * bi + u11i * br
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@_jit(fastmath=True)
 def _hadamard(re: NDArray[np.float64], im: NDArray[np.float64], s: int) -> None:
     """Apply ``H`` to the memory bit of stride ``s`` in place (a fifth of the flops of a
     general 2x2 matrix)."""
@@ -132,7 +182,7 @@ def _hadamard(re: NDArray[np.float64], im: NDArray[np.float64], s: int) -> None:
             b_i[k] = r * (ai - bi)
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@_jit(fastmath=True)
 def _butterfly_real(re: NDArray[np.float64], im: NDArray[np.float64], s: int,
                     u00: float, u01: float, u10: float, u11: float) -> None:
     """:func:`_butterfly` for a real matrix (``R_y``; half the flops)."""
@@ -147,7 +197,7 @@ def _butterfly_real(re: NDArray[np.float64], im: NDArray[np.float64], s: int,
             b_i[k] = u10 * ai + u11 * bi
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@_jit(fastmath=True)
 def _butterfly_rx(re: NDArray[np.float64], im: NDArray[np.float64], s: int, c: float,
                   sn: float) -> None:
     """:func:`_butterfly` for ``[[c, -i sn], [-i sn, c]]`` (``R_x``; half the flops)."""
@@ -162,7 +212,7 @@ def _butterfly_rx(re: NDArray[np.float64], im: NDArray[np.float64], s: int, c: f
             b_i[k] = c * bi - sn * ar
 
 
-@njit(cache=True, nogil=True)
+@_jit()
 def _transpose(src: NDArray[np.float64], dst: NDArray[np.float64], n_r: int, n_c: int) -> None:
     """``dst[c, j * n_r + i] = src[c, i * n_c + j]``: the state viewed as an ``n_r x n_c``
     matrix, transposed (the switch between the two memory layouts)."""
@@ -175,7 +225,7 @@ def _transpose(src: NDArray[np.float64], dst: NDArray[np.float64], n_r: int, n_c
                 b[j * n_r + i] = row[j]
 
 
-@njit(cache=True, nogil=True)
+@_jit()
 def _gather(src: NDArray[np.float64], idx: NDArray[np.int64],
             dst: NDArray[np.float64]) -> None:
     """``dst[c, k] = src[c, idx[k]]`` for the real (c = 0) and imaginary (c = 1) parts."""
@@ -187,7 +237,7 @@ def _gather(src: NDArray[np.float64], idx: NDArray[np.int64],
         di[k] = si[j]
 
 
-@njit(cache=True, nogil=True)
+@_jit()
 def _apply_phase(x: NDArray[np.float64], mats: NDArray[np.complex128], layout: int,
                  low: int) -> None:
     """Apply the matrices of the qubits whose stride in ``layout`` is at least ``2^low``
@@ -216,7 +266,7 @@ def _apply_phase(x: NDArray[np.float64], mats: NDArray[np.complex128], layout: i
             _butterfly(x[0], x[1], s, u)
 
 
-@njit(cache=True, nogil=True)
+@_jit()
 def _apply_layer(buf: NDArray[np.float64], cur: int, layout: int, mats: NDArray[np.complex128],
                  low: int, to_b: NDArray[np.int64], to_a: NDArray[np.int64]
                  ) -> tuple[int, int]:
@@ -242,7 +292,7 @@ def _apply_layer(buf: NDArray[np.float64], cur: int, layout: int, mats: NDArray[
     return cur, layout
 
 
-@njit(cache=True, nogil=True)
+@_jit()
 def _run(theta: NDArray[np.float64], kinds: NDArray[np.int8], index: NDArray[np.int64],
          steps: NDArray[np.int64], n_steps: int, perms: NDArray[np.int64], low: int,
          to_b: NDArray[np.int64], to_a: NDArray[np.int64], mats: NDArray[np.complex128],
@@ -266,7 +316,7 @@ def _run(theta: NDArray[np.float64], kinds: NDArray[np.int8], index: NDArray[np.
     return cur, layout
 
 
-@njit(cache=True, nogil=True)
+@_jit()
 def energies(thetas: NDArray[np.float64], kinds: NDArray[np.int8], index: NDArray[np.int64],
              steps: NDArray[np.int64], perms: NDArray[np.int64], low: int,
              to_b: NDArray[np.int64], to_a: NDArray[np.int64], constant: float,
@@ -321,7 +371,7 @@ def energies(thetas: NDArray[np.float64], kinds: NDArray[np.int8], index: NDArra
         out[b] = e
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@_jit(fastmath=True)
 def _dot(x: NDArray[np.float64], w: NDArray[np.float64]) -> float:
     """``sum_k |x[k]|^2 w[k]`` of a state held as ``x = (re, im)``."""
     re, im = x[0], x[1]
@@ -331,7 +381,7 @@ def _dot(x: NDArray[np.float64], w: NDArray[np.float64]) -> float:
     return acc
 
 
-@njit(cache=True, nogil=True)
+@_jit()
 def states(thetas: NDArray[np.float64], kinds: NDArray[np.int8], index: NDArray[np.int64],
            steps: NDArray[np.int64], perms: NDArray[np.int64], low: int,
            to_b: NDArray[np.int64], to_a: NDArray[np.int64], out: NDArray[np.complex128]) -> None:
