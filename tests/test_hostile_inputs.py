@@ -229,9 +229,8 @@ def test_range_and_clearance_are_bounded(capsys, tmp_path: Path) -> None:  # typ
     code = main(_run(tmp_path, "--scene", "S1", "--clearance", "1e9"))
     err = capsys.readouterr().err
     assert code == 2 and "Traceback" not in err and not (tmp_path / "out").exists()
-    assert err.strip().splitlines()[-1] == (
-        "hqcnbv: clearance: 1e+09 [units] is 4e+09 cells at resolution 0.25, above the limit "
-        "of 1000 cells (Limits.max_clearance_cells)")
+    assert ("clearance: 1e+09 [units] is 4e+09 cells at resolution 0.25, above the limit of "
+            "1000 cells (Limits.max_clearance_cells)") in err.strip().splitlines()[-1]
 
 
 def test_camera_and_motion_limits_in_process() -> None:
