@@ -11,8 +11,11 @@ import pytest
 import scipy.sparse as sp
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.io import strip_timing
 from hqcnbv.planners.oracle import (
+    LevelBound,
     OracleBound,
+    OracleOptions,
     candidate_views,
     counting_bound,
     dominated_rows,
@@ -189,3 +192,76 @@ def test_cli_bound_prints_the_table(tmp_path, capsys):
     bad = ap.parse_args(["bound", "--scene", str(yaml_path), "--levels", "x"])
     with pytest.raises(ConfigError):
         bad.func(bad)
+
+
+def test_exact_false_keeps_greedy_and_the_relaxation_bounds(tiny):
+    lb = oracle_bound(tiny, levels=(0.8,), exact=False, **KW).levels[0]
+    assert lb.status == "skipped" and lb.source == "greedy" and lb.nodes == 0
+    assert lb.best_views == lb.greedy_views == 5
+    assert "milp" not in lb.lower_bounds and lb.lower_bound <= 4
+
+
+def test_milp_is_a_deprecated_name_of_exact(tiny):
+    new = oracle_bound(tiny, levels=(0.8,), exact=False, **KW)
+    with pytest.warns(DeprecationWarning, match="'milp' is now 'exact'"):
+        old = oracle_bound(tiny, levels=(0.8,), milp=False, **KW)
+    assert strip_timing(old.to_dict()) == strip_timing(new.to_dict())
+    assert old.settings["exact"] is False and "milp" not in old.settings
+    with pytest.warns(DeprecationWarning):
+        assert OracleOptions.from_dict({"milp": False}).exact is False
+    with pytest.raises(ConfigError, match="give 'exact' only"):
+        oracle_bound(tiny, milp=False, exact=False)
+
+
+def test_options_object_equals_keywords_and_round_trips(tiny):
+    opts = OracleOptions(levels=(0.8,), **KW)
+    by_object = oracle_bound(tiny, options=opts)
+    assert strip_timing(by_object.to_dict()) == strip_timing(
+        oracle_bound(tiny, levels=(0.8,), **KW).to_dict())
+    # a keyword overrides the options object
+    assert oracle_bound(tiny, options=opts, exact=False).levels[0].status == "skipped"
+    d = json.loads(json.dumps(opts.to_dict()))
+    assert OracleOptions.from_dict(d) == opts
+    # the record's settings are the options without the levels
+    assert OracleOptions.from_dict({**by_object.settings, "levels": [0.8]}) == opts
+    # ``camera=None`` means the loop's camera, as it always did
+    default_cam = oracle_bound(tiny, levels=(0.8,), spacing=1.0, headings=4, camera=None,
+                               exact=False, lagrange_iterations=0)
+    assert default_cam.settings["camera"] == Camera().to_dict()
+
+
+@pytest.mark.parametrize("bad", [{"levels": ()}, {"levels": (0.0,)}, {"spacing": 0.0},
+                                 {"headings": 1.5}, {"time_limit": -1.0}, {"node_limit": 0},
+                                 {"lagrange_iterations": -1}, {"clearance": -0.1},
+                                 {"camera": {"fov": 9.0}}])
+def test_options_reject_bad_values(bad):
+    with pytest.raises(ConfigError):
+        OracleOptions.from_dict(bad)
+
+
+def test_no_time_limit_is_none_or_infinite():
+    assert OracleOptions(time_limit=math.inf).time_limit == math.inf
+    assert OracleOptions(time_limit=None).time_limit is None
+
+
+def test_records_are_built_by_keyword():
+    with pytest.raises(TypeError):
+        LevelBound(0.5, 10, 1, 1, True, 1, (), 10, "trivial", "start")
+
+
+def test_sweep_runner_runs_the_bound(tmp_path):
+    from hqcnbv.experiments.runner import execute_task
+
+    yaml_path = tmp_path / "tiny.yaml"
+    yaml_path.write_text("name: tiny\nsize: [4.0, 4.0]\nresolution: 0.25\n"
+                         "start: [0.75, 0.75, 0.0]\nobstacles:\n  - rect: [1.5, 1.5, 2.5, 2.5]\n")
+    config = {"kind": "bound", "scene": str(yaml_path), "levels": [0.8],
+              "seed": {"entropy": 0, "spawn_key": [0]},
+              "options": {"spacing": 1.0, "headings": 4, "camera": CAM.to_dict(),
+                          "exact": False}}
+    record = execute_task("t", config)
+    assert record["status"] == "ok", record["error"]
+    assert record["bound"]["levels"][0]["best_views"] == 5
+    assert record["bound"]["levels"][0]["status"] == "skipped"
+    config["options"] = {**config["options"], "spacing": -1.0}
+    assert execute_task("t", config)["status"] == "failed"

@@ -1,5 +1,7 @@
 """Lower bounds on the fewest rows of a weighted partial set cover, without solving it.
 
+The problem ``mat``, ``weights``, ``need`` is as in :mod:`~hqcnbv.planners.oracle.solvers`.
+
 Both hold for every instance, so they bound the optimum even when the MILP stops at its limit
 before its own dual bound is useful.
 """
@@ -20,12 +22,8 @@ def counting_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int) ->
 
     Parameters
     ----------
-    mat : csr_matrix of bool, shape (n_rows, n_elements)
-        The sets, one per row.
-    weights : ndarray of int, shape (n_elements,)
-        Weight of each element.
-    need : int
-        Weight to cover.
+    mat, weights, need
+        The problem (see the module docstring).
 
     Returns
     -------
@@ -50,12 +48,8 @@ def lagrangian_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, 
 
     Parameters
     ----------
-    mat : csr_matrix of bool, shape (n_rows, n_elements)
-        The sets, one per row.
-    weights : ndarray of int, shape (n_elements,)
-        Weight of each element.
-    need : int
-        Weight to cover.
+    mat, weights, need
+        The problem (see the module docstring).
     iterations : int
         Polyak subgradient steps at most.
 

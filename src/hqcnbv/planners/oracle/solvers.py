@@ -1,5 +1,10 @@
 """Solvers of the weighted partial set cover: the fewest rows whose union weighs ``need``.
 
+Every function here and in :mod:`~hqcnbv.planners.oracle.bounds` takes the problem as ``mat``
+(``csr_matrix`` of bool, shape ``(n_rows, n_elements)``: the sets, one per row), ``weights``
+(ints, shape ``(n_elements,)``: each element's weight [cells]) and ``need`` (the weight to
+cover [cells]).
+
 The exact problem is a MILP solved with :func:`scipy.optimize.milp` (HiGHS)::
 
     min sum_j x_j   s.t.   y_e <= sum_{j covers e} x_j,   sum_e w_e y_e >= need,
@@ -30,12 +35,8 @@ def greedy_cover(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int) -> l
 
     Parameters
     ----------
-    mat : csr_matrix of bool, shape (n_rows, n_elements)
-        The sets, one per row.
-    weights : ndarray of int, shape (n_elements,)
-        Weight of each element.
-    need : int
-        Weight to cover.
+    mat, weights, need
+        The problem (see the module docstring).
 
     Returns
     -------
@@ -99,12 +100,8 @@ def solve_cover_milp(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, 
 
     Parameters
     ----------
-    mat : csr_matrix of bool, shape (n_rows, n_elements)
-        The sets, one per row.
-    weights : ndarray of int, shape (n_elements,)
-        Weight of each element.
-    need : int
-        Weight to cover.
+    mat, weights, need
+        The problem (see the module docstring).
     time_limit : float, optional
         HiGHS's own wall-clock limit [s] (``None``: none).
     node_limit : int, optional
