@@ -10,14 +10,13 @@ import pytest
 from hqcnbv.errors import ConfigError
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.base import PlanningContext
+from hqcnbv.planners.geometry import traversable_mask
 from hqcnbv.planners.hqc.features import (
     FeatureOptions,
     Features,
     compute_features,
     geodesic_to_frontier,
-    has_frontier,
     sector_masks,
-    standable,
 )
 from hqcnbv.planners.hqc.moves import reachable_point
 from hqcnbv.planners.hqc.tables import DecodeTables
@@ -215,13 +214,17 @@ def test_random_maps_match_brute_force(seed: int) -> None:
 
 
 def test_frontier_detection() -> None:
+    # the baselines' rule (planners.geometry): a known-free cell with an unknown 4-neighbour
     m = np.full((5, 5), OCCUPIED, dtype=np.int8)
     m[2, 2] = FREE
-    assert not has_frontier(m)
+    c = ctx(5)
+    assert not compute_features(m, Pose(2.5, 2.5, 0.0), c, options=ALL).frontier
     m[0, 0] = UNKNOWN  # not adjacent to the free cell
-    assert not has_frontier(m)
-    m[1, 1] = UNKNOWN  # diagonal neighbour
-    assert has_frontier(m)
+    assert not compute_features(m, Pose(2.5, 2.5, 0.0), c, options=ALL).frontier
+    m[1, 1] = UNKNOWN  # diagonal neighbour only
+    assert not compute_features(m, Pose(2.5, 2.5, 0.0), c, options=ALL).frontier
+    m[1, 2] = UNKNOWN  # 4-neighbour
+    assert compute_features(m, Pose(2.5, 2.5, 0.0), c, options=ALL).frontier
 
 
 def test_options_validated_and_roundtrip() -> None:
@@ -309,7 +312,8 @@ def test_geodesic_fallback_when_nothing_is_visible() -> None:
 def test_standable_erodes_by_clearance() -> None:
     m = np.full((7, 7), FREE, dtype=np.int8)
     m[3, 3] = UNKNOWN
-    st = standable(m, 0.25, 0.25)  # radius of one cell: the 4-neighbours must be free
+    # clearance of one cell: the 4-neighbours must be free
+    st = traversable_mask(m, MotionModel(7 * 0.25, 7 * 0.25, 0.25, clearance=0.25))
     assert not st[3, 3] and not st[2, 3] and not st[3, 4]
     assert st[2, 2]  # diagonal neighbour (distance 0.354 > 0.25) is still standable
     assert not st[0, 3]  # border cells: outside the grid is not free
@@ -319,7 +323,7 @@ def test_standable_erodes_by_clearance() -> None:
     assert g[0, 0] == np.inf  # not standable (border)
     m2 = np.full((3, 12), FREE, dtype=np.int8)
     m2[1, 11] = UNKNOWN
-    g2 = geodesic_to_frontier(m2, standable(m2, 0.25, 0.25), reach=2)
+    g2 = geodesic_to_frontier(m2, traversable_mask(m2, MotionModel(3.0, 0.75, 0.25)), reach=2)
     # standable: row 1, cols 1..9 (col 10 touches the unknown cell); target: col 9
     assert list(g2[1, 1:10]) == [8.0, 7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0]
     assert g2[1, 10] == np.inf

@@ -15,8 +15,8 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.loop import World
 from hqcnbv.motion import MotionModel
 from hqcnbv.planners import Observation, PlanningContext, make_planner
+from hqcnbv.planners.gain import wedge_sums
 from hqcnbv.planners.hqc.moves import reachable_point
-from hqcnbv.planners.hqc.views import fov_gains
 from hqcnbv.sensor import Camera, visible_cells
 from hqcnbv.sensor.camera import _visible_exact, _visible_screened
 from hqcnbv.world import FREE, OCCUPIED, UNKNOWN, Pose, load_scene
@@ -27,7 +27,7 @@ FULL = Camera(fov=2.0 * math.pi, range=8.0)
 # -- references -----------------------------------------------------------------------------
 def fov_gains_reference(dx: np.ndarray, dy: np.ndarray, headings: tuple[float, ...],
                         camera: Camera, weight: np.ndarray) -> np.ndarray:
-    """The (headings x cells) membership-matrix implementation that ``fov_gains`` replaced."""
+    """The (headings x cells) membership-matrix implementation of the camera's wedge rule."""
     if dx.size == 0:
         return np.zeros(len(headings), dtype=np.float64)
     bearing = np.arctan2(dy, dx)
@@ -202,8 +202,8 @@ def test_visible_among_equals_the_filtered_full_result() -> None:
     assert info.value.field == "among"
 
 
-# -- 3. fov_gains -------------------------------------------------------------------------------
-def test_fov_gains_equal_the_matrix_reference() -> None:
+# -- 3. wedge_sums ------------------------------------------------------------------------------
+def test_wedge_sums_equal_the_matrix_reference() -> None:
     rng = np.random.default_rng(5)
     headings = tuple(((2 * math.pi * k / 16) + math.pi) % (2 * math.pi) - math.pi
                      for k in range(16))
@@ -219,16 +219,16 @@ def test_fov_gains_equal_the_matrix_reference() -> None:
         dx, dy = dist * np.cos(bearing), dist * np.sin(bearing)
         dx[-3:], dy[-3:] = 0.0, 0.0  # cells at the pose count for every heading
         weight = rng.uniform(0.0, 1.0, n)
-        got = fov_gains(dx, dy, headings, cam, weight)
+        got = wedge_sums(dx, dy, headings, cam.fov, weight)
         want = fov_gains_reference(dx, dy, headings, cam, weight)
         np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-9)
         ones = np.ones(n)  # integer weights: exact
-        assert np.array_equal(fov_gains(dx, dy, headings, cam, ones),
+        assert np.array_equal(wedge_sums(dx, dy, headings, cam.fov, ones),
                               fov_gains_reference(dx, dy, headings, cam, ones))
     odd = (4.0, -3.5, math.pi)  # headings outside [-pi, pi) are wrapped
-    np.testing.assert_allclose(fov_gains(dx, dy, odd, Camera(), weight),
+    np.testing.assert_allclose(wedge_sums(dx, dy, odd, Camera().fov, weight),
                                fov_gains_reference(dx, dy, odd, Camera(), weight), atol=1e-9)
-    assert fov_gains(dx[:0], dy[:0], headings, Camera(), weight[:0]).tolist() == [0.0] * 16
+    assert wedge_sums(dx[:0], dy[:0], headings, Camera().fov, weight[:0]).tolist() == [0.0] * 16
 
 
 # -- 4. screened 360-degree visibility (sensor.camera._visible_screened) --------------------

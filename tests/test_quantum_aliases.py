@@ -8,7 +8,9 @@ import importlib
 import pytest
 
 import hqcnbv.planners.hqc as hqc
+from hqcnbv.planners import geometry
 from hqcnbv.planners.hqc import decoding, features, hamiltonian, moves, tables
+from hqcnbv.planners.hqc.features import maps
 from hqcnbv.quantum import exact
 
 MOVED = [
@@ -26,8 +28,8 @@ MOVED = [
     ("hqcnbv.quantum", "Decoded", decoding),
     ("hqcnbv.quantum.features", "compute_features", features),
     ("hqcnbv.quantum.features", "sector_masks", features),
-    ("hqcnbv.quantum.features", "has_frontier", features),
-    ("hqcnbv.quantum.features", "standable", features),
+    ("hqcnbv.quantum.features", "has_frontier", geometry),
+    ("hqcnbv.quantum.features", "standable", maps),
     ("hqcnbv.quantum.features", "geodesic_to_frontier", features),
     ("hqcnbv.quantum.features", "reachable_point", moves),
     ("hqcnbv.quantum.hamiltonian", "build_hamiltonian", hamiltonian),
@@ -64,6 +66,20 @@ def test_from_import_of_a_moved_name_warns() -> None:
 def test_unknown_names_still_raise_attribute_error(old: str) -> None:
     with pytest.raises(AttributeError, match="no_such_name"):
         _ = importlib.import_module(old).no_such_name
+
+
+def test_deprecated_standable_is_the_loop_standing_rule() -> None:
+    import numpy as np
+
+    from hqcnbv.motion import MotionModel
+    from hqcnbv.world.grid import FREE, UNKNOWN
+
+    m = np.full((8, 8), FREE, dtype=np.int8)
+    m[4, 5] = UNKNOWN
+    with pytest.warns(DeprecationWarning, match="traversable_mask"):
+        st = maps.standable(m, 0.25, 0.25)
+    want = geometry.traversable_mask(m, MotionModel(2.0, 2.0, 0.25, clearance=0.25))
+    assert np.array_equal(st, want) and not st[4, 4] and st[2, 2]
 
 
 def test_registry_entry_resolves_to_the_package() -> None:

@@ -106,7 +106,8 @@ def candidate_moves(m: NDArray[np.int8], pose: Pose, context: PlanningContext, *
             hit = cache.get(key)
             if hit is None:
                 seen = here if here is not None and px == x0 and py == y0 else None
-                hit = cache[key] = best_view(blocking, unknown, Pose(px, py, pose.theta),
-                                             context.camera, res, headings, weights, seen=seen)
+                hit = cache[key] = best_view(m, Pose(px, py, pose.theta), context.camera, res,
+                                             headings, weights, blocking=blocking,
+                                             unknown=unknown, seen=seen)
             out.append((float(px), float(py), hit[0], hit[1]))
     return tuple(out)

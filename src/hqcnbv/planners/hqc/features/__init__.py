@@ -33,8 +33,9 @@ decode step) along sector ``k``'s centre direction under the loop's own motion r
 each visible unknown cell weighted by ``exp(-max(depth - res, 0) / unknown_decay)``
 (``depth``: its distance to the nearest known-free cell), over the cell count of a full camera
 wedge. If no probe position sees anything unknown, ``e_k`` is the decrease of the geodesic
-distance to the nearest frontier per probe step instead (:func:`geodesic_to_frontier`). The
-cardinal and the diagonal four are then divided by their maximum (``relative``).
+distance to the nearest frontier per probe step instead, through the cells where the loop lets
+the robot stand (:func:`frontier_distance`, on the rules of :mod:`hqcnbv.planners.geometry`).
+The cardinal and the diagonal four are then divided by their maximum (``relative``).
 
 ``e_k`` (``e_mode="candidates"``, the map-ranked decoding's): the same gain at the best of the
 decodable moves (:func:`~hqcnbv.planners.hqc.moves.candidate_moves`) of cardinal direction
@@ -69,12 +70,16 @@ the probe position of the best cardinal sector (``e_mode="reachable"``) or at th
 (:func:`hqcnbv.planners.hqc.tables.heading_bits`); with this sign, the Z terms
 ``alpha_i Z_i`` with ``alpha_i`` proportional to ``b_i`` are minimised exactly by the
 target heading's bits (bit 1 <-> ``Z = -1``).
+
+``frontier`` (the planner is done without one): whether the map has a frontier cell, a
+known-free cell with an unknown 4-neighbour (:func:`hqcnbv.planners.geometry.has_frontier`,
+the rule every planner uses).
 """
 
 from __future__ import annotations
 
 from hqcnbv.planners.hqc.features.compute import compute_features
-from hqcnbv.planners.hqc.features.maps import geodesic_to_frontier, has_frontier, standable
+from hqcnbv.planners.hqc.features.maps import frontier_distance, geodesic_to_frontier
 from hqcnbv.planners.hqc.features.modes import E_MODES, Scan, SectorScores
 from hqcnbv.planners.hqc.features.records import FeatureOptions, Features
 from hqcnbv.planners.hqc.features.sectors import CARDINALS, DIAGONALS, SECTOR_ANGLES, sector_masks
@@ -87,9 +92,8 @@ __all__ = [
     "Scan",
     "SectorScores",
     "sector_masks",
-    "has_frontier",
-    "standable",
     "geodesic_to_frontier",
+    "frontier_distance",
     "CARDINALS",
     "DIAGONALS",
     "SECTOR_ANGLES",

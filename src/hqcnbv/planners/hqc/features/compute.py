@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.planners.base import PlanningContext
-from hqcnbv.planners.hqc.features.maps import has_frontier
+from hqcnbv.planners.geometry import has_frontier
 from hqcnbv.planners.hqc.features.modes import E_MODES, Scan, SectorScores
 from hqcnbv.planners.hqc.features.records import FeatureOptions, Features
 from hqcnbv.planners.hqc.features.sectors import CARDINALS, DIAGONALS
@@ -162,9 +162,7 @@ def _target_angle(s: Scan, scores: SectorScores, e: dict[str, float],
         return scores.best_heading[top]
     if scores.source == "geodesic":
         return mean_bearing
-    ctx = s.context
-    return best_gain_heading(s.m == OCCUPIED, s.m == UNKNOWN, s.pose, ctx.camera,
-                             ctx.resolution, s.headings)
+    return best_gain_heading(s.m, s.pose, s.context.camera, s.context.resolution, s.headings)
 
 
 def nearest_obstacle(blocking: NDArray[np.bool_], pose: Pose, width: float, height: float,

@@ -17,7 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.planners.base import PlanningContext
-from hqcnbv.planners.hqc.features.maps import cell_of, geodesic_to_frontier, standable
+from hqcnbv.planners.geometry import cell_index
+from hqcnbv.planners.hqc.features.maps import frontier_distance
 from hqcnbv.planners.hqc.features.sectors import (
     CARDINALS,
     DIAGONALS,
@@ -149,8 +150,9 @@ def reachable_scores(s: Scan) -> SectorScores:
                                              pose.y + s.probe * math.sin(a)), ctx.motion,
                                  margin=o.margin)
         anticipated[k] = (px, py)
-        gains[k], best_heading[k] = best_view(blocking, unknown, Pose(px, py, pose.theta),
-                                              ctx.camera, ctx.resolution, s.headings, weights)
+        gains[k], best_heading[k] = best_view(s.m, Pose(px, py, pose.theta), ctx.camera,
+                                              ctx.resolution, s.headings, weights,
+                                              blocking=blocking, unknown=unknown)
     return _view_gain_scores(s, gains, anticipated, best_heading)
 
 
@@ -208,13 +210,12 @@ def _geodesic_progress(s: Scan, anticipated: dict[str, tuple[float, float]]
                        ) -> dict[str, float]:
     """Nothing visible from any position: the decrease of the geodesic distance to the nearest
     frontier per probe step, in ``[0, 1]``, per sector."""
-    m, res, motion = s.m, s.context.resolution, s.context.motion
-    geo = geodesic_to_frontier(m, standable(m, motion.radius, res),
-                               reach=int(math.floor(motion.radius / res + 1e-9)) + 1)
-    here = geo[cell_of(s.pose.x, s.pose.y, res, m.shape)]
+    m, res = s.m, s.context.resolution
+    geo = frontier_distance(m, s.context.motion)
+    here = geo[cell_index(s.pose.x, s.pose.y, res, m.shape)]
     out = {}
     for k, (px, py) in anticipated.items():
-        there = geo[cell_of(px, py, res, m.shape)]
+        there = geo[cell_index(px, py, res, m.shape)]
         gain = (here - there) if math.isfinite(there) else 0.0
         if not math.isfinite(here):
             gain = 0.0 if not math.isfinite(there) else 1.0

@@ -126,7 +126,8 @@ class Features:
     n_unknown : int
         Number of counted unknown cells.
     frontier : bool
-        Whether any unknown cell of the map touches a known-free cell (8-neighbourhood).
+        Whether the map has a frontier cell, a known-free cell with an unknown 4-neighbour
+        (:func:`hqcnbv.planners.geometry.has_frontier`).
     source : str
         What the ``e_k`` measure: ``"density"``, ``"view_gain"`` or ``"geodesic"``.
     anticipated : tuple of (x, y)
