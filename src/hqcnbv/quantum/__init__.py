@@ -8,9 +8,10 @@ this package imports nothing above itself.
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from types import ModuleType
 
-from hqcnbv.quantum._deprecated import moved, no_attribute
+from hqcnbv.quantum._deprecated import lazy_aliases
 from hqcnbv.quantum.ansatz import (
     ANSATZ_VARIANTS,
     Ansatz,
@@ -63,26 +64,28 @@ __all__ = [
     "optimizer_names",
 ]
 
-_MOVED: dict[str, str] = {
-    **dict.fromkeys(("DIRECTIONS", "DecodeTables", "heading_bits"), "tables"),
-    **dict.fromkeys(("Decoded", "decode"), "decoding"),
-    **dict.fromkeys(("Features", "FeatureOptions", "compute_features"), "features"),
-    **dict.fromkeys(("HamiltonianStructure", "HamiltonianWeights", "build_hamiltonian",
-                     "hamiltonian_components"), "hamiltonian"),
-}
-"""Moved name -> its module in :mod:`hqcnbv.planners.hqc`."""
 
 
-def __getattr__(name: str) -> Any:
-    """Deprecated aliases of the names that moved to the ``hqc`` planner (removed in 0.3)."""
-    if name in _MOVED:
+def _home(module: str) -> Callable[[], ModuleType]:
+    """The loader of a module of the ``hqc`` planner package."""
+    def load() -> ModuleType:
         from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
             decoding,
             features,
             hamiltonian,
             tables,
         )
-        homes = {"tables": tables, "decoding": decoding, "features": features,
-                 "hamiltonian": hamiltonian}
-        return moved(__name__, name, homes[_MOVED[name]])
-    raise no_attribute(__name__, name)
+        return {"decoding": decoding, "features": features, "hamiltonian": hamiltonian,
+                "tables": tables}[module]
+
+    return load
+
+
+__getattr__ = lazy_aliases(__name__, {
+    **dict.fromkeys(("DIRECTIONS", "DecodeTables", "heading_bits"), _home("tables")),
+    **dict.fromkeys(("Decoded", "decode"), _home("decoding")),
+    **dict.fromkeys(("Features", "FeatureOptions", "compute_features"), _home("features")),
+    **dict.fromkeys(("HamiltonianStructure", "HamiltonianWeights", "build_hamiltonian",
+                     "hamiltonian_components"), _home("hamiltonian")),
+})
+"""Deprecated aliases of the names that moved to the ``hqc`` planner (removed in 0.3)."""

@@ -1,17 +1,18 @@
 """Deprecated aliases of names that moved out of :mod:`hqcnbv.quantum` (removed in 0.3).
 
-Each old module defines a module-level ``__getattr__`` that imports the new home lazily (the
-import line carries the layer-exception marker when the new home is a higher layer) and hands
-the attribute over to :func:`moved`, which warns and returns it.
+Each old module sets its module-level ``__getattr__`` to :func:`lazy_aliases` of its moved
+names, each with a loader that imports the new home only when a moved name is asked for (the
+loader's import line carries the layer-exception marker when the new home is a higher layer).
 """
 
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable, Mapping
 from types import ModuleType
 from typing import Any
 
-__all__ = ["REMOVED_IN", "moved", "no_attribute"]
+__all__ = ["REMOVED_IN", "moved", "no_attribute", "lazy_aliases"]
 
 REMOVED_IN = "0.3"
 """The release that drops the aliases."""
@@ -37,3 +38,30 @@ def moved(old_module: str, name: str, new_module: ModuleType) -> Any:
 def no_attribute(module: str, name: str) -> AttributeError:
     """The ``AttributeError`` a module-level ``__getattr__`` raises for an unknown name."""
     return AttributeError(f"module {module!r} has no attribute {name!r}")
+
+
+def lazy_aliases(module: str, homes: Mapping[str, Callable[[], ModuleType]]
+                 ) -> Callable[[str], Any]:
+    """A module-level ``__getattr__`` for ``module`` whose moved names resolve in their homes.
+
+    Parameters
+    ----------
+    module : str
+        The old module (its ``__name__``).
+    homes : mapping of str to callable
+        Moved name -> a function returning the module that holds it now (imported on call).
+
+    Returns
+    -------
+    callable
+        ``__getattr__(name)``: the moved object with a :class:`DeprecationWarning`
+        (:func:`moved`), or :class:`AttributeError` for any other name.
+    """
+    table = dict(homes)
+
+    def __getattr__(name: str) -> Any:
+        if name in table:
+            return moved(module, name, table[name]())
+        raise no_attribute(module, name)
+
+    return __getattr__

@@ -27,11 +27,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from types import ModuleType
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.quantum._deprecated import moved, no_attribute
+from hqcnbv.quantum._deprecated import lazy_aliases
 
 __all__ = [
     "QubitLayout",
@@ -46,24 +46,28 @@ __all__ = [
 
 GROUP_NAMES: tuple[str, str, str, str] = ("dir", "dist", "adj", "orient")
 
-_MOVED_TABLES = frozenset({"DIRECTIONS", "DIRECTION_ANGLES", "DecodeTables", "heading_bits",
-                           "heading_index"})
-_MOVED_DECODING = frozenset({"Decoded", "decode"})
 
 
-def __getattr__(name: str) -> Any:
-    """Deprecated aliases of the decode tables and decoding (moved to the ``hqc`` planner)."""
-    if name in _MOVED_TABLES:
-        from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
-            tables,
-        )
-        return moved(__name__, name, tables)
-    if name in _MOVED_DECODING:
-        from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
-            decoding,
-        )
-        return moved(__name__, name, decoding)
-    raise no_attribute(__name__, name)
+def _tables() -> ModuleType:
+    from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
+        tables,
+    )
+    return tables
+
+
+def _decoding() -> ModuleType:
+    from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
+        decoding,
+    )
+    return decoding
+
+
+__getattr__ = lazy_aliases(__name__, {
+    **dict.fromkeys(("DIRECTIONS", "DIRECTION_ANGLES", "DecodeTables", "heading_bits",
+                     "heading_index"), _tables),
+    **dict.fromkeys(("Decoded", "decode"), _decoding),
+})
+"""Deprecated aliases of the decode tables and decoding (moved to the ``hqc`` planner)."""
 
 
 @dataclass(frozen=True)

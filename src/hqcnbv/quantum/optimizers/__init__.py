@@ -15,9 +15,8 @@ True
 
 from __future__ import annotations
 
-from typing import Any
-
-from hqcnbv.quantum._deprecated import moved, no_attribute
+from hqcnbv.quantum import exact
+from hqcnbv.quantum._deprecated import lazy_aliases
 from hqcnbv.quantum.optimizers.base import (
     OPTIMIZERS,
     BatchObjective,
@@ -60,14 +59,5 @@ __all__ = [
     "spsa_evaluation_count",
 ]
 
-_MOVED = frozenset({"ExactOptions", "ExactSolver", "exact_ground_state", "ground_energy",
-                    "ground_space_probabilities", "lowest_eigenpairs"})
-
-
-def __getattr__(name: str) -> Any:
-    """Deprecated aliases of the exact solver's names (moved to :mod:`hqcnbv.quantum.exact`)."""
-    if name in _MOVED:
-        from hqcnbv.quantum import exact
-
-        return moved(__name__, name, exact)
-    raise no_attribute(__name__, name)
+__getattr__ = lazy_aliases(__name__, dict.fromkeys(exact.__all__, lambda: exact))
+"""Deprecated aliases of the exact solver's names (moved to :mod:`hqcnbv.quantum.exact`)."""

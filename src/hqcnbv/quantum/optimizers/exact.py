@@ -3,17 +3,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from hqcnbv.quantum import exact
+from hqcnbv.quantum._deprecated import lazy_aliases
 
-from hqcnbv.quantum._deprecated import moved, no_attribute
-
-_MOVED = frozenset({"ExactOptions", "ExactSolver", "exact_ground_state", "ground_energy",
-                    "ground_space_probabilities", "lowest_eigenpairs"})
-
-
-def __getattr__(name: str) -> Any:
-    if name in _MOVED:
-        from hqcnbv.quantum import exact
-
-        return moved(__name__, name, exact)
-    raise no_attribute(__name__, name)
+__getattr__ = lazy_aliases(__name__, dict.fromkeys(exact.__all__, lambda: exact))
