@@ -168,8 +168,9 @@ class HQCOptions(OptionsMixin):
                 ENGINES.get(self.engine).Options.from_dict(self.engine_options,
                                                            source=f"engine {self.engine}")
             except ConfigError as exc:
-                raise ConfigError(exc.message, field=f"engine_options.{exc.field}"
-                                  if exc.field else "engine_options") from None
+                raise ConfigError(f"engine {self.engine!r}: {exc.message}",
+                                  field=f"engine_options.{exc.field}" if exc.field
+                                  else "engine_options") from None
 
     def _resolve_nested(self, *, ranked: bool) -> None:
         """Mappings to option records; unspecified feature and table keys keep the mode's
