@@ -21,7 +21,6 @@ from typing import Any
 import numpy as np
 
 from hqcnbv.experiments import directory, table
-from hqcnbv.experiments._moved import moved_names
 from hqcnbv.experiments.claims import RULES, ClaimResult, evaluate_claims
 from hqcnbv.experiments.directory import load_sessions, load_suite, load_tasks
 from hqcnbv.experiments.results import Results, RunSeries, write_results_csv
@@ -29,6 +28,7 @@ from hqcnbv.experiments.runner import load_record, run_path
 from hqcnbv.experiments.stats import stat
 from hqcnbv.experiments.table import BOUND_PLANNER, Experiment
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec, build_tasks
+from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.foundation.io import write_json_atomic, write_text_atomic
 
 __all__ = [

@@ -32,9 +32,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.experiments import stats
-from hqcnbv.experiments._moved import moved_names
 from hqcnbv.experiments.stats import trace_metrics
 from hqcnbv.experiments.tasks import TaskSpec
+from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.foundation.io import write_text_atomic
 
 __all__ = [

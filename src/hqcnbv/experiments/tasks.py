@@ -23,8 +23,8 @@ import numpy as np
 
 from hqcnbv.errors import ConfigError, HqcnbvError
 from hqcnbv.experiments import table
-from hqcnbv.experiments._moved import moved_names
 from hqcnbv.experiments.table import BOUND_PLANNER, Experiment, default_experiments
+from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.foundation.io import jsonable
 from hqcnbv.foundation.validation import check_int, check_real
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from types import ModuleType
 
-from hqcnbv.quantum._deprecated import lazy_aliases
+from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.quantum.ansatz import (
     ANSATZ_VARIANTS,
     Ansatz,
@@ -81,7 +81,7 @@ def _home(module: str) -> Callable[[], ModuleType]:
     return load
 
 
-__getattr__ = lazy_aliases(__name__, {
+__getattr__ = moved_names(__name__, {
     **dict.fromkeys(("DIRECTIONS", "DecodeTables", "heading_bits"), _home("tables")),
     **dict.fromkeys(("Decoded", "decode"), _home("decoding")),
     **dict.fromkeys(("Features", "FeatureOptions", "compute_features"), _home("features")),

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 from types import ModuleType
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.quantum._deprecated import lazy_aliases
 
 __all__ = [
     "QubitLayout",
@@ -62,7 +62,7 @@ def _decoding() -> ModuleType:
     return decoding
 
 
-__getattr__ = lazy_aliases(__name__, {
+__getattr__ = moved_names(__name__, {
     **dict.fromkeys(("DIRECTIONS", "DIRECTION_ANGLES", "DecodeTables", "heading_bits",
                      "heading_index"), _tables),
     **dict.fromkeys(("Decoded", "decode"), _decoding),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from hqcnbv.quantum._deprecated import lazy_aliases
+from hqcnbv.foundation.deprecation import moved_names
 
 
 def _features() -> ModuleType:
@@ -35,7 +35,7 @@ def _geometry() -> ModuleType:
     return geometry
 
 
-__getattr__ = lazy_aliases(__name__, {
+__getattr__ = moved_names(__name__, {
     **dict.fromkeys(("FeatureOptions", "Features", "compute_features", "sector_masks",
                      "geodesic_to_frontier", "CARDINALS", "DIAGONALS"), _features),
     "standable": _maps,

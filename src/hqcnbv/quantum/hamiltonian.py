@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from types import ModuleType
 
-from hqcnbv.quantum._deprecated import lazy_aliases
+from hqcnbv.foundation.deprecation import moved_names
 
 
 def _hamiltonian() -> ModuleType:
@@ -15,7 +15,7 @@ def _hamiltonian() -> ModuleType:
     return hamiltonian
 
 
-__getattr__ = lazy_aliases(__name__, dict.fromkeys(
+__getattr__ = moved_names(__name__, dict.fromkeys(
     ("HamiltonianWeights", "HamiltonianStructure", "VARIANTS", "COMPONENTS", "build_hamiltonian",
      "hamiltonian_components", "h_dir", "h_dist", "h_adj", "h_orient", "h_coh",
      "direction_coefficients", "coh_pairs", "pauli_terms"), _hamiltonian))

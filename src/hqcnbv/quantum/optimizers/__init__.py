@@ -15,8 +15,8 @@ True
 
 from __future__ import annotations
 
+from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.quantum import exact
-from hqcnbv.quantum._deprecated import lazy_aliases
 from hqcnbv.quantum.optimizers.base import (
     OPTIMIZERS,
     BatchObjective,
@@ -59,5 +59,5 @@ __all__ = [
     "spsa_evaluation_count",
 ]
 
-__getattr__ = lazy_aliases(__name__, dict.fromkeys(exact.__all__, lambda: exact))
+__getattr__ = moved_names(__name__, dict.fromkeys(exact.__all__, lambda: exact))
 """Deprecated aliases of the exact solver's names (moved to :mod:`hqcnbv.quantum.exact`)."""

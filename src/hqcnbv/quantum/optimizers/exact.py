@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
+from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.quantum import exact
-from hqcnbv.quantum._deprecated import lazy_aliases
 
-__getattr__ = lazy_aliases(__name__, dict.fromkeys(exact.__all__, lambda: exact))
+__getattr__ = moved_names(__name__, dict.fromkeys(exact.__all__, lambda: exact))
