@@ -12,7 +12,7 @@ from hqcnbv.loop.explore import explore
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import Observation, PlanningContext
-from hqcnbv.planners.checker import check_planner
+from hqcnbv.testing import check_planner
 from hqcnbv.planners.gain import view_gain
 from hqcnbv.planners.rhnbv import RhnbvOptions, RhnbvPlanner, RrtTree, branch_gain
 from hqcnbv.sensor.camera import Camera

@@ -1,4 +1,4 @@
-"""Planners: the protocol, the registry by name, the conformance checker and the planners."""
+"""Planners: the protocol, the PLANNERS table, map geometry, view gain, paths, the planners."""
 
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ iteration) the NumPy path of :mod:`hqcnbv.quantum.engines.statevector` spends mo
 in the ~60 array operations per call rather than in arithmetic (measured in
 ``benchmarks/bench_engines.py``, which prints both paths side by side).
 
-Representation (shared with the NumPy path; see :class:`statevector._Program`):
+Representation (shared with the NumPy path; see :class:`hqcnbv.quantum.engines._program.Program`):
 
 - ``kinds[s, j, q]`` / ``index[s, j, q]``: gate ``j`` of single-qubit segment ``s`` on qubit
   ``q`` is the identity (0), ``H`` (1), ``R_y(theta[index])`` (2) or ``R_x(theta[index])``
