@@ -12,10 +12,10 @@ from hqcnbv.loop.explore import explore
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import Observation, PlanningContext
-from hqcnbv.testing import check_planner
 from hqcnbv.planners.gain import view_gain
 from hqcnbv.planners.rhnbv import RhnbvOptions, RhnbvPlanner, RrtTree, branch_gain
 from hqcnbv.sensor.camera import Camera
+from hqcnbv.testing import check_planner
 from hqcnbv.world.grid import FREE, OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 from hqcnbv.world.scene import load_scene
