@@ -17,7 +17,13 @@ from hqcnbv.foundation.io import (
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.registry import Registry
-from hqcnbv.foundation.validation import check_choice, check_int, check_positive, check_real
+from hqcnbv.foundation.validation import (
+    check_bool,
+    check_choice,
+    check_int,
+    check_positive,
+    check_real,
+)
 from hqcnbv.foundation.yamlio import load_yaml_file, load_yaml_text
 
 __all__ = [
@@ -27,6 +33,7 @@ __all__ = [
     "Registry",
     "TIMING_FIELDS",
     "atomic_path",
+    "check_bool",
     "check_choice",
     "check_int",
     "check_positive",

@@ -1,4 +1,8 @@
-"""Option validators: every "must be ..." message of the package comes from here."""
+"""Option validators: every "must be ..." message of the package comes from here.
+
+Each raises ``error`` (a :class:`ConfigError` by default, or a subclass such as
+:class:`~hqcnbv.errors.SceneError`) naming ``source`` and the field ``name``.
+"""
 
 from __future__ import annotations
 
@@ -9,40 +13,61 @@ import numpy as np
 
 from hqcnbv.errors import ConfigError
 
-__all__ = ["check_positive", "check_int", "check_real", "check_choice"]
+__all__ = ["check_positive", "check_int", "check_real", "check_choice", "check_bool"]
 
 
-def check_positive(value: float, name: str, *, allow_zero: bool = False) -> None:
-    """Raise :class:`ConfigError` naming ``name`` unless ``value`` is a positive finite number
+def check_positive(value: float, name: str, *, allow_zero: bool = False,
+                   source: str | None = None, error: type[ConfigError] = ConfigError) -> None:
+    """Raise ``error`` naming ``name`` unless ``value`` is a positive finite number
     (non-negative with ``allow_zero``)."""
-    check_real(value, name, low=0.0, low_open=not allow_zero)
+    check_real(value, name, low=0.0, low_open=not allow_zero, source=source, error=error)
 
 
-def check_int(value: Any, name: str, *, minimum: int = 0) -> None:
-    """Raise :class:`ConfigError` naming ``name`` unless ``value`` is an int >= ``minimum``."""
-    if not isinstance(value, int | np.integer) or isinstance(value, bool) or value < minimum:
-        raise ConfigError(f"must be an integer >= {minimum}, got {value!r}", field=name)
+def check_int(value: Any, name: str, *, minimum: int = 0, maximum: int | None = None,
+              allow_none: bool = False, source: str | None = None,
+              error: type[ConfigError] = ConfigError) -> None:
+    """Raise ``error`` naming ``name`` unless ``value`` is an int in ``[minimum, maximum]``
+    (or ``None`` with ``allow_none``)."""
+    if value is None and allow_none:
+        return
+    ok = isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= minimum
+    if ok and maximum is not None and value > maximum:
+        raise error(f"must be an integer in [{minimum}, {maximum}], got {value!r}",
+                    source=source, field=name)
+    if not ok:
+        tail = " or null" if allow_none else ""
+        raise error(f"must be an integer >= {minimum}{tail}, got {value!r}", source=source,
+                    field=name)
 
 
 def check_real(value: Any, name: str, *, low: float = -math.inf, high: float = math.inf,
-               low_open: bool = False, high_open: bool = False) -> None:
-    """Raise :class:`ConfigError` naming ``name`` unless ``value`` is a finite real in range."""
-    ok = (isinstance(value, int | float | np.floating) and not isinstance(value, bool)
-          and math.isfinite(value))
+               low_open: bool = False, high_open: bool = False, source: str | None = None,
+               error: type[ConfigError] = ConfigError) -> None:
+    """Raise ``error`` naming ``name`` unless ``value`` is a finite real in range."""
+    ok = (isinstance(value, int | float | np.floating | np.integer)
+          and not isinstance(value, bool | np.bool_) and math.isfinite(value))
     if ok:
         ok = (value > low if low_open else value >= low) and (
             value < high if high_open else value <= high)
     if not ok:
         if low == 0.0 and high == math.inf:
-            raise ConfigError(f"must be {'positive' if low_open else 'non-negative'}, "
-                              f"got {value!r}", field=name)
+            raise error(f"must be {'positive' if low_open else 'non-negative'}, "
+                        f"got {value!r}", source=source, field=name)
         lo, hi = ("(" if low_open else "["), (")" if high_open else "]")
-        raise ConfigError(f"must be a finite number in {lo}{low}, {high}{hi}, got {value!r}",
-                          field=name)
+        raise error(f"must be a finite number in {lo}{low}, {high}{hi}, got {value!r}",
+                    source=source, field=name)
 
 
-def check_choice(value: Any, name: str, choices: tuple[str, ...]) -> None:
-    """Raise :class:`ConfigError` naming ``name`` unless ``value`` is one of ``choices``."""
+def check_choice(value: Any, name: str, choices: tuple[str, ...], *, source: str | None = None,
+                 error: type[ConfigError] = ConfigError) -> None:
+    """Raise ``error`` naming ``name`` unless ``value`` is one of ``choices``."""
     if value not in choices:
-        raise ConfigError(f"must be one of {', '.join(map(repr, choices))}, got {value!r}",
-                          field=name)
+        raise error(f"must be one of {', '.join(map(repr, choices))}, got {value!r}",
+                    source=source, field=name)
+
+
+def check_bool(value: Any, name: str, *, source: str | None = None,
+               error: type[ConfigError] = ConfigError) -> None:
+    """Raise ``error`` naming ``name`` unless ``value`` is ``True`` or ``False``."""
+    if not isinstance(value, bool | np.bool_):
+        raise error(f"must be true or false, got {value!r}", source=source, field=name)
