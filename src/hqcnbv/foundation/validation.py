@@ -50,12 +50,21 @@ def check_real(value: Any, name: str, *, low: float = -math.inf, high: float = m
         ok = (value > low if low_open else value >= low) and (
             value < high if high_open else value <= high)
     if not ok:
-        if low == 0.0 and high == math.inf:
-            raise error(f"must be {'positive' if low_open else 'non-negative'}, "
-                        f"got {value!r}", source=source, field=name)
-        lo, hi = ("(" if low_open else "["), (")" if high_open else "]")
-        raise error(f"must be a finite number in {lo}{low}, {high}{hi}, got {value!r}",
+        raise error(f"must be {_range_text(low, high, low_open, high_open)}, got {value!r}",
                     source=source, field=name)
+
+
+def _range_text(low: float, high: float, low_open: bool, high_open: bool) -> str:
+    if low == 0.0 and high == math.inf:
+        return "positive" if low_open else "non-negative"
+    if low == -math.inf and high == math.inf:
+        return "a finite number"
+    if high == math.inf:
+        return f"a finite number {'>' if low_open else '>='} {low}"
+    if low == -math.inf:
+        return f"a finite number {'<' if high_open else '<='} {high}"
+    lo, hi = ("(" if low_open else "["), (")" if high_open else "]")
+    return f"a finite number in {lo}{low}, {high}{hi}"
 
 
 def check_choice(value: Any, name: str, choices: tuple[str, ...], *, source: str | None = None,

@@ -52,9 +52,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_int, check_positive
+from hqcnbv.foundation.validation import check_bool, check_int, check_positive
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.gain import view_gain
@@ -129,9 +128,7 @@ class RhnbvOptions(OptionsMixin):
         for name in ("initial_iterations", "cutoff_iterations", "failure_factor"):
             check_int(getattr(self, name), name, minimum=1)
         check_int(self.cutoff_iterations, "cutoff_iterations", minimum=self.initial_iterations)
-        if not isinstance(self.reinsert_branch, bool):
-            raise ConfigError(f"must be a boolean, got {self.reinsert_branch!r}",
-                              field="reinsert_branch")
+        check_bool(self.reinsert_branch, "reinsert_branch")
 
 
 class RrtTree:

@@ -49,6 +49,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.errors import MapError
 from hqcnbv.foundation.limits import Limits
+from hqcnbv.foundation.validation import check_positive, check_real
 from hqcnbv.foundation.yamlio import load_yaml_file
 from hqcnbv.world.grid import FREE, OCCUPIED, UNKNOWN
 from hqcnbv.world.mapgrid import largest_clearance_start, resample_occupied, resampled_shape
@@ -135,12 +136,8 @@ class RosMap:
 def _num(d: dict[str, Any], key: str, src: str, *, lo: float | None = None,
          positive: bool = False) -> float:
     v = d[key]
-    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-        raise MapError(f"expected a finite number, got {v!r}", source=src, field=key)
-    if positive and v <= 0:
-        raise MapError(f"must be positive, got {v!r}", source=src, field=key)
-    if lo is not None and v < lo:
-        raise MapError(f"must be >= {lo}, got {v!r}", source=src, field=key)
+    check_real(v, key, low=0.0 if positive else (-math.inf if lo is None else lo),
+               low_open=positive, source=src, error=MapError)
     return float(v)
 
 
@@ -226,8 +223,7 @@ def read_ros_map(yaml_path: str | Path, *, limits: Limits | None = None) -> RosM
     occ = _num(d, "occupied_thresh", src)
     free = _num(d, "free_thresh", src)
     for key, v in (("occupied_thresh", occ), ("free_thresh", free)):
-        if not 0.0 <= v <= 1.0:
-            raise MapError(f"must be in [0, 1], got {v!r}", source=src, field=key)
+        check_real(v, key, low=0.0, high=1.0, source=src, error=MapError)
     if free > occ:
         raise MapError(f"free_thresh {free} is above occupied_thresh {occ}", source=src,
                        field="free_thresh")
@@ -310,10 +306,7 @@ def load_ros_map(yaml_path: str | Path, *, resolution: float | None = None,
     src = str(yaml_path)
     res = max(rmap.resolution, DEFAULT_RESOLUTION)
     if resolution is not None:
-        if (isinstance(resolution, bool) or not isinstance(resolution, int | float)
-                or not math.isfinite(resolution) or resolution <= 0):
-            raise MapError(f"must be a positive number, got {resolution!r}", source=src,
-                           field="resolution")
+        check_positive(resolution, "resolution", source=src, error=MapError)
         res = float(resolution)
     ext_w = rmap.shape[1] * rmap.resolution
     ext_h = rmap.shape[0] * rmap.resolution

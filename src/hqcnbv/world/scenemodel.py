@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError, SceneError
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
+from hqcnbv.foundation.validation import check_real
 from hqcnbv.world.geometry import Obstacle, obstacle_from_dict, rasterise
 from hqcnbv.world.pose import Pose
 
@@ -151,10 +152,8 @@ def check_grid_cells(n_cols: float, n_rows: float, *, what: str, limits: Limits 
 
 
 def _number(v: Any, *, source: str | None, field: str, positive: bool = False) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-        raise SceneError(f"expected a finite number, got {v!r}", source=source, field=field)
-    if positive and v <= 0:
-        raise SceneError(f"must be positive, got {v!r}", source=source, field=field)
+    check_real(v, field, low=0.0 if positive else -math.inf, low_open=positive, source=source,
+               error=SceneError)
     return float(v)
 
 
