@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.validation import check_int
 from hqcnbv.loop.episode import Episode
 from hqcnbv.loop.explore import replay
 from hqcnbv.loop.world import World
@@ -58,8 +58,7 @@ def _upto(episode: Episode, upto: int | None) -> int:
     n = len(episode.views)
     if upto is None:
         return n
-    if isinstance(upto, bool) or not isinstance(upto, int | np.integer) or not 1 <= upto <= n:
-        raise ConfigError(f"must be a view number in [1, {n}], got {upto!r}", field="upto")
+    check_int(upto, "upto", minimum=1, maximum=n)
     return int(upto)
 
 
