@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.validation import check_int
 from hqcnbv.loop.episode import Episode
 from hqcnbv.loop.explore import replay
