@@ -18,6 +18,7 @@ from hqcnbv.quantum.ansatz import (
     build_ansatz,
     initial_parameters,
 )
+from hqcnbv.quantum.diagonal import DiagonalCost, diagonal_of, walsh_pauli_op
 from hqcnbv.quantum.encoding import (
     QubitLayout,
     bits_of,
@@ -33,6 +34,7 @@ from hqcnbv.quantum.engines import (
     sample_counts,
 )
 from hqcnbv.quantum.exact import ExactSolver, exact_ground_state, ground_energy
+from hqcnbv.quantum.objectives import CVaR, Expectation, Objective, make_objective
 from hqcnbv.quantum.optimizers import (
     Optimizer,
     OptimizeResult,
@@ -45,6 +47,13 @@ __all__ = [
     "Ansatz",
     "build_ansatz",
     "initial_parameters",
+    "DiagonalCost",
+    "diagonal_of",
+    "walsh_pauli_op",
+    "CVaR",
+    "Expectation",
+    "Objective",
+    "make_objective",
     "QubitLayout",
     "bits_of",
     "bitstring_of",

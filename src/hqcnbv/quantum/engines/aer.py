@@ -37,6 +37,8 @@ from qiskit.quantum_info import SparsePauliOp
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.quantum.ansatz import Ansatz
+from hqcnbv.quantum.diagonal import DiagonalCost
+from hqcnbv.quantum.engines.aer_diagonal import DiagonalAerProblem, outcome_indices
 from hqcnbv.quantum.engines.base import (
     MeasurementGroup,
     check_problem,
@@ -47,6 +49,8 @@ from hqcnbv.quantum.engines.base import (
     pauli_terms,
     resolve_rng,
 )
+from hqcnbv.quantum.engines.costs import resolve_cost
+from hqcnbv.quantum.objectives import Objective
 
 __all__ = ["NoiseSpec", "parse_noise", "noise_model", "AerOptions", "AerEngine", "AerProblem"]
 
@@ -191,15 +195,6 @@ def _measurement_circuit(circuit: QuantumCircuit, basis: str) -> QuantumCircuit:
     return qc
 
 
-def _outcomes(bitarray: Any) -> NDArray[np.int64]:
-    """Outcome indices ``(..., shots)`` of a Qiskit ``BitArray`` (qubit ``i`` = bit ``i``)."""
-    raw = np.asarray(bitarray.array, dtype=np.int64)  # (..., shots, n_bytes), big-endian
-    out = np.zeros(raw.shape[:-1], dtype=np.int64)
-    for j in range(raw.shape[-1]):
-        out = (out << 8) | raw[..., j]
-    return out
-
-
 class AerProblem:
     """An ansatz and a Hamiltonian bound to Aer's primitives."""
 
@@ -269,7 +264,7 @@ class AerProblem:
         res = sampler.run(pubs, shots=shots).result() if pubs else []
         out = np.full(a.shape[0], self._constant)
         for g, r in zip(self._groups, res, strict=True):
-            out += _group_estimate(g, _outcomes(r.data.meas))
+            out += _group_estimate(g, outcome_indices(r.data.meas))
         return out
 
     def probabilities(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -312,7 +307,19 @@ class AerEngine:
     def __init__(self, options: AerOptions | None = None) -> None:
         self.options = options or AerOptions()
 
-    def prepare(self, ansatz: Ansatz, hamiltonian: SparsePauliOp, *,
-                rng: np.random.Generator | None = None) -> AerProblem:
-        """Bind to ``ansatz`` and ``hamiltonian``; ``rng`` seeds random energies."""
-        return AerProblem(ansatz, hamiltonian, self.options, resolve_rng(self.options.seed, rng))
+    def prepare(self, ansatz: Ansatz, hamiltonian: SparsePauliOp | DiagonalCost, *,
+                rng: np.random.Generator | None = None, objective: Objective | str | None = None
+                ) -> AerProblem | DiagonalAerProblem:
+        """Bind to ``ansatz`` and a cost; ``rng`` seeds random energies.
+
+        A :class:`~hqcnbv.quantum.diagonal.DiagonalCost` (or CVaR on a Z-only operator) gives
+        a :class:`~hqcnbv.quantum.engines.aer_diagonal.DiagonalAerProblem` (sampled bitstrings
+        looked up in ``J``); see :mod:`hqcnbv.quantum.engines.costs`.
+        """
+        diag, obj = resolve_cost(ansatz, hamiltonian, objective)
+        gen = resolve_rng(self.options.seed, rng)
+        if diag is not None:
+            # the Pauli-path problem on a trivial operator carries the backend and circuits
+            base = AerProblem(ansatz, SparsePauliOp("I" * ansatz.n_qubits), self.options, gen)
+            return DiagonalAerProblem(base, diag, obj)
+        return AerProblem(ansatz, hamiltonian, self.options, gen)

@@ -37,6 +37,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_choice, check_int
 from hqcnbv.quantum.ansatz import Ansatz
+from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines import _kernel
 from hqcnbv.quantum.engines._program import I2, SDG, H, Program, apply_chunks, chunk_krons
 from hqcnbv.quantum.engines.base import (
@@ -48,6 +49,9 @@ from hqcnbv.quantum.engines.base import (
     resolve_rng,
     sample_counts,
 )
+from hqcnbv.quantum.engines.costs import resolve_cost
+from hqcnbv.quantum.engines.statevector_diagonal import DiagonalStatevectorProblem
+from hqcnbv.quantum.objectives import Objective
 
 __all__ = ["KERNELS", "StatevectorOptions", "StatevectorEngine", "StatevectorProblem",
            "simulate"]
@@ -264,10 +268,23 @@ class StatevectorEngine:
         self._last: tuple[Ansatz, Program] | None = None  # the compiled program of the
         # last ansatz: a planner prepares the same ansatz with a new Hamiltonian every view
 
-    def prepare(self, ansatz: Ansatz, hamiltonian: SparsePauliOp, *,
-                rng: np.random.Generator | None = None) -> StatevectorProblem:
-        """Bind to ``ansatz`` and ``hamiltonian``; ``rng`` feeds the shot emulation."""
+    def prepare(self, ansatz: Ansatz, hamiltonian: SparsePauliOp | DiagonalCost, *,
+                rng: np.random.Generator | None = None, objective: Objective | str | None = None
+                ) -> StatevectorProblem | DiagonalStatevectorProblem:
+        """Bind to ``ansatz`` and a cost; ``rng`` feeds the shot emulation.
+
+        A ``SparsePauliOp`` with the expectation objective gives a :class:`StatevectorProblem`
+        (the Pauli path); a :class:`~hqcnbv.quantum.diagonal.DiagonalCost`, or CVaR on a
+        Z-only operator, gives a
+        :class:`~hqcnbv.quantum.engines.statevector_diagonal.DiagonalStatevectorProblem`
+        (see :mod:`hqcnbv.quantum.engines.costs`).
+        """
+        diag, obj = resolve_cost(ansatz, hamiltonian, objective)
         if self._last is None or self._last[0] is not ansatz:
             self._last = (ansatz, Program(ansatz))
-        return StatevectorProblem(ansatz, hamiltonian, self.options,
-                                  resolve_rng(self.options.seed, rng), program=self._last[1])
+        gen = resolve_rng(self.options.seed, rng)
+        if diag is not None:
+            return DiagonalStatevectorProblem(ansatz, diag, obj, self.options, gen,
+                                              program=self._last[1])
+        return StatevectorProblem(ansatz, hamiltonian, self.options, gen,
+                                  program=self._last[1])

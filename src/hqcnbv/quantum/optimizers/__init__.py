@@ -23,6 +23,7 @@ from hqcnbv.quantum.optimizers.base import (
     CountedObjective,
     Optimizer,
     OptimizeResult,
+    evaluation_budget,
     make_optimizer,
     optimizer_class,
     optimizer_names,
@@ -41,6 +42,7 @@ from hqcnbv.quantum.optimizers.spsa import (
 __all__ = [
     "BatchObjective",
     "CountedObjective",
+    "evaluation_budget",
     "OptimizeResult",
     "Optimizer",
     "make_optimizer",

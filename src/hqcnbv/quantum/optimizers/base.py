@@ -33,6 +33,7 @@ __all__ = [
     "optimizer_names",
     "optimizer_class",
     "as_start_point",
+    "evaluation_budget",
 ]
 
 BatchObjective = Callable[[NDArray[np.float64]], NDArray[np.float64]]
@@ -175,6 +176,18 @@ def as_start_point(x0: Any) -> NDArray[np.float64]:
     if x is None or x.size == 0 or not np.all(np.isfinite(x)):
         raise ConfigError("must be a non-empty 1-D vector of finite numbers", field="x0")
     return x
+
+
+def evaluation_budget(optimizer: Any) -> int | None:
+    """The exact number of objective evaluations one ``minimize`` call of ``optimizer`` makes,
+    when it is known in advance (its ``evaluation_budget`` property), else None.
+
+    This is the ``horizon`` that makes a CVaR alpha schedule end at the optimizer's last
+    evaluation (:class:`hqcnbv.quantum.objectives.CVaR`). For the scipy optimizers it is the
+    budget, an upper bound (they may stop earlier).
+    """
+    value = getattr(optimizer, "evaluation_budget", None)
+    return None if value is None else int(value)
 
 
 OPTIMIZERS = Registry("optimizer", {

@@ -94,6 +94,11 @@ class _ScipyBase:
     def __init__(self, options: ScipyOptions | None = None):
         self.options = options or ScipyOptions()
 
+    @property
+    def evaluation_budget(self) -> int:
+        """The evaluation budget (an upper bound: scipy may stop earlier)."""
+        return self.options.budget
+
     def _scipy_options(self, budget: int) -> dict[str, Any]:
         raise NotImplementedError
 

@@ -464,6 +464,11 @@ class SPSA:
     def __init__(self, options: SPSAOptions | None = None):
         self.options = options or SPSAOptions()
 
+    @property
+    def evaluation_budget(self) -> int:
+        """Evaluations of one ``minimize`` call, exactly (:func:`spsa_evaluation_count`)."""
+        return spsa_evaluation_count(self.options)
+
     def minimize(self, fun: BatchObjective, x0: NDArray[np.float64], *,
                  rng: np.random.Generator) -> OptimizeResult:
         """Minimise the batched ``fun`` from ``x0``; perturbations drawn from ``rng``."""
@@ -478,6 +483,11 @@ class AdaptiveSPSA:
 
     def __init__(self, options: AdaptiveSPSAOptions | None = None):
         self.options = options or AdaptiveSPSAOptions()
+
+    @property
+    def evaluation_budget(self) -> int:
+        """Evaluations of one ``minimize`` call, exactly (:func:`spsa_evaluation_count`)."""
+        return spsa_evaluation_count(self.options)
 
     def minimize(self, fun: BatchObjective, x0: NDArray[np.float64], *,
                  rng: np.random.Generator) -> OptimizeResult:
