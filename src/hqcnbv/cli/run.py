@@ -14,9 +14,8 @@ import os
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.yamlio import load_yaml_file, load_yaml_text
 from hqcnbv.loop import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, Episode, View, explore
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import Planner
@@ -156,18 +155,7 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
     opts: dict[str, Any] = {}
     if args.options is not None:
         path = Path(args.options)
-        try:
-            data = yaml.safe_load(path.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ConfigError(f"cannot read: {exc.strerror or exc}", source=str(path)) from None
-        except UnicodeDecodeError:
-            raise ConfigError("not a UTF-8 text file", source=str(path)) from None
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            raise ConfigError(f"malformed YAML ({getattr(exc, 'problem', None) or exc})",
-                              source=str(path),
-                              field=f"line {mark.line + 1}" if mark is not None else None
-                              ) from None
+        data = load_yaml_file(path, error=ConfigError)
         if data is None:
             data = {}
         if not isinstance(data, dict) or not all(isinstance(k, str) for k in data):
@@ -178,11 +166,8 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
         key = key.strip()
         if not sep or not key:
             raise ConfigError(f"expected KEY=VALUE, got {item!r}", source="--option")
-        try:
-            opts[key] = yaml.safe_load(value) if value.strip() else None
-        except yaml.YAMLError:
-            raise ConfigError(f"value of {key} is not valid YAML: {value!r}",
-                              source="--option", field=key) from None
+        opts[key] = (load_yaml_text(value, source="--option", field=key)
+                     if value.strip() else None)
     given = {flag: getattr(args, flag[2:]) for flag in HQC_FLAGS
              if getattr(args, flag[2:], None) is not None}
     if given and args.planner != "hqc":
