@@ -30,6 +30,7 @@ COMMANDS: Mapping[str, str] = {
     "bound": "hqcnbv.cli.bound",
     "reproduce": "hqcnbv.cli.reproduce",
     "report": "hqcnbv.cli.report",
+    "view": "hqcnbv.cli.view",
 }
 SUBCOMMANDS: tuple[str, ...] = tuple(COMMANDS)
 EXIT_USAGE = 2

@@ -58,7 +58,8 @@ def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "run", help="explore a scene with a planner; write episode.json and episode.png",
         description="Explore one scene with one planner (Algorithm 1 of the paper) and write "
-                    "DIR/episode.json, DIR/episode.png (and DIR/episode.gif with --gif). "
+                    "DIR/episode.json, DIR/episode.png (and DIR/episode.gif with --gif, "
+                    "DIR/episode.html with --html). "
                     "All input is validated before DIR is created.",
         formatter_class=_Formatter)
     p.add_argument("--scene", required=True, metavar="S",
@@ -77,6 +78,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--gif", action="store_true", help="also write DIR/episode.gif (one frame "
                    "per view)")
+    p.add_argument("--html", action="store_true", help="also write DIR/episode.html: the "
+                   "episode viewer, one self-contained file (see `hqcnbv view`)")
     p.add_argument("--start", metavar="x,y,theta", default=None,
                    help="start pose [units, units, rad]; for a ROS map in the map frame (the "
                         "frame of its origin); default the scene's start (ROS maps: the free "
@@ -258,8 +261,10 @@ def summary_rows(episode: Episode) -> list[tuple[str, str]]:
     ]
 
 
-def write_outputs(scene: Scene, episode: Episode, out: Path, *, gif: bool) -> list[Path]:
-    """Write ``episode.json``, ``episode.png`` (and ``episode.gif``) atomically into ``out``."""
+def write_outputs(scene: Scene, episode: Episode, out: Path, *, gif: bool,
+                  html: bool = False) -> list[Path]:
+    """Write ``episode.json``, ``episode.png`` (and ``episode.gif``, ``episode.html``)
+    atomically into ``out``."""
     from hqcnbv.plotting import plot_episode, save_figure, save_gif
 
     out.mkdir(parents=True, exist_ok=True)
@@ -271,6 +276,10 @@ def write_outputs(scene: Scene, episode: Episode, out: Path, *, gif: bool) -> li
     written.append(save_figure(fig, out / "episode.png"))  # type: ignore[arg-type]
     if gif:
         written.append(save_gif(scene, episode, out / "episode.gif"))
+    if html:
+        from hqcnbv.plotting.viewer import write_episode_html
+
+        written.append(write_episode_html(scene, episode, out / "episode.html"))
     return written
 
 
@@ -300,7 +309,7 @@ def run(args: argparse.Namespace) -> int:
                           max_views=args.max_views, seed=args.seed, camera=camera,
                           clearance=args.clearance, stall_views=stall, callback=callback)
         progress.update(task, total=len(episode.views), completed=len(episode.views))
-    written = write_outputs(scene, episode, out, gif=args.gif)
+    written = write_outputs(scene, episode, out, gif=args.gif, html=args.html)
     table = Table(title=f"hqcnbv run: {scene.name} / {planner.name}")
     table.add_column("quantity")
     table.add_column("value", justify="right")
