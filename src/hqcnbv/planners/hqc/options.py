@@ -9,16 +9,21 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.limits import check_circuit, check_count
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_choice, check_int, check_positive
 from hqcnbv.planners.hqc.features import FeatureOptions
 from hqcnbv.planners.hqc.hamiltonian import VARIANTS, HamiltonianStructure, HamiltonianWeights
+from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
+from hqcnbv.planners.hqc.objective.solve import READOUTS as OBJECTIVE_READOUTS
 from hqcnbv.planners.hqc.tables import DecodeTables
 from hqcnbv.quantum.ansatz import ANSATZ_VARIANTS
+from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines.base import ENGINES
 
 __all__ = ["HQCOptions", "DEFAULT_STEPS", "DEFAULT_OFFSETS", "RANKED_STEPS", "RANKED_OFFSETS",
-           "TUNED_ADAPTIVE_SPSA", "EXACT", "DECODE_MODES", "READOUTS"]
+           "TUNED_ADAPTIVE_SPSA", "EXACT", "DECODE_MODES", "READOUTS", "FORMULATIONS",
+           "SURROGATE_DEFAULTS", "OBJECTIVE_DEFAULTS"]
 
 DEFAULT_STEPS: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0)
 """Step length per distance value [units]: the all-ones value (which the positive
@@ -49,6 +54,17 @@ EXACT = "exact"
 
 READOUTS: tuple[str, ...] = ("majority", "sign")
 DECODE_MODES: tuple[str, ...] = ("ranked", "tables")
+FORMULATIONS: tuple[str, ...] = ("surrogate", "objective")
+"""``surrogate``: the paper's section-4.2 Hamiltonian and decoding (the default);
+``objective``: the paper's eq. 1 on path-planned candidates
+(:mod:`hqcnbv.planners.hqc.objective`)."""
+
+SURROGATE_DEFAULTS: dict[str, Any] = {"optimizer": "adaptive-spsa", "iterations": 150,
+                                      "readout": "majority"}
+OBJECTIVE_DEFAULTS: dict[str, Any] = {"optimizer": "adaptive-spsa", "iterations": 150,
+                                      "readout": "majority"}
+"""What ``optimizer``, ``iterations`` and ``readout`` resolve to when not given, per
+formulation (the objective's tuned on the tuning scenes, see docs/paper-mapping.md)."""
 
 
 def _nested(value: Any, cls: Any, name: str) -> Any:
@@ -65,6 +81,13 @@ class HQCOptions(OptionsMixin):
 
     Parameters
     ----------
+    formulation : {"surrogate", "objective"}
+        ``"surrogate"`` (default): the paper's section-4.2 Hamiltonian, features and decoding;
+        ``"objective"``: eq. 1 as a diagonal cost on path-planned candidates, with the
+        options ``objective`` (the section-4.2 options ``hamiltonian``, ``weights``,
+        ``structure``, ``features``, ``decode`` and ``decode_mode`` then do not apply).
+    objective : ObjectiveOptions
+        Candidates, weights of ``J`` and the solver of the objective formulation.
     ansatz : {"FA", "NE", "IG", "EG"}
         Ansatz variant (paper section 6.1).
     hamiltonian : {"CH", "NC", "SQX"}
@@ -75,16 +98,21 @@ class HQCOptions(OptionsMixin):
         A variational optimizer of ``hqcnbv.quantum.optimizers.OPTIMIZERS``, or ``"exact"``:
         no optimisation, the shots are drawn from the exact ground state of ``H``
         (:class:`hqcnbv.quantum.exact.ExactSolver`, the experiments' control).
+        Unset: the formulation's default (:data:`SURROGATE_DEFAULTS`,
+        :data:`OBJECTIVE_DEFAULTS`).
+        The objective formulation's controls are ``objective.solver``, not ``"exact"``.
     iterations : int
-        ``N_iter``, the optimizer's iteration budget.
+        ``N_iter``, the optimizer's iteration budget (unset: the formulation's default).
     shots : int
         Measurement shots for the majority vote.
     layers : int
         Ansatz depth ``L``.
     q_p : int
         Qubits per parameter (10 qubits for 4).
-    readout : {"majority", "sign"}
-        MajorityVote of the shots, or the signs of ``<Z_i>`` from the shots.
+    readout : {"majority", "sign", "lowest"}
+        MajorityVote of the shots, or the signs of ``<Z_i>`` from the shots; with the
+        objective formulation also ``"lowest"``, the lowest-``J`` code among the shots
+        (unset: the formulation's default).
     weights : HamiltonianWeights
         Every lambda and gamma.
     structure : HamiltonianStructure
@@ -118,15 +146,17 @@ class HQCOptions(OptionsMixin):
         Record the exact ground energy of ``H`` in the diagnostics.
     """
 
+    formulation: str = "surrogate"
+    objective: ObjectiveOptions = field(default_factory=ObjectiveOptions)
     ansatz: str = "FA"
     hamiltonian: str = "CH"
     engine: str = "statevector"
-    optimizer: str = "adaptive-spsa"
-    iterations: int = 150
+    optimizer: str = None  # type: ignore[assignment]  # resolved by formulation
+    iterations: int = None  # type: ignore[assignment]  # resolved by formulation
     shots: int = 1024
     layers: int = 5
     q_p: int = 4
-    readout: str = "majority"
+    readout: str = None  # type: ignore[assignment]  # resolved by formulation
     weights: HamiltonianWeights = field(default_factory=HamiltonianWeights)
     structure: HamiltonianStructure = field(default_factory=HamiltonianStructure)
     features: FeatureOptions = None  # type: ignore[assignment]  # resolved by decode_mode
@@ -139,14 +169,27 @@ class HQCOptions(OptionsMixin):
     reference_ground: bool = True
 
     def __post_init__(self) -> None:
+        check_choice(self.formulation, "formulation", FORMULATIONS)
+        objective = self.formulation == "objective"
+        for name, value in (OBJECTIVE_DEFAULTS if objective else SURROGATE_DEFAULTS).items():
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, value)
         check_choice(self.decode_mode, "decode_mode", DECODE_MODES)
         self._resolve_nested(ranked=self.decode_mode == "ranked")
+        object.__setattr__(self, "objective",
+                           _nested(self.objective, ObjectiveOptions, "objective"))
         check_choice(self.ansatz, "ansatz", ANSATZ_VARIANTS)
         check_choice(self.hamiltonian, "hamiltonian", VARIANTS)
-        check_choice(self.readout, "readout", READOUTS)
-        check_int(self.iterations, "iterations", minimum=0)
-        for name in ("shots", "layers", "q_p"):
-            check_int(getattr(self, name), name, minimum=1)
+        check_choice(self.readout, "readout", OBJECTIVE_READOUTS if objective else READOUTS)
+        if objective and self.optimizer == EXACT:
+            raise ConfigError("the objective formulation's exact control is objective.solver "
+                              "'exact'", field="optimizer")
+        check_count(self.iterations, "iterations", minimum=0, limit="max_iterations")
+        check_count(self.shots, "shots", minimum=1, limit="max_shots")
+        check_int(self.q_p, "q_p", minimum=1)
+        check_count(self.layers, "layers", minimum=1, limit="max_circuit_size")
+        if self.q_p >= 3:  # before anything of size 2**q_p; QubitLayout names a smaller q_p
+            check_circuit(QubitLayout(q_p=self.q_p).n_qubits, self.layers, qubits_name="q_p")
         check_positive(self.init_scale, "init_scale", allow_zero=True)
         for name in ("engine_options", "optimizer_options"):
             v = getattr(self, name)

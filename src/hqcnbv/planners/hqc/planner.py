@@ -25,6 +25,9 @@ from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.hqc.decoding import clip_move, decode, move_code_order, ranked_move
 from hqcnbv.planners.hqc.features import Features, compute_features
 from hqcnbv.planners.hqc.hamiltonian import build_hamiltonian, pauli_terms
+from hqcnbv.planners.hqc.objective.options import VQE
+from hqcnbv.planners.hqc.objective.step import ObjectiveStep
+from hqcnbv.planners.hqc.objective.vqe import CircuitSolver
 from hqcnbv.planners.hqc.options import EXACT, TUNED_ADAPTIVE_SPSA, HQCOptions
 from hqcnbv.quantum.ansatz import Ansatz, build_ansatz, initial_parameters
 from hqcnbv.quantum.encoding import QubitLayout
@@ -69,6 +72,12 @@ class HQCPlanner:
         self._engine: Any = None
         self._rng = np.random.default_rng(0)
         self._context: PlanningContext | None = None
+        self.objective: ObjectiveStep | None = (
+            ObjectiveStep(o, self._circuit_solver()) if o.formulation == "objective" else None)
+
+    def _circuit_solver(self) -> CircuitSolver | None:
+        """The objective formulation's circuit solver (``None`` for the controls)."""
+        return CircuitSolver(self) if self.options.objective.solver == VQE else None
 
     @property
     def ansatz(self) -> Ansatz:
@@ -89,6 +98,8 @@ class HQCPlanner:
     def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
         self._context = context
         self._rng = np.random.default_rng(rng)
+        if self.objective is not None:
+            self.objective.reset()
 
     # -- one step -----------------------------------------------------------------------
     def features(self, obs: Observation) -> Features:
@@ -131,6 +142,8 @@ class HQCPlanner:
         return counts, probs, diag
 
     def plan(self, obs: Observation) -> Proposal:
+        if self.objective is not None:
+            return self.objective.plan(obs, self._rng)
         o = self.options
         f = self.features(obs)
         if not f.frontier:

@@ -1,0 +1,446 @@
+"""Candidate viewpoints of the ``objective`` formulation, from the robot's map only.
+
+Positions, each reached by a shortest path through known free space (the baselines' own
+:mod:`hqcnbv.planners.paths` and :mod:`hqcnbv.planners.frontiers`):
+
+- ``"current"``: the robot's position (turn in place, no path);
+- ``"frontier"``: the approach point (:func:`~hqcnbv.planners.frontiers.frontier_approaches`)
+  of every frontier cluster at least ``min_frontier_size`` long; a cluster longer than
+  ``frontier_chunk`` is first cut into pieces of at most that extent (cells grouped by square
+  blocks of that side), so that a long frontier gives one approach per piece;
+- ``"ring"``: for every radius ``r`` of ``ring_radii`` and every one of ``ring_bearings``
+  evenly spaced bearings ``b``, the reachable cell whose centre is nearest the point
+  ``here + r (cos b, sin b)``, if it lies within ``r sin(pi / ring_bearings) + resolution``
+  of that point and its path length is at most ``ring_detour * r``.
+
+Positions falling in one cell are merged (the first kind in the order above wins). Each
+position's view gains at the ``2**heading_bits`` evenly spaced headings come from one
+visibility computation, as :func:`hqcnbv.planners.gain.heading_gains` does it (the unknown
+cells a 360-degree camera sees by the sensor's exact traversal through the known map,
+unknown cells not occluding, split into the camera's wedges by
+:func:`~hqcnbv.planners.gain.wedge_sums`). Positions with no unknown cell within the camera's
+range skip it (all gains 0). Positions whose best gain is 0 are dropped; the rest are ranked
+by best gain (ties: shorter path, then the order above) and the best ``2**position_bits``
+kept. The decided position's executed path is the straight move when valid, else the
+smoothed shortest path (:func:`~hqcnbv.planners.paths.shortest_path`); either passes the
+loop's :meth:`~hqcnbv.motion.model.MotionModel.path_is_valid`.
+
+Notes
+-----
+:class:`VisibilityCache` reuses a position's 360-degree visible unknown cells across steps,
+exactly: known cells never change (a view only turns unknown cells known), so from one map
+to a later one the unknown cells only shrink and the occluders (known-occupied cells) only
+grow. A cell's line of sight depends only on the occluders its segment meets, all within
+``range + resolution`` of the position; while no cell within that distance has become
+occupied, the visible unknown cells now are the cached ones that are still unknown. A map
+that is not such a successor of the previous one (a known cell changed, another shape)
+clears the cache.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+
+from hqcnbv.motion.model import MotionModel, Point, polyline_length
+from hqcnbv.planners.base import PlanningContext
+from hqcnbv.planners.frontiers import Frontier, find_frontiers, frontier_approaches
+from hqcnbv.planners.gain import even_headings, visible_unknown, wedge_sums
+from hqcnbv.planners.geometry import cell_index
+from hqcnbv.planners.paths import DistanceField, reachable_distances, shortest_path
+from hqcnbv.sensor.camera import Camera
+from hqcnbv.world.grid import OCCUPIED, UNKNOWN
+from hqcnbv.world.pose import Pose
+
+__all__ = [
+    "KINDS",
+    "Position",
+    "CandidateSet",
+    "split_frontier",
+    "ring_cells",
+    "clearances",
+    "find_positions",
+    "score_positions",
+    "keep_best",
+    "plan_path",
+    "plan_paths",
+    "with_path",
+    "candidate_set",
+    "VisibilityCache",
+    "view_gains_at",
+]
+
+KINDS: tuple[str, ...] = ("current", "frontier", "ring")
+"""Position kinds, in merge and tie-break order."""
+
+Cell = tuple[int, int]
+
+
+@dataclass(frozen=True, eq=False)
+class Position:
+    """One candidate position.
+
+    Attributes
+    ----------
+    x, y : float
+        Where the camera would stand [units].
+    kind : str
+        One of :data:`KINDS`.
+    cell : tuple of int
+        ``(row, col)`` of the cell holding the position.
+    distance : float
+        Shortest-path length from the robot through traversable cells [units]
+        (:class:`~hqcnbv.planners.paths.DistanceField`; 0 for ``"current"``).
+    gains : ndarray of int64, shape (n_headings,)
+        Unknown cells the camera would see at each heading (0 where the heading is tabu).
+    clearance : float
+        Distance from the position's cell centre to the nearest known-occupied cell centre or
+        to the area border, whichever is nearer [units].
+    path : tuple of (x, y)
+        The executed polyline from the robot to the position (``()`` until
+        :func:`plan_paths`; ``((x, y),)`` for ``"current"``).
+    """
+
+    x: float
+    y: float
+    kind: str
+    cell: Cell
+    distance: float
+    gains: NDArray[np.int64]
+    clearance: float
+    path: tuple[Point, ...] = ()
+
+    @property
+    def best_gain(self) -> int:
+        """The largest gain over the headings [cells]."""
+        return int(self.gains.max(initial=0))
+
+    @property
+    def path_length(self) -> float:
+        """Length of :attr:`path` [units] (the grid distance until the path is planned)."""
+        return polyline_length(self.path) if len(self.path) > 1 else (
+            0.0 if self.path else self.distance)
+
+    def to_dict(self) -> dict[str, object]:
+        return {"x": self.x, "y": self.y, "kind": self.kind, "cell": list(self.cell),
+                "distance": self.distance, "best_gain": self.best_gain,
+                "clearance": self.clearance, "path_length": self.path_length}
+
+
+@dataclass(frozen=True, eq=False)
+class CandidateSet:
+    """The kept positions and how they were found.
+
+    Attributes
+    ----------
+    positions : tuple of Position
+        At most ``2**position_bits``, ranked (best gain first); position code ``i`` is
+        ``positions[i]``.
+    headings : ndarray of float, shape (2**heading_bits,)
+        Heading ``h`` of every code [rad] (:func:`~hqcnbv.planners.gain.even_headings`).
+    field : DistanceField
+        Shortest-path distances from the robot.
+    n_found : dict
+        Positions found per kind, before ranking.
+    n_scored : int
+        Positions whose gains were traced (the rest had no unknown cell in range).
+    n_frontiers : int
+        Frontier clusters at least ``min_frontier_size`` long.
+    n_reachable_frontiers : int
+        Of those, the ones with a reachable approach for at least one piece.
+    """
+
+    positions: tuple[Position, ...]
+    headings: NDArray[np.float64]
+    field: DistanceField
+    n_found: dict[str, int]
+    n_scored: int
+    n_frontiers: int
+    n_reachable_frontiers: int
+
+
+def split_frontier(f: Frontier, chunk: float | None, resolution: float) -> list[Frontier]:
+    """``f`` cut into pieces: its cells grouped by square blocks of side ``chunk`` [units].
+
+    ``chunk=None`` or a frontier no longer than ``chunk`` gives ``[f]``. Blocks are aligned on
+    the frontier's lowest row and column; pieces come in block row-major order, each a
+    :class:`Frontier` with its own size, length, centroid and middle cell.
+    """
+    if chunk is None or f.length <= chunk + 1e-9:
+        return [f]
+    k = max(1, int(math.floor(chunk / resolution + 1e-9)))
+    rows, cols = f.rows, f.cols
+    key = ((rows - rows.min()) // k) * (int(cols.max() - cols.min()) // k + 1) + (
+        (cols - cols.min()) // k)
+    out: list[Frontier] = []
+    for b in np.unique(key):
+        sel = np.flatnonzero(key == b)
+        r, c = rows[sel], cols[sel]
+        cx, cy = (c + 0.5) * resolution, (r + 0.5) * resolution
+        mx, my = float(cx.mean()), float(cy.mean())
+        j = int(np.argmin((cx - mx) ** 2 + (cy - my) ** 2))
+        out.append(Frontier(cells=tuple(zip(r.tolist(), c.tolist(), strict=True)),
+                            size=int(sel.size), length=float(sel.size * resolution),
+                            centroid=(mx, my), middle=(int(r[j]), int(c[j]))))
+    return out
+
+
+def ring_cells(field: DistanceField, here: Point, radii: Sequence[float], n_bearings: int,
+               *, detour: float) -> list[Cell]:
+    """The reachable cells of the ring positions (see the module notes), radius by radius,
+    bearing by bearing (bearing ``2 pi j / n_bearings`` from +x); duplicates kept."""
+    reach = field.reachable
+    if not radii or n_bearings == 0 or not reach.any():
+        return []
+    res = field.resolution
+    rr, cc = np.nonzero(reach)
+    cx, cy = (cc + 0.5) * res, (rr + 0.5) * res
+    dist = field.distance[rr, cc]
+    out: list[Cell] = []
+    bearings = 2.0 * math.pi * np.arange(n_bearings) / n_bearings
+    for r in radii:
+        tol = r * math.sin(math.pi / n_bearings) + res
+        ok = dist <= detour * r + 1e-9
+        if not ok.any():
+            continue
+        px, py, rows, cols = cx[ok], cy[ok], rr[ok], cc[ok]
+        tx = here[0] + r * np.cos(bearings)
+        ty = here[1] + r * np.sin(bearings)
+        d2 = (px[None, :] - tx[:, None]) ** 2 + (py[None, :] - ty[:, None]) ** 2
+        best = np.argmin(d2, axis=1)
+        for j, i in enumerate(best.tolist()):
+            if d2[j, i] <= tol * tol + 1e-12:
+                out.append((int(rows[i]), int(cols[i])))
+    return out
+
+
+def clearances(m: NDArray[np.int8], resolution: float, width: float,
+               height: float) -> NDArray[np.float64]:
+    """Per cell, the distance from its centre to the nearest known-occupied cell centre or to
+    the area border, whichever is nearer [units]."""
+    occupied = m == OCCUPIED
+    n_rows, n_cols = m.shape
+    rows = (np.arange(n_rows) + 0.5) * resolution
+    cols = (np.arange(n_cols) + 0.5) * resolution
+    border = np.minimum(np.minimum(rows, height - rows)[:, None],
+                        np.minimum(cols, width - cols)[None, :])
+    if not occupied.any():
+        return np.asarray(border, dtype=np.float64)
+    edt = np.asarray(ndimage.distance_transform_edt(~occupied), dtype=np.float64) * resolution
+    return np.minimum(edt, border)
+
+
+def find_positions(m: NDArray[np.int8], here: Point, field: DistanceField, *,
+                   resolution: float, min_frontier_size: float, frontier_chunk: float | None,
+                   snap_distance: float, ring_radii: Sequence[float], ring_bearings: int,
+                   ring_detour: float) -> tuple[list[tuple[str, Point, Cell, float]],
+                                                dict[str, int], int, int]:
+    """Candidate positions before scoring: ``[(kind, (x, y), cell, distance), ...]`` merged by
+    cell, with the counts per kind found, the number of frontiers and of reachable ones."""
+    reach = field.reachable
+    found: dict[str, int] = dict.fromkeys(KINDS, 0)
+    out: list[tuple[str, Point, Cell, float]] = []
+    seen: set[Cell] = set()
+
+    def add(kind: str, p: Point, cell: Cell, d: float) -> None:
+        found[kind] += 1
+        if cell not in seen:
+            seen.add(cell)
+            out.append((kind, p, cell, d))
+
+    add("current", here, cell_index(here[0], here[1], resolution, m.shape), 0.0)
+    frontiers = find_frontiers(m, resolution, min_size=min_frontier_size)
+    n_reachable = 0
+    for f in frontiers:
+        pieces = split_frontier(f, frontier_chunk, resolution)
+        any_ok = False
+        for a in frontier_approaches(pieces, field, m, snap_distance=snap_distance):
+            if a is None or not reach[a.goal]:
+                continue
+            any_ok = True
+            add("frontier", a.point, a.goal, a.distance)
+        n_reachable += any_ok
+    for r, c in ring_cells(field, here, ring_radii, ring_bearings, detour=ring_detour):
+        add("ring", field.centre(r, c), (r, c), float(field.distance[r, c]))
+    return out, found, len(frontiers), n_reachable
+
+
+class VisibilityCache:
+    """Each position's 360-degree visible unknown cells, reused across steps while exact
+    (see the module notes).
+
+    Parameters
+    ----------
+    max_entries : int
+        Positions kept (the least recently used go first).
+    """
+
+    def __init__(self, max_entries: int = 1024):
+        self.max_entries = int(max_entries)
+        self._map: NDArray[np.int8] | None = None
+        self._entries: dict[Point, tuple[NDArray[np.intp], NDArray[np.intp], int]] = {}
+        self._batches: list[tuple[int, NDArray[np.float64], NDArray[np.float64]]] = []
+        self._stamp = 0
+        self.hits = 0
+        self.misses = 0
+
+    def clear(self) -> None:
+        """Forget everything (a new episode)."""
+        self._map = None
+        self._entries.clear()
+        self._batches.clear()
+        self._stamp = 0
+
+    def update(self, m: NDArray[np.int8], resolution: float) -> None:
+        """Take the map of a new step: note the newly occupied cells, or clear the cache if
+        ``m`` is not a successor of the previous map."""
+        prev = self._map
+        if prev is not None and (prev.shape != m.shape or bool(
+                np.any((prev != UNKNOWN) & (m != prev)))):
+            self.clear()
+            prev = None
+        if prev is not None:
+            rows, cols = np.nonzero((m == OCCUPIED) & (prev != OCCUPIED))
+            if rows.size:
+                self._stamp += 1
+                self._batches.append((self._stamp,
+                                      np.asarray((cols + 0.5) * resolution, dtype=np.float64),
+                                      np.asarray((rows + 0.5) * resolution, dtype=np.float64)))
+        self._map = np.array(m, copy=True)
+
+    def _valid(self, x: float, y: float, stamp: int, reach: float) -> bool:
+        for s, bx, by in reversed(self._batches):
+            if s <= stamp:
+                break
+            if bool(np.any((bx - x) ** 2 + (by - y) ** 2 <= reach * reach)):
+                return False
+        return True
+
+    def visible(self, m: NDArray[np.int8], x: float, y: float, camera: Camera,
+                resolution: float, *, blocking: NDArray[np.bool_],
+                unknown: NDArray[np.bool_]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """The unknown cells a 360-degree camera of ``camera.range`` sees from ``(x, y)``
+        (:func:`~hqcnbv.planners.gain.visible_unknown`), from the cache when exact."""
+        key = (x, y)
+        hit = self._entries.pop(key, None)
+        if hit is not None and self._valid(x, y, hit[2], camera.range + resolution):
+            rows, cols = hit[0], hit[1]
+            keep = unknown[rows, cols]
+            rows, cols = rows[keep], cols[keep]
+            self.hits += 1
+        else:
+            full = Camera(fov=2.0 * math.pi, range=camera.range)
+            rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution,
+                                         blocking=blocking, unknown=unknown)
+            self.misses += 1
+        self._entries[key] = (rows, cols, self._stamp)
+        while len(self._entries) > self.max_entries:
+            self._entries.pop(next(iter(self._entries)))
+        return rows, cols
+
+
+def view_gains_at(m: NDArray[np.int8], x: float, y: float, headings: NDArray[np.float64],
+                  camera: Camera, resolution: float, *, blocking: NDArray[np.bool_],
+                  unknown: NDArray[np.bool_], cache: VisibilityCache | None = None
+                  ) -> NDArray[np.int64]:
+    """Unknown cells seen at each heading from ``(x, y)``, equal to
+    :func:`hqcnbv.planners.gain.heading_gains` (through ``cache`` when given)."""
+    if cache is None:
+        full = Camera(fov=2.0 * math.pi, range=camera.range)
+        rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution, blocking=blocking,
+                                     unknown=unknown)
+    else:
+        rows, cols = cache.visible(m, x, y, camera, resolution, blocking=blocking,
+                                   unknown=unknown)
+    return np.asarray(wedge_sums((cols + 0.5) * resolution - x, (rows + 0.5) * resolution - y,
+                                 headings, camera.fov), dtype=np.int64)
+
+
+def score_positions(m: NDArray[np.int8], raw: list[tuple[str, Point, Cell, float]],
+                    headings: NDArray[np.float64], context: PlanningContext, *,
+                    tabu: Collection[tuple[int, int, int]] = (),
+                    cache: VisibilityCache | None = None) -> tuple[list[Position], int]:
+    """:class:`Position` records with their view gains and clearances, and the number of
+    positions whose visibility was needed (traced or taken from ``cache``)."""
+    res, camera = context.resolution, context.camera
+    blocking, unknown = m == OCCUPIED, m == UNKNOWN
+    near = (np.asarray(ndimage.distance_transform_edt(~unknown), dtype=np.float64) * res
+            if unknown.any() else np.full(m.shape, np.inf))
+    clear = clearances(m, res, context.width, context.height)
+    reach = camera.range + res
+    out: list[Position] = []
+    n_scored = 0
+    for kind, (x, y), cell, d in raw:
+        if near[cell] <= reach:
+            gains = view_gains_at(m, x, y, headings, camera, res, blocking=blocking,
+                                  unknown=unknown, cache=cache)
+            n_scored += 1
+        else:
+            gains = np.zeros(headings.size, dtype=np.int64)
+        for k in range(headings.size):
+            if (cell[0], cell[1], k) in tabu:
+                gains[k] = 0
+        gains.setflags(write=False)
+        out.append(Position(float(x), float(y), kind, cell, float(d), gains,
+                            float(clear[cell])))
+    return out, n_scored
+
+
+def keep_best(positions: list[Position], n_keep: int) -> tuple[Position, ...]:
+    """The positions with a positive best gain, ranked by best gain (ties: shorter path, then
+    kind order, then found order), at most ``n_keep`` of them."""
+    kind_rank = {k: i for i, k in enumerate(KINDS)}
+    idx = [i for i, p in enumerate(positions) if p.best_gain > 0]
+    idx.sort(key=lambda i: (-positions[i].best_gain, positions[i].distance,
+                            kind_rank[positions[i].kind], i))
+    return tuple(positions[i] for i in idx[:n_keep])
+
+
+def plan_path(m: NDArray[np.int8], p: Position, field: DistanceField,
+              motion: MotionModel) -> tuple[Point, ...]:
+    """The executed polyline to ``p``: ``((x, y),)`` for the current position, the straight
+    move when valid, else the smoothed shortest path to its cell."""
+    here = field.start
+    if p.kind == "current":
+        return (here,)
+    if motion.segment_is_valid(m, here, (p.x, p.y)):
+        return (here, (p.x, p.y))
+    return tuple(shortest_path(m, field, p.cell[0], p.cell[1], motion))
+
+
+def plan_paths(m: NDArray[np.int8], positions: Sequence[Position], field: DistanceField,
+               motion: MotionModel) -> tuple[Position, ...]:
+    """The positions with their executed paths (:func:`plan_path`)."""
+    return tuple(with_path(p, plan_path(m, p, field, motion)) for p in positions)
+
+
+def with_path(p: Position, path: tuple[Point, ...]) -> Position:
+    """``p`` with its executed path set."""
+    return Position(p.x, p.y, p.kind, p.cell, p.distance, p.gains, p.clearance, path)
+
+
+def candidate_set(m: NDArray[np.int8], here: Point, context: PlanningContext, *,
+                  n_keep: int, n_headings: int, min_frontier_size: float,
+                  frontier_chunk: float | None, snap_distance: float | None,
+                  ring_radii: Sequence[float], ring_bearings: int, ring_detour: float,
+                  tabu: Collection[tuple[int, int, int]] = (),
+                  cache: VisibilityCache | None = None) -> CandidateSet:
+    """Every step of the module notes but the paths: field, positions, gains, ranking."""
+    motion = context.motion
+    field = reachable_distances(m, here, motion)
+    snap = motion.radius + 2.0 * context.resolution if snap_distance is None else snap_distance
+    raw, found, n_frontiers, n_reach = find_positions(
+        m, here, field, resolution=context.resolution, min_frontier_size=min_frontier_size,
+        frontier_chunk=frontier_chunk, snap_distance=snap, ring_radii=ring_radii,
+        ring_bearings=ring_bearings, ring_detour=ring_detour)
+    headings = even_headings(n_headings)
+    if cache is not None:
+        cache.update(m, context.resolution)
+    scored, n_scored = score_positions(m, raw, headings, context, tabu=tabu, cache=cache)
+    return CandidateSet(keep_best(scored, n_keep), headings, field, found, n_scored,
+                        n_frontiers, n_reach)

@@ -1,0 +1,200 @@
+"""One planning step of the ``objective`` formulation, and the state kept across steps.
+
+Per step: candidates from the map (:mod:`.candidates`) -> ``J`` on every code (:mod:`.cost`)
+-> the solver (the circuit of :mod:`.vqe`, or a control of :mod:`.solve`) -> the decided
+code's position, executed path and heading as a :class:`Proposal`. The planner is done when
+no candidate has a positive gain.
+
+Kept across steps: the tabu viewpoints (a view that left the map unchanged), the positions'
+visible unknown cells (:class:`~.candidates.VisibilityCache`, exact) and, with
+``warm_start``, the previous step's optimal parameters.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqcnbv.motion.model import polyline_length
+from hqcnbv.planners.base import Observation, Proposal
+from hqcnbv.planners.hqc.objective.candidates import (
+    CandidateSet,
+    VisibilityCache,
+    candidate_set,
+    plan_path,
+)
+from hqcnbv.planners.hqc.objective.cost import CostTable, CostWeights, build_cost
+from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS
+from hqcnbv.planners.hqc.objective.solve import Solution, solve_exact, solve_random_shots
+from hqcnbv.world.grid import UNKNOWN
+from hqcnbv.world.pose import Pose
+
+if TYPE_CHECKING:
+    from hqcnbv.planners.hqc.options import HQCOptions
+
+__all__ = ["VariationalSolver", "ObjectiveStep", "TIMING_KEYS"]
+
+TIMING_KEYS: tuple[str, ...] = ("features_time_s", "paths_time_s", "cost_time_s",
+                                "optimisation_time_s", "readout_time_s")
+"""The timed parts of a step, in order (the diagnostics' ``timings``)."""
+
+
+class VariationalSolver(Protocol):
+    """The circuit solver the planner hands the step (:class:`.vqe.CircuitSolver`)."""
+
+    def solve(self, cost: CostTable, theta0: NDArray[np.float64] | None,
+              rng: np.random.Generator) -> tuple[Solution, float]:
+        """Optimise and read out; returns the solution and the readout's share of the time
+        [s] (the rest is optimisation)."""
+        ...
+
+
+class ObjectiveStep:
+    """The objective formulation's planning step.
+
+    Parameters
+    ----------
+    options : HQCOptions
+        The planner's options (``formulation="objective"``).
+    circuit : VariationalSolver, optional
+        The circuit solver; needed only with ``objective.solver="vqe"``.
+    """
+
+    def __init__(self, options: HQCOptions, circuit: VariationalSolver | None = None):
+        self.options = options
+        self.circuit = circuit
+        self._tabu: set[tuple[int, int, int]] = set()
+        self._last: tuple[int, int, int] | None = None
+        self._last_known = -1
+        self._theta: NDArray[np.float64] | None = None
+        self.cache = VisibilityCache()
+
+    @property
+    def tabu(self) -> frozenset[tuple[int, int, int]]:
+        """Viewpoints whose gain is 0 from now on: ``(row, col, heading code)``."""
+        return frozenset(self._tabu)
+
+    def reset(self) -> None:
+        """Forget the tabu viewpoints, the cache and the warm start (a new episode)."""
+        self.cache.clear()
+        self._tabu = set()
+        self._last = None
+        self._last_known = -1
+        self._theta = None
+
+    @property
+    def position_bits(self) -> int:
+        return 2 + 2 * (self.options.q_p - 2)
+
+    @property
+    def heading_bits(self) -> int:
+        return self.options.q_p
+
+    def weights(self, obs: Observation) -> CostWeights:
+        """The cost weights, ``path_scale`` resolved to the camera range when unset."""
+        o = self.options.objective
+        return CostWeights(o.lambda_m, o.lambda_s, o.gain_norm,
+                           obs.context.camera.range if o.path_scale is None else o.path_scale,
+                           o.safe_distance, o.penalty)
+
+    def candidates(self, obs: Observation) -> CandidateSet:
+        """The ranked candidate positions with their gains (no paths yet)."""
+        o = self.options.objective
+        return candidate_set(np.asarray(obs.map), (obs.pose.x, obs.pose.y), obs.context,
+                             n_keep=1 << self.position_bits, n_headings=1 << self.heading_bits,
+                             min_frontier_size=o.min_frontier_size,
+                             frontier_chunk=o.frontier_chunk, snap_distance=o.snap_distance,
+                             ring_radii=o.ring_radii, ring_bearings=o.ring_bearings,
+                             ring_detour=o.ring_detour, tabu=self._tabu if o.tabu else (),
+                             cache=self.cache)
+
+    def cost(self, obs: Observation) -> tuple[CandidateSet, CostTable | None]:
+        """Candidates and ``J`` (``None`` when no candidate has a positive gain)."""
+        cands = self.candidates(obs)
+        if not cands.positions:
+            return cands, None
+        return cands, self._cost(obs, cands)
+
+    def _cost(self, obs: Observation, cands: CandidateSet) -> CostTable:
+        return build_cost(cands.positions, self.weights(obs), position_bits=self.position_bits,
+                          heading_bits=self.heading_bits, camera=obs.context.camera,
+                          resolution=obs.context.resolution)
+
+    def _update_tabu(self, m: NDArray[np.int8]) -> None:
+        known = int(np.count_nonzero(m != UNKNOWN))
+        if self.options.objective.tabu and self._last is not None and known <= self._last_known:
+            self._tabu.add(self._last)
+        self._last = None
+        self._last_known = known
+
+    def _solve(self, cost: CostTable, rng: np.random.Generator) -> tuple[Solution, float,
+                                                                           float]:
+        """The solution, the optimisation time and the readout time [s]."""
+        solver = self.options.objective.solver
+        t0 = time.perf_counter()
+        if solver == EXACT_ARGMIN:
+            return solve_exact(cost), time.perf_counter() - t0, 0.0
+        if solver == RANDOM_SHOTS:
+            sol = solve_random_shots(cost, self.options.shots, rng)
+            return sol, 0.0, time.perf_counter() - t0
+        if self.circuit is None:
+            raise RuntimeError("the vqe solver needs a circuit solver")
+        theta0 = self._theta if self.options.objective.warm_start else None
+        sol, t_read = self.circuit.solve(cost, theta0, rng)
+        if sol.theta is not None:
+            self._theta = sol.theta
+        return sol, time.perf_counter() - t0 - t_read, t_read
+
+    def plan(self, obs: Observation, rng: np.random.Generator) -> Proposal:
+        """Propose the next viewpoint (see the module notes)."""
+        m = np.asarray(obs.map)
+        self._update_tabu(m)
+        t0 = time.perf_counter()
+        cands = self.candidates(obs)
+        t1 = time.perf_counter()
+        diag: dict[str, Any] = {
+            "formulation": "objective", "solver": self.options.objective.solver,
+            "n_found": dict(cands.n_found), "n_scored": cands.n_scored,
+            "n_frontiers": cands.n_frontiers,
+            "n_reachable_frontiers": cands.n_reachable_frontiers, "n_tabu": len(self._tabu),
+            "n_positions": len(cands.positions),
+        }
+        if not cands.positions:
+            diag["reason"] = "no candidate has a positive gain"
+            diag["timings"] = {"features_time_s": t1 - t0}
+            return Proposal(obs.pose, done=True, diagnostics=diag)
+        t2 = time.perf_counter()
+        cost = self._cost(obs, cands)
+        t3 = time.perf_counter()
+        sol, t_opt, t_read = self._solve(cost, rng)
+        code, best = sol.code, cost.argmin()
+        t4 = time.perf_counter()
+        p = cands.positions[int(cost.position[code])] if cost.used[code] else None
+        heading = float(cands.headings[int(cost.heading[code])])
+        via: tuple[tuple[float, float], ...] = ()
+        if p is None:  # an unused code: turn in place (the loop records the wasted view)
+            target, kind, length = Pose(obs.pose.x, obs.pose.y, heading), "unused", 0.0
+        else:
+            path = plan_path(m, p, cands.field, obs.context.motion)
+            target, via, kind = Pose(p.x, p.y, heading), tuple(path[1:-1]), p.kind
+            length = polyline_length(path) if len(path) > 1 else 0.0
+            self._last = (p.cell[0], p.cell[1], int(cost.heading[code]))
+        t5 = time.perf_counter()
+        diag.update(
+            decision={**cost.terms(code), "kind": kind, "path_length": length},
+            argmin=cost.terms(best),
+            rank=cost.rank(code),
+            decision_is_argmin=cost.rank(code) == 0,
+            p_argmin=float(sol.p_argmin),
+            n_informative=int(np.count_nonzero(cost.informative)),
+            n_used=int(np.count_nonzero(cost.used)),
+            gain_scale=cost.gain_scale, path_scale=cost.path_scale,
+            solve=sol.diagnostics,
+            cache={"hits": self.cache.hits, "misses": self.cache.misses},
+            timings=dict(zip(TIMING_KEYS, (t1 - t0, t5 - t4 + t2 - t1, t3 - t2, t_opt, t_read),
+                             strict=True)),
+        )
+        return Proposal(target, via=via, diagnostics=diag)

@@ -1,0 +1,91 @@
+"""The circuit solver of the ``objective`` formulation: ``H_J`` on the planner's engine.
+
+``J`` becomes a :class:`~hqcnbv.quantum.diagonal.DiagonalCost` (``H_J = sum_x J(x)|x><x|``;
+its exact Pauli-Z form is :func:`~hqcnbv.quantum.diagonal.walsh_pauli_op`, which the diagonal
+engines do not need: the statevector engine weights its exact probabilities by ``J``, the
+sampling engines look their bitstrings up in ``J``). The planner's ansatz is the paper's
+parameter-centric circuit on the same 10 qubits, its groups re-read as bits of the code: dir,
+dist and adj are the position code's bits, most significant first (qubits 0-1, 2-3, 4-5),
+orient the heading code's (qubits 6-9).
+
+The objective is the expectation ``<J>`` or CVaR_alpha (with an optional alpha schedule over
+the optimizer's evaluations); ``theta_0`` is drawn as in the surrogate formulation, or, with
+``warm_start``, the previous step's optimal parameters. The readout samples ``shots``
+outcomes from the optimised state and decides by majority vote, lowest ``J`` or signs
+(:func:`~hqcnbv.planners.hqc.objective.solve.read_out`).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqcnbv.planners.hqc.objective.cost import CostTable
+from hqcnbv.planners.hqc.objective.solve import Solution, read_out
+from hqcnbv.quantum.ansatz import initial_parameters
+from hqcnbv.quantum.diagonal import DiagonalCost
+from hqcnbv.quantum.objectives import CVaR, Expectation
+from hqcnbv.quantum.optimizers.base import evaluation_budget
+
+__all__ = ["CircuitSolver", "objective_of"]
+
+
+def objective_of(alpha: float | None, final_alpha: float | None,
+                 optimizer: Any) -> Expectation | CVaR:
+    """The VQE's objective: ``<J>`` (``alpha=None``), CVaR_alpha, or CVaR with the alpha
+    schedule ending at the optimizer's last evaluation."""
+    if alpha is None:
+        return Expectation()
+    if final_alpha is None or final_alpha == alpha:
+        return CVaR(alpha=alpha)
+    return CVaR(alpha=alpha, final_alpha=final_alpha,
+                horizon=evaluation_budget(optimizer) or 1)
+
+
+class CircuitSolver:
+    """Optimise the planner's circuit on ``H_J`` and read the decision out of its shots.
+
+    Parameters
+    ----------
+    planner : HQCPlanner
+        Gives the options, the ansatz, the engine and the optimizer (built once).
+    """
+
+    def __init__(self, planner: Any):
+        self.planner = planner
+
+    def solve(self, cost: CostTable, theta0: NDArray[np.float64] | None,
+              rng: np.random.Generator) -> tuple[Solution, float]:
+        """Optimise from ``theta0`` (``None``: a fresh draw) and read out; the solution and
+        the readout's time [s]."""
+        pl = self.planner
+        o = pl.options
+        ansatz, optimizer = pl.ansatz, pl.optimizer
+        oo = o.objective
+        objective = objective_of(oo.cvar_alpha, oo.cvar_final_alpha, optimizer)
+        diagonal = DiagonalCost(cost.j)
+        prepared = pl.engine.prepare(ansatz, diagonal, rng=rng, objective=objective)
+        start = (theta0 if theta0 is not None and theta0.shape == (ansatz.n_params,)
+                 else initial_parameters(ansatz, rng, scale=o.init_scale))
+        res = optimizer.minimize(prepared.energies, start, rng=rng)
+        theta = res.x_array
+        t0 = time.perf_counter()
+        counts = prepared.sample(theta, o.shots, rng)
+        code, count = read_out(counts, cost, o.readout)
+        t_read = time.perf_counter() - t0
+        probs = np.asarray(prepared.probabilities(theta), dtype=np.float64)
+        best = cost.argmin()
+        ties = cost.j <= cost.j[best]
+        diag: dict[str, Any] = {
+            "engine": o.engine, "optimizer": o.optimizer, "objective": objective.to_dict(),
+            "objective_name": objective.name, "final_objective": float(res.fun),
+            "expectation": float(probs @ cost.j), "n_evaluations": int(res.n_evaluations),
+            "n_iterations": int(res.n_iterations), "message": res.message,
+            "count": count, "frequency": count / o.shots,
+            "probability": float(probs[code]), "p_argmin_ties": float(probs[ties].sum()),
+            "n_distinct_shots": len(counts), "warm": theta0 is not None,
+        }
+        return Solution(code, float(probs[best]), theta, diag), t_read
