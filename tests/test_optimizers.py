@@ -159,7 +159,8 @@ def test_test_simulator_matches_qiskit_statevector() -> None:
 # registry, options, records
 
 def test_registry_names_and_unknown() -> None:
-    assert optimizer_names() == ["adaptive-spsa", "cobyla", "powell", "spsa"]
+    assert optimizer_names() == ["adam-adjoint", "adam-shift", "adaptive-spsa", "cobyla",
+                                 "lbfgs-adjoint", "powell", "spsa"]
     for name in ("adam", "exact"):  # exact is a solver beside the optimizers
         with pytest.raises(UnknownNameError):
             make_optimizer(name)

@@ -21,10 +21,18 @@ From ``N`` shots the same formula is applied to the empirical distribution (coun
 is the paper's "mean of the lowest ceil(alpha N) samples" with the boundary sample weighted by
 its fractional part.
 
-CVaR's gradient (used by the adjoint optimizer) is the gradient of the expectation of the
-*reweighted* diagonal ``D_k = t_k J_k / alpha`` at the current tail weights ``t`` held fixed.
-``t`` is piecewise constant in the parameters except where the boundary moves, so this is the
-exact gradient wherever the tail set does not change (almost everywhere).
+CVaR's gradient (used by the adjoint optimizer) is the gradient of the expectation of a
+*reweighted* diagonal at the current tail set held fixed. With ``S`` the states wholly in the
+tail and ``b`` the boundary state, ``CVaR = (1/alpha) [sum_{k in S} p_k J_k + (alpha - sum_{k
+in S} p_k) J_b]``: the boundary state takes whatever mass the others leave, so
+
+.. math:: \mathrm{CVaR}_\alpha = \langle D \rangle + J_b, \qquad
+          D_k = \frac{J_k - J_b}{\alpha} [k \in S]
+
+(:func:`cvar_reweighted`). The tail set is piecewise constant in the parameters, so
+``grad <D>`` is the exact gradient wherever it does not change (almost everywhere). (Holding
+the boundary's *fraction* ``t_b`` fixed instead, ``D_k = t_k J_k / alpha``, gives a wrong
+gradient: the boundary's weight is ``alpha - P(S)``, not a fixed share of ``p_b``.)
 
 Alpha schedule. ``CVaR(alpha=a0, final_alpha=a1, horizon=N)`` moves alpha from ``a0`` to
 ``a1`` over the first ``N`` evaluations of the prepared problem: a batch evaluated when the
@@ -60,6 +68,7 @@ __all__ = [
     "cvar",
     "cvar_of_outcomes",
     "tail_weights",
+    "cvar_reweighted",
     "empirical_distribution",
 ]
 
@@ -201,6 +210,28 @@ def tail_weights(probabilities: ArrayLike, cost: DiagonalCost,
     out = np.empty_like(taken)
     out[..., cost.order] = taken
     return out
+
+
+def cvar_reweighted(probabilities: ArrayLike, cost: DiagonalCost, alpha: float
+                    ) -> tuple[NDArray[np.float64], float]:
+    """``(D, J_b)`` of the module Notes for one distribution ``(2**n,)``: ``<D> + J_b`` is
+    CVaR_alpha and ``grad <D>`` its gradient at the tail set of ``probabilities`` held fixed.
+    """
+    check_real(alpha, "alpha", low=0.0, high=1.0, low_open=True)
+    p = np.clip(np.asarray(probabilities, dtype=np.float64), 0.0, None)
+    if p.shape != (cost.size,):
+        raise ConfigError(f"need {cost.size} probabilities, got shape {p.shape}",
+                          field="probabilities")
+    ps = p[cost.order]
+    before = np.cumsum(ps) - ps
+    # the boundary: the first state whose cumulative mass reaches alpha (the last if rounding
+    # leaves the total below alpha)
+    j_b = min(int(np.searchsorted(before + ps, alpha, side="left")), cost.size - 1)
+    b = int(cost.order[j_b])
+    d = np.zeros(cost.size)
+    inside = cost.order[:j_b]
+    d[inside] = (cost.values[inside] - cost.values[b]) / alpha
+    return d, float(cost.values[b])
 
 
 def cvar(probabilities: ArrayLike, cost: DiagonalCost, alpha: float

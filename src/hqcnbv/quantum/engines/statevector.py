@@ -34,11 +34,13 @@ from numpy.typing import NDArray
 from qiskit.quantum_info import SparsePauliOp
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_choice, check_int
 from hqcnbv.quantum.ansatz import Ansatz
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines import _kernel
+from hqcnbv.quantum.engines._adjoint import PauliApply, Tape, backward, tape_of
 from hqcnbv.quantum.engines._program import I2, SDG, H, Program, apply_chunks, chunk_krons
 from hqcnbv.quantum.engines.base import (
     check_problem,
@@ -103,7 +105,7 @@ class StatevectorOptions(OptionsMixin):
         check_shots(self.shots)
         if self.seed is not None:
             check_int(self.seed, "seed", minimum=0)
-        check_int(self.max_batch, "max_batch", minimum=1)
+        check_count(self.max_batch, "max_batch", minimum=1)
 
 
 def simulate(ansatz: Ansatz, thetas: NDArray[np.float64], *,
@@ -127,9 +129,12 @@ class StatevectorProblem:
         self.ansatz = ansatz
         self.options = options
         self.n_evaluations = 0
+        self.n_gradients = 0
         self._program = program if program is not None else Program(ansatz)
         n = ansatz.n_qubits
         terms = pauli_terms(hamiltonian)
+        self._terms = terms
+        self._adjoint: tuple[Tape, PauliApply] | None = None  # built on the first gradient
         ks = np.arange(1 << n, dtype=np.int64)
         # measurement-group form: E = c0 + sum_g sum_k |(R_g psi)[k]|^2 v_g(k)
         self._constant, groups = measurement_groups(terms)
@@ -255,6 +260,29 @@ class StatevectorProblem:
                rng: np.random.Generator) -> dict[str, int]:
         """``sample_counts(probabilities(theta), shots, rng)``."""
         return sample_counts(self.probabilities(theta), shots, rng)
+
+    def value_and_gradient(self, theta: NDArray[np.float64], *,
+                           alpha: float | None = None) -> tuple[float, NDArray[np.float64]]:
+        """``<H>`` and its exact gradient at ``theta`` by adjoint differentiation
+        (:mod:`._adjoint`); counts one evaluation and one gradient. Exact even with ``shots``
+        (a simulator-only option). ``alpha`` must be None or 1 (the Pauli path has no CVaR).
+        """
+        if alpha is not None and alpha != 1.0:
+            raise ConfigError("CVaR needs a diagonal cost", field="alpha")
+        a = check_thetas(theta, self.ansatz.n_params, batch=False)
+        if self._adjoint is None:
+            self._adjoint = (tape_of(self.ansatz), PauliApply(self._terms))
+        tape, apply = self._adjoint
+        psi = self._run(a[None, :])[0]
+        o_psi = apply(psi)
+        grad = backward(tape, a, psi, o_psi)
+        self.n_evaluations += 1
+        self.n_gradients += 1
+        return float(np.real(np.vdot(psi, o_psi))), grad
+
+    def gradient(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`value_and_gradient`'s gradient ``(P,)``."""
+        return self.value_and_gradient(theta)[1]
 
 
 class StatevectorEngine:

@@ -27,13 +27,14 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.quantum.ansatz import Ansatz
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines import _kernel, _kernel_diag
+from hqcnbv.quantum.engines._adjoint import Tape
 from hqcnbv.quantum.engines._program import Program
 from hqcnbv.quantum.engines.base import check_thetas, sample_counts
 from hqcnbv.quantum.engines.costs import (
     DiagonalBookkeeping,
     objective_of_probabilities,
 )
-from hqcnbv.quantum.objectives import Objective, tail_weights
+from hqcnbv.quantum.objectives import Objective, cvar_reweighted
 
 __all__ = ["DiagonalStatevectorProblem"]
 
@@ -78,6 +79,7 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         order = cost.order
         self._positions = np.ascontiguousarray(np.stack([order, prog.to_a[order]]))
         self._sorted = np.ascontiguousarray(j[order])
+        self._tape: Tape | None = None  # the adjoint gate list, built on the first gradient
 
     # -- re-use ---------------------------------------------------------------------------
     def with_cost(self, cost: DiagonalCost, *,
@@ -86,8 +88,10 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         if not isinstance(cost, DiagonalCost) or cost.n_qubits != self.ansatz.n_qubits:
             raise ConfigError(f"need a DiagonalCost on {self.ansatz.n_qubits} qubits",
                               field="cost")
-        return DiagonalStatevectorProblem(self.ansatz, cost, objective or self.objective,
-                                          self.options, self._rng, program=self._program)
+        new = DiagonalStatevectorProblem(self.ansatz, cost, objective or self.objective,
+                                         self.options, self._rng, program=self._program)
+        new._tape = self._tape
+        return new
 
     # -- states and probabilities (not counted) -------------------------------------------
     def states(self, thetas: NDArray[np.float64]) -> NDArray[np.complex128]:
@@ -151,35 +155,36 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         return objective_of_probabilities(freq, self.cost, alpha)
 
     # -- gradients ------------------------------------------------------------------------
-    def reweighted(self, theta: NDArray[np.float64], alpha: float) -> NDArray[np.float64]:
-        """The diagonal whose expectation at ``theta`` is the objective and whose gradient is
-        the objective's: ``J`` (alpha 1) or ``t_k J_k / alpha`` at the tail weights ``t`` of
-        ``theta`` (see :mod:`hqcnbv.quantum.objectives`)."""
+    def reweighted(self, probabilities: NDArray[np.float64], alpha: float
+                   ) -> tuple[NDArray[np.float64], float]:
+        """``(D, c)`` with ``<psi|D|psi> + c`` the objective of the state with these outcome
+        ``probabilities`` and ``grad <D>`` its gradient: ``(J, 0)`` for alpha 1, else CVaR
+        at this tail set held fixed (:func:`~hqcnbv.quantum.objectives.cvar_reweighted`)."""
         if alpha >= 1.0:
-            return np.asarray(self.cost.values, dtype=np.float64)
-        p = self.probabilities(theta)
-        w = tail_weights(p, self.cost, alpha)
-        t = np.divide(w, p, out=np.zeros_like(w), where=p > 0)
-        return np.asarray(t * self.cost.values / alpha, dtype=np.float64)
+            return np.asarray(self.cost.values, dtype=np.float64), 0.0
+        return cvar_reweighted(probabilities, self.cost, alpha)
 
     def value_and_gradient(self, theta: NDArray[np.float64], *,
                            alpha: float | None = None) -> tuple[float, NDArray[np.float64]]:
-        """The objective and its exact gradient at ``theta`` by adjoint differentiation.
+        """The objective and its exact gradient at ``theta`` by adjoint differentiation
+        (:mod:`hqcnbv.quantum.engines._adjoint`; about 8 energy evaluations' time at 10
+        qubits, whatever the number of parameters).
 
         Counts one evaluation and one gradient (see :class:`DiagonalBookkeeping`). With
-        ``shots`` set the gradient is still the exact one (simulator-only option).
+        ``shots`` set the gradient is still the exact one (a simulator-only option).
         """
         from hqcnbv.quantum.engines._adjoint import adjoint_gradient, tape_of
 
         a = check_thetas(theta, self.ansatz.n_params, batch=False)
         al = self.resolve_alpha(alpha)
-        d = self.reweighted(a, al)
-        if not hasattr(self, "_tape"):
+        psi = self.states(a[None, :])[0]
+        d, offset = self.reweighted(psi.real ** 2 + psi.imag ** 2, al)
+        if self._tape is None:
             self._tape = tape_of(self.ansatz)
-        value, grad = adjoint_gradient(self._tape, a, d)
+        value, grad = adjoint_gradient(self._tape, a, d, psi=psi)
         self.n_evaluations += 1
         self.n_gradients += 1
-        return value, grad
+        return value + offset, grad
 
     def gradient(self, theta: NDArray[np.float64], *,
                  alpha: float | None = None) -> NDArray[np.float64]:

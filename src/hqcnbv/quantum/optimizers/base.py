@@ -67,6 +67,9 @@ class OptimizeResult(OptionsMixin):
         optimizer has none).
     message : str
         Human-readable termination reason.
+    n_gradients : int
+        Gradient calls of the gradient-based optimizers (each also counted once in
+        ``n_evaluations``: it returns the objective's value); 0 for the others.
     """
 
     x: tuple[float, ...]
@@ -76,6 +79,7 @@ class OptimizeResult(OptionsMixin):
     cost_trace: tuple[float, ...]
     learning_rates: tuple[float, ...] = ()
     message: str = ""
+    n_gradients: int = 0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "x", tuple(float(v) for v in self.x))
@@ -86,6 +90,7 @@ class OptimizeResult(OptionsMixin):
         object.__setattr__(self, "learning_rates",
                            tuple(float(v) for v in self.learning_rates))
         object.__setattr__(self, "message", str(self.message))
+        object.__setattr__(self, "n_gradients", int(self.n_gradients))
 
     @property
     def x_array(self) -> NDArray[np.float64]:
@@ -195,6 +200,9 @@ OPTIMIZERS = Registry("optimizer", {
     "spsa": "hqcnbv.quantum.optimizers.spsa:SPSA",
     "cobyla": "hqcnbv.quantum.optimizers.scipy_opt:Cobyla",
     "powell": "hqcnbv.quantum.optimizers.scipy_opt:Powell",
+    "adam-adjoint": "hqcnbv.quantum.optimizers.gradient:AdamAdjoint",
+    "lbfgs-adjoint": "hqcnbv.quantum.optimizers.gradient:LbfgsAdjoint",
+    "adam-shift": "hqcnbv.quantum.optimizers.gradient:AdamShift",
 }, group="hqcnbv.optimizers")
 """Every optimizer by name; other packages add theirs through ``hqcnbv.optimizers`` entry points."""
 
