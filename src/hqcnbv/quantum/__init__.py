@@ -41,6 +41,7 @@ from hqcnbv.quantum.optimizers import (
     make_optimizer,
     optimizer_names,
 )
+from hqcnbv.quantum.qaoa import QAOAAnsatz, build_qaoa, qaoa_initial_parameters
 
 __all__ = [
     "ANSATZ_VARIANTS",
@@ -54,6 +55,9 @@ __all__ = [
     "Expectation",
     "Objective",
     "make_objective",
+    "QAOAAnsatz",
+    "build_qaoa",
+    "qaoa_initial_parameters",
     "QubitLayout",
     "bits_of",
     "bitstring_of",

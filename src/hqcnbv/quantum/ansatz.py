@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 from qiskit.circuit import ParameterVector, QuantumCircuit
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.limits import check_circuit
 from hqcnbv.quantum.encoding import QubitLayout
 
 __all__ = [
@@ -74,12 +75,17 @@ class Block:
         For ``"cx"``: ``(control, target)`` pairs, in application order.
     layer : int
         Layer number (1-based), 0 for the initial Hadamards.
+    scale : float
+        The rotation angle is ``scale * theta[params[q]]`` (1 for every ansatz of this module;
+        QAOA's mixer ``exp(-i beta X) = R_x(2 beta)`` has 2). A ``"cost"`` block (QAOA's
+        ``exp(-i scale theta[params[0]] H_J)``, :mod:`hqcnbv.quantum.qaoa`) has one parameter.
     """
 
     kind: str
     params: tuple[int, ...] = ()
     pairs: tuple[tuple[int, int], ...] = ()
     layer: int = 0
+    scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -188,6 +194,7 @@ def build_ansatz(layout: QubitLayout | None = None, *, variant: str = "FA", laye
     _check_variant(variant)
     if not isinstance(layers, int) or isinstance(layers, bool) or layers < 1:
         raise ConfigError(f"must be an integer >= 1, got {layers!r}", field="layers")
+    check_circuit(layout.n_qubits, layers)
     if order not in ANSATZ_ORDERS:
         raise ConfigError(f"unknown order {order!r} (known: {', '.join(ANSATZ_ORDERS)})",
                           field="order")

@@ -21,13 +21,16 @@ How the NumPy path works (``n`` qubits, state index ``k`` with qubit ``i`` in bi
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
+from hqcnbv.errors import ConfigError
 from hqcnbv.quantum.ansatz import Ansatz, Block
 from hqcnbv.quantum.engines import _kernel
 
-__all__ = ["Program", "chunk_krons", "apply_chunks", "H", "SDG", "I2"]
+__all__ = ["Program", "compilable", "chunk_krons", "apply_chunks", "H", "SDG", "I2"]
 
 H = np.array([[1.0, 1.0], [1.0, -1.0]], dtype=np.complex128) / np.sqrt(2.0)
 """The Hadamard matrix."""
@@ -85,6 +88,10 @@ class Program:
         segs: list[list[Block]] = []
         steps: list[tuple[str, int | NDArray[np.intp]]] = []
         pairs: tuple[tuple[int, int], ...] = ()
+        if not compilable(ansatz):
+            raise ConfigError("the compiled program covers h/ry/rx/cx blocks of scale 1 only "
+                              "(run other ansatzes, e.g. QAOA, on the gate tape)",
+                              field="ansatz")
         for blk in ansatz.blocks:
             if blk.kind == "cx":
                 pairs += blk.pairs
@@ -197,6 +204,13 @@ class Program:
             psi = apply_chunks(psi, kron[0][i], kron[1][i], kron[2][i], self.chunks)
             i += 1
         return psi
+
+
+def compilable(ansatz: Any) -> bool:
+    """Whether :class:`Program` covers the ansatz: only ``h``, ``ry``, ``rx`` and ``cx``
+    blocks, every angle of scale 1."""
+    return all(b.kind in ("h", "ry", "rx", "cx") and getattr(b, "scale", 1.0) == 1.0
+               for b in ansatz.blocks)
 
 
 def _chunks(n: int) -> tuple[int, int, int]:

@@ -38,22 +38,25 @@ Cost = SparsePauliOp | DiagonalCost
 """What ``prepare`` accepts."""
 
 
-def resolve_cost(ansatz: Ansatz, cost: Any, objective: Any
+def resolve_cost(ansatz: Ansatz, cost: Any, objective: Any, *, force_diagonal: bool = False
                  ) -> tuple[DiagonalCost | None, Expectation | CVaR]:
     """``(diagonal, objective)``: the diagonal cost to use (None: the Pauli path) and the
-    objective instance; ConfigError on a mismatch of qubits or a non-diagonal CVaR."""
+    objective instance; ConfigError on a mismatch of qubits or a non-diagonal CVaR.
+    ``force_diagonal``: a Z-only operator is always converted (an engine path that has no
+    Pauli form)."""
     obj = make_objective(objective)
     n = getattr(ansatz, "n_qubits", None)
     if isinstance(cost, DiagonalCost):
         diag: DiagonalCost | None = cost
     elif isinstance(cost, SparsePauliOp):
-        if isinstance(obj, Expectation):
+        if isinstance(obj, Expectation) and not force_diagonal:
             return None, obj
         try:
             diag = DiagonalCost(diagonal_of(cost))
         except ConfigError:
-            raise ConfigError("CVaR needs a diagonal cost (the Hamiltonian has X or Y terms)",
-                              field="objective") from None
+            what = "CVaR" if isinstance(obj, CVaR) else "this ansatz"
+            raise ConfigError(f"{what} needs a diagonal cost (the Hamiltonian has X or Y "
+                              "terms)", field="objective") from None
     else:
         raise ConfigError(f"expected a SparsePauliOp or a DiagonalCost, got "
                           f"{type(cost).__name__}", field="hamiltonian")

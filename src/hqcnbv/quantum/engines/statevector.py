@@ -41,7 +41,15 @@ from hqcnbv.quantum.ansatz import Ansatz
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines import _kernel
 from hqcnbv.quantum.engines._adjoint import PauliApply, Tape, backward, tape_of
-from hqcnbv.quantum.engines._program import I2, SDG, H, Program, apply_chunks, chunk_krons
+from hqcnbv.quantum.engines._program import (
+    I2,
+    SDG,
+    H,
+    Program,
+    apply_chunks,
+    chunk_krons,
+    compilable,
+)
 from hqcnbv.quantum.engines.base import (
     check_problem,
     check_shots,
@@ -307,6 +315,11 @@ class StatevectorEngine:
         :class:`~hqcnbv.quantum.engines.statevector_diagonal.DiagonalStatevectorProblem`
         (see :mod:`hqcnbv.quantum.engines.costs`).
         """
+        if not compilable(ansatz):
+            # QAOA runs on the gate tape, which takes its cost as a diagonal
+            diag, obj = resolve_cost(ansatz, hamiltonian, objective, force_diagonal=True)
+            return DiagonalStatevectorProblem(ansatz, diag, obj, self.options,
+                                              resolve_rng(self.options.seed, rng))
         diag, obj = resolve_cost(ansatz, hamiltonian, objective)
         if self._last is None or self._last[0] is not ansatz:
             self._last = (ansatz, Program(ansatz))

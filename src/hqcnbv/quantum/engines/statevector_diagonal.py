@@ -13,9 +13,11 @@ operator). Per parameter set, exactly:
   empirical distribution).
 
 The NumPy kernel option computes the probabilities with the NumPy path and applies the same
-formulas. :meth:`DiagonalStatevectorProblem.with_cost` re-binds the compiled program to a new
-cost (same ansatz) without recompiling anything; :meth:`value_and_gradient` gives exact
-adjoint gradients (:mod:`hqcnbv.quantum.engines._adjoint`).
+formulas; so does an ansatz the compiled program does not cover (QAOA, whose cost layer is one
+elementwise phase on the gate tape of :mod:`hqcnbv.quantum.engines._adjoint`).
+:meth:`DiagonalStatevectorProblem.with_cost` re-binds the compiled program to a new cost
+(same ansatz) without recompiling anything; :meth:`value_and_gradient` gives exact adjoint
+gradients (:mod:`hqcnbv.quantum.engines._adjoint`).
 """
 
 from __future__ import annotations
@@ -27,8 +29,8 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.quantum.ansatz import Ansatz
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines import _kernel, _kernel_diag
-from hqcnbv.quantum.engines._adjoint import Tape
-from hqcnbv.quantum.engines._program import Program
+from hqcnbv.quantum.engines._adjoint import Tape, adjoint_gradient, tape_of, tape_states
+from hqcnbv.quantum.engines._program import Program, compilable
 from hqcnbv.quantum.engines.base import check_thetas, sample_counts
 from hqcnbv.quantum.engines.costs import (
     DiagonalBookkeeping,
@@ -60,14 +62,19 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         self.ansatz = ansatz
         self.options = options
         self._rng = rng
-        self._program = program if program is not None else Program(ansatz)
         self._shots: int | None = getattr(options, "shots", None)
-        self._kernel = getattr(options, "kernel", "numba") == "numba" and bool(
-            self._program.steps)
         if self._shots is not None and rng is None:
             raise ConfigError("finite shots need the engine option 'seed' or an rng passed "
                               "to prepare(..., rng=...)", field="shots")
-        prog = self._program
+        self._tape: Tape | None = None  # the adjoint gate list, built on the first gradient
+        if program is None and not compilable(ansatz):
+            # QAOA and other tape-only ansatzes: the gate tape simulates them
+            self._tape = tape_of(ansatz, getattr(ansatz, "phases", None))
+            self._program: Program | None = None
+            self._kernel = False
+            return
+        self._program = prog = program if program is not None else Program(ansatz)
+        self._kernel = getattr(options, "kernel", "numba") == "numba" and bool(prog.steps)
         n = ansatz.n_qubits
         j = cost.values
         # the expectation as the fused kernel's one all-Z group (see _kernel.energies)
@@ -79,7 +86,6 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         order = cost.order
         self._positions = np.ascontiguousarray(np.stack([order, prog.to_a[order]]))
         self._sorted = np.ascontiguousarray(j[order])
-        self._tape: Tape | None = None  # the adjoint gate list, built on the first gradient
 
     # -- re-use ---------------------------------------------------------------------------
     def with_cost(self, cost: DiagonalCost, *,
@@ -97,17 +103,21 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
     def states(self, thetas: NDArray[np.float64]) -> NDArray[np.complex128]:
         """Statevectors ``(B, 2^n)`` (does not count as evaluations)."""
         a = check_thetas(thetas, self.ansatz.n_params, batch=True)
+        if self._program is None:
+            assert self._tape is not None
+            return tape_states(self._tape, a)
         return self._program.run_kernel(a) if self._kernel else self._program.run(a)
 
     def probabilities_batch(self, thetas: NDArray[np.float64]) -> NDArray[np.float64]:
         """Exact outcome probabilities of a batch ``(B, P) -> (B, 2^n)`` (not counted)."""
         a = check_thetas(thetas, self.ansatz.n_params, batch=True)
         if self._kernel:
+            assert self._program is not None
             out = np.empty((a.shape[0], self.cost.size))
             _kernel_diag.probabilities(np.ascontiguousarray(a), *self._program.kernel_args,
                                        out)
             return out
-        psi = self._program.run(a)
+        psi = self.states(a)
         return psi.real ** 2 + psi.imag ** 2  # type: ignore[no-any-return]
 
     def probabilities(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -135,6 +145,7 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         elif not self._kernel:
             out = objective_of_probabilities(self.probabilities_batch(a), self.cost, al)
         else:
+            assert self._program is not None
             out = np.empty(a.shape[0])
             x = np.ascontiguousarray(a)
             if al >= 1.0:
@@ -173,14 +184,12 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         Counts one evaluation and one gradient (see :class:`DiagonalBookkeeping`). With
         ``shots`` set the gradient is still the exact one (a simulator-only option).
         """
-        from hqcnbv.quantum.engines._adjoint import adjoint_gradient, tape_of
-
         a = check_thetas(theta, self.ansatz.n_params, batch=False)
         al = self.resolve_alpha(alpha)
         psi = self.states(a[None, :])[0]
         d, offset = self.reweighted(psi.real ** 2 + psi.imag ** 2, al)
         if self._tape is None:
-            self._tape = tape_of(self.ansatz)
+            self._tape = tape_of(self.ansatz, getattr(self.ansatz, "phases", None))
         value, grad = adjoint_gradient(self._tape, a, d, psi=psi)
         self.n_evaluations += 1
         self.n_gradients += 1
