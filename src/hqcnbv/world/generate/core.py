@@ -1,0 +1,248 @@
+"""Generated scenes: draw a kind, repair it until it is connected, and build the scene.
+
+Notes
+-----
+``generate(kind, seed)`` draws with ``np.random.default_rng(seed)`` alone, so a scene
+depends only on ``(kind, seed, size, resolution, clearance)``. A draw is *connected* in the
+sense of :func:`hqcnbv.world.generate.reach.reach_defects`: every cell where the robot can
+stand is reachable from the start, and every free cell is touched by the robot at some
+reachable cell. The repair (:func:`repair`), in order:
+
+1. the start cell must be standable, or the draw is redrawn;
+2. while some standable cells are stranded, the latest-drawn removable obstacle (clutter,
+   desks; never a wall of a room or a maze) touching the largest stranded region is removed;
+   if there is none, the draw is redrawn;
+3. the free cells that are still untouched (slivers and corners narrower than the robot) are
+   filled, as grid-aligned rectangles appended to the obstacles.
+
+Redraws continue the same generator, so they are deterministic too; after
+:data:`MAX_DRAWS` draws the generator gives up with a :class:`RuntimeError` (never observed:
+rooms and mazes are connected by construction and the tests draw many seeds of each kind).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+
+from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.limits import Limits
+from hqcnbv.foundation.validation import check_choice, check_int, check_positive
+from hqcnbv.world.generate import clutter, maze, rooms
+from hqcnbv.world.generate.layout import Draft, Grid, mask_rects
+from hqcnbv.world.generate.reach import (
+    clearance_disk,
+    reach_defects,
+    standable_cells,
+)
+from hqcnbv.world.geometry import Obstacle, rasterise
+from hqcnbv.world.pose import Pose
+from hqcnbv.world.scenemodel import Scene, check_grid_cells, scene_from_dict
+
+__all__ = ["KINDS", "MAX_DRAWS", "GeneratedScene", "generate", "generate_scene", "repair"]
+
+MAX_DRAWS = 50
+
+_Draw = Callable[[np.random.Generator, Grid], Draft]
+_Fits = Callable[[Grid], "str | None"]
+
+#: The kinds: name -> (draw, fits).
+KINDS: dict[str, tuple[_Draw, _Fits]] = {
+    "rooms": (rooms.draw, rooms.fits),
+    "maze": (maze.draw, maze.fits),
+    "clutter": (clutter.draw, clutter.fits),
+}
+
+
+@dataclass(frozen=True)
+class GeneratedScene:
+    """A generated scene and how it came about.
+
+    Attributes
+    ----------
+    scene : Scene
+    kind : str
+    seed : int
+    features : dict
+        What the kind drew (see the kind's module), JSON-ready.
+    repairs : dict
+        ``draws`` (draws made), ``removed`` (obstacles removed), ``filled_cells``.
+    """
+
+    scene: Scene
+    kind: str
+    seed: int
+    features: dict[str, Any] = field(default_factory=dict)
+    repairs: dict[str, int] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind, "seed": self.seed, "scene": self.scene.to_dict(),
+                "features": self.features, "repairs": dict(self.repairs)}
+
+
+def _check(kind: Any, seed: Any, size: Any, resolution: Any, clearance: Any,
+           limits: Limits | None) -> tuple[float, float, Grid]:
+    check_choice(kind, "kind", tuple(KINDS))
+    check_int(seed, "seed")
+    if not isinstance(size, tuple | list) or len(size) != 2:
+        raise ConfigError(f"expected (W, H), got {size!r}", field="size")
+    for i, v in enumerate(size):
+        check_positive(v, f"size[{i}]")
+    check_positive(resolution, "resolution")
+    check_positive(clearance, "clearance", allow_zero=True)
+    width, height = float(size[0]), float(size[1])
+    check_grid_cells(width / resolution, height / resolution, limits=limits, error=ConfigError,
+                     field="size", what=f"{width:g} x {height:g} [units] at resolution "
+                                        f"{resolution:g}")
+    for name, v in (("size[0]", width), ("size[1]", height)):
+        cells = v / resolution
+        if abs(cells - round(cells)) > 1e-6:
+            raise ConfigError(f"{v:g} is not a whole number of cells of {resolution:g}",
+                              field=name)
+    grid = Grid(int(round(height / resolution)), int(round(width / resolution)),
+                float(resolution), float(clearance))
+    why = KINDS[kind][1](grid)
+    if why is not None:
+        raise ConfigError(f"{why} (at clearance {clearance:g})", field="size")
+    return width, height, grid
+
+
+def _stranded_region(stranded: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    labels, n = ndimage.label(stranded)
+    sizes = np.bincount(labels.ravel(), minlength=n + 1)[1:]
+    return np.asarray(labels == 1 + int(np.argmax(sizes)), dtype=bool)
+
+
+def repair(draft: Draft, grid: Grid) -> tuple[list[Obstacle], dict[str, int]] | None:
+    """Repair a draft until it is connected (see the module notes).
+
+    Returns
+    -------
+    (obstacles, counts) or None
+        The repaired obstacles and ``{"removed": ..., "filled_cells": ...}``; ``None`` when
+        the draft must be redrawn.
+    """
+    shape = (grid.n_rows, grid.n_cols)
+    res, clr = grid.resolution, grid.clearance
+    masks = [rasterise((ob,), shape, res) for ob in draft.obstacles]
+    alive = [True] * len(masks)
+
+    def occupancy() -> NDArray[np.bool_]:
+        occ = np.zeros(shape, dtype=bool)
+        for m, a in zip(masks, alive, strict=True):
+            if a:
+                occ |= m
+        return occ
+
+    if not standable_cells(occupancy(), res, clr)[draft.start]:
+        return None
+    disk, eight = clearance_disk(clr, res), ndimage.generate_binary_structure(2, 2)
+    removed = 0
+    while True:
+        occ = occupancy()
+        defects = reach_defects(occ, draft.start, res, clr)
+        if not defects.stranded.any():
+            break
+        # the obstacles at the edge of the region: within the disk and two cells of it
+        edge = ndimage.binary_dilation(
+            ndimage.binary_dilation(_stranded_region(defects.stranded), structure=disk),
+            structure=eight, iterations=2)
+        blockers = [i for i in sorted(draft.removable, reverse=True)
+                    if alive[i] and (masks[i] & edge).any()]
+        if not blockers:
+            return None
+        alive[blockers[0]] = False
+        removed += 1
+    obstacles = [ob for ob, a in zip(draft.obstacles, alive, strict=True) if a]
+    fill = defects.untouched
+    obstacles += mask_rects(fill, res)
+    final = reach_defects(occ | fill, draft.start, res, clr)
+    if not final.connected:  # pragma: no cover - filling untouched cells keeps the reach
+        return None
+    return obstacles, {"removed": removed, "filled_cells": int(np.count_nonzero(fill))}
+
+
+def _summary(kind: str, f: dict[str, Any], repairs: dict[str, int]) -> str:
+    if kind == "rooms":
+        widths = [d["width"] for d in f["doors"]]
+        text = (f"{f['corridors']} corridor(s), {len(f['rooms'])} rooms, {len(widths)} doors "
+                f"{min(widths):g}-{max(widths):g} units wide, {f['desks']} desk(s)")
+    elif kind == "maze":
+        nx, ny = f["lattice"]
+        text = (f"{nx} x {ny} maze, corridors {f['corridor']:g} units, {f['dead_ends']} dead "
+                f"end(s), {f['loops']} loop(s)")
+    else:
+        text = f"{f['rects']} rectangle(s), {f['polygons']} polygon(s)"
+    return (f"{text}; repairs: {repairs['removed']} obstacle(s) removed, "
+            f"{repairs['filled_cells']} cell(s) filled")
+
+
+def generate(kind: str, seed: int, *, size: tuple[float, float] = (20.0, 20.0),
+             resolution: float = 0.25, clearance: float = 0.25,
+             limits: Limits | None = None) -> GeneratedScene:
+    """Generate a connected scene of ``kind`` from ``seed``.
+
+    Parameters
+    ----------
+    kind : str
+        ``"rooms"``, ``"maze"`` or ``"clutter"`` (:data:`KINDS`).
+    seed : int
+        Non-negative; the only source of randomness (``np.random.default_rng(seed)``).
+    size : (float, float)
+        ``(W, H)`` [units], whole numbers of cells.
+    resolution : float
+        Cell size [units/cell].
+    clearance : float
+        Robot clearance radius [units] the scene is made connected for.
+    limits : Limits, optional
+        ``max_cells`` bounds the grid.
+
+    Raises
+    ------
+    ConfigError
+        A bad argument, or a size too small for the kind (naming the least size).
+
+    Examples
+    --------
+    >>> g = generate("maze", 3, size=(10.0, 8.0))
+    >>> g.scene.name, g.features["dead_ends"] > 0
+    ('maze-3', True)
+    """
+    width, height, grid = _check(kind, seed, size, resolution, clearance, limits)
+    draw = KINDS[kind][0]
+    rng = np.random.default_rng(seed)
+    draws = 0
+    fixed = None
+    while fixed is None:
+        if draws == MAX_DRAWS:  # pragma: no cover
+            raise RuntimeError(f"no connected {kind} scene in {MAX_DRAWS} draws (seed {seed})")
+        draws += 1
+        draft = draw(rng, grid)
+        fixed = repair(draft, grid)
+    obstacles, counts = fixed
+    repairs = {"draws": draws, **counts}
+    x, y = grid.centre(*draft.start)
+    desc = (f"generated {kind} scene, seed {seed}, {width:g} x {height:g} units, resolution "
+            f"{resolution:g}, connected at clearance {clearance:g} (hqcnbv scenes --generate): "
+            + _summary(kind, draft.features, repairs))
+    mapping = {"name": f"{kind}-{seed}", "description": desc, "size": [width, height],
+               "resolution": float(resolution), "start": [x, y, draft.theta],
+               "obstacles": [ob.to_dict() for ob in obstacles]}
+    scene = scene_from_dict(mapping, source=f"{kind}-{seed}", limits=limits)
+    return GeneratedScene(Scene(scene.name, width, height, Pose(x, y, draft.theta),
+                                scene.obstacles, scene.resolution, desc),
+                          kind, int(seed), draft.features, repairs)
+
+
+def generate_scene(kind: str, seed: int, *, size: tuple[float, float] = (20.0, 20.0),
+                   resolution: float = 0.25, clearance: float = 0.25,
+                   limits: Limits | None = None) -> Scene:
+    """The scene of :func:`generate` (same arguments)."""
+    return generate(kind, seed, size=size, resolution=resolution, clearance=clearance,
+                    limits=limits).scene
+

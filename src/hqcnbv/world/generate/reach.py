@@ -1,0 +1,188 @@
+"""Where a robot of a given clearance can stand and go on a ground-truth grid.
+
+This is the world layer's copy of the loop's standing rule (the motion layer's
+``MotionModel`` and ``hqcnbv.planners.geometry.traversable_mask`` sit above the world, so the
+generator cannot import them); ``tests/test_generate.py`` checks that :func:`standable_cells`
+equals ``traversable_mask`` on the fully known map, cell for cell.
+
+Notes
+-----
+All in cell units with the grid conventions of :mod:`hqcnbv.world.grid`.
+
+- *Radius* (:func:`clearance_radius`): ``max(clearance, resolution / sqrt(2))`` [units], the
+  ``MotionModel.radius`` rule (a segment crossing a cell's interior passes within half a
+  diagonal of its centre).
+- *Disk* (:func:`clearance_disk`): offsets whose centre lies within the radius of the centre
+  cell's centre, with a relative tolerance of 1e-6 towards inclusion.
+- *Standable* (:func:`standable_cells`): a cell whose whole disk is free and inside the grid,
+  and whose centre is at least ``clearance`` from the area's border.
+- *Reachable* (:func:`reachable_cells`): the standable cells 4-connected to the start cell
+  through standable cells. An axis step between the centres of two standable cells sweeps
+  exactly the union of their two disks, so every such step is a valid move of the loop's
+  motion model; 4-connection is therefore a sufficient rule (diagonal and off-centre moves
+  may join a little more).
+- *Touched* (:func:`touched_cells`): the cells under the robot's disk at some reachable
+  cell, and their 8-neighbours (so that the corner cell of a room, next to the cells under
+  the robot pressed into that corner, counts).
+
+A generated scene is *connected* when every standable cell is reachable and every free cell
+is touched (:func:`reach_defects`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+
+__all__ = [
+    "clearance_radius",
+    "clearance_disk",
+    "passage_cells",
+    "standable_cells",
+    "reachable_cells",
+    "touched_cells",
+    "ReachDefects",
+    "reach_defects",
+]
+
+_TOL = 1e-6
+_FOUR = ndimage.generate_binary_structure(2, 1)
+_EIGHT = ndimage.generate_binary_structure(2, 2)
+
+
+def clearance_radius(clearance: float, resolution: float) -> float:
+    """The effective clearance radius [units]: ``max(clearance, resolution / sqrt(2))``."""
+    return max(clearance, resolution / math.sqrt(2.0) + 1e-9)
+
+
+def clearance_disk(clearance: float, resolution: float) -> NDArray[np.bool_]:
+    """The clearance disk as a centred structuring element of shape ``(2k+1, 2k+1)``.
+
+    Element ``[k + dr, k + dc]`` is True iff the cell at offset ``(dr, dc)`` has its centre
+    within :func:`clearance_radius` of the centre cell's centre (tolerance 1e-6 towards
+    inclusion).
+    """
+    rad = clearance_radius(clearance, resolution) / resolution
+    k = int(math.ceil(rad)) + 1
+    d = np.arange(-k, k + 1)
+    dr, dc = np.meshgrid(d, d, indexing="ij")
+    near = dr * dr + dc * dc <= rad * rad * (1.0 + _TOL) + _TOL
+    used = int(max(np.abs(dr[near]).max(), np.abs(dc[near]).max()))
+    return np.asarray(near[k - used:k + used + 1, k - used:k + used + 1], dtype=bool)
+
+
+def passage_cells(clearance: float, resolution: float) -> int:
+    """The narrowest straight passage [cells] with a standable cell in it, between walls or
+    along the area's border.
+
+    ``2k + 1`` for a disk of half-width ``k`` cells, or more along the border, where a
+    standable centre lies at least ``clearance`` from it: ``2m + 1`` with ``m`` the fewest
+    cells whose centre is that far, ``ceil(clearance / resolution - 1/2)``.
+    """
+    disk = int(clearance_disk(clearance, resolution).shape[0])
+    border = 2 * max(0, math.ceil(clearance / resolution - 0.5 - 1e-9)) + 1
+    return max(disk, border)
+
+
+def standable_cells(occupied: NDArray[np.bool_], resolution: float,
+                    clearance: float) -> NDArray[np.bool_]:
+    """Cells where the robot may stand on a fully known grid (see the module notes).
+
+    Parameters
+    ----------
+    occupied : ndarray of bool, shape (n_rows, n_cols)
+        Ground-truth occupancy.
+    resolution : float
+        Cell size [units/cell].
+    clearance : float
+        Robot clearance radius [units].
+    """
+    free = ~np.asarray(occupied, dtype=bool)
+    ok = np.asarray(ndimage.binary_erosion(free, structure=clearance_disk(clearance, resolution),
+                                           border_value=0), dtype=bool)
+    n_rows, n_cols = free.shape
+    x = (np.arange(n_cols) + 0.5) * resolution
+    y = (np.arange(n_rows) + 0.5) * resolution
+    width, height = n_cols * resolution, n_rows * resolution
+    ok &= ((clearance <= y) & (y <= height - clearance))[:, None]
+    ok &= ((clearance <= x) & (x <= width - clearance))[None, :]
+    return ok
+
+
+def reachable_cells(standable: NDArray[np.bool_],
+                    start: tuple[int, int] | NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """The standable cells 4-connected to ``start`` through standable cells.
+
+    Parameters
+    ----------
+    standable : ndarray of bool
+        From :func:`standable_cells`.
+    start : (row, col) or ndarray of bool
+        The start cell, or a mask of seed cells; seeds that are not standable seed nothing.
+    """
+    seeds = np.zeros_like(standable, dtype=bool)
+    if isinstance(start, tuple):
+        seeds[start] = True
+    else:
+        seeds |= np.asarray(start, dtype=bool)
+    seeds &= standable
+    if not seeds.any():
+        return seeds
+    labels, _ = ndimage.label(standable, structure=_FOUR)
+    keep = np.unique(labels[seeds])
+    return np.asarray(np.isin(labels, keep[keep > 0]), dtype=bool)
+
+
+def touched_cells(reachable: NDArray[np.bool_], resolution: float,
+                  clearance: float) -> NDArray[np.bool_]:
+    """Cells under the robot's disk at a reachable cell, and their 8-neighbours."""
+    body = ndimage.binary_dilation(reachable, structure=clearance_disk(clearance, resolution))
+    return np.asarray(ndimage.binary_dilation(body, structure=_EIGHT), dtype=bool)
+
+
+@dataclass(frozen=True)
+class ReachDefects:
+    """What keeps a grid from being connected for the robot.
+
+    Attributes
+    ----------
+    reachable : ndarray of bool
+        The reachable cells (:func:`reachable_cells`).
+    stranded : ndarray of bool
+        Standable cells that are not reachable.
+    untouched : ndarray of bool
+        Free cells that are not touched (:func:`touched_cells`).
+    """
+
+    reachable: NDArray[np.bool_]
+    stranded: NDArray[np.bool_]
+    untouched: NDArray[np.bool_]
+
+    @property
+    def connected(self) -> bool:
+        """No stranded standable cell and no untouched free cell."""
+        return not (self.stranded.any() or self.untouched.any())
+
+
+def reach_defects(occupied: NDArray[np.bool_], start: tuple[int, int], resolution: float,
+                  clearance: float) -> ReachDefects:
+    """The reachable cells, the stranded standable cells and the untouched free cells.
+
+    Parameters
+    ----------
+    occupied : ndarray of bool
+        Ground-truth occupancy.
+    start : (row, col)
+        The start cell.
+    resolution, clearance : float
+        [units/cell], [units].
+    """
+    occupied = np.asarray(occupied, dtype=bool)
+    standable = standable_cells(occupied, resolution, clearance)
+    reach = reachable_cells(standable, start)
+    untouched = ~occupied & ~touched_cells(reach, resolution, clearance)
+    return ReachDefects(reach, standable & ~reach, untouched)
