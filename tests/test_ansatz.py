@@ -111,3 +111,27 @@ def test_initial_parameters() -> None:
 def test_bad_arguments(kw: dict[str, object]) -> None:
     with pytest.raises(ConfigError):
         build_ansatz(**kw)  # type: ignore[arg-type]
+
+
+def test_grouped_layout_any_size() -> None:
+    """GroupedLayout: the paper's 10-qubit groups give the same circuit; 12 qubits run exactly."""
+    from qiskit.quantum_info import SparsePauliOp
+
+    from hqcnbv.quantum.engines import make_engine
+    from hqcnbv.quantum.grouping import GroupedLayout, grouped_layout
+
+    paper = build_ansatz(QubitLayout(4), layers=2)
+    same = build_ansatz(grouped_layout(10), layers=2)
+    assert same.blocks == paper.blocks
+    lay = grouped_layout(12)
+    assert lay.sizes == {"dir": 2, "dist": 3, "adj": 3, "orient": 4} and lay.n_qubits == 12
+    a = build_ansatz(lay, layers=1)
+    th = np.random.default_rng(0).normal(size=a.n_params)
+    p = make_engine("statevector").prepare(a, SparsePauliOp("Z" * 12)).probabilities(th)
+    ref = Statevector(a.circuit.assign_parameters(th)).probabilities()
+    assert np.abs(p - ref).max() < 1e-10
+    assert a.to_dict()["group_sizes"]["orient"] == 4
+    with pytest.raises(ConfigError):
+        GroupedLayout(0, 2, 2, 4)
+    with pytest.raises(ConfigError):
+        grouped_layout(3)

@@ -135,8 +135,12 @@ class Ansatz:
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-serialisable description (not the circuit)."""
-        return {"q_p": self.layout.q_p, "variant": self.variant, "layers": self.layers,
-                "order": self.order, "n_qubits": self.n_qubits, "n_params": self.n_params}
+        d = {"q_p": getattr(self.layout, "q_p", None), "variant": self.variant,
+             "layers": self.layers, "order": self.order, "n_qubits": self.n_qubits,
+             "n_params": self.n_params}
+        if not isinstance(self.layout, QubitLayout):  # a GroupedLayout: say its group sizes
+            d["group_sizes"] = dict(self.layout.sizes)
+        return d
 
 
 def intra_pairs(layout: QubitLayout) -> tuple[tuple[int, int], ...]:
