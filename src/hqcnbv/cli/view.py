@@ -102,11 +102,15 @@ def episode_scene(episode: Episode, scene: str | None, *, source: str) -> Scene:
         scene = name
     resolution = episode.settings.get("resolution")
     loaded = load_scene(scene, resolution=None if resolution is None else float(resolution))
+    want = episode.scene.get("hash")
     first = episode.views[0]
     start = Pose(first.x, first.y, first.theta)
-    if tuple(loaded.start) != tuple(start):
-        loaded = loaded.with_start(start)
-    want = episode.scene.get("hash")
+    if want is not None and want != loaded.geometry_hash and tuple(loaded.start) != start:
+        # A run with --start: the same geometry from the episode's own start pose.
+        try:
+            loaded = loaded.with_start(start)
+        except ConfigError:
+            pass  # the start is not even free here: another scene, reported below
     if want is not None and want != loaded.geometry_hash:
         raise ConfigError(f"the episode was recorded on scene {name!r} (hash {want}), not on "
                           f"{scene!r} (hash {loaded.geometry_hash})", source=source,

@@ -2,7 +2,8 @@
 
 :func:`viewer_payload` computes what the page shows (the replayed map history, the views, the
 summary); :func:`render_viewer` puts it into the page (``template.html``, ``viewer.css`` and
-``viewer.js``, package data of this subpackage); :func:`write_episode_html` does both.
+the script's three parts ``viewer-*.js``, package data of this subpackage);
+:func:`write_episode_html` does both.
 """
 
 from __future__ import annotations

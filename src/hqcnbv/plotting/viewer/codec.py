@@ -4,7 +4,7 @@ LEB128 varints, then base64.
 A grid of small non-negative integers (a view number per cell, a map code per cell) is
 flattened row-major and written as ``value, run_length, value, run_length, ...``; every number
 is an unsigned LEB128 varint (7 bits per byte, the high bit set on every byte but the last).
-The viewer's JavaScript decodes it with the same rules (``decodeRuns`` in ``viewer.js``).
+The viewer's JavaScript decodes it with the same rules (``decodeRuns`` in ``viewer-data.js``).
 
 Notes
 -----
