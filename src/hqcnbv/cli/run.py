@@ -10,21 +10,25 @@ from __future__ import annotations
 import argparse
 import logging
 import math
-import os
 from pathlib import Path
 from typing import Any
 
+from hqcnbv.cli.flags import as_flag
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.io import check_output_dir
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.yamlio import load_yaml_file, load_yaml_text
 from hqcnbv.loop import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, Episode, View, explore
+from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import Planner
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.pose import Pose
+from hqcnbv.world.rosbag import is_bag
 from hqcnbv.world.scene import Scene, builtin_scenes, load_scene
 
-__all__ = ["register", "run", "HQC_FLAGS", "parse_start", "planner_options", "validate",
-           "write_outputs", "summary_rows"]
+__all__ = ["register", "run", "HQC_FLAGS", "add_bag_flags", "bag_options", "parse_start",
+           "planner_options", "validate", "write_outputs", "summary_rows"]
 
 log = logging.getLogger(__name__)
 
@@ -64,7 +68,8 @@ def register(subparsers: Any) -> None:
         formatter_class=_Formatter)
     p.add_argument("--scene", required=True, metavar="S",
                    help=f"a built-in scene ({', '.join(builtin_scenes())}, case-insensitive), "
-                        "a scene YAML file, or a ROS map_server YAML file")
+                        "a scene YAML file, a ROS map_server YAML file, or a ROS 2 bag (.mcap, "
+                        ".db3 or a rosbag2 folder) holding nav_msgs/OccupancyGrid messages")
     p.add_argument("--planner", default="hqc", metavar="NAME",
                    help="planner name: hqc (the paper's HQC-NBV), rhnbv, frontier, greedy or "
                         "random (a baseline); an unknown name is an error that lists every "
@@ -88,6 +93,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--resolution", type=float, default=None, metavar="R",
                    help="grid cell size [units/cell]; default the scene's own (ROS maps are "
                         "resampled conservatively)")
+    add_bag_flags(p)
     p.add_argument("--fov", type=float, default=DEFAULT_CAMERA.fov, metavar="RAD",
                    help="camera field of view [rad], in (0, 2*pi] (the paper: 2*pi/3)")
     p.add_argument("--range", type=float, default=DEFAULT_CAMERA.range, metavar="UNITS",
@@ -123,6 +129,25 @@ def register(subparsers: Any) -> None:
                      help="noise model of the aer engine, e.g. p1=0.001,p2=0.01,readout=0.02 "
                           "(the planner option engine_options.noise)")
     p.set_defaults(func=run)
+
+
+def add_bag_flags(p: argparse.ArgumentParser) -> None:
+    """Add ``--topic`` and ``--time``, the flags of a ROS 2 bag scene."""
+    p.add_argument("--topic", default=None, metavar="NAME",
+                   help="ROS 2 bag scenes: the nav_msgs/OccupancyGrid topic (default /map)")
+    p.add_argument("--time", type=float, default=None, metavar="SECONDS",
+                   help="ROS 2 bag scenes: read the last map message recorded at or before "
+                        "this many seconds after the bag's start (default: the last message)")
+
+
+def bag_options(args: argparse.Namespace, scene: str) -> tuple[str | None, float | None]:
+    """``--topic`` and ``--time`` (checked), which apply only when ``scene`` is a ROS 2 bag."""
+    for flag in ("topic", "time"):
+        if getattr(args, flag) is not None and not is_bag(scene):
+            raise ConfigError("applies only to a ROS 2 bag scene (.mcap, .db3 or a rosbag2 "
+                              f"folder), not {scene!r}", source=f"--{flag}")
+    bag_time = None if args.time is None else _finite(args.time, "--time", non_negative=True)
+    return args.topic, bag_time
 
 
 def parse_start(text: str) -> Pose:
@@ -197,9 +222,8 @@ def validate(args: argparse.Namespace) -> tuple[Scene, Planner, Camera, int | No
     -------
     scene, planner, camera, stall_views, out
     """
-    if args.max_views < 1:
-        raise ConfigError(f"must be a positive integer, got {args.max_views}",
-                          source="--max-views")
+    with as_flag("--max-views"):
+        check_count(args.max_views, "max_views", minimum=1, limit="max_views")
     if not (math.isfinite(args.coverage) and 0.0 < args.coverage <= 1.0):
         raise ConfigError(f"must be in (0, 1], got {args.coverage!r}", source="--coverage")
     if args.seed < 0:
@@ -209,6 +233,7 @@ def validate(args: argparse.Namespace) -> tuple[Scene, Planner, Camera, int | No
     _finite(args.clearance, "--clearance", non_negative=True)
     resolution = (None if args.resolution is None
                   else _finite(args.resolution, "--resolution", positive=True))
+    topic, bag_time = bag_options(args, args.scene)
     stall: int | None
     if str(args.stall_views).strip().lower() == "none":
         stall = None
@@ -221,20 +246,18 @@ def validate(args: argparse.Namespace) -> tuple[Scene, Planner, Camera, int | No
         if stall < 1:
             raise ConfigError(f"expected a positive integer or 'none', got {stall}",
                               source="--stall-views")
+        with as_flag("--stall-views"):
+            check_count(stall, "stall_views", minimum=1, limit="max_views")
     start = parse_start(args.start) if args.start is not None else None
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError("exists and is not a directory", source=str(out), field="--out")
-    anc = out
-    while not anc.exists():
-        anc = anc.parent
-    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
-        raise ConfigError(f"cannot create or write in {str(anc)!r}", source=str(out),
-                          field="--out")
-    camera = Camera(fov=fov, range=rng)
+    out = check_output_dir(args.out, flag="--out")
+    with as_flag({"range": "--range", "fov": "--fov"}):
+        camera = Camera(fov=fov, range=rng)
     options = planner_options(args)
     planner = make_planner(args.planner, options)
-    scene = load_scene(args.scene, resolution=resolution, start=start)
+    scene = load_scene(args.scene, resolution=resolution, start=start, topic=topic,
+                       time=bag_time)
+    with as_flag("--clearance"):  # the loop builds it again; its limits are checked now
+        MotionModel(scene.width, scene.height, scene.resolution, args.clearance)
     return scene, planner, camera, stall, out
 
 

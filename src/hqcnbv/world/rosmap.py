@@ -68,6 +68,7 @@ __all__ = [
     "map_to_scene",
     "scene_to_map",
     "load_ros_map",
+    "occupancy_scene",
 ]
 
 log = logging.getLogger(__name__)
@@ -303,36 +304,78 @@ def load_ros_map(yaml_path: str | Path, *, resolution: float | None = None,
     (62, 121)
     """
     rmap = read_ros_map(yaml_path, limits=limits)
-    src = str(yaml_path)
-    res = max(rmap.resolution, DEFAULT_RESOLUTION)
+    label = (f"ROS map {rmap.image_path.name}: {rmap.shape[1]} x {rmap.shape[0]} px at "
+             f"{rmap.resolution:g} m/px, mode {rmap.mode}")
+    return occupancy_scene(rmap.states, rmap.resolution, rmap.origin, name=Path(yaml_path).stem,
+                           source=str(yaml_path), label=label, resolution=resolution,
+                           start=start, limits=limits)
+
+
+def occupancy_scene(states: NDArray[np.int8], map_resolution: float,
+                    origin: tuple[float, float, float], *, name: str, source: str, label: str,
+                    data_field: str = "image", resolution: float | None = None,
+                    start: Pose | None = None, limits: Limits | None = None) -> Scene:
+    """A :class:`Scene` from a real map's per-cell states, by the rules of the module docstring.
+
+    Shared by the ``map_server`` loader (:func:`load_ros_map`) and the ROS 2 bag loader
+    (:mod:`hqcnbv.world.rosbag`): unknown counts as occupied, the grid is resampled
+    conservatively, the default start is the free cell with the largest clearance, and a
+    given start is in the map frame.
+
+    Parameters
+    ----------
+    states : ndarray of int8, shape (n_rows, n_cols)
+        ``FREE`` / ``OCCUPIED`` / ``UNKNOWN`` per map cell, row 0 at the bottom.
+    map_resolution : float
+        The map's cell size [m/cell].
+    origin : tuple of float
+        Map-frame pose of the lower-left cell's corner ``(x, y, yaw)`` [m, m, rad].
+    name, source : str
+        The scene's name and the file to name in errors.
+    label : str
+        The description's head, e.g. ``"ROS map depot.pgm: 604 x 307 px at 0.05 m/px"``.
+    data_field : str
+        The field to name when the map has no free cell.
+    resolution, start, limits
+        As in :func:`load_ros_map`.
+
+    Raises
+    ------
+    MapError
+        Naming ``source`` and the field at fault.
+    """
+    src = source
+    occupied = np.asarray(states != FREE)
+    shape = (int(occupied.shape[0]), int(occupied.shape[1]))
+    res = max(map_resolution, DEFAULT_RESOLUTION)
     if resolution is not None:
         check_positive(resolution, "resolution", source=src, error=MapError)
         res = float(resolution)
-    ext_w = rmap.shape[1] * rmap.resolution
-    ext_h = rmap.shape[0] * rmap.resolution
+    ext_w = shape[1] * map_resolution
+    ext_h = shape[0] * map_resolution
     if res > min(ext_w, ext_h) + _EPS:
         raise MapError(f"{res} is larger than the map ({ext_w:g} x {ext_h:g})", source=src,
                        field="resolution")
-    n_r, n_c = resampled_shape(rmap.shape, rmap.resolution, res)
+    n_r, n_c = resampled_shape(shape, map_resolution, res)
     check_grid_cells(n_c, n_r, limits=limits, error=MapError, source=src, field="resolution",
                      what=f"the {ext_w:g} x {ext_h:g} m map at resolution {res:g}")
-    grid = resample_occupied(rmap.occupied, rmap.resolution, res)
+    grid = resample_occupied(occupied, map_resolution, res)
     n_rows, n_cols = grid.shape
     width, height = round(n_cols * res, 9), round(n_rows * res, 9)
     if start is None:
         try:
             pose = largest_clearance_start(grid, res)
         except MapError as exc:
-            raise MapError(exc.message, source=src, field="image") from None
+            raise MapError(exc.message, source=src, field=data_field) from None
         how = "largest clearance"
     else:
         pose = map_to_scene(Pose(float(start[0]), float(start[1]), float(start[2])),
-                            rmap.origin)
+                            origin)
         how = "given"
         if not all(math.isfinite(v) for v in pose):
             raise MapError("expected finite numbers", source=src, field="start")
         if not (0.0 <= pose.x <= width and 0.0 <= pose.y <= height):
-            ox, oy, _ = rmap.origin
+            ox, oy, _ = origin
             raise MapError(f"start ({start[0]:g}, {start[1]:g}) (map frame) is outside the map "
                            f"[{ox:g}, {ox + width:g}] x [{oy:g}, {oy + height:g}]",
                            source=src, field="start")
@@ -341,16 +384,15 @@ def load_ros_map(yaml_path: str | Path, *, resolution: float | None = None,
         if grid[row, col]:
             raise MapError(f"start ({start[0]:g}, {start[1]:g}) (map frame) is in an occupied "
                            "or unknown cell", source=src, field="start")
-    ox, oy, yaw = rmap.origin
-    n_px = rmap.states.size
-    frac_free = float(np.count_nonzero(rmap.states == FREE)) / n_px
-    frac_unknown = float(np.count_nonzero(rmap.states == UNKNOWN)) / n_px
-    desc = (f"ROS map {rmap.image_path.name}: {rmap.shape[1]} x {rmap.shape[0]} px at "
-            f"{rmap.resolution:g} m/px, mode {rmap.mode}, {100 * frac_free:.1f} % free, "
+    ox, oy, yaw = origin
+    n_px = states.size
+    frac_free = float(np.count_nonzero(states == FREE)) / n_px
+    frac_unknown = float(np.count_nonzero(states == UNKNOWN)) / n_px
+    desc = (f"{label}, {100 * frac_free:.1f} % free, "
             f"{100 * frac_unknown:.1f} % unknown (counted as occupied); grid {n_cols} x "
             f"{n_rows} cells at {res:g} m/cell; scene (0, 0) = map frame ({ox:g}, {oy:g}), "
             f"yaw {yaw:g} rad; start {how}")
     log.info("loaded %s", desc)
     grid.setflags(write=False)
-    return Scene(name=Path(yaml_path).stem, width=width, height=height, start=pose,
+    return Scene(name=name, width=width, height=height, start=pose,
                  obstacles=(), resolution=res, description=desc, raster=grid, source=src)

@@ -1,7 +1,9 @@
-"""Scenes by name or file: the built-in scenes, scene YAML files and ROS maps.
+"""Scenes by name or file: the built-in scenes, scene YAML files, ROS maps and ROS 2 bags.
 
 A scene is loaded from a YAML file (see ``docs/scenes.md``) or by the name of a built-in
-scene (``S1``..``S4``, case-insensitive), or from a real ROS map (:mod:`hqcnbv.world.rosmap`).
+scene (``S1``..``S4``, case-insensitive), or from a real ROS map (:mod:`hqcnbv.world.rosmap`)
+or the ``OccupancyGrid`` of a ROS 2 bag (:mod:`hqcnbv.world.rosbag`: a ``.mcap`` or ``.db3``
+file, or a rosbag2 folder).
 Files are read with :func:`hqcnbv.foundation.yamlio.load_yaml_file` (duplicate keys and
 aliases are errors, ``1e9`` is a number). The scene itself, its validation and its limits
 are in :mod:`hqcnbv.world.scenemodel`, whose names this module also exports.
@@ -16,6 +18,7 @@ from hqcnbv.errors import SceneError, UnknownNameError
 from hqcnbv.foundation.limits import Limits
 from hqcnbv.foundation.yamlio import load_yaml_file
 from hqcnbv.world.pose import Pose
+from hqcnbv.world.rosbag import is_bag, load_bag_map
 from hqcnbv.world.rosmap import load_ros_map
 from hqcnbv.world.scenemodel import DEFAULT_RESOLUTION, Scene, check_grid_cells, scene_from_dict
 
@@ -30,10 +33,13 @@ def builtin_scenes() -> list[str]:
 
 
 def load_scene(name_or_path: str | Path, *, resolution: float | None = None,
-               start: Pose | None = None, limits: Limits | None = None) -> Scene:
-    """Load a built-in scene by name (``"S1"``, case-insensitive), a scene YAML, or a ROS map.
+               start: Pose | None = None, limits: Limits | None = None,
+               topic: str | None = None, time: float | None = None) -> Scene:
+    """Load a built-in scene by name (``"S1"``, case-insensitive), a scene YAML, a ROS map or
+    a ROS 2 bag.
 
-    A YAML file with an ``image`` key is read as a ROS ``map_server`` map.
+    A YAML file with an ``image`` key is read as a ROS ``map_server`` map; a ``.mcap`` or
+    ``.db3`` file or a folder holding ``metadata.yaml`` as a ROS 2 bag.
 
     Parameters
     ----------
@@ -43,6 +49,11 @@ def load_scene(name_or_path: str | Path, *, resolution: float | None = None,
         Override the grid resolution [units/cell].
     start : Pose, optional
         Override the start pose.
+    topic : str, optional
+        ROS 2 bags only: the ``nav_msgs/OccupancyGrid`` topic (default ``/map``).
+    time : float, optional
+        ROS 2 bags only: bag time [s] after the bag's start; the last map message at or
+        before it is read (default: the topic's last message).
     limits : Limits, optional
         Grid, file and YAML limits; default
         :data:`~hqcnbv.foundation.limits.DEFAULT_LIMITS`. Raise ``max_cells`` to load a
@@ -51,7 +62,8 @@ def load_scene(name_or_path: str | Path, *, resolution: float | None = None,
     Raises
     ------
     SceneError, MapError
-        Naming the file and field at fault, any limit exceeded included.
+        Naming the file and field at fault, any limit exceeded included; ``topic`` or
+        ``time`` given for a scene that is not a bag.
     UnknownNameError
         No built-in scene or file of that name.
 
@@ -61,6 +73,13 @@ def load_scene(name_or_path: str | Path, *, resolution: float | None = None,
     (80, 80)
     """
     text = str(name_or_path)
+    if is_bag(text):
+        return load_bag_map(text, topic=topic, time=time, resolution=resolution, start=start,
+                            limits=limits)
+    for key, value in (("topic", topic), ("time", time)):
+        if value is not None:
+            raise SceneError("applies only to a ROS 2 bag (.mcap, .db3 or a rosbag2 folder)",
+                             source=text, field=key)
     names = {n.lower(): n for n in builtin_scenes()}
     if text.lower() in names and not Path(text).exists():
         path = Path(str(resources.files("hqcnbv.world") / "scenes" / f"{names[text.lower()]}.yaml"))

@@ -1,0 +1,301 @@
+"""Occupancy maps from ROS 2 bags: a ``nav_msgs/msg/OccupancyGrid`` message of a topic.
+
+Read with the ``rosbags`` library (the ``ros`` extra: ``pip install 'hqcnbv[ros]'``); no ROS
+installation is needed. A bag is a ``.mcap`` file, a ``.db3`` file, or a rosbag2 folder (one
+holding ``metadata.yaml``).
+
+Rules:
+
+- The message: the topic's last message, or with ``time=T`` the last one recorded at or
+  before ``T`` seconds after the bag's start (the earliest message of any topic), by the
+  bag's recording timestamps.
+- The grid: ``info.width x info.height`` cells of ``info.resolution`` metres, row-major from
+  the cell at ``info.origin`` (row 0 at the bottom, as in this package), the origin's yaw
+  taken from its quaternion (roll and pitch are ignored, as ``map_server`` does).
+- The values: -1 is unknown; ``v`` in 0..100 is the occupancy probability ``p = v / 100``,
+  occupied if ``p > occupied_thresh``, free if ``p < free_thresh``, unknown otherwise, by the
+  ``map_server`` loader's rule (:func:`hqcnbv.world.rosmap.classify`) with Nav2's default
+  thresholds 0.65 and 0.25. Any other value makes the message malformed.
+- Everything after that is the ``map_server`` loader's (:func:`hqcnbv.world.rosmap.
+  occupancy_scene`): unknown counts as occupied, resampling to 0.25 m by default, the
+  largest-clearance default start, a given start in the map frame.
+
+Notes
+-----
+``info.resolution`` is a ``float32`` in the message; it is read as the shortest decimal that
+rounds to it (0.05, not 0.05000000074505806), the value a map file states, so that the
+resampled grid matches the ``map_server`` path cell for cell.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqcnbv.errors import MapError
+from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
+from hqcnbv.foundation.validation import check_real
+from hqcnbv.world.grid import UNKNOWN
+from hqcnbv.world.pose import Pose
+from hqcnbv.world.rosmap import classify, occupancy_scene
+from hqcnbv.world.scenemodel import Scene
+
+__all__ = ["BagMap", "BAG_SUFFIXES", "DEFAULT_TOPIC", "OCCUPANCY_GRID", "is_bag",
+           "read_bag_map", "load_bag_map"]
+
+log = logging.getLogger(__name__)
+
+BAG_SUFFIXES: tuple[str, ...] = (".mcap", ".db3")
+DEFAULT_TOPIC = "/map"
+OCCUPANCY_GRID = "nav_msgs/msg/OccupancyGrid"
+DEFAULT_OCCUPIED_THRESH = 0.65
+DEFAULT_FREE_THRESH = 0.25
+_HEADER_BYTES = 1 << 16  # the most a message may hold besides its cells
+
+
+@dataclass(frozen=True, eq=False)
+class BagMap:
+    """One ``OccupancyGrid`` message read from a bag.
+
+    Attributes
+    ----------
+    path : Path
+        The bag.
+    topic : str
+        The topic read.
+    time_s : float
+        When the message was recorded, after the bag's start [s].
+    index, count : int
+        The message's number on the topic (from 1) and the topic's message count.
+    frame_id : str
+        The message header's frame.
+    resolution : float
+        Cell size [m/cell].
+    origin : tuple of float
+        Map-frame pose of the lower-left cell's corner ``(x, y, yaw)`` [m, m, rad].
+    values : ndarray of int8, shape (height, width)
+        The message's cells (-1, 0..100), row 0 at the bottom.
+    states : ndarray of int8, shape (height, width)
+        ``FREE`` / ``OCCUPIED`` / ``UNKNOWN`` per cell.
+    """
+
+    path: Path
+    topic: str
+    time_s: float
+    index: int
+    count: int
+    frame_id: str
+    resolution: float
+    origin: tuple[float, float, float]
+    values: NDArray[np.int8] = field(repr=False)
+    states: NDArray[np.int8] = field(repr=False)
+
+
+def is_bag(path: str | Path) -> bool:
+    """Whether ``path`` names a ROS 2 bag: a ``.mcap`` / ``.db3`` file or a rosbag2 folder."""
+    p = Path(path)
+    if p.suffix.lower() in BAG_SUFFIXES:
+        return True
+    return p.is_dir() and (p / "metadata.yaml").is_file()
+
+
+def _rosbags(src: str) -> Any:
+    try:
+        import rosbags.highlevel
+        import rosbags.typesys
+    except ModuleNotFoundError:
+        raise MapError("reading ROS 2 bags needs the rosbags package: pip install "
+                       "'hqcnbv[ros]'", source=src) from None
+    return rosbags
+
+
+def _pick(reader: Any, conns: list[Any], topic: str, time: float | None,
+          src: str) -> tuple[int, bytes, int, int]:
+    """``(time after the bag's start [ns], raw message, index, count)`` of the message to
+    read: the latest one at or before ``time`` (ties: the last stored)."""
+    start = int(reader.start_time)
+    stop = None if time is None else start + int(round(time * 1e9)) + 1  # exclusive
+    count = sum(int(c.msgcount) for c in conns)
+    chosen: tuple[int, bytes] | None = None
+    index = 0
+    for _, stamp, raw in reader.messages(connections=conns, stop=stop):
+        index += 1
+        if chosen is None or stamp >= chosen[0]:
+            chosen = (stamp, raw)
+    if chosen is None:
+        stamps = [stamp for _, stamp, _ in reader.messages(connections=conns)]
+        if not stamps:
+            raise MapError(f"topic {topic} has no messages", source=src, field="topic")
+        raise MapError(f"no {topic} message at or before {time:g} s (the first is at "
+                       f"{(min(stamps) - start) / 1e9:g} s after the bag's start)", source=src,
+                       field="time")
+    return chosen[0] - start, chosen[1], index, max(count, index)
+
+
+def _yaw(q: Any, src: str) -> float:
+    """The yaw [rad] of a quaternion (normalised or not; roll and pitch are ignored)."""
+    x, y, z, w = (float(q.x), float(q.y), float(q.z), float(q.w))
+    if not all(math.isfinite(v) for v in (x, y, z, w)) or x * x + y * y + z * z + w * w == 0:
+        raise MapError(f"expected a rotation quaternion, got ({x}, {y}, {z}, {w})", source=src,
+                       field="info.origin.orientation")
+    return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
+
+
+def _grid(msg: Any, src: str, lim: Limits) -> tuple[NDArray[np.int8], float,
+                                                    tuple[float, float, float]]:
+    """The message's cells (checked), resolution and origin."""
+    info = msg.info
+    width, height = int(info.width), int(info.height)
+    if width < 1 or height < 1:
+        raise MapError(f"the grid is {width} x {height} cells", source=src, field="info")
+    if width * height > lim.max_image_pixels:
+        raise MapError(f"{width} x {height} = {width * height} cells, above the limit of "
+                       f"{lim.max_image_pixels} (Limits.max_image_pixels)", source=src,
+                       field="info")
+    check_real(float(info.resolution), "info.resolution", low=0.0, low_open=True, source=src,
+               error=MapError)
+    resolution = float(str(np.float32(info.resolution)))
+    pos = info.origin.position
+    ox, oy = float(pos.x), float(pos.y)
+    for name, v in (("x", ox), ("y", oy)):
+        check_real(v, f"info.origin.position.{name}", source=src, error=MapError)
+    data = np.asarray(msg.data)
+    if data.size != width * height:
+        raise MapError(f"expected {width * height} values for {width} x {height} cells, got "
+                       f"{data.size}", source=src, field="data")
+    values = data.astype(np.int8).reshape(height, width)
+    bad = (values < -1) | (values > 100)
+    if bad.any():
+        raise MapError(f"{int(np.count_nonzero(bad))} value(s) outside -1..100, e.g. "
+                       f"{int(values[bad][0])}", source=src, field="data")
+    return values, resolution, (ox, oy, _yaw(info.origin.orientation, src))
+
+
+@contextmanager
+def _bag_errors(src: str) -> Iterator[None]:
+    """Turn the errors of ``rosbags`` and its storage back-ends into one :class:`MapError`:
+    they raise many types (their own, ``OSError``, SQLite and decoder errors) on a file that
+    is not a readable bag."""
+    try:
+        yield
+    except MapError:
+        raise
+    except Exception as exc:
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise MapError(f"not a readable ROS 2 bag ({text})", source=src) from None
+
+
+def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | None = None,
+                 occupied_thresh: float = DEFAULT_OCCUPIED_THRESH,
+                 free_thresh: float = DEFAULT_FREE_THRESH,
+                 limits: Limits | None = None) -> BagMap:
+    """Read one ``OccupancyGrid`` message from a ROS 2 bag (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.mcap`` or ``.db3`` file, or a rosbag2 folder.
+    topic : str, optional
+        The map topic (default ``/map``).
+    time : float, optional
+        Bag time [s] after the bag's start; default: the topic's last message.
+    occupied_thresh, free_thresh : float
+        Occupancy thresholds in ``[0, 1]``.
+    limits : Limits, optional
+        ``max_image_pixels`` bounds the message's cells (checked before it is decoded).
+
+    Raises
+    ------
+    MapError
+        Naming the bag and the field at fault: ``topic`` (missing, wrong type, no message),
+        ``time``, ``data`` / ``info...`` (a malformed message), or none (not a readable bag).
+    """
+    src = str(path)
+    topic = DEFAULT_TOPIC if topic is None else topic
+    if not isinstance(topic, str) or not topic:
+        raise MapError(f"expected a topic name, got {topic!r}", source=src, field="topic")
+    if time is not None:
+        check_real(time, "time", low=0.0, source=src, error=MapError)
+    for key, v in (("occupied_thresh", occupied_thresh), ("free_thresh", free_thresh)):
+        check_real(v, key, low=0.0, high=1.0, source=src, error=MapError)
+    lim = DEFAULT_LIMITS if limits is None else limits
+    if not Path(path).exists():
+        raise MapError("no such file or folder", source=src)
+    rb = _rosbags(src)
+    with _bag_errors(src):
+        store = rb.typesys.get_typestore(rb.typesys.Stores.ROS2_HUMBLE)
+        reader = rb.highlevel.AnyReader([Path(path)], default_typestore=store)
+        reader.open()
+    try:
+        conns = [c for c in reader.connections if c.topic == topic]
+        if not conns:
+            names = ", ".join(sorted({c.topic for c in reader.connections})) or "none"
+            raise MapError(f"no topic {topic} in the bag (topics: {names})", source=src,
+                           field="topic")
+        types = sorted({c.msgtype for c in conns})
+        if types != [OCCUPANCY_GRID]:
+            raise MapError(f"topic {topic} has type {', '.join(types)}, expected "
+                           f"{OCCUPANCY_GRID}", source=src, field="topic")
+        with _bag_errors(src):
+            offset, raw, index, count = _pick(reader, conns, topic, time, src)
+        if len(raw) > lim.max_image_pixels + _HEADER_BYTES:
+            raise MapError(f"a {len(raw)}-byte message holds more cells than the limit of "
+                           f"{lim.max_image_pixels} (Limits.max_image_pixels)", source=src,
+                           field="data")
+        try:
+            msg = reader.deserialize(raw, OCCUPANCY_GRID)
+        except Exception as exc:  # rosbags' decoders raise many types on a corrupt message
+            raise MapError(f"malformed {OCCUPANCY_GRID} message ({type(exc).__name__}: "
+                           f"{exc})", source=src, field="data") from None
+    finally:
+        reader.close()
+    values, resolution, origin = _grid(msg, src, lim)
+    states = classify(np.maximum(values, 0), 100, negate=True, occupied_thresh=occupied_thresh,
+                      free_thresh=free_thresh)
+    states[values == UNKNOWN] = UNKNOWN
+    return BagMap(Path(path), topic, offset / 1e9, index, count, str(msg.header.frame_id),
+                  resolution, origin, values, states)
+
+
+def load_bag_map(path: str | Path, *, topic: str | None = None, time: float | None = None,
+                 resolution: float | None = None, start: Pose | None = None,
+                 limits: Limits | None = None) -> Scene:
+    """Load a map from a ROS 2 bag as a :class:`Scene`, like a ``map_server`` map.
+
+    Parameters
+    ----------
+    path, topic, time, limits
+        As in :func:`read_bag_map`.
+    resolution : float, optional
+        Grid cell size [m/cell]; default 0.25 or the map's own if coarser.
+    start : Pose, optional
+        Start pose in the **map frame** [m, m, rad]; default the free cell with the largest
+        clearance.
+
+    Returns
+    -------
+    Scene
+        Named after the bag (its stem), ``source`` the bag's path; the description records
+        the topic, the message and the origin.
+
+    Raises
+    ------
+    MapError
+        Naming the bag and the field at fault.
+    """
+    bag = read_bag_map(path, topic=topic, time=time, limits=limits)
+    n_rows, n_cols = bag.values.shape
+    label = (f"ROS 2 bag {bag.path.name}: {bag.topic} message {bag.index} of {bag.count} at "
+             f"{bag.time_s:g} s (frame {bag.frame_id or '?'}), {n_cols} x {n_rows} cells at "
+             f"{bag.resolution:g} m/cell")
+    return occupancy_scene(bag.states, bag.resolution, bag.origin, name=bag.path.stem,
+                           source=str(path), label=label, data_field="data",
+                           resolution=resolution, start=start, limits=limits)
