@@ -5,17 +5,19 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 from typing import Any
 
+from hqcnbv.cli.flags import as_flag
 from hqcnbv.errors import ConfigError
-from hqcnbv.foundation.io import write_json_atomic
+from hqcnbv.foundation.io import check_output_file, write_json_atomic
+from hqcnbv.foundation.limits import active_limits
 from hqcnbv.foundation.validation import check_real
+from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.oracle import GROUND_TRUTH_NOTE, OracleBound, OracleOptions, oracle_bound
 from hqcnbv.sensor.camera import Camera
-from hqcnbv.world.scene import load_scene
+from hqcnbv.world.scene import Scene, load_scene
 
-__all__ = ["register", "run", "format_table"]
+__all__ = ["register", "run", "validate", "format_table"]
 
 
 def _levels(text: str) -> tuple[float, ...]:
@@ -53,7 +55,7 @@ def register(subparsers: Any) -> None:
                    help="HiGHS's branch-and-bound node limit per level (default none)")
     p.add_argument("--lagrange-iterations", type=int, default=300,
                    help="subgradient steps of the Lagrangian lower bound (default 300; 0 off)")
-    p.add_argument("--json", type=Path, default=None, help="also write the result as JSON here")
+    p.add_argument("--json", default=None, help="also write the result as JSON here")
     p.set_defaults(func=run)
 
 
@@ -82,15 +84,41 @@ def format_table(b: OracleBound) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: OracleOptions and Camera fields -> the flags that set them.
+_FLAGS = {"levels": "--levels", "spacing": "--spacing", "headings": "--headings",
+          "clearance": "--clearance", "time_limit": "--time-limit", "node_limit": "--node-limit",
+          "lagrange_iterations": "--lagrange-iterations", "range": "--range", "fov": "--fov"}
+
+
+def validate(args: argparse.Namespace) -> tuple[Scene, OracleOptions]:
+    """Check every input of ``bound`` before any work (nothing is written)."""
+    if args.json is not None:
+        check_output_file(args.json, flag="--json")
+    scene = load_scene(args.scene)
+    with as_flag("--fov"):
+        check_real(args.fov, "fov", low=0.0, low_open=True, high=360.0)
+    with as_flag(_FLAGS):
+        camera = Camera(fov=math.radians(args.fov), range=args.cam_range)
+        options = OracleOptions(levels=_levels(args.levels), spacing=args.spacing,
+                                headings=args.headings, camera=camera,
+                                clearance=args.clearance, time_limit=args.time_limit,
+                                node_limit=args.node_limit,
+                                lagrange_iterations=args.lagrange_iterations)
+    with as_flag("--clearance"):  # the oracle builds it again; its limits are checked now
+        MotionModel(scene.width, scene.height, scene.resolution, args.clearance)
+    positions = math.ceil(scene.width / args.spacing) * math.ceil(scene.height / args.spacing)
+    limit = active_limits().max_candidates
+    if positions * args.headings > limit:
+        raise ConfigError(f"{positions} positions at spacing {args.spacing:g} x "
+                          f"{args.headings} headings = {positions * args.headings} candidates, "
+                          f"above the limit of {limit} (Limits.max_candidates)",
+                          source="--spacing")
+    return scene, options
+
+
 def run(args: argparse.Namespace) -> int:
     """Compute and print the bound."""
-    scene = load_scene(args.scene)
-    check_real(args.fov, "--fov", low=0.0, low_open=True, high=360.0)
-    camera = Camera(fov=math.radians(args.fov), range=args.cam_range)
-    options = OracleOptions(levels=_levels(args.levels), spacing=args.spacing,
-                            headings=args.headings, camera=camera, clearance=args.clearance,
-                            time_limit=args.time_limit, node_limit=args.node_limit,
-                            lagrange_iterations=args.lagrange_iterations)
+    scene, options = validate(args)
     b = oracle_bound(scene, options=options)
     sys.stdout.write(format_table(b))
     if args.json is not None:

@@ -6,6 +6,13 @@ The subcommands are listed in :data:`COMMANDS`: each is a module that exports
 Any :class:`hqcnbv.errors.HqcnbvError` becomes one line on stderr,
 ``hqcnbv: <source>: <field>: <message>``, and exit code 2 (no traceback); argparse usage errors
 also exit with 2.
+
+An interrupt, ``SIGINT`` (Ctrl-C) or ``SIGTERM`` (``kill``, a batch scheduler), raises
+:class:`KeyboardInterrupt` in the main thread, so every ``finally`` and every atomic write's
+clean-up runs; the command then prints one line, ``hqcnbv: interrupted``, and exits 130. An
+interrupt that lands in a destructor or a callback that cannot propagate it (Python reports it
+as "Exception ignored in ...", e.g. inside matplotlib's finalizers) is silenced and still
+makes the command exit 130, never 0.
 """
 
 from __future__ import annotations
@@ -14,13 +21,19 @@ import argparse
 import importlib
 import logging
 import os
+import signal
 import sys
-from collections.abc import Mapping
+import threading
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from types import FrameType
+from typing import Any
 
 from hqcnbv import __version__
 from hqcnbv.errors import HqcnbvError
 
-__all__ = ["main", "build_parser", "COMMANDS", "SUBCOMMANDS", "EXIT_USAGE"]
+__all__ = ["main", "build_parser", "COMMANDS", "SUBCOMMANDS", "EXIT_USAGE", "EXIT_INTERRUPTED",
+           "interrupts"]
 
 #: The subcommands, in the order of ``hqcnbv --help``: name -> module.
 COMMANDS: Mapping[str, str] = {
@@ -34,6 +47,7 @@ COMMANDS: Mapping[str, str] = {
 }
 SUBCOMMANDS: tuple[str, ...] = tuple(COMMANDS)
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -79,6 +93,50 @@ def _single_threaded_blas() -> None:
         os.environ.setdefault(var, "1")
 
 
+class _Interrupts:
+    """Whether an interrupt arrived while :func:`interrupts` was active."""
+
+    def __init__(self) -> None:
+        self.received: int | None = None
+
+    def handler(self, signum: int, frame: FrameType | None) -> None:
+        self.received = signum
+        raise KeyboardInterrupt
+
+    def unraisable(self, default: Any) -> Any:
+        def hook(info: Any) -> None:
+            if isinstance(info.exc_value, KeyboardInterrupt):
+                self.received = self.received or signal.SIGINT
+                return  # lost in a destructor: remembered, not printed
+            default(info)
+        return hook
+
+
+@contextmanager
+def interrupts() -> Iterator[_Interrupts]:
+    """SIGINT and SIGTERM raise :class:`KeyboardInterrupt` inside the block (main thread
+    only); an interrupt swallowed by a destructor is recorded in ``.received``. The previous
+    handlers are restored afterwards."""
+    state = _Interrupts()
+    if threading.current_thread() is not threading.main_thread():
+        yield state
+        return
+    previous = {sig: signal.signal(sig, state.handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    hook = sys.unraisablehook
+    sys.unraisablehook = state.unraisable(hook)
+    try:
+        yield state
+    finally:
+        sys.unraisablehook = hook
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+def _interrupted() -> int:
+    sys.stderr.write("hqcnbv: interrupted\n")
+    return EXIT_INTERRUPTED
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
     _single_threaded_blas()
@@ -94,17 +152,21 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return EXIT_USAGE
     try:
-        return int(func(args))
-    except HqcnbvError as exc:
-        sys.stderr.write(f"hqcnbv: {exc.one_line()}\n")
-        return EXIT_USAGE
+        with interrupts() as state:
+            try:
+                code = int(func(args))
+            except HqcnbvError as exc:
+                sys.stderr.write(f"hqcnbv: {exc.one_line()}\n")
+                code = EXIT_USAGE
+            except OSError as exc:
+                where = f"{exc.filename}: " if exc.filename else ""
+                sys.stderr.write(f"hqcnbv: {where}{exc.strerror or exc}\n")
+                code = 1
+            if state.received is not None and code != EXIT_INTERRUPTED:
+                return _interrupted()
+            return code
     except KeyboardInterrupt:
-        sys.stderr.write("hqcnbv: interrupted\n")
-        return 130
-    except OSError as exc:
-        where = f"{exc.filename}: " if exc.filename else ""
-        sys.stderr.write(f"hqcnbv: {where}{exc.strerror or exc}\n")
-        return 1
+        return _interrupted()
 
 
 if __name__ == "__main__":  # pragma: no cover

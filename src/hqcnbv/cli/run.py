@@ -42,6 +42,7 @@ HQC_FLAGS: dict[str, str] = {
     "--iterations": "iterations",
     "--shots": "shots",
     "--noise": "engine_options.noise",
+    "--backend": "engine_options.backend",
 }
 DEFAULT_COVERAGE = 0.95
 DEFAULT_CAMERA = Camera()
@@ -118,7 +119,7 @@ def register(subparsers: Any) -> None:
                      help="Hamiltonian: CH complete (X and XX coherence terms), NC no "
                           "coherence terms, SQX single-qubit X coherence terms only")
     hqc.add_argument("--engine", default=None, metavar="NAME",
-                     help="circuit engine: statevector, qiskit or aer")
+                     help="circuit engine: statevector, qiskit, aer or ibm")
     hqc.add_argument("--optimizer", default=None, metavar="NAME",
                      help="optimizer: adaptive-spsa, spsa, cobyla, powell or exact")
     hqc.add_argument("--iterations", type=int, default=None, metavar="N",
@@ -128,6 +129,11 @@ def register(subparsers: Any) -> None:
     hqc.add_argument("--noise", default=None, metavar="SPEC",
                      help="noise model of the aer engine, e.g. p1=0.001,p2=0.01,readout=0.02 "
                           "(the planner option engine_options.noise)")
+    hqc.add_argument("--backend", default=None, metavar="NAME",
+                     help="IBM backend of the ibm engine (implies --engine ibm): a fake one "
+                          "(fake_torino, fake_sherbrooke, fake_brisbane, ...) or a real one "
+                          "through the saved QiskitRuntimeService account (the planner option "
+                          "engine_options.backend)")
     p.set_defaults(func=run)
 
 
@@ -212,6 +218,12 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
             opts[key] = {**(nested or {}), sub: value}
         else:
             opts[key] = value
+    if "--backend" in given:
+        # a device backend means the ibm engine, unless another engine is asked for
+        engine = opts.setdefault("engine", "ibm")
+        if engine != "ibm":
+            raise ConfigError(f"applies to the ibm engine (got engine {engine!r})",
+                              source="--backend")
     return opts
 
 

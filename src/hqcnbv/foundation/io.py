@@ -1,17 +1,22 @@
-"""File I/O shared by every layer: JSON conversion, atomic writes, timing-field stripping."""
+"""File I/O shared by every layer: JSON conversion, atomic writes, output-path checks,
+timing-field stripping."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import re
 import tempfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from hqcnbv.errors import ConfigError
 
 __all__ = [
     "TIMING_FIELDS",
@@ -20,6 +25,9 @@ __all__ = [
     "atomic_path",
     "write_json_atomic",
     "write_text_atomic",
+    "check_output_dir",
+    "check_output_file",
+    "remove_stale_temporaries",
     "strip_timing",
 ]
 
@@ -95,6 +103,87 @@ def write_text_atomic(path: str | Path, text: str) -> None:
 def write_json_atomic(path: str | Path, data: Any) -> None:
     """Write ``data`` as strict JSON (through :func:`jsonable`) to ``path`` atomically."""
     write_text_atomic(path, json.dumps(jsonable(data), indent=1, allow_nan=False) + "\n")
+
+
+def _writable_ancestor(path: Path, flag: str) -> None:
+    """Raise :class:`ConfigError` unless the nearest existing ancestor of ``path`` is a folder
+    in which a folder can be created (tried: a probe folder is made and removed at once,
+    so that read-only mounts, ``/proc`` and missing permissions are caught even as root)."""
+    anc = path.parent
+    while not anc.exists() and anc != anc.parent:
+        anc = anc.parent
+    if not anc.is_dir():
+        raise ConfigError(f"cannot create or write in {str(anc)!r} (not a folder)",
+                          source=str(path), field=flag)
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".hqcnbv-probe-", dir=anc))
+    except OSError as exc:
+        raise ConfigError(f"cannot create or write in {str(anc)!r} "
+                          f"({exc.strerror or exc})", source=str(path), field=flag) from None
+
+
+def check_output_dir(path: str | Path, *, flag: str = "--out") -> Path:
+    """An output folder that can be created or written, or :class:`ConfigError` naming
+    ``flag``; nothing is left behind.
+
+    An empty name, an existing file and a folder whose nearest existing ancestor cannot take
+    new entries are refused.
+    """
+    if not str(path).strip():
+        raise ConfigError("must not be empty (give a folder)", source=flag)
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ConfigError("exists and is not a directory", source=str(out), field=flag)
+    _writable_ancestor(out / "probe" if out.is_dir() else out, flag)
+    return out
+
+
+def check_output_file(path: str | Path, *, flag: str = "--out") -> Path:
+    """An output file that can be written atomically (its folder created), or
+    :class:`ConfigError` naming ``flag``; nothing is left behind."""
+    if not str(path).strip():
+        raise ConfigError("must not be empty (give a file name)", source=flag)
+    out = Path(path)
+    if out.is_dir():
+        raise ConfigError("is a directory (give a file name)", source=str(out), field=flag)
+    _writable_ancestor(out, flag)
+    return out
+
+
+_TEMPORARY = re.compile(r"^\.(?P<name>.+)\.[A-Za-z0-9_]{8}(?P<suffix>\.[^.]+)$")
+
+
+def remove_stale_temporaries(folder: str | Path, names: Iterable[str] | None = None
+                             ) -> list[Path]:
+    """Remove the temporary files :func:`atomic_path` left in ``folder`` when a process was
+    killed (``SIGKILL``, power loss) before it could clean up.
+
+    Parameters
+    ----------
+    folder : str or Path
+        Where to look (not recursively).
+    names : iterable of str, optional
+        Only the temporaries of these final file names (default: of any name).
+
+    Call it only while no other process writes in ``folder`` (e.g. holding its lock).
+    Returns the files removed.
+    """
+    wanted = None if names is None else set(names)
+    removed: list[Path] = []
+    try:
+        entries = list(Path(folder).iterdir())
+    except OSError:
+        return removed
+    for tmp in entries:
+        m = _TEMPORARY.match(tmp.name)
+        if m is None or (wanted is not None and m["name"] not in wanted):
+            continue
+        if (Path(m["name"]).suffix or ".tmp") != m["suffix"] or not tmp.is_file():
+            continue
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+            removed.append(tmp)
+    return removed
 
 
 def strip_timing(obj: Any) -> Any:

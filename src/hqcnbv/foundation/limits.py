@@ -9,17 +9,40 @@ few worker processes; a user with a big map raises the one that stops it, knowin
 >>> Limits(max_cells=100_000_000).max_cells
 100000000
 
-Functions that check a limit take ``limits=None`` (meaning ``Limits()``).
+Functions that check a limit take ``limits=None``, meaning :func:`active_limits`: the limits
+of the innermost :func:`use_limits` block, else :data:`DEFAULT_LIMITS`. Option records (planner,
+engine and optimizer options), which are built from plain mappings, check their counts against
+:func:`active_limits` through :func:`check_count`:
+
+>>> from hqcnbv.foundation.limits import check_count, use_limits
+>>> check_count(200_000, "tries", minimum=1)
+Traceback (most recent call last):
+...
+hqcnbv.errors.ConfigError: tries: 200000 is above the limit of 100000 (Limits.max_count)
+>>> with use_limits(Limits(max_count=10**6)):
+...     check_count(200_000, "tries", minimum=1)
 """
 
 from __future__ import annotations
 
+import contextvars
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import Any
 
+from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_int, check_positive
 
-__all__ = ["Limits", "DEFAULT_LIMITS"]
+__all__ = ["Limits", "DEFAULT_LIMITS", "COUNT_LIMITS", "active_limits", "use_limits",
+           "check_count", "check_circuit", "show_number"]
+
+
+COUNT_LIMITS: tuple[str, ...] = ("max_qubits", "max_circuit_size", "max_shots",
+                                 "max_iterations", "max_views", "max_candidates", "max_count")
+"""The limits :func:`check_count` checks option counts against."""
 
 
 @dataclass(frozen=True)
@@ -59,6 +82,37 @@ class Limits(OptionsMixin):
         Robot clearance radius in cells (``clearance / resolution``). Every motion check
         allocates the clearance disk's bounding square, so the default of 1,000 cells is a
         2,001 x 2,001 square (about 200 MB of work arrays per check).
+    max_qubits : int
+        Qubits of a variational circuit (the ``hqc`` planner: ``3 q_p - 2``; the paper's
+        ``q_p = 4`` gives 10). A statevector of ``n`` qubits is ``16 * 2**n`` bytes and the
+        statevector engine holds up to ``max_batch`` (256) of them, so the default of 20
+        qubits is 16 MB per state and at most 4 GB per batch.
+    max_circuit_size : int
+        Qubits x layers of a variational circuit (the paper: 10 x 5 = 50). Building and
+        compiling the circuit takes about 4 KB per qubit-layer (measured: 4.2 MB for 10
+        qubits x 1,000 layers) and every optimizer iteration evaluates every layer; the
+        default of 10,000 is e.g. 1,000 layers at 10 qubits.
+    max_shots : int
+        Measurement shots per view. Aer draws every shot (measured: 2.4 s and about 235 MB
+        for 10**6 shots of 10 qubits); the default is 10**6 (the paper: 1024).
+    max_iterations : int
+        Optimizer iterations per view (and other iteration budgets). SPSA draws its
+        perturbations up front (8 bytes x iterations x parameters), so the default of 100,000
+        is 80 MB for the paper's 100 parameters (the paper: 150 iterations).
+    max_views : int
+        View budget of an episode (and other view counts). A view's record holds the
+        planner's diagnostics (about 5 KB for ``hqc`` at 10 iterations) and ``--gif`` renders
+        one frame per view (about 0.5 MB each, all held until the GIF is written), so the
+        default of 10,000 views is up to about 5 GB with ``--gif``.
+    max_candidates : int
+        Viewpoint candidates of the oracle bound (lattice positions x headings). Each holds
+        the cells it sees (up to about 1,000 with the paper's camera on 0.25-unit cells, 4 KB
+        as int32), so the default of 10**6 is up to about 4 GB (S1 at the default spacing of
+        0.5 and 16 headings: 25,600).
+    max_count : int
+        Every other count option (headings, candidates, tries, windows, resamplings, batch
+        sizes, ...). Default 100,000 (measured: the greedy planner with 100,000 headings
+        takes 4 s and 235 MB for 3 views of S1).
     """
 
     max_cells: int = 25_000_000
@@ -68,6 +122,13 @@ class Limits(OptionsMixin):
     max_yaml_depth: int = 64
     max_range: float = 1e6
     max_clearance_cells: float = 1000.0
+    max_qubits: int = 20
+    max_circuit_size: int = 10_000
+    max_shots: int = 1_000_000
+    max_iterations: int = 100_000
+    max_views: int = 10_000
+    max_candidates: int = 1_000_000
+    max_count: int = 100_000
 
     def __post_init__(self) -> None:
         check_int(self.max_cells, "max_cells", minimum=1)
@@ -77,7 +138,90 @@ class Limits(OptionsMixin):
         check_int(self.max_yaml_depth, "max_yaml_depth", minimum=1)
         check_positive(self.max_range, "max_range")
         check_positive(self.max_clearance_cells, "max_clearance_cells")
+        for name in COUNT_LIMITS:
+            check_int(getattr(self, name), name, minimum=1)
 
 
 DEFAULT_LIMITS = Limits()
 """The limits used when a function is given ``limits=None``."""
+
+_ACTIVE: contextvars.ContextVar[Limits] = contextvars.ContextVar("hqcnbv_limits",
+                                                                  default=DEFAULT_LIMITS)
+
+
+def active_limits() -> Limits:
+    """The limits of the innermost :func:`use_limits` block, else :data:`DEFAULT_LIMITS`."""
+    return _ACTIVE.get()
+
+
+@contextmanager
+def use_limits(limits: Limits) -> Iterator[Limits]:
+    """Make ``limits`` the :func:`active_limits` inside the block (this thread or task only;
+    worker processes start with :data:`DEFAULT_LIMITS`)."""
+    if not isinstance(limits, Limits):
+        raise ConfigError(f"expected a Limits, got {type(limits).__name__}", field="limits")
+    token = _ACTIVE.set(limits)
+    try:
+        yield limits
+    finally:
+        _ACTIVE.reset(token)
+
+
+def show_number(value: Any) -> str:
+    """``value`` for an error message, short: an integer of more than 12 digits as
+    ``~1.2e+300`` (never its 300 digits), anything else by its ``repr``, cut at 60 characters."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**12:
+        digits = math.log10(abs(value))  # exact enough for any int, unlike float(value)
+        exp = int(digits)
+        mantissa = 10 ** (digits - exp)
+        if mantissa >= 9.95:
+            mantissa, exp = 1.0, exp + 1
+        return f"{'-' if value < 0 else ''}~{mantissa:.1f}e+{exp:02d}"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def check_count(value: Any, name: str, *, minimum: int = 0, limit: str = "max_count",
+                limits: Limits | None = None) -> None:
+    """Raise :class:`ConfigError` naming ``name`` unless ``value`` is an integer in
+    ``[minimum, limits.<limit>]``.
+
+    Parameters
+    ----------
+    value : Any
+        The count.
+    name : str
+        The option, as the error names it (the error's ``field``).
+    minimum : int
+        Smallest allowed value.
+    limit : str
+        The :class:`Limits` field bounding it (one of :data:`COUNT_LIMITS`).
+    limits : Limits, optional
+        Default :func:`active_limits`.
+    """
+    if limit not in COUNT_LIMITS:
+        raise ValueError(f"unknown count limit {limit!r} (known: {', '.join(COUNT_LIMITS)})")
+    high = getattr(active_limits() if limits is None else limits, limit)
+    if isinstance(value, int) and not isinstance(value, bool) and value > high:
+        raise ConfigError(f"{show_number(value)} is above the limit of {high} "
+                          f"(Limits.{limit})", field=name)
+    if isinstance(value, int) and not isinstance(value, bool) and value < minimum:
+        raise ConfigError(f"must be an integer >= {minimum}, got {show_number(value)}",
+                          field=name)
+    check_int(value, name, minimum=minimum)
+
+
+def check_circuit(n_qubits: int, layers: int, *, qubits_name: str = "qubits",
+                  layers_name: str = "layers", limits: Limits | None = None) -> None:
+    """Raise :class:`ConfigError` if a circuit of ``n_qubits`` x ``layers`` breaks
+    ``Limits.max_qubits`` (naming ``qubits_name``) or ``Limits.max_circuit_size`` (naming
+    ``layers_name``)."""
+    lim = active_limits() if limits is None else limits
+    if n_qubits > lim.max_qubits:
+        raise ConfigError(f"{show_number(n_qubits)} qubits, above the limit of "
+                          f"{lim.max_qubits} (Limits.max_qubits)", field=qubits_name)
+    size = n_qubits * layers
+    if size > lim.max_circuit_size:
+        raise ConfigError(f"{n_qubits} qubits x {show_number(layers)} layers = "
+                          f"{show_number(size)} qubit-layers, above the limit of "
+                          f"{lim.max_circuit_size} (Limits.max_circuit_size)", field=layers_name)

@@ -15,6 +15,7 @@ from importlib.metadata import entry_points
 from typing import Any
 
 from hqcnbv.errors import ConfigError, UnknownNameError
+from hqcnbv.foundation.limits import show_number
 
 __all__ = ["Registry"]
 
@@ -89,10 +90,14 @@ class Registry:
 
     def get(self, name: str) -> Any:
         """The class registered under ``name``; :class:`UnknownNameError` if there is none."""
+        if not isinstance(name, str):
+            article = "an" if self.kind[:1] in "aeiou" else "a"
+            raise UnknownNameError(f"expected {article} {self.kind} name, got "
+                                   f"{show_number(name)}", source=self.kind)
         if name in self._resolved:
             return self._resolved[name]
         self._load_plugins()
-        if not isinstance(name, str) or name not in self._entries:
+        if name not in self._entries:
             raise UnknownNameError(
                 f"unknown {self.kind} {name!r} (known: {', '.join(self.names())})",
                 source=self.kind)

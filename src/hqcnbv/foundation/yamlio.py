@@ -118,7 +118,19 @@ class _StrictLoader(yaml.SafeLoader):
             seen[key] = line
 
 
+    def construct_yaml_int(self, node: ScalarNode) -> int:
+        """An integer, refused beyond :data:`_MAX_INT_CHARS` characters (Python would raise
+        ``ValueError`` beyond 4,300 digits, and no option needs a tenth of that)."""
+        if len(node.value) > _MAX_INT_CHARS:
+            raise _Refused(f"an integer of {len(node.value)} characters at line "
+                           f"{node.start_mark.line + 1} (at most {_MAX_INT_CHARS} are read)",
+                           _join(self._labels) or None)
+        return int(super().construct_yaml_int(node))
+
+
+_MAX_INT_CHARS = 100
 _StrictLoader.add_implicit_resolver(_FLOAT_TAG, _EXPONENT_FLOAT, list("-+0123456789."))
+_StrictLoader.add_constructor("tag:yaml.org,2002:int", _StrictLoader.construct_yaml_int)
 
 
 def _expanded_size(root: Node, limit: int) -> int:

@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 from hqcnbv import __version__
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import jsonable
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.validation import check_int, check_real
 from hqcnbv.loop.episode import Episode, View
 from hqcnbv.loop.world import World
@@ -177,9 +178,9 @@ class ExplorationEnv:
         stall_views: int | None = DEFAULT_STALL_VIEWS,
     ):
         check_real(coverage_target, "coverage", low=0.0, high=1.0, low_open=True)
-        check_int(max_views, "max_views", minimum=1)
+        check_count(max_views, "max_views", minimum=1, limit="max_views")
         if stall_views is not None:
-            check_int(stall_views, "stall_views", minimum=1)
+            check_count(stall_views, "stall_views", minimum=1, limit="max_views")
         self.scene = scene
         self.camera = camera or Camera()
         self.clearance = clearance

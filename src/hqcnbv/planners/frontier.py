@@ -52,8 +52,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_choice, check_int, check_positive
+from hqcnbv.foundation.validation import check_choice, check_positive
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.frontiers import Approach, find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import even_headings, heading_gains
@@ -121,9 +122,9 @@ class FrontierOptions(OptionsMixin):
         check_positive(self.gain_scale, "gain_scale", allow_zero=True)
         check_positive(self.min_frontier_size, "min_frontier_size", allow_zero=True)
         check_positive(self.same_goal_tolerance, "same_goal_tolerance", allow_zero=True)
-        check_int(self.n_headings, "n_headings", minimum=1)
-        check_int(self.progress_views, "progress_views", minimum=1)
-        check_int(self.blacklist_tolerance, "blacklist_tolerance", minimum=0)
+        check_count(self.n_headings, "n_headings", minimum=1)
+        check_count(self.progress_views, "progress_views", minimum=1, limit="max_views")
+        check_count(self.blacklist_tolerance, "blacklist_tolerance", minimum=0)
         if self.snap_distance is not None:
             check_positive(self.snap_distance, "snap_distance", allow_zero=True)
         check_choice(self.distance, "distance", _DISTANCES)

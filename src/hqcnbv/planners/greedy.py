@@ -28,8 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_choice, check_int, check_positive
+from hqcnbv.foundation.validation import check_choice, check_positive
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import even_headings, heading_gains
@@ -86,8 +87,8 @@ class GreedyOptions(OptionsMixin):
     tabu: bool = True
 
     def __post_init__(self) -> None:
-        check_int(self.n_candidates, "n_candidates", minimum=0)
-        check_int(self.n_headings, "n_headings", minimum=1)
+        check_count(self.n_candidates, "n_candidates", minimum=0)
+        check_count(self.n_headings, "n_headings", minimum=1)
         check_positive(self.distance_weight, "distance_weight", allow_zero=True)
         check_positive(self.min_frontier_size, "min_frontier_size", allow_zero=True)
         if self.max_distance is not None:

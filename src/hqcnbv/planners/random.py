@@ -7,8 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_int, check_positive, check_real
+from hqcnbv.foundation.validation import check_positive, check_real
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.world.pose import Pose
 
@@ -34,7 +35,7 @@ class RandomOptions(OptionsMixin):
     def __post_init__(self) -> None:
         check_positive(self.min_step, "min_step")
         check_positive(self.max_step, "max_step")
-        check_int(self.tries, "tries", minimum=1)
+        check_count(self.tries, "tries", minimum=1)
         check_real(self.max_step, "max_step", low=self.min_step)
 
 

@@ -52,6 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_bool, check_int, check_positive
 from hqcnbv.motion.model import MotionModel
@@ -125,8 +126,9 @@ class RhnbvOptions(OptionsMixin):
         check_positive(self.degressive_coeff, "degressive_coeff", allow_zero=True)
         check_positive(self.zero_gain, "zero_gain", allow_zero=True)
         check_positive(self.overshoot, "overshoot", allow_zero=True)
-        for name in ("initial_iterations", "cutoff_iterations", "failure_factor"):
-            check_int(getattr(self, name), name, minimum=1)
+        for name in ("initial_iterations", "cutoff_iterations"):
+            check_count(getattr(self, name), name, minimum=1, limit="max_iterations")
+        check_count(self.failure_factor, "failure_factor", minimum=1)
         check_int(self.cutoff_iterations, "cutoff_iterations", minimum=self.initial_iterations)
         check_bool(self.reinsert_branch, "reinsert_branch")
 

@@ -206,10 +206,13 @@ class HQCOptions(OptionsMixin):
             object.__setattr__(self, "clip", True)
         elif not isinstance(self.clip, bool):
             raise ConfigError(f"expected true or false, got {self.clip!r}", field="clip")
+        try:  # the name and the options now, not at the first planning step
+            engine = ENGINES.get(self.engine)
+        except ConfigError as exc:
+            raise ConfigError(exc.message, field="engine") from None
         if self.engine_options is not None:
             try:
-                ENGINES.get(self.engine).Options.from_dict(self.engine_options,
-                                                           source=f"engine {self.engine}")
+                engine.Options.from_dict(self.engine_options, source=f"engine {self.engine}")
             except ConfigError as exc:
                 raise ConfigError(f"engine {self.engine!r}: {exc.message}",
                                   field=f"engine_options.{exc.field}" if exc.field

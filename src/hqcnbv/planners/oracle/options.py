@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_int, check_positive, check_real
 from hqcnbv.sensor.camera import Camera
@@ -90,13 +91,13 @@ class OracleOptions(OptionsMixin):
             check_real(lv, "levels", low=0.0, low_open=True, high=1.0)
         object.__setattr__(self, "levels", tuple(float(lv) for lv in levels))
         check_positive(self.spacing, "spacing")
-        check_int(self.headings, "headings", minimum=1)
+        check_count(self.headings, "headings", minimum=1)
         check_positive(self.clearance, "clearance", allow_zero=True)
         if self.time_limit is not None and self.time_limit != math.inf:
             check_positive(self.time_limit, "time_limit")
         if self.node_limit is not None:
             check_int(self.node_limit, "node_limit", minimum=1)
-        check_int(self.lagrange_iterations, "lagrange_iterations")
+        check_count(self.lagrange_iterations, "lagrange_iterations", limit="max_iterations")
         if not isinstance(self.camera, Camera):
             raise ConfigError(f"expected a Camera, got {self.camera!r}", field="camera")
 

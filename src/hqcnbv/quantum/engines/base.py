@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from qiskit.quantum_info import SparsePauliOp
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.limits import check_count, show_number
 from hqcnbv.foundation.registry import Registry
 from hqcnbv.quantum.ansatz import Ansatz
 
@@ -106,6 +107,7 @@ ENGINES = Registry("engine", {
     "statevector": "hqcnbv.quantum.engines.statevector:StatevectorEngine",
     "qiskit": "hqcnbv.quantum.engines.qiskit_engine:QiskitEngine",
     "aer": "hqcnbv.quantum.engines.aer:AerEngine",
+    "ibm": "hqcnbv.quantum.engines.ibm:IBMEngine",
 }, group="hqcnbv.engines")
 """Every engine by name; other packages add theirs through the ``hqcnbv.engines`` entry points."""
 
@@ -294,7 +296,10 @@ def check_shots(shots: int | None, field: str = "shots") -> None:
     """ConfigError unless ``shots`` is None or a positive integer."""
     if shots is not None and (not isinstance(shots, int) or isinstance(shots, bool)
                               or shots < 1):
-        raise ConfigError(f"must be a positive integer or null, got {shots!r}", field=field)
+        raise ConfigError(f"must be a positive integer or null, got {show_number(shots)}",
+                          field=field)
+    if shots is not None:
+        check_count(shots, field, minimum=1, limit="max_shots")
 
 
 def check_unit(value: float, field: str) -> None:

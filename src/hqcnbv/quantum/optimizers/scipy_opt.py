@@ -36,8 +36,9 @@ import numpy as np
 import scipy.optimize
 from numpy.typing import NDArray
 
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_int, check_real
+from hqcnbv.foundation.validation import check_real
 from hqcnbv.quantum.optimizers.base import (
     BatchObjective,
     BudgetExhausted,
@@ -72,9 +73,10 @@ class ScipyOptions(OptionsMixin):
     tol: float | None = None
 
     def __post_init__(self) -> None:
-        check_int(self.iterations, "iterations", minimum=1)
+        check_count(self.iterations, "iterations", minimum=1, limit="max_iterations")
         if self.max_evaluations is not None:
-            check_int(self.max_evaluations, "max_evaluations", minimum=1)
+            check_count(self.max_evaluations, "max_evaluations", minimum=1,
+                        limit="max_iterations")
         check_real(self.rhobeg, "rhobeg", low=0.0, low_open=True)
         if self.tol is not None:
             check_real(self.tol, "tol", low=0.0, low_open=True)

@@ -140,8 +140,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_choice, check_int, check_real
+from hqcnbv.foundation.validation import check_choice, check_real
 from hqcnbv.quantum.optimizers.base import (
     BatchObjective,
     CountedObjective,
@@ -203,7 +204,7 @@ class SPSAOptions(OptionsMixin):
     return_point: str = "last"
 
     def __post_init__(self) -> None:
-        check_int(self.iterations, "iterations", minimum=1)
+        check_count(self.iterations, "iterations", minimum=1, limit="max_iterations")
         if self.a is not None:
             check_real(self.a, "a", low=0.0, low_open=True)
         check_real(self.c, "c", low=0.0, low_open=True)
@@ -211,12 +212,13 @@ class SPSAOptions(OptionsMixin):
         check_real(self.gamma, "gamma", low=0.0)
         if self.stability_constant is not None:
             check_real(self.stability_constant, "stability_constant", low=0.0)
-        check_int(self.calibration_steps, "calibration_steps", minimum=0)
+        check_count(self.calibration_steps, "calibration_steps", minimum=0,
+                    limit="max_iterations")
         if self.a is None and self.calibration_steps < 1:
             raise ConfigError("must be >= 1 when a is None (a is calibrated)",
                               field="calibration_steps")
         check_real(self.target_magnitude, "target_magnitude", low=0.0, low_open=True)
-        check_int(self.resamplings, "resamplings", minimum=1)
+        check_count(self.resamplings, "resamplings", minimum=1)
         check_choice(self.return_point, "return_point", _RETURN_POINTS)
 
     @property
@@ -265,12 +267,14 @@ class AdaptiveSPSAOptions(SPSAOptions):
     def __post_init__(self) -> None:
         super().__post_init__()
         check_real(self.momentum, "momentum", low=0.0, high=1.0, high_open=True)
-        check_int(self.progress_window, "progress_window", minimum=1)
+        check_count(self.progress_window, "progress_window", minimum=1,
+                    limit="max_iterations")
         check_real(self.rtol, "rtol", low=0.0)
         check_real(self.atol, "atol", low=0.0)
         check_real(self.kappa_up, "kappa_up", low=0.0)
         check_real(self.kappa_down, "kappa_down", low=0.0, high=1.0)
-        check_int(self.stagnation_window, "stagnation_window", minimum=1)
+        check_count(self.stagnation_window, "stagnation_window", minimum=1,
+                    limit="max_iterations")
         check_real(self.kappa_stagnation, "kappa_stagnation", low=0.0)
         check_real(self.eta_min_ratio, "eta_min_ratio", low=0.0, high=1.0, low_open=True)
         check_real(self.eta_max_ratio, "eta_max_ratio", low=1.0)
