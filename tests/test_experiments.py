@@ -147,12 +147,21 @@ def test_verdict_rules() -> None:
     assert verdict([n, n]) == "no data"
 
 
-def test_exceeds_needs_more_than_one_standard_error() -> None:
+def test_exceeds_is_a_paired_interval_above_zero() -> None:
+    # paired by seed: a constant difference of 1 exceeds however large the spread over seeds
+    # (under the former unpaired one-standard-error rule, [0, 3, 6] vs [-1, 2, 5] did not)
     assert exceeds([10, 11, 12], [5, 6, 7]) is True
-    # diff 1, SE = sqrt(1/3 + 1/3) = 0.816 -> exceeds; with spread 3 -> SE 2.45 -> not
     assert exceeds([2, 3, 4], [1, 2, 3]) is True
-    assert exceeds([0, 3, 6], [-1, 2, 5]) is False
+    assert exceeds([0, 3, 6], [-1, 2, 5]) is True
+    # the same means, but the differences change sign across seeds -> not
+    assert exceeds([1, 4, 4], [2, 3, 2]) is False
+    # a zero difference in every seed never exceeds
+    assert exceeds([1, 2, 3], [1, 2, 3]) is False
     assert exceeds([1.0], []) is None
+    assert exceeds([1.0], [0.0]) is None  # one pair: no interval
+    # pairs are matched by seed index, not by position
+    assert exceeds({0: 5.0, 3: 6.0}, {3: 1.0, 0: 2.0}) is True
+    assert exceeds({0: 5.0, 3: 6.0}, {1: 1.0, 2: 2.0}) is None
     assert within(5.0, 4.0, 6.0) is True and within(7.0, 4.0, 6.0) is False
     assert within(None, 0, 1) is None
 
@@ -401,7 +410,10 @@ def test_claims_and_experiment_tables_are_consistent() -> None:
 
     assert _table_problems(EXPERIMENTS, CLAIMS) == []
     assert [c.number for c in CLAIMS] == list(range(1, 12))
-    assert EXPERIMENT_IDS == ("E1", "E2", "E3", "E4", "E5", "E6", "T")
+    # the paper's experiments first; the held-out one (H, added with the held-out issue)
+    # comes last, after any experiment beyond the paper
+    assert EXPERIMENT_IDS[:7] == ("E1", "E2", "E3", "E4", "E5", "E6", "T")
+    assert EXPERIMENT_IDS[-1] == "H"
     assert {k.removesuffix("-metrics") for k in FIGURE_NAMES} <= set(EXPERIMENT_IDS)
     # the check itself finds a claim reading a missing experiment, arm or scene, and a
     # duplicate id

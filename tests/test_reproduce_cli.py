@@ -89,8 +89,13 @@ def _check_quick_sweep(out: Path, capsys: Any, *, workers: str) -> None:
         assert (out / name).stat().st_size > 1000, name
     text = (out / "REPORT.md").read_text()
     for needle in ("CPUs", "Packages:", "master seed 2025", "Wall time:", "## Claims",
-                   "### Verdict rules", "## Planning time per view", "SeedSequence"):
+                   "## How to read this report", "## Planning time per view", "SeedSequence",
+                   "Produced by commit"):
         assert needle in text, needle
+    # the rules are written once, at the top (they were a "Verdict rules" section under the
+    # claims before the held-out issue)
+    assert text.index("## How to read this report") < text.index("## Setup")
+    assert text.count("percentile-bootstrap interval") == 2 and "### Verdict rules" not in text
     claims = json.loads((out / "claims.json").read_text())["claims"]
     assert [c["number"] for c in claims] == list(range(1, 12))
     assert all(c["verdict"] in VERDICTS for c in claims)

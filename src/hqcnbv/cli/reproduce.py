@@ -29,19 +29,21 @@ def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "reproduce", help="run every experiment of the paper's section 6 and write a report",
         description="Run the experiments of the paper's section 6 (E1-E6 and the timing "
-                    "table T) as independent tasks, write each finished run to DIR/runs/, "
-                    "then rebuild DIR/results.csv, the figures and DIR/REPORT.md. Rerunning "
-                    "skips finished runs and retries failed ones.")
+                    "table T) and the held-out experiment H (every planner on generated "
+                    "scenes of the held-out seed range and the shipped real maps) as "
+                    "independent tasks, write each finished run to DIR/runs/, then rebuild "
+                    "DIR/results.csv, DIR/results.parquet, the figures and DIR/REPORT.md. "
+                    "Rerunning skips finished runs and retries failed ones.")
     p.add_argument("--out", required=True, metavar="DIR", help="sweep directory (created)")
     p.add_argument("--seeds", type=_positive, default=None,
                    help="seeds per arm and scene (default 10; 2 with --quick)")
     p.add_argument("--master-seed", type=int, default=2025,
                    help="entropy of every run's SeedSequence (default 2025)")
     p.add_argument("--only", default=None, metavar="E1,E5",
-                   help="comma-separated experiment ids to run (E1-E6, T; default all)")
+                   help="comma-separated experiment ids to run (E1-E6, T, H; default all)")
     p.add_argument("--quick", action="store_true",
                    help="small CI configuration: 2 seeds, 6 views (8 on S4), coarse scenes, "
-                        "10 optimiser iterations")
+                        "10 optimiser iterations, a slice of the held-out scenes")
     p.add_argument("--engine", default=None,
                    help="override the hqc engine of every arm except the timing table's "
                         "(statevector, qiskit, aer; default statevector)")
@@ -93,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
 
     from hqcnbv.cli.report import rebuild
     from hqcnbv.experiments.directory import append_session, save_suite, save_tasks
+    from hqcnbv.experiments.provenance import machine_info, source_revision
     from hqcnbv.experiments.runner import open_executor, run_sweep
     from hqcnbv.experiments.tasks import build_tasks
 
@@ -112,7 +115,8 @@ def run(args: argparse.Namespace) -> int:
     started = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
     t0 = time.perf_counter()
     session: dict[str, Any] = {"started_utc": started, "backend": backend,
-                               "argv": sys.argv[1:], "n_tasks": len(tasks)}
+                               "argv": sys.argv[1:], "n_tasks": len(tasks),
+                               "machine": machine_info(), "revision": source_revision()}
     progress = not args.no_progress and sys.stderr.isatty()
     try:
         with open_executor(workers=workers, scheduler=args.scheduler,

@@ -1,5 +1,6 @@
-"""The paper's section-6 experiments: experiment table, tasks, sweep runner, results, claims,
-report (the report's figures are drawn by :mod:`hqcnbv.plotting.figures`).
+"""The paper's section-6 experiments and the held-out one: experiment table, tasks, sweep
+runner, results (``results.csv``, ``results.parquet``), paired comparisons, claims, report (the
+report's figures are drawn by :mod:`hqcnbv.plotting.figures`).
 
 >>> from hqcnbv.experiments import quick_suite, build_tasks
 >>> len(build_tasks(quick_suite())) > 0
@@ -8,6 +9,7 @@ True
 
 from __future__ import annotations
 
+from hqcnbv.experiments.bootstrap import Interval, paired_difference
 from hqcnbv.experiments.claims import (
     CLAIMS,
     Check,
@@ -16,9 +18,17 @@ from hqcnbv.experiments.claims import (
     evaluate_claims,
     verdict,
 )
+from hqcnbv.experiments.compare import Comparison, compare
 from hqcnbv.experiments.directory import load_suite, save_suite
-from hqcnbv.experiments.report import ReportData, ReportFigures, ReportSummary, build_report
-from hqcnbv.experiments.results import Results, RunSeries, write_results_csv
+from hqcnbv.experiments.report import (
+    ReportData,
+    ReportFigures,
+    ReportSummary,
+    build_report,
+    build_report_from_results,
+)
+from hqcnbv.experiments.results import Results, RunSeries
+from hqcnbv.experiments.rows import write_results_csv
 from hqcnbv.experiments.runner import (
     SweepSummary,
     execute_task,
@@ -26,6 +36,7 @@ from hqcnbv.experiments.runner import (
     run_sweep,
     strip_timing,
 )
+from hqcnbv.experiments.scenes import resolve_scene
 from hqcnbv.experiments.table import EXPERIMENTS, Arm, Experiment, default_experiments
 from hqcnbv.experiments.tasks import (
     SuiteConfig,
@@ -43,8 +54,10 @@ __all__ = [
     "Check",
     "ClaimResult",
     "ClaimSpec",
+    "Comparison",
     "EXPERIMENTS",
     "Experiment",
+    "Interval",
     "ReportData",
     "ReportFigures",
     "ReportSummary",
@@ -54,6 +67,8 @@ __all__ = [
     "SweepSummary",
     "TaskSpec",
     "build_report",
+    "build_report_from_results",
+    "compare",
     "build_tasks",
     "config_hash",
     "default_experiments",
@@ -62,7 +77,9 @@ __all__ = [
     "execute_task",
     "load_suite",
     "open_executor",
+    "paired_difference",
     "quick_suite",
+    "resolve_scene",
     "run_sweep",
     "save_suite",
     "seed_sequence",

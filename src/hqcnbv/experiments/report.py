@@ -1,116 +1,64 @@
-"""Rebuilding ``results.csv``, ``claims.json`` and ``REPORT.md`` from ``DIR/runs/``.
+"""Building a report: ``results.csv``, ``results.parquet``, ``claims.json`` and ``REPORT.md``.
+
+Two entry points, one path: :func:`build_report` reads ``DIR/runs/``, writes the results table
+(``results.csv`` and ``results.parquet``, :mod:`hqcnbv.experiments.store`) and then builds the
+report from the table read back; :func:`build_report_from_results` builds it from a
+``results.parquet`` alone (no ``runs/``). Both evaluate the claims and the comparison tables
+on the same :class:`~hqcnbv.experiments.results.Results`, so they write the same report.
 
 The sweep directory is described in :mod:`hqcnbv.experiments.directory`. The figures are drawn
-by the plotting layer: :func:`build_report` takes the drawing function
+by the plotting layer: the builders take the drawing function
 (:func:`hqcnbv.plotting.figures.write_report_figures`, which ``hqcnbv report`` and
-``hqcnbv reproduce`` pass) and embeds the figures it returns.
+``hqcnbv reproduce`` pass) and embed the figures it returns. The Markdown is written by
+:mod:`hqcnbv.experiments.render`.
 """
 
 from __future__ import annotations
 
-import datetime as _dt
-import importlib.metadata
-import json
-import os
-import platform
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from hqcnbv.experiments import directory, table
+from hqcnbv.experiments import directory, provenance, table
 from hqcnbv.experiments.claims import RULES, ClaimResult, evaluate_claims
+from hqcnbv.experiments.compare import Comparison, compare
 from hqcnbv.experiments.directory import load_sessions, load_suite, load_tasks
-from hqcnbv.experiments.results import Results, RunSeries, write_results_csv
+from hqcnbv.experiments.render import render_report
+from hqcnbv.experiments.reportdata import ReportData, ReportFigures
+from hqcnbv.experiments.results import Results
+from hqcnbv.experiments.rows import results_rows, sample_episodes, write_rows_csv
 from hqcnbv.experiments.runner import load_record, run_path
-from hqcnbv.experiments.stats import stat
-from hqcnbv.experiments.table import BOUND_PLANNER, Experiment
+from hqcnbv.experiments.store import Stored, read_parquet, rows_to_table, write_parquet
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec, build_tasks
 from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.foundation.io import write_json_atomic, write_text_atomic
 
 __all__ = [
+    "RESULTS_PARQUET",
     "ReportData",
     "ReportFigures",
     "ReportSummary",
     "build_report",
-    "machine_info",
+    "build_report_from_results",
+    "comparisons",
 ]
 
 #: Names that moved, by the module they moved to (aliases for one release).
 __getattr__ = moved_names(__name__, {"FIGURE_NAMES": table, "save_suite": directory,
-                                     "save_tasks": directory, "append_session": directory})
+                                     "save_tasks": directory, "append_session": directory,
+                                     "machine_info": provenance})
 
-_PACKAGES = ("hqcnbv", "numpy", "scipy", "qiskit", "qiskit-aer", "matplotlib", "dask",
-             "distributed", "rich")
-
-
-def machine_info() -> dict[str, Any]:
-    """Platform, CPU count, Python and package versions."""
-    versions = {}
-    for p in _PACKAGES:
-        try:
-            versions[p] = importlib.metadata.version(p)
-        except importlib.metadata.PackageNotFoundError:
-            versions[p] = "not installed"
-    return {"platform": platform.platform(), "machine": platform.machine(),
-            "processor": platform.processor() or platform.machine(),
-            "cpu_count": os.cpu_count(), "python": platform.python_version(),
-            "packages": versions}
-
-
-@dataclass(frozen=True)
-class ReportData:
-    """What a report is built from; the figures are drawn from it too.
-
-    Attributes
-    ----------
-    out_dir : Path
-        The sweep directory (figures are written into it).
-    suite : SuiteConfig
-        The suite.
-    tasks : tuple of TaskSpec
-        The suite's tasks.
-    records : Mapping
-        Run records by task id (tasks not run yet have none).
-    results : Results
-        The results table read back from ``results.csv``.
-    claims : tuple of ClaimResult
-        The claims evaluated on ``results``.
-    """
-
-    out_dir: Path
-    suite: SuiteConfig
-    tasks: tuple[TaskSpec, ...]
-    records: Mapping[str, Mapping[str, Any]]
-    results: Results
-    claims: tuple[ClaimResult, ...]
-
-
-@dataclass(frozen=True)
-class ReportFigures:
-    """The figures drawn for a report.
-
-    Attributes
-    ----------
-    paths : tuple of (str, Path)
-        ``(experiment id, PNG)`` in the order they are embedded.
-    samples_drawing : str
-        What drew the sample panels (``"none"`` without any).
-    """
-
-    paths: tuple[tuple[str, Path], ...] = ()
-    samples_drawing: str = "none"
+#: File name of the stored results table.
+RESULTS_PARQUET = "results.parquet"
 
 
 @dataclass(frozen=True)
 class ReportSummary:
-    """What :func:`build_report` produced."""
+    """What a report build produced."""
 
     report: Path
-    results_csv: Path
+    results_csv: Path | None
     figures: tuple[Path, ...]
     claims: tuple[ClaimResult, ...]
     n_tasks: int
@@ -118,6 +66,7 @@ class ReportSummary:
     n_failed: int
     n_missing: int
     samples_drawing: str
+    results_parquet: Path | None = None
 
 
 def _load_records(out_dir: Path, tasks: Sequence[TaskSpec]) -> dict[str, dict[str, Any]]:
@@ -129,73 +78,17 @@ def _load_records(out_dir: Path, tasks: Sequence[TaskSpec]) -> dict[str, dict[st
     return out
 
 
-def _md_escape(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
-
-
-def _optimizer(r: RunSeries) -> str:
-    try:
-        return str(json.loads(r.options).get("optimizer", "-")) if r.planner == "hqc" else "-"
-    except (ValueError, AttributeError):
-        return "-"
-
-
-def _timing_rows(results: Results) -> list[tuple[str, str, str, str, str, int, int]]:
-    groups: dict[tuple[str, str, str], list[RunSeries]] = {}
-    for r in results.runs:
-        groups.setdefault((r.planner, r.engine or "-", _optimizer(r)), []).append(r)
-    rows = []
-    for (planner, engine, optimizer), runs in sorted(groups.items()):
-        t = np.concatenate([r.plan_time_s[1:] for r in runs]) if runs else np.zeros(0)
-        t = t[np.isfinite(t)]
-        if t.size == 0:
-            continue
-        s = stat(1000.0 * t)
-        rows.append((planner, engine, optimizer, s.fmt(1).split(" (")[0],
-                     f"{1000 * np.median(t):.1f}", int(t.size), len(runs)))
-    return rows
-
-
-def _experiment_table(results: Results, exp: Experiment, suite: SuiteConfig) -> list[str]:
-    lines = ["| scene | arm | runs | final coverage [%] | views to 90 % (reached) | "
-             f"path to {100 * suite.stop_level:g} % [units] | efficiency [%/unit] |",
-             "|---|---|---|---|---|---|---|"]
-    for scene in exp.scenes:
-        for arm in exp.arms:
-            if arm.planner == BOUND_PLANNER:
-                rows = [results.bound_row(exp.id, scene, lv) for lv in suite.oracle_levels]
-                if results.has_bound(exp.id, scene):
-                    txt = ", ".join(
-                        f"{100 * lv:g} %: " + ("unknown" if b is None or b.views is None else
-                                               f"{b.views} (lower bound {b.lower_bound})")
-                        for lv, b in zip(suite.oracle_levels, rows, strict=True))
-                    lines.append(f"| {scene} | oracle bound | 1 | | {txt} | | |")
-                else:
-                    lines.append(f"| {scene} | oracle bound | 0 | no data | | | |")
-                continue
-            runs = results.select(exp.id, arm.label, scene)
-            if not runs:
-                lines.append(f"| {scene} | {arm.label} | 0 | no data | | | |")
-                continue
-            fin = stat(r.final_coverage for r in runs).fmt(1, 100.0).split(" (")[0]
-            v90 = stat(r.views_to_censored(0.9) for r in runs).fmt(1).split(" (")[0]
-            reached = sum(1 for r in runs if r.views_to(0.9) is not None)
-            path = stat(r.path_at_stop(suite.stop_level) for r in runs).fmt(1).split(" (")[0]
-            eff = stat(e for r in runs if (e := r.efficiency(suite.stop_level)) is not None
-                       ).fmt(2).split(" (")[0]
-            lines.append(f"| {scene} | {arm.label} | {len(runs)} | {fin} | {v90} "
-                         f"({reached}/{len(runs)}) | {path} | {eff} |")
-    return lines
-
-
-def _mark(p: bool | None) -> str:
-    return "n/a" if p is None else ("pass" if p else "fail")
+def comparisons(results: Results, suite: SuiteConfig) -> dict[str, Comparison]:
+    """The comparison table of every selected coverage experiment."""
+    return {e.id: compare(results, e, stop_level=suite.stop_level)
+            for e in suite.selected() if e.kind == "coverage"}
 
 
 def build_report(out_dir: str | Path, *, suite: SuiteConfig | None = None,
                  tasks: Sequence[TaskSpec] | None = None,
                  figures: Callable[[ReportData], ReportFigures] | None = None) -> ReportSummary:
-    """Rebuild ``results.csv``, ``claims.json`` and ``REPORT.md`` from ``runs/``.
+    """Rebuild ``results.csv``, ``results.parquet``, ``claims.json`` and ``REPORT.md`` from
+    ``runs/``.
 
     Parameters
     ----------
@@ -215,126 +108,68 @@ def build_report(out_dir: str | Path, *, suite: SuiteConfig | None = None,
     if tasks is None:
         tasks = load_tasks(out) or build_tasks(suite)
     records = _load_records(out, tasks)
+    rows = results_rows(tasks, records)
     csv_path = out / "results.csv"
-    write_results_csv(csv_path, tasks, records)
-    results = Results.from_csv(csv_path)
-    claims = evaluate_claims(results, stop_level=suite.stop_level)
-    write_json_atomic(out / "claims.json", {"claims": [c.to_dict() for c in claims],
-                                           "rules": list(RULES)})
-    data = ReportData(out, suite, tuple(tasks), records, results, tuple(claims))
-    drawn = figures(data) if figures is not None else ReportFigures()
+    write_rows_csv(csv_path, rows)
+    stored = Stored(suite, tuple(tasks), tuple(load_sessions(out)),
+                    sample_episodes(suite, tasks, records))
+    parquet = write_parquet(out / RESULTS_PARQUET, rows_to_table(rows), stored)
+    # the report reads the table back, exactly as build_report_from_results does
+    table_, stored = read_parquet(parquet)
+    results = Results.from_table(table_, episodes=stored.episodes)
+    summary = _finish(out, stored, results, records, figures)
+    return _with_files(summary, csv_path, parquet)
 
-    counts = _counts(tasks, records)
+
+def build_report_from_results(results_file: str | Path, out_dir: str | Path | None = None, *,
+                              figures: Callable[[ReportData], ReportFigures] | None = None
+                              ) -> ReportSummary:
+    """Rebuild ``claims.json``, the figures and ``REPORT.md`` from ``results.parquet`` alone.
+
+    Parameters
+    ----------
+    results_file : str or Path
+        A ``results.parquet`` written by :func:`build_report`.
+    out_dir : str or Path, optional
+        Where to write (default: the file's folder). ``results.csv`` is not written.
+    figures : callable, optional
+        As in :func:`build_report`.
+    """
+    path = Path(results_file)
+    out = Path(out_dir) if out_dir is not None else path.parent
+    out.mkdir(parents=True, exist_ok=True)
+    table_, stored = read_parquet(path)
+    results = Results.from_table(table_, episodes=stored.episodes)
+    return _with_files(_finish(out, stored, results, {}, figures), None, path)
+
+
+def _with_files(s: ReportSummary, csv_path: Path | None, parquet: Path) -> ReportSummary:
+    return ReportSummary(s.report, csv_path, s.figures, s.claims, s.n_tasks, s.n_ok, s.n_failed,
+                         s.n_missing, s.samples_drawing, parquet)
+
+
+def _finish(out: Path, stored: Stored, results: Results,
+            records: Mapping[str, Mapping[str, Any]],
+            figures: Callable[[ReportData], ReportFigures] | None) -> ReportSummary:
+    suite, tasks = stored.suite, stored.tasks
+    claims = evaluate_claims(results, stop_level=suite.stop_level)
+    comps = comparisons(results, suite)
+    write_json_atomic(out / "claims.json", {
+        "claims": [c.to_dict() for c in claims], "rules": list(RULES),
+        "comparisons": {k: v.to_dict() for k, v in comps.items()}})
+    data = ReportData(out, suite, tasks, records, results, tuple(claims), comps, stored.sessions)
+    drawn = figures(data) if figures is not None else ReportFigures()
+    counts = task_counts(tasks, results)
     report_path = out / "REPORT.md"
-    write_text_atomic(report_path, _render(data, drawn, counts))
-    return ReportSummary(report_path, csv_path, tuple(p for _, p in drawn.paths), tuple(claims),
+    write_text_atomic(report_path, render_report(data, drawn, counts))
+    return ReportSummary(report_path, None, tuple(p for _, p in drawn.paths), tuple(claims),
                          len(tasks), counts[0], counts[1], counts[2], drawn.samples_drawing)
 
 
-def _counts(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, Any]]
-            ) -> tuple[int, int, int]:
-    ok = sum(1 for t in tasks if records.get(t.id, {}).get("status") == "ok")
-    failed = sum(1 for t in tasks if t.id in records and records[t.id].get("status") != "ok")
-    return ok, failed, len(tasks) - ok - failed
-
-
-def _render(data: ReportData, figures: ReportFigures, counts: tuple[int, int, int]) -> str:
-    out, suite, tasks, records = data.out_dir, data.suite, data.tasks, data.records
-    results, claims = data.results, data.claims
-    info = machine_info()
-    sessions = load_sessions(out)
-    run_wall = sum(float(r.get("wall_time_s") or 0.0) for r in records.values())
-    versions = sorted({str(r.get("package_version")) for r in records.values()})
-    now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
-    L: list[str] = ["# HQC-NBV reproduction report", "",
-                    f"Rebuilt from `{out.name}/runs/` at {now} by `hqcnbv report`. Every "
-                    "number below is computed from `results.csv` (one row per run and view), "
-                    "which is rebuilt from the run records.", "", "## Setup", ""]
-    L.append(f"- Machine: {info['platform']}, {info['processor']}, "
-             f"{info['cpu_count']} CPUs; Python {info['python']}")
-    L.append("- Packages: " + ", ".join(f"{k} {v}" for k, v in info["packages"].items()))
-    L.append(f"- Package versions in the run records: {', '.join(versions) or 'none'}"
-             + (" (**mixed**: runs from different versions)" if len(versions) > 1 else ""))
-    L.append(f"- Seeds: {suite.seeds} per arm and scene, master seed {suite.master_seed}; run "
-             f"i uses `SeedSequence(entropy={suite.master_seed}, spawn_key=(i,))` (recorded "
-             "in each run's config)")
-    L.append(f"- Configuration: {'quick (CI)' if suite.quick else 'full'}; coverage target "
-             f"{suite.coverage_target:g} (runs go to the view budget so that curves extend); "
-             f"view budget {dict(suite.max_views)}; stall after {suite.stall_views} views "
-             f"without new cells; resolution "
-             f"{'scene default' if suite.resolution is None else suite.resolution}; "
-             f"path/efficiency measured at {100 * suite.stop_level:g} % coverage or the end")
-    L.append(f"- Experiments: {', '.join(e.id for e in suite.selected())}")
-    L.append(f"- Runs: {len(tasks)} tasks, {counts[0]} finished, {counts[1]} failed, "
-             f"{counts[2]} not run")
-    total_wall = sum(float(s.get("wall_time_s") or 0.0) for s in sessions)
-    L.append(f"- Wall time: {total_wall:.1f} s over {len(sessions)} sweep session(s); "
-             f"compute time (sum over recorded runs) {run_wall:.1f} s")
-    for s in sessions:
-        L.append(f"  - session {s.get('started_utc', '?')}: backend {s.get('backend', '?')}, "
-                 f"{float(s.get('wall_time_s') or 0):.1f} s, ran {s.get('ran', '?')}, "
-                 f"skipped {s.get('skipped', '?')}, failed {s.get('failed', '?')}"
-                 + (", interrupted" if s.get("interrupted") else ""))
-    resolved: dict[str, list[str]] = {}
-    for t in tasks:
-        key = f"{t.planner} {json.dumps(dict(t.config.get('options') or {}), sort_keys=True)}"
-        labels = resolved.setdefault(key, [])
-        for e, a in t.memberships:
-            if f"{e}:{a}" not in labels:
-                labels.append(f"{e}:{a}")
-    L += ["", "<details><summary>Every option: each arm's resolved planner options (defaults "
-          "filled in; part of the run hash)</summary>", ""]
-    L += [f"- {', '.join(v)}: `{k}`" for k, v in resolved.items()]
-    L += ["", "</details>", "", "<details><summary>The suite (suite.json)</summary>", "",
-          "```json", json.dumps(suite.to_dict(), indent=1), "```", "", "</details>", ""]
-
-    L += ["## Claims", "", "| # | paper | claim | ours | verdict |", "|---|---|---|---|---|"]
-    for c in claims:
-        L.append(f"| {c.number} | {c.figure} | {_md_escape(c.paper)} | {_md_escape(c.ours)} | "
-                 f"**{c.verdict}** |")
-    L += ["", "### Verdict rules", ""] + [f"- {r}" for r in RULES]
-    L += ["", "### Checks", ""]
-    for c in claims:
-        L.append(f"{c.number}. " + "; ".join(
-            f"{_md_escape(ch.description)}: {_mark(ch.passed)}"
-            + (f" ({_md_escape(ch.value)})" if ch.value else "") for ch in c.checks))
-    L.append("")
-
-    L += ["## Experiments", ""]
-    for exp in suite.selected():
-        L += [f"### {exp.id}: {exp.title}" + (f" ({exp.figure})" if exp.figure else ""), ""]
-        L.append("Arms: " + "; ".join(
-            f"{a.label} = `{a.planner}` {json.dumps(dict(a.options), sort_keys=True)}"
-            for a in exp.arms) + f". Scenes: {', '.join(exp.scenes)}.")
-        L.append("")
-        for eid, p in figures.paths:
-            if eid == exp.id:
-                L += [f"![{exp.id}]({p.name})", ""]
-        if exp.kind == "samples":
-            L += [f"Drawn with: {figures.samples_drawing}; views "
-                  f"{[v for g in suite.sample_views for v in g]} of seed 0.", ""]
-        if exp.kind in ("coverage", "timing"):
-            L += _experiment_table(results, exp, suite) + [""]
-
-    L += ["## Planning time per view", "",
-          "Wall time of `planner.plan` per view (view 1 excluded), all runs of this sweep; "
-          "machine shared with other jobs, so times are indicative.", "",
-          "| planner | engine | optimizer | mean ± std [ms] | median [ms] | views | runs |",
-          "|---|---|---|---|---|---|---|"]
-    for row in _timing_rows(results):
-        L.append("| " + " | ".join(str(x) for x in row) + " |")
-    L.append("")
-
-    L += ["## Failed runs", ""]
-    if not results.failed:
-        L += ["None.", ""]
-    else:
-        L += ["A rerun of `hqcnbv reproduce` with the same options retries them.", "",
-              "| run | planner | scene | used by | error |", "|---|---|---|---|---|"]
-        for f in results.failed:
-            L.append(f"| `{f['run_id']}` | {f['planner']} | {f['scene']} | "
-                     f"{f['memberships']} | {_md_escape(f['error'])[:200]} |")
-        L.append("")
-    if counts[2]:
-        L += [f"{counts[2]} task(s) have not run yet (interrupted sweep or `--max-tasks`).", ""]
-    return "\n".join(L)
+def task_counts(tasks: Sequence[TaskSpec], results: Results) -> tuple[int, int, int]:
+    """Tasks finished, failed and not run (by the results table)."""
+    done = results.run_ids()
+    failed = {f["run_id"] for f in results.failed}
+    ok = sum(1 for t in tasks if t.id in done)
+    bad = sum(1 for t in tasks if t.id in failed and t.id not in done)
+    return ok, bad, len(tasks) - ok - bad

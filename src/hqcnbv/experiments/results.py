@@ -1,29 +1,15 @@
-"""From run records to the results table (``results.csv``) and back.
+"""The results table read back, grouped by run: :class:`Results` and :class:`RunSeries`.
 
-``results.csv`` has one row per run and view (episodes), one row per run and coverage level
-(oracle bounds, ``kind == "bound"``: ``view`` is the smallest number of views found that reach
-the level, ``lower_bound`` the proven lower bound, both empty if unknown) and one row per
-failed run (``status == "failed"``, no view). The claims and most figures are computed from
-this table only (:meth:`Results.from_csv`), so the report's numbers can be recomputed from it by
-anyone.
-
-Columns: ``run_id, status, kind, scene, planner, engine, options, memberships, seed_index,
-max_views, n_views, terminated_by, view, level, x, y, theta, coverage, path_length,
-step_length, new_cells, fallback, plan_time_s, final_energy, ground_energy, cost_start,
-final_gap, iters_to_tol, iterations, evaluations, lower_bound, error``. ``memberships`` lists
-the ``experiment:arm`` pairs using the run, separated by spaces.
-
-The convergence columns (``cost_start``, ``final_gap``, ``iters_to_tol``, ``iterations``) are
-defined in :mod:`hqcnbv.experiments.stats`.
+The table's rows and columns are defined in :mod:`hqcnbv.experiments.rows`; it is read from
+``results.parquet`` (:meth:`Results.from_parquet`, :mod:`hqcnbv.experiments.store`) or
+``results.csv`` (:meth:`Results.from_csv`). The claims, comparisons and figures read it only.
 """
 
 from __future__ import annotations
 
 import csv
-import io
-import json
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -31,142 +17,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from hqcnbv.errors import ConfigError
+from hqcnbv.experiments import rows as rows_mod
 from hqcnbv.experiments import stats
-from hqcnbv.experiments.stats import trace_metrics
-from hqcnbv.experiments.tasks import TaskSpec
 from hqcnbv.foundation.deprecation import moved_names
-from hqcnbv.foundation.io import write_text_atomic
 
 __all__ = [
-    "CSV_COLUMNS",
     "RunSeries",
     "BoundRow",
     "Results",
-    "bound_views",
-    "bound_lower",
-    "results_rows",
-    "write_results_csv",
 ]
 
-#: Names that moved to :mod:`hqcnbv.experiments.stats` (aliases for one release).
-__getattr__ = moved_names(__name__, dict.fromkeys(
-    ("GAP_TOL", "SMOOTH_WINDOW", "Stat", "stat", "smooth", "trace_gaps"), stats))
-
-CSV_COLUMNS: tuple[str, ...] = (
-    "run_id", "status", "kind", "scene", "planner", "engine", "options", "memberships",
-    "seed_index", "max_views", "n_views", "terminated_by", "view", "level", "x", "y", "theta",
-    "coverage", "path_length", "step_length", "new_cells", "fallback", "plan_time_s",
-    "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol", "iterations",
-    "evaluations", "lower_bound", "error",
-)
-
-
-def _level_record(bound: Mapping[str, Any] | None, level: float) -> Mapping[str, Any] | None:
-    for item in (bound or {}).get("levels") or ():
-        if abs(float(item["level"]) - level) < 1e-9:
-            return item  # type: ignore[no-any-return]
-    return None
-
-
-def bound_views(bound: Mapping[str, Any] | None, level: float) -> int | None:
-    """Views the oracle bound needs for ``level`` (the smallest cover found; ``None``: none).
-
-    ``bound`` is an :class:`hqcnbv.planners.oracle.OracleBound` record (``to_dict()``).
-    """
-    n = (_level_record(bound, level) or {}).get("best_views")
-    return None if n is None else int(n)
-
-
-def bound_lower(bound: Mapping[str, Any] | None, level: float) -> int | None:
-    """The proven lower bound on the views for ``level`` (``None`` if not recorded)."""
-    n = (_level_record(bound, level) or {}).get("lower_bound")
-    return None if n is None else int(n)
-
-
-def _fmt(v: Any) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "1" if v else "0"
-    if isinstance(v, float):
-        return repr(v) if math.isfinite(v) else ""
-    return str(v)
-
-
-def _memberships(members: Iterable[tuple[str, str]]) -> str:
-    return " ".join(f"{e}:{a}" for e, a in members)
-
-
-def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, Any]]
-                 ) -> list[dict[str, str]]:
-    """The rows of ``results.csv`` for the suite's tasks that have a record."""
-    rows: list[dict[str, str]] = []
-    for t in tasks:
-        rec = records.get(t.id)
-        if rec is None:
-            continue
-        cfg = t.config
-        options = dict(cfg.get("options") or {})
-        base = {
-            "run_id": t.id, "status": str(rec.get("status")), "kind": str(cfg.get("kind")),
-            "scene": t.scene, "planner": t.planner,
-            "engine": str(options.get("engine", "")) if t.planner == "hqc" else "",
-            "options": json.dumps(options, sort_keys=True, separators=(",", ":")),
-            "memberships": _memberships(t.memberships), "seed_index": str(t.seed_index),
-            "max_views": _fmt(cfg.get("max_views")),
-        }
-        if rec.get("status") != "ok":
-            err = rec.get("error") or {}
-            msg = f"{err.get('type', 'Error')}: {err.get('message', '')}".splitlines()
-            rows.append({**base, "error": msg[0] if msg else ""})
-            continue
-        if cfg.get("kind") == "bound":
-            for level in cfg.get("levels", ()):
-                rows.append({**base, "level": _fmt(float(level)),
-                             "view": _fmt(bound_views(rec.get("bound"), float(level))),
-                             "lower_bound": _fmt(bound_lower(rec.get("bound"), float(level)))})
-            continue
-        ep = rec["episode"]
-        views = ep["views"]
-        for i, v in enumerate(views, start=1):
-            d = v.get("diagnostics") or {}
-            m = trace_metrics(d.get("cost_trace") or [], d.get("final_energy"),
-                              d.get("ground_energy")) if "cost_trace" in d else {}
-            rows.append({
-                **base, "n_views": str(len(views)), "terminated_by": str(ep["terminated_by"]),
-                "view": str(i), "x": _fmt(v["x"]), "y": _fmt(v["y"]), "theta": _fmt(v["theta"]),
-                "coverage": _fmt(v["coverage"]), "path_length": _fmt(v["path_length"]),
-                "step_length": _fmt(v["step_length"]), "new_cells": _fmt(v.get("new_cells")),
-                "fallback": _fmt(bool(v["fallback"])), "plan_time_s": _fmt(v["plan_time_s"]),
-                "final_energy": _fmt(_float(d.get("final_energy"))),
-                "ground_energy": _fmt(_float(d.get("ground_energy"))),
-                "cost_start": _fmt(m.get("cost_start")), "final_gap": _fmt(m.get("final_gap")),
-                "iters_to_tol": _fmt(m.get("iters_to_tol")),
-                "iterations": _fmt(m.get("iterations")),
-                "evaluations": _fmt(d.get("evaluations")),
-            })
-    return rows
-
-
-def _float(v: Any) -> float | None:
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        return None
-    return f if math.isfinite(f) else None
-
-
-def write_results_csv(path: str | Path, tasks: Sequence[TaskSpec],
-                      records: Mapping[str, Mapping[str, Any]]) -> int:
-    """Write ``results.csv`` (atomically); returns the number of rows."""
-    rows = results_rows(tasks, records)
-    buf = io.StringIO(newline="")
-    w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, restval="")
-    w.writeheader()
-    w.writerows(rows)
-    write_text_atomic(path, buf.getvalue())
-    return len(rows)
-
+#: Names that moved to :mod:`hqcnbv.experiments.stats` and :mod:`~hqcnbv.experiments.rows`
+#: (aliases for one release).
+__getattr__ = moved_names(__name__, {
+    **dict.fromkeys(("GAP_TOL", "SMOOTH_WINDOW", "Stat", "stat", "smooth", "trace_gaps"), stats),
+    **dict.fromkeys(("CSV_COLUMNS", "results_rows", "write_results_csv", "bound_views",
+                     "bound_lower"), rows_mod)})
 
 def _num(s: str) -> float:
     return float(s) if s not in ("", None) else math.nan
@@ -174,7 +41,12 @@ def _num(s: str) -> float:
 
 @dataclass(frozen=True)
 class RunSeries:
-    """One episode as read back from ``results.csv`` (arrays indexed by view - 1)."""
+    """One episode as read back from the results table (arrays indexed by view - 1).
+
+    ``gap_curve`` is the run's mean smoothed normalised gap against iteration
+    (:func:`~hqcnbv.experiments.stats.run_gap_curve`; ``None`` without optimiser traces or
+    when read from ``results.csv``), ``wall_time_s`` the run's wall time [s].
+    """
 
     run_id: str
     scene: str
@@ -191,6 +63,9 @@ class RunSeries:
     final_gap: NDArray[np.float64]
     iters_to_tol: NDArray[np.float64]
     iterations: NDArray[np.float64]
+    gap_curve: NDArray[np.float64] | None = None
+    wall_time_s: float = math.nan
+    package_version: str = ""
 
     @property
     def n_views(self) -> int:
@@ -249,7 +124,7 @@ class RunSeries:
 
 @dataclass(frozen=True)
 class BoundRow:
-    """One oracle-bound row of ``results.csv``."""
+    """One oracle-bound row of the results table."""
 
     run_id: str
     scene: str
@@ -257,6 +132,25 @@ class BoundRow:
     level: float
     views: int | None
     lower_bound: int | None = None
+    wall_time_s: float = math.nan
+    package_version: str = ""
+
+
+def _series(rid: str, rs: list[Mapping[str, Any]]) -> RunSeries:
+    rs = sorted(rs, key=lambda r: int(r["view"]))
+    first = rs[0]
+
+    def col(name: str) -> NDArray[np.float64]:
+        return np.asarray([_num(r[name]) for r in rs], dtype=float)
+
+    curve = first.get("gap_curve")
+    return RunSeries(
+        rid, first["scene"], first["planner"], first["engine"], first["options"],
+        int(first["seed_index"]), int(first["max_views"]), first["terminated_by"],
+        _parse_members(first["memberships"]), col("coverage"), col("path_length"),
+        col("plan_time_s"), col("final_gap"), col("iters_to_tol"), col("iterations"),
+        None if curve is None or curve == "" else np.asarray(curve, dtype=float),
+        _num(first.get("wall_time_s", "")), str(first.get("package_version", "")))
 
 
 def _parse_members(text: str) -> tuple[tuple[str, str], ...]:
@@ -277,57 +171,106 @@ class Results:
     bounds : list of BoundRow
         Oracle-bound rows.
     failed : list of dict
-        ``run_id, scene, planner, memberships, error`` of every failed run.
+        ``run_id, scene, planner, memberships, error, wall_time_s, package_version`` of every
+        failed run.
+    table : pyarrow.Table, optional
+        The table itself (:meth:`to_dataframe`), when read from a file.
+    episodes : Mapping of str to dict, optional
+        Episode records by run id (those of the sample panels).
     """
 
     def __init__(self, runs: list[RunSeries], bounds: list[BoundRow],
-                 failed: list[dict[str, str]]):
+                 failed: list[dict[str, str]], *, table: Any = None,
+                 episodes: Mapping[str, Mapping[str, Any]] | None = None):
         self.runs = runs
         self.bounds = bounds
         self.failed = failed
+        self.table = table
+        self.episodes = dict(episodes or {})
+        self._index: dict[tuple[str, str, str], list[RunSeries]] | None = None
 
     @classmethod
-    def from_rows(cls, rows: Iterable[Mapping[str, str]]) -> Results:
-        """Group ``results.csv`` rows by run."""
-        per_run: dict[str, list[Mapping[str, str]]] = {}
+    def from_rows(cls, rows: Iterable[Mapping[str, Any]], *, table: Any = None,
+                  episodes: Mapping[str, Mapping[str, Any]] | None = None) -> Results:
+        """Group rows of the results table (as text, :mod:`~hqcnbv.experiments.rows`) by run."""
+        per_run: dict[str, list[Mapping[str, Any]]] = {}
         bounds: list[BoundRow] = []
         failed: list[dict[str, str]] = []
         for r in rows:
+            wall, version = _num(r.get("wall_time_s", "")), str(r.get("package_version", ""))
             if r["status"] != "ok":
-                failed.append({k: r[k] for k in ("run_id", "scene", "planner", "memberships",
-                                                  "error")})
+                failed.append({k: r.get(k, "") for k in ("run_id", "scene", "planner",
+                                                         "memberships", "error",
+                                                         "wall_time_s", "package_version")})
             elif r["kind"] == "bound":
                 bounds.append(BoundRow(r["run_id"], r["scene"], _parse_members(r["memberships"]),
                                        float(r["level"]),
                                        int(r["view"]) if r["view"] else None,
-                                       int(r["lower_bound"]) if r["lower_bound"] else None))
+                                       int(r["lower_bound"]) if r["lower_bound"] else None,
+                                       wall, version))
             else:
                 per_run.setdefault(r["run_id"], []).append(r)
-        runs = []
-        for rid, rs in per_run.items():
-            rs = sorted(rs, key=lambda r: int(r["view"]))
-            first = rs[0]
+        runs = [_series(rid, rs) for rid, rs in per_run.items()]
+        return cls(runs, bounds, failed, table=table, episodes=episodes)
 
-            def col(name: str, rs: list[Mapping[str, str]] = rs) -> NDArray[np.float64]:
-                return np.asarray([_num(r[name]) for r in rs], dtype=float)
+    @classmethod
+    def from_table(cls, table: Any, *, episodes: Mapping[str, Mapping[str, Any]] | None = None
+                   ) -> Results:
+        """Group a pyarrow table of :data:`~hqcnbv.experiments.rows.TABLE_COLUMNS` by run."""
+        from hqcnbv.experiments.store import table_to_rows
 
-            runs.append(RunSeries(
-                rid, first["scene"], first["planner"], first["engine"], first["options"],
-                int(first["seed_index"]), int(first["max_views"]), first["terminated_by"],
-                _parse_members(first["memberships"]), col("coverage"), col("path_length"),
-                col("plan_time_s"), col("final_gap"), col("iters_to_tol"), col("iterations")))
-        return cls(runs, bounds, failed)
+        return cls.from_rows(table_to_rows(table), table=table, episodes=episodes)
 
     @classmethod
     def from_csv(cls, path: str | Path) -> Results:
-        """Read ``results.csv``."""
+        """Read ``results.csv`` (no gap curves: the CSV does not hold them)."""
+        from hqcnbv.experiments.store import rows_to_table
+
         with open(path, encoding="utf-8", newline="") as fh:
-            return cls.from_rows(list(csv.DictReader(fh)))
+            rows = list(csv.DictReader(fh))
+        return cls.from_rows(rows, table=rows_to_table(rows))
+
+    @classmethod
+    def from_parquet(cls, path: str | Path) -> Results:
+        """Read ``results.parquet`` (:mod:`hqcnbv.experiments.store`)."""
+        from hqcnbv.experiments.store import read_parquet
+
+        table, stored = read_parquet(path)
+        return cls.from_table(table, episodes=stored.episodes)
+
+    def to_dataframe(self) -> Any:
+        """The results table as a :class:`pandas.DataFrame` (the columns of
+        ``results.parquet``; strings are categoricals). pandas is imported here only.
+
+        Raises
+        ------
+        ConfigError
+            pandas is not installed, or these results were not read from a table.
+        """
+        try:
+            import pandas  # noqa: F401 - only to give a clear error
+        except ImportError:
+            raise ConfigError("to_dataframe needs pandas (`pip install pandas`)",
+                              source="Results.to_dataframe") from None
+        if self.table is None:
+            raise ConfigError("these results were not read from a table (use "
+                              "Results.from_parquet or Results.from_csv)",
+                              source="Results.to_dataframe")
+        return self.table.to_pandas()
 
     def select(self, experiment: str, arm: str, scene: str) -> list[RunSeries]:
         """Finished runs of ``arm`` of ``experiment`` on ``scene``, by seed index."""
-        out = [r for r in self.runs if r.scene == scene and (experiment, arm) in r.memberships]
-        return sorted(out, key=lambda r: r.seed_index)
+        if self._index is None:
+            index: dict[tuple[str, str, str], list[RunSeries]] = {}
+            for r in self.runs:
+                for e, a in r.memberships:
+                    index.setdefault((e, a, r.scene), []).append(r)
+            self._index = {k: sorted(v, key=lambda r: r.seed_index) for k, v in index.items()}
+        return list(self._index.get((experiment, arm, scene), ()))
+
+    def run_ids(self) -> set[str]:
+        """Ids of the finished runs and bounds."""
+        return {r.run_id for r in self.runs} | {b.run_id for b in self.bounds}
 
     def bound_views(self, experiment: str, scene: str, level: float) -> int | None:
         """Views the oracle bound of ``experiment`` needs on ``scene`` for ``level``."""

@@ -65,11 +65,11 @@ def load_record(path: str | Path) -> dict[str, Any] | None:
 
 
 def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
+    from hqcnbv.experiments.scenes import resolve_scene
     from hqcnbv.loop import explore
     from hqcnbv.planners import make_planner
-    from hqcnbv.world import load_scene
 
-    scene = load_scene(config["scene"], resolution=config.get("resolution"))
+    scene = resolve_scene(config["scene"], config.get("resolution"))
     planner = make_planner(config["planner"], dict(config["options"]))
     seed = np.random.SeedSequence(entropy=config["seed"]["entropy"],
                                   spawn_key=tuple(config["seed"]["spawn_key"]))
@@ -80,10 +80,10 @@ def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _run_bound(config: Mapping[str, Any]) -> dict[str, Any]:
+    from hqcnbv.experiments.scenes import resolve_scene
     from hqcnbv.planners.oracle import OracleOptions, oracle_bound
-    from hqcnbv.world import load_scene
 
-    scene = load_scene(config["scene"], resolution=config.get("resolution"))
+    scene = resolve_scene(config["scene"], config.get("resolution"))
     options = OracleOptions.from_dict({**dict(config.get("options") or {}),
                                        "levels": config.get("levels", OracleOptions.levels)},
                                       source="bound options")

@@ -13,7 +13,7 @@ to :data:`GAP_TOL` or below, ``None`` if it never does; ``iterations`` is the tr
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,6 +28,7 @@ __all__ = [
     "smooth",
     "trace_gaps",
     "trace_metrics",
+    "run_gap_curve",
 ]
 
 #: Remaining fraction of the initial gap that counts as converged.
@@ -106,3 +107,25 @@ def trace_metrics(cost_trace: Sequence[float], final_energy: float | None,
     hit = np.flatnonzero(sm <= tol)
     out["iters_to_tol"] = float(hit[0] + 1) if hit.size else None
     return out
+
+
+def run_gap_curve(views: Sequence[Mapping[str, Any]], window: int = SMOOTH_WINDOW
+                  ) -> list[float] | None:
+    """One run's mean smoothed normalised gap against iteration (Fig. 4, left).
+
+    Every planning step's cost trace (a view's ``diagnostics``) is normalised
+    (:func:`trace_gaps`), smoothed (:func:`smooth`), padded with its last value to the longest
+    trace of the run, and the steps are averaged; ``None`` if no step has a usable trace.
+    """
+    traces = []
+    for v in views:
+        d = v.get("diagnostics") or {}
+        if d.get("cost_trace") and d.get("ground_energy") is not None:
+            g = trace_gaps(d["cost_trace"], float(d["ground_energy"]))
+            if g is not None and np.all(np.isfinite(g)):
+                traces.append(smooth(g, window))
+    if not traces:
+        return None
+    n = max(len(tr) for tr in traces)
+    padded = np.asarray([np.pad(tr, (0, n - len(tr)), mode="edge") for tr in traces])
+    return [float(x) for x in padded.mean(axis=0)]

@@ -13,11 +13,20 @@ figures read them from here.
   bound and HQC-NBV with the ``exact`` optimiser as the control.
 - E6 sample views (Fig. 5): panels of HQC-NBV's first seed on S1-S3.
 - T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer).
+- H held-out (beyond the paper): every planner arm of the comparison experiments (E5 and any
+  later one, controls included) on 12 generated scenes from the held-out seed range
+  (:data:`hqcnbv.experiments.splits.HELD_OUT_SEEDS`; 4 each of rooms, maze, clutter) and the
+  two shipped real maps (:mod:`hqcnbv.experiments.scenes` resolves the references).
+
+Our greedy planner (:data:`OURS_ARMS`, not in the paper) is an arm of every comparison of
+coverage (E1, E2, E4, E5, H): tables and figures mark it as ours. Runs shared between
+experiments (same planner, options, scene, budget and seed) are run once.
 """
 
 from __future__ import annotations
 
 import copy
+import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -38,6 +47,14 @@ __all__ = [
     "ORACLE",
     "CLASSICAL",
     "CONTROL_ARMS",
+    "OURS_ARMS",
+    "HELD_OUT",
+    "HELD_OUT_KINDS",
+    "HELD_OUT_PER_KIND",
+    "REAL_MAPS",
+    "heldout_scenes",
+    "heldout_arms",
+    "arm_title",
     "ANSATZE",
     "HAMILTONIANS",
     "ENGINES",
@@ -65,10 +82,28 @@ ORACLE = "oracle"
 CLASSICAL: tuple[str, ...] = (RH_NBV, FRONTIER)
 #: Control arms (drawn dashed): HQC-NBV with the exact ground state instead of the optimiser.
 CONTROL_ARMS: tuple[str, ...] = (HQC_EXACT,)
+#: Arms of planners that are ours, not the paper's (marked "(ours)" in tables and figures).
+OURS_ARMS: tuple[str, ...] = (GREEDY,)
+#: Id of the held-out experiment.
+HELD_OUT = "H"
+#: Generator kinds of the held-out scenes, and scenes per kind.
+HELD_OUT_KINDS: tuple[str, ...] = ("rooms", "maze", "clutter")
+HELD_OUT_PER_KIND = 4
+#: The shipped real ROS maps (``tests/data/maps/``) of the held-out experiment.
+REAL_MAPS: tuple[str, ...] = ("depot", "tb3_sandbox")
 #: Arm labels of the ablations (each is also the option value it sets).
 ANSATZE: tuple[str, ...] = ("FA", "NE", "IG", "EG")
 HAMILTONIANS: tuple[str, ...] = ("CH", "NC", "SQX")
 ENGINES: tuple[str, ...] = ("statevector", "qiskit", "aer")
+
+
+def arm_title(label: str) -> str:
+    """An arm's label as tables and legends show it: ours and controls marked."""
+    if label in OURS_ARMS:
+        return f"{label} (ours)"
+    if label in CONTROL_ARMS:
+        return f"{label} (control)"
+    return label
 
 
 def _check_label(label: str, what: str) -> None:
@@ -171,6 +206,7 @@ def _hqc(ansatz: str = "FA", hamiltonian: str = "CH", **options: Any) -> dict[st
 
 
 _MAIN = Arm(HQC_NBV, "hqc", _hqc())
+_GREEDY = Arm(GREEDY, "greedy")
 # No exact (MILP) cover in the sweep: on S1-S4 HiGHS proves nothing within minutes (see the
 # oracle's docs); greedy cover (upper) and Lagrangian/counting (lower) bounds are reported.
 _ORACLE = Arm(ORACLE, BOUND_PLANNER, {"exact": False})
@@ -178,18 +214,18 @@ _ORACLE = Arm(ORACLE, BOUND_PLANNER, {"exact": False})
 #: The experiment table (do not mutate: :func:`default_experiments` hands out copies).
 EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment("E1", "Entanglement ablation: coverage against views", "Fig. 2", ("S1", "S2"),
-               tuple(Arm(a, "hqc", _hqc(ansatz=a)) for a in ANSATZE)),
+               (*(Arm(a, "hqc", _hqc(ansatz=a)) for a in ANSATZE), _GREEDY)),
     Experiment("E2", "Coherence ablation: coverage against views", "Fig. 3", ("S1", "S2"),
-               tuple(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS)),
+               (*(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS), _GREEDY)),
     Experiment("E3", "Convergence of one optimisation: normalised gap against iteration",
                "Fig. 4 (left)", ("S1", "S2"),
                tuple(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS),
                kind="convergence"),
     Experiment("E4", "Scaling: HQC-NBV coverage against views on S1-S4", "Fig. 4 (right)",
-               ("S1", "S2", "S3", "S4"), (_MAIN, _ORACLE)),
+               ("S1", "S2", "S3", "S4"), (_MAIN, _GREEDY, _ORACLE)),
     Experiment("E5", "Comparison with classical planners", "Figs. 6, 7",
                ("S1", "S2", "S3", "S4"),
-               (_MAIN, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"), Arm(GREEDY, "greedy"),
+               (_MAIN, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"), _GREEDY,
                 Arm(HQC_EXACT, "hqc", _hqc(optimizer="exact")), _ORACLE)),
     Experiment("E6", "Sample views planned by HQC-NBV", "Fig. 5", ("S1", "S2", "S3"),
                (_MAIN,), kind="samples"),
@@ -197,6 +233,42 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                tuple(Arm(e, "hqc", _hqc(engine=e)) for e in ENGINES),
                kind="timing", seeds=2, max_views=10),
 )
+
+
+def heldout_scenes(per_kind: int = HELD_OUT_PER_KIND, maps: Sequence[str] = REAL_MAPS
+                   ) -> tuple[str, ...]:
+    """References of the held-out scenes: ``per_kind`` generated scenes of each kind, from
+    consecutive seeds of the held-out range (rooms first), then the real maps."""
+    from hqcnbv.experiments.scenes import generated_ref, map_ref
+    from hqcnbv.experiments.splits import HELD_OUT_SEEDS
+
+    seeds = list(itertools.islice(iter(HELD_OUT_SEEDS), per_kind * len(HELD_OUT_KINDS)))
+    refs = [generated_ref(kind, seeds[i * per_kind + j])
+            for i, kind in enumerate(HELD_OUT_KINDS) for j in range(per_kind)]
+    return (*refs, *(map_ref(m) for m in maps))
+
+
+def heldout_arms(experiments: Sequence[Experiment]) -> tuple[Arm, ...]:
+    """Every online arm of the comparison experiments (E5 and any later coverage experiment
+    beyond the paper's ablations), in table order; an arm whose planner and options repeat an
+    earlier one is left out."""
+    arms: list[Arm] = []
+    seen: set[str] = set()
+    for e in experiments:
+        if e.kind != "coverage" or e.id in ("E1", "E2", "E4", HELD_OUT):
+            continue
+        for a in e.arms:
+            key = f"{a.planner}|{sorted(a.options.items())!r}"
+            if a.planner == BOUND_PLANNER or key in seen or a.label in {x.label for x in arms}:
+                continue
+            seen.add(key)
+            arms.append(a)
+    return tuple(arms)
+
+
+EXPERIMENTS = (*EXPERIMENTS, Experiment(
+    HELD_OUT, "Held-out scenes: every planner on generated floors and real maps", "",
+    heldout_scenes(), heldout_arms(EXPERIMENTS)))
 
 #: The experiment identifiers of the table, in order.
 EXPERIMENT_IDS: tuple[str, ...] = tuple(e.id for e in EXPERIMENTS)
@@ -207,7 +279,8 @@ EXPERIMENT_IDS: tuple[str, ...] = tuple(e.id for e in EXPERIMENTS)
 FIGURE_NAMES: Mapping[str, str] = {
     "E1": "fig2_entanglement.png", "E2": "fig3_coherence.png", "E3": "fig4_convergence.png",
     "E4": "fig4_scaling.png", "E5": "fig6_comparison.png", "E5-metrics": "fig7_metrics.png",
-    "E6": "fig5_samples_{scene}.png",
+    "E6": "fig5_samples_{scene}.png", HELD_OUT: "fig_heldout.png",
+    f"{HELD_OUT}-metrics": "fig_heldout_metrics.png",
 }
 
 

@@ -38,6 +38,7 @@ __all__ = [
     "canonical_json",
     "seed_sequence",
     "resolve_options",
+    "quick_heldout_scenes",
 ]
 
 #: Names that moved to :mod:`hqcnbv.experiments.table` (aliases for one release).
@@ -189,13 +190,16 @@ def quick_suite(*, seeds: int = 2, master_seed: int = 2025,
     """A small configuration for CI that still exercises every experiment and figure.
 
     Two seeds, 6 views (8 on S4), scenes at 0.5 units/cell, 10 optimiser iterations and 64
-    shots for ``hqc``; timing with one seed and 3 views; no oracle bound (its MILP takes tens
-    of seconds per scene even on a coarse lattice).
+    shots for ``hqc``; timing with one seed and 3 views; the held-out experiment on one scene
+    of each generated kind and one real map (:func:`quick_heldout_scenes`); no oracle bound
+    (its MILP takes tens of seconds per scene even on a coarse lattice).
     """
     exps = []
     for e in default_experiments():
         if e.kind == "timing":
             e = replace(e, seeds=1, max_views=3)
+        if e.id == table.HELD_OUT:
+            e = replace(e, scenes=quick_heldout_scenes(e.scenes))
         # the oracle's MILP takes tens of seconds per scene even on a coarse lattice: not CI
         e = replace(e, arms=tuple(a for a in e.arms if a.planner != BOUND_PLANNER))
         exps.append(e)
@@ -206,6 +210,23 @@ def quick_suite(*, seeds: int = 2, master_seed: int = 2025,
         planner_defaults={"hqc": {"engine": "statevector", "iterations": 10, "shots": 64}},
         sample_views=((2, 3), (4, 5)), quick=True, only=tuple(only),
     )
+
+
+def quick_heldout_scenes(scenes: Sequence[str]) -> tuple[str, ...]:
+    """The held-out slice of the quick suite: the first scene of each generated kind and the
+    first real map."""
+    from hqcnbv.experiments.scenes import GEN_PREFIX, MAP_PREFIX
+
+    out: list[str] = []
+    kinds: set[str] = set()
+    for ref in scenes:
+        if ref.startswith(GEN_PREFIX):
+            kind = ref.split(":")[1]
+            if kind not in kinds:
+                kinds.add(kind)
+                out.append(ref)
+    maps = [ref for ref in scenes if ref.startswith(MAP_PREFIX)]
+    return (*out, *maps[:1])
 
 
 @dataclass(frozen=True)
@@ -270,10 +291,10 @@ def _scene_hash(name: str, resolution: float | None, cache: dict[tuple[str, floa
                 ) -> str | None:
     key = (name, resolution)
     if key not in cache:
-        from hqcnbv.world import load_scene
+        from hqcnbv.experiments.scenes import resolve_scene
 
         try:
-            cache[key] = load_scene(name, resolution=resolution).geometry_hash
+            cache[key] = resolve_scene(name, resolution).geometry_hash
         except HqcnbvError:
             cache[key] = ""
     return cache[key] or None

@@ -1,4 +1,4 @@
-"""The figures of the reproduction report (PNG), drawn from the results table and run records.
+"""The figures of the reproduction report (PNG), drawn from the results table alone.
 
 :func:`write_report_figures` draws every figure of a report into the sweep directory; it is
 the ``figures`` argument that ``hqcnbv report`` and ``hqcnbv reproduce`` pass to
@@ -11,21 +11,30 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from hqcnbv.experiments.report import ReportData, ReportFigures
+from hqcnbv.experiments.compare import Comparison, compare
+from hqcnbv.experiments.metrics import efficiency_at, path_to
+from hqcnbv.experiments.reportdata import ReportData, ReportFigures
 from hqcnbv.experiments.results import Results, RunSeries
-from hqcnbv.experiments.stats import SMOOTH_WINDOW, smooth, trace_gaps
-from hqcnbv.experiments.table import BOUND_PLANNER, CONTROL_ARMS, FIGURE_NAMES, Experiment
-from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
+from hqcnbv.experiments.scenes import resolve_scene, scene_label
+from hqcnbv.experiments.stats import SMOOTH_WINDOW
+from hqcnbv.experiments.table import (
+    BOUND_PLANNER,
+    CONTROL_ARMS,
+    FIGURE_NAMES,
+    Experiment,
+    arm_title,
+)
+from hqcnbv.experiments.tasks import SuiteConfig
 from hqcnbv.foundation.io import atomic_path
 from hqcnbv.loop.episode import Episode
 from hqcnbv.plotting.episode import plot_strip
-from hqcnbv.world.scene import Scene, load_scene
+from hqcnbv.world.scene import Scene
 
 __all__ = [
     "coverage_figure",
@@ -42,15 +51,25 @@ _COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e
            "#7f7f7f")
 
 
+#: Panels per row of a figure; more panels wrap onto further rows.
+MAX_COLUMNS = 4
+
+
 def _figure(n_panels: int, *, width: float = 4.2, height: float = 3.4) -> tuple[Any, list[Any]]:
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width * n_panels, height))
-    axes = fig.subplots(1, n_panels, squeeze=False)[0]
+    cols = max(1, min(n_panels, MAX_COLUMNS))
+    rows = max(1, -(-n_panels // cols))
+    fig = Figure(figsize=(width * cols, height * rows))
+    axes = list(fig.subplots(rows, cols, squeeze=False).ravel())
+    for ax in axes[n_panels:]:
+        ax.set_visible(False)
     # fixed margins: a layout engine costs seconds per figure on a busy machine
-    fig.subplots_adjust(left=0.6 / (width * n_panels), right=1 - 0.15 / (width * n_panels),
-                        bottom=0.15, top=0.84, wspace=0.3)
-    return fig, list(axes)
+    top = 1 - 0.56 / (height * rows)
+    fig.subplots_adjust(left=0.6 / (width * cols), right=1 - 0.15 / (width * cols),
+                        bottom=0.5 / (height * rows), top=top, wspace=0.3,
+                        hspace=0.45 if rows > 1 else 0.2)
+    return fig, axes[:n_panels]
 
 
 def _save(fig: Any, path: Path) -> Path:
@@ -95,10 +114,10 @@ def coverage_figure(results: Results, experiment: Experiment, suite: SuiteConfig
                 continue
             curves = 100.0 * np.asarray([r.curve(n) for r in runs])
             style = "--" if arm.label in CONTROL_ARMS else "-"
-            _band(ax, x, curves, color, arm.label, style)
+            _band(ax, x, curves, color, arm_title(arm.label), style)
         if level_line is not None:
             ax.axhline(100 * level_line, color="0.6", lw=0.8, ls=":")
-        ax.set_title(f"{experiment.id} {scene}")
+        ax.set_title(f"{experiment.id} {scene_label(scene)}")
         ax.set_xlabel("views")
         ax.set_ylabel("coverage [%]")
         ax.set_ylim(0, 100)
@@ -110,46 +129,28 @@ def coverage_figure(results: Results, experiment: Experiment, suite: SuiteConfig
     return _save(fig, Path(path))
 
 
-def convergence_curves(records: Mapping[str, Mapping[str, Any]], tasks: Sequence[TaskSpec],
-                       experiment: str, arm: str, scene: str) -> np.ndarray:
+def convergence_curves(results: Results, experiment: str, arm: str, scene: str
+                       ) -> np.ndarray:
     """Per-run mean smoothed normalised gap against iteration, shape ``(runs, iterations)``.
 
-    Every planning step's cost trace is normalised (:func:`~.results.trace_gaps`), smoothed
-    (trailing window :data:`~.results.SMOOTH_WINDOW`), padded with its last value to the
-    longest trace, and averaged over the steps of a run.
+    Each run's curve (:func:`~hqcnbv.experiments.stats.run_gap_curve`, stored in the results
+    table) is padded with its last value to the longest run's.
     """
-    per_run = []
-    for t in tasks:
-        if (experiment, arm) not in t.memberships or t.scene != scene:
-            continue
-        rec = records.get(t.id)
-        if not rec or rec.get("status") != "ok" or not rec.get("episode"):
-            continue
-        traces = []
-        for v in rec["episode"]["views"]:
-            d = v.get("diagnostics") or {}
-            if d.get("cost_trace") and d.get("ground_energy") is not None:
-                g = trace_gaps(d["cost_trace"], float(d["ground_energy"]))
-                if g is not None and np.all(np.isfinite(g)):
-                    traces.append(smooth(g, SMOOTH_WINDOW))
-        if traces:
-            n = max(len(tr) for tr in traces)
-            padded = np.asarray([np.pad(tr, (0, n - len(tr)), mode="edge") for tr in traces])
-            per_run.append(padded.mean(axis=0))
+    per_run = [r.gap_curve for r in results.select(experiment, arm, scene)
+               if r.gap_curve is not None and r.gap_curve.size]
     if not per_run:
         return np.zeros((0, 0))
     n = max(len(c) for c in per_run)
     return np.asarray([np.pad(c, (0, n - len(c)), mode="edge") for c in per_run])
 
 
-def convergence_figure(records: Mapping[str, Mapping[str, Any]], tasks: Sequence[TaskSpec],
-                       experiment: Experiment, path: str | Path) -> Path:
+def convergence_figure(results: Results, experiment: Experiment, path: str | Path) -> Path:
     """Smoothed normalised gap against iteration, mean and one-std band over runs."""
     fig, axes = _figure(len(experiment.scenes))
     for ax, scene in zip(axes, experiment.scenes, strict=True):
         for i, arm in enumerate(experiment.arms):
             color = _COLORS[i % len(_COLORS)]
-            curves = convergence_curves(records, tasks, experiment.id, arm.label, scene)
+            curves = convergence_curves(results, experiment.id, arm.label, scene)
             if curves.size == 0:
                 ax.plot([], [], color=color, label=f"{arm.label} (no traces)")
                 continue
@@ -165,37 +166,43 @@ def convergence_figure(records: Mapping[str, Mapping[str, Any]], tasks: Sequence
 
 
 def metrics_figure(results: Results, experiment: Experiment, suite: SuiteConfig,
-                   path: str | Path) -> Path:
-    """Bars of total path length [units] and efficiency [%/unit] per scene and arm."""
-    fig, axes = _figure(2, width=5.5)
+                   path: str | Path, comparison: Comparison | None = None) -> Path:
+    """Bars of path length [units] and efficiency [%/unit] at each scene's common coverage
+    level (:mod:`hqcnbv.experiments.metrics`), mean and one std over seeds, per arm."""
+    fig, axes = _figure(2, width=max(5.5, 1.4 * len(experiment.scenes)))
     arms = [a for a in experiment.arms if a.planner != BOUND_PLANNER]
     width = 0.8 / max(1, len(arms))
-    level = suite.stop_level
+    comp = comparison or compare(results, experiment, stop_level=suite.stop_level)
 
-    def metric(r: RunSeries, which: int) -> float:
-        if which == 0:
-            return r.path_at_stop(level)
-        e = r.efficiency(level)
-        return math.nan if e is None else e
+    def metric(r: RunSeries, which: int, level: float | None) -> float:
+        v = None if level is None else (path_to(r, level) if which == 0
+                                        else efficiency_at(r, level))
+        return math.nan if v is None else v
 
     for which, ax in enumerate(axes):
         for i, arm in enumerate(arms):
             means, stds = [], []
             for scene in experiment.scenes:
-                vals = [metric(r, which) for r in results.select(experiment.id, arm.label, scene)]
+                level = comp.levels[scene].level if scene in comp.levels else None
+                vals = [metric(r, which, level)
+                        for r in results.select(experiment.id, arm.label, scene)]
                 vals = [v for v in vals if math.isfinite(v)]
                 means.append(float(np.mean(vals)) if vals else math.nan)
                 stds.append(float(np.std(vals, ddof=1)) if len(vals) > 1 else 0.0)
             xs = np.arange(len(experiment.scenes)) + (i - (len(arms) - 1) / 2) * width
             ax.bar(xs, np.nan_to_num(means), width, yerr=stds, capsize=2,
-                   color=_COLORS[i % len(_COLORS)], label=arm.label)
-        ax.set_xticks(np.arange(len(experiment.scenes)), list(experiment.scenes))
+                   color=_COLORS[i % len(_COLORS)], label=arm_title(arm.label))
+        ax.set_xticks(np.arange(len(experiment.scenes)),
+                      [scene_label(s) for s in experiment.scenes])
         ax.set_ylabel("path length [units]" if which == 0 else "efficiency [% coverage / unit]")
-        ax.set_title(("(a) total path length" if which == 0 else "(b) exploration efficiency")
-                     + f" at {100 * level:g} % or the end")
+        ax.set_title(("(a) path length" if which == 0 else "(b) exploration efficiency")
+                     + " at the common coverage level")
         ax.grid(alpha=0.3, axis="y")
         ax.legend(fontsize=7)
-    fig.suptitle(f"{experiment.id}: path length and efficiency (Fig. 7)", fontsize=10)
+    levels = ", ".join(f"{scene_label(s)} {100 * lv.level:.1f} %"
+                       for s, lv in comp.levels.items() if lv.level is not None)
+    fig.suptitle(f"{experiment.id}: path length and efficiency (Fig. 7); levels {levels}",
+                 fontsize=9)
     return _save(fig, Path(path))
 
 
@@ -213,13 +220,15 @@ def _samples(data: ReportData, exp: Experiment, figures: list[tuple[str, Path]])
     used = None
     for scene in exp.scenes:
         for arm in exp.arms:
-            cands = [t for t in data.tasks if (exp.id, arm.label) in t.memberships
-                     and t.scene == scene and data.records.get(t.id, {}).get("status") == "ok"]
-            if not cands:
+            runs = [r for r in data.results.select(exp.id, arm.label, scene)
+                    if r.run_id in data.results.episodes]
+            if not runs:
                 continue
-            t = min(cands, key=lambda t: t.seed_index)
-            ep = Episode.from_dict(data.records[t.id]["episode"])
-            sc = load_scene(scene, resolution=t.config.get("resolution"))
+            run = min(runs, key=lambda r: r.seed_index)
+            ep = Episode.from_dict(data.results.episodes[run.run_id])
+            task = next((t for t in data.tasks if t.id == run.run_id), None)
+            resolution = None if task is None else task.config.get("resolution")
+            sc = resolve_scene(scene, resolution)
             name = FIGURE_NAMES.get(exp.id, "{scene}_samples.png").format(scene=scene)
             if len(exp.arms) > 1:
                 name = name.replace(".png", f"_{arm.label}.png")
@@ -243,11 +252,11 @@ def write_report_figures(data: ReportData) -> ReportFigures:
                 figures.append((exp.id, coverage_figure(results, exp, suite, out / name)))
                 metrics = FIGURE_NAMES.get(f"{exp.id}-metrics")
                 if metrics is not None:
-                    figures.append((exp.id, metrics_figure(results, exp, suite, out / metrics)))
+                    figures.append((exp.id, metrics_figure(results, exp, suite, out / metrics,
+                                                           data.comparisons.get(exp.id))))
             elif exp.kind == "convergence":
                 name = FIGURE_NAMES.get(exp.id, f"{exp.id}_convergence.png")
-                figures.append((exp.id, convergence_figure(data.records, data.tasks, exp,
-                                                           out / name)))
+                figures.append((exp.id, convergence_figure(results, exp, out / name)))
             elif exp.kind == "samples":
                 samples_used = _samples(data, exp, figures) or samples_used
         except Exception:  # noqa: BLE001 - a broken figure must not lose the report

@@ -1,8 +1,9 @@
 """The paper's eleven quantitative claims, checked against our results.
 
 - :mod:`~hqcnbv.experiments.claims.rules`: the claim records, the verdict rule and the
-  comparisons (tolerances, "A exceeds B" by more than a standard error);
-- :mod:`~hqcnbv.experiments.claims.checks`: one check function per kind of statement;
+  comparisons (tolerances, "A exceeds B" by a paired bootstrap interval above 0);
+- :mod:`~hqcnbv.experiments.claims.checks`: one check function per kind of statement
+  (:mod:`~.ablations` for claims 1-5, :mod:`~.versus` for 6-11);
 - :mod:`~hqcnbv.experiments.claims.table`: the claims table and :func:`evaluate_claims`.
 """
 
@@ -13,13 +14,14 @@ from hqcnbv.experiments.claims.rules import (
     PERCENT_TOL_PP,
     RANGE_TOL_PP,
     REL_TOL,
+    RULE_EXCEEDS,
     RULES,
-    SE_FACTOR,
     VERDICTS,
     Check,
     ClaimResult,
     ClaimSpec,
     exceeds,
+    failed_checks,
     verdict,
     within,
 )
@@ -30,7 +32,7 @@ __all__ = [
     "REL_TOL",
     "PERCENT_TOL_PP",
     "RANGE_TOL_PP",
-    "SE_FACTOR",
+    "RULE_EXCEEDS",
     "VERDICTS",
     "RULES",
     "CLAIMS",
@@ -38,6 +40,7 @@ __all__ = [
     "ClaimResult",
     "ClaimSpec",
     "verdict",
+    "failed_checks",
     "exceeds",
     "within",
     "evaluate_claims",

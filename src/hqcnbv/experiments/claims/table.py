@@ -8,14 +8,25 @@ verdict of every claim follows one rule (:func:`~hqcnbv.experiments.claims.rules
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from hqcnbv.experiments.claims import checks
 from hqcnbv.experiments.claims.rules import ClaimData, ClaimResult, ClaimSpec
 from hqcnbv.experiments.results import Results
-from hqcnbv.experiments.table import CLASSICAL, FRONTIER, HQC_NBV, RH_NBV
+from hqcnbv.experiments.table import (
+    CLASSICAL,
+    EXPERIMENTS,
+    FRONTIER,
+    GREEDY,
+    HQC_NBV,
+    RH_NBV,
+)
 
-__all__ = ["CLAIMS", "evaluate_claims"]
+__all__ = ["CLAIMS", "evaluate_claims", "subject_of"]
 
 _S12 = ("S1", "S2")
+#: Arms of the comparison claims' context rows: ours, not the paper's (never in a verdict).
+_OURS = (GREEDY,)
 _S123 = ("S1", "S2", "S3")
 
 #: The claims, in the paper's order.
@@ -39,30 +50,41 @@ CLAIMS: tuple[ClaimSpec, ...] = (
               checks.scaling),
     ClaimSpec(6, "Fig. 6 (a)", "S1: 95.8 % within 16 views, where the classical methods reach "
               "at most 80.6 % with 16", "E5", (HQC_NBV, *CLASSICAL), ("S1",),
-              {"views": 16, "coverage": 95.8, "others": 80.6}, checks.coverage_lead),
+              {"views": 16, "coverage": 95.8, "others": 80.6}, checks.coverage_lead, _OURS),
     ClaimSpec(7, "Fig. 6 (b)", "S2: 95.5 % in 11 views, where RH-NBV needs almost twice the "
               "views for 82.4 %", "E5", (HQC_NBV, RH_NBV), ("S2",),
-              {"views": 11, "coverage": 95.5, "level": 0.824}, checks.coverage_and_views),
+              {"views": 11, "coverage": 95.5, "level": 0.824}, checks.coverage_and_views, _OURS),
     ClaimSpec(8, "Fig. 6 (c)", "S3: frontier stops early, near 83.6 %; HQC reaches 92.2 % "
               "within 13 views", "E5", (HQC_NBV, FRONTIER), ("S3",),
-              {"stopper": 83.6, "views": 13, "coverage": 92.2}, checks.stops_early),
+              {"stopper": 83.6, "views": 13, "coverage": 92.2}, checks.stops_early, _OURS),
     ClaimSpec(9, "Fig. 7 (a)", "Path length 20.2-42.8 % shorter than RH-NBV (S2: 32 against 56 "
-              "units) (ours: path up to {stop_pct} % coverage or the end of the run)", "E5",
-              (HQC_NBV, RH_NBV), _S123, {"range": (20.2, 42.8), "S2": (32, 56)},
-              checks.path_reduction),
+              "units) (ours: path to the highest coverage, at most {stop_pct} %, that every run "
+              "compared reached)", "E5", (HQC_NBV, RH_NBV), _S123,
+              {"range": (20.2, 42.8), "S2": (32, 56)}, checks.path_reduction, _OURS),
     ClaimSpec(10, "Fig. 7 (b)", "Exploration efficiency (coverage per unit of path) 7.9-49.2 % "
-              "higher than the classical methods", "E5", (HQC_NBV, *CLASSICAL), _S123,
-              {"range": (7.9, 49.2)}, checks.efficiency_gain),
+              "higher than the classical methods (ours: at the common coverage level)", "E5",
+              (HQC_NBV, *CLASSICAL), _S123, {"range": (7.9, 49.2)}, checks.efficiency_gain,
+              _OURS),
     ClaimSpec(11, "Fig. 6", "HQC varies less across runs in views 5-10", "E5",
-              (HQC_NBV, *CLASSICAL), _S123, {"views": (5, 10)}, checks.spread_over_seeds),
+              (HQC_NBV, *CLASSICAL), _S123, {"views": (5, 10)}, checks.spread_over_seeds, _OURS),
 )
 
 
-def evaluate_claims(results: Results, *, stop_level: float = 0.95) -> list[ClaimResult]:
-    """Check every claim of :data:`CLAIMS` against ``results``."""
+def evaluate_claims(results: Results, *, stop_level: float = 0.95,
+                    claims: Sequence[ClaimSpec] | None = None) -> list[ClaimResult]:
+    """Check every claim of ``claims`` (default :data:`CLAIMS`) against ``results``."""
     out = []
-    for spec in CLAIMS:
+    for spec in claims if claims is not None else CLAIMS:
         ours, found, values = spec.check(ClaimData(results, spec.experiment, stop_level), spec)
         out.append(ClaimResult(spec.number, spec.figure, spec.statement(stop_level), ours,
-                               tuple(found), values))
+                               tuple(found), values, spec.experiment, subject_of(spec)))
     return out
+
+
+def subject_of(spec: ClaimSpec) -> str:
+    """The arm a claim is about: its ``subject``, else the paper's planner for an experiment of
+    the paper (one with a figure), else its first arm."""
+    if spec.subject:
+        return spec.subject
+    paper = {e.id for e in EXPERIMENTS if e.figure}
+    return HQC_NBV if spec.experiment in paper else (spec.arms[0] if spec.arms else "")

@@ -1,0 +1,238 @@
+"""Comparison tables: every arm of an experiment against a reference arm, per scene and pooled.
+
+For each scene the common coverage level and the common path of the comparison are computed
+over the runs of *all* its arms (:mod:`hqcnbv.experiments.metrics`); every metric of
+:data:`METRICS` is then given per arm as the mean over seeds with its bootstrap interval, and
+as the paired difference to the reference arm with its interval
+(:mod:`hqcnbv.experiments.bootstrap`). *Pooled* pools the runs of all scenes: pairs are
+(scene, seed), each scene read at its own common level and path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from hqcnbv.experiments.bootstrap import Interval, excludes_zero, mean_interval, paired_difference
+from hqcnbv.experiments.metrics import (
+    common_level,
+    common_path,
+    coverage_auc,
+    efficiency_at,
+    path_to,
+)
+from hqcnbv.experiments.results import Results, RunSeries
+from hqcnbv.experiments.table import BOUND_PLANNER, Experiment
+
+__all__ = [
+    "POOLED",
+    "Metric",
+    "METRICS",
+    "SceneLevels",
+    "ArmRow",
+    "Comparison",
+    "scene_levels",
+    "compare",
+    "judge",
+]
+
+#: The "scene" of the rows pooled over every scene.
+POOLED = "pooled"
+#: Seed indices of pooled pairs are ``scene_index * _STRIDE + seed_index``.
+_STRIDE = 1_000_000
+
+
+@dataclass(frozen=True)
+class SceneLevels:
+    """Where one scene's comparison is read: the common coverage level and common path."""
+
+    level: float | None
+    path: float | None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"level": self.level, "path": self.path}
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One column of a comparison.
+
+    Attributes
+    ----------
+    key : str
+        Identifier (``claims.json`` and the README table use it).
+    title : str
+        Column title, with its unit.
+    better : int
+        ``+1`` if higher is better, ``-1`` if lower is better.
+    scale : float
+        Display factor (100 for fractions shown in %).
+    digits : int
+        Decimals shown.
+    value : callable
+        ``value(run, levels) -> float | None``.
+    """
+
+    key: str
+    title: str
+    better: int
+    scale: float
+    digits: int
+    value: Callable[[RunSeries, SceneLevels], float | None]
+
+
+def _at(level: float | None, fn: Callable[[RunSeries, float], float | None]
+        ) -> Callable[[RunSeries], float | None]:
+    return (lambda r: None) if level is None else (lambda r: fn(r, level))
+
+
+#: The metrics of every comparison table.
+METRICS: tuple[Metric, ...] = (
+    Metric("final", "final coverage [%]", 1, 100.0, 1, lambda r, c: r.final_coverage),
+    Metric("views90", "views to 90 %", -1, 1.0, 1, lambda r, c: r.views_to_censored(0.9)),
+    Metric("views95", "views to 95 %", -1, 1.0, 1, lambda r, c: r.views_to_censored(0.95)),
+    Metric("cov20", "coverage at 20 views [%]", 1, 100.0, 1, lambda r, c: r.coverage_at(20)),
+    Metric("cov40", "coverage at 40 views [%]", 1, 100.0, 1, lambda r, c: r.coverage_at(40)),
+    Metric("path", "path to the common level [units]", -1, 1.0, 1,
+           lambda r, c: _at(c.level, path_to)(r)),
+    Metric("eff", "efficiency at the common level [%/unit]", 1, 1.0, 2,
+           lambda r, c: _at(c.level, efficiency_at)(r)),
+    Metric("auc", "mean coverage over the common path [%]", 1, 100.0, 1,
+           lambda r, c: _at(c.path, coverage_auc)(r)),
+)
+
+
+@dataclass(frozen=True)
+class ArmRow:
+    """One arm on one scene (or pooled): means and paired differences to the reference.
+
+    Attributes
+    ----------
+    arm : str
+        Arm label.
+    scene : str
+        Scene name or :data:`POOLED`.
+    runs : int
+        Finished runs.
+    reached : Mapping of str to int
+        Runs reaching 90 % (``"views90"``) and 95 % (``"views95"``).
+    means : Mapping of str to Interval or None
+        Per metric key, the mean over runs with its interval.
+    diffs : Mapping of str to Interval or None
+        Per metric key, the paired difference ``arm - reference`` (none for the reference).
+    """
+
+    arm: str
+    scene: str
+    runs: int
+    reached: Mapping[str, int]
+    means: Mapping[str, Interval | None]
+    diffs: Mapping[str, Interval | None] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"arm": self.arm, "scene": self.scene, "runs": self.runs,
+                "reached": dict(self.reached),
+                "means": {k: None if v is None else v.to_dict() for k, v in self.means.items()},
+                "diffs": {k: None if v is None else v.to_dict() for k, v in self.diffs.items()}}
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """The comparison table of one experiment."""
+
+    experiment: str
+    reference: str
+    arms: tuple[str, ...]
+    scenes: tuple[str, ...]
+    levels: Mapping[str, SceneLevels]
+    rows: tuple[ArmRow, ...]
+
+    def row(self, arm: str, scene: str = POOLED) -> ArmRow | None:
+        for r in self.rows:
+            if r.arm == arm and r.scene == scene:
+                return r
+        return None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"experiment": self.experiment, "reference": self.reference,
+                "arms": list(self.arms), "scenes": list(self.scenes),
+                "levels": {s: v.to_dict() for s, v in self.levels.items()},
+                "rows": [r.to_dict() for r in self.rows]}
+
+
+def scene_levels(runs: Sequence[RunSeries], cap: float) -> SceneLevels:
+    """The common coverage level (capped at ``cap``) and common path of ``runs``."""
+    return SceneLevels(common_level(runs, cap), common_path(runs))
+
+
+def _values(runs: Sequence[RunSeries], metric: Metric, levels: SceneLevels, offset: int
+            ) -> dict[int, float]:
+    out = {}
+    for r in runs:
+        v = metric.value(r, levels)
+        if v is not None:
+            out[offset + r.seed_index] = float(v)
+    return out
+
+
+def _row(arm: str, scene: str, per_metric: Mapping[str, dict[int, float]],
+         ref: Mapping[str, dict[int, float]] | None, runs: Sequence[RunSeries]) -> ArmRow:
+    reached = {"views90": sum(1 for r in runs if r.views_to(0.9) is not None),
+               "views95": sum(1 for r in runs if r.views_to(0.95) is not None)}
+    means = {m.key: mean_interval(per_metric[m.key]) for m in METRICS}
+    diffs = ({} if ref is None else
+             {m.key: paired_difference(per_metric[m.key], ref[m.key]) for m in METRICS})
+    return ArmRow(arm, scene, len(runs), reached, means, diffs)
+
+
+def compare(results: Results, experiment: Experiment, *, reference: str | None = None,
+            stop_level: float = 0.95) -> Comparison:
+    """Every online arm of ``experiment`` against ``reference`` (default: its first arm).
+
+    Parameters
+    ----------
+    results : Results
+        The results table.
+    experiment : Experiment
+        A coverage experiment.
+    reference : str, optional
+        The arm every other is paired with.
+    stop_level : float
+        The cap of each scene's common coverage level.
+    """
+    arms = tuple(a.label for a in experiment.arms if a.planner != BOUND_PLANNER)
+    ref = reference if reference is not None else (arms[0] if arms else "")
+    levels: dict[str, SceneLevels] = {}
+    rows: list[ArmRow] = []
+    pooled: dict[str, dict[str, dict[int, float]]] = {a: {m.key: {} for m in METRICS}
+                                                      for a in arms}
+    pooled_runs: dict[str, list[RunSeries]] = {a: [] for a in arms}
+    for i, scene in enumerate(experiment.scenes):
+        runs = {a: results.select(experiment.id, a, scene) for a in arms}
+        lv = scene_levels([r for rs in runs.values() for r in rs], stop_level)
+        levels[scene] = lv
+        vals = {a: {m.key: _values(runs[a], m, lv, i * _STRIDE) for m in METRICS} for a in arms}
+        for a in arms:
+            rows.append(_row(a, scene, vals[a], None if a == ref else vals.get(ref), runs[a]))
+            pooled_runs[a] += runs[a]
+            for m in METRICS:
+                pooled[a][m.key].update(vals[a][m.key])
+    if len(experiment.scenes) > 1:
+        for a in arms:
+            rows.append(_row(a, POOLED, pooled[a], None if a == ref else pooled.get(ref),
+                             pooled_runs[a]))
+    return Comparison(experiment.id, ref, arms, tuple(experiment.scenes), levels, tuple(rows))
+
+
+def judge(diff: Interval | None, metric: Metric) -> str:
+    """``"better"``, ``"worse"`` or ``"no difference"`` (interval containing 0); ``""``
+    without an interval."""
+    up = excludes_zero(diff, 1)
+    if up is None:
+        return ""
+    if up:
+        return "better" if metric.better > 0 else "worse"
+    if excludes_zero(diff, -1):
+        return "worse" if metric.better > 0 else "better"
+    return "no difference"
