@@ -523,6 +523,22 @@ def test_page_in_chromium(browser: Chromium, page_file: Path,
     near = shot.crop((int(q["x"]) - 8, int(q["y"]) - 8, int(q["x"]) + 8, int(q["y"]) + 8))
     assert _colour_count(near, (255, 127, 14), tol=30) > 5  # the orange planned marker
 
+    # The wheel zooms about the pointer, dragging pans, a double click fits the area again.
+    c = page.js("hqcnbvViewer.screenOf(1)")
+    page.mouse("mouseWheel", p["x"], p["y"], deltaX=0, deltaY=-400)
+    zoomed = page.js("hqcnbvViewer.screenOf(1)")
+    assert math.dist((zoomed["x"], zoomed["y"]), (p["x"], p["y"])) > 1.5 * math.dist(
+        (c["x"], c["y"]), (p["x"], p["y"]))
+    page.mouse("mousePressed", p["x"], p["y"], button="left", clickCount=1)
+    page.mouse("mouseMoved", p["x"] + 40, p["y"] + 30, button="left", buttons=1)
+    page.mouse("mouseReleased", p["x"] + 40, p["y"] + 30, button="left", clickCount=1)
+    panned = page.js("hqcnbvViewer.screenOf(1)")
+    assert (panned["x"] - zoomed["x"], panned["y"] - zoomed["y"]) == pytest.approx((40, 30))
+    assert page.js("hqcnbvViewer.view") == 3  # a drag selects nothing
+    page.mouse("mousePressed", p["x"], p["y"], button="left", clickCount=2)
+    page.mouse("mouseReleased", p["x"], p["y"], button="left", clickCount=2)
+    assert page.js("hqcnbvViewer.screenOf(1)") == pytest.approx(c)
+
     # Play advances the views; pause stops.
     page.click_element("#play")
     end = time.monotonic() + 20.0

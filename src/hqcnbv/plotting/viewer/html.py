@@ -6,11 +6,9 @@ The page loads nothing from the network: no external script, style sheet, font o
 Notes
 -----
 The viewer is hand-written JavaScript drawing on a ``<canvas>`` (the map) and in SVG (the
-coverage curve), chosen on measurement: the page of ``hqcnbv run --scene S4 --planner greedy
---max-views 60 --coverage 1.0`` is 85,108 bytes and draws its first view 135 ms (median of 5
-loads in headless Chromium 156) after navigation starts, where the 5 MB and 2 s budget allows
-a library. Inlining one would spend that budget on the library alone: ``plotly.min.js`` of
-plotly 7.2.0 is 4,815,814 bytes.
+coverage curve), chosen on measurement (the figures for S4 with 60 views are in the README:
+well inside the budget of 5 MB and 2 s). A charting library inlined instead would spend that
+budget on itself: ``plotly.min.js`` of plotly 7.2.0 alone is 4,815,814 bytes.
 """
 
 from __future__ import annotations
