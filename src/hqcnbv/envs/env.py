@@ -15,9 +15,9 @@ Notes
   (:class:`hqcnbv.envs.policy.PlannerPolicy`).
 - Reward: ``coverage_gain - path_cost * step_length`` (:class:`ExploreOptions`).
 - ``terminated``: the coverage target is reached, the map has no frontier cell left
-  (:func:`hqcnbv.planners.geometry.has_frontier`: no view can observe anything new), or a
-  proposal said ``done``. ``truncated``: the view budget is spent, or ``stall_views`` views
-  in a row observed nothing new. ``info["terminated_by"]`` names the reason.
+  (:func:`hqcnbv.planners.geometry.has_frontier`: no known free cell borders an unknown
+  one), or a proposal said ``done``. ``truncated``: the view budget is spent, or
+  ``stall_views`` views in a row observed nothing new. ``info["terminated_by"]`` names the reason.
 - An episode that ends with the start view (a budget of one view, the target reached or no
   frontier at once) reports it at the first :meth:`ExploreEnv.step`, which then does not
   move. Stepping after the end is an error until :meth:`ExploreEnv.reset`.
