@@ -560,6 +560,23 @@ def test_page_opens_at_the_view_of_its_url(browser: Chromium, page_file: Path,
     assert page.js("hqcnbvViewer.view") == len(ep.views)
     assert float(page.js("document.getElementById('coverage').dataset.coverage")) == \
         ep.final_coverage
+    page.open(page_file.as_uri() + "?view=999")  # a query works too; clamped to the last view
+    assert page.js("hqcnbvViewer.view") == len(ep.views)
+    assert page.errors() == []
+
+
+def test_page_of_a_single_view(browser: Chromium, tmp_path: Path) -> None:
+    scene = load_scene("S1")
+    ep = explore(scene, make_planner("random"), max_views=1, seed=0)
+    path = write_episode_html(scene, ep, tmp_path / "one.html")
+    page = Page(browser)
+    page.open(path.as_uri())
+    assert page.js("hqcnbvViewer.error") is None and page.js("hqcnbvViewer.n") == 1
+    page.key("ArrowRight", 39)
+    assert page.js("hqcnbvViewer.view") == 1
+    assert float(page.js("document.getElementById('coverage').dataset.coverage")) == \
+        ep.views[0].coverage
+    assert page.text("#diag").startswith("none: view 1 is the start observation")
     assert page.errors() == []
 
 
