@@ -25,6 +25,7 @@ A QAOA ansatz belongs to one cost: for a new ``J`` build a new one
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -52,19 +53,20 @@ class QAOAAnsatz:
         ``p``.
     phases : ndarray of float, shape (2**n,)
         The cost layer's diagonal ``tilde J`` (see the module docstring).
-    circuit : QuantumCircuit
-    parameters : ParameterVector
     blocks : tuple of Block
         ``h``, then per layer a ``cost`` block (parameter ``2(l-1)``) and an ``rx`` block of
         scale 2 (parameter ``2l - 1`` on every qubit).
     normalise : bool
+    circuit : QuantumCircuit
+        Built on first use (the statevector engine never needs it; its synthesis has up to
+        ``2^n - 1`` Z strings per layer).
+    parameters : ParameterVector
+        ``theta`` of length ``2p``, the circuit's parameters in order.
     """
 
     cost: DiagonalCost
     layers: int
     phases: NDArray[np.float64]
-    circuit: QuantumCircuit
-    parameters: ParameterVector
     blocks: tuple[Block, ...]
     normalise: bool = True
 
@@ -79,6 +81,31 @@ class QAOAAnsatz:
     def n_params(self) -> int:
         """``P = 2p``."""
         return 2 * self.layers
+
+    @cached_property
+    def parameters(self) -> ParameterVector:
+        """``theta = (gamma_1, beta_1, ..., gamma_p, beta_p)``."""
+        return ParameterVector("θ", 2 * self.layers)
+
+    @cached_property
+    def circuit(self) -> QuantumCircuit:
+        """The parameterised circuit (no measurements)."""
+        n = self.n_qubits
+        theta = self.parameters
+        qc = QuantumCircuit(n, name=f"QAOA-p{self.layers}")
+        qc.h(range(n))
+        # the identity term is a global phase: left out of the circuit
+        op = walsh_pauli_op(self.phases)
+        op = op[1:] if op.size > 1 else None
+        for layer in range(1, self.layers + 1):
+            g, b = 2 * (layer - 1), 2 * layer - 1
+            if op is not None:
+                qc.append(PauliEvolutionGate(op, time=theta[g]), range(n))
+            for q in range(n):
+                qc.rx(2 * theta[b], q)
+        # Aer has no PauliEvolution instruction: its exact synthesis (a CNOT ladder and one
+        # R_z per Z string; the strings commute, so there is no Trotter error)
+        return qc.decompose(gates_to_decompose=["PauliEvolution"])
 
     def with_cost(self, cost: DiagonalCost) -> QAOAAnsatz:
         """The same depth and normalisation on another cost."""
@@ -107,33 +134,19 @@ def build_qaoa(cost: DiagonalCost, layers: int = 2, *, normalise: bool = True) -
     QAOAAnsatz
     """
     check_int(layers, "layers", minimum=1)
-    n = cost.n_qubits
     j = np.asarray(cost.values, dtype=np.float64)
     phases = j.copy()
     if normalise:
         std = float(j.std())
         phases = (j - j.mean()) / std if std > 0 else j - j.mean()
     phases.setflags(write=False)
-    theta = ParameterVector("θ", 2 * layers)
-    qc = QuantumCircuit(n, name=f"QAOA-p{layers}")
-    qc.h(range(n))
     blocks: list[Block] = [Block("h")]
-    # the identity term is a global phase: left out of the circuit
-    op = walsh_pauli_op(phases)
-    op = op[1:] if op.size > 1 else None
     for layer in range(1, layers + 1):
-        g, b = 2 * (layer - 1), 2 * layer - 1
-        if op is not None:
-            qc.append(PauliEvolutionGate(op, time=theta[g]), range(n))
-        for q in range(n):
-            qc.rx(2 * theta[b], q)
-        blocks.append(Block("cost", params=(g,), layer=layer))
-        blocks.append(Block("rx", params=(b,) * n, layer=layer, scale=2.0))
-    # Aer has no PauliEvolution instruction: its exact synthesis (a CNOT ladder and one R_z
-    # per Z string; the strings commute, so there is no Trotter error)
-    qc = qc.decompose(gates_to_decompose=["PauliEvolution"])
-    return QAOAAnsatz(cost=cost, layers=layers, phases=phases, circuit=qc, parameters=theta,
-                      blocks=tuple(blocks), normalise=normalise)
+        blocks.append(Block("cost", params=(2 * (layer - 1),), layer=layer))
+        blocks.append(Block("rx", params=(2 * layer - 1,) * cost.n_qubits, layer=layer,
+                            scale=2.0))
+    return QAOAAnsatz(cost=cost, layers=layers, phases=phases, blocks=tuple(blocks),
+                      normalise=normalise)
 
 
 def qaoa_initial_parameters(ansatz: QAOAAnsatz, *, delta: float = 0.6) -> NDArray[np.float64]:

@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.quantum.engines._kernel import _jit
+from hqcnbv.quantum.engines._program import _permutation
 
 __all__ = ["Tape", "tape_of", "tape_states", "adjoint_gradient", "backward", "PauliApply"]
 
@@ -67,16 +68,6 @@ class Tape:
     n_params: int
 
 
-def _cx_permutation(pairs: list[tuple[int, int]], n: int) -> NDArray[np.int64]:
-    ks = np.arange(1 << n, dtype=np.int64)
-    f = ks.copy()
-    for c, t in pairs:
-        f ^= ((f >> c) & 1) << t
-    inv = np.empty_like(ks)
-    inv[f] = ks
-    return inv
-
-
 def tape_of(ansatz: Any, phases: NDArray[np.float64] | None = None) -> Tape:
     """The tape of an ansatz's blocks (``h``, ``ry``, ``rx``, ``cx`` and, with ``phases``,
     ``cost``: ``exp(-i scale theta phases)``).
@@ -93,7 +84,7 @@ def tape_of(ansatz: Any, phases: NDArray[np.float64] | None = None) -> Tape:
 
     def flush() -> None:
         if pairs:
-            perms.append(_cx_permutation(pairs, n))
+            perms.append(_permutation(tuple(pairs), n).astype(np.int64))
             ops.append((_PERM, len(perms) - 1, 0))
             scales.append(0.0)
             pairs.clear()

@@ -23,6 +23,18 @@ __all__ = ["probabilities", "cvar"]
 
 
 @_jit()
+def _final_state(theta: NDArray[np.float64], kinds: NDArray[np.int8],
+                 index: NDArray[np.int64], steps: NDArray[np.int64], perms: NDArray[np.int64],
+                 low: int, to_b: NDArray[np.int64], to_a: NDArray[np.int64],
+                 mats: NDArray[np.complex128], buf: NDArray[np.float64]
+                 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
+    """The whole circuit for one parameter set: ``(re, im, layout)`` of the final state."""
+    cur, layout = _run(theta, kinds, index, steps, steps.shape[0], perms, low, to_b, to_a,
+                       mats, buf)
+    return buf[cur, 0], buf[cur, 1], layout
+
+
+@_jit()
 def probabilities(thetas: NDArray[np.float64], kinds: NDArray[np.int8],
                   index: NDArray[np.int64], steps: NDArray[np.int64], perms: NDArray[np.int64],
                   low: int, to_b: NDArray[np.int64], to_a: NDArray[np.int64],
@@ -34,9 +46,8 @@ def probabilities(thetas: NDArray[np.float64], kinds: NDArray[np.int8],
     mats = np.empty((kinds.shape[0], n, 2, 2), dtype=np.complex128)
     buf = np.empty((2, 2, size))
     for b in range(thetas.shape[0]):
-        cur, layout = _run(thetas[b], kinds, index, steps, steps.shape[0], perms, low, to_b,
-                           to_a, mats, buf)
-        re, im = buf[cur, 0], buf[cur, 1]
+        re, im, layout = _final_state(thetas[b], kinds, index, steps, perms, low, to_b, to_a,
+                                      mats, buf)
         row = out[b]
         if layout == 0:
             for k in range(size):
@@ -62,9 +73,8 @@ def cvar(thetas: NDArray[np.float64], kinds: NDArray[np.int8], index: NDArray[np
     mats = np.empty((kinds.shape[0], n, 2, 2), dtype=np.complex128)
     buf = np.empty((2, 2, size))
     for b in range(thetas.shape[0]):
-        cur, layout = _run(thetas[b], kinds, index, steps, steps.shape[0], perms, low, to_b,
-                           to_a, mats, buf)
-        re, im = buf[cur, 0], buf[cur, 1]
+        re, im, layout = _final_state(thetas[b], kinds, index, steps, perms, low, to_b, to_a,
+                                      mats, buf)
         pos = positions[layout]
         left = alpha
         acc = 0.0

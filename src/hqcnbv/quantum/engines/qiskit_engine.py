@@ -72,7 +72,23 @@ def _probabilities(ansatz: Ansatz, theta: NDArray[np.float64]) -> NDArray[np.flo
     return np.asarray(sv.probabilities(), dtype=np.float64)
 
 
-class QiskitProblem:
+class _ExactReadout:
+    """``probabilities`` from ``Statevector`` and ``sample`` drawn from them."""
+
+    ansatz: Ansatz
+
+    def probabilities(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Exact probabilities from ``Statevector`` (index ``k``: qubit ``i`` = bit ``i``)."""
+        a = check_thetas(theta, self.ansatz.n_params, batch=False)
+        return _probabilities(self.ansatz, a)
+
+    def sample(self, theta: NDArray[np.float64], shots: int,
+               rng: np.random.Generator) -> dict[str, int]:
+        """``sample_counts(probabilities(theta), shots, rng)``."""
+        return sample_counts(self.probabilities(theta), shots, rng)
+
+
+class QiskitProblem(_ExactReadout):
     """An ansatz and a Hamiltonian bound to Qiskit's exact primitives."""
 
     def __init__(self, ansatz: Ansatz, hamiltonian: SparsePauliOp) -> None:
@@ -90,18 +106,8 @@ class QiskitProblem:
         self.n_evaluations += a.shape[0]
         return np.asarray(res[0].data.evs, dtype=np.float64).reshape(a.shape[0])
 
-    def probabilities(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Exact probabilities from ``Statevector`` (index ``k``: qubit ``i`` = bit ``i``)."""
-        a = check_thetas(theta, self.ansatz.n_params, batch=False)
-        return _probabilities(self.ansatz, a)
 
-    def sample(self, theta: NDArray[np.float64], shots: int,
-               rng: np.random.Generator) -> dict[str, int]:
-        """``sample_counts(probabilities(theta), shots, rng)``."""
-        return sample_counts(self.probabilities(theta), shots, rng)
-
-
-class DiagonalQiskitProblem(DiagonalBookkeeping):
+class DiagonalQiskitProblem(_ExactReadout, DiagonalBookkeeping):
     """An ansatz and a diagonal cost on ``Statevector`` (see the module docstring)."""
 
     def __init__(self, ansatz: Ansatz, cost: DiagonalCost, objective: Objective,
@@ -128,16 +134,6 @@ class DiagonalQiskitProblem(DiagonalBookkeeping):
         a = check_thetas(thetas, self.ansatz.n_params, batch=True)
         return np.array([_probabilities(self.ansatz, t) for t in a]).reshape(
             a.shape[0], self.cost.size)
-
-    def probabilities(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Exact probabilities from ``Statevector``."""
-        a = check_thetas(theta, self.ansatz.n_params, batch=False)
-        return _probabilities(self.ansatz, a)
-
-    def sample(self, theta: NDArray[np.float64], shots: int,
-               rng: np.random.Generator) -> dict[str, int]:
-        """``sample_counts(probabilities(theta), shots, rng)``."""
-        return sample_counts(self.probabilities(theta), shots, rng)
 
     def energies(self, thetas: NDArray[np.float64], *,
                  alpha: float | None = None) -> NDArray[np.float64]:
