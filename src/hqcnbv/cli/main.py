@@ -44,6 +44,7 @@ COMMANDS: Mapping[str, str] = {
     "reproduce": "hqcnbv.cli.reproduce",
     "report": "hqcnbv.cli.report",
     "view": "hqcnbv.cli.view",
+    "tune": "hqcnbv.cli.tune",
 }
 SUBCOMMANDS: tuple[str, ...] = tuple(COMMANDS)
 EXIT_USAGE = 2

@@ -22,6 +22,7 @@ obstacle at its edge (:func:`hqcnbv.world.generate.core.repair`).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +31,7 @@ from scipy import ndimage
 from hqcnbv.world.generate.layout import Draft, Grid, cell_rect
 from hqcnbv.world.geometry import Obstacle, Polygon, polygon_defect, rasterise
 
-__all__ = ["draw", "fits"]
+__all__ = ["draw", "fits", "finish", "summary"]
 
 _TRIES = 400
 
@@ -99,10 +100,12 @@ def draw(rng: np.random.Generator, grid: Grid) -> Draft:
     target = float(rng.uniform(0.08, 0.22)) * grid.n_rows * grid.n_cols
     obstacles: list[Obstacle] = []
     attached = 0
+    kinds = [0, 0]  # rectangles, polygons kept
     for _ in range(_TRIES):
-        if np.count_nonzero(occupied[1:-1, 1:-1]) >= target:
+        if np.count_nonzero(occupied[1:-1, 1:-1]) >= target and min(kinds) > 0:
             break
-        ob = _rect(rng, grid) if rng.random() < 0.45 else _polygon(rng, grid)
+        want_rect = rng.random() < 0.45
+        ob = _rect(rng, grid) if want_rect else _polygon(rng, grid)
         attach = rng.random() < 0.25
         if ob is None:
             continue
@@ -118,6 +121,7 @@ def draw(rng: np.random.Generator, grid: Grid) -> Draft:
             obstacles.append(ob)
             occupied |= padded
             attached += int(attach)
+            kinds[0 if want_rect else 1] += 1
     n_poly = sum(isinstance(o, Polygon) for o in obstacles)
     features = {
         "rects": len(obstacles) - n_poly,
@@ -129,3 +133,18 @@ def draw(rng: np.random.Generator, grid: Grid) -> Draft:
     theta = round(float(rng.uniform(-math.pi, math.pi)), 4)
     return Draft(obstacles, start, theta, features, removable=set(range(len(obstacles))))
 
+
+
+def finish(draft: Draft, kept: list[int]) -> dict[str, Any] | None:
+    """The features of the obstacles the repair kept; ``None`` (redraw) if no rectangle or
+    no polygon is left."""
+    obs = [draft.obstacles[i] for i in kept]
+    n_poly = sum(isinstance(o, Polygon) for o in obs)
+    if n_poly == 0 or n_poly == len(obs):
+        return None
+    return dict(draft.features, rects=len(obs) - n_poly, polygons=n_poly)
+
+
+def summary(f: dict[str, Any]) -> str:
+    """One line for the scene's description."""
+    return f"{f['rects']} rectangle(s), {f['polygons']} polygon(s)"

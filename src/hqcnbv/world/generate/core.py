@@ -13,7 +13,9 @@ reachable cell. The repair (:func:`repair`), in order:
    desks; never a wall of a room or a maze) touching the largest stranded region is removed;
    if there is none, the draw is redrawn;
 3. the free cells that are still untouched (slivers and corners narrower than the robot) are
-   filled, as grid-aligned rectangles appended to the obstacles.
+   filled, as grid-aligned rectangles appended to the obstacles;
+4. the kind checks that it kept its character (``Kind.finish``: a hall keeps a rectangle
+   and a polygon), or the draw is redrawn.
 
 Redraws continue the same generator, so they are deterministic too; after
 :data:`MAX_DRAWS` draws the generator gives up with a :class:`RuntimeError` (never observed:
@@ -44,19 +46,40 @@ from hqcnbv.world.geometry import Obstacle, rasterise
 from hqcnbv.world.pose import Pose
 from hqcnbv.world.scenemodel import Scene, check_grid_cells, scene_from_dict
 
-__all__ = ["KINDS", "MAX_DRAWS", "GeneratedScene", "generate", "generate_scene", "repair"]
+__all__ = ["KINDS", "Kind", "MAX_DRAWS", "GeneratedScene", "generate", "generate_scene", "repair"]
 
 MAX_DRAWS = 50
 
-_Draw = Callable[[np.random.Generator, Grid], Draft]
-_Fits = Callable[[Grid], "str | None"]
 
-#: The kinds: name -> (draw, fits).
-KINDS: dict[str, tuple[_Draw, _Fits]] = {
-    "rooms": (rooms.draw, rooms.fits),
-    "maze": (maze.draw, maze.fits),
-    "clutter": (clutter.draw, clutter.fits),
-}
+
+@dataclass(frozen=True)
+class Kind:
+    """One scene kind: its module's functions.
+
+    Attributes
+    ----------
+    draw : callable
+        ``draw(rng, grid) -> Draft``.
+    fits : callable
+        ``fits(grid) -> str | None``: why the kind does not fit the grid.
+    finish : callable
+        ``finish(draft, kept) -> dict | None``: the features once the repair kept the
+        obstacles ``kept`` (indices into the draft's), ``None`` if the kind lost its
+        character (the draft is then redrawn).
+    summary : callable
+        ``summary(features) -> str`` for the scene's description.
+    """
+
+    draw: Callable[[np.random.Generator, Grid], Draft]
+    fits: Callable[[Grid], str | None]
+    finish: Callable[[Draft, list[int]], dict[str, Any] | None]
+    summary: Callable[[dict[str, Any]], str]
+
+
+#: The kinds by name.
+KINDS: dict[str, Kind] = {
+    name: Kind(mod.draw, mod.fits, mod.finish, mod.summary)
+    for name, mod in (("rooms", rooms), ("maze", maze), ("clutter", clutter))}
 
 
 @dataclass(frozen=True)
@@ -106,7 +129,7 @@ def _check(kind: Any, seed: Any, size: Any, resolution: Any, clearance: Any,
                               field=name)
     grid = Grid(int(round(height / resolution)), int(round(width / resolution)),
                 float(resolution), float(clearance))
-    why = KINDS[kind][1](grid)
+    why = KINDS[kind].fits(grid)
     if why is not None:
         raise ConfigError(f"{why} (at clearance {clearance:g})", field="size")
     return width, height, grid
@@ -118,14 +141,16 @@ def _stranded_region(stranded: NDArray[np.bool_]) -> NDArray[np.bool_]:
     return np.asarray(labels == 1 + int(np.argmax(sizes)), dtype=bool)
 
 
-def repair(draft: Draft, grid: Grid) -> tuple[list[Obstacle], dict[str, int]] | None:
+def repair(draft: Draft,
+           grid: Grid) -> tuple[list[Obstacle], dict[str, int], list[int]] | None:
     """Repair a draft until it is connected (see the module notes).
 
     Returns
     -------
-    (obstacles, counts) or None
-        The repaired obstacles and ``{"removed": ..., "filled_cells": ...}``; ``None`` when
-        the draft must be redrawn.
+    (obstacles, counts, kept) or None
+        The repaired obstacles (the kept ones of the draft, then the fills),
+        ``{"removed": ..., "filled_cells": ...}`` and the indices of the kept draft
+        obstacles; ``None`` when the draft must be redrawn.
     """
     shape = (grid.n_rows, grid.n_cols)
     res, clr = grid.resolution, grid.clearance
@@ -164,22 +189,8 @@ def repair(draft: Draft, grid: Grid) -> tuple[list[Obstacle], dict[str, int]] | 
     final = reach_defects(occ | fill, draft.start, res, clr)
     if not final.connected:  # pragma: no cover - filling untouched cells keeps the reach
         return None
-    return obstacles, {"removed": removed, "filled_cells": int(np.count_nonzero(fill))}
-
-
-def _summary(kind: str, f: dict[str, Any], repairs: dict[str, int]) -> str:
-    if kind == "rooms":
-        widths = [d["width"] for d in f["doors"]]
-        text = (f"{f['corridors']} corridor(s), {len(f['rooms'])} rooms, {len(widths)} doors "
-                f"{min(widths):g}-{max(widths):g} units wide, {f['desks']} desk(s)")
-    elif kind == "maze":
-        nx, ny = f["lattice"]
-        text = (f"{nx} x {ny} maze, corridors {f['corridor']:g} units, {f['dead_ends']} dead "
-                f"end(s), {f['loops']} loop(s)")
-    else:
-        text = f"{f['rects']} rectangle(s), {f['polygons']} polygon(s)"
-    return (f"{text}; repairs: {repairs['removed']} obstacle(s) removed, "
-            f"{repairs['filled_cells']} cell(s) filled")
+    kept = [i for i, a in enumerate(alive) if a]
+    return obstacles, {"removed": removed, "filled_cells": int(np.count_nonzero(fill))}, kept
 
 
 def generate(kind: str, seed: int, *, size: tuple[float, float] = (20.0, 20.0),
@@ -214,29 +225,34 @@ def generate(kind: str, seed: int, *, size: tuple[float, float] = (20.0, 20.0),
     ('maze-3', True)
     """
     width, height, grid = _check(kind, seed, size, resolution, clearance, limits)
-    draw = KINDS[kind][0]
+    spec = KINDS[kind]
     rng = np.random.default_rng(seed)
     draws = 0
-    fixed = None
-    while fixed is None:
+    while True:
         if draws == MAX_DRAWS:  # pragma: no cover
             raise RuntimeError(f"no connected {kind} scene in {MAX_DRAWS} draws (seed {seed})")
         draws += 1
-        draft = draw(rng, grid)
+        draft = spec.draw(rng, grid)
         fixed = repair(draft, grid)
-    obstacles, counts = fixed
+        if fixed is None:
+            continue
+        obstacles, counts, kept = fixed
+        features = spec.finish(draft, kept)
+        if features is not None:
+            break
     repairs = {"draws": draws, **counts}
     x, y = grid.centre(*draft.start)
     desc = (f"generated {kind} scene, seed {seed}, {width:g} x {height:g} units, resolution "
             f"{resolution:g}, connected at clearance {clearance:g} (hqcnbv scenes --generate): "
-            + _summary(kind, draft.features, repairs))
+            + f"{spec.summary(features)}; repairs: {repairs['removed']} obstacle(s) removed, "
+            f"{repairs['filled_cells']} cell(s) filled")
     mapping = {"name": f"{kind}-{seed}", "description": desc, "size": [width, height],
                "resolution": float(resolution), "start": [x, y, draft.theta],
                "obstacles": [ob.to_dict() for ob in obstacles]}
     scene = scene_from_dict(mapping, source=f"{kind}-{seed}", limits=limits)
     return GeneratedScene(Scene(scene.name, width, height, Pose(x, y, draft.theta),
                                 scene.obstacles, scene.resolution, desc),
-                          kind, int(seed), draft.features, repairs)
+                          kind, int(seed), features, repairs)
 
 
 def generate_scene(kind: str, seed: int, *, size: tuple[float, float] = (20.0, 20.0),

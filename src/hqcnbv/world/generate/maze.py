@@ -17,13 +17,14 @@ hold the lattice and every open link, so the maze graph can be read back from th
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from hqcnbv.world.generate.layout import Draft, Grid, mask_rects
 from hqcnbv.world.geometry import Obstacle
 
-__all__ = ["draw", "fits", "maze_spans"]
+__all__ = ["draw", "fits", "finish", "summary", "maze_spans"]
 
 _TREE_TRIES = 20
 
@@ -157,3 +158,15 @@ def draw(rng: np.random.Generator, grid: Grid) -> Draft:
     theta = round(float(rng.uniform(-math.pi, math.pi)), 4)
     obstacles: list[Obstacle] = list(mask_rects(walls, grid.resolution))
     return Draft(obstacles, ((r0 + r1 - 1) // 2, (c0 + c1 - 1) // 2), theta, features)
+
+
+def finish(draft: Draft, kept: list[int]) -> dict[str, Any]:
+    """The features (a maze's walls are never removed)."""
+    return draft.features
+
+
+def summary(f: dict[str, Any]) -> str:
+    """One line for the scene's description."""
+    nx, ny = f["lattice"]
+    return (f"{nx} x {ny} maze, corridors {f['corridor']:g} units, {f['dead_ends']} dead "
+            f"end(s), {f['loops']} loop(s)")

@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 from hqcnbv.world.generate.layout import Draft, Grid, cell_rect, mask_rects
 from hqcnbv.world.geometry import Obstacle
 
-__all__ = ["draw", "fits"]
+__all__ = ["draw", "fits", "finish", "summary"]
 
 
 @dataclass(frozen=True)
@@ -320,3 +320,15 @@ def draw(rng: np.random.Generator, grid: Grid) -> Draft:
     theta = round(float(rng.uniform(-math.pi, math.pi)), 4)
     return Draft(obstacles, (r0, c0_), theta, features,
                  removable=set(range(first_desk, len(obstacles))))
+
+
+def finish(draft: Draft, kept: list[int]) -> dict[str, Any]:
+    """The features with the desks the repair kept (walls are never removed)."""
+    return dict(draft.features, desks=len(draft.removable.intersection(kept)))
+
+
+def summary(f: dict[str, Any]) -> str:
+    """One line for the scene's description."""
+    widths = [d["width"] for d in f["doors"]]
+    return (f"{f['corridors']} corridor(s), {len(f['rooms'])} rooms, {len(widths)} doors "
+            f"{min(widths):g}-{max(widths):g} units wide, {f['desks']} desk(s)")
