@@ -139,6 +139,9 @@ class HQCPlanner:
         diag.update(final_energy=float(res.fun), cost_trace=list(res.cost_trace),
                     n_evaluations=int(res.n_evaluations), n_iterations=int(res.n_iterations),
                     message=res.message)
+        info = getattr(prepared, "info", None)  # optional: what a device engine ran on
+        if callable(info):
+            diag["engine_info"] = info()
         return counts, probs, diag
 
     def plan(self, obs: Observation) -> Proposal:
