@@ -27,6 +27,7 @@ import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -160,7 +161,7 @@ def _objective(s: Setup, optimizer: Any) -> Expectation | CVaR:
     return CVaR(alpha=s.alpha, final_alpha=s.final_alpha, horizon=max(1, budget - 1))
 
 
-def solve(s: Setup, j: NDArray[np.float64], rng: np.random.Generator,
+def solve(s: Setup, j: NDArray[np.float64], rng: np.random.Generator, *,
           cache: dict[int, Any]) -> tuple[int, float, float]:
     """One decision: ``(chosen code, wall time [s], final probability of argmin J)``."""
     t0 = time.perf_counter()
@@ -216,8 +217,8 @@ def probe(setups: tuple[Setup, ...], n_costs: int, seed: int) -> None:
     rows: list[tuple[str, Callable[[NDArray[np.float64], np.random.Generator],
                                    tuple[int, float, float]], str]] = []
     for s in setups:
-        ev = evaluation_budget(make_optimizer(s.optimizer, s.optimizer_options))
-        rows.append((s.name, lambda j, r, s=s: solve(s, j, r, cache), str(ev)))
+        budget = evaluation_budget(make_optimizer(s.optimizer, s.optimizer_options))
+        rows.append((s.name, partial(solve, s, cache=cache), str(budget)))
     rows.append(("random-shots (1024 uniform, lowest J)", random_shots, "-"))
     for name, fn, ev in rows:
         hits: dict[str, float] = {}
@@ -267,14 +268,13 @@ def timing(repeats: int, seed: int, aer_max_qubits: int) -> None:
         ej = sv.prepare(a, cost)
         ec = sv.prepare(a, cost, objective=CVaR(alpha=0.1))
         calls = max(3, 3000 >> (n - 10))
-        t_j = best_time(lambda ej=ej, x=x: ej.energies(x), calls, repeats) / 3
-        t_c = best_time(lambda ec=ec, x=x: ec.energies(x), calls, repeats) / 3
-        t_g = best_time(lambda ec=ec, x=x: ec.value_and_gradient(x[0]),
-                        max(3, calls // 10), repeats)
+        t_j = best_time(partial(ej.energies, x), calls, repeats) / 3
+        t_c = best_time(partial(ec.energies, x), calls, repeats) / 3
+        t_g = best_time(partial(ec.value_and_gradient, x[0]), max(3, calls // 10), repeats)
         aer_txt = f"{'-':>9s} {'-':>8s}"
         if n <= aer_max_qubits:
             ea = make_engine("aer").prepare(a, cost)
-            t_a = best_time(lambda ea=ea, x=x: ea.energies(x), max(2, calls // 100),
+            t_a = best_time(partial(ea.energies, x), max(2, calls // 100),
                             max(1, repeats // 2)) / 3
             aer_txt = f"{1e3 * t_a:9.3f} {t_a / t_j:8.0f}"
         print(f"{n:6d} {1e3 * t_j:9.4f} {1e3 * t_c:9.4f} {t_c / t_j:9.2f} {1e3 * t_g:9.3f} "

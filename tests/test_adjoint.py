@@ -114,7 +114,9 @@ def test_adam_adjoint_drives_the_alpha_schedule() -> None:
     a = build_ansatz(LAYOUT, layers=1)
     cost = DiagonalCost(rng.normal(size=1 << a.n_qubits))
     adam = make_optimizer("adam-adjoint", {"iterations": 10})
-    obj = CVaR(alpha=0.5, final_alpha=0.05).with_horizon(evaluation_budget(adam) - 1)
+    budget = evaluation_budget(adam)
+    assert budget == 11
+    obj = CVaR(alpha=0.5, final_alpha=0.05).with_horizon(budget - 1)
     pr = make_engine("statevector").prepare(a, cost, objective=obj)
     adam.minimize(pr, rng.normal(0, 0.1, size=a.n_params), rng=rng)
     assert pr.n_evaluations == 11 and pr.alpha == pytest.approx(0.05)

@@ -111,8 +111,8 @@ def test_schedule_follows_the_evaluation_count() -> None:
 def test_objective_factory() -> None:
     assert isinstance(make_objective(None), Expectation)
     assert make_objective("cvar", {"alpha": 0.2}) == CVaR(alpha=0.2)
-    assert make_objective({"name": "cvar", "alpha": 0.3}).alpha == 0.3
-    assert make_objective(CVaR(alpha=0.4)).alpha == 0.4
+    assert make_objective({"name": "cvar", "alpha": 0.3}) == CVaR(alpha=0.3)
+    assert make_objective(CVaR(alpha=0.4)) == CVaR(alpha=0.4)
     for bad in ({"alpha": 0.0}, {"alpha": 1.5}, {"final_alpha": -1}, {"horizon": 0},
                 {"schedule": "cubic"}, {"beta": 1}):
         with pytest.raises(ConfigError):

@@ -41,6 +41,7 @@ from qiskit.circuit import ParameterVector, QuantumCircuit
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_circuit
 from hqcnbv.quantum.encoding import QubitLayout
+from hqcnbv.quantum.grouping import GroupedLayout
 
 __all__ = [
     "ANSATZ_VARIANTS",
@@ -110,7 +111,7 @@ class Ansatz:
         The same circuit as a compact gate list (see :class:`Block`).
     """
 
-    layout: QubitLayout
+    layout: QubitLayout | GroupedLayout
     variant: str
     layers: int
     order: str
@@ -143,12 +144,12 @@ class Ansatz:
         return d
 
 
-def intra_pairs(layout: QubitLayout) -> tuple[tuple[int, int], ...]:
+def intra_pairs(layout: QubitLayout | GroupedLayout) -> tuple[tuple[int, int], ...]:
     """Intra-group linear chains: ``CNOT(i, i+1)`` inside each group, ascending."""
     return tuple((q, q + 1) for qs in layout.groups.values() for q in qs[:-1])
 
 
-def inter_pairs(layout: QubitLayout, layer: int) -> tuple[tuple[int, int], ...]:
+def inter_pairs(layout: QubitLayout | GroupedLayout, layer: int) -> tuple[tuple[int, int], ...]:
     """Inter-group CNOTs of layer ``layer`` (1-based) per the paper's equation."""
     s = layout.starts
     if layer % 2 == 0:
@@ -156,7 +157,8 @@ def inter_pairs(layout: QubitLayout, layer: int) -> tuple[tuple[int, int], ...]:
     return ((s["orient"], s["dir"]), (s["adj"], s["dist"]), (s["adj"], s["dir"]))
 
 
-def layer_pairs(layout: QubitLayout, variant: str, layer: int) -> tuple[tuple[int, int], ...]:
+def layer_pairs(layout: QubitLayout | GroupedLayout, variant: str,
+                layer: int) -> tuple[tuple[int, int], ...]:
     """All CNOT pairs of a layer for a variant: intra chains first, then inter-group."""
     _check_variant(variant)
     out: tuple[tuple[int, int], ...] = ()
@@ -173,14 +175,16 @@ def _check_variant(variant: str) -> None:
                           f"{', '.join(ANSATZ_VARIANTS)})", field="variant")
 
 
-def build_ansatz(layout: QubitLayout | None = None, *, variant: str = "FA", layers: int = 5,
+def build_ansatz(layout: QubitLayout | GroupedLayout | None = None, *, variant: str = "FA",
+                 layers: int = 5,
                  order: str = "ry-ent-rx", barriers: bool = False) -> Ansatz:
     """Build the ansatz circuit and its compact description.
 
     Parameters
     ----------
-    layout : QubitLayout, optional
-        Default ``QubitLayout()`` (``q_p = 4``, 10 qubits).
+    layout : QubitLayout or GroupedLayout, optional
+        Default ``QubitLayout()`` (``q_p = 4``, 10 qubits); a
+        :class:`~hqcnbv.quantum.grouping.GroupedLayout` gives the groups any sizes.
     variant : str
         ``"FA"`` (default), ``"NE"``, ``"IG"`` or ``"EG"``.
     layers : int

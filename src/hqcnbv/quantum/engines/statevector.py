@@ -318,6 +318,7 @@ class StatevectorEngine:
         if not compilable(ansatz):
             # QAOA runs on the gate tape, which takes its cost as a diagonal
             diag, obj = resolve_cost(ansatz, hamiltonian, objective, force_diagonal=True)
+            assert diag is not None
             return DiagonalStatevectorProblem(ansatz, diag, obj, self.options,
                                               resolve_rng(self.options.seed, rng))
         diag, obj = resolve_cost(ansatz, hamiltonian, objective)
