@@ -142,8 +142,10 @@ class AerOptions(OptionsMixin):
         Aer EstimatorV2 precision: Gaussian noise of this standard deviation on each energy;
         0 (default) is exact.
     shots : int, optional
-        Shots per measurement group and parameter set for hardware-style energies (SamplerV2);
-        None (default) uses the Estimator. Not together with ``precision``.
+        Shots per measurement group and parameter set for hardware-style energies (SamplerV2;
+        for a diagonal cost: shots of the measured ansatz, looked up in ``J``); None
+        (default) uses the Estimator (for a diagonal cost: exact probabilities). Not
+        together with ``precision``.
     seed : int, optional
         Seed of the engine's generator (else the ``rng`` given to ``prepare``).
     noise : str, optional

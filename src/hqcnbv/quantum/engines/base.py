@@ -91,11 +91,15 @@ class Engine(Protocol):
     options: Any
 
     def prepare(self, ansatz: Ansatz, hamiltonian: SparsePauliOp, *,
-                rng: np.random.Generator | None = None) -> PreparedProblem:
+                rng: np.random.Generator | None = None, objective: Any = None
+                ) -> PreparedProblem:
         """Bind to an ansatz and a Hamiltonian.
 
         ``rng`` feeds engines whose energies are random (finite shots, Gaussian precision,
         noisy trajectories) when their ``seed`` option is not set; exact engines ignore it.
+        The built-in engines also take a :class:`~hqcnbv.quantum.diagonal.DiagonalCost` as
+        the Hamiltonian and an ``objective`` (``None``/``"expectation"`` or a
+        :class:`~hqcnbv.quantum.objectives.CVaR`; see :mod:`hqcnbv.quantum.engines.costs`).
         """
         ...
 

@@ -81,7 +81,8 @@ class StatevectorOptions(OptionsMixin):
     ----------
     shots : int, optional
         None (default): exact energies. An integer: emulate finite-shot estimation with this
-        many shots per measurement group and parameter set.
+        many shots per measurement group and parameter set (for a diagonal cost: this many
+        outcomes per parameter set, looked up in ``J``).
     seed : int, optional
         Seed of the shot draws (else the ``rng`` given to ``prepare``).
     energy : {"auto", "groups", "masks"}
