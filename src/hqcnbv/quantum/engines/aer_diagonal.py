@@ -8,8 +8,9 @@
   of the empirical distribution (the mean of ``J`` over the shots, or its CVaR);
 - ``shots = None``: Aer's exact outcome probabilities (``save_probabilities``; gate noise
   included, readout noise not, as in :meth:`AerProblem.probabilities`) weighted by ``J``, one
-  simulator run per batch; with ``precision > 0`` a Gaussian ``N(0, precision^2)`` drawn from
-  the engine's generator is added to each value (as Aer's Estimator does).
+  simulator run per batch (the circuit transpiled once, the batch bound by Aer); with
+  ``precision > 0`` a Gaussian ``N(0, precision^2)`` drawn from the engine's generator is
+  added to each value (as Aer's Estimator does).
 
 No Pauli term is estimated: the ``2^n``-term Walsh expansion of ``J`` never reaches Aer.
 """
@@ -61,6 +62,7 @@ class DiagonalAerProblem(DiagonalBookkeeping):
         self._base = base
         self.ansatz: Ansatz = base.ansatz
         self.options = base.options
+        self._probability_circuit: Any = None  # transpiled on first use
 
     def with_cost(self, cost: DiagonalCost, *,
                   objective: Objective | None = None) -> DiagonalAerProblem:
@@ -68,21 +70,27 @@ class DiagonalAerProblem(DiagonalBookkeeping):
         if not isinstance(cost, DiagonalCost) or cost.n_qubits != self.ansatz.n_qubits:
             raise ConfigError(f"need a DiagonalCost on {self.ansatz.n_qubits} qubits",
                               field="cost")
-        return DiagonalAerProblem(self._base, cost, objective or self.objective)
+        new = DiagonalAerProblem(self._base, cost, objective or self.objective)
+        new._probability_circuit = self._probability_circuit
+        return new
 
     def probabilities_batch(self, thetas: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Outcome probabilities ``(B, P) -> (B, 2^n)`` in one simulator run (not counted)."""
+        """Outcome probabilities ``(B, P) -> (B, 2^n)`` in one simulator run (not counted):
+        one transpiled circuit, the batch as Aer parameter bindings."""
         a = check_thetas(thetas, self.ansatz.n_params, batch=True)
-        circuits = []
-        for t in a:
-            qc = self.ansatz.circuit.assign_parameters(t)
+        if self._probability_circuit is None:
+            from qiskit import transpile
+
+            qc = self.ansatz.circuit.copy()
             qc.save_probabilities()
-            circuits.append(qc)
+            self._probability_circuit = transpile(qc, self._base._simulator)
+        binds = [{p: a[:, i].tolist() for i, p in enumerate(self.ansatz.parameters)}]
         seed = self._base._seed()
         kw = {} if seed is None else {"seed_simulator": seed}
-        res = self._base._simulator.run(circuits, **kw).result()
+        res = self._base._simulator.run([self._probability_circuit], parameter_binds=binds,
+                                        **kw).result()
         return np.array([np.asarray(res.data(i)["probabilities"], dtype=np.float64)
-                         for i in range(len(circuits))]).reshape(a.shape[0], self.cost.size)
+                         for i in range(a.shape[0])]).reshape(a.shape[0], self.cost.size)
 
     def probabilities(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
         """:meth:`AerProblem.probabilities` (gate noise included, readout not)."""
