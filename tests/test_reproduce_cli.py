@@ -147,18 +147,42 @@ def _check_quick_sweep(out: Path, capsys: Any, *, workers: str) -> None:
     assert [s["ran"] for s in sessions] == [len(mtimes), 0]
 
 
-def test_failed_runs_exit_1_and_are_reported(tmp_path: Path, monkeypatch) -> None:
+class _CrashPlanner(RandomPlanner):
+    """A planner whose every plan raises (a run that fails after validation)."""
+
+    name = "test-crash"
+
+    def plan(self, obs):  # type: ignore[no-untyped-def]
+        raise RuntimeError("test-crash cannot plan")
+
+
+def _with_arm(monkeypatch, arm: table_mod.Arm) -> None:  # type: ignore[no-untyped-def]
     table = tuple(
-        table_mod.Experiment(e.id, e.title, e.figure, e.scenes[:1],
-                             (*e.arms[:1], table_mod.Arm("Ghost", "no-such-planner")), e.kind,
-                             1, 3)
+        table_mod.Experiment(e.id, e.title, e.figure, e.scenes[:1], (*e.arms[:1], arm),
+                             e.kind, 1, 3)
         for e in table_mod.stand_in_experiments() if e.id in ("E1", "E5"))
     monkeypatch.setattr(tasks_mod, "default_experiments", lambda: table)
+
+
+def test_failed_runs_exit_1_and_are_reported(tmp_path: Path, monkeypatch,  # type: ignore[no-untyped-def]
+                                             temp_planner) -> None:
+    temp_planner(_CrashPlanner)
+    _with_arm(monkeypatch, table_mod.Arm("Crash", "test-crash"))
     out = tmp_path / "f"
     assert _cli("reproduce", "--quick", "--out", str(out), "--workers", "1",
                 "--no-progress") == 1
     text = (out / "REPORT.md").read_text()
-    assert "no-such-planner" in text and "UnknownNameError" in text
+    assert "test-crash cannot plan" in text and "RuntimeError" in text
+
+
+def test_unknown_planner_is_an_input_error_before_any_run(tmp_path: Path, monkeypatch  # type: ignore[no-untyped-def]
+                                                         ) -> None:
+    _with_arm(monkeypatch, table_mod.Arm("Ghost", "no-such-planner"))
+    out = tmp_path / "f"
+    with pytest.raises(HqcnbvError, match=r"E1:Ghost, E5:Ghost \(planner no-such-planner\): "
+                                          "unknown planner 'no-such-planner'"):
+        _cli("reproduce", "--quick", "--out", str(out), "--workers", "1", "--no-progress")
+    assert not out.exists()
 
 
 def test_report_needs_a_sweep_directory(tmp_path: Path) -> None:

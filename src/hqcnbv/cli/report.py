@@ -15,7 +15,7 @@ from hqcnbv.experiments.report import ReportSummary, build_report, build_report_
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
 from hqcnbv.plotting.figures import write_report_figures
 
-__all__ = ["register", "run", "rebuild", "rebuild_from_results"]
+__all__ = ["register", "run", "rebuild", "rebuild_from_results", "warn_unreadable"]
 
 
 def rebuild(out_dir: str | Path, *, suite: SuiteConfig | None = None,
@@ -72,6 +72,19 @@ def run(args: argparse.Namespace) -> int:
     else:
         rep = rebuild(args.dir)
     verdicts = ", ".join(f"{c.number}: {c.verdict}" for c in rep.claims)
+    unreadable = (f", {len(rep.unreadable)} of them with an unreadable record"
+                  if rep.unreadable else "")
     sys.stdout.write(f"report: {rep.report} ({len(rep.figures)} figures; {rep.n_ok} runs, "
-                     f"{rep.n_failed} failed, {rep.n_missing} not run); claims {verdicts}\n")
+                     f"{rep.n_failed} failed, {rep.n_missing} not run{unreadable}); claims "
+                     f"{verdicts}\n")
+    warn_unreadable(rep.unreadable)
     return 0
+
+
+def warn_unreadable(problems: Sequence[str], *, most: int = 10) -> None:
+    """One stderr line per unusable run record (at most ``most``, then a count)."""
+    for p in problems[:most]:
+        sys.stderr.write(f"hqcnbv: warning: {p}\n")
+    if len(problems) > most:
+        sys.stderr.write(f"hqcnbv: warning: ... and {len(problems) - most} more unreadable "
+                         "run records (all listed in REPORT.md)\n")

@@ -7,11 +7,17 @@ import datetime as _dt
 import os
 import sys
 import time
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
+from hqcnbv.cli.flags import as_flag
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.io import check_output_dir, remove_stale_temporaries
+from hqcnbv.foundation.limits import active_limits, check_count
+from hqcnbv.foundation.locks import folder_lock
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "validate", "check_tasks", "suite_from_args"]
 
 
 def _positive(text: str) -> int:
@@ -63,6 +69,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-report", action="store_true",
                    help="only run the tasks (build the report later with `hqcnbv report DIR`)")
+    p.add_argument("--wait-lock", action="store_true",
+                   help="if another sweep is writing DIR, wait for it to finish (default: "
+                        "exit 2 at once)")
     p.set_defaults(func=run)
 
 
@@ -89,20 +98,94 @@ def suite_from_args(args: argparse.Namespace) -> Any:
     return suite
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run the sweep, then rebuild the report; exit 1 if some runs failed, 130 if interrupted."""
-    from pathlib import Path
+def _named(task: Any, args: argparse.Namespace, exc: ConfigError) -> ConfigError:
+    """A task's bad option, named by the flag that set it, else by the arms using it."""
+    for flag, field in (("--engine", "engine"), ("--iterations", "iterations")):
+        if getattr(args, flag[2:]) is not None and exc.field == field:
+            return ConfigError(exc.message, source=flag)
+    arms = ", ".join(f"{e}:{a}" for e, a in task.memberships)
+    return ConfigError(exc.message, source=f"{arms} (planner {task.planner})", field=exc.field)
 
-    from hqcnbv.cli.report import rebuild
+
+def check_tasks(tasks: Sequence[Any], args: argparse.Namespace) -> None:
+    """Build every distinct planner, oracle option set and scene of ``tasks`` once, so that
+    a bad engine, optimizer, option or scene is one error before any run (exit 2) instead of
+    a failed record per run."""
+    from hqcnbv.experiments.scenes import resolve_scene
+    from hqcnbv.experiments.tasks import canonical_json
+    from hqcnbv.planners import make_planner
+    from hqcnbv.planners.oracle import OracleOptions
+
+    seen: set[str] = set()
+    for t in tasks:
+        cfg = t.config
+        if cfg.get("scene_hash") is None:  # build_tasks could not load it: say why
+            resolve_scene(cfg["scene"], cfg.get("resolution"))
+        key = f"{t.planner}|{canonical_json(cfg.get('options') or {})}"
+        if key in seen:
+            continue
+        seen.add(key)
+        try:
+            if cfg.get("kind") == "bound":
+                OracleOptions.from_dict({**dict(cfg.get("options") or {}),
+                                         "levels": cfg.get("levels", OracleOptions.levels)})
+            else:
+                make_planner(t.planner, dict(cfg.get("options") or {}))
+        except ConfigError as exc:
+            raise _named(t, args, exc) from None
+
+
+def validate(args: argparse.Namespace) -> tuple[Path, Any, list[Any]]:
+    """Check every input of ``reproduce`` before any work: the output folder, the suite and
+    every task's planner, options and scene (nothing is written).
+
+    Returns
+    -------
+    out, suite, tasks
+    """
+    from hqcnbv.experiments.tasks import build_tasks
+
+    out = check_output_dir(args.out, flag="--out")
+    for flag in ("--workers", "--dask-local"):
+        if getattr(args, flag[2:].replace("-", "_")) is not None:
+            with as_flag(flag):
+                check_count(getattr(args, flag[2:].replace("-", "_")), "workers", minimum=1,
+                            limit="max_workers")
+    suite = suite_from_args(args)
+    runs = sum(len(e.scenes) * len(e.arms) * min(e.seeds or suite.seeds, suite.seeds)
+               for e in suite.selected())
+    limit = active_limits().max_tasks
+    if runs > limit:  # checked before building them
+        raise ConfigError(f"{suite.seeds} seeds give {runs} runs, above the limit of {limit} "
+                          "(Limits.max_tasks)", source="--seeds")
+    tasks = build_tasks(suite)
+    check_tasks(tasks, args)
+    return out, suite, tasks
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sweep, then rebuild the report; exit 1 if some runs failed, 130 if interrupted,
+    2 for bad input or a folder another sweep holds."""
+    out, suite, tasks = validate(args)
+
+    def waiting(holder: str) -> None:
+        sys.stderr.write(f"hqcnbv: reproduce: {out} is in use by {holder}; waiting "
+                         "(--wait-lock)\n")
+
+    with folder_lock(out, wait=args.wait_lock, what="the sweep folder", on_wait=waiting,
+                     hint="wait for that sweep to finish, or pass --wait-lock to wait for it"):
+        # nobody else writes here now: what a killed process left half-written can go
+        remove_stale_temporaries(out)
+        remove_stale_temporaries(out / "runs")
+        return _sweep(args, out, suite, tasks)
+
+
+def _sweep(args: argparse.Namespace, out: Path, suite: Any, tasks: list[Any]) -> int:
+    from hqcnbv.cli.report import rebuild, warn_unreadable
     from hqcnbv.experiments.directory import append_session, save_suite, save_tasks
     from hqcnbv.experiments.provenance import machine_info, source_revision
     from hqcnbv.experiments.runner import open_executor, run_sweep
-    from hqcnbv.experiments.tasks import build_tasks
 
-    out = Path(args.out)
-    suite = suite_from_args(args)
-    tasks = build_tasks(suite)
-    out.mkdir(parents=True, exist_ok=True)
     save_suite(out, suite)
     save_tasks(out, tasks)
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
@@ -135,6 +218,9 @@ def run(args: argparse.Namespace) -> int:
     sys.stdout.write(f"{summary.n_tasks} tasks: {summary.skipped} already done, {summary.ran} "
                      f"run ({summary.failed} failed), {summary.remaining} pending; "
                      f"{session['wall_time_s']:.1f} s\n")
+    if summary.unreadable:
+        sys.stdout.write(f"{len(summary.unreadable)} unreadable run record(s) were rerun\n")
+        warn_unreadable(summary.unreadable)
     n_failed = 0
     if not args.no_report:
         rep = rebuild(out, suite=suite, tasks=tasks)

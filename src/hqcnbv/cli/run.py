@@ -15,8 +15,9 @@ from typing import Any
 
 from hqcnbv.cli.flags import as_flag
 from hqcnbv.errors import ConfigError
-from hqcnbv.foundation.io import check_output_dir
+from hqcnbv.foundation.io import check_output_dir, remove_stale_temporaries
 from hqcnbv.foundation.limits import check_count
+from hqcnbv.foundation.locks import folder_lock
 from hqcnbv.foundation.yamlio import load_yaml_file, load_yaml_text
 from hqcnbv.loop import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, Episode, View, explore
 from hqcnbv.motion.model import MotionModel
@@ -45,6 +46,8 @@ HQC_FLAGS: dict[str, str] = {
     "--backend": "engine_options.backend",
 }
 DEFAULT_COVERAGE = 0.95
+#: The files ``run`` writes into ``--out`` (holding a lock on the folder while it writes).
+OUTPUT_NAMES: tuple[str, ...] = ("episode.json", "episode.png", "episode.gif", "episode.html")
 DEFAULT_CAMERA = Camera()
 DEFAULT_CLEARANCE = 0.25
 
@@ -302,19 +305,21 @@ def write_outputs(scene: Scene, episode: Episode, out: Path, *, gif: bool,
     atomically into ``out``."""
     from hqcnbv.plotting import plot_episode, save_figure, save_gif
 
-    out.mkdir(parents=True, exist_ok=True)
-    written = [out / "episode.json"]
-    episode.save(written[0])
-    artists = plot_episode(scene, episode)
-    fig = artists[0].figure
-    assert fig is not None
-    written.append(save_figure(fig, out / "episode.png"))  # type: ignore[arg-type]
-    if gif:
-        written.append(save_gif(scene, episode, out / "episode.gif"))
-    if html:
-        from hqcnbv.plotting.viewer import write_episode_html
+    with folder_lock(out, wait=True, what="the output folder", marker=False):
+        # under the lock no other run writes here: a killed run's temporaries can go
+        remove_stale_temporaries(out, OUTPUT_NAMES)
+        written = [out / "episode.json"]
+        episode.save(written[0])
+        artists = plot_episode(scene, episode)
+        fig = artists[0].figure
+        assert fig is not None
+        written.append(save_figure(fig, out / "episode.png"))  # type: ignore[arg-type]
+        if gif:
+            written.append(save_gif(scene, episode, out / "episode.gif"))
+        if html:
+            from hqcnbv.plotting.viewer import write_episode_html
 
-        written.append(write_episode_html(scene, episode, out / "episode.html"))
+            written.append(write_episode_html(scene, episode, out / "episode.html"))
     return written
 
 

@@ -24,11 +24,12 @@ from hqcnbv.experiments import directory, provenance, table
 from hqcnbv.experiments.claims import RULES, ClaimResult, evaluate_claims
 from hqcnbv.experiments.compare import Comparison, compare
 from hqcnbv.experiments.directory import load_sessions, load_suite, load_tasks
+from hqcnbv.experiments.records import read_record
 from hqcnbv.experiments.render import render_report
 from hqcnbv.experiments.reportdata import ReportData, ReportFigures
 from hqcnbv.experiments.results import Results
 from hqcnbv.experiments.rows import results_rows, sample_episodes, write_rows_csv
-from hqcnbv.experiments.runner import load_record, run_path
+from hqcnbv.experiments.runner import run_path
 from hqcnbv.experiments.store import Stored, read_parquet, rows_to_table, write_parquet
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec, build_tasks
 from hqcnbv.foundation.deprecation import moved_names
@@ -67,15 +68,33 @@ class ReportSummary:
     n_missing: int
     samples_drawing: str
     results_parquet: Path | None = None
+    unreadable: tuple[str, ...] = ()
 
 
-def _load_records(out_dir: Path, tasks: Sequence[TaskSpec]) -> dict[str, dict[str, Any]]:
+def _load_records(out_dir: Path, tasks: Sequence[TaskSpec]
+                  ) -> tuple[dict[str, dict[str, Any]], tuple[str, ...]]:
+    """The usable records by task id, and why the others are unusable (``file: field:
+    why``; those tasks count as not run)."""
     out = {}
+    problems = []
     for t in tasks:
-        rec = load_record(run_path(out_dir, t.id))
-        if rec is not None:
-            out[t.id] = rec
-    return out
+        got = read_record(run_path(out_dir, t.id))
+        if got.record is not None:
+            out[t.id] = got.record
+        elif got.problem is not None:
+            problems.append(got.problem.one_line())
+    return out, tuple(problems)
+
+
+def unreadable_section(problems: Sequence[str], out_dir: Path) -> str:
+    """The report's list of unusable run records (empty text if there are none)."""
+    if not problems:
+        return ""
+    lines = ["", "## Unreadable run records", "",
+             f"{len(problems)} run record(s) in `{out_dir.name}/runs/` could not be used and "
+             "count as not run (`hqcnbv reproduce` with the same options reruns them):", ""]
+    lines += [f"- `{p}`" for p in problems]
+    return "\n".join(lines) + "\n"
 
 
 def comparisons(results: Results, suite: SuiteConfig) -> dict[str, Comparison]:
@@ -107,7 +126,7 @@ def build_report(out_dir: str | Path, *, suite: SuiteConfig | None = None,
     suite = suite or load_suite(out)
     if tasks is None:
         tasks = load_tasks(out) or build_tasks(suite)
-    records = _load_records(out, tasks)
+    records, problems = _load_records(out, tasks)
     rows = results_rows(tasks, records)
     csv_path = out / "results.csv"
     write_rows_csv(csv_path, rows)
@@ -117,7 +136,7 @@ def build_report(out_dir: str | Path, *, suite: SuiteConfig | None = None,
     # the report reads the table back, exactly as build_report_from_results does
     table_, stored = read_parquet(parquet)
     results = Results.from_table(table_, episodes=stored.episodes)
-    summary = _finish(out, stored, results, records, figures)
+    summary = _finish(out, stored, results, records, figures, problems)
     return _with_files(summary, csv_path, parquet)
 
 
@@ -145,12 +164,13 @@ def build_report_from_results(results_file: str | Path, out_dir: str | Path | No
 
 def _with_files(s: ReportSummary, csv_path: Path | None, parquet: Path) -> ReportSummary:
     return ReportSummary(s.report, csv_path, s.figures, s.claims, s.n_tasks, s.n_ok, s.n_failed,
-                         s.n_missing, s.samples_drawing, parquet)
+                         s.n_missing, s.samples_drawing, parquet, s.unreadable)
 
 
 def _finish(out: Path, stored: Stored, results: Results,
             records: Mapping[str, Mapping[str, Any]],
-            figures: Callable[[ReportData], ReportFigures] | None) -> ReportSummary:
+            figures: Callable[[ReportData], ReportFigures] | None,
+            problems: Sequence[str] = ()) -> ReportSummary:
     suite, tasks = stored.suite, stored.tasks
     claims = evaluate_claims(results, stop_level=suite.stop_level)
     comps = comparisons(results, suite)
@@ -161,9 +181,11 @@ def _finish(out: Path, stored: Stored, results: Results,
     drawn = figures(data) if figures is not None else ReportFigures()
     counts = task_counts(tasks, results)
     report_path = out / "REPORT.md"
-    write_text_atomic(report_path, render_report(data, drawn, counts))
+    write_text_atomic(report_path, render_report(data, drawn, counts)
+                      + unreadable_section(problems, out))
     return ReportSummary(report_path, None, tuple(p for _, p in drawn.paths), tuple(claims),
-                         len(tasks), counts[0], counts[1], counts[2], drawn.samples_drawing)
+                         len(tasks), counts[0], counts[1], counts[2], drawn.samples_drawing,
+                         unreadable=tuple(problems))
 
 
 def task_counts(tasks: Sequence[TaskSpec], results: Results) -> tuple[int, int, int]:

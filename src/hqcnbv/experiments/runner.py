@@ -4,21 +4,14 @@ Every finished task is written atomically to ``DIR/runs/<task id>.json`` by the 
 process as soon as it completes, so an interrupted sweep loses only the runs in flight.
 A rerun skips the runs already finished and retries the failed ones.
 
-The run record (schema ``hqcnbv.run/1``)::
-
-    {"schema": "hqcnbv.run/1", "id": <hash of config>, "config": {...},
-     "status": "ok" | "failed",
-     "episode": <the Episode record that `hqcnbv run` writes> | null,
-     "bound": <OracleBound.to_dict()> | null,       # kind "bound" only
-     "error": {"type", "message", "traceback"} | null,
-     "wall_time_s": <float>, "package_version": <str>}
+The run record (schema ``hqcnbv.run/1``) and its check are described in
+:mod:`hqcnbv.experiments.records`: a record that fails the check is rerun, never trusted.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
-import json
 import logging
 import multiprocessing
 import time
@@ -31,6 +24,8 @@ from typing import Any
 import numpy as np
 
 from hqcnbv import __version__
+from hqcnbv.errors import ConfigError
+from hqcnbv.experiments.records import RUN_SCHEMA, read_record
 from hqcnbv.experiments.tasks import TaskSpec
 from hqcnbv.foundation.io import jsonable, strip_timing, write_json_atomic
 
@@ -47,21 +42,16 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-RUN_SCHEMA = "hqcnbv.run/1"
-
-
 def run_path(out_dir: str | Path, task_id: str) -> Path:
     """``DIR/runs/<task_id>.json``."""
     return Path(out_dir) / "runs" / f"{task_id}.json"
 
 
 def load_record(path: str | Path) -> dict[str, Any] | None:
-    """A run record, or ``None`` if the file is missing or unreadable."""
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) and data.get("schema") == RUN_SCHEMA else None
+    """A run record that passes :func:`~hqcnbv.experiments.records.check_record`, or ``None``
+    if the file is missing or unusable (:func:`~hqcnbv.experiments.records.read_record` says
+    why)."""
+    return read_record(path).record
 
 
 def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
@@ -141,6 +131,8 @@ class SweepSummary:
         Wall time of the session [s].
     interrupted : bool
         Whether the session was interrupted.
+    unreadable : tuple of str
+        The records found unusable (file: field: why) and so rerun, not trusted.
     """
 
     n_tasks: int
@@ -150,24 +142,39 @@ class SweepSummary:
     remaining: int
     wall_time_s: float
     interrupted: bool = False
+    unreadable: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return {"n_tasks": self.n_tasks, "skipped": self.skipped, "ran": self.ran,
                 "failed": self.failed, "remaining": self.remaining,
-                "wall_time_s": self.wall_time_s, "interrupted": self.interrupted}
+                "wall_time_s": self.wall_time_s, "interrupted": self.interrupted,
+                "unreadable": list(self.unreadable)}
 
 
 def _pending(tasks: Sequence[TaskSpec], out_dir: Path, retry_failed: bool
-             ) -> tuple[list[TaskSpec], int]:
+             ) -> tuple[list[TaskSpec], int, tuple[str, ...]]:
+    """The tasks to run, the tasks finished, and the unusable records (rerun)."""
     pending: list[TaskSpec] = []
     skipped = 0
+    unreadable: list[str] = []
     for t in tasks:
-        rec = load_record(run_path(out_dir, t.id))
+        path = run_path(out_dir, t.id)
+        got = read_record(path)
+        rec = got.record
+        if got.problem is not None:
+            unreadable.append(got.problem.one_line())
+            log.info("%s; rerunning the task", got.problem.one_line())
+            if path.is_dir():  # the new record must be able to replace it
+                try:
+                    path.rmdir()
+                except OSError:
+                    raise ConfigError("a directory where the run record belongs; remove it",
+                                      source=str(path)) from None
         if rec is not None and (rec.get("status") == "ok" or not retry_failed):
             skipped += 1
         else:
             pending.append(t)
-    return pending, skipped
+    return pending, skipped, tuple(unreadable)
 
 
 @contextlib.contextmanager
@@ -289,7 +296,7 @@ def run_sweep(
     out = Path(out_dir)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    pending, skipped = _pending(tasks, out, retry_failed)
+    pending, skipped, unreadable = _pending(tasks, out, retry_failed)
     if max_tasks is not None:
         pending = pending[:max(0, max_tasks)]
     # expensive tasks first (better packing on a pool); stable, so deterministic
@@ -335,6 +342,6 @@ def run_sweep(
         bar.close()
         remaining = len(tasks) - skipped - ran
         summary = SweepSummary(len(tasks), skipped, ran, failed, remaining,
-                               time.perf_counter() - t0, interrupted)
+                               time.perf_counter() - t0, interrupted, unreadable)
         log.info("sweep: %s", summary.to_dict())
     return summary

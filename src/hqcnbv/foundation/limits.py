@@ -41,7 +41,8 @@ __all__ = ["Limits", "DEFAULT_LIMITS", "COUNT_LIMITS", "active_limits", "use_lim
 
 
 COUNT_LIMITS: tuple[str, ...] = ("max_qubits", "max_circuit_size", "max_shots",
-                                 "max_iterations", "max_views", "max_candidates", "max_count")
+                                 "max_iterations", "max_views", "max_candidates", "max_tasks",
+                                 "max_workers", "max_count")
 """The limits :func:`check_count` checks option counts against."""
 
 
@@ -109,6 +110,13 @@ class Limits(OptionsMixin):
         the cells it sees (up to about 1,000 with the paper's camera on 0.25-unit cells, 4 KB
         as int32), so the default of 10**6 is up to about 4 GB (S1 at the default spacing of
         0.5 and 16 headings: 25,600).
+    max_tasks : int
+        Runs of a reproduction sweep (seeds x arms x scenes, before deduplication). Each
+        writes a record of about 60 KB (the quick suite's episodes), so the default of
+        100,000 is about 6 GB on disk (the full suite at 10 seeds: 1,010 runs).
+    max_workers : int
+        Local worker processes of a sweep. Each is an interpreter of about 200 MB (measured:
+        190 MB peak for one ``hqcnbv run``), so the default of 64 is about 13 GB.
     max_count : int
         Every other count option (headings, candidates, tries, windows, resamplings, batch
         sizes, ...). Default 100,000 (measured: the greedy planner with 100,000 headings
@@ -128,6 +136,8 @@ class Limits(OptionsMixin):
     max_iterations: int = 100_000
     max_views: int = 10_000
     max_candidates: int = 1_000_000
+    max_tasks: int = 100_000
+    max_workers: int = 64
     max_count: int = 100_000
 
     def __post_init__(self) -> None:

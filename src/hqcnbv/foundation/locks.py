@@ -4,7 +4,8 @@ sweep folder at once.
 The lock is ``flock(2)`` on ``DIR/.lock``: the kernel releases it when the holder exits, even
 by ``SIGKILL``, so a stale lock never needs cleaning. The file itself stays (removing a lock
 file races with a process about to lock it) and names the holder (pid, host, command), which
-the error of a second process quotes.
+the error of a second process quotes. With ``marker=False`` the folder itself is locked and
+nothing is written into it (no holder is named then).
 """
 
 from __future__ import annotations
@@ -55,8 +56,8 @@ def _describe(holder: dict[str, Any]) -> str:
 
 @contextlib.contextmanager
 def folder_lock(folder: str | Path, *, wait: bool = False, what: str = "the folder",
-                hint: str = "", on_wait: Callable[[str], None] | None = None
-                ) -> Iterator[Path]:
+                hint: str = "", on_wait: Callable[[str], None] | None = None,
+                marker: bool = True) -> Iterator[Path]:
     """Hold the exclusive lock of ``folder`` (created if needed) for the block.
 
     Parameters
@@ -71,6 +72,9 @@ def folder_lock(folder: str | Path, *, wait: bool = False, what: str = "the fold
         What to do about it, appended to the error message.
     on_wait : callable, optional
         Called with a description of the holder before waiting.
+    marker : bool
+        Lock ``folder/.lock`` and write the holder into it (default); ``False``: lock the
+        folder itself, leaving nothing in it.
 
     Raises
     ------
@@ -79,14 +83,15 @@ def folder_lock(folder: str | Path, *, wait: bool = False, what: str = "the fold
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / LOCK_NAME
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    path = folder / LOCK_NAME if marker else folder
+    fd = (os.open(path, os.O_RDWR | os.O_CREAT, 0o666) if marker
+          else os.open(path, os.O_RDONLY | os.O_DIRECTORY))
     try:
         if fcntl is not None:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                holder = _describe(lock_holder(folder))
+                holder = _describe(lock_holder(folder) if marker else {})
                 if not wait:
                     raise FolderBusyError(f"{what} is in use by {holder}"
                                           + (f"; {hint}" if hint else ""),
@@ -95,10 +100,11 @@ def folder_lock(folder: str | Path, *, wait: bool = False, what: str = "the fold
                     on_wait(holder)
                 log.info("waiting for the lock of %s held by %s", folder, holder)
                 fcntl.flock(fd, fcntl.LOCK_EX)
-        info = {"pid": os.getpid(), "host": socket.gethostname(),
-                "command": " ".join(["hqcnbv", *sys.argv[1:]])[:200]}
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, (json.dumps(info) + "\n").encode("utf-8"), 0)
+        if marker:
+            info = {"pid": os.getpid(), "host": socket.gethostname(),
+                    "command": " ".join(["hqcnbv", *sys.argv[1:]])[:200]}
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, (json.dumps(info) + "\n").encode("utf-8"), 0)
         yield path
     finally:
         os.close(fd)  # releases the lock
