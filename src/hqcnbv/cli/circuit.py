@@ -19,10 +19,10 @@ import argparse
 import importlib.util
 import logging
 import sys
-from pathlib import Path
 from typing import Any
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.io import atomic_path, check_output_file, write_text_atomic
 from hqcnbv.quantum.ansatz import ANSATZ_ORDERS, ANSATZ_VARIANTS, build_ansatz
 from hqcnbv.quantum.encoding import QubitLayout
 
@@ -119,8 +119,7 @@ def run(args: argparse.Namespace) -> int:
     lines: list[str] = []
     if args.backend is not None:
         circuit, lines = _compiled(args, ansatz)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    out = check_output_file(args.out, flag="--out")
     text = out.suffix.lower() == ".txt"
     if not text and importlib.util.find_spec("pylatexenc") is None:
         out = out.with_suffix(".txt")
@@ -129,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
                          f"matplotlib drawer); writing the text drawing to {out}\n")
     if text:
         drawing = circuit.draw(output="text", fold=args.fold, idle_wires=False)
-        out.write_text(str(drawing) + "\n", encoding="utf-8")
+        write_text_atomic(out, str(drawing) + "\n")
     else:
         import matplotlib
 
@@ -137,7 +136,8 @@ def run(args: argparse.Namespace) -> int:
         import matplotlib.pyplot as plt
 
         fig = circuit.draw(output="mpl", fold=args.fold, idle_wires=False)
-        fig.savefig(out, dpi=150, bbox_inches="tight")
+        with atomic_path(out) as tmp:
+            fig.savefig(tmp, dpi=150, bbox_inches="tight")  # format from the suffix
         plt.close(fig)
     sys.stdout.write(f"{out}: {args.ansatz}, {ansatz.n_qubits} qubits, {args.layers} layers, "
                      f"{ansatz.n_params} parameters, "
