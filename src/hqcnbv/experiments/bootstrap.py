@@ -167,7 +167,14 @@ def mean_interval(values: Mapping[int, float] | Sequence[float]) -> Interval | N
     x = np.asarray(list(as_by_seed(values).values()), dtype=float)
     if x.size == 1:
         return Interval(float(x[0]), math.nan, math.nan, 1)
-    return bootstrap(lambda idx: x[idx].mean(axis=1), x.size)
+    return _constant(x) or bootstrap(lambda idx: x[idx].mean(axis=1), x.size)
+
+
+def _constant(x: NDArray[np.float64]) -> Interval | None:
+    """The interval of a mean of equal values: every resample gives that value."""
+    if x.size >= MIN_PAIRS and bool(np.all(x == x[0])):
+        return Interval(float(x[0]), float(x[0]), float(x[0]), int(x.size))
+    return None
 
 
 def paired_difference(a: Mapping[int, float] | Sequence[float],
@@ -175,7 +182,7 @@ def paired_difference(a: Mapping[int, float] | Sequence[float],
     """Mean of the paired differences ``a_i - b_i`` over the seeds both have, with interval."""
     xa, xb = pair(a, b)
     d = xa - xb
-    return bootstrap(lambda idx: d[idx].mean(axis=1), d.size)
+    return _constant(d) or bootstrap(lambda idx: d[idx].mean(axis=1), d.size)
 
 
 def excludes_zero(iv: Interval | None, direction: int = 1) -> bool | None:

@@ -1,11 +1,12 @@
 """Comparison tables: every arm of an experiment against a reference arm, per scene and pooled.
 
-For each scene the common coverage level and the common path of the comparison are computed
-over the runs of *all* its arms (:mod:`hqcnbv.experiments.metrics`); every metric of
-:data:`METRICS` is then given per arm as the mean over seeds with its bootstrap interval, and
-as the paired difference to the reference arm with its interval
-(:mod:`hqcnbv.experiments.bootstrap`). *Pooled* pools the runs of all scenes: pairs are
-(scene, seed), each scene read at its own common level and path.
+For each scene the common coverage level and the common path are computed over the runs of
+*all* arms (:mod:`hqcnbv.experiments.metrics`); every metric of :data:`METRICS` is given per
+arm as the mean over seeds with its bootstrap interval, read there. Each arm is also paired
+with the reference arm by seed: the paired difference and its interval
+(:mod:`hqcnbv.experiments.bootstrap`), the path metrics of the pair read at the level and
+path common to the two arms. *Pooled* pools the runs of all scenes: pairs are (scene, seed),
+each scene read at its own levels.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ __all__ = [
     "POOLED",
     "Metric",
     "METRICS",
+    "LEVEL_METRICS",
     "SceneLevels",
     "ArmRow",
     "Comparison",
@@ -86,6 +88,9 @@ def _at(level: float | None, fn: Callable[[RunSeries, float], float | None]
         ) -> Callable[[RunSeries], float | None]:
     return (lambda r: None) if level is None else (lambda r: fn(r, level))
 
+
+#: Metrics read at a common coverage level or path (the rest are per run).
+LEVEL_METRICS: frozenset[str] = frozenset({"path", "eff", "auc"})
 
 #: The metrics of every comparison table.
 METRICS: tuple[Metric, ...] = (
@@ -176,19 +181,32 @@ def _values(runs: Sequence[RunSeries], metric: Metric, levels: SceneLevels, offs
     return out
 
 
-def _row(arm: str, scene: str, per_metric: Mapping[str, dict[int, float]],
-         ref: Mapping[str, dict[int, float]] | None, runs: Sequence[RunSeries]) -> ArmRow:
+#: Values by metric key, then by (pooled) seed index.
+_Values = dict[str, dict[int, float]]
+
+
+def _row(arm: str, scene: str, per_metric: _Values, pair: tuple[_Values, _Values] | None,
+         runs: Sequence[RunSeries]) -> ArmRow:
     reached = {"views90": sum(1 for r in runs if r.views_to(0.9) is not None),
                "views95": sum(1 for r in runs if r.views_to(0.95) is not None)}
     means = {m.key: mean_interval(per_metric[m.key]) for m in METRICS}
-    diffs = ({} if ref is None else
-             {m.key: paired_difference(per_metric[m.key], ref[m.key]) for m in METRICS})
+    diffs = ({} if pair is None else
+             {m.key: paired_difference(pair[0][m.key], pair[1][m.key]) for m in METRICS})
     return ArmRow(arm, scene, len(runs), reached, means, diffs)
+
+
+def _metric_values(runs: Sequence[RunSeries], levels: SceneLevels, offset: int) -> _Values:
+    return {m.key: _values(runs, m, levels, offset) for m in METRICS}
 
 
 def compare(results: Results, experiment: Experiment, *, reference: str | None = None,
             stop_level: float = 0.95) -> Comparison:
     """Every online arm of ``experiment`` against ``reference`` (default: its first arm).
+
+    The means of the path metrics (:data:`LEVEL_METRICS`) are read at the scene's common
+    level and path over every arm; a paired difference to the reference reads both arms at
+    the level and path common to the two of them (so that one arm that stalls early does not
+    pull every pair down to its level).
 
     Parameters
     ----------
@@ -205,23 +223,34 @@ def compare(results: Results, experiment: Experiment, *, reference: str | None =
     ref = reference if reference is not None else (arms[0] if arms else "")
     levels: dict[str, SceneLevels] = {}
     rows: list[ArmRow] = []
-    pooled: dict[str, dict[str, dict[int, float]]] = {a: {m.key: {} for m in METRICS}
-                                                      for a in arms}
+    keys = [m.key for m in METRICS]
+    pooled: dict[str, _Values] = {a: {k: {} for k in keys} for a in arms}
+    pooled_pairs: dict[str, tuple[_Values, _Values]] = {
+        a: ({k: {} for k in keys}, {k: {} for k in keys}) for a in arms if a != ref}
     pooled_runs: dict[str, list[RunSeries]] = {a: [] for a in arms}
     for i, scene in enumerate(experiment.scenes):
+        off = i * _STRIDE
         runs = {a: results.select(experiment.id, a, scene) for a in arms}
         lv = scene_levels([r for rs in runs.values() for r in rs], stop_level)
         levels[scene] = lv
-        vals = {a: {m.key: _values(runs[a], m, lv, i * _STRIDE) for m in METRICS} for a in arms}
+        vals = {a: _metric_values(runs[a], lv, off) for a in arms}
         for a in arms:
-            rows.append(_row(a, scene, vals[a], None if a == ref else vals.get(ref), runs[a]))
+            pair = None
+            if a != ref and ref in runs:
+                plv = scene_levels([*runs[a], *runs[ref]], stop_level)
+                pa, pr = _metric_values(runs[a], plv, off), _metric_values(runs[ref], plv, off)
+                pair = ({k: vals[a][k] if k not in LEVEL_METRICS else pa[k] for k in keys},
+                        {k: vals[ref][k] if k not in LEVEL_METRICS else pr[k] for k in keys})
+                for k in keys:
+                    pooled_pairs[a][0][k].update(pair[0][k])
+                    pooled_pairs[a][1][k].update(pair[1][k])
+            rows.append(_row(a, scene, vals[a], pair, runs[a]))
             pooled_runs[a] += runs[a]
-            for m in METRICS:
-                pooled[a][m.key].update(vals[a][m.key])
+            for k in keys:
+                pooled[a][k].update(vals[a][k])
     if len(experiment.scenes) > 1:
         for a in arms:
-            rows.append(_row(a, POOLED, pooled[a], None if a == ref else pooled.get(ref),
-                             pooled_runs[a]))
+            rows.append(_row(a, POOLED, pooled[a], pooled_pairs.get(a), pooled_runs[a]))
     return Comparison(experiment.id, ref, arms, tuple(experiment.scenes), levels, tuple(rows))
 
 

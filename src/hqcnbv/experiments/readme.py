@@ -25,7 +25,7 @@ from typing import Any
 from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.bootstrap import Interval
 from hqcnbv.experiments.compare import METRICS, POOLED, Metric, judge
-from hqcnbv.experiments.table import HELD_OUT, arm_title
+from hqcnbv.experiments.table import HELD_OUT, HQC_NBV, arm_title
 
 __all__ = ["BEGIN", "END", "PAPER_COMPARISON", "summary_lines", "readme_table",
            "readme_table_from", "readme_block"]
@@ -39,6 +39,8 @@ _METRIC = {m.key: m for m in METRICS}
 _PAPER_COLS = ("views90", "cov20", "path")
 _HELD_COLS = ("views90", "cov40", "path")
 _WORD = {"better": "better", "worse": "worse", "no difference": "="}
+#: Columns given as the paired difference to the reference (read at the pair's common level).
+_AS_DIFF = frozenset({"path"})
 
 
 def _pooled(comp: Mapping[str, Any], arm: str) -> Mapping[str, Any] | None:
@@ -62,9 +64,15 @@ def _cell(comp: Mapping[str, Any] | None, arm: str, key: str, main_ref: str) -> 
     text = f"{est:.{m.digits}f}"
     ref = comp["reference"] if comp is not None else ""
     if arm == ref:
-        return f"{text} (reference)"
+        return "reference" if key in _AS_DIFF else f"{text} (reference)"
     diff = row["diffs"].get(key)
-    word = judge(None if diff is None else Interval.from_dict(diff), m)
+    iv = None if diff is None or diff.get("estimate") is None else Interval.from_dict(diff)
+    if key in _AS_DIFF:
+        # a path is only comparable at a level both arms reached: the pair's difference
+        if iv is None:
+            return "n/a"
+        text = f"{iv.estimate * m.scale:+.{m.digits}f}"
+    word = judge(iv, m)
     if not word:
         return text
     suffix = "" if ref == main_ref else f" than {arm_title(ref)}"
@@ -93,18 +101,23 @@ def _paper_comparison(comps: Mapping[str, Any], arm: str) -> Mapping[str, Any] |
 
 def summary_lines(data: Mapping[str, Any]) -> list[str]:
     """The summary table's Markdown lines, from the content of ``claims.json``."""
-    claims = list(data.get("claims") or ())
+    # a claims.json written before claims named their subject holds the paper's claims only
+    claims = [dict(c, subject=c.get("subject") or HQC_NBV) for c in data.get("claims") or ()]
     comps = dict(data.get("comparisons") or {})
     held = comps.get(HELD_OUT)
-    base = held or comps.get(PAPER_COMPARISON)
-    if base is None:
-        return ["No comparison was run (experiments E5 and H missing)."]
-    ref = str(base.get("reference", ""))
+    base = held or comps.get(PAPER_COMPARISON) or {}
+    ref = str(base.get("reference", HQC_NBV))
     arms = list(base.get("arms") or ())
-    arms += [c["subject"] for c in claims if c.get("subject") and c["subject"] not in arms]
-    head = (["arm", "claims about it"]
-            + [f"S1–S4: {_METRIC[k].title}" for k in _PAPER_COLS]
-            + [f"held-out: {_METRIC[k].title}" for k in _HELD_COLS])
+    for c in claims:
+        if c["subject"] not in arms:
+            arms.append(c["subject"])
+    def title(k: str) -> str:
+        if k in _AS_DIFF:
+            return f"path to the level common with {arm_title(ref)}, difference [units]"
+        return _METRIC[k].title
+
+    head = (["arm", "claims about it"] + [f"S1–S4: {title(k)}" for k in _PAPER_COLS]
+            + [f"held-out: {title(k)}" for k in _HELD_COLS])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for arm in arms:
         paper = _paper_comparison(comps, arm)
@@ -113,11 +126,16 @@ def summary_lines(data: Mapping[str, Any]) -> list[str]:
                  + [_cell(held, arm, k, ref) for k in _HELD_COLS])
         lines.append("| " + " | ".join(cells) + " |")
     n_held = len(held.get("scenes", ())) if held else 0
-    lines += ["", f"Means over seeds, pooled over S1–S4 and over the {n_held} held-out scenes "
-              "(each scene's path read at its own common coverage level). In parentheses: "
-              f"better or worse than {arm_title(ref)} by the paired 95 % bootstrap "
-              "interval, = when the interval contains 0. Claims: the verdicts of the paper's "
-              "claims about that arm (claim numbers in parentheses)."]
+    if not comps:
+        lines += ["", "This report has no comparison tables (it was built before they existed, "
+                  "or E5 and H were not run): only the claims' verdicts are given."]
+        return lines
+    lines += ["", f"Means over seeds, pooled over S1–S4 and over the {n_held} held-out scenes; "
+              f"the path columns give the mean paired difference to {arm_title(ref)}, each "
+              "scene read at the coverage level both arms reached in all their runs. In "
+              f"parentheses: better or worse than {arm_title(ref)} by the paired 95 % "
+              "bootstrap interval, = when the interval contains 0. Claims: the verdicts of the "
+              "paper's claims about that arm (claim numbers in parentheses)."]
     return lines
 
 

@@ -17,12 +17,14 @@ import numpy as np
 from hqcnbv.experiments import bootstrap
 from hqcnbv.experiments.claims import RULES, ClaimResult
 from hqcnbv.experiments.compare import METRICS
+from hqcnbv.experiments.noise import noise_lines
 from hqcnbv.experiments.readme import summary_lines
 from hqcnbv.experiments.render_compare import bound_lines, comparison_lines, difference_lines
 from hqcnbv.experiments.reportdata import ReportData, ReportFigures
 from hqcnbv.experiments.results import Results, RunSeries
 from hqcnbv.experiments.scenes import scene_label
 from hqcnbv.experiments.stats import stat
+from hqcnbv.experiments.table import NOISE
 
 __all__ = ["TABLE_RULES", "render_report", "verdict_text", "session_lines"]
 
@@ -36,8 +38,9 @@ TABLE_RULES: tuple[str, ...] = (
     "0, else there is no difference.",
     "Columns: " + "; ".join(m.title for m in METRICS) + ". Views to a level count runs that "
     "never reach it at their budget (reached/runs in parentheses); coverage at n views is the "
-    "final coverage of runs that stopped earlier. The common level and path of each scene are "
-    "computed over every run of every arm of that experiment on that scene.",
+    "final coverage of runs that stopped earlier. The common level and path of a scene are "
+    "computed over every run of every arm of that experiment on that scene; a paired "
+    "difference reads its two arms at the level and path common to the two of them.",
     "Arms marked (ours) are planners of this package that the paper does not have; arms "
     "marked (control) replace the circuit by a classical solve of the same problem.",
 )
@@ -190,6 +193,8 @@ def _experiments(data: ReportData, figures: ReportFigures) -> list[str]:
                 L += difference_lines(comp) + [""]
             bounds = bound_lines(data.results, exp, data.suite)
             L += bounds + ([""] if bounds else [])
+        if exp.id == NOISE:
+            L += noise_lines(data.results, exp) + [""]
     return L
 
 

@@ -88,7 +88,9 @@ def difference_lines(comp: Comparison) -> list[str]:
     head = ["arm"] + [m.title for m in METRICS]
     lines = [f"Paired differences to {arm_title(comp.reference)} "
              f"({'pooled over scenes, pairs = (scene, seed)' if scene == POOLED else scene}; "
-             "mean of arm - reference [95 % CI]; better / worse when the interval excludes 0):",
+             "mean of arm - reference [95 % CI], the path metrics of each pair read at the "
+             "level and path common to the two arms; better / worse when the interval "
+             "excludes 0):",
              "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for arm in comp.arms:
         if arm == comp.reference:

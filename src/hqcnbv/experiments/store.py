@@ -172,7 +172,9 @@ def read_parquet(path: str | Path) -> tuple[Any, Stored]:
     pa = arrow()
     src = str(path)
     try:
-        table = pa.parquet.read_table(path)
+        # ParquetFile, not read_table: the dataset layer would import pandas for nothing
+        with pa.parquet.ParquetFile(path) as fh:
+            table = fh.read()
     except (OSError, pa.ArrowException) as exc:
         raise ConfigError(f"cannot read a results table ({exc})", source=src) from None
     raw = (table.schema.metadata or {}).get(_META_KEY)

@@ -2,8 +2,8 @@
 
 Each check compares the claim's first arm with the others, paired by seed, and adds context
 rows (never part of the verdict) for the arms of ``spec.context``, e.g. our ``greedy``. Path
-length and efficiency are read at the common coverage level of the arms compared on the
-scene (context arms included), with the mean coverage over the common path beside them
+length and efficiency are read at the common coverage level of the claim's arms on the scene
+(a context row: of its pair), with the mean coverage over the common path beside them
 (:mod:`hqcnbv.experiments.metrics`).
 """
 
@@ -187,33 +187,44 @@ def _relative(a: dict[int, float], b: dict[int, float], sign: float
                                        f" (paired 95 % CI [{iv.low:.1f}, {iv.high:.1f}] %)")
 
 
-def _auc_rows(d: ClaimData, s: str, first: str, others: tuple[str, ...], path: float | None,
-              ) -> list[Check]:
-    """Context rows: the first arm's mean coverage over the common path exceeds each other's."""
-    if path is None:
-        return []
-    auc = {a: d.by_seed(a, s, _at(coverage_auc, path)) for a in (first, *others)}
-    return [compare_check(f"{s}: {first}'s mean coverage over the first {path:.1f} units of "
-                          f"path exceeds {a}'s", (first, auc[first]), (a, auc[a]), 1,
-                          scale=100.0, unit=" %", context=True) for a in others]
+def _auc_rows(d: ClaimData, s: str, first: str, others: tuple[str, ...],
+              arms: tuple[str, ...]) -> list[Check]:
+    """Context rows: the first arm's mean coverage over the common path exceeds each other's;
+    the path is common to ``arms`` (the claim's) for the claim's own arms, else to the pair."""
+    out = []
+    for a in others:
+        _, path = d.levels(arms if a in arms else (first, a), s)
+        if path is None:
+            continue
+        auc = {x: d.by_seed(x, s, _at(coverage_auc, path)) for x in (first, a)}
+        out.append(compare_check(f"{s}: {first}'s mean coverage over the first {path:.1f} units "
+                                 f"of path exceeds {a}'s", (first, auc[first]), (a, auc[a]), 1,
+                                 scale=100.0, unit=" %", context=True))
+    return out
+
+
+def _at_level(d: ClaimData, s: str, arms: tuple[str, ...],
+              fn: Callable[[RunSeries, float], float | None]
+              ) -> tuple[float | None, dict[str, dict[int, float]]]:
+    """The common level of ``arms`` on ``s`` and each arm's values of ``fn`` there."""
+    level, _ = d.levels(arms, s)
+    return level, {a: ({} if level is None else d.by_seed(a, s, _at(fn, level))) for a in arms}
 
 
 def path_reduction(d: ClaimData, spec: ClaimSpec) -> Finding:
-    """Arms ``(first, second)``: per scene, ``first``'s path to the common coverage level is
-    shorter than ``second``'s (paired), by a percentage in ``targets["range"]`` (widened by
-    :data:`RANGE_TOL_PP`); on a scene with a target ``(first, second)`` of path lengths, both
-    are near them. Context: the context arms' paths, and the mean coverage over the common
-    path."""
+    """Arms ``(first, second)``: per scene, ``first``'s path to the common coverage level of
+    the two is shorter than ``second``'s (paired), by a percentage in ``targets["range"]``
+    (widened by :data:`RANGE_TOL_PP`); on a scene with a target ``(first, second)`` of path
+    lengths, both are near them. Context: each context arm against ``first`` at the level
+    common to the pair, and the mean coverage over the common path."""
     first, second = spec.arms
     low, high = spec.targets["range"]
     lo, hi = low - RANGE_TOL_PP, high + RANGE_TOL_PP
     checks: list[Check] = []
     parts, values = [], {}
     for s in spec.scenes:
-        level, path = d.levels((*spec.arms, *spec.context), s)
+        level, p = _at_level(d, s, spec.arms, path_to)
         lv = level_text(level)
-        p = {a: ({} if level is None else d.by_seed(a, s, _at(path_to, level)))
-             for a in (*spec.arms, *spec.context)}
         sh, so = stat_of(p[first]), stat_of(p[second])
         red, red_txt = _relative(p[first], p[second], -1.0)
         checks.append(compare_check(f"{s}: {first}'s path to {lv} is shorter than {second}'s",
@@ -227,22 +238,24 @@ def path_reduction(d: ClaimData, spec: ClaimSpec) -> Finding:
                                 within(mean_of(st), length * (1 - REL_TOL),
                                        length * (1 + REL_TOL)), st.fmt(),
                                 f"mean within {100 * REL_TOL:g} %"))
-        checks += [compare_check(f"{s}: {first}'s path to {lv} is shorter than {a}'s",
-                                 (first, p[first]), (a, p[a]), -1, unit=" units", context=True)
-                   for a in spec.context]
-        checks += _auc_rows(d, s, first, (second, *spec.context), path)
+        for a in spec.context:
+            clv, cp = _at_level(d, s, (first, a), path_to)
+            checks.append(compare_check(f"{s}: {first}'s path to {level_text(clv)} is shorter "
+                                        f"than {a}'s", (first, cp[first]), (a, cp[a]), -1,
+                                        unit=" units", context=True))
+        checks += _auc_rows(d, s, first, (second, *spec.context), spec.arms)
         parts.append(f"{s} (to {lv}): {first} {sh.fmt()} vs {second} {so.fmt()} units "
                      f"({red_txt} shorter)")
         values[s] = {first: sh.to_dict(), second: so.to_dict(), "reduction_pct": red,
-                     "level": level, "common_path": path}
+                     "level": level, "common_path": d.levels(spec.arms, s)[1]}
     return "; ".join(parts), checks, values
 
 
 def efficiency_gain(d: ClaimData, spec: ClaimSpec) -> Finding:
-    """Per scene, the first arm's efficiency at the common coverage level exceeds every other
-    arm's (paired), by a percentage in ``targets["range"]`` (widened by
-    :data:`RANGE_TOL_PP`). Context: the context arms, and the mean coverage over the common
-    path."""
+    """Per scene, the first arm's efficiency at the common coverage level of the claim's arms
+    exceeds every other arm's (paired), by a percentage in ``targets["range"]`` (widened by
+    :data:`RANGE_TOL_PP`). Context: each context arm against the first at the level common to
+    the pair, and the mean coverage over the common path."""
     first, *others = spec.arms
     low, high = spec.targets["range"]
     lo, hi = low - RANGE_TOL_PP, high + RANGE_TOL_PP
@@ -250,25 +263,24 @@ def efficiency_gain(d: ClaimData, spec: ClaimSpec) -> Finding:
     parts = []
     values: dict[str, dict[str, Any]] = {}
     for s in spec.scenes:
-        level, path = d.levels((*spec.arms, *spec.context), s)
-        lv = level_text(level)
-        e = {a: ({} if level is None else d.by_seed(a, s, _at(efficiency_at, level)))
-             for a in (*spec.arms, *spec.context)}
+        level, e = _at_level(d, s, spec.arms, efficiency_at)
         values[s] = {first: stat_of(e[first]).to_dict(), "level": level}
         for a in (*others, *spec.context):
             ctx = a in spec.context
+            alv, ae = (level, e) if not ctx else _at_level(d, s, (first, a), efficiency_at)
+            lv = level_text(alv)
             checks.append(compare_check(f"{s}: {first}'s efficiency at {lv} exceeds {a}'s",
-                                        (first, e[first]), (a, e[a]), 1, digits=2,
+                                        (first, ae[first]), (a, ae[a]), 1, digits=2,
                                         unit=" %/unit", context=ctx))
-            gain, gain_txt = _relative(e[first], e[a], 1.0)
+            gain, gain_txt = _relative(ae[first], ae[a], 1.0)
             if not ctx:
                 checks.append(Check(f"{s}: {first}'s efficiency at {lv} is {low:g}-{high:g} % "
                                     f"higher than {a}'s", within(gain, lo, hi), gain_txt,
                                     f"gain of the paired means in [{lo:g}, {hi:g}] %"))
             parts.append(f"{s} vs {a} (at {lv}): {gain_txt}")
-            values[s][a] = stat_of(e[a]).to_dict()
+            values[s][a] = stat_of(ae[a]).to_dict()
             values[s][f"gain_vs_{a}_pct"] = gain
-        checks += _auc_rows(d, s, first, (*others, *spec.context), path)
+        checks += _auc_rows(d, s, first, (*others, *spec.context), spec.arms)
     return "; ".join(parts), checks, values
 
 

@@ -1,0 +1,127 @@
+"""The held-out experiment H: its scenes and arms, the scene references, the quick slice, and a
+tiny held-out sweep through the report (per scene and pooled, with intervals)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from hqcnbv.errors import ConfigError, HqcnbvError, SceneError
+from hqcnbv.experiments import build_report, build_tasks, quick_suite, resolve_scene, run_sweep
+from hqcnbv.experiments.compare import POOLED
+from hqcnbv.experiments.directory import save_suite, save_tasks
+from hqcnbv.experiments.readme import readme_block, readme_table_from
+from hqcnbv.experiments.scenes import generated_ref, map_dirs, parse_generated, scene_label
+from hqcnbv.experiments.splits import HELD_OUT_SEEDS, check_scene_ref
+from hqcnbv.experiments.table import (
+    EXPERIMENTS,
+    GREEDY,
+    HELD_OUT,
+    Arm,
+    Experiment,
+    arm_title,
+    heldout_arms,
+)
+from hqcnbv.experiments.tasks import SuiteConfig
+from hqcnbv.world.generate import generate_scene
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _heldout() -> Experiment:
+    return next(e for e in EXPERIMENTS if e.id == HELD_OUT)
+
+
+def test_heldout_scenes_are_twelve_generated_and_the_two_maps() -> None:
+    scenes = _heldout().scenes
+    gen = [parse_generated(s) for s in scenes if s.startswith("gen:")]
+    assert [k for k, _, _ in gen] == ["rooms"] * 4 + ["maze"] * 4 + ["clutter"] * 4
+    seeds = [s for _, s, _ in gen]
+    assert len(set(seeds)) == 12 and all(s in HELD_OUT_SEEDS for s in seeds)
+    assert scenes[12:] == ("map:depot", "map:tb3_sandbox")
+    # every one of them is refused as a tuning scene: tuning and evaluation stay apart
+    for ref in scenes:
+        with pytest.raises(ConfigError):
+            check_scene_ref(ref)
+
+
+def test_heldout_arms_are_every_planner_arm_of_the_comparisons() -> None:
+    h = _heldout()
+    e5 = next(e for e in EXPERIMENTS if e.id == "E5")
+    online = [a for a in e5.arms if a.planner != "oracle"]
+    assert list(h.arms[:len(online)]) == online  # E5's arms first, greedy and the control in
+    assert GREEDY in [a.label for a in h.arms] and arm_title(GREEDY) == "Greedy (ours)"
+    assert all(a.planner != "oracle" for a in h.arms)
+    # a later comparison's arms join; a repeat of an earlier planner+options does not
+    extra = Experiment("E9", "x", "", ("S1",), (Arm("dup", "greedy"), Arm("new", "frontier",
+                                                                           {"n_headings": 8})))
+    labels = [a.label for a in heldout_arms((*EXPERIMENTS, extra))]
+    assert "new" in labels and "dup" not in labels
+
+
+def test_scene_references_resolve() -> None:
+    ref = generated_ref("maze", 1000004, (12.0, 10.0))
+    assert ref == "gen:maze:1000004:12x10"
+    assert parse_generated(ref) == ("maze", 1000004, (12.0, 10.0))
+    s = resolve_scene(ref, 0.5)
+    assert s.geometry_hash == generate_scene("maze", 1000004, size=(12.0, 10.0),
+                                             resolution=0.5).geometry_hash
+    assert resolve_scene("map:depot", 0.5).name == "depot"
+    assert resolve_scene("S2").shape == (80, 80)
+    assert scene_label("gen:rooms:1000003") == "rooms-1000003" and scene_label("map:x") == "x"
+    assert map_dirs()[-2] == ROOT / "tests" / "data" / "maps"
+    with pytest.raises(SceneError, match="gen:KIND:SEED"):
+        resolve_scene("gen:rooms")
+    with pytest.raises(SceneError, match="no map nowhere.yaml"):
+        resolve_scene("map:nowhere")
+    with pytest.raises(HqcnbvError):
+        resolve_scene("gen:volcano:1000000")
+
+
+def test_quick_suite_runs_a_slice_of_the_heldout_experiment() -> None:
+    h = next(e for e in quick_suite().experiments if e.id == HELD_OUT)
+    assert h.scenes == ("gen:rooms:1000000", "gen:maze:1000004", "gen:clutter:1000008",
+                        "map:depot")
+    assert h.arms == _heldout().arms
+
+
+def test_tiny_heldout_sweep_reports_per_scene_and_pooled(tmp_path: Path) -> None:
+    scenes = (generated_ref("rooms", 1000000, (12.0, 12.0)), "map:tb3_sandbox")
+    exp = replace(_heldout(), scenes=scenes,
+                  arms=(Arm("A", "random", {"max_step": 2.0}), Arm(GREEDY, "random",
+                                                                    {"max_step": 3.0})))
+    suite = SuiteConfig((exp,), seeds=3, max_views={"*": 4}, resolution=0.5)
+    tasks = build_tasks(suite)
+    assert len(tasks) == 2 * 2 * 3 and all(t.config["scene_hash"] for t in tasks)
+    save_suite(tmp_path, suite)
+    save_tasks(tmp_path, tasks)
+    assert run_sweep(tasks, tmp_path).failed == 0
+    rep = build_report(tmp_path)
+    assert rep.n_ok == 12
+    text = (tmp_path / "REPORT.md").read_text()
+    section = text[text.index("### H:"):text.index("## Planning time")]
+    assert "| rooms-1000000 (12x12) | A | 3 |" in section
+    assert "| tb3_sandbox | Greedy (ours) | 3 |" in section
+    assert "| pooled | A | 6 |" in section and "Paired differences to A" in section
+    import json
+
+    comp = json.loads((tmp_path / "claims.json").read_text())["comparisons"][HELD_OUT]
+    rows = {(r["arm"], r["scene"]): r for r in comp["rows"]}
+    pooled = rows[(GREEDY, POOLED)]
+    assert pooled["runs"] == 6 and pooled["diffs"]["cov20"]["n"] == 6
+    mean = pooled["means"]["final"]
+    assert mean["low"] <= mean["estimate"] <= mean["high"]
+    assert set(comp["levels"]) == set(scenes)
+    # the summary table reads the held-out columns from claims.json
+    table = readme_table_from(tmp_path)
+    assert "| A | – |" in table and "(reference)" in table
+
+
+def test_readme_summary_matches_the_stored_report() -> None:
+    block = readme_block((ROOT / "README.md").read_text(encoding="utf-8"))
+    assert block is not None, "README.md lacks the reproduction summary block"
+    assert block == readme_table_from(ROOT / "docs" / "reproduction"), (
+        "README's summary table differs from the stored report; regenerate it with "
+        "`hqcnbv report --readme-table docs/reproduction/`")
