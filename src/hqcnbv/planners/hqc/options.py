@@ -23,7 +23,8 @@ from hqcnbv.quantum.engines.base import ENGINES
 
 __all__ = ["HQCOptions", "DEFAULT_STEPS", "DEFAULT_OFFSETS", "RANKED_STEPS", "RANKED_OFFSETS",
            "TUNED_ADAPTIVE_SPSA", "EXACT", "DECODE_MODES", "READOUTS", "FORMULATIONS",
-           "SURROGATE_DEFAULTS", "OBJECTIVE_DEFAULTS"]
+           "SURROGATE_DEFAULTS", "OBJECTIVE_DEFAULTS", "GRADIENT_OPTIMIZERS", "QAOA",
+           "objective_default"]
 
 DEFAULT_STEPS: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0)
 """Step length per distance value [units]: the all-ones value (which the positive
@@ -61,10 +62,36 @@ FORMULATIONS: tuple[str, ...] = ("surrogate", "objective")
 
 SURROGATE_DEFAULTS: dict[str, Any] = {"optimizer": "adaptive-spsa", "iterations": 150,
                                       "readout": "majority"}
-OBJECTIVE_DEFAULTS: dict[str, Any] = {"optimizer": "adaptive-spsa", "iterations": 150,
-                                      "readout": "majority"}
-"""What ``optimizer``, ``iterations`` and ``readout`` resolve to when not given, per
-formulation (the objective's tuned on the tuning scenes, see docs/paper-mapping.md)."""
+"""What ``optimizer``, ``iterations`` and ``readout`` resolve to when not given (surrogate)."""
+
+QAOA = "QAOA"
+"""The ``ansatz`` value of the QAOA circuit (objective formulation only; ``layers`` is ``p``)."""
+
+GRADIENT_OPTIMIZERS: tuple[str, ...] = ("adam-adjoint", "lbfgs-adjoint", "adam-shift")
+OBJECTIVE_DEFAULTS: dict[str, Any] = {
+    "optimizer": {"statevector": "adam-adjoint", "other": "adaptive-spsa"},
+    "iterations": {"gradient": 30, "other": 167},
+    "readout": "lowest",
+    "optimizer_options": {"adam-adjoint": {"learning_rate": 0.2},
+                          "adaptive-spsa": TUNED_ADAPTIVE_SPSA},
+}
+"""What the objective formulation resolves unset options to: ``adam-adjoint`` (exact adjoint
+gradients, simulator only) on the ``statevector`` engine, adaptive SPSA on every other;
+30 gradient steps (learning rate 0.2) or 167 SPSA iterations (about 500 evaluations); the
+lowest-``J`` readout (tuned on the tuning scenes, see docs/paper-mapping.md)."""
+
+
+def objective_default(name: str, engine: str, optimizer: str | None = None) -> Any:
+    """The objective formulation's default of option ``name`` for ``engine`` and
+    ``optimizer`` (see :data:`OBJECTIVE_DEFAULTS`)."""
+    d = OBJECTIVE_DEFAULTS[name]
+    if name == "optimizer":
+        return d["statevector"] if engine == "statevector" else d["other"]
+    if name == "iterations":
+        return d["gradient"] if optimizer in GRADIENT_OPTIMIZERS else d["other"]
+    if name == "optimizer_options":
+        return dict(d.get(optimizer, {}))
+    return d
 
 
 def _nested(value: Any, cls: Any, name: str) -> Any:
@@ -88,8 +115,9 @@ class HQCOptions(OptionsMixin):
         ``structure``, ``features``, ``decode`` and ``decode_mode`` then do not apply).
     objective : ObjectiveOptions
         Candidates, weights of ``J`` and the solver of the objective formulation.
-    ansatz : {"FA", "NE", "IG", "EG"}
-        Ansatz variant (paper section 6.1).
+    ansatz : {"FA", "NE", "IG", "EG", "QAOA"}
+        Ansatz variant (paper section 6.1); with the objective formulation also ``"QAOA"``
+        (:mod:`hqcnbv.quantum.qaoa`, ``layers`` = ``p``).
     hamiltonian : {"CH", "NC", "SQX"}
         Hamiltonian variant.
     engine : {"statevector", "qiskit", "aer"}
@@ -141,7 +169,8 @@ class HQCOptions(OptionsMixin):
         Options of the engine (checked against its ``Options``; the ``aer`` noise model is
         ``engine_options={"noise": ...}``) and of the optimizer or the exact solver
         (``iterations`` comes from ``iterations``). ``optimizer_options=None`` with
-        ``adaptive-spsa`` uses :data:`TUNED_ADAPTIVE_SPSA`.
+        ``adaptive-spsa`` uses :data:`TUNED_ADAPTIVE_SPSA`; with the objective formulation
+        and ``adam-adjoint``, learning rate 0.2 (:data:`OBJECTIVE_DEFAULTS`).
     reference_ground : bool
         Record the exact ground energy of ``H`` in the diagnostics.
     """
@@ -171,14 +200,17 @@ class HQCOptions(OptionsMixin):
     def __post_init__(self) -> None:
         check_choice(self.formulation, "formulation", FORMULATIONS)
         objective = self.formulation == "objective"
-        for name, value in (OBJECTIVE_DEFAULTS if objective else SURROGATE_DEFAULTS).items():
+        for name in ("optimizer", "iterations", "readout"):
             if getattr(self, name) is None:
-                object.__setattr__(self, name, value)
+                object.__setattr__(self, name, objective_default(name, self.engine,
+                                                                 self.optimizer)
+                                   if objective else SURROGATE_DEFAULTS[name])
         check_choice(self.decode_mode, "decode_mode", DECODE_MODES)
         self._resolve_nested(ranked=self.decode_mode == "ranked")
         object.__setattr__(self, "objective",
                            _nested(self.objective, ObjectiveOptions, "objective"))
-        check_choice(self.ansatz, "ansatz", ANSATZ_VARIANTS)
+        check_choice(self.ansatz, "ansatz", (*ANSATZ_VARIANTS, QAOA) if objective
+                     else ANSATZ_VARIANTS)
         check_choice(self.hamiltonian, "hamiltonian", VARIANTS)
         check_choice(self.readout, "readout", OBJECTIVE_READOUTS if objective else READOUTS)
         if objective and self.optimizer == EXACT:

@@ -28,8 +28,15 @@ from hqcnbv.planners.hqc.hamiltonian import build_hamiltonian, pauli_terms
 from hqcnbv.planners.hqc.objective.options import VQE
 from hqcnbv.planners.hqc.objective.step import ObjectiveStep
 from hqcnbv.planners.hqc.objective.vqe import CircuitSolver
-from hqcnbv.planners.hqc.options import EXACT, TUNED_ADAPTIVE_SPSA, HQCOptions
+from hqcnbv.planners.hqc.options import (
+    EXACT,
+    QAOA,
+    TUNED_ADAPTIVE_SPSA,
+    HQCOptions,
+    objective_default,
+)
 from hqcnbv.quantum.ansatz import Ansatz, build_ansatz, initial_parameters
+from hqcnbv.quantum.diagonal import diagonal_of
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines import make_engine
 from hqcnbv.quantum.exact import ExactOptions, ExactSolver, ground_energy
@@ -59,8 +66,12 @@ class HQCPlanner:
         self.tables.step_table(self.layout)
         self.tables.offset_table(self.layout)
         self.tables.heading_table(self.layout)
-        opt_opts = dict(o.optimizer_options if o.optimizer_options is not None else
-                        (TUNED_ADAPTIVE_SPSA if o.optimizer == "adaptive-spsa" else {}))
+        if o.optimizer_options is not None:
+            opt_opts = dict(o.optimizer_options)
+        elif o.formulation == "objective":
+            opt_opts = objective_default("optimizer_options", o.engine, o.optimizer)
+        else:
+            opt_opts = dict(TUNED_ADAPTIVE_SPSA if o.optimizer == "adaptive-spsa" else {})
         self.optimizer: Any
         if o.optimizer == EXACT:
             self.optimizer = ExactSolver(ExactOptions.from_dict(opt_opts,
@@ -81,7 +92,11 @@ class HQCPlanner:
 
     @property
     def ansatz(self) -> Ansatz:
-        """The variational circuit (built once)."""
+        """The variational circuit (built once; QAOA's belongs to each step's cost and is
+        built by the objective formulation's circuit solver)."""
+        if self.options.ansatz == QAOA:
+            raise AttributeError("a QAOA ansatz belongs to one cost; the circuit solver "
+                                 "builds it per step")
         if self._ansatz is None:
             self._ansatz = build_ansatz(self.layout, variant=self.options.ansatz,
                                         layers=self.options.layers)
@@ -130,7 +145,7 @@ class HQCPlanner:
             diag.update(final_energy=float(energy), cost_trace=[], n_evaluations=0,
                         n_iterations=0)
             return counts, probs, diag
-        prepared = self.engine.prepare(self.ansatz, h)
+        prepared = self.engine.prepare(self.ansatz, h, rng=rng)
         theta0 = initial_parameters(self.ansatz, rng, scale=o.init_scale)
         res = self.optimizer.minimize(prepared.energies, theta0, rng=rng)
         theta = res.x_array
@@ -181,6 +196,11 @@ class HQCPlanner:
         )
         if ranked:
             diag["ranked"] = ranked
+        # the decision against the noiseless classical minimum of H (its diagonal), ties
+        # included, as the objective formulation records it
+        zdiag = diagonal_of(h, require_diagonal=False)
+        diag["decision_is_argmin"] = bool(zdiag[int(bitstring, 2)] <= zdiag.min() + 1e-12 * max(
+            1.0, float(np.abs(zdiag).max())))
         if o.reference_ground:
             diag["ground_energy"] = float(ground_energy(h))
         return Proposal(target, diagnostics=diag)

@@ -11,7 +11,11 @@ Positions, each reached by a shortest path through known free space (the baselin
 - ``"ring"``: for every radius ``r`` of ``ring_radii`` and every one of ``ring_bearings``
   evenly spaced bearings ``b``, the reachable cell whose centre is nearest the point
   ``here + r (cos b, sin b)``, if it lies within ``r sin(pi / ring_bearings) + resolution``
-  of that point and its path length is at most ``ring_detour * r``.
+  of that point and its path length is at most ``ring_detour * r``;
+- ``"lattice"``: the reachable cells on a fixed lattice of the map (every ``k`` cells in rows
+  and columns, ``k = round(lattice_spacing / resolution)``, starting at ``k // 2``) whose path
+  length is at most ``lattice_reach``. The lattice does not move with the robot, so its
+  positions recur from step to step (:class:`VisibilityCache`).
 
 Positions falling in one cell are merged (the first kind in the order above wins). Each
 position's view gains at the ``2**heading_bits`` evenly spaced headings come from one
@@ -62,7 +66,9 @@ __all__ = [
     "Position",
     "CandidateSet",
     "split_frontier",
+    "CandidateRules",
     "ring_cells",
+    "lattice_cells",
     "clearances",
     "find_positions",
     "score_positions",
@@ -75,10 +81,36 @@ __all__ = [
     "view_gains_at",
 ]
 
-KINDS: tuple[str, ...] = ("current", "frontier", "ring")
+KINDS: tuple[str, ...] = ("current", "frontier", "ring", "lattice")
 """Position kinds, in merge and tie-break order."""
 
 Cell = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class CandidateRules:
+    """Which positions are candidates (see the module notes; lengths in [units]).
+
+    Attributes
+    ----------
+    min_frontier_size, frontier_chunk, snap_distance
+        Frontier clusters shorter than ``min_frontier_size`` give none; longer than
+        ``frontier_chunk`` (``None``: never) are cut; ``snap_distance`` is the approach's
+        largest distance to its frontier cell (``None``: the motion radius plus two cells).
+    ring_radii, ring_bearings, ring_detour
+        The ring positions.
+    lattice_spacing, lattice_reach
+        The lattice positions (``None`` spacing: none; ``None`` reach: any path length).
+    """
+
+    min_frontier_size: float = 0.75
+    frontier_chunk: float | None = 4.0
+    snap_distance: float | None = None
+    ring_radii: tuple[float, ...] = (1.5, 3.0, 5.0)
+    ring_bearings: int = 16
+    ring_detour: float = 2.0
+    lattice_spacing: float | None = None
+    lattice_reach: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -235,11 +267,24 @@ def clearances(m: NDArray[np.int8], resolution: float, width: float,
     return np.minimum(edt, border)
 
 
-def find_positions(m: NDArray[np.int8], here: Point, field: DistanceField, *,
-                   resolution: float, min_frontier_size: float, frontier_chunk: float | None,
-                   snap_distance: float, ring_radii: Sequence[float], ring_bearings: int,
-                   ring_detour: float) -> tuple[list[tuple[str, Point, Cell, float]],
-                                                dict[str, int], int, int]:
+def lattice_cells(field: DistanceField, spacing: float | None,
+                  reach: float | None) -> list[Cell]:
+    """The reachable lattice cells (see the module notes), in row-major order."""
+    if spacing is None:
+        return []
+    k = max(1, int(round(spacing / field.resolution)))
+    sub = np.zeros(field.shape, dtype=bool)
+    sub[k // 2::k, k // 2::k] = True
+    ok = sub & field.reachable
+    if reach is not None:
+        ok &= field.distance <= reach + 1e-9
+    rows, cols = np.nonzero(ok)
+    return list(zip(rows.tolist(), cols.tolist(), strict=True))
+
+
+def find_positions(m: NDArray[np.int8], here: Point, field: DistanceField, rules: CandidateRules,
+                   *, resolution: float, snap_distance: float
+                   ) -> tuple[list[tuple[str, Point, Cell, float]], dict[str, int], int, int]:
     """Candidate positions before scoring: ``[(kind, (x, y), cell, distance), ...]`` merged by
     cell, with the counts per kind found, the number of frontiers and of reachable ones."""
     reach = field.reachable
@@ -254,10 +299,10 @@ def find_positions(m: NDArray[np.int8], here: Point, field: DistanceField, *,
             out.append((kind, p, cell, d))
 
     add("current", here, cell_index(here[0], here[1], resolution, m.shape), 0.0)
-    frontiers = find_frontiers(m, resolution, min_size=min_frontier_size)
+    frontiers = find_frontiers(m, resolution, min_size=rules.min_frontier_size)
     n_reachable = 0
     for f in frontiers:
-        pieces = split_frontier(f, frontier_chunk, resolution)
+        pieces = split_frontier(f, rules.frontier_chunk, resolution)
         any_ok = False
         for a in frontier_approaches(pieces, field, m, snap_distance=snap_distance):
             if a is None or not reach[a.goal]:
@@ -265,8 +310,11 @@ def find_positions(m: NDArray[np.int8], here: Point, field: DistanceField, *,
             any_ok = True
             add("frontier", a.point, a.goal, a.distance)
         n_reachable += any_ok
-    for r, c in ring_cells(field, here, ring_radii, ring_bearings, detour=ring_detour):
+    for r, c in ring_cells(field, here, rules.ring_radii, rules.ring_bearings,
+                           detour=rules.ring_detour):
         add("ring", field.centre(r, c), (r, c), float(field.distance[r, c]))
+    for r, c in lattice_cells(field, rules.lattice_spacing, rules.lattice_reach):
+        add("lattice", field.centre(r, c), (r, c), float(field.distance[r, c]))
     return out, found, len(frontiers), n_reachable
 
 
@@ -424,20 +472,18 @@ def with_path(p: Position, path: tuple[Point, ...]) -> Position:
     return Position(p.x, p.y, p.kind, p.cell, p.distance, p.gains, p.clearance, path)
 
 
-def candidate_set(m: NDArray[np.int8], here: Point, context: PlanningContext, *,
-                  n_keep: int, n_headings: int, min_frontier_size: float,
-                  frontier_chunk: float | None, snap_distance: float | None,
-                  ring_radii: Sequence[float], ring_bearings: int, ring_detour: float,
+def candidate_set(m: NDArray[np.int8], here: Point, context: PlanningContext,
+                  rules: CandidateRules, *, n_keep: int, n_headings: int,
                   tabu: Collection[tuple[int, int, int]] = (),
                   cache: VisibilityCache | None = None) -> CandidateSet:
     """Every step of the module notes but the paths: field, positions, gains, ranking."""
     motion = context.motion
     field = reachable_distances(m, here, motion)
-    snap = motion.radius + 2.0 * context.resolution if snap_distance is None else snap_distance
-    raw, found, n_frontiers, n_reach = find_positions(
-        m, here, field, resolution=context.resolution, min_frontier_size=min_frontier_size,
-        frontier_chunk=frontier_chunk, snap_distance=snap, ring_radii=ring_radii,
-        ring_bearings=ring_bearings, ring_detour=ring_detour)
+    snap = (motion.radius + 2.0 * context.resolution if rules.snap_distance is None
+            else rules.snap_distance)
+    raw, found, n_frontiers, n_reach = find_positions(m, here, field, rules,
+                                                      resolution=context.resolution,
+                                                      snap_distance=snap)
     headings = even_headings(n_headings)
     if cache is not None:
         cache.update(m, context.resolution)

@@ -23,10 +23,17 @@ For position ``p`` (:class:`~hqcnbv.planners.hqc.objective.candidates.Position`)
 - ``S = max(0, 1 - clearance / safe_distance)``: 0 at least ``safe_distance`` [units] from
   every known-occupied cell centre and from the area border, rising linearly to 1 on them.
 
-Codes whose view sees nothing (``gains[h] = 0``) get ``J_high + penalty`` and codes that
-name no position (fewer positions than ``2**position_bits``) ``J_high + 2 penalty``, with
-``J_high`` the largest ``J`` of the informative codes: every informative code is below every
-uninformative one, and every real code below every unused one.
+Codes whose view sees nothing (``gains[h] = 0``) get ``J_high + penalty * span`` and codes
+that name no position (fewer positions than ``2**position_bits``) ``J_high + 2 penalty *
+span``, with ``J_high`` and ``J_low`` the largest and smallest ``J`` of the informative codes
+and ``span = J_high - J_low`` (1 when it is 0): every informative code is below every
+uninformative one, every real code below every unused one, and the penalties scale with the
+informative codes' spread.
+
+The circuit minimises the same costs affinely rescaled to ``[0, 1]``,
+``(J - min J) / (max J - min J)`` (:meth:`CostTable.unit`): the order of the codes, the argmin
+and every CVaR tail are unchanged, and the optimizer sees one scale at every step whatever
+the map's gains are.
 """
 
 from __future__ import annotations
@@ -107,8 +114,8 @@ class CostTable:
         Position and heading code of every index.
     gain_scale, path_scale : float
         The normalisations [cells], [units].
-    high : float
-        ``J_high``, the largest ``J`` of the informative codes.
+    high, low : float
+        ``J_high`` and ``J_low``, the largest and smallest ``J`` of the informative codes.
     weights : CostWeights
     """
 
@@ -122,6 +129,7 @@ class CostTable:
     gain_scale: float
     path_scale: float
     high: float
+    low: float
     weights: CostWeights
 
     @property
@@ -132,6 +140,13 @@ class CostTable:
     def informative(self) -> NDArray[np.bool_]:
         """Codes with a positive gain."""
         return self.gain > 0
+
+    def unit(self) -> NDArray[np.float64]:
+        """``J`` rescaled to ``[0, 1]``: ``(J - min J) / (max J - min J)`` (all 0 if flat)."""
+        lo, hi = float(self.j.min()), float(self.j.max())
+        if hi <= lo:
+            return np.zeros_like(self.j)
+        return np.asarray((self.j - lo) / (hi - lo), dtype=np.float64)
 
     def argmin(self) -> int:
         """Index of the lowest ``J`` (ties: the lowest index)."""
@@ -202,9 +217,11 @@ def build_cost(positions: tuple[Position, ...], weights: CostWeights, *, positio
          + weights.lambda_s * safety[pos])
     good = g > 0
     high = float(j[good].max()) if good.any() else 0.0
-    j = np.where(good, j, np.where(used, high + weights.penalty, high + 2.0 * weights.penalty))
+    low = float(j[good].min()) if good.any() else 0.0
+    step = weights.penalty * (high - low if high > low else 1.0)
+    j = np.where(good, j, np.where(used, high + step, high + 2.0 * step))
     return CostTable(j=np.asarray(j, dtype=np.float64), gain=np.where(used, g, 0),
                      path=np.where(used, path[pos], 0.0),
                      safety=np.where(used, safety[pos], 0.0), used=used, position=pos,
                      heading=head, gain_scale=gain_scale, path_scale=path_scale, high=high,
-                     weights=weights)
+                     low=low, weights=weights)

@@ -13,6 +13,7 @@ from hqcnbv.foundation.validation import (
     check_positive,
     check_real,
 )
+from hqcnbv.planners.hqc.objective.candidates import CandidateRules
 from hqcnbv.planners.hqc.objective.cost import GAIN_NORMS
 
 __all__ = ["ObjectiveOptions", "SOLVERS", "VQE", "EXACT_ARGMIN", "RANDOM_SHOTS"]
@@ -43,14 +44,18 @@ class ObjectiveOptions(OptionsMixin):
     safe_distance : float
         Clearance [units] at and above which ``S = 0``.
     penalty : float
-        ``J`` step between the informative codes' maximum, the uninformative codes and the
-        unused codes.
+        ``J`` step, in units of the informative codes' spread, from their maximum to the
+        uninformative codes and again to the unused codes.
     ring_radii : tuple of float
         Radii of the ring positions [units].
     ring_bearings : int
         Bearings per ring (0: no ring positions).
     ring_detour : float
         A ring position's path may be at most this times its radius.
+    lattice_spacing : float, optional
+        Spacing of the lattice positions [units]; ``None``: no lattice positions.
+    lattice_reach : float, optional
+        Longest path to a lattice position [units]; ``None``: any.
     frontier_chunk : float, optional
         Longest frontier piece given its own approach [units]; ``None``: one per cluster.
     min_frontier_size : float
@@ -62,8 +67,8 @@ class ObjectiveOptions(OptionsMixin):
         A viewpoint (cell, heading) whose view left the map unchanged gets gain 0 from then
         on (the gain model is optimistic: unknown cells do not occlude).
     cvar_alpha : float, optional
-        ``None``: the VQE minimises the expectation ``<J>`` (the paper); a value in
-        ``(0, 1]``: ``CVaR_alpha`` (Barkoutsos et al. 2020).
+        ``CVaR_alpha`` (Barkoutsos et al. 2020), alpha in ``(0, 1]``, default 0.05; ``None``:
+        the VQE minimises the expectation ``<J>`` (the paper's objective).
     cvar_final_alpha : float, optional
         With ``cvar_alpha``: the alpha schedule's last value (alpha falls from ``cvar_alpha``
         to this over the iterations); ``None``: constant alpha.
@@ -72,7 +77,7 @@ class ObjectiveOptions(OptionsMixin):
     """
 
     solver: str = VQE
-    lambda_m: float = 0.1
+    lambda_m: float = 0.15
     lambda_s: float = 0.05
     gain_norm: str = "max"
     path_scale: float | None = None
@@ -81,11 +86,13 @@ class ObjectiveOptions(OptionsMixin):
     ring_radii: tuple[float, ...] = (1.5, 3.0, 5.0)
     ring_bearings: int = 16
     ring_detour: float = 2.0
+    lattice_spacing: float | None = None
+    lattice_reach: float | None = None
     frontier_chunk: float | None = 4.0
     min_frontier_size: float = 0.75
     snap_distance: float | None = None
     tabu: bool = True
-    cvar_alpha: float | None = None
+    cvar_alpha: float | None = 0.05
     cvar_final_alpha: float | None = None
     warm_start: bool = False
 
@@ -97,7 +104,7 @@ class ObjectiveOptions(OptionsMixin):
         check_positive(self.safe_distance, "safe_distance")
         check_positive(self.ring_detour, "ring_detour")
         check_positive(self.min_frontier_size, "min_frontier_size", allow_zero=True)
-        for name in ("path_scale", "frontier_chunk"):
+        for name in ("path_scale", "frontier_chunk", "lattice_spacing", "lattice_reach"):
             if getattr(self, name) is not None:
                 check_positive(getattr(self, name), name)
         if self.snap_distance is not None:
@@ -116,3 +123,10 @@ class ObjectiveOptions(OptionsMixin):
         if self.cvar_final_alpha is not None and self.cvar_alpha is None:
             raise ConfigError("needs cvar_alpha (the schedule's first value)",
                               field="cvar_final_alpha")
+
+    @property
+    def rules(self) -> CandidateRules:
+        """The candidate rules of these options."""
+        return CandidateRules(self.min_frontier_size, self.frontier_chunk, self.snap_distance,
+                              self.ring_radii, self.ring_bearings, self.ring_detour,
+                              self.lattice_spacing, self.lattice_reach)

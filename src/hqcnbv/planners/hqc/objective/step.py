@@ -104,12 +104,9 @@ class ObjectiveStep:
         """The ranked candidate positions with their gains (no paths yet)."""
         o = self.options.objective
         return candidate_set(np.asarray(obs.map), (obs.pose.x, obs.pose.y), obs.context,
-                             n_keep=1 << self.position_bits, n_headings=1 << self.heading_bits,
-                             min_frontier_size=o.min_frontier_size,
-                             frontier_chunk=o.frontier_chunk, snap_distance=o.snap_distance,
-                             ring_radii=o.ring_radii, ring_bearings=o.ring_bearings,
-                             ring_detour=o.ring_detour, tabu=self._tabu if o.tabu else (),
-                             cache=self.cache)
+                             o.rules, n_keep=1 << self.position_bits,
+                             n_headings=1 << self.heading_bits,
+                             tabu=self._tabu if o.tabu else (), cache=self.cache)
 
     def cost(self, obs: Observation) -> tuple[CandidateSet, CostTable | None]:
         """Candidates and ``J`` (``None`` when no candidate has a positive gain)."""

@@ -6,9 +6,11 @@ engines do not need: the statevector engine weights its exact probabilities by `
 sampling engines look their bitstrings up in ``J``). The planner's ansatz is the paper's
 parameter-centric circuit on the same 10 qubits, its groups re-read as bits of the code: dir,
 dist and adj are the position code's bits, most significant first (qubits 0-1, 2-3, 4-5),
-orient the heading code's (qubits 6-9).
+orient the heading code's (qubits 6-9); or QAOA with ``p = layers``
+(:mod:`hqcnbv.quantum.qaoa`, built per step on that step's cost, started on its linear ramp).
 
-The objective is the expectation ``<J>`` or CVaR_alpha (with an optional alpha schedule over
+The circuit sees ``J`` rescaled to ``[0, 1]`` (:meth:`~.cost.CostTable.unit`: same order,
+argmin and CVaR tails, one scale at every step). The objective is the expectation ``<J>`` or CVaR_alpha (with an optional alpha schedule over
 the optimizer's evaluations); ``theta_0`` is drawn as in the surrogate formulation, or, with
 ``warm_start``, the previous step's optimal parameters. The readout samples ``shots``
 outcomes from the optimised state and decides by majority vote, lowest ``J`` or signs
@@ -24,11 +26,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.planners.hqc.objective.cost import CostTable
+from hqcnbv.planners.hqc.options import QAOA
 from hqcnbv.planners.hqc.objective.solve import Solution, read_out
 from hqcnbv.quantum.ansatz import initial_parameters
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.objectives import CVaR, Expectation
 from hqcnbv.quantum.optimizers.base import evaluation_budget
+from hqcnbv.quantum.qaoa import build_qaoa, qaoa_initial_parameters
 
 __all__ = ["CircuitSolver", "objective_of"]
 
@@ -63,13 +67,25 @@ class CircuitSolver:
         the readout's time [s]."""
         pl = self.planner
         o = pl.options
-        ansatz, optimizer = pl.ansatz, pl.optimizer
+        optimizer = pl.optimizer
         oo = o.objective
         objective = objective_of(oo.cvar_alpha, oo.cvar_final_alpha, optimizer)
-        diagonal = DiagonalCost(cost.j)
+        diagonal = DiagonalCost(cost.unit())
+        ansatz: Any
+        if o.ansatz == QAOA:
+            ansatz = build_qaoa(diagonal, o.layers)
+            fresh = qaoa_initial_parameters(ansatz)
+        else:
+            ansatz = pl.ansatz
+            fresh = None
         prepared = pl.engine.prepare(ansatz, diagonal, rng=rng, objective=objective)
-        start = (theta0 if theta0 is not None and theta0.shape == (ansatz.n_params,)
-                 else initial_parameters(ansatz, rng, scale=o.init_scale))
+        warm = theta0 is not None and theta0.shape == (ansatz.n_params,)
+        if warm:
+            start = theta0
+        elif fresh is not None:
+            start = fresh
+        else:
+            start = initial_parameters(ansatz, rng, scale=o.init_scale)
         res = optimizer.minimize(prepared.energies, start, rng=rng)
         theta = res.x_array
         t0 = time.perf_counter()
@@ -82,10 +98,10 @@ class CircuitSolver:
         diag: dict[str, Any] = {
             "engine": o.engine, "optimizer": o.optimizer, "objective": objective.to_dict(),
             "objective_name": objective.name, "final_objective": float(res.fun),
-            "expectation": float(probs @ cost.j), "n_evaluations": int(res.n_evaluations),
+            "expectation": float(probs @ cost.j), "unit_scale": float(np.ptp(cost.j)), "n_evaluations": int(res.n_evaluations),
             "n_iterations": int(res.n_iterations), "message": res.message,
             "count": count, "frequency": count / o.shots,
             "probability": float(probs[code]), "p_argmin_ties": float(probs[ties].sum()),
-            "n_distinct_shots": len(counts), "warm": theta0 is not None,
+            "n_distinct_shots": len(counts), "warm": bool(warm),
         }
         return Solution(code, float(probs[best]), theta, diag), t_read
