@@ -10,9 +10,9 @@ configuration is compared with ``greedy`` on the same starts and seeds: coverage
     python benchmarks/tune_objective.py --set cvar_alpha=0.1 --set readout=lowest --seeds 3
     python benchmarks/tune_objective.py --solver exact --grid "ring_radii=[2,4];[1.5,3,5]"
 
-Options under ``objective`` are set with ``--set KEY=VALUE`` / ``--grid KEY=V1,V2`` (``;`` between values that hold commas); the
-planner-level ones (``readout``, ``optimizer``, ``iterations``, ``layers``, ``shots``,
-``ansatz``, ``optimizer_options``) go to the planner.
+Options under ``objective`` are set with ``--set KEY=VALUE`` / ``--grid KEY=V1,V2`` (``;``
+between values that hold commas); the planner-level ones (``readout``, ``optimizer``,
+``iterations``, ``layers``, ``shots``, ``ansatz``, ``optimizer_options``) go to the planner.
 """
 
 from __future__ import annotations

@@ -10,9 +10,10 @@ orient the heading code's (qubits 6-9); or QAOA with ``p = layers``
 (:mod:`hqcnbv.quantum.qaoa`, built per step on that step's cost, started on its linear ramp).
 
 The circuit sees ``J`` rescaled to ``[0, 1]`` (:meth:`~.cost.CostTable.unit`: same order,
-argmin and CVaR tails, one scale at every step). The objective is the expectation ``<J>`` or CVaR_alpha (with an optional alpha schedule over
-the optimizer's evaluations); ``theta_0`` is drawn as in the surrogate formulation, or, with
-``warm_start``, the previous step's optimal parameters. The readout samples ``shots``
+argmin and CVaR tails, one scale at every step). The objective is the expectation ``<J>`` or
+CVaR_alpha (with an optional alpha schedule over the optimizer's evaluations); ``theta_0`` is
+drawn as in the surrogate formulation, or, with ``warm_start``, the previous step's optimal
+parameters. The readout samples ``shots``
 outcomes from the optimised state and decides by majority vote, lowest ``J`` or signs
 (:func:`~hqcnbv.planners.hqc.objective.solve.read_out`).
 """
@@ -26,8 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.planners.hqc.objective.cost import CostTable
-from hqcnbv.planners.hqc.options import QAOA
 from hqcnbv.planners.hqc.objective.solve import Solution, read_out
+from hqcnbv.planners.hqc.options import QAOA
 from hqcnbv.quantum.ansatz import initial_parameters
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.objectives import CVaR, Expectation
@@ -98,7 +99,8 @@ class CircuitSolver:
         diag: dict[str, Any] = {
             "engine": o.engine, "optimizer": o.optimizer, "objective": objective.to_dict(),
             "objective_name": objective.name, "final_objective": float(res.fun),
-            "expectation": float(probs @ cost.j), "unit_scale": float(np.ptp(cost.j)), "n_evaluations": int(res.n_evaluations),
+            "expectation": float(probs @ cost.j), "unit_scale": float(np.ptp(cost.j)),
+            "n_evaluations": int(res.n_evaluations),
             "n_iterations": int(res.n_iterations), "message": res.message,
             "count": count, "frequency": count / o.shots,
             "probability": float(probs[code]), "p_argmin_ties": float(probs[ties].sum()),
