@@ -355,3 +355,14 @@ def test_cli_generate_errors(argv: list[str], needle: str, tmp_path: Path,
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1
     assert not list(tmp_path.iterdir())
+
+
+def test_generated_geometry_is_pinned() -> None:
+    """The held-out experiment names scenes by (kind, seed): a change to the generator that
+    moves any of these must be deliberate (rerun the stored reproduction, update the pins)."""
+    pins = {"rooms": ("18dfbd94792d8575", "18889daf8479a80b"),
+            "maze": ("da4d91c12fba125f", "a9f0d3e00ccb75c4"),
+            "clutter": ("15b2b736b4dab1b8", "14497c6dc48f60c5")}
+    for kind, want in pins.items():
+        got = tuple(generate_scene(kind, s).geometry_hash for s in (0, 1_000_000))
+        assert got == want, kind

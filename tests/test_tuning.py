@@ -222,3 +222,21 @@ def test_the_cli_refuses_a_bad_configuration_before_anything(tmp_path: Path,
     err = capsys.readouterr().err
     assert "scenes[0]" in err and "paper scene S2" in err and err.count("\n") == 1
     assert not db.exists()
+
+
+def test_defaults_first_starts_from_the_planners_values(tmp_path: Path) -> None:
+    import optuna
+
+    sampler = {"seed": 3, "startup_trials": 2, "defaults_first": True}
+    config = parse_tuning_config(_config(sampler=sampler), source="d.yaml")
+    assert run_tuning(config, tmp_path / "d.db", trials=1).n_trials == 1
+    first = optuna.load_study(study_name="tiny", storage=f"sqlite:///{tmp_path / 'd.db'}")
+    assert first.trials[0].params == {"distance_weight": 0.5, "utility": "difference"}
+    with pytest.raises(ConfigError) as err:  # a default outside the range: refused at once
+        parse_tuning_config(_config(sampler=sampler, space={
+            "distance_weight": {"float": [1.0, 2.0]}}), source="d.yaml")
+    assert err.value.field == "space.distance_weight"
+    with pytest.raises(ConfigError) as err:
+        parse_tuning_config(_config(sampler=sampler, space={"nope": {"int": [1, 2]}}),
+                            source="d.yaml")
+    assert "no option 'nope'" in err.value.message

@@ -16,4 +16,4 @@ space:
   potential_scale: {float: [0.5, 6.0]}
   gain_scale: {float: [0.0, 3.0]}
   heading: {choice: [gain, unknown]}
-sampler: {seed: 0, startup_trials: 6}
+sampler: {seed: 0, startup_trials: 6, defaults_first: true}

@@ -18,5 +18,5 @@ space:
   n_candidates: {int: [16, 96], step: 16}
   n_headings: {choice: [8, 16, 24]}
   utility: {choice: [difference, exponential]}
-sampler: {seed: 0, startup_trials: 8}
+sampler: {seed: 0, startup_trials: 8, defaults_first: true}
 loop: {clearance: 0.25, stall_views: 10}

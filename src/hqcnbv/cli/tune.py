@@ -33,6 +33,15 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
+def _quiet_optuna(verbose: int) -> None:
+    """Optuna logs every trial at INFO on its own handler: only with ``-v``."""
+    try:
+        import optuna
+    except ImportError:
+        return  # run_tuning names the missing extra
+    optuna.logging.set_verbosity(logging.INFO if verbose > 0 else logging.WARNING)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``hqcnbv tune``; returns the exit code."""
     from rich.console import Console
@@ -47,8 +56,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("is a directory (give an SQLite file name)", source=str(study_path),
                           field="--study")
     config = load_tuning_config(args.config)
-    if args.verbose <= 0:  # Optuna logs every trial at INFO
-        logging.getLogger("optuna").setLevel(logging.WARNING)
+    _quiet_optuna(args.verbose)
     result = run_tuning(config, study_path, trials=args.trials)
     console = Console()
     console.print(f"study {result.study!r} in {result.storage}: {result.n_trials} trials "

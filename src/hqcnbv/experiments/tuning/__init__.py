@@ -16,7 +16,7 @@ the planner, the scenes, the seeds, the objective and the search space; it is ch
       distance_weight: {float: [0.05, 5.0], log: true}
       n_candidates: {int: [16, 96], step: 16}
       utility: {choice: [difference, exponential]}
-    sampler: {seed: 0, startup_trials: 8}        # Optuna's TPE sampler
+    sampler: {seed: 0, startup_trials: 8, defaults_first: true}  # Optuna's TPE sampler
     loop: {clearance: 0.25, stall_views: 10}
 
 Notes
@@ -31,6 +31,9 @@ Notes
 - *Determinism.* The runs are deterministic; the TPE sampler is seeded with
   ``sampler.seed`` plus the number of trials already in the study, so a resumed study does
   not replay the random start-up suggestions of the first run.
+- *Reference.* With ``sampler.defaults_first``, a new study's first trial is the planner's
+  own values of the searched options (its defaults, or ``fixed``), so the study shows what
+  tuning gained.
 - A trial whose options the planner refuses is recorded as failed (Optuna's ``catch``).
 
 Optuna is an optional dependency (``pip install 'hqcnbv[tune]'``), imported only by
@@ -42,6 +45,7 @@ from __future__ import annotations
 
 from hqcnbv.experiments.tuning.config import (
     TuningConfig,
+    default_params,
     load_tuning_config,
     parse_tuning_config,
     trial_options,
@@ -49,4 +53,4 @@ from hqcnbv.experiments.tuning.config import (
 from hqcnbv.experiments.tuning.study import TuningResult, run_tuning
 
 __all__ = ["TuningConfig", "TuningResult", "load_tuning_config", "parse_tuning_config",
-           "trial_options", "run_tuning"]
+           "trial_options", "run_tuning", "default_params"]

@@ -14,12 +14,13 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.scenes import GEN_PREFIX, MAP_PREFIX
 from hqcnbv.experiments.splits import check_tuning_config
 from hqcnbv.foundation.io import jsonable
-from hqcnbv.foundation.validation import check_choice, check_int, check_real
+from hqcnbv.foundation.validation import check_bool, check_choice, check_int, check_real
 from hqcnbv.foundation.yamlio import load_yaml_file
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import PLANNERS
 
-__all__ = ["TuningConfig", "load_tuning_config", "parse_tuning_config", "trial_options"]
+__all__ = ["TuningConfig", "load_tuning_config", "parse_tuning_config", "trial_options",
+           "default_params"]
 
 _KEYS = {"study", "planner", "scenes", "seeds", "max_views", "objective", "fixed", "space",
          "sampler", "loop"}
@@ -50,6 +51,8 @@ class TuningConfig:
     space : dict
         Option name (dotted for nested) -> ``{"float"|"int"|"choice": ..., ...}``.
     sampler_seed, startup_trials : int
+    defaults_first : bool
+        A new study's first trial tries the planner's defaults of the searched options.
     clearance : float
     stall_views : int or None
     source : str or None
@@ -67,6 +70,7 @@ class TuningConfig:
     space: dict[str, dict[str, Any]] = field(default_factory=dict)
     sampler_seed: int = 0
     startup_trials: int = 8
+    defaults_first: bool = False
     clearance: float = 0.25
     stall_views: int | None = 10
     source: str | None = None
@@ -81,7 +85,7 @@ class TuningConfig:
         d = {k: getattr(self, k) for k in ("study", "planner", "scenes", "seeds",
                                            "max_views", "metric", "level", "views", "fixed",
                                            "space", "sampler_seed", "startup_trials",
-                                           "clearance", "stall_views")}
+                                           "defaults_first", "clearance", "stall_views")}
         # file references by name: the study may move with its files
         d["scenes"] = [s if s.startswith((GEN_PREFIX, MAP_PREFIX)) else Path(s).name
                        for s in self.scenes]
@@ -212,9 +216,10 @@ def parse_tuning_config(data: Any, *, source: str | None = None,
     if not space:
         raise ConfigError("needs at least one option to search", source=source, field="space")
     sampler = _mapping(data.get("sampler"), source, "sampler")
-    _unknown(sampler, {"seed", "startup_trials"}, source, "sampler")
+    _unknown(sampler, {"seed", "startup_trials", "defaults_first"}, source, "sampler")
     check_int(sampler.get("seed", 0), "sampler.seed", source=source)
     check_int(sampler.get("startup_trials", 8), "sampler.startup_trials", source=source)
+    check_bool(sampler.get("defaults_first", False), "sampler.defaults_first", source=source)
     loop = _mapping(data.get("loop"), source, "loop")
     _unknown(loop, {"clearance", "stall_views"}, source, "loop")
     clearance = loop.get("clearance", 0.25)
@@ -229,13 +234,44 @@ def parse_tuning_config(data: Any, *, source: str | None = None,
         study, str(planner), _scene_refs(data["scenes"], base), tuple(int(s) for s in seeds),
         int(max_views), metric, level, views, fixed,
         {str(k): _param(str(k), v, source) for k, v in space.items()},
-        int(sampler.get("seed", 0)), int(sampler.get("startup_trials", 8)), float(clearance),
+        int(sampler.get("seed", 0)), int(sampler.get("startup_trials", 8)),
+        bool(sampler.get("defaults_first", False)), float(clearance),
         None if stall is None else int(stall), source)
     try:
         make_planner(config.planner, config.fixed)
     except ConfigError as exc:
         raise ConfigError(exc.one_line(), source=source, field="fixed") from None
+    if config.defaults_first:
+        default_params(config)
     return config
+
+
+def default_params(config: TuningConfig) -> dict[str, Any]:
+    """The planner's values (``fixed`` over its defaults) of the searched options.
+
+    Raises
+    ------
+    ConfigError
+        A default that lies outside its search range.
+    """
+    options = make_planner(config.planner, config.fixed).options.to_dict()
+    out: dict[str, Any] = {}
+    for name, spec in config.space.items():
+        value: Any = options
+        for key in name.split("."):
+            if not isinstance(value, Mapping) or key not in value:
+                raise ConfigError(f"the planner {config.planner!r} has no option {name!r}",
+                                  source=config.source, field=f"space.{name}")
+            value = value[key]
+        lo, hi = spec.get("float", spec.get("int", [None, None]))
+        inside = value in spec["choice"] if "choice" in spec else (
+            isinstance(value, int | float) and lo <= value <= hi)
+        if not inside:
+            raise ConfigError(f"the default {value!r} is outside the search space (with "
+                              f"sampler.defaults_first)", source=config.source,
+                              field=f"space.{name}")
+        out[name] = value
+    return out
 
 
 def load_tuning_config(path: str | Path) -> TuningConfig:

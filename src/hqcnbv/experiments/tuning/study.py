@@ -14,7 +14,7 @@ import numpy as np
 from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.scenes import GEN_PREFIX, MAP_PREFIX, resolve_scene, scene_label
 from hqcnbv.experiments.splits import check_tuning_config
-from hqcnbv.experiments.tuning.config import TuningConfig, trial_options
+from hqcnbv.experiments.tuning.config import TuningConfig, default_params, trial_options
 from hqcnbv.foundation.io import jsonable
 from hqcnbv.foundation.validation import check_int
 from hqcnbv.loop.explore import explore
@@ -146,6 +146,8 @@ def run_tuning(config: TuningConfig, storage: str | Path, *, trials: int) -> Tun
     path.parent.mkdir(parents=True, exist_ok=True)
     study = _open_study(optuna, config, path)
     before = len(study.trials)
+    if config.defaults_first and before == 0:
+        study.enqueue_trial(default_params(config))
     sampler = optuna.samplers.TPESampler(seed=config.sampler_seed + before,
                                          n_startup_trials=config.startup_trials)
     study.sampler = sampler
