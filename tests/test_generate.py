@@ -318,6 +318,8 @@ def test_ceiling_of_generated_scenes_in_range(kind: str, seed: int) -> None:
     ({"size": (10.0,)}, "size"),
     ({"resolution": 0.0}, "resolution"),
     ({"clearance": -0.1}, "clearance"),
+    ({"clearance": 1e6}, "clearance"),
+    ({"size": (1e5, 1e5)}, "size"),
     ({"kind": "rooms", "size": (10.0, 10.0), "clearance": 3.0}, "size"),
 ])
 def test_bad_arguments(kwargs: dict[str, object], field: str) -> None:

@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from scipy import ndimage
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.foundation.limits import Limits
+from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
 from hqcnbv.foundation.validation import check_choice, check_int, check_positive
 from hqcnbv.world.generate import clutter, maze, rooms
 from hqcnbv.world.generate.layout import Draft, Grid, mask_rects
@@ -119,6 +119,12 @@ def _check(kind: Any, seed: Any, size: Any, resolution: Any, clearance: Any,
     check_positive(resolution, "resolution")
     check_positive(clearance, "clearance", allow_zero=True)
     width, height = float(size[0]), float(size[1])
+    lim = DEFAULT_LIMITS if limits is None else limits
+    if not clearance / resolution <= lim.max_clearance_cells:
+        raise ConfigError(f"{clearance:g} [units] is {clearance / resolution:.6g} cells at "
+                          f"resolution {resolution:g}, above the limit of "
+                          f"{lim.max_clearance_cells:g} cells (Limits.max_clearance_cells)",
+                          field="clearance")
     check_grid_cells(width / resolution, height / resolution, limits=limits, error=ConfigError,
                      field="size", what=f"{width:g} x {height:g} [units] at resolution "
                                         f"{resolution:g}")
@@ -211,7 +217,7 @@ def generate(kind: str, seed: int, *, size: tuple[float, float] = (20.0, 20.0),
     clearance : float
         Robot clearance radius [units] the scene is made connected for.
     limits : Limits, optional
-        ``max_cells`` bounds the grid.
+        ``max_cells`` bounds the grid, ``max_clearance_cells`` the clearance.
 
     Raises
     ------
