@@ -36,6 +36,7 @@ log = logging.getLogger(__name__)
 #: HQC planner flags -> planner option names (only the flags given are set); a dotted name
 #: sets a key of a nested mapping (``engine_options.noise``: the aer engine's noise model).
 HQC_FLAGS: dict[str, str] = {
+    "--formulation": "formulation",
     "--ansatz": "ansatz",
     "--hamiltonian": "hamiltonian",
     "--engine": "engine",
@@ -115,9 +116,15 @@ def register(subparsers: Any) -> None:
     hqc = p.add_argument_group("HQC planner (only with --planner hqc; each sets the planner "
                                "option of the same name, only if given; --noise sets "
                                "engine_options.noise)")
-    hqc.add_argument("--ansatz", choices=("FA", "NE", "IG", "EG"), default=None,
+    hqc.add_argument("--formulation", choices=("surrogate", "objective"), default=None,
+                     help="surrogate: the paper's section-4.2 Hamiltonian (the default); "
+                          "objective: eq. 1, J = -E + lambda_m M + lambda_s S, as a diagonal "
+                          "cost over path-planned candidates (planner option objective: "
+                          "solver, weights, CVaR, warm start)")
+    hqc.add_argument("--ansatz", choices=("FA", "NE", "IG", "EG", "QAOA"), default=None,
                      help="entanglement of the ansatz: FA full bidirectional, NE none, IG "
-                          "intra-group only, EG inter-group only")
+                          "intra-group only, EG inter-group only; QAOA (objective "
+                          "formulation only; --option layers=P)")
     hqc.add_argument("--hamiltonian", choices=("CH", "NC", "SQX"), default=None,
                      help="Hamiltonian: CH complete (X and XX coherence terms), NC no "
                           "coherence terms, SQX single-qubit X coherence terms only")
