@@ -14,6 +14,7 @@ from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_choice, check_int, check_positive
 from hqcnbv.planners.hqc.features import FeatureOptions
 from hqcnbv.planners.hqc.hamiltonian import VARIANTS, HamiltonianStructure, HamiltonianWeights
+from hqcnbv.planners.hqc.lookahead.options import LookaheadOptions
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
 from hqcnbv.planners.hqc.objective.solve import READOUTS as OBJECTIVE_READOUTS
 from hqcnbv.planners.hqc.tables import DecodeTables
@@ -24,7 +25,7 @@ from hqcnbv.quantum.engines.base import ENGINES
 __all__ = ["HQCOptions", "DEFAULT_STEPS", "DEFAULT_OFFSETS", "RANKED_STEPS", "RANKED_OFFSETS",
            "TUNED_ADAPTIVE_SPSA", "EXACT", "DECODE_MODES", "READOUTS", "FORMULATIONS",
            "SURROGATE_DEFAULTS", "OBJECTIVE_DEFAULTS", "GRADIENT_OPTIMIZERS", "QAOA",
-           "objective_default"]
+           "objective_default", "LOOKAHEAD_DEFAULTS", "LOOKAHEAD"]
 
 DEFAULT_STEPS: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0)
 """Step length per distance value [units]: the all-ones value (which the positive
@@ -55,10 +56,17 @@ EXACT = "exact"
 
 READOUTS: tuple[str, ...] = ("majority", "sign")
 DECODE_MODES: tuple[str, ...] = ("ranked", "tables")
-FORMULATIONS: tuple[str, ...] = ("surrogate", "objective")
+LOOKAHEAD = "lookahead"
+FORMULATIONS: tuple[str, ...] = ("surrogate", "objective", LOOKAHEAD)
 """``surrogate``: the paper's section-4.2 Hamiltonian and decoding (the default);
 ``objective``: the paper's eq. 1 on path-planned candidates
-(:mod:`hqcnbv.planners.hqc.objective`)."""
+(:mod:`hqcnbv.planners.hqc.objective`); ``lookahead``: two views chosen jointly on two
+registers (:mod:`hqcnbv.planners.hqc.lookahead`, beyond the paper)."""
+
+LOOKAHEAD_DEFAULTS: dict[str, Any] = {"layers": 2}
+"""What the lookahead formulation resolves ``layers`` to when not given (the step-time
+trade-off of ``benchmarks/bench_lookahead.py``); its other defaults are the objective
+formulation's."""
 
 SURROGATE_DEFAULTS: dict[str, Any] = {"optimizer": "adaptive-spsa", "iterations": 150,
                                       "readout": "majority"}
@@ -108,13 +116,18 @@ class HQCOptions(OptionsMixin):
 
     Parameters
     ----------
-    formulation : {"surrogate", "objective"}
+    formulation : {"surrogate", "objective", "lookahead"}
         ``"surrogate"`` (default): the paper's section-4.2 Hamiltonian, features and decoding;
         ``"objective"``: eq. 1 as a diagonal cost on path-planned candidates, with the
         options ``objective`` (the section-4.2 options ``hamiltonian``, ``weights``,
         ``structure``, ``features``, ``decode`` and ``decode_mode`` then do not apply).
     objective : ObjectiveOptions
-        Candidates, weights of ``J`` and the solver of the objective formulation.
+        Candidates, weights of ``J`` and the solver of the objective formulation (and of the
+        lookahead formulation).
+    lookahead : LookaheadOptions
+        Horizon, register code sizes, ``gamma`` and the register entanglers of the
+        ``"lookahead"`` formulation (which takes ``ansatz`` "FA" or "QAOA" only; the
+        entanglement ablation is ``lookahead.entanglers``).
     ansatz : {"FA", "NE", "IG", "EG", "QAOA"}
         Ansatz variant (paper section 6.1); with the objective formulation also ``"QAOA"``
         (:mod:`hqcnbv.quantum.qaoa`, ``layers`` = ``p``).
@@ -134,7 +147,7 @@ class HQCOptions(OptionsMixin):
     shots : int
         Measurement shots for the majority vote.
     layers : int
-        Ansatz depth ``L``.
+        Ansatz depth ``L`` (unset: 5; 2 with the lookahead formulation).
     q_p : int
         Qubits per parameter (10 qubits for 4).
     readout : {"majority", "sign", "lowest"}
@@ -177,13 +190,14 @@ class HQCOptions(OptionsMixin):
 
     formulation: str = "surrogate"
     objective: ObjectiveOptions = field(default_factory=ObjectiveOptions)
+    lookahead: LookaheadOptions = field(default_factory=LookaheadOptions)
     ansatz: str = "FA"
     hamiltonian: str = "CH"
     engine: str = "statevector"
     optimizer: str = None  # type: ignore[assignment]  # resolved by formulation
     iterations: int = None  # type: ignore[assignment]  # resolved by formulation
     shots: int = 1024
-    layers: int = 5
+    layers: int = None  # type: ignore[assignment]  # resolved by formulation
     q_p: int = 4
     readout: str = None  # type: ignore[assignment]  # resolved by formulation
     weights: HamiltonianWeights = field(default_factory=HamiltonianWeights)
@@ -199,7 +213,11 @@ class HQCOptions(OptionsMixin):
 
     def __post_init__(self) -> None:
         check_choice(self.formulation, "formulation", FORMULATIONS)
-        objective = self.formulation == "objective"
+        lookahead = self.formulation == LOOKAHEAD
+        objective = self.formulation == "objective" or lookahead
+        if self.layers is None:
+            object.__setattr__(self, "layers", LOOKAHEAD_DEFAULTS["layers"] if lookahead
+                               else 5)
         for name in ("optimizer", "iterations", "readout"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, objective_default(name, self.engine,
@@ -209,6 +227,12 @@ class HQCOptions(OptionsMixin):
         self._resolve_nested(ranked=self.decode_mode == "ranked")
         object.__setattr__(self, "objective",
                            _nested(self.objective, ObjectiveOptions, "objective"))
+        object.__setattr__(self, "lookahead",
+                           _nested(self.lookahead, LookaheadOptions, "lookahead"))
+        if lookahead and self.ansatz not in ("FA", QAOA):
+            raise ConfigError("the lookahead formulation takes ansatz 'FA' or 'QAOA'; its "
+                              "entanglement variants are lookahead.entanglers ('inter', "
+                              "'intra', 'none')", field="ansatz")
         check_choice(self.ansatz, "ansatz", (*ANSATZ_VARIANTS, QAOA) if objective
                      else ANSATZ_VARIANTS)
         check_choice(self.hamiltonian, "hamiltonian", VARIANTS)

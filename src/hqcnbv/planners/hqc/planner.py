@@ -25,11 +25,13 @@ from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.hqc.decoding import clip_move, decode, move_code_order, ranked_move
 from hqcnbv.planners.hqc.features import Features, compute_features
 from hqcnbv.planners.hqc.hamiltonian import build_hamiltonian, pauli_terms
+from hqcnbv.planners.hqc.lookahead.step import LookaheadStep
 from hqcnbv.planners.hqc.objective.options import VQE
 from hqcnbv.planners.hqc.objective.step import ObjectiveStep
 from hqcnbv.planners.hqc.objective.vqe import CircuitSolver
 from hqcnbv.planners.hqc.options import (
     EXACT,
+    LOOKAHEAD,
     QAOA,
     TUNED_ADAPTIVE_SPSA,
     HQCOptions,
@@ -42,6 +44,7 @@ from hqcnbv.quantum.engines import make_engine
 from hqcnbv.quantum.exact import ExactOptions, ExactSolver, ground_energy
 from hqcnbv.quantum.optimizers import make_optimizer
 from hqcnbv.quantum.readout import majority_vote, sample_counts, sign_readout
+from hqcnbv.quantum.registers import RegisterLayout, build_register_ansatz, code_layout
 
 __all__ = ["HQCPlanner"]
 
@@ -68,7 +71,7 @@ class HQCPlanner:
         self.tables.heading_table(self.layout)
         if o.optimizer_options is not None:
             opt_opts = dict(o.optimizer_options)
-        elif o.formulation == "objective":
+        elif o.formulation in ("objective", LOOKAHEAD):
             opt_opts = objective_default("optimizer_options", o.engine, o.optimizer)
         else:
             opt_opts = dict(TUNED_ADAPTIVE_SPSA if o.optimizer == "adaptive-spsa" else {})
@@ -84,7 +87,9 @@ class HQCPlanner:
         self._rng = np.random.default_rng(0)
         self._context: PlanningContext | None = None
         self.objective: ObjectiveStep | None = (
-            ObjectiveStep(o, self._circuit_solver()) if o.formulation == "objective" else None)
+            ObjectiveStep(o, self._circuit_solver()) if o.formulation == "objective"
+            else LookaheadStep(o, self._circuit_solver()) if o.formulation == LOOKAHEAD
+            else None)
 
     def _circuit_solver(self) -> CircuitSolver | None:
         """The objective formulation's circuit solver (``None`` for the controls)."""
@@ -97,6 +102,12 @@ class HQCPlanner:
         if self.options.ansatz == QAOA:
             raise AttributeError("a QAOA ansatz belongs to one cost; the circuit solver "
                                  "builds it per step")
+        if self._ansatz is None and self.options.formulation == LOOKAHEAD:
+            la = self.options.lookahead
+            reg = code_layout(la.position_bits, la.heading_bits)
+            self._ansatz = build_register_ansatz(RegisterLayout((reg,) * la.horizon),
+                                                 entanglers=la.entanglers,
+                                                 layers=self.options.layers)
         if self._ansatz is None:
             self._ansatz = build_ansatz(self.layout, variant=self.options.ansatz,
                                         layers=self.options.layers)
