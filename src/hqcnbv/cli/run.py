@@ -37,6 +37,7 @@ log = logging.getLogger(__name__)
 #: sets a key of a nested mapping (``engine_options.noise``: the aer engine's noise model).
 HQC_FLAGS: dict[str, str] = {
     "--formulation": "formulation",
+    "--horizon": "lookahead.horizon",
     "--ansatz": "ansatz",
     "--hamiltonian": "hamiltonian",
     "--engine": "engine",
@@ -116,11 +117,16 @@ def register(subparsers: Any) -> None:
     hqc = p.add_argument_group("HQC planner (only with --planner hqc; each sets the planner "
                                "option of the same name, only if given; --noise sets "
                                "engine_options.noise)")
-    hqc.add_argument("--formulation", choices=("surrogate", "objective"), default=None,
+    hqc.add_argument("--formulation", choices=("surrogate", "objective", "lookahead"),
+                     default=None,
                      help="surrogate: the paper's section-4.2 Hamiltonian (the default); "
                           "objective: eq. 1, J = -E + lambda_m M + lambda_s S, as a diagonal "
                           "cost over path-planned candidates (planner option objective: "
-                          "solver, weights, CVaR, warm start)")
+                          "solver, weights, CVaR, warm start); lookahead: two views chosen "
+                          "jointly on two registers, only the first executed (planner "
+                          "option lookahead: register sizes, gamma, entanglers)")
+    hqc.add_argument("--horizon", type=int, default=None, metavar="N",
+                     help="views planned jointly by --formulation lookahead (only 2)")
     hqc.add_argument("--ansatz", choices=("FA", "NE", "IG", "EG", "QAOA"), default=None,
                      help="entanglement of the ansatz: FA full bidirectional, NE none, IG "
                           "intra-group only, EG inter-group only; QAOA (objective "
