@@ -11,12 +11,16 @@ Columns (:data:`CSV_COLUMNS`): ``run_id, status, kind, scene, planner, engine, o
 memberships, seed_index, max_views, n_views, terminated_by, view, level, x, y, theta,
 coverage, path_length, step_length, new_cells, fallback, plan_time_s, final_energy,
 ground_energy, cost_start, final_gap, iters_to_tol, iterations, evaluations, lower_bound,
-error, wall_time_s, package_version``. ``memberships`` lists the ``experiment:arm`` pairs
-using the run, separated by spaces; ``wall_time_s`` [s] and ``package_version`` are the run's
-(repeated on each of its rows). ``results.parquet`` adds ``gap_curve``
-(:data:`TABLE_COLUMNS`): on a run's first view, the per-run mean of the smoothed normalised
-gap against iteration (:func:`hqcnbv.experiments.stats.run_gap_curve`), which Fig. 4 (left)
-draws.
+error, wall_time_s, package_version, decision_is_argmin, device_same_majority, device_tvd``.
+``decision_is_argmin`` says whether a step's decision is the noiseless classical minimum of
+its cost (``hqc`` steps); ``device_same_majority`` and ``device_tvd`` are a device step's
+faithful re-run (the ``ibm`` engine's ``faithful_check``: the same majority vote, and the
+total-variation distance of the fast and faithful distributions). ``memberships`` lists the
+``experiment:arm`` pairs using the run, separated by spaces; ``wall_time_s`` [s] and
+``package_version`` are the run's (repeated on each of its rows). ``results.parquet`` adds
+``gap_curve`` (:data:`TABLE_COLUMNS`): on a run's first view, the per-run mean of the
+smoothed normalised gap against iteration (:func:`hqcnbv.experiments.stats.run_gap_curve`),
+which Fig. 4 (left) draws.
 
 The convergence columns (``cost_start``, ``final_gap``, ``iters_to_tol``, ``iterations``) are
 defined in :mod:`hqcnbv.experiments.stats`.
@@ -54,15 +58,16 @@ CSV_COLUMNS: tuple[str, ...] = (
     "coverage", "path_length", "step_length", "new_cells", "fallback", "plan_time_s",
     "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol", "iterations",
     "evaluations", "lower_bound", "error", "wall_time_s", "package_version",
+    "decision_is_argmin", "device_same_majority", "device_tvd",
 )
 #: The columns of ``results.parquet`` and :meth:`Results.to_dataframe`.
 TABLE_COLUMNS: tuple[str, ...] = (*CSV_COLUMNS, "gap_curve")
 
 _INT = ("seed_index", "max_views", "n_views", "view", "new_cells", "lower_bound")
-_BOOL = ("fallback",)
+_BOOL = ("fallback", "decision_is_argmin", "device_same_majority")
 _FLOAT = ("level", "x", "y", "theta", "coverage", "path_length", "step_length", "plan_time_s",
           "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol",
-          "iterations", "evaluations", "wall_time_s")
+          "iterations", "evaluations", "wall_time_s", "device_tvd")
 #: The type of every column: ``"str"``, ``"int"``, ``"float"``, ``"bool"`` or ``"floats"``
 #: (a list of floats); empty text is a missing value.
 COLUMN_KINDS: Mapping[str, str] = {
@@ -160,10 +165,21 @@ def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, A
                 "iters_to_tol": _fmt(m.get("iters_to_tol")),
                 "iterations": _fmt(m.get("iterations")),
                 "evaluations": _fmt(d.get("evaluations")),
+                **_decision_columns(d),
             })
             if i == 1 and curve is not None:
                 rows[-1]["gap_curve"] = curve
     return rows
+
+
+def _decision_columns(d: Mapping[str, Any]) -> dict[str, str]:
+    """Whether the decision is the noiseless argmin, and a device step's faithful re-run."""
+    check = (d.get("engine_info") or {}).get("faithful_check") or {}
+    argmin = d.get("decision_is_argmin")
+    same = check.get("same_majority")
+    return {"decision_is_argmin": _fmt(None if argmin is None else bool(argmin)),
+            "device_same_majority": _fmt(None if same is None else bool(same)),
+            "device_tvd": _fmt(_float(check.get("tvd")))}
 
 
 def _float(v: Any) -> float | None:

@@ -17,6 +17,11 @@ figures read them from here.
   later one, controls included) on 12 generated scenes from the held-out seed range
   (:data:`hqcnbv.experiments.splits.HELD_OUT_SEEDS`; 4 each of rooms, maze, clutter) and the
   two shipped real maps (:mod:`hqcnbv.experiments.scenes` resolves the references).
+- N device noise (beyond the paper, which calls HQC-NBV NISQ-compatible but runs no device):
+  HQC-NBV on the ``ibm`` engine's fast path, ideal / fake Torino (Heron) / fake Sherbrooke
+  (Eagle) / Torino x0.5 and x2 noise / Torino with readout mitigation, on S1 and S2 with three
+  seeds and 8 views; the decision-against-argmin rates and the faithful re-runs are the table
+  of :mod:`hqcnbv.experiments.noise`.
 
 Our greedy planner (:data:`OURS_ARMS`, not in the paper) is an arm of every comparison of
 coverage (E1, E2, E4, E5, H): tables and figures mark it as ours. Runs shared between
@@ -49,6 +54,9 @@ __all__ = [
     "CONTROL_ARMS",
     "OURS_ARMS",
     "HELD_OUT",
+    "NOISE",
+    "NOISE_DEVICES",
+    "NOISE_ARMS",
     "HELD_OUT_KINDS",
     "HELD_OUT_PER_KIND",
     "REAL_MAPS",
@@ -95,6 +103,10 @@ REAL_MAPS: tuple[str, ...] = ("depot", "tb3_sandbox")
 ANSATZE: tuple[str, ...] = ("FA", "NE", "IG", "EG")
 HAMILTONIANS: tuple[str, ...] = ("CH", "NC", "SQX")
 ENGINES: tuple[str, ...] = ("statevector", "qiskit", "aer")
+#: Id of the device-noise experiment (the ``ibm`` engine's fast path on fake IBM devices).
+NOISE = "N"
+#: Its two fake devices: Heron (fake Torino) and Eagle (fake Sherbrooke).
+NOISE_DEVICES: tuple[str, ...] = ("fake_torino", "fake_sherbrooke")
 
 
 def arm_title(label: str) -> str:
@@ -255,7 +267,7 @@ def heldout_arms(experiments: Sequence[Experiment]) -> tuple[Arm, ...]:
     arms: list[Arm] = []
     seen: set[str] = set()
     for e in experiments:
-        if e.kind != "coverage" or e.id in ("E1", "E2", "E4", HELD_OUT):
+        if e.kind != "coverage" or e.id in ("E1", "E2", "E4", HELD_OUT, NOISE):
             continue
         for a in e.arms:
             key = f"{a.planner}|{sorted(a.options.items())!r}"
@@ -270,6 +282,27 @@ EXPERIMENTS = (*EXPERIMENTS, Experiment(
     HELD_OUT, "Held-out scenes: every planner on generated floors and real maps", "",
     heldout_scenes(), heldout_arms(EXPERIMENTS)))
 
+
+def _device(backend: str = NOISE_DEVICES[0], **engine: Any) -> dict[str, Any]:
+    """Options of a device arm: HQC-NBV on the ``ibm`` engine's fast path."""
+    return _hqc(engine="ibm", engine_options={"backend": backend, **engine})
+
+
+#: The device-noise arms: ideal (the compiled circuit, no noise, the same shot estimation),
+#: Torino (Heron) and Sherbrooke (Eagle), Torino's noise x0.5 and x2, Torino with readout
+#: mitigation. The two device arms re-run their first two steps on the faithful path.
+NOISE_ARMS: tuple[Arm, ...] = (
+    Arm("ideal", "hqc", _device(noise_scale=0.0)),
+    Arm("Torino", "hqc", _device(faithful_check=2)),
+    Arm("Sherbrooke", "hqc", _device(NOISE_DEVICES[1], faithful_check=2)),
+    Arm("Torino-x0.5", "hqc", _device(noise_scale=0.5)),
+    Arm("Torino-x2", "hqc", _device(noise_scale=2.0)),
+    Arm("Torino-RO", "hqc", _device(mitigation="readout")),
+)
+EXPERIMENTS = (*EXPERIMENTS, Experiment(
+    NOISE, "Device noise: HQC-NBV on fake IBM devices (fast path), coverage and decisions", "",
+    ("S1", "S2"), NOISE_ARMS, seeds=3, max_views=8))
+
 #: The experiment identifiers of the table, in order.
 EXPERIMENT_IDS: tuple[str, ...] = tuple(e.id for e in EXPERIMENTS)
 
@@ -280,7 +313,7 @@ FIGURE_NAMES: Mapping[str, str] = {
     "E1": "fig2_entanglement.png", "E2": "fig3_coherence.png", "E3": "fig4_convergence.png",
     "E4": "fig4_scaling.png", "E5": "fig6_comparison.png", "E5-metrics": "fig7_metrics.png",
     "E6": "fig5_samples_{scene}.png", HELD_OUT: "fig_heldout.png",
-    f"{HELD_OUT}-metrics": "fig_heldout_metrics.png",
+    f"{HELD_OUT}-metrics": "fig_heldout_metrics.png", NOISE: "fig_noise.png",
 }
 
 

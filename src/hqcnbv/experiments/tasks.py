@@ -191,7 +191,8 @@ def quick_suite(*, seeds: int = 2, master_seed: int = 2025,
 
     Two seeds, 6 views (8 on S4), scenes at 0.5 units/cell, 10 optimiser iterations and 64
     shots for ``hqc``; timing with one seed and 3 views; the held-out experiment on one scene
-    of each generated kind and one real map (:func:`quick_heldout_scenes`); no oracle bound
+    of each generated kind and one real map (:func:`quick_heldout_scenes`); the device-noise
+    experiment with its Torino arm only, one seed; no oracle bound
     (its MILP takes tens of seconds per scene even on a coarse lattice).
     """
     exps = []
@@ -200,6 +201,9 @@ def quick_suite(*, seeds: int = 2, master_seed: int = 2025,
             e = replace(e, seeds=1, max_views=3)
         if e.id == table.HELD_OUT:
             e = replace(e, scenes=quick_heldout_scenes(e.scenes))
+        if e.id == table.NOISE:
+            # one device arm, one seed: the ibm engine end to end, with a faithful re-run
+            e = replace(e, arms=tuple(a for a in e.arms if a.label == "Torino"), seeds=1)
         # the oracle's MILP takes tens of seconds per scene even on a coarse lattice: not CI
         e = replace(e, arms=tuple(a for a in e.arms if a.planner != BOUND_PLANNER))
         exps.append(e)

@@ -18,19 +18,21 @@ import copy
 import functools
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from hqcnbv.errors import ConfigError
 
-__all__ = ["load_backend", "backend_record", "scaled_target", "noise_model", "NoiseShim",
+__all__ = ["load_backend", "backend_record", "scaled_target", "restricted_target",
+           "noise_model", "NoiseShim",
            "fake_backend_names", "require_runtime"]
 
 log = logging.getLogger(__name__)
 
 _BACKENDS: dict[tuple[str, str | None, str | None], Any] = {}
-_NOISE: dict[tuple[str, str, float], Any] = {}
-_TARGETS: dict[tuple[str, str, float], Any] = {}
+_NOISE: dict[tuple[Any, ...], Any] = {}
+_TARGETS: dict[tuple[Any, ...], Any] = {}
 
 #: Largest error a scaled calibration keeps (depolarising and readout bounds).
 _MAX_GATE_ERROR = 0.75
@@ -123,17 +125,43 @@ def _is_fake(backend: Any) -> bool:
     return isinstance(backend, FakeBackendV2)
 
 
-def scaled_target(backend: Any, scale: float) -> Any:
-    """A copy of ``backend.target`` with errors ``x scale`` and T1, T2 ``/ scale``.
+def restricted_target(target: Any, qubits: Sequence[int]) -> Any:
+    """A ``Target`` of the same size holding only the instructions on ``qubits`` (their
+    calibration unchanged; variable-width instructions dropped)."""
+    from qiskit.transpiler import Target
 
-    ``scale == 1`` returns the backend's own target (no copy). Cached per process.
+    keep = set(int(q) for q in qubits)
+    out = Target(num_qubits=target.num_qubits, dt=target.dt,
+                 qubit_properties=target.qubit_properties)
+    for name in target.operation_names:
+        sub = {q: p for q, p in target[name].items() if q is not None and set(q) <= keep}
+        if sub:
+            out.add_instruction(target.operation_from_name(name), sub, name=name)
+    return out
+
+
+def scaled_target(backend: Any, scale: float, qubits: Sequence[int] | None = None) -> Any:
+    """``backend.target`` (restricted to ``qubits`` if given) with errors ``x scale`` and T1,
+    T2 ``/ scale``.
+
+    ``scale == 1`` without ``qubits`` returns the backend's own target (no copy). Cached per
+    process.
     """
-    if scale == 1.0:
+    if scale == 1.0 and qubits is None:
         return backend.target
-    key = (str(backend.name), str(getattr(backend, "backend_version", "")), float(scale))
+    key = (str(backend.name), str(getattr(backend, "backend_version", "")), float(scale),
+           None if qubits is None else tuple(sorted(int(q) for q in qubits)))
     if key in _TARGETS:
         return _TARGETS[key]
-    target = copy.deepcopy(backend.target)
+    target = (copy.deepcopy(backend.target) if qubits is None
+              else restricted_target(backend.target, qubits))
+    if scale != 1.0:
+        _scale_errors(target, scale)
+    _TARGETS[key] = target
+    return target
+
+
+def _scale_errors(target: Any, scale: float) -> None:
     for name in target.operation_names:
         props = target[name]
         for p in props.values():
@@ -146,8 +174,6 @@ def scaled_target(backend: Any, scale: float) -> Any:
         # the target hands out copies of its qubit properties: build new ones and set them
         target.qubit_properties = [None if qp is None else _scaled_qubit(qp, scale)
                                    for qp in props]
-    _TARGETS[key] = target
-    return target
 
 
 def _scaled_qubit(qp: Any, scale: float) -> Any:
@@ -174,18 +200,21 @@ class NoiseShim:
     version: int = 2
 
 
-def noise_model(backend: Any, scale: float = 1.0) -> Any:
+def noise_model(backend: Any, scale: float = 1.0, qubits: Sequence[int] | None = None
+                ) -> Any:
     """``NoiseModel.from_backend`` of the backend with its noise scaled (None when ``scale``
-    is 0). Cached per process by backend name, version and scale."""
+    is 0), on ``qubits`` only if given (a circuit's qubits: the same noise on them, built in a
+    fraction of the time on a 100+-qubit device). Cached per process."""
     if scale == 0.0:
         return None
-    key = (str(backend.name), str(getattr(backend, "backend_version", "")), float(scale))
+    key = (str(backend.name), str(getattr(backend, "backend_version", "")), float(scale),
+           None if qubits is None else tuple(sorted(int(q) for q in qubits)))
     if key not in _NOISE:
         import warnings
 
         from qiskit_aer.noise import NoiseModel
 
-        shim = NoiseShim(str(backend.name), scaled_target(backend, scale),
+        shim = NoiseShim(str(backend.name), scaled_target(backend, scale, qubits),
                          list(backend.operation_names), getattr(backend, "dt", None))
         with warnings.catch_warnings():
             # T2 > 2 T1 on some qubits is truncated by Aer (its own warning says so)

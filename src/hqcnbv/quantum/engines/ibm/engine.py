@@ -9,8 +9,8 @@ parameters and runs.
 Which path for what:
 
 - ``fast`` (default): exploration runs and sweeps under a device's noise (about as fast as the
-  noiseless simulator); an approximation, named ``esp-depolarizing`` in every record, whose
-  distance from the faithful path is measured and reported;
+  noiseless simulator); an approximation, named in every record (``esp-depolarizing`` or
+  ``local-depolarizing``), whose distance from the faithful path is measured and reported;
 - ``faithful``: Aer with the device's full noise model; seconds per evaluation, so a few steps
   or a check of the fast path (``faithful_check``), not a sweep;
 - ``runtime``: the real device through the saved account (or a fake one in local testing
@@ -93,7 +93,8 @@ class IBMEngine:
         scale = self.options.noise_scale if self.options.path != "runtime" else 1.0
         if scale == 0.0:
             return np.tile(np.eye(2), (compiled.n_qubits, 1, 1))
-        return calibrated_matrices(scaled_target(self.backend, scale), compiled.final_layout)
+        return calibrated_matrices(scaled_target(self.backend, scale, compiled.final_layout),
+                                   compiled.final_layout)
 
     def device(self, ansatz: Ansatz, path: str | None = None) -> Any:
         """The device object of ``path`` (default: the option) for ``ansatz`` (built once)."""
@@ -104,7 +105,7 @@ class IBMEngine:
             o = self.options
             if path == "fast":
                 dev: Any = FastDevice(ansatz, compiled, self.readout_matrices(compiled),
-                                      o.noise_scale)
+                                      o.noise_scale, o.fast_model)
             elif path == "faithful":
                 from hqcnbv.quantum.engines.ibm.faithful import FaithfulDevice
 

@@ -3,7 +3,8 @@
 The noise model is ``qiskit_aer.noise.NoiseModel.from_backend`` of the backend (its noise
 scaled, :mod:`.backends`): per native gate a depolarising error and thermal relaxation from its
 calibrated error, duration and the qubits' T1/T2, and per measured qubit its readout error.
-It is what ``AerSimulator.from_backend(backend)`` builds.
+It is what ``AerSimulator.from_backend(backend)`` builds, built on the compiled circuit's
+qubits only (the same errors on them; 0.15 s instead of 2.8 s on fake Torino's 133 qubits).
 
 One Aer call evaluates a whole batch: each measurement circuit is compiled once and run with
 ``parameter_binds`` holding every parameter set of the batch (no Python-side binding). Aer
@@ -26,16 +27,18 @@ from qiskit.circuit import ClassicalRegister, QuantumCircuit
 from hqcnbv.errors import ConfigError
 from hqcnbv.quantum.engines.ibm.assignment import apply_assignment, histogram
 from hqcnbv.quantum.engines.ibm.backends import noise_model
-from hqcnbv.quantum.engines.ibm.compiler import CompiledAnsatz
+from hqcnbv.quantum.engines.ibm.compiler import CompiledAnsatz, active_qubits
 
 __all__ = ["FaithfulDevice", "simulator"]
 
 
-def simulator(backend: Any, scale: float, method: str) -> Any:
-    """An ``AerSimulator`` with the backend's noise model scaled by ``scale``."""
+def simulator(backend: Any, scale: float, method: str,
+              qubits: Sequence[int] | None = None) -> Any:
+    """An ``AerSimulator`` with the backend's noise model scaled by ``scale`` (on ``qubits``
+    only, if given)."""
     from qiskit_aer import AerSimulator
 
-    model = noise_model(backend, scale)
+    model = noise_model(backend, scale, qubits)
     kw: dict[str, Any] = {} if model is None else {"noise_model": model}
     if method != "automatic":
         kw["method"] = method
@@ -65,7 +68,8 @@ class FaithfulDevice:
         self.n = compiled.n_qubits
         self.readout = np.asarray(readout, dtype=np.float64)
         self.method = method
-        self.sim = simulator(backend, scale, method)
+        used = sorted(set(active_qubits(compiled.circuit)) | set(compiled.final_layout))
+        self.sim = simulator(backend, scale, method, used)
         self._num_qubits = int(backend.num_qubits)
         self._exact: dict[str, QuantumCircuit] = {}
         self.n_runs = 0

@@ -1,30 +1,39 @@
-r"""The fast path: a named approximation of the device, ``esp-depolarizing``.
+r"""The fast path: two named approximations of the device's noise.
 
-For a parameter set ``theta`` and a measurement basis, the measured distribution is modelled as
+For a parameter set ``theta`` and a measurement basis, the measured distribution is modelled
+from the noiseless distribution ``p_ideal(theta)`` of the logical circuit in that basis (the
+compiled circuit equals it to rounding; the fast statevector kernel computes it) and the
+backend's calibration:
 
-.. math:: \tilde p = A \bigl( F\, p_{\mathrm{ideal}}(\theta) + (1 - F)\, u \bigr),
+- ``esp-depolarizing`` (``fast_model="global"``, the issue's example): a global depolarising
+  channel weighted by the circuit's *estimated success probability*,
 
-- ``p_ideal``: the noiseless distribution of the logical circuit in that basis (the compiled
-  circuit equals it to rounding; the fast statevector kernel computes it);
-- ``F``: the circuit's *estimated success probability*, the product over every compiled gate
-  of ``1 - e_g`` with ``e_g`` the backend's calibrated error of that gate on its qubits
-  (times ``noise_scale``; ``rz`` is virtual and error-free);
-- ``u``: the uniform distribution (a global depolarising channel);
-- ``A``: the device's per-qubit readout confusion on the measured qubits
-  (:mod:`.assignment`).
+  .. math:: \tilde p = A \bigl( F\, p_{\mathrm{ideal}} + (1 - F)\, u \bigr), \qquad
+            F = \prod_g (1 - e_g),
 
+  with ``e_g`` the calibrated error of compiled gate ``g`` on its qubits (times
+  ``noise_scale``; ``rz`` is virtual and error-free) and ``u`` the uniform distribution;
+- ``local-depolarizing`` (``fast_model="local"``, the default): one depolarising channel per
+  measured qubit just before the measurement, ``p~ = A (D_{n-1} x ... x D_0) p_ideal`` with
+  ``D_i = [[(1+f_i)/2, (1-f_i)/2], [(1-f_i)/2, (1+f_i)/2]]``, where ``f_i`` is the product of
+  the Pauli fidelities ``1 - e_g d_g / (d_g - 1)`` (``d_g = 2^k`` for a ``k``-qubit gate) of
+  the gates on the physical qubit that ends up holding logical qubit ``i``.
+
+``A`` is the device's per-qubit readout confusion on the measured qubits (:mod:`.assignment`).
 With shots, ``shots`` outcomes are drawn from ``p~`` (one multinomial draw per parameter set and
 basis). Everything is a few vector operations on ``2^n`` entries, so an evaluation costs about as
 much as the noiseless one.
 
 Notes
 -----
-What it leaves out, and how far that takes it from the faithful path, is measured by
-``benchmarks/bench_device.py`` (total-variation distance of the distributions and energy error on
-fixed parameter points, on two devices; the figures are in ``docs/paper-mapping.md``). Local
-errors (a gate error flips a few qubits rather than randomising all of them), amplitude damping
-(a bias towards 0) and coherent errors are not modelled; the depolarising mixture damps every
-non-identity Pauli expectation by the same factor ``F``.
+How far either model is from the faithful path is measured by ``benchmarks/bench_device.py``
+(total-variation distance of the distributions and energy error on fixed parameter points, on
+two devices; the figures are in ``docs/paper-mapping.md``). The global model damps every
+non-identity Pauli expectation by the same ``F``, where the device damps a few-qubit term less
+than a circuit-wide product; the local model damps each qubit by the errors of its own gates
+only, ignoring that an early error spreads through later entangling gates (and attributes a
+routed qubit's gates to its final physical qubit). Neither models amplitude damping (a bias
+towards 0) or coherent errors.
 """
 
 from __future__ import annotations
@@ -40,10 +49,16 @@ from hqcnbv.quantum.engines._program import I2, SDG, H, Program, apply_chunks, c
 from hqcnbv.quantum.engines.ibm.assignment import apply_assignment
 from hqcnbv.quantum.engines.ibm.compiler import CompiledAnsatz
 
-__all__ = ["APPROXIMATION", "FastDevice", "estimated_fidelity"]
+__all__ = ["APPROXIMATIONS", "REPORTED_TVD", "FastDevice", "estimated_fidelity", "qubit_fidelities"]
 
-APPROXIMATION = "esp-depolarizing"
-"""The name under which the fast path's model is recorded."""
+APPROXIMATIONS: dict[str, str] = {"global": "esp-depolarizing", "local": "local-depolarizing"}
+"""The name under which each fast model is recorded."""
+
+REPORTED_TVD: dict[str, float] = {"global": 0.2838, "local": 0.2128}
+"""The largest total-variation distance from the faithful path that ``bench_device.py``
+measured for each model: over fake Torino and fake Sherbrooke, the five parameter points and
+both measurement bases of a T1 step (exact distributions, no shot noise). Recorded in every
+fast-path step's diagnostics as ``reported_tvd``."""
 
 _MAX_BATCH = 256
 
@@ -52,6 +67,18 @@ def estimated_fidelity(gate_errors: NDArray[np.float64], scale: float = 1.0) -> 
     """``prod_g (1 - min(1, scale * e_g))``: the estimated success probability."""
     e = np.clip(np.asarray(gate_errors, dtype=np.float64) * scale, 0.0, 1.0)
     return float(np.prod(1.0 - e))
+
+
+def qubit_fidelities(compiled: CompiledAnsatz, scale: float = 1.0) -> NDArray[np.float64]:
+    """``f_i``: the product of the Pauli fidelities of the gates on the final physical qubit of
+    logical qubit ``i`` (see the module docstring)."""
+    f: dict[int, float] = {}
+    for e, qubits in zip(compiled.gate_errors, compiled.gate_qubits, strict=True):
+        d = 2 ** len(qubits)
+        pauli = 1.0 - min(1.0, float(e) * scale * d / (d - 1))
+        for q in qubits:
+            f[q] = f.get(q, 1.0) * max(0.0, pauli)
+    return np.array([f.get(p, 1.0) for p in compiled.final_layout], dtype=np.float64)
 
 
 class FastDevice:
@@ -65,15 +92,23 @@ class FastDevice:
         Assignment matrices of the measured qubits (identity for no readout error).
     scale : float
         Noise scale applied to the calibrated gate errors.
+    model : {"local", "global"}
+        Which approximation (see the module docstring).
     """
 
     name = "fast"
 
     def __init__(self, ansatz: Ansatz, compiled: CompiledAnsatz, readout: NDArray[np.float64],
-                 scale: float) -> None:
+                 scale: float, model: str = "local") -> None:
         self.n = ansatz.n_qubits
+        self.model = model
         self.program = Program(ansatz)
         self.fidelity = estimated_fidelity(compiled.gate_errors, scale)
+        self.qubit_fidelity = qubit_fidelities(compiled, scale)
+        # the local model as per-qubit (symmetric flip) matrices, the readout after them
+        f = self.qubit_fidelity
+        self._flips = np.stack([[[(1 + x) / 2, (1 - x) / 2], [(1 - x) / 2, (1 + x) / 2]]
+                                for x in f]).reshape(self.n, 2, 2)
         self.readout = np.asarray(readout, dtype=np.float64)
         self._rotations: dict[str, tuple[NDArray[np.complex128], NDArray[np.complex128],
                                          NDArray[np.complex128]] | None] = {}
@@ -103,9 +138,12 @@ class FastDevice:
         return out
 
     def noisy(self, ideal: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``A (F p + (1 - F) u)`` of noiseless distributions ``(..., 2^n)``."""
-        f = self.fidelity
-        mixed = f * ideal + (1.0 - f) / ideal.shape[-1]
+        """The model's measured distributions of noiseless ones ``(..., 2^n)``."""
+        if self.model == "local":
+            mixed = apply_assignment(ideal, self._flips)
+        else:
+            f = self.fidelity
+            mixed = f * ideal + (1.0 - f) / ideal.shape[-1]
         return apply_assignment(mixed, self.readout)
 
     def distributions(self, thetas: NDArray[np.float64], bases: Sequence[str],
@@ -135,4 +173,9 @@ class FastDevice:
 
     def info(self) -> dict[str, Any]:
         """The model's name and fidelity estimate."""
-        return {"approximation": APPROXIMATION, "estimated_fidelity": self.fidelity}
+        out: dict[str, Any] = {"approximation": APPROXIMATIONS[self.model],
+                               "reported_tvd": REPORTED_TVD[self.model],
+                               "estimated_fidelity": self.fidelity}
+        if self.model == "local":
+            out["qubit_fidelities"] = [round(float(x), 6) for x in self.qubit_fidelity]
+        return out

@@ -18,7 +18,7 @@ from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_choice, check_int, check_real
 from hqcnbv.quantum.engines.base import check_shots
 
-__all__ = ["IBMOptions", "PATHS", "MITIGATIONS", "ASSIGNMENTS", "METHODS",
+__all__ = ["IBMOptions", "PATHS", "MITIGATIONS", "ASSIGNMENTS", "FAST_MODELS", "METHODS",
            "RUNTIME_MODES", "looks_like_secret"]
 
 PATHS: tuple[str, ...] = ("fast", "faithful", "runtime")
@@ -27,6 +27,7 @@ runtime's primitives (real hardware, or local testing mode for a fake backend)."
 
 MITIGATIONS: tuple[str, ...] = ("none", "readout")
 ASSIGNMENTS: tuple[str, ...] = ("calibration", "measured")
+FAST_MODELS: tuple[str, ...] = ("global", "local")
 METHODS: tuple[str, ...] = ("density_matrix", "automatic", "statevector")
 RUNTIME_MODES: tuple[str, ...] = ("job", "batch", "session")
 
@@ -106,6 +107,13 @@ class IBMOptions(OptionsMixin):
         qubits, run on the same path.
     calibration_shots : int
         Shots per calibration circuit for ``assignment="measured"``.
+    fast_model : {"local", "global"}
+        The fast path's approximation (:mod:`.fast`): ``"local"`` (default,
+        ``local-depolarizing``: each measured qubit depolarised by its own gates' errors) or
+        ``"global"`` (``esp-depolarizing``: the uniform mixture by the estimated success
+        probability). Local was the closer to the faithful path in total-variation distance
+        on both fake devices (``benchmarks/bench_device.py``, on parameter points of the
+        tuning scene T1).
     method : {"density_matrix", "automatic", "statevector"}
         Aer's method on the faithful path (density matrix: exact noisy state, shots are free).
     faithful_check : int
@@ -137,6 +145,7 @@ class IBMOptions(OptionsMixin):
     mitigation: str = "none"
     assignment: str = "calibration"
     calibration_shots: int = 8192
+    fast_model: str = "local"
     method: str = "density_matrix"
     faithful_check: int = 0
     seed: int | None = None
@@ -157,6 +166,7 @@ class IBMOptions(OptionsMixin):
         check_choice(self.mitigation, "mitigation", MITIGATIONS)
         check_choice(self.assignment, "assignment", ASSIGNMENTS)
         check_int(self.calibration_shots, "calibration_shots", minimum=1)
+        check_choice(self.fast_model, "fast_model", FAST_MODELS)
         check_choice(self.method, "method", METHODS)
         check_int(self.faithful_check, "faithful_check", minimum=0)
         check_int(self.seed, "seed", minimum=0, allow_none=True)
