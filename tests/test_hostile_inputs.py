@@ -224,13 +224,10 @@ def test_range_and_clearance_are_bounded(capsys, tmp_path: Path) -> None:  # typ
     _one_line(capsys, _run(tmp_path, "--scene", "S1", "--range", "1e308"),
               "range: 1e+308 [units] is above the limit of 1e+06 (Limits.max_range)",
               out=tmp_path / "out")
-    # cli/run.py builds the motion model inside explore(), after the progress bar has started
-    # (a second stderr line); the error itself is the last line
-    code = main(_run(tmp_path, "--scene", "S1", "--clearance", "1e9"))
-    err = capsys.readouterr().err
-    assert code == 2 and "Traceback" not in err and not (tmp_path / "out").exists()
-    assert ("clearance: 1e+09 [units] is 4e+09 cells at resolution 0.25, above the limit of "
-            "1000 cells (Limits.max_clearance_cells)") in err.strip().splitlines()[-1]
+    # checked before the progress bar starts: one line, naming the flag
+    _one_line(capsys, _run(tmp_path, "--scene", "S1", "--clearance", "1e9"),
+              "hqcnbv: --clearance: 1e+09 [units] is 4e+09 cells at resolution 0.25, above the "
+              "limit of 1000 cells (Limits.max_clearance_cells)", out=tmp_path / "out")
 
 
 def test_camera_and_motion_limits_in_process() -> None:
@@ -349,3 +346,458 @@ def test_kernel_caches_in_the_user_cache_directory(tmp_path: Path) -> None:
     cache_dir, path = out.split()
     assert cache_dir == str(cache / "hqcnbv" / "numba")
     assert path.startswith(cache_dir + os.sep)
+
+
+# --------------------------------------------------------------------------- option limits
+
+
+@pytest.mark.parametrize("planner,option,needle", [
+    ("random", "tries=2.5", "planner random: tries: must be an integer >= 1, got 2.5"),
+    ("random", "tries=1e12", "planner random: tries: must be an integer >= 1, got 1000000000000.0"),
+    ("random", "tries=1000000", "planner random: tries: 1000000 is above the limit of 100000 "
+                                "(Limits.max_count)"),
+    ("greedy", "n_headings=1000000000000", "planner greedy: n_headings: ~1.0e+12 is above the "
+                                            "limit of 100000 (Limits.max_count)"),
+    ("hqc", "q_p=1000", "planner hqc: q_p: 2998 qubits, above the limit of 20 "
+                        "(Limits.max_qubits)"),
+    ("hqc", "q_p=1" + "0" * 80, "planner hqc: q_p: ~3.0e+80 qubits, above the limit of 20"),
+    ("hqc", "layers=100000", "planner hqc: layers: 100000 is above the limit of 10000 "
+                             "(Limits.max_circuit_size)"),
+    ("hqc", "layers=1001", "layers: 10 qubits x 1001 layers = 10010 qubit-layers, above the "
+                           "limit of 10000 (Limits.max_circuit_size)"),
+    ("hqc", "shots=1000000000000", "planner hqc: shots: ~1.0e+12 is above the limit of 1000000 "
+                                   "(Limits.max_shots)"),
+    ("hqc", "iterations=10000000000", "planner hqc: iterations: 10000000000 is above the limit "
+                                      "of 100000 (Limits.max_iterations)"),
+    ("hqc", "optimizer_options={iterations: 1000000}", "iterations: 1000000 is above the limit "
+                                                       "of 100000 (Limits.max_iterations)"),
+    ("hqc", "engine_options={max_batch: 1000000}", "engine_options.max_batch: engine "
+                                                   "'statevector': 1000000 is above the limit"),
+    ("hqc", "engine=[1]", "planner hqc: engine: expected an engine name, got [1]"),
+    ("random", "tries=" + "9" * 5000, "--option: tries: an integer of 5000 characters at line 1 "
+                                      "(at most 100 are read)"),
+    ("random", "tries=[1, 2", "--option: tries: line 1: malformed YAML"),
+    ("random", "tries={a: 1, a: 2}", "--option: tries.a: duplicate key 'a'"),
+])
+def test_option_values_are_bounded(capsys, tmp_path: Path, planner: str, option: str,  # type: ignore[no-untyped-def]
+                                   needle: str) -> None:
+    line = _one_line(capsys, ["run", "--scene", "S1", "--planner", planner, "--max-views", "2",
+                              "--out", str(tmp_path / "out"), "--option", option], needle,
+                     out=tmp_path / "out")
+    assert len(line) < 400 and not any(len(w) > 40 for w in line.split()), line
+
+
+def test_count_limits_are_raised_knowingly() -> None:
+    from hqcnbv.foundation.limits import check_count, show_number, use_limits
+    from hqcnbv.planners.hqc import HQCOptions
+    from hqcnbv.planners.random import RandomOptions
+
+    with pytest.raises(ConfigError, match="Limits.max_count"):
+        RandomOptions(tries=200_000)
+    with use_limits(Limits(max_count=10**6, max_circuit_size=20_000)):
+        assert RandomOptions(tries=200_000).tries == 200_000
+        assert HQCOptions(layers=1500).layers == 1500
+    with pytest.raises(ConfigError, match="Limits.max_circuit_size"):
+        HQCOptions(layers=1500)  # the block is over
+    with pytest.raises(ValueError, match="unknown count limit"):
+        check_count(1, "x", limit="max_nothing")
+    assert [show_number(v) for v in (12, 10**12 - 1, 10**12, -(10**20), "x" * 70)] == [
+        "12", "999999999999", "~1.0e+12", "-~1.0e+20", "'" + "x" * 56 + "..."]
+
+
+# --------------------------------------------------------------------------- validated up front
+
+
+@pytest.mark.parametrize("extra,needle", [
+    (("--planner", "hqc", "--engine", "bogus"),
+     "planner hqc: engine: unknown engine 'bogus' (known: aer,"),
+    (("--planner", "hqc", "--noise", "p1=0.1"),
+     "planner hqc: engine_options.noise: engine 'statevector': unknown option(s) noise"),
+    (("--planner", "hqc", "--engine", "aer", "--noise", "garbage"),
+     "planner hqc: engine_options.noise: engine 'aer': expected key=value, got 'garbage'"),
+    (("--planner", "hqc", "--optimizer", "bogus"), "unknown optimizer 'bogus'"),
+    (("--planner", "random", "--max-views", "100000"),
+     "--max-views: 100000 is above the limit of 10000 (Limits.max_views)"),
+    (("--planner", "random", "--stall-views", "100000"), "--stall-views: 100000 is above"),
+    (("--planner", "random", "--fov", "7"), "--fov: must be a positive number <= 6.28319"),
+])
+def test_run_checks_everything_before_the_progress_bar(capsys, tmp_path: Path,  # type: ignore[no-untyped-def]
+                                                       extra: tuple[str, ...], needle: str) -> None:
+    _one_line(capsys, ["run", "--scene", "S1", "--max-views", "2", "--out",
+                       str(tmp_path / "out"), *extra], needle, out=tmp_path / "out")
+
+
+def test_output_folder_is_checked_before_any_work(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    afile = tmp_path / "afile"
+    afile.write_text("keep")
+    for out, needle in (("", "hqcnbv: --out: must not be empty"),
+                        (str(afile), f"{afile}: --out: exists and is not a directory"),
+                        (str(afile / "x"), f"{afile}/x: --out: cannot create or write in "
+                                           f"'{afile}' (not a folder)"),
+                        ("/proc/hqcnbv-test/x", "--out: cannot create or write in '/proc'")):
+        for argv in (["run", "--scene", "S1", "--planner", "random", "--out", out],
+                     ["reproduce", "--quick", "--only", "E1", "--out", out]):
+            _one_line(capsys, argv, needle)
+    assert afile.read_text() == "keep" and sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+    for argv, needle in ((["bound", "--scene", "S1", "--json", ""], "--json: must not be empty"),
+                         (["circuit", "--out", ""], "--out: must not be empty"),
+                         (["bound", "--scene", "S1", "--json", str(afile / "b.json")],
+                          "--json: cannot create or write in")):
+        _one_line(capsys, argv, needle)
+
+
+@pytest.mark.parametrize("extra,needle", [
+    (("--clearance", "1e9"), "hqcnbv: --clearance: 1e+09 [units] is 4e+09 cells"),
+    (("--range", "1e308"), "hqcnbv: --range: 1e+308 [units] is above the limit of 1e+06"),
+    (("--spacing", "0.001"), "hqcnbv: --spacing: 400000000 positions at spacing 0.001 x 16 "
+                             "headings = 6400000000 candidates, above the limit of 1000000 "
+                             "(Limits.max_candidates)"),
+    (("--headings", "1000000"), "hqcnbv: --headings: 1000000 is above the limit of 100000"),
+    (("--fov", "400"), "hqcnbv: --fov: must be a finite number in (0.0, 360.0]"),
+])
+def test_bound_checks_before_solving(capsys, tmp_path: Path, extra: tuple[str, ...],  # type: ignore[no-untyped-def]
+                                     needle: str) -> None:
+    _one_line(capsys, ["bound", "--scene", "S1", "--json", str(tmp_path / "b.json"), *extra],
+              needle, out=tmp_path / "b.json")
+
+
+@pytest.mark.parametrize("extra,needle", [
+    (("--engine", "bogus"), "hqcnbv: --engine: unknown engine 'bogus'"),
+    (("--iterations", "1000000"), "hqcnbv: --iterations: 1000000 is above the limit of 100000"),
+    (("--seeds", "1000000"), "hqcnbv: --seeds: 1000000 seeds give"),
+    (("--workers", "1000"), "hqcnbv: --workers: 1000 is above the limit of 64"),
+])
+def test_reproduce_checks_every_task_before_any_run(capsys, tmp_path: Path,  # type: ignore[no-untyped-def]
+                                                    extra: tuple[str, ...], needle: str) -> None:
+    _one_line(capsys, ["reproduce", "--quick", "--only", "E1", "--out", str(tmp_path / "sw"),
+                       *extra], needle, out=tmp_path / "sw")
+
+
+# --------------------------------------------------------------------------- a tiny sweep
+
+
+def _tiny_table() -> tuple:  # type: ignore[type-arg]
+    """E1 and E2 on S1 only, every arm on the random planner: a few fast runs."""
+    from dataclasses import replace
+
+    from hqcnbv.experiments import table as table_mod
+
+    return tuple(replace(e, scenes=e.scenes[:1])
+                 for e in table_mod.stand_in_experiments("random")
+                 if e.id in ("E1", "E2"))
+
+
+TINY = ["--quick", "--seeds", "2", "--workers", "1", "--no-progress"]
+FAULT = ["--seeds", "3", "--workers", "1", "--no-progress"]  # 15 runs of up to 40 views
+
+
+@pytest.fixture
+def tiny(monkeypatch: pytest.MonkeyPatch) -> None:
+    from hqcnbv.experiments import tasks as tasks_mod
+
+    monkeypatch.setattr(tasks_mod, "default_experiments", _tiny_table)
+
+
+def _records(runs: Path) -> dict[str, object]:
+    import json
+
+    from hqcnbv.foundation.io import strip_timing
+
+    return {p.name: strip_timing(json.loads(p.read_text())) for p in sorted(runs.iterdir())}
+
+
+def test_malformed_records_are_named_and_rerun(capsys, tmp_path: Path, tiny) -> None:  # type: ignore[no-untyped-def]
+    import json
+
+    out = tmp_path / "sw"
+    assert main(["reproduce", *TINY, "--out", str(out), "--no-report"]) == 0
+    reference = _records(out / "runs")
+    files = sorted((out / "runs").iterdir())
+    assert len(files) >= 9
+    edits = {  # valid JSON with bad content
+        "episode: expected a mapping, got null": lambda d: d.update(episode=None),
+        "episode.views: expected a non-empty list of views, got str 'abc'":
+            lambda d: d["episode"].update(views="abc"),
+        "episode.views[1].coverage: expected a finite number, got str 'abc'":
+            lambda d: d["episode"]["views"][1].update(coverage="abc"),
+        "episode.terminated_by: expected a string, got null":
+            lambda d: d["episode"].pop("terminated_by"),
+        "config.seed_index: expected an integer >= 0, got float 1.5":
+            lambda d: d["config"].update(seed_index=1.5),
+        "config: does not hash to the run id": lambda d: d["config"].update(max_views=7),
+    }
+    expected = []
+    for path, (why, edit) in zip(files, edits.items(), strict=False):
+        data = json.loads(path.read_text())
+        edit(data)
+        path.write_text(json.dumps(data))
+        expected.append(f"{path}: {why}")
+    rest = files[len(edits):]
+    rest[0].write_text("")
+    rest[1].write_text(rest[1].read_text()[:200])
+    rest[2].unlink()
+    rest[2].mkdir()
+    expected += [f"{rest[0]}: empty file",
+                 f"{rest[1]}: not valid JSON, truncated or garbage (",
+                 f"{rest[2]}: a directory, not a record file"]
+    capsys.readouterr()
+    assert main(["report", str(out)]) == 0
+    cap = capsys.readouterr()
+    n = len(expected)
+    assert f"{n} not run, {n} of them with an unreadable record" in cap.out
+    warnings = cap.err.strip().splitlines()
+    assert len(warnings) == n and "Traceback" not in cap.err
+    for want in expected:
+        assert sum(w.startswith(f"hqcnbv: warning: {want}") for w in warnings) == 1, want
+    report = (out / "REPORT.md").read_text()
+    assert f"## Unreadable run records\n\n{n} run record(s)" in report
+    # reproduce reruns exactly these (never trusting their status) and restores them
+    assert main(["reproduce", *TINY, "--out", str(out), "--no-report"]) == 0
+    cap = capsys.readouterr()
+    assert f"{len(files) - n} already done, {n} run (0 failed)" in cap.out
+    assert f"{n} unreadable run record(s) were rerun" in cap.out
+    assert _records(out / "runs") == reference
+
+
+def test_check_record_in_process(tmp_path: Path) -> None:
+    from hqcnbv.experiments.records import check_record, read_record
+
+    assert read_record(tmp_path / "none.json").missing
+    (tmp_path / "x.json").write_bytes(b"\xff\xfe{")
+    assert read_record(tmp_path / "x.json").problem.message == "not UTF-8 text"  # type: ignore[union-attr]
+    with pytest.raises(ConfigError, match="expected a mapping, got list"):
+        check_record([], "x")
+    with pytest.raises(ConfigError, match="expected 'hqcnbv.run/1', got None") as exc:
+        check_record({}, "x")
+    assert exc.value.field == "schema"
+    with pytest.raises(ConfigError, match="expected the run id 'x', got 'y'"):
+        check_record({"schema": "hqcnbv.run/1", "id": "y"}, "x")
+
+
+# --------------------------------------------------------------------------- concurrency
+
+
+def test_a_second_sweep_is_refused_or_waits(capsys, tmp_path: Path, tiny) -> None:  # type: ignore[no-untyped-def]
+    import threading
+
+    from hqcnbv.foundation.locks import folder_lock
+
+    out = tmp_path / "sw"
+    with folder_lock(out, what="the sweep folder"):  # another sweep, as far as flock knows
+        line = _one_line(capsys, ["reproduce", *TINY, "--out", str(out)],
+                         f"hqcnbv: {out}: the sweep folder is in use by pid {os.getpid()} on",
+                         "; wait for that sweep to finish, or pass --wait-lock to wait for it")
+        assert "hqcnbv " in line  # the holder's command
+        assert not (out / "runs").exists()
+    held = threading.Event()
+
+    def hold() -> None:
+        with folder_lock(out):
+            held.set()
+            threading.Event().wait(0.5)
+
+    t = threading.Thread(target=hold)
+    t.start()
+    held.wait()
+    assert main(["reproduce", *TINY, "--out", str(out), "--no-report", "--wait-lock"]) == 0
+    t.join()
+    err = capsys.readouterr().err
+    assert f"hqcnbv: reproduce: {out} is in use by pid {os.getpid()}" in err
+    assert "waiting (--wait-lock)" in err and (out / "runs").is_dir()
+
+
+def test_atomic_writes_never_share_a_temporary_name(tmp_path: Path) -> None:
+    import re
+    import threading
+
+    from hqcnbv.foundation.io import remove_stale_temporaries, write_text_atomic
+
+    errors: list[BaseException] = []
+
+    def write(i: int) -> None:
+        try:
+            for _ in range(20):
+                write_text_atomic(tmp_path / "REPORT.md", f"writer {i}\n" * 1000)
+        except BaseException as exc:  # noqa: BLE001 - collected for the assertion
+            errors.append(exc)
+
+    threads = [threading.Thread(target=write, args=(i,)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == [] and sorted(p.name for p in tmp_path.iterdir()) == ["REPORT.md"]
+    text = (tmp_path / "REPORT.md").read_text()
+    assert text == text.splitlines()[0] + "\n" + "\n".join(text.splitlines()[1:]) + "\n"
+    assert len(set(text.splitlines())) == 1  # one writer's whole file, never a mix
+    # no fixed temporary name anywhere in the package: every atomic write goes through
+    # foundation.io.atomic_path (mkstemp)
+    fixed = re.compile(r"""["'][^"'\n]*\.(tmp|part|partial)["']|with_suffix\(["']\.tmp""")
+    hits = [f"{p}:{i}" for p in SRC.rglob("*.py") if p.name != "io.py"
+            for i, line in enumerate(p.read_text().splitlines(), 1) if fixed.search(line)]
+    assert hits == []
+    stale = [".episode.gif.abcd1234.gif", ".episode.json.x_y9ABCD.json", ".lock",
+             ".a.b.abcdefgh.png", "episode.gif"]
+    for name in stale:
+        (tmp_path / name).write_text("")
+    removed = remove_stale_temporaries(tmp_path, ["episode.gif", "episode.json"])
+    assert sorted(p.name for p in removed) == stale[:2]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [".a.b.abcdefgh.png", ".lock", "REPORT.md", "episode.gif"])
+
+
+# --------------------------------------------------------------------------- signals
+
+
+def _interrupt_during(monkeypatch, target: str, signum: int, *, after: int = 1) -> None:  # type: ignore[no-untyped-def]
+    """Make the ``after``-th call of ``target`` (module:attr) send ``signum`` to this
+    process, as ``kill`` or Ctrl-C would, then carry on."""
+    import importlib
+
+    module, attr = target.split(":")
+    mod = importlib.import_module(module)
+    original = getattr(mod, attr)
+    calls = [0]
+
+    def wrapped(*args, **kwargs):  # type: ignore[no-untyped-def]
+        calls[0] += 1
+        if calls[0] == after:
+            os.kill(os.getpid(), signum)  # the handler runs before the next line
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(mod, attr, wrapped)
+
+
+def _interrupted(capsys, argv: list[str], out: Path) -> None:  # type: ignore[no-untyped-def]
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 130, err
+    assert "Traceback" not in err and "Exception ignored" not in err
+    assert err.strip().splitlines()[-1] == "hqcnbv: interrupted"
+    hidden = [p.name for p in out.iterdir() if p.name.startswith(".")] if out.exists() else []
+    assert hidden == []  # no temporary left behind
+
+
+@pytest.mark.parametrize("target,signum,after", [
+    ("hqcnbv.plotting.animation:draw_episode", "SIGTERM", 2),   # while rendering GIF frames
+    ("hqcnbv.plotting.animation:draw_episode", "SIGINT", 3),
+    ("hqcnbv.plotting._base:atomic_path", "SIGTERM", 1),        # while saving episode.png
+])
+def test_an_interrupted_run_exits_130_with_one_line(capsys, tmp_path: Path, monkeypatch,  # type: ignore[no-untyped-def]
+                                                    target: str, signum: str,
+                                                    after: int) -> None:
+    import signal
+
+    _interrupt_during(monkeypatch, target, getattr(signal, signum), after=after)
+    out = tmp_path / "out"
+    before = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
+    _interrupted(capsys, _run(tmp_path, "--scene", "S1", "--max-views", "4", "--gif"), out)
+    assert not (out / "episode.gif").exists()
+    assert (signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)) == before
+
+
+def test_an_interrupt_while_the_gif_is_written_leaves_no_temporary(  # type: ignore[no-untyped-def]
+        capsys, tmp_path: Path, monkeypatch) -> None:
+    from PIL import Image
+
+    original = Image.Image.save
+
+    def save(self, fp, *args, **kwargs):  # type: ignore[no-untyped-def]
+        original(self, fp, *args, **kwargs)
+        if str(fp).endswith(".gif"):  # the temporary is written in full ...
+            assert Path(fp).name.startswith(".episode.gif.") and Path(fp).exists()
+            raise KeyboardInterrupt  # ... and the signal lands before the rename
+
+    monkeypatch.setattr(Image.Image, "save", save)
+    out = tmp_path / "out"
+    _interrupted(capsys, _run(tmp_path, "--scene", "S1", "--max-views", "3", "--gif"), out)
+    assert sorted(p.name for p in out.iterdir()) == ["episode.json", "episode.png"]
+
+
+def test_an_interrupt_lost_in_a_destructor_still_exits_130(capsys, tmp_path: Path,  # type: ignore[no-untyped-def]
+                                                           monkeypatch) -> None:
+    import gc
+
+    import hqcnbv.cli.run as run_cli
+
+    class Finalizer:  # what matplotlib's and Pillow's finalizers do with a signal
+        def __del__(self) -> None:
+            raise KeyboardInterrupt
+
+    original = run_cli.summary_rows
+
+    def rows(episode):  # type: ignore[no-untyped-def]
+        Finalizer()
+        gc.collect()
+        return original(episode)
+
+    monkeypatch.setattr(run_cli, "summary_rows", rows)
+    _interrupted(capsys, _run(tmp_path, "--scene", "S1"), tmp_path / "out")
+
+
+# --------------------------------------------------------------------------- fault test
+
+_SWEEP = """
+import sys
+from dataclasses import replace
+from hqcnbv.experiments import table, tasks
+tasks.default_experiments = lambda: tuple(
+    replace(e, scenes=e.scenes[:1]) for e in table.stand_in_experiments("random")
+    if e.id in ("E1", "E2"))
+from hqcnbv.cli.main import main
+sys.exit(main(["reproduce", *{tiny!r}, "--out", sys.argv[1], "--no-report"]))
+"""
+
+
+def test_a_killed_sweep_resumes_with_identical_records(capsys, tmp_path: Path,  # type: ignore[no-untyped-def]
+                                                       tiny) -> None:
+    """Kill a real ``hqcnbv reproduce`` (SIGKILL or SIGTERM) at random points of its runs,
+    resume it each time, and compare every record with an uninterrupted sweep's."""
+    import signal
+    import time
+
+    import numpy as np
+
+    reference = tmp_path / "reference"
+    assert main(["reproduce", *FAULT, "--out", str(reference), "--no-report"]) == 0
+    want = _records(reference / "runs")
+    out = tmp_path / "killed"
+    rng = np.random.default_rng(15)
+    code = _SWEEP.format(tiny=FAULT)
+    env = {**os.environ, "PYTHONPATH": str(SRC.parent)}
+
+    def done() -> int:
+        return len(list((out / "runs").glob("*.json"))) if (out / "runs").exists() else 0
+
+    outcomes = []
+    for sig in (signal.SIGKILL, signal.SIGTERM, signal.SIGKILL):
+        wait_for = done() + int(rng.integers(1, 4))
+        proc = subprocess.Popen([sys.executable, "-c", code, str(out)], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and proc.poll() is None and done() < wait_for:
+            time.sleep(0.002)  # a random number of this session's records ...
+        time.sleep(float(rng.uniform(0.0, 0.03)))  # ... then a random delay
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+        outcomes.append(proc.returncode)
+        if proc.returncode == 130:
+            assert "interrupted; finished runs are in" in err and "Traceback" not in err
+        else:  # killed outright, or finished before the signal
+            assert proc.returncode in (-signal.SIGKILL, 0), err
+    assert sum(c != 0 for c in outcomes) >= 2, outcomes  # the kills landed mid-sweep
+    assert done() < len(want)
+    (out / "runs" / ".0123456789abcdef.json.k1ll3d_x.json").write_text('{"sch')  # SIGKILL
+    assert main(["reproduce", *FAULT, "--out", str(out), "--no-report"]) == 0
+    assert "Traceback" not in capsys.readouterr().err
+    assert _records(out / "runs") == want, outcomes
+    assert [p.name for p in (out / "runs").iterdir() if p.name.startswith(".")] == []
+    # two reports of one folder at once: both succeed, one whole REPORT.md remains
+    procs = [subprocess.Popen([sys.executable, "-m", "hqcnbv.cli.main", "report", str(out)],
+                              env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True) for _ in range(2)]
+    for p in procs:
+        _, err = p.communicate(timeout=300)
+        assert p.returncode == 0, err
+    assert (out / "REPORT.md").read_text().startswith("# ")
+    assert [p.name for p in out.iterdir() if p.name.startswith(".") and p.name != ".lock"] == []
