@@ -229,9 +229,11 @@ def test_defaults_first_starts_from_the_planners_values(tmp_path: Path) -> None:
 
     sampler = {"seed": 3, "startup_trials": 2, "defaults_first": True}
     config = parse_tuning_config(_config(sampler=sampler), source="d.yaml")
-    assert run_tuning(config, tmp_path / "d.db", trials=1).n_trials == 1
+    result = run_tuning(config, tmp_path / "d.db", trials=1)
+    assert result.n_trials == 1
     first = optuna.load_study(study_name="tiny", storage=f"sqlite:///{tmp_path / 'd.db'}")
     assert first.trials[0].params == {"distance_weight": 0.5, "utility": "difference"}
+    assert result.reference_value == first.trials[0].value == result.best_value
     with pytest.raises(ConfigError) as err:  # a default outside the range: refused at once
         parse_tuning_config(_config(sampler=sampler, space={
             "distance_weight": {"float": [1.0, 2.0]}}), source="d.yaml")

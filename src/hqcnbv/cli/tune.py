@@ -66,8 +66,11 @@ def run(args: argparse.Namespace) -> int:
         return 0
     what = (f"mean views to {100 * config.level:g} %" if config.metric == "views_to"
             else f"mean coverage after {config.views} views")
-    table = Table(title=f"best trial #{result.best_trial}: {what} = {result.best_value:.4g} "
-                        f"({result.direction[:3]}.)")
+    console.print(f"best trial #{result.best_trial}: {what} = {result.best_value:.4g} "
+                  f"({result.direction}d)")
+    if result.reference_value is not None:
+        console.print(f"the planner's own values (trial #0): {result.reference_value:.4g}")
+    table = Table()
     table.add_column("option")
     table.add_column("value")
     for name, value in sorted(result.best_params.items()):

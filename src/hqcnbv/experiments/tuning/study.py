@@ -45,6 +45,9 @@ class TuningResult:
     best_params : dict
     best_trial : int or None
         Number of the best trial.
+    reference_value : float or None
+        The value of trial 0 with ``sampler.defaults_first`` (the planner's own values), if
+        complete.
     """
 
     study: str
@@ -56,6 +59,7 @@ class TuningResult:
     best_value: float | None
     best_params: dict[str, Any]
     best_trial: int | None
+    reference_value: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return jsonable(self.__dict__)  # type: ignore[no-any-return]
@@ -155,8 +159,11 @@ def run_tuning(config: TuningConfig, storage: str | Path, *, trials: int) -> Tun
         study.optimize(lambda t: _evaluate(config, t), n_trials=trials, catch=(ConfigError,))
     complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     best = study.best_trial if complete else None
+    first = study.trials[0] if study.trials else None
+    reference = (float(first.value) if config.defaults_first and first is not None
+                 and first.state == optuna.trial.TrialState.COMPLETE else None)
     return TuningResult(config.study, str(path), config.direction, len(study.trials),
                         len(study.trials) - before, len(complete),
                         None if best is None else float(best.value),
                         {} if best is None else dict(best.params),
-                        None if best is None else int(best.number))
+                        None if best is None else int(best.number), reference)
