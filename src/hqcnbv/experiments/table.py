@@ -278,11 +278,6 @@ def heldout_arms(experiments: Sequence[Experiment]) -> tuple[Arm, ...]:
     return tuple(arms)
 
 
-EXPERIMENTS = (*EXPERIMENTS, Experiment(
-    HELD_OUT, "Held-out scenes: every planner on generated floors and real maps", "",
-    heldout_scenes(), heldout_arms(EXPERIMENTS)))
-
-
 def _device(backend: str = NOISE_DEVICES[0], **engine: Any) -> dict[str, Any]:
     """Options of a device arm: HQC-NBV on the ``ibm`` engine's fast path."""
     return _hqc(engine="ibm", engine_options={"backend": backend, **engine})
@@ -302,6 +297,9 @@ NOISE_ARMS: tuple[Arm, ...] = (
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     NOISE, "Device noise: HQC-NBV on fake IBM devices (fast path), coverage and decisions", "",
     ("S1", "S2"), NOISE_ARMS, seeds=3, max_views=8))
+EXPERIMENTS = (*EXPERIMENTS, Experiment(
+    HELD_OUT, "Held-out scenes: every planner on generated floors and real maps", "",
+    heldout_scenes(), heldout_arms(EXPERIMENTS)))
 
 #: The experiment identifiers of the table, in order.
 EXPERIMENT_IDS: tuple[str, ...] = tuple(e.id for e in EXPERIMENTS)
