@@ -36,9 +36,10 @@ exactly: known cells never change (a view only turns unknown cells known), so fr
 to a later one the unknown cells only shrink and the occluders (known-occupied cells) only
 grow. A cell's line of sight depends only on the occluders its segment meets, all within
 ``range + resolution`` of the position; while no cell within that distance has become
-occupied, the visible unknown cells now are the cached ones that are still unknown. A map
-that is not such a successor of the previous one (a known cell changed, another shape)
-clears the cache.
+occupied, the visible unknown cells now are the cached ones that are still unknown; when some
+has, only those cells can still be visible, so only they are traced again. A map that is not
+such a successor of the previous one (a known cell changed, another shape) clears the
+cache.
 """
 
 from __future__ import annotations
@@ -106,8 +107,8 @@ class CandidateRules:
     min_frontier_size: float = 0.75
     frontier_chunk: float | None = 4.0
     snap_distance: float | None = None
-    ring_radii: tuple[float, ...] = (1.5, 3.0, 5.0)
-    ring_bearings: int = 16
+    ring_radii: tuple[float, ...] = (2.0, 4.5)
+    ring_bearings: int = 12
     ring_detour: float = 2.0
     lattice_spacing: float | None = None
     lattice_reach: float | None = None
@@ -335,6 +336,7 @@ class VisibilityCache:
         self._batches: list[tuple[int, NDArray[np.float64], NDArray[np.float64]]] = []
         self._stamp = 0
         self.hits = 0
+        self.updates = 0
         self.misses = 0
 
     def clear(self) -> None:
@@ -376,20 +378,31 @@ class VisibilityCache:
         (:func:`~hqcnbv.planners.gain.visible_unknown`), from the cache when exact."""
         key = (x, y)
         hit = self._entries.pop(key, None)
-        if hit is not None and self._valid(x, y, hit[2], camera.range + resolution):
+        among = unknown
+        if hit is not None:
             rows, cols = hit[0], hit[1]
             keep = unknown[rows, cols]
             rows, cols = rows[keep], cols[keep]
-            self.hits += 1
+            if self._valid(x, y, hit[2], camera.range + resolution):
+                self.hits += 1
+                self._store(key, rows, cols)
+                return rows, cols
+            # new occluders nearby: only the cells still visible can stay visible
+            among = np.zeros_like(unknown)
+            among[rows, cols] = True
+            self.updates += 1
         else:
-            full = Camera(fov=2.0 * math.pi, range=camera.range)
-            rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution,
-                                         blocking=blocking, unknown=unknown)
             self.misses += 1
+        full = Camera(fov=2.0 * math.pi, range=camera.range)
+        rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution, blocking=blocking,
+                                     unknown=among)
+        self._store(key, rows, cols)
+        return rows, cols
+
+    def _store(self, key: Point, rows: NDArray[np.intp], cols: NDArray[np.intp]) -> None:
         self._entries[key] = (rows, cols, self._stamp)
         while len(self._entries) > self.max_entries:
             self._entries.pop(next(iter(self._entries)))
-        return rows, cols
 
 
 def view_gains_at(m: NDArray[np.int8], x: float, y: float, headings: NDArray[np.float64],

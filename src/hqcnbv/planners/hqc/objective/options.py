@@ -83,8 +83,8 @@ class ObjectiveOptions(OptionsMixin):
     path_scale: float | None = None
     safe_distance: float = 1.0
     penalty: float = 0.5
-    ring_radii: tuple[float, ...] = (1.5, 3.0, 5.0)
-    ring_bearings: int = 16
+    ring_radii: tuple[float, ...] = (2.0, 4.5)
+    ring_bearings: int = 12
     ring_detour: float = 2.0
     lattice_spacing: float | None = None
     lattice_reach: float | None = None

@@ -61,6 +61,11 @@ class ObjectiveStep:
         The planner's options (``formulation="objective"``).
     circuit : VariationalSolver, optional
         The circuit solver; needed only with ``objective.solver="vqe"``.
+
+    Attributes
+    ----------
+    last_cost : CostTable or None
+        ``J`` of the last step that built one (benchmarks compare controls on it).
     """
 
     def __init__(self, options: HQCOptions, circuit: VariationalSolver | None = None):
@@ -71,6 +76,7 @@ class ObjectiveStep:
         self._last_known = -1
         self._theta: NDArray[np.float64] | None = None
         self.cache = VisibilityCache()
+        self.last_cost: CostTable | None = None
 
     @property
     def tabu(self) -> frozenset[tuple[int, int, int]]:
@@ -80,6 +86,7 @@ class ObjectiveStep:
     def reset(self) -> None:
         """Forget the tabu viewpoints, the cache and the warm start (a new episode)."""
         self.cache.clear()
+        self.last_cost = None
         self._tabu = set()
         self._last = None
         self._last_known = -1
@@ -164,7 +171,7 @@ class ObjectiveStep:
             diag["timings"] = {"features_time_s": t1 - t0}
             return Proposal(obs.pose, done=True, diagnostics=diag)
         t2 = time.perf_counter()
-        cost = self._cost(obs, cands)
+        cost = self.last_cost = self._cost(obs, cands)
         t3 = time.perf_counter()
         sol, t_opt, t_read = self._solve(cost, rng)
         code, best = sol.code, cost.argmin()
@@ -190,7 +197,8 @@ class ObjectiveStep:
             n_used=int(np.count_nonzero(cost.used)),
             gain_scale=cost.gain_scale, path_scale=cost.path_scale,
             solve=sol.diagnostics,
-            cache={"hits": self.cache.hits, "misses": self.cache.misses},
+            cache={"hits": self.cache.hits, "updates": self.cache.updates,
+                   "misses": self.cache.misses},
             timings=dict(zip(TIMING_KEYS, (t1 - t0, t5 - t4 + t2 - t1, t3 - t2, t_opt, t_read),
                              strict=True)),
         )
