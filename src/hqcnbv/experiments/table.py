@@ -267,7 +267,8 @@ def heldout_arms(experiments: Sequence[Experiment]) -> tuple[Arm, ...]:
     arms: list[Arm] = []
     seen: set[str] = set()
     for e in experiments:
-        if e.kind != "coverage" or e.id in ("E1", "E2", "E4", HELD_OUT, NOISE):
+        if e.kind != "coverage" or e.id in ("E1", "E2", "E4", HELD_OUT, NOISE,
+                                                     LOOKAHEAD_ID):
             continue
         for a in e.arms:
             key = f"{a.planner}|{sorted(a.options.items())!r}"
@@ -297,6 +298,26 @@ NOISE_ARMS: tuple[Arm, ...] = (
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     NOISE, "Device noise: HQC-NBV on fake IBM devices (fast path), coverage and decisions", "",
     ("S1", "S2"), NOISE_ARMS, seeds=3, max_views=8))
+#: Id of the lookahead experiment (beyond the paper: two views chosen jointly, issue 11).
+LOOKAHEAD_ID = "E8"
+_LA: dict[str, Any] = {"formulation": "lookahead"}
+#: Its arms: the register circuit with inter-register entanglers, without them (intra) and
+#: with none (NE-like), the exact pair argmin and random shots on the same pair cost, the
+#: one-view objective planner and greedy. Small (S1, 2 seeds, 12 views): the suite's budget.
+LOOKAHEAD_ARMS: tuple[Arm, ...] = (
+    Arm("LA-inter", "hqc", _LA),
+    Arm("LA-intra", "hqc", {**_LA, "lookahead": {"entanglers": "intra"}}),
+    Arm("LA-none", "hqc", {**_LA, "lookahead": {"entanglers": "none"}}),
+    Arm("LA-exact", "hqc", {**_LA, "objective": {"solver": "exact"}}),
+    Arm("LA-random-shots", "hqc", {**_LA, "objective": {"solver": "random-shots"}}),
+    Arm("Objective", "hqc", {"formulation": "objective"}),
+    _GREEDY,
+)
+# before H, which does not take these arms (heldout_arms: the suite's budget)
+EXPERIMENTS = (*EXPERIMENTS, Experiment(
+    LOOKAHEAD_ID, "Lookahead: two views planned jointly on two registers (beyond the paper)",
+    "", ("S1",), LOOKAHEAD_ARMS, seeds=2, max_views=12))
+
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     HELD_OUT, "Held-out scenes: every planner on generated floors and real maps", "",
     heldout_scenes(), heldout_arms(EXPERIMENTS)))
