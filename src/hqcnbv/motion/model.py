@@ -22,6 +22,7 @@ from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_positive
 from hqcnbv.world.grid import FREE
 from hqcnbv.world.pose import Pose
+from hqcnbv.world.standing import clearance_radius
 
 __all__ = ["MotionModel", "Execution", "polyline_length"]
 
@@ -130,7 +131,7 @@ class MotionModel(OptionsMixin):
     @property
     def radius(self) -> float:
         """Effective clearance radius [units]: ``max(clearance, resolution / sqrt(2))``."""
-        return max(self.clearance, self.resolution / math.sqrt(2.0) + 1e-9)
+        return clearance_radius(self.clearance, self.resolution)
 
     @property
     def stay_threshold(self) -> float:

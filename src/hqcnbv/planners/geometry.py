@@ -40,10 +40,10 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.world.grid import FREE, UNKNOWN, cell_of
+from hqcnbv.world.standing import clearance_disk, standable_cells
 
 __all__ = [
     "clearance_footprint",
@@ -82,12 +82,7 @@ def clearance_footprint(motion: MotionModel) -> NDArray[np.bool_]:
         centre within ``motion.radius`` of the centre cell's centre (relative tolerance
         1e-6 towards inclusion).
     """
-    rad = motion.radius / motion.resolution
-    k = int(math.ceil(rad)) + 1
-    d = np.arange(-k, k + 1)
-    dr, dc = np.meshgrid(d, d, indexing="ij")
-    near = dr * dr + dc * dc <= rad * rad * (1.0 + _TOL) + _TOL
-    return _centred(dr[near], dc[near])
+    return clearance_disk(motion.clearance, motion.resolution)
 
 
 def diagonal_footprint(motion: MotionModel, direction: int = 1) -> NDArray[np.bool_]:
@@ -138,16 +133,8 @@ def traversable_mask(m: NDArray[np.int8], motion: MotionModel) -> NDArray[np.boo
     and inside the grid, and its centre is at least ``motion.clearance`` from the area's
     border (``MotionModel.in_area``).
     """
-    free = m == FREE
-    ok = np.asarray(ndimage.binary_erosion(free, structure=clearance_footprint(motion),
-                                           border_value=0), dtype=bool)
-    res, c = motion.resolution, motion.clearance
-    n_rows, n_cols = m.shape
-    x = (np.arange(n_cols) + 0.5) * res
-    y = (np.arange(n_rows) + 0.5) * res
-    ok &= ((c <= y) & (y <= motion.height - c))[:, None]
-    ok &= ((c <= x) & (x <= motion.width - c))[None, :]
-    return ok
+    return standable_cells(m != FREE, motion.resolution, motion.clearance, width=motion.width,
+                           height=motion.height)
 
 
 def frontier_mask(m: NDArray[np.int8]) -> NDArray[np.bool_]:

@@ -1,21 +1,12 @@
 """Where a robot of a given clearance can stand and go on a ground-truth grid.
 
-This is the world layer's copy of the loop's standing rule (the motion layer's
-``MotionModel`` and ``hqcnbv.planners.geometry.traversable_mask`` sit above the world, so the
-generator cannot import them); ``tests/test_generate.py`` checks that :func:`standable_cells`
-equals ``traversable_mask`` on the fully known map, cell for cell.
+The standing rule itself (radius, disk, standable cells) is :mod:`hqcnbv.world.standing`,
+shared with the motion model and :func:`hqcnbv.planners.geometry.traversable_mask`.
 
 Notes
 -----
 All in cell units with the grid conventions of :mod:`hqcnbv.world.grid`.
 
-- *Radius* (:func:`clearance_radius`): ``max(clearance, resolution / sqrt(2))`` [units], the
-  ``MotionModel.radius`` rule (a segment crossing a cell's interior passes within half a
-  diagonal of its centre).
-- *Disk* (:func:`clearance_disk`): offsets whose centre lies within the radius of the centre
-  cell's centre, with a relative tolerance of 1e-6 towards inclusion.
-- *Standable* (:func:`standable_cells`): a cell whose whole disk is free and inside the grid,
-  and whose centre is at least ``clearance`` from the area's border.
 - *Reachable* (:func:`reachable_cells`): the standable cells 4-connected to the start cell
   through standable cells. An axis step between the centres of two standable cells sweeps
   exactly the union of their two disks, so every such step is a valid move of the loop's
@@ -38,6 +29,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from hqcnbv.world.standing import clearance_disk, clearance_radius, standable_cells
+
 __all__ = [
     "clearance_radius",
     "clearance_disk",
@@ -49,30 +42,12 @@ __all__ = [
     "reach_defects",
 ]
 
-_TOL = 1e-6
 _FOUR = ndimage.generate_binary_structure(2, 1)
 _EIGHT = ndimage.generate_binary_structure(2, 2)
 
 
-def clearance_radius(clearance: float, resolution: float) -> float:
-    """The effective clearance radius [units]: ``max(clearance, resolution / sqrt(2))``."""
-    return max(clearance, resolution / math.sqrt(2.0) + 1e-9)
 
 
-def clearance_disk(clearance: float, resolution: float) -> NDArray[np.bool_]:
-    """The clearance disk as a centred structuring element of shape ``(2k+1, 2k+1)``.
-
-    Element ``[k + dr, k + dc]`` is True iff the cell at offset ``(dr, dc)`` has its centre
-    within :func:`clearance_radius` of the centre cell's centre (tolerance 1e-6 towards
-    inclusion).
-    """
-    rad = clearance_radius(clearance, resolution) / resolution
-    k = int(math.ceil(rad)) + 1
-    d = np.arange(-k, k + 1)
-    dr, dc = np.meshgrid(d, d, indexing="ij")
-    near = dr * dr + dc * dc <= rad * rad * (1.0 + _TOL) + _TOL
-    used = int(max(np.abs(dr[near]).max(), np.abs(dc[near]).max()))
-    return np.asarray(near[k - used:k + used + 1, k - used:k + used + 1], dtype=bool)
 
 
 def passage_cells(clearance: float, resolution: float) -> int:
@@ -88,29 +63,6 @@ def passage_cells(clearance: float, resolution: float) -> int:
     return max(disk, border)
 
 
-def standable_cells(occupied: NDArray[np.bool_], resolution: float,
-                    clearance: float) -> NDArray[np.bool_]:
-    """Cells where the robot may stand on a fully known grid (see the module notes).
-
-    Parameters
-    ----------
-    occupied : ndarray of bool, shape (n_rows, n_cols)
-        Ground-truth occupancy.
-    resolution : float
-        Cell size [units/cell].
-    clearance : float
-        Robot clearance radius [units].
-    """
-    free = ~np.asarray(occupied, dtype=bool)
-    ok = np.asarray(ndimage.binary_erosion(free, structure=clearance_disk(clearance, resolution),
-                                           border_value=0), dtype=bool)
-    n_rows, n_cols = free.shape
-    x = (np.arange(n_cols) + 0.5) * resolution
-    y = (np.arange(n_rows) + 0.5) * resolution
-    width, height = n_cols * resolution, n_rows * resolution
-    ok &= ((clearance <= y) & (y <= height - clearance))[:, None]
-    ok &= ((clearance <= x) & (x <= width - clearance))[None, :]
-    return ok
 
 
 def reachable_cells(standable: NDArray[np.bool_],
