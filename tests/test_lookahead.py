@@ -174,7 +174,7 @@ def test_options() -> None:
     o = HQCOptions(formulation="lookahead")
     assert (o.layers, o.optimizer, o.iterations, o.readout) == (2, "adam-adjoint", 30,
                                                                 "lowest")
-    assert (o.lookahead.horizon, o.lookahead.register_bits) == (2, 7)
+    assert (o.lookahead.horizon, o.lookahead.register_bits) == (2, 6)
     assert HQCOptions().layers == 5 and HQCOptions(formulation="objective").layers == 5
     assert HQCOptions.from_dict(o.to_dict()) == o
     with pytest.raises(ConfigError, match="horizon"):
@@ -214,6 +214,6 @@ def test_run_with_the_lookahead_formulation_on_s1(tmp_path: Path) -> None:
     ep = Episode.load(out / "episode.json")
     assert ep.planner["options"]["lookahead"]["horizon"] == 2
     assert len(ep.views) == 4 and ep.final_coverage > ep.views[0].coverage
-    assert all(v.diagnostics["n_qubits"] == 14 for v in ep.views[1:])
+    assert all(v.diagnostics["n_qubits"] == 12 for v in ep.views[1:])
     assert main(["run", "--scene", "S1", "--planner", "hqc", "--formulation", "lookahead",
                  "--horizon", "3", "--out", str(tmp_path / "bad")]) == 2

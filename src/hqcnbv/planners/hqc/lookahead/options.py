@@ -30,7 +30,7 @@ class LookaheadOptions(OptionsMixin):
     position_bits, heading_bits : int
         One register's (position, heading) code: the best ``2**position_bits`` candidates of
         the objective formulation, ``2**heading_bits`` headings; both registers alike, at most
-        :data:`MAX_QUBITS` qubits in all (default 4 + 3: 2 x 7 = 14 qubits, chosen by the
+        :data:`MAX_QUBITS` qubits in all (default 4 + 2: 2 x 6 = 12 qubits, chosen by the
         step-time measurement of ``benchmarks/bench_lookahead.py``).
     gamma : float
         Weight of the second view's new cells ``E(x2 | x1)``.
@@ -40,7 +40,7 @@ class LookaheadOptions(OptionsMixin):
 
     horizon: int = 2
     position_bits: int = 4
-    heading_bits: int = 3
+    heading_bits: int = 2
     gamma: float = 1.0
     entanglers: str = "inter"
 
