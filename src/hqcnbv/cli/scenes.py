@@ -4,12 +4,12 @@ generate one (``--generate rooms --seed 3 --out rooms-3.yaml``)."""
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 from typing import Any
 
 from hqcnbv.cli.run import add_bag_flags, bag_options
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.io import check_output_file
 from hqcnbv.world.scene import Scene, builtin_scenes, load_scene
 
 __all__ = ["register", "run", "scene_rows", "image_formats"]
@@ -80,12 +80,7 @@ def _check_writable(out: Path) -> None:
     if out.is_dir():
         raise ConfigError("is a directory (give an image file name)", source=str(out),
                           field="--out")
-    anc = out.parent
-    while not anc.exists() and anc != anc.parent:
-        anc = anc.parent
-    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
-        raise ConfigError(f"cannot create or write in {str(anc)!r}", source=str(out),
-                          field="--out")
+    check_output_file(out, flag="--out")
 
 
 def run(args: argparse.Namespace) -> int:
