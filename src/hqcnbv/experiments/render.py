@@ -106,6 +106,10 @@ def _setup(data: ReportData, counts: tuple[int, int, int]) -> list[str]:
     L.append(f"- Experiments: {', '.join(e.id for e in suite.selected())}")
     L.append(f"- Runs: {len(tasks)} tasks, {counts[0]} finished, {counts[1]} failed, "
              f"{counts[2]} not run")
+    per_exp = {e.id: sum(1 for t in tasks if any(m[0] == e.id for m in t.memberships))
+               for e in suite.selected()}
+    L.append("- Tasks per experiment (a task shared by experiments counts in each): "
+             + ", ".join(f"{k} {v}" for k, v in per_exp.items()))
     total = sum(float(s.get("wall_time_s") or 0.0) for s in sessions)
     L.append(f"- Wall time: {total:.1f} s over {len(sessions)} sweep session(s); compute "
              f"time (sum over recorded runs) {run_wall:.1f} s")

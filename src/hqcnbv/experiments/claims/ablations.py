@@ -12,7 +12,6 @@ import math
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from hqcnbv.experiments.bootstrap import bootstrap, excludes_zero, pair, paired_difference
 from hqcnbv.experiments.claims.format import (
@@ -22,6 +21,7 @@ from hqcnbv.experiments.claims.format import (
     level_text,
     mean_of,
     pct,
+    ratio_pct,
     stat_of,
 )
 from hqcnbv.experiments.claims.rules import (
@@ -55,15 +55,6 @@ def mean_curve(r: RunSeries) -> float:
     return float(np.mean(r.curve(r.max_views)))
 
 
-def _ratio_pct(num: NDArray[np.float64], den: NDArray[np.float64]):  # type: ignore[no-untyped-def]
-    """Resample statistic ``100 (mean(num) / mean(den) - 1)`` over paired indices."""
-    def fn(idx: NDArray[np.intp]) -> NDArray[np.float64]:
-        d = den[idx].mean(axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(d > 0, 100.0 * (num[idx].mean(axis=1) / d - 1.0), np.nan)
-    return fn
-
-
 def more_views_to_level(d: ClaimData, spec: ClaimSpec) -> Finding:
     """Arms ``(base, other)``: per scene, ``other`` needs more views than ``base`` to reach
     ``targets["level"]`` (paired), by ``targets[scene]`` percent (the ratio of the means over
@@ -78,7 +69,7 @@ def more_views_to_level(d: ClaimData, spec: ClaimSpec) -> Finding:
         sb, so = stat_of(b), stat_of(o)
         extra = 100.0 * (so.mean / sb.mean - 1.0) if sb.n and so.n and sb.mean > 0 else None
         po, pb = pair(o, b)
-        extra_iv = bootstrap(_ratio_pct(po, pb), po.size)
+        extra_iv = bootstrap(ratio_pct(po, pb), po.size)
         reach = {a: reached(d.runs(a, s), level)[0] for a in (base, other)}
         checks.append(compare_check(f"{s}: {other} needs more views to {level_text(level)} "
                                     f"than {base}", (other, o), (base, b), 1))

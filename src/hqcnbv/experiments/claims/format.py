@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+
+import numpy as np
+from numpy.typing import NDArray
 
 from hqcnbv.experiments.bootstrap import Interval, excludes_zero, paired_difference
 from hqcnbv.experiments.claims.rules import Check
 from hqcnbv.experiments.stats import Stat, stat
 
-__all__ = ["mean_of", "pct", "cov", "level_text", "stat_of", "compare_check", "diff_text"]
+__all__ = ["mean_of", "pct", "cov", "level_text", "stat_of", "compare_check", "diff_text",
+           "ratio_pct"]
 
 
 def mean_of(s: Stat) -> float | None:
@@ -71,3 +75,15 @@ def compare_check(description: str, a: tuple[str, Mapping[int, float]],
              f"{na} - {nb} {diff_text(iv, digits, scale, dunit)}")
     rule = f"paired 95 % CI of {na} - {nb} {'>' if direction > 0 else '<'} 0"
     return Check(description, excludes_zero(iv, direction), value, rule, context)
+
+
+def ratio_pct(num: NDArray[np.float64], den: NDArray[np.float64], sign: float = 1.0
+              ) -> Callable[[NDArray[np.intp]], NDArray[np.float64]]:
+    """Resample statistic ``100 sign (mean(num) / mean(den) - 1)`` over paired indices (NaN
+    where the denominator's mean is not positive)."""
+    def fn(idx: NDArray[np.intp]) -> NDArray[np.float64]:
+        d = den[idx].mean(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.asarray(np.where(d > 0, 100.0 * sign * (num[idx].mean(axis=1) / d - 1.0),
+                                       np.nan), dtype=float)
+    return fn

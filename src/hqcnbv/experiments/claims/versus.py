@@ -23,6 +23,7 @@ from hqcnbv.experiments.claims.format import (
     level_text,
     mean_of,
     pct,
+    ratio_pct,
     stat_of,
 )
 from hqcnbv.experiments.claims.rules import (
@@ -164,17 +165,6 @@ def stops_early(d: ClaimData, spec: ClaimSpec) -> Finding:
                           f"{stopper.lower()}_early_fraction": frac}
 
 
-def _gain(num: NDArray[np.float64], den: NDArray[np.float64], sign: float
-          ) -> Callable[[NDArray[np.intp]], NDArray[np.float64]]:
-    """Resample statistic ``100 sign (mean(num) / mean(den) - 1)``."""
-    def fn(idx: NDArray[np.intp]) -> NDArray[np.float64]:
-        den_m = den[idx].mean(axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(den_m > 0, 100.0 * sign * (num[idx].mean(axis=1) / den_m - 1.0),
-                            np.nan)
-    return fn
-
-
 def _relative(a: dict[int, float], b: dict[int, float], sign: float
               ) -> tuple[float | None, str]:
     """``100 sign (mean(a) / mean(b) - 1)`` over paired seeds, with its interval as text."""
@@ -182,7 +172,7 @@ def _relative(a: dict[int, float], b: dict[int, float], sign: float
     if not xa.size or xb.mean() <= 0:
         return None, "n/a"
     value = 100.0 * sign * (xa.mean() / xb.mean() - 1.0)
-    iv = bootstrap(_gain(xa, xb, sign), xa.size)
+    iv = bootstrap(ratio_pct(xa, xb, sign), xa.size)
     return float(value), pct(value) + ("" if iv is None else
                                        f" (paired 95 % CI [{iv.low:.1f}, {iv.high:.1f}] %)")
 
