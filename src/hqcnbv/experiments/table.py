@@ -19,9 +19,15 @@ figures read them from here.
   two shipped real maps (:mod:`hqcnbv.experiments.scenes` resolves the references).
 - N device noise (beyond the paper, which calls HQC-NBV NISQ-compatible but runs no device):
   HQC-NBV on the ``ibm`` engine's fast path, ideal / fake Torino (Heron) / fake Sherbrooke
-  (Eagle) / Torino x0.5 and x2 noise / Torino with readout mitigation, on S1 and S2 with three
-  seeds and 8 views; the decision-against-argmin rates and the faithful re-runs are the table
-  of :mod:`hqcnbv.experiments.noise`.
+  (Eagle) / Torino x0.5 and x2 noise / Torino with readout mitigation, and the objective
+  formulation ideal / both devices / Torino x2, on S1 and S2 with three seeds and 8 views; the
+  decision-against-argmin rates and the faithful re-runs are the table of
+  :mod:`hqcnbv.experiments.noise`.
+
+- E7 objective (beyond the paper): the ``hqc`` planner's objective formulation (eq. 1 as a
+  diagonal cost over path-planned candidates) with ``<J>`` and with CVaR, its ``exact`` and
+  ``random-shots`` controls on the same ``J``, the surrogate (HQC-NBV), greedy, RH-NBV and
+  frontier, on S1-S4 and the two real maps.
 
 Our greedy planner (:data:`OURS_ARMS`, not in the paper) is an arm of every comparison of
 coverage (E1, E2, E4, E5, H): tables and figures mark it as ours. Runs shared between
@@ -54,6 +60,12 @@ __all__ = [
     "CONTROL_ARMS",
     "OURS_ARMS",
     "HELD_OUT",
+    "OBJECTIVE_ID",
+    "OBJECTIVE_ARMS",
+    "OBJ_MEAN",
+    "OBJ_CVAR",
+    "OBJ_EXACT",
+    "OBJ_RANDOM",
     "NOISE",
     "NOISE_DEVICES",
     "NOISE_ARMS",
@@ -279,14 +291,18 @@ def heldout_arms(experiments: Sequence[Experiment]) -> tuple[Arm, ...]:
     return tuple(arms)
 
 
-def _device(backend: str = NOISE_DEVICES[0], **engine: Any) -> dict[str, Any]:
+def _device(backend: str = NOISE_DEVICES[0], formulation: str | None = None,
+            **engine: Any) -> dict[str, Any]:
     """Options of a device arm: HQC-NBV on the ``ibm`` engine's fast path."""
-    return _hqc(engine="ibm", engine_options={"backend": backend, **engine})
+    extra = {} if formulation is None else {"formulation": formulation}
+    return _hqc(engine="ibm", engine_options={"backend": backend, **engine}, **extra)
 
 
-#: The device-noise arms: ideal (the compiled circuit, no noise, the same shot estimation),
-#: Torino (Heron) and Sherbrooke (Eagle), Torino's noise x0.5 and x2, Torino with readout
-#: mitigation. The two device arms re-run their first two steps on the faithful path.
+#: The device-noise arms. The paper's surrogate formulation: ideal (the compiled circuit, no
+#: noise, the same shot estimation), Torino (Heron) and Sherbrooke (Eagle), Torino's noise
+#: x0.5 and x2, Torino with readout mitigation; the two device arms re-run their first two
+#: steps on the faithful path. The objective formulation (whose decisions are mostly the
+#: argmin without noise, so that noise has something to spoil): ideal, both devices, Torino x2.
 NOISE_ARMS: tuple[Arm, ...] = (
     Arm("ideal", "hqc", _device(noise_scale=0.0)),
     Arm("Torino", "hqc", _device(faithful_check=2)),
@@ -294,10 +310,36 @@ NOISE_ARMS: tuple[Arm, ...] = (
     Arm("Torino-x0.5", "hqc", _device(noise_scale=0.5)),
     Arm("Torino-x2", "hqc", _device(noise_scale=2.0)),
     Arm("Torino-RO", "hqc", _device(mitigation="readout")),
+    Arm("ideal-obj", "hqc", _device(formulation="objective", noise_scale=0.0)),
+    Arm("Torino-obj", "hqc", _device(formulation="objective")),
+    Arm("Sherbrooke-obj", "hqc", _device(NOISE_DEVICES[1], formulation="objective")),
+    Arm("Torino-x2-obj", "hqc", _device(formulation="objective", noise_scale=2.0)),
 )
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     NOISE, "Device noise: HQC-NBV on fake IBM devices (fast path), coverage and decisions", "",
     ("S1", "S2"), NOISE_ARMS, seeds=3, max_views=8))
+#: Id of the objective experiment (beyond the paper: its eq. 1 as the circuit's cost, issue 10).
+OBJECTIVE_ID = "E7"
+_OBJ: dict[str, Any] = {"formulation": "objective"}
+#: Arm labels of the objective experiment: the objective formulation's circuit with the
+#: expectation (the paper's objective) and with CVaR (the formulation's default), its controls
+#: on the same J and candidates (exact argmin, random shots), and the surrogate and the
+#: planners of E5.
+OBJ_MEAN, OBJ_CVAR, OBJ_EXACT, OBJ_RANDOM = ("Obj-mean", "Obj-CVaR", "Obj-exact",
+                                             "Obj-random-shots")
+OBJECTIVE_ARMS: tuple[Arm, ...] = (
+    Arm(OBJ_MEAN, "hqc", {**_OBJ, "objective": {"cvar_alpha": None}}),
+    Arm(OBJ_CVAR, "hqc", _OBJ),
+    Arm(OBJ_EXACT, "hqc", {**_OBJ, "objective": {"solver": "exact"}}),
+    Arm(OBJ_RANDOM, "hqc", {**_OBJ, "objective": {"solver": "random-shots"}}),
+    _MAIN, _GREEDY, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"),
+)
+# after H, like E8 (the held-out experiment does not take these arms: the suite's budget);
+# the real maps are E7's too, for the target on them (their E5-arm runs are H's, shared)
+EXPERIMENTS = (*EXPERIMENTS, Experiment(
+    OBJECTIVE_ID, "Eq. 1 as the cost: the objective formulation, its controls and the planners",
+    "", ("S1", "S2", "S3", "S4", *(_map_ref(m) for m in REAL_MAPS)), OBJECTIVE_ARMS))
+
 #: Id of the lookahead experiment (beyond the paper: two views chosen jointly, issue 11).
 LOOKAHEAD_ID = "E8"
 _LA: dict[str, Any] = {"formulation": "lookahead"}
@@ -333,6 +375,7 @@ FIGURE_NAMES: Mapping[str, str] = {
     "E4": "fig4_scaling.png", "E5": "fig6_comparison.png", "E5-metrics": "fig7_metrics.png",
     "E6": "fig5_samples_{scene}.png", HELD_OUT: "fig_heldout.png",
     f"{HELD_OUT}-metrics": "fig_heldout_metrics.png", NOISE: "fig_noise.png",
+    "E7": "fig_objective.png", "E7-metrics": "fig_objective_metrics.png",
 }
 
 
