@@ -334,11 +334,12 @@ OBJECTIVE_ARMS: tuple[Arm, ...] = (
     Arm(OBJ_RANDOM, "hqc", {**_OBJ, "objective": {"solver": "random-shots"}}),
     _MAIN, _GREEDY, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"),
 )
-# after H, like E8 (the held-out experiment does not take these arms: the suite's budget);
-# the real maps are E7's too, for the target on them (their E5-arm runs are H's, shared)
+# the held-out experiment (last) takes these arms too: the objective formulation on scenes it
+# was never tuned on; the real maps (heldout_scenes with no generated scene) are E7's as well,
+# for the target on them (those runs are shared with H)
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     OBJECTIVE_ID, "Eq. 1 as the cost: the objective formulation, its controls and the planners",
-    "", ("S1", "S2", "S3", "S4", *(_map_ref(m) for m in REAL_MAPS)), OBJECTIVE_ARMS))
+    "", ("S1", "S2", "S3", "S4", *heldout_scenes(per_kind=0)), OBJECTIVE_ARMS))
 
 #: Id of the lookahead experiment (beyond the paper: two views chosen jointly, issue 11).
 LOOKAHEAD_ID = "E8"
