@@ -244,3 +244,9 @@ def test_runtime_path_records_job_ids_and_no_account(small: Any, monkeypatch: An
     assert opened == [{"name": "my-saved-account", "instance": None}]
     assert len(info["job_ids"]) == 2 and info["local_testing_mode"]
     assert FAKE_TOKEN not in json.dumps(info)
+    # the runtime's resilience options go through to EstimatorV2 on the laid-out observable
+    est = IBMEngine(IBMOptions(backend="ibm_stub", path="runtime", shots=64, seed=0,
+                               estimator_options={"resilience_level": 1}, transpile_trials=1))
+    with pytest.warns(UserWarning, match="resilience_level"):
+        e = est.prepare(ansatz, h).energies(thetas)
+    assert e.shape == (2,) and np.all(np.abs(e) <= np.abs(h.coeffs).sum() + 1e-9)

@@ -17,8 +17,10 @@ id is kept (:attr:`RuntimeDevice.job_ids`) and lands in the step's diagnostics.
 
 from __future__ import annotations
 
+import contextlib
 import logging
-from collections.abc import Mapping, Sequence
+import warnings
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -34,6 +36,16 @@ from hqcnbv.quantum.engines.ibm.compiler import CompiledAnsatz
 __all__ = ["RuntimeDevice"]
 
 log = logging.getLogger(__name__)
+
+
+@contextlib.contextmanager
+def _v2_primitives() -> Iterator[None]:
+    """Build a V2 primitive without its deprecation notice (runtime >= 0.50 announces
+    client-side successors; the V2 primitives remain the documented interface here)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r"The (Sampler|Estimator)V2 class is "
+                                "deprecated", category=DeprecationWarning)
+        yield
 
 
 class RuntimeDevice:
@@ -97,8 +109,9 @@ class RuntimeDevice:
                shots: int, seed: int | None) -> NDArray[np.float64]:
         """Frequencies ``(C, B, 2^n)`` of each circuit at each parameter set (one job)."""
         rt = require_runtime()
-        sampler = rt.SamplerV2(mode=self._execution_mode(),
-                               options=self._options(self.sampler_options, seed))
+        with _v2_primitives():
+            sampler = rt.SamplerV2(mode=self._execution_mode(),
+                                   options=self._options(self.sampler_options, seed))
         pubs = [(qc, thetas) if qc.parameters else (qc,) for qc in circuits]
         res = self._submit(sampler, pubs, shots=shots)
         out = np.empty((len(circuits), thetas.shape[0], 1 << self.n))
@@ -130,7 +143,8 @@ class RuntimeDevice:
         rt = require_runtime()
         opts = self._options(self.estimator_options or {}, seed)
         opts.setdefault("default_shots", shots)
-        estimator = rt.EstimatorV2(mode=self._execution_mode(), options=opts)
+        with _v2_primitives():
+            estimator = rt.EstimatorV2(mode=self._execution_mode(), options=opts)
         res = self._submit(estimator, [(self.compiled.circuit, observable, thetas)])
         self.n_runs += thetas.shape[0]
         return np.asarray(res[0].data.evs, dtype=np.float64).reshape(thetas.shape[0])
