@@ -87,8 +87,9 @@ class SuiteConfig:
     oracle_levels : tuple of float
         Coverage levels of the oracle bound.
     stop_level : float
-        Path length and efficiency are measured at the first view reaching this coverage
-        (or the run's last view if it never does).
+        The cap of a comparison's common coverage level: path length and efficiency are
+        read at the highest level, at most this, that every run compared reached
+        (:mod:`hqcnbv.experiments.metrics`).
     sample_views : tuple of tuple of int
         E6: groups of consecutive views to draw.
     quick : bool
