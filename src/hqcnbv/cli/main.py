@@ -138,9 +138,19 @@ def _interrupted() -> int:
     return EXIT_INTERRUPTED
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
-    _single_threaded_blas()
+def _exit_on_interrupt(signum: int, frame: FrameType | None) -> None:
+    """The handler once the command is over: the process is exiting, so no traceback from a
+    finalizer, just the one line and exit 130."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # noqa: BLE001, S110 - a stream busy or closed: exiting anyway
+            pass
+    os.write(2, b"hqcnbv: interrupted\n")
+    os._exit(EXIT_INTERRUPTED)
+
+
+def _run(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -153,21 +163,36 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return EXIT_USAGE
     try:
+        return int(func(args))
+    except HqcnbvError as exc:
+        sys.stderr.write(f"hqcnbv: {exc.one_line()}\n")
+        return EXIT_USAGE
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        sys.stderr.write(f"hqcnbv: {where}{exc.strerror or exc}\n")
+        return 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line with ``argv``; returns the exit code.
+
+    ``argv=None`` (``sys.argv[1:]``) is the process entry point (the ``hqcnbv`` script): an
+    interrupt after the command has finished, while the interpreter shuts down, then still
+    prints one line and exits 130. With an explicit ``argv`` (tests, notebooks) the signal
+    handlers are restored on return.
+    """
+    _single_threaded_blas()
+    try:
         with interrupts() as state:
-            try:
-                code = int(func(args))
-            except HqcnbvError as exc:
-                sys.stderr.write(f"hqcnbv: {exc.one_line()}\n")
-                code = EXIT_USAGE
-            except OSError as exc:
-                where = f"{exc.filename}: " if exc.filename else ""
-                sys.stderr.write(f"hqcnbv: {where}{exc.strerror or exc}\n")
-                code = 1
+            code = _run(argv)
             if state.received is not None and code != EXIT_INTERRUPTED:
-                return _interrupted()
-            return code
+                code = _interrupted()
     except KeyboardInterrupt:
-        return _interrupted()
+        code = _interrupted()
+    if argv is None and threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, _exit_on_interrupt)
+    return code
 
 
 if __name__ == "__main__":  # pragma: no cover
