@@ -1,5 +1,8 @@
 """The claims table: the paper's eleven quantitative claims, what they read, how they are checked.
 
+Claims 12-18 are not the paper's: the targets of the ``hqc`` planner's objective formulation
+(experiment E7, :mod:`hqcnbv.experiments.claims.objective`).
+
 Each row (:class:`~hqcnbv.experiments.claims.rules.ClaimSpec`) names the paper's statement,
 the experiment, arms and scenes of the experiment table (:mod:`hqcnbv.experiments.table`) it
 reads, the paper's numbers, and the check (:mod:`hqcnbv.experiments.claims.checks`). The
@@ -10,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from hqcnbv.experiments.claims import checks
+from hqcnbv.experiments.claims import checks, objective
 from hqcnbv.experiments.claims.rules import ClaimData, ClaimResult, ClaimSpec
 from hqcnbv.experiments.results import Results
 from hqcnbv.experiments.table import (
@@ -19,6 +22,10 @@ from hqcnbv.experiments.table import (
     FRONTIER,
     GREEDY,
     HQC_NBV,
+    OBJ_CVAR,
+    OBJ_EXACT,
+    OBJ_RANDOM,
+    OBJECTIVE_ID,
     RH_NBV,
 )
 
@@ -69,6 +76,39 @@ CLAIMS: tuple[ClaimSpec, ...] = (
               (HQC_NBV, *CLASSICAL), _S123, {"views": (5, 10)}, checks.spread_over_seeds, _OURS),
 )
 
+
+_S1234 = ("S1", "S2", "S3", "S4")
+#: The paper's view budgets of S1-S4 (Figs. 4 and 6).
+_BUDGETS = {"S1": 16, "S2": 11, "S3": 13, "S4": 56}
+#: The objective formulation's targets (issue 10, beyond the paper), on E7's runs.
+CLAIMS = (*CLAIMS,
+    ClaimSpec(12, "", "Objective formulation: the decision equals the argmin of J in at least "
+              "90 % of steps (statevector engine, default budget)", OBJECTIVE_ID, (OBJ_CVAR,),
+              _S1234, {"rate": 0.9}, objective.argmin_rate, subject=OBJ_CVAR),
+    ClaimSpec(13, "", "Objective formulation: its decision = argmin rate beats the random-shots "
+              "control's (as many uniform codes as the circuit's shots, the lowest J kept)",
+              OBJECTIVE_ID, (OBJ_CVAR, OBJ_RANDOM), _S1234, {}, objective.argmin_rate_beats,
+              subject=OBJ_CVAR),
+    ClaimSpec(14, "", "Objective formulation: coverage after the paper's budgets (S1@16, S2@11, "
+              "S3@13, S4@56) at least greedy's", OBJECTIVE_ID, (OBJ_CVAR, GREEDY), _S1234,
+              {"metric": "coverage", "views": _BUDGETS, "direction": 1}, objective.at_least,
+              subject=OBJ_CVAR),
+    ClaimSpec(15, "", "Objective formulation: path length to 90 % coverage at most greedy's",
+              OBJECTIVE_ID, (OBJ_CVAR, GREEDY), _S1234,
+              {"metric": "path", "level": 0.9, "direction": -1}, objective.at_least,
+              subject=OBJ_CVAR),
+    ClaimSpec(16, "", "Objective formulation: it never stalls while a reachable frontier exists "
+              "(no run ends 'stalled'; the exact control on the same J too)", OBJECTIVE_ID,
+              (OBJ_CVAR, OBJ_EXACT), (*_S1234, "map:depot", "map:tb3_sandbox"), {},
+              objective.never_stalls, subject=OBJ_CVAR),
+    ClaimSpec(17, "", "Objective formulation: on the shipped real maps it reaches 95 % of "
+              "greedy's coverage within greedy's view count + 20 %", OBJECTIVE_ID,
+              (OBJ_CVAR, GREEDY), ("map:depot", "map:tb3_sandbox"),
+              {"share": 0.95, "factor": 1.2}, objective.within_views_of, subject=OBJ_CVAR),
+    ClaimSpec(18, "", "Objective formulation: a planning step takes at most 50 ms (median, S1, "
+              "statevector, default budget)", OBJECTIVE_ID, (OBJ_CVAR,), ("S1",), {"ms": 50},
+              objective.step_time, subject=OBJ_CVAR),
+)
 
 def evaluate_claims(results: Results, *, stop_level: float = 0.95,
                     claims: Sequence[ClaimSpec] | None = None) -> list[ClaimResult]:

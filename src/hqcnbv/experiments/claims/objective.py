@@ -1,0 +1,181 @@
+"""Checks of the objective formulation's targets (claims 12-18, experiment E7; issue 10).
+
+Not the paper's claims: the targets set for the ``hqc`` planner's objective formulation (the
+paper's eq. 1 as the circuit's cost), each checked per scene on E7's runs, paired by seed
+where two arms are compared (:mod:`hqcnbv.experiments.bootstrap`):
+
+- :func:`argmin_rate`: the share of a run's planning steps whose decision is the argmin of
+  that step's ``J`` (results column ``decision_is_argmin``), averaged over runs, is at least
+  ``targets["rate"]``;
+- :func:`argmin_rate_beats`: that share exceeds the ``random-shots`` control's (each arm on its
+  own runs, paired by seed; "exceeds" is the paired interval above 0);
+- :func:`at_least`: a metric of the first arm is at least (``direction=1``: coverage after the
+  paper's budgets) or at most (``-1``: path length to 90 % coverage) the second arm's: the
+  mean paired difference on the right side of 0 (its 95 % interval shown);
+- :func:`never_stalls`: no run of the arms ends because ``stall_views`` views in a row saw
+  nothing (``terminated_by == "stalled"``);
+- :func:`within_views_of`: on a real map, the first arm's coverage after ``ceil(1.2 V)``
+  views (``V``: the second arm's number of views in the same seed's run) is at least
+  ``0.95 C`` (``C``: the second arm's final coverage), on the mean over seeds of
+  ``coverage - 0.95 C``;
+- :func:`step_time`: the median planning time per step of the first arm is at most
+  ``targets["ms"]`` (a wall-clock figure of the machine the suite ran on).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from hqcnbv.experiments.bootstrap import paired_difference
+from hqcnbv.experiments.claims.format import compare_check, diff_text, stat_of
+from hqcnbv.experiments.claims.rules import Check, ClaimData, ClaimSpec, Finding
+from hqcnbv.experiments.metrics import path_to
+from hqcnbv.experiments.noise import step_values
+from hqcnbv.experiments.results import RunSeries
+
+__all__ = ["argmin_rate", "argmin_rate_beats", "at_least", "never_stalls", "within_views_of",
+           "step_time", "rates_by_seed"]
+
+
+def rates_by_seed(d: ClaimData, arm: str, scene: str) -> dict[int, float]:
+    """Per seed index, the share of the run's steps whose decision is the argmin of ``J``."""
+    steps = step_values(d.results)
+    out = {}
+    for r in d.runs(arm, scene):
+        v = steps.get(r.run_id, {}).get("decision_is_argmin", [])
+        if v:
+            out[r.seed_index] = float(np.mean(v))
+    return out
+
+
+def argmin_rate(d: ClaimData, spec: ClaimSpec) -> Finding:
+    """Per scene: the first arm's mean decision = argmin rate is at least ``rate``."""
+    (arm,) = spec.arms[:1]
+    target = spec.targets["rate"]
+    checks, parts, values = [], [], {}
+    for s in spec.scenes:
+        st = stat_of(rates_by_seed(d, arm, s))
+        ok = None if st.n == 0 else bool(st.mean >= target - 1e-12)
+        checks.append(Check(f"{s}: {arm}'s decision = argmin J in at least "
+                            f"{100 * target:g} % of steps", ok, st.fmt(1, 100.0, " %"),
+                            f"mean over runs >= {100 * target:g} %"))
+        parts.append(f"{s} {st.fmt(1, 100.0, ' %')}")
+        values[s] = st.to_dict()
+    return "decision = argmin J: " + "; ".join(parts), checks, values
+
+
+def argmin_rate_beats(d: ClaimData, spec: ClaimSpec) -> Finding:
+    """Per scene: the first arm's decision = argmin rate exceeds the second arm's (paired)."""
+    first, second = spec.arms
+    checks, parts = [], []
+    for s in spec.scenes:
+        a, b = rates_by_seed(d, first, s), rates_by_seed(d, second, s)
+        checks.append(compare_check(f"{s}: {first}'s decision = argmin rate exceeds "
+                                    f"{second}'s", (first, a), (second, b), 1, scale=100.0,
+                                    unit=" %"))
+        parts.append(f"{s} {diff_text(paired_difference(a, b), 1, 100.0, ' pp')}")
+    return f"{first} - {second}: " + "; ".join(parts), checks, {}
+
+
+def _metric(spec: ClaimSpec, scene: str) -> Callable[[RunSeries], float | None]:
+    t = spec.targets
+    if t["metric"] == "coverage":
+        n = int(t["views"][scene])
+        return lambda r: r.coverage_at(n)
+    level = float(t["level"])
+    return lambda r: path_to(r, level)
+
+
+def at_least(d: ClaimData, spec: ClaimSpec) -> Finding:
+    """Per scene: the first arm's metric is at least (``direction`` 1) or at most (-1) the
+    second's, on the mean paired difference (the interval shown)."""
+    first, second = spec.arms
+    t = spec.targets
+    direction = int(t["direction"])
+    scale, unit, digits = (100.0, " %", 1) if t["metric"] == "coverage" else (1.0, "", 1)
+    what = (lambda s: f"coverage after {t['views'][s]} views") if t["metric"] == "coverage" \
+        else (lambda s: f"path length to {100 * t['level']:g} % coverage")
+    checks, parts, values = [], [], {}
+    for s in spec.scenes:
+        fn = _metric(spec, s)
+        a, b = d.by_seed(first, s, fn), d.by_seed(second, s, fn)
+        iv = paired_difference(a, b)
+        ok = None if iv is None else bool(direction * iv.estimate >= -1e-12)
+        sa, sb = stat_of(a), stat_of(b)
+        dunit = " pp" if unit == " %" else unit
+        value = (f"{first} {sa.fmt(digits, scale, unit)}, {second} "
+                 f"{sb.fmt(digits, scale, unit)}; {first} - {second} "
+                 f"{diff_text(iv, digits, scale, dunit)}")
+        rel = ">=" if direction > 0 else "<="
+        checks.append(Check(f"{s}: {first}'s {what(s)} {'at least' if direction > 0 else 'at most'}"
+                            f" {second}'s", ok, value,
+                            f"mean paired {first} - {second} {rel} 0 (95 % CI shown; pairs of "
+                            "seeds both have)"))
+        parts.append(f"{s} {diff_text(iv, digits, scale, dunit)}")
+        values[s] = None if iv is None else iv.to_dict()
+    return f"{first} - {second}: " + "; ".join(parts), checks, values
+
+
+def never_stalls(d: ClaimData, spec: ClaimSpec) -> Finding:
+    """Per scene: no run of the arms ends ``stalled``."""
+    checks, parts = [], []
+    for s in spec.scenes:
+        for arm in spec.arms:
+            runs = d.runs(arm, s)
+            stalled = sum(1 for r in runs if r.terminated_by == "stalled")
+            ends = sorted({r.terminated_by for r in runs})
+            checks.append(Check(f"{s}: no run of {arm} stalls", None if not runs
+                                else stalled == 0, f"{stalled}/{len(runs)} stalled (ends: "
+                                f"{', '.join(ends) or 'none'})",
+                                "no run ends 'stalled'"))
+            parts.append(f"{s} {arm} {stalled}/{len(runs)}")
+    return "stalled runs: " + "; ".join(parts), checks, {}
+
+
+def within_views_of(d: ClaimData, spec: ClaimSpec) -> Finding:
+    """Per scene: the first arm reaches ``share`` of the second arm's final coverage within
+    ``factor`` times its views (paired by seed, on the mean margin)."""
+    first, second = spec.arms
+    share, factor = float(spec.targets["share"]), float(spec.targets["factor"])
+    checks, parts = [], []
+    for s in spec.scenes:
+        ref = {r.seed_index: r for r in d.runs(second, s)}
+        margins, met = [], 0
+        for r in d.runs(first, s):
+            g = ref.get(r.seed_index)
+            if g is None:
+                continue
+            n = math.ceil(factor * g.n_views - 1e-9)
+            m = r.coverage_at(n) - share * g.final_coverage
+            margins.append(m)
+            met += m >= -1e-12
+        ok = None if not margins else bool(float(np.mean(margins)) >= -1e-12)
+        value = ("no pairs" if not margins else
+                 f"mean margin {100 * float(np.mean(margins)):+.1f} pp; {met}/{len(margins)} "
+                 "seeds meet it")
+        checks.append(Check(f"{s}: {first} reaches {100 * share:g} % of {second}'s coverage "
+                            f"within {second}'s views x {factor:g}", ok, value,
+                            f"mean over seeds of coverage({first}, ceil({factor:g} V)) - "
+                            f"{share:g} C({second}) >= 0"))
+        parts.append(f"{s} {value}")
+    return "; ".join(parts), checks, {}
+
+
+def step_time(d: ClaimData, spec: ClaimSpec) -> Finding:
+    """Per scene: the first arm's median planning time per step is at most ``ms``."""
+    (arm,) = spec.arms[:1]
+    ms = float(spec.targets["ms"])
+    checks, parts = [], []
+    for s in spec.scenes:
+        times = [1e3 * float(t) for r in d.runs(arm, s) for t in r.plan_time_s[1:]
+                 if math.isfinite(float(t))]
+        med = float(np.median(times)) if times else None
+        checks.append(Check(f"{s}: {arm}'s median planning step at most {ms:g} ms",
+                            None if med is None else bool(med <= ms),
+                            "no steps" if med is None else f"{med:.1f} ms over {len(times)} "
+                            "steps", f"median <= {ms:g} ms (wall clock of the suite's machine)"))
+        parts.append(f"{s} " + ("n/a" if med is None else f"{med:.1f} ms"))
+    return "median step: " + "; ".join(parts), checks, {}
