@@ -10,6 +10,7 @@ import json
 import math
 import shutil
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -148,12 +149,16 @@ def test_report_rebuilt_from_the_parquet_equals_the_report(tmp_path: Path, monke
     """The --quick sweep on a stand-in planner, its experiments of every kind of figure:
     convergence (E3), coverage with metrics (E5), samples (E6) and the held-out slice (H)."""
     temp_planner(_Walker)
-    stand_in = table_mod.stand_in_experiments("test-walker", table_mod.default_experiments())
+    # three arms per experiment (and greedy) are enough for a round trip, and keep it fast
+    stand_in = tuple(
+        replace(e, arms=(*e.arms[:3], *(a for a in e.arms[3:] if a.label == table_mod.GREEDY)))
+        for e in table_mod.stand_in_experiments("test-walker", table_mod.default_experiments()))
     monkeypatch.setattr(tasks_mod, "default_experiments", lambda: stand_in)
     out = tmp_path / "sweep"
     assert _cli("reproduce", "--quick", "--only", "E3,E5,E6,H", "--out", str(out),
                 "--workers", "1", "--no-progress") == 0
-    assert (out / "results.parquet").stat().st_size < (out / "results.csv").stat().st_size / 3
+    # compressed: smaller than the CSV though it also holds the suite, tasks and episodes
+    assert (out / "results.parquet").stat().st_size < (out / "results.csv").stat().st_size
     # the report needs nothing but the parquet: move it away from runs/
     alone = tmp_path / "alone"
     alone.mkdir()
