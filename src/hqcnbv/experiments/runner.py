@@ -177,6 +177,17 @@ def _pending(tasks: Sequence[TaskSpec], out_dir: Path, retry_failed: bool
     return pending, skipped, tuple(unreadable)
 
 
+def _terminate_workers(pool: cf.ProcessPoolExecutor) -> None:
+    """Stop a process pool's workers now (their runs are lost; the records on disk stay)."""
+    stop = getattr(pool, "terminate_workers", None)  # Python >= 3.14
+    if stop is not None:
+        stop()
+        return
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        with contextlib.suppress(Exception):
+            proc.terminate()
+
+
 @contextlib.contextmanager
 def open_executor(*, workers: int = 1, scheduler: str | None = None,
                   dask_local: int | None = None) -> Iterator[cf.Executor | None]:
@@ -215,6 +226,9 @@ def open_executor(*, workers: int = 1, scheduler: str | None = None,
         pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
         try:
             yield pool
+        except BaseException:
+            _terminate_workers(pool)  # an interrupt: do not wait for the runs in flight
+            raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
     else:
