@@ -77,8 +77,9 @@ def view_matrix(cells: Sequence[tuple[NDArray[np.intp], NDArray[np.intp]]],
     for i, ((rows, cols), p) in enumerate(zip(cells, positions, strict=True)):
         if rows.size == 0:
             continue
-        member = wedge_membership((cols + 0.5) * resolution - p.x,
-                                  (rows + 0.5) * resolution - p.y, headings, camera.fov)
+        dx = np.asarray((cols + 0.5) * resolution - p.x, dtype=np.float64)
+        dy = np.asarray((rows + 0.5) * resolution - p.y, dtype=np.float64)
+        member = wedge_membership(dx, dy, headings, camera.fov)
         member &= (p.gains > 0)[:, None]
         a[i * n_h:(i + 1) * n_h, np.searchsorted(union, keys[i])] = member
     return a
