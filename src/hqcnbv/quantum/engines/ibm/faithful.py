@@ -4,7 +4,8 @@ The noise model is ``qiskit_aer.noise.NoiseModel.from_backend`` of the backend (
 scaled, :mod:`.backends`): per native gate a depolarising error and thermal relaxation from its
 calibrated error, duration and the qubits' T1/T2, and per measured qubit its readout error.
 It is what ``AerSimulator.from_backend(backend)`` builds, built on the compiled circuit's
-qubits only (the same errors on them; 0.15 s instead of 2.8 s on fake Torino's 133 qubits).
+qubits only (the same errors on them, built in a fraction of the time on a 100+-qubit
+device).
 
 One Aer call evaluates a whole batch: each measurement circuit is compiled once and run with
 ``parameter_binds`` holding every parameter set of the batch (no Python-side binding). Aer
