@@ -250,3 +250,63 @@ def test_runtime_path_records_job_ids_and_no_account(small: Any, monkeypatch: An
     with pytest.warns(UserWarning, match="resilience_level"):
         e = est.prepare(ansatz, h).energies(thetas)
     assert e.shape == (2,) and np.all(np.abs(e) <= np.abs(h.coeffs).sum() + 1e-9)
+
+
+def test_circuit_command_prints_the_compiled_circuit(tmp_path: Any, capsys: Any) -> None:
+    from hqcnbv.cli.main import main
+
+    out = tmp_path / "torino.txt"
+    assert main(["circuit", "--backend", "fake_torino", "--transpile-trials", "1",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "fake_torino" in text and "two-qubit gates: " in text and "layout" in text
+    assert "every operation native on its qubits" in text
+    drawing = out.read_text()
+    assert "√X" in drawing and "Rz" in drawing and "H " not in drawing  # native gates
+    assert main(["circuit", "--backend", "fake_torino", "--optimization-level", "7",
+                 "--out", str(out)]) == 2
+    assert "--optimization-level" in capsys.readouterr().err
+
+
+def test_run_backend_flag_means_the_ibm_engine() -> None:
+    import argparse
+
+    from hqcnbv.cli.run import planner_options
+
+    def args(**kw: Any) -> argparse.Namespace:
+        base = {"options": None, "option": [], "planner": "hqc", "ansatz": None,
+                "hamiltonian": None, "engine": None, "optimizer": None, "iterations": None,
+                "shots": None, "noise": None, "backend": None}
+        return argparse.Namespace(**{**base, **kw})
+
+    opts = planner_options(args(backend="fake_sherbrooke"))
+    assert opts == {"engine": "ibm", "engine_options": {"backend": "fake_sherbrooke"}}
+    with pytest.raises(ConfigError, match="ibm engine"):
+        planner_options(args(backend="fake_torino", engine="aer"))
+
+
+def test_noise_table_reads_the_decision_and_recheck_columns() -> None:
+    from hqcnbv.experiments.noise import noise_lines
+    from hqcnbv.experiments.results import Results
+    from hqcnbv.experiments.rows import CSV_COLUMNS
+    from hqcnbv.experiments.store import rows_to_table
+    from hqcnbv.experiments.table import NOISE, NOISE_ARMS, Experiment
+
+    exp = Experiment(NOISE, "noise", "", ("S1",), NOISE_ARMS[1:2])
+    rows = []
+    for seed, flags in enumerate([("1", "0", "1"), ("0", "0", "0")]):
+        for view, flag in enumerate(("",) + flags, start=1):
+            row = dict.fromkeys(CSV_COLUMNS, "")
+            row.update(run_id=f"r{seed}", status="ok", kind="episode", scene="S1",
+                       planner="hqc", engine="ibm", options="{}",
+                       memberships=f"{NOISE}:Torino", seed_index=str(seed), max_views="4",
+                       n_views="4", terminated_by="max_views", view=str(view),
+                       coverage=str(0.1 * view), path_length="0", step_length="0",
+                       fallback="0", plan_time_s="0", decision_is_argmin=flag)
+            if seed == 0 and view == 2:
+                row.update(device_same_majority="1", device_tvd="0.05")
+            rows.append(row)
+    results = Results.from_rows(rows, table=rows_to_table(rows))
+    line = next(x for x in noise_lines(results, exp) if x.startswith("| S1 | Torino"))
+    # run rates 2/3 and 0: mean 33.3 %, 6 steps; one re-run step, same majority, TVD 0.050
+    assert "| 2 | 33.3 [" in line and "(6)" in line and "| 1 | 100 | 0.050 |" in line
