@@ -291,18 +291,15 @@ def heldout_arms(experiments: Sequence[Experiment]) -> tuple[Arm, ...]:
     return tuple(arms)
 
 
-def _device(backend: str = NOISE_DEVICES[0], formulation: str | None = None,
-            **engine: Any) -> dict[str, Any]:
+def _device(backend: str = NOISE_DEVICES[0], obj: bool = False, **engine: Any) -> dict[str, Any]:
     """Options of a device arm: HQC-NBV on the ``ibm`` engine's fast path."""
-    extra = {} if formulation is None else {"formulation": formulation}
-    return _hqc(engine="ibm", engine_options={"backend": backend, **engine}, **extra)
+    return _hqc(engine="ibm", engine_options={"backend": backend, **engine},
+                **({"formulation": "objective"} if obj else {}))
 
 
-#: The device-noise arms. The paper's surrogate formulation: ideal (the compiled circuit, no
-#: noise, the same shot estimation), Torino (Heron) and Sherbrooke (Eagle), Torino's noise
-#: x0.5 and x2, Torino with readout mitigation; the two device arms re-run their first two
-#: steps on the faithful path. The objective formulation (whose decisions are mostly the
-#: argmin without noise, so that noise has something to spoil): ideal, both devices, Torino x2.
+#: The device-noise arms: ideal (no noise, the same shot estimation), both devices (the first
+#: two steps re-run on the faithful path), Torino x0.5, x2, with readout mitigation; then the
+#: objective formulation (mostly the argmin without noise): ideal, both devices, Torino x2.
 NOISE_ARMS: tuple[Arm, ...] = (
     Arm("ideal", "hqc", _device(noise_scale=0.0)),
     Arm("Torino", "hqc", _device(faithful_check=2)),
@@ -310,10 +307,10 @@ NOISE_ARMS: tuple[Arm, ...] = (
     Arm("Torino-x0.5", "hqc", _device(noise_scale=0.5)),
     Arm("Torino-x2", "hqc", _device(noise_scale=2.0)),
     Arm("Torino-RO", "hqc", _device(mitigation="readout")),
-    Arm("ideal-obj", "hqc", _device(formulation="objective", noise_scale=0.0)),
-    Arm("Torino-obj", "hqc", _device(formulation="objective")),
-    Arm("Sherbrooke-obj", "hqc", _device(NOISE_DEVICES[1], formulation="objective")),
-    Arm("Torino-x2-obj", "hqc", _device(formulation="objective", noise_scale=2.0)),
+    Arm("ideal-obj", "hqc", _device(obj=True, noise_scale=0.0)),
+    Arm("Torino-obj", "hqc", _device(obj=True)),
+    Arm("Sherbrooke-obj", "hqc", _device(NOISE_DEVICES[1], obj=True)),
+    Arm("Torino-x2-obj", "hqc", _device(obj=True, noise_scale=2.0)),
 )
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     NOISE, "Device noise: HQC-NBV on fake IBM devices (fast path), coverage and decisions", "",
