@@ -140,6 +140,12 @@ def test_engine_mitigation_removes_the_readout_confusion(small: Any) -> None:
     np.testing.assert_allclose(mitig.prepare(ansatz, h).probabilities(theta), depolarised,
                                atol=1e-9)
     assert total_variation(plain.prepare(ansatz, h).probabilities(theta), depolarised) > 1e-3
+    # a measured assignment (all-0 and all-1 shots on the path) is the calibrated one
+    for path in ("fast", "faithful"):
+        measured = IBMEngine(IBMOptions(path=path, mitigation="readout", assignment="measured",
+                                        calibration_shots=20_000, transpile_trials=1))
+        np.testing.assert_allclose(measured.mitigation_matrices(ansatz),
+                                   plain.readout_matrices(plain.compile(ansatz)), atol=0.015)
 
 
 def test_compiled_once_batched_and_deterministic(small: Any, monkeypatch: Any) -> None:

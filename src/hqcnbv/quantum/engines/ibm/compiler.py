@@ -120,6 +120,21 @@ class CompiledAnsatz:
             self._measured[basis] = qc
         return self._measured[basis]
 
+    def calibration_circuits(self) -> tuple[QuantumCircuit, QuantumCircuit]:
+        """All-0 and all-1 (``x`` on every measured qubit) measured like the groups (logical
+        qubit ``i`` into bit ``i``): the assignment matrices' calibration."""
+        out = []
+        for ones in (False, True):
+            qc = QuantumCircuit(self.circuit.num_qubits)
+            creg = ClassicalRegister(self.n_qubits, "meas")
+            qc.add_register(creg)
+            for i, p in enumerate(self.final_layout):
+                if ones:
+                    qc.x(p)
+                qc.measure(p, creg[i])
+            out.append(qc)
+        return out[0], out[1]
+
     def bind(self, theta: NDArray[np.float64], circuit: QuantumCircuit | None = None
              ) -> QuantumCircuit:
         """``circuit`` (default: the unmeasured ISA circuit) with ``theta`` bound."""

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from qiskit.circuit import ClassicalRegister, QuantumCircuit
+from qiskit.circuit import QuantumCircuit
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.quantum.engines.ibm.assignment import apply_assignment, histogram
@@ -71,7 +71,6 @@ class FaithfulDevice:
         self.method = method
         used = sorted(set(active_qubits(compiled.circuit)) | set(compiled.final_layout))
         self.sim = simulator(backend, scale, method, used)
-        self._num_qubits = int(backend.num_qubits)
         self._exact: dict[str, QuantumCircuit] = {}
         self.n_runs = 0
 
@@ -133,18 +132,9 @@ class FaithfulDevice:
     def calibration(self, shots: int, rng: np.random.Generator
                     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Measured distributions of all-0 and all-1 on the measured qubits."""
-        out = []
-        for ones in (False, True):
-            qc = QuantumCircuit(self._num_qubits)
-            creg = ClassicalRegister(self.n, "meas")
-            qc.add_register(creg)
-            for i, p in enumerate(self.compiled.final_layout):
-                if ones:
-                    qc.x(p)
-                qc.measure(p, creg[i])
-            out.append(self.counts(qc, np.zeros((1, 0)), shots,
-                                   int(rng.integers(2**31 - 1)))[0])
-        return out[0], out[1]
+        zeros, ones = (self.counts(qc, np.zeros((1, 0)), shots, int(rng.integers(2**31 - 1)))[0]
+                       for qc in self.compiled.calibration_circuits())
+        return zeros, ones
 
     def info(self) -> dict[str, Any]:
         """The simulation method."""

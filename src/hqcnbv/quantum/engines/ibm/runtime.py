@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from qiskit.circuit import ClassicalRegister, QuantumCircuit
+from qiskit.circuit import QuantumCircuit
 from qiskit.quantum_info import SparsePauliOp
 
 from hqcnbv.errors import ConfigError
@@ -152,17 +152,8 @@ class RuntimeDevice:
     def calibration(self, shots: int, rng: np.random.Generator
                     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Measured distributions of all-0 and all-1 on the measured qubits (one job)."""
-        circuits = []
-        for ones in (False, True):
-            qc = QuantumCircuit(int(self.backend.num_qubits))
-            creg = ClassicalRegister(self.n, "meas")
-            qc.add_register(creg)
-            for i, p in enumerate(self.compiled.final_layout):
-                if ones:
-                    qc.x(p)
-                qc.measure(p, creg[i])
-            circuits.append(qc)
-        out = self.counts(circuits, np.zeros((1, 0)), shots, int(rng.integers(2**31 - 1)))
+        out = self.counts(self.compiled.calibration_circuits(), np.zeros((1, 0)), shots,
+                          int(rng.integers(2**31 - 1)))
         return out[0, 0], out[1, 0]
 
     def close(self) -> None:
