@@ -56,7 +56,7 @@ def basis_theta(ansatz: Ansatz, qubits: tuple[int, ...]) -> np.ndarray:
 
 
 def test_registry() -> None:
-    assert engine_names() == ["aer", "qiskit", "statevector"]
+    assert engine_names() == ["aer", "ibm", "qiskit", "statevector"]
     for name in engine_names():
         eng = make_engine(name)
         assert isinstance(eng, Engine) and eng.name == name
@@ -237,12 +237,16 @@ def test_random_energies_need_a_generator() -> None:
         assert pr.energies(np.zeros(a.n_params)).shape == (1,)
 
 
+NOISELESS = ("statevector", "qiskit", "aer")
+"""The engines whose default is noiseless (``ibm`` carries its device's noise)."""
+
+
 def test_sample_counts_and_decoding_of_basis_states() -> None:
     a = build_ansatz(variant="FA", layers=1)
     h = SparsePauliOp("I" * 10)
     # direction S (q0, q1), distance 2 (q2), adjustment 1 (q5), heading index 9 (q6, q9)
     t = basis_theta(a, (0, 1, 2, 5, 6, 9))
-    for name in engine_names():
+    for name in NOISELESS:
         counts = make_engine(name).prepare(a, h).sample(t, 64, np.random.default_rng(1))
         assert counts == {"1001100111": 64}, name
         d = decode(next(iter(counts)), Pose(10.0, 10.0, 0.0))

@@ -587,7 +587,7 @@ def test_a_second_sweep_is_refused_or_waits(capsys, tmp_path: Path, tiny) -> Non
         line = _one_line(capsys, ["reproduce", *TINY, "--out", str(out)],
                          f"hqcnbv: {out}: the sweep folder is in use by pid {os.getpid()} on",
                          "; wait for that sweep to finish, or pass --wait-lock to wait for it")
-        assert "hqcnbv " in line  # the holder's command
+        assert "(hqcnbv" in line  # the holder's command (its arguments depend on the runner)
         assert not (out / "runs").exists()
     held = threading.Event()
 
