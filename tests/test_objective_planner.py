@@ -5,6 +5,7 @@ no stalling while a reachable frontier exists."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,9 +15,15 @@ from hqcnbv.loop import ExplorationEnv, explore
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import Observation, PlanningContext, make_planner
 from hqcnbv.planners.frontiers import find_frontiers
+from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.hqc import HQCOptions
 from hqcnbv.planners.hqc.objective import TIMING_KEYS
-from hqcnbv.planners.hqc.objective.candidates import CandidateRules, candidate_set
+from hqcnbv.planners.hqc.objective.candidates import (
+    CandidateRules,
+    candidate_set,
+    shadow_bin,
+    view_gains_at,
+)
 from hqcnbv.planners.hqc.objective.cost import CostWeights, build_cost
 from hqcnbv.planners.hqc.objective.solve import read_out, solve_exact, solve_random_shots
 from hqcnbv.planners.paths import reachable_distances
@@ -209,3 +216,38 @@ def test_done_when_nothing_is_left_to_see() -> None:
     planner.reset(ctx, np.random.default_rng(0))
     prop = planner.plan(Observation(m, Pose(2.125, 5.125, 0.0), 3, ctx))
     assert prop.done and prop.diagnostics["reason"] == "no candidate has a positive gain"
+
+
+def test_cells_a_view_failed_to_see_stop_counting_from_that_direction() -> None:
+    m, ctx = _known_left_room()
+    here = Pose(16.125, 5.125, 0.0)  # in front of the door, looking through it
+    planner = make_planner("hqc", _objective(solver="exact"))
+    planner.reset(ctx, np.random.default_rng(0))
+    step = planner.objective
+    planner.plan(Observation(m, here, 2, ctx))
+    assert step.n_shadowed == 0
+    # the same map after a view from `here`: every cell it was predicted to see was missed
+    planner.plan(Observation(m, here, 3, ctx))
+    shadow = step.shadow()
+    rows, cols = visible_unknown(m, here, ctx.camera, 0.25)
+    assert rows.size > 20
+    k = shadow_bin(here.x - (cols + 0.5) * 0.25, here.y - (rows + 0.5) * 0.25, 8)
+    assert shadow[k, rows, cols].all() and int(shadow.sum()) == rows.size
+    headings = np.array([0.0, math.pi])
+    args = dict(blocking=m == OCCUPIED, unknown=m == UNKNOWN)
+    seen = view_gains_at(m, here.x, here.y, headings, ctx.camera, 0.25, **args)
+    left = view_gains_at(m, here.x, here.y, headings, ctx.camera, 0.25, shadow=shadow, **args)
+    assert seen[0] >= rows.size and left[0] == seen[0] - rows.size
+    # from the far side of the cells the misses say nothing
+    there = (27.125, 5.125)
+    np.testing.assert_array_equal(
+        view_gains_at(m, *there, headings, ctx.camera, 0.25, shadow=shadow, **args),
+        view_gains_at(m, *there, headings, ctx.camera, 0.25, **args))
+
+
+def test_no_stall_on_the_shipped_sandbox_map() -> None:
+    scene = load_scene(Path(__file__).parent / "data" / "maps" / "tb3_sandbox.yaml")
+    ep = explore(scene, make_planner("hqc", _objective(solver="exact")), max_views=80,
+                 seed=0)
+    assert ep.terminated_by in ("coverage", "planner_done")
+    assert ep.final_coverage > 0.7

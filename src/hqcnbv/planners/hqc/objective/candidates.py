@@ -47,6 +47,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -80,6 +81,7 @@ __all__ = [
     "candidate_set",
     "VisibilityCache",
     "view_gains_at",
+    "shadow_bin",
 ]
 
 KINDS: tuple[str, ...] = ("current", "frontier", "ring", "lattice")
@@ -405,12 +407,23 @@ class VisibilityCache:
             self._entries.pop(next(iter(self._entries)))
 
 
+def shadow_bin(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
+               n_bins: int) -> NDArray[np.intp]:
+    """Direction bin of the offsets ``(dx, dy)`` from a cell to a viewer: ``n_bins`` equal
+    sectors of the bearing ``atan2(dy, dx)``, bin 0 starting at ``-pi``."""
+    b = np.floor((np.arctan2(dy, dx) + math.pi) / (2.0 * math.pi / n_bins)).astype(np.intp)
+    return np.asarray(b % n_bins, dtype=np.intp)
+
+
 def view_gains_at(m: NDArray[np.int8], x: float, y: float, headings: NDArray[np.float64],
                   camera: Camera, resolution: float, *, blocking: NDArray[np.bool_],
-                  unknown: NDArray[np.bool_], cache: VisibilityCache | None = None
-                  ) -> NDArray[np.int64]:
+                  unknown: NDArray[np.bool_], cache: VisibilityCache | None = None,
+                  shadow: NDArray[np.bool_] | None = None) -> NDArray[np.int64]:
     """Unknown cells seen at each heading from ``(x, y)``, equal to
-    :func:`hqcnbv.planners.gain.heading_gains` (through ``cache`` when given)."""
+    :func:`hqcnbv.planners.gain.heading_gains` (through ``cache`` when given).
+
+    ``shadow``, shape ``(n_bins, n_rows, n_cols)``: a cell ``c`` with ``shadow[k, c]`` is not
+    counted from a viewer in direction bin ``k`` of it (:func:`shadow_bin`)."""
     if cache is None:
         full = Camera(fov=2.0 * math.pi, range=camera.range)
         rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution, blocking=blocking,
@@ -418,16 +431,22 @@ def view_gains_at(m: NDArray[np.int8], x: float, y: float, headings: NDArray[np.
     else:
         rows, cols = cache.visible(m, x, y, camera, resolution, blocking=blocking,
                                    unknown=unknown)
-    return np.asarray(wedge_sums((cols + 0.5) * resolution - x, (rows + 0.5) * resolution - y,
-                                 headings, camera.fov), dtype=np.int64)
+    dx = (cols + 0.5) * resolution - x
+    dy = (rows + 0.5) * resolution - y
+    if shadow is not None and rows.size:
+        keep = ~shadow[shadow_bin(-dx, -dy, shadow.shape[0]), rows, cols]
+        dx, dy = dx[keep], dy[keep]
+    return np.asarray(wedge_sums(dx, dy, headings, camera.fov), dtype=np.int64)
 
 
 def score_positions(m: NDArray[np.int8], raw: list[tuple[str, Point, Cell, float]],
                     headings: NDArray[np.float64], context: PlanningContext, *,
                     tabu: Collection[tuple[int, int, int]] = (),
-                    cache: VisibilityCache | None = None) -> tuple[list[Position], int]:
+                    cache: VisibilityCache | None = None,
+                    shadow: NDArray[np.bool_] | None = None) -> tuple[list[Position], int]:
     """:class:`Position` records with their view gains and clearances, and the number of
-    positions whose visibility was needed (traced or taken from ``cache``)."""
+    positions whose visibility was needed (traced or taken from ``cache``); ``shadow``: see
+    :func:`view_gains_at`."""
     res, camera = context.resolution, context.camera
     blocking, unknown = m == OCCUPIED, m == UNKNOWN
     near = (np.asarray(ndimage.distance_transform_edt(~unknown), dtype=np.float64) * res
@@ -439,7 +458,7 @@ def score_positions(m: NDArray[np.int8], raw: list[tuple[str, Point, Cell, float
     for kind, (x, y), cell, d in raw:
         if near[cell] <= reach:
             gains = view_gains_at(m, x, y, headings, camera, res, blocking=blocking,
-                                  unknown=unknown, cache=cache)
+                                  unknown=unknown, cache=cache, shadow=shadow)
             n_scored += 1
         else:
             gains = np.zeros(headings.size, dtype=np.int64)
@@ -488,8 +507,10 @@ def with_path(p: Position, path: tuple[Point, ...]) -> Position:
 def candidate_set(m: NDArray[np.int8], here: Point, context: PlanningContext,
                   rules: CandidateRules, *, n_keep: int, n_headings: int,
                   tabu: Collection[tuple[int, int, int]] = (),
-                  cache: VisibilityCache | None = None) -> CandidateSet:
-    """Every step of the module notes but the paths: field, positions, gains, ranking."""
+                  cache: VisibilityCache | None = None,
+                  shadow: NDArray[np.bool_] | None = None) -> CandidateSet:
+    """Every step of the module notes but the paths: field, positions, gains, ranking
+    (``shadow``: see :func:`view_gains_at`)."""
     motion = context.motion
     field = reachable_distances(m, here, motion)
     snap = (motion.radius + 2.0 * context.resolution if rules.snap_distance is None
@@ -500,6 +521,7 @@ def candidate_set(m: NDArray[np.int8], here: Point, context: PlanningContext,
     headings = even_headings(n_headings)
     if cache is not None:
         cache.update(m, context.resolution)
-    scored, n_scored = score_positions(m, raw, headings, context, tabu=tabu, cache=cache)
+    scored, n_scored = score_positions(m, raw, headings, context, tabu=tabu, cache=cache,
+                                       shadow=shadow)
     return CandidateSet(keep_best(scored, n_keep), headings, field, found, n_scored,
                         n_frontiers, n_reach)

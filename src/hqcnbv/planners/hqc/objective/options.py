@@ -66,6 +66,10 @@ class ObjectiveOptions(OptionsMixin):
     tabu : bool
         A viewpoint (cell, heading) whose view left the map unchanged gets gain 0 from then
         on (the gain model is optimistic: unknown cells do not occlude).
+    shadow_after, shadow_bins : int
+        An unknown cell that ``shadow_after`` views from one of ``shadow_bins`` directions
+        were predicted to see and did not is no longer counted from that direction
+        (``shadow_after=None``: always counted; :mod:`hqcnbv.planners.hqc.objective.step`).
     cvar_alpha : float, optional
         ``CVaR_alpha`` (Barkoutsos et al. 2020), alpha in ``(0, 1]``, default 0.05; ``None``:
         the VQE minimises the expectation ``<J>`` (the paper's objective).
@@ -92,6 +96,8 @@ class ObjectiveOptions(OptionsMixin):
     min_frontier_size: float = 0.75
     snap_distance: float | None = None
     tabu: bool = True
+    shadow_after: int | None = 1
+    shadow_bins: int = 8
     cvar_alpha: float | None = 0.05
     cvar_final_alpha: float | None = None
     warm_start: bool = False
@@ -115,6 +121,8 @@ class ObjectiveOptions(OptionsMixin):
             check_positive(r, f"ring_radii[{i}]")
         check_int(self.ring_bearings, "ring_bearings", minimum=0)
         check_bool(self.tabu, "tabu")
+        check_int(self.shadow_after, "shadow_after", minimum=1, allow_none=True)
+        check_int(self.shadow_bins, "shadow_bins", minimum=1)
         check_bool(self.warm_start, "warm_start")
         for name in ("cvar_alpha", "cvar_final_alpha"):
             v = getattr(self, name)

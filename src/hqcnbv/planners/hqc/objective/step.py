@@ -5,9 +5,23 @@ Per step: candidates from the map (:mod:`.candidates`) -> ``J`` on every code (:
 code's position, executed path and heading as a :class:`Proposal`. The planner is done when
 no candidate has a positive gain.
 
-Kept across steps: the tabu viewpoints (a view that left the map unchanged), the positions'
-visible unknown cells (:class:`~.candidates.VisibilityCache`, exact) and, with
-``warm_start``, the previous step's optimal parameters.
+Kept across steps: the tabu viewpoints (a view that left the map unchanged), the unknown cells
+views predicted and did not see (below), the positions' visible unknown cells
+(:class:`~.candidates.VisibilityCache`, exact) and, with ``warm_start``, the previous step's
+optimal parameters.
+
+Notes
+-----
+*Shadowed cells.* The gain model is optimistic (unknown cells do not occlude), so a view can
+predict unknown cells that unknown occupied cells hide, and stay wrong: e.g. the inside of an
+obstacle seen past the corner of its known surface. After every view the step traces, on the
+map before it, the unknown cells the executed view was predicted to see; each one still
+unknown after it has a *miss* in the direction bin (``shadow_bins`` equal sectors) of the
+executed position as seen from the cell. A cell with ``shadow_after`` misses in a bin is no
+longer counted in the gain of any position in that bin; from other directions it still
+counts. ``shadow_after=None``: always counted. Without it a planner can spend its views on
+such cells until the loop's stall rule ends the run (this planner and ``greedy`` both did on
+the shipped ``tb3_sandbox`` map).
 """
 
 from __future__ import annotations
@@ -20,11 +34,13 @@ from numpy.typing import NDArray
 
 from hqcnbv.motion.model import polyline_length
 from hqcnbv.planners.base import Observation, Proposal
+from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.hqc.objective.candidates import (
     CandidateSet,
     VisibilityCache,
     candidate_set,
     plan_path,
+    shadow_bin,
 )
 from hqcnbv.planners.hqc.objective.cost import CostTable, CostWeights, build_cost
 from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS
@@ -77,6 +93,8 @@ class ObjectiveStep:
         self._theta: NDArray[np.float64] | None = None
         self.cache = VisibilityCache()
         self.last_cost: CostTable | None = None
+        self._prev_map: NDArray[np.int8] | None = None
+        self._misses: NDArray[np.int16] | None = None  # (shadow_bins, n_rows, n_cols)
 
     @property
     def tabu(self) -> frozenset[tuple[int, int, int]]:
@@ -87,6 +105,8 @@ class ObjectiveStep:
         """Forget the tabu viewpoints, the cache and the warm start (a new episode)."""
         self.cache.clear()
         self.last_cost = None
+        self._prev_map = None
+        self._misses = None
         self._tabu = set()
         self._last = None
         self._last_known = -1
@@ -107,13 +127,48 @@ class ObjectiveStep:
                            obs.context.camera.range if o.path_scale is None else o.path_scale,
                            o.safe_distance, o.penalty)
 
+    @property
+    def n_shadowed(self) -> int:
+        """(Cell, direction) pairs no longer counted (``shadow_after`` misses)."""
+        s = self.shadow()
+        return 0 if s is None else int(np.count_nonzero(s))
+
+    def shadow(self) -> NDArray[np.bool_] | None:
+        """``(shadow_bins, n_rows, n_cols)``: the cells not counted from each direction."""
+        k = self.options.objective.shadow_after
+        if self._misses is None or k is None:
+            return None
+        return np.asarray(self._misses >= k, dtype=np.bool_)
+
+    def _note_misses(self, obs: Observation) -> None:
+        """Count the misses of the view just taken (see the module notes)."""
+        o = self.options.objective
+        m = np.asarray(obs.map)
+        prev, self._prev_map = self._prev_map, np.array(m, copy=True)
+        if o.shadow_after is None:
+            return
+        if self._misses is None or self._misses.shape[1:] != m.shape:
+            self._misses = np.zeros((o.shadow_bins, *m.shape), dtype=np.int16)
+        if prev is None or prev.shape != m.shape or bool(
+                np.any((prev != UNKNOWN) & (m != prev))):
+            return  # not the map after a view of the previous one
+        res = obs.context.resolution
+        rows, cols = visible_unknown(prev, obs.pose, obs.context.camera, res)
+        still = m[rows, cols] == UNKNOWN
+        rows, cols = rows[still], cols[still]
+        k = shadow_bin(obs.pose.x - (cols + 0.5) * res, obs.pose.y - (rows + 0.5) * res,
+                       o.shadow_bins)
+        np.add.at(self._misses, (k, rows, cols), 1)
+
     def candidates(self, obs: Observation) -> CandidateSet:
         """The ranked candidate positions with their gains (no paths yet)."""
         o = self.options.objective
-        return candidate_set(np.asarray(obs.map), (obs.pose.x, obs.pose.y), obs.context,
+        m = np.asarray(obs.map)
+        return candidate_set(m, (obs.pose.x, obs.pose.y), obs.context,
                              o.rules, n_keep=1 << self.position_bits,
                              n_headings=1 << self.heading_bits,
-                             tabu=self._tabu if o.tabu else (), cache=self.cache)
+                             tabu=self._tabu if o.tabu else (), cache=self.cache,
+                             shadow=self.shadow())
 
     def cost(self, obs: Observation) -> tuple[CandidateSet, CostTable | None]:
         """Candidates and ``J`` (``None`` when no candidate has a positive gain)."""
@@ -155,8 +210,9 @@ class ObjectiveStep:
     def plan(self, obs: Observation, rng: np.random.Generator) -> Proposal:
         """Propose the next viewpoint (see the module notes)."""
         m = np.asarray(obs.map)
-        self._update_tabu(m)
         t0 = time.perf_counter()
+        self._update_tabu(m)
+        self._note_misses(obs)
         cands = self.candidates(obs)
         t1 = time.perf_counter()
         diag: dict[str, Any] = {
@@ -164,6 +220,7 @@ class ObjectiveStep:
             "n_found": dict(cands.n_found), "n_scored": cands.n_scored,
             "n_frontiers": cands.n_frontiers,
             "n_reachable_frontiers": cands.n_reachable_frontiers, "n_tabu": len(self._tabu),
+            "n_shadowed": self.n_shadowed,
             "n_positions": len(cands.positions),
         }
         if not cands.positions:
