@@ -1,15 +1,16 @@
 """Does the default reproduction, held-out experiment included, fit 15 minutes on 2 cores?
 
-Counts the tasks of `hqcnbv reproduce` per experiment and cost class (planner, engine,
-optimizer, scene), runs ONE full task per class (seed 0, its real view budget, in-process),
-and estimates each experiment's compute time as that task's wall time times the class's task
-count; the wall time on W workers is the sum divided by W. Tasks shared between experiments
-are counted once, with the first experiment of the table that uses them.
+Counts the tasks of `hqcnbv reproduce` per experiment and cost class (planner, engine, the
+hash of all options, scene), runs ONE full task per class (seed 0, its real view budget,
+in-process), and estimates each experiment's compute time as that task's wall time times
+the class's task count; the wall time on W workers is the sum divided by W. Tasks shared
+between experiments are counted once, with the first experiment of the table that uses them.
 
 On a machine shared with other jobs the absolute times are inflated. A stored full
 reproduction's measured wall time (--reference-s, e.g. 639.5 s for the paper's experiments
 E1-E6 and T in docs/reproduction/REPORT.md) calibrates them: the estimate of those same
-experiments measured now gives the slowdown factor, and the held-out experiment is scaled by it.
+experiments measured now gives the slowdown factor, and the other experiments are scaled by
+it (--only: sample only those experiments, no calibration).
 
     .venv/bin/python benchmarks/bench_suite_budget.py [--workers 2] [--reference-s 639.5]
         [--only H] [--max-classes N]
@@ -23,7 +24,7 @@ from collections import defaultdict
 
 from hqcnbv.experiments import build_tasks, default_suite, execute_task
 from hqcnbv.experiments.table import BOUND_PLANNER
-from hqcnbv.experiments.tasks import TaskSpec
+from hqcnbv.experiments.tasks import TaskSpec, config_hash
 
 TARGET_S = 15 * 60.0
 #: The experiments of the stored reproduction whose measured wall time calibrates the estimate.
@@ -31,8 +32,10 @@ REFERENCE_EXPS = ("E1", "E2", "E3", "E4", "E5", "E6", "T")
 
 
 def cost_class(t: TaskSpec) -> tuple[str, str, str, str]:
+    """(planner, engine, a hash of all options, scene): arms that differ in any option (the
+    objective formulation's solvers, say) are timed apart."""
     o = t.config.get("options") or {}
-    return (t.planner, str(o.get("engine", "")), str(o.get("optimizer", "")), t.scene)
+    return (t.planner, str(o.get("engine", "")), config_hash(o)[:8], t.scene)
 
 
 def main() -> int:
