@@ -49,6 +49,7 @@ __all__ = [
     "Block",
     "Ansatz",
     "build_ansatz",
+    "emit_blocks",
     "intra_pairs",
     "inter_pairs",
     "layer_pairs",
@@ -175,6 +176,21 @@ def _check_variant(variant: str) -> None:
                           f"{', '.join(ANSATZ_VARIANTS)})", field="variant")
 
 
+def emit_blocks(qc: QuantumCircuit, theta: ParameterVector, seq: list[Block],
+                blocks: list[Block]) -> None:
+    """Append the gates of ``seq`` to ``qc`` (``R_y``/``R_x`` on qubit ``q`` with parameter
+    ``theta[params[q]]``, or the block's CNOT pairs) and record the blocks in ``blocks``."""
+    for b in seq:
+        blocks.append(b)
+        if b.kind == "cx":
+            for c, t in b.pairs:
+                qc.cx(c, t)
+        else:
+            gate = qc.ry if b.kind == "ry" else qc.rx
+            for q, k in enumerate(b.params):
+                gate(theta[k], q)
+
+
 def build_ansatz(layout: QubitLayout | GroupedLayout | None = None, *, variant: str = "FA",
                  layers: int = 5,
                  order: str = "ry-ent-rx", barriers: bool = False) -> Ansatz:
@@ -223,15 +239,7 @@ def build_ansatz(layout: QubitLayout | GroupedLayout | None = None, *, variant: 
         if pairs:
             seq.append(Block("cx", pairs=pairs, layer=layer))
         seq.append(rx if order == "ry-ent-rx" else ry)
-        for b in seq:
-            blocks.append(b)
-            if b.kind == "cx":
-                for c, t in b.pairs:
-                    qc.cx(c, t)
-            else:
-                gate = qc.ry if b.kind == "ry" else qc.rx
-                for q, k in enumerate(b.params):
-                    gate(theta[k], q)
+        emit_blocks(qc, theta, seq, blocks)
     return Ansatz(layout=layout, variant=variant, layers=layers, order=order, circuit=qc,
                   parameters=theta, blocks=tuple(blocks))
 

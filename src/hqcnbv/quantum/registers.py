@@ -33,7 +33,7 @@ from qiskit.circuit import ParameterVector, QuantumCircuit
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_circuit
 from hqcnbv.foundation.validation import check_choice, check_int
-from hqcnbv.quantum.ansatz import Ansatz, Block, inter_pairs, intra_pairs
+from hqcnbv.quantum.ansatz import Ansatz, Block, emit_blocks, inter_pairs, intra_pairs
 from hqcnbv.quantum.grouping import GroupedLayout
 
 __all__ = ["ENTANGLERS", "RegisterLayout", "code_layout", "register_pairs",
@@ -156,15 +156,7 @@ def build_register_ansatz(layout: RegisterLayout, *, entanglers: str = "inter",
         rx = Block("rx", params=tuple(base + n + q for q in range(n)), layer=layer)
         pairs = register_pairs(layout, entanglers, layer)
         seq = [ry, Block("cx", pairs=pairs, layer=layer), rx] if pairs else [ry, rx]
-        for b in seq:
-            blocks.append(b)
-            if b.kind == "cx":
-                for c, t in b.pairs:
-                    qc.cx(c, t)
-            else:
-                gate = qc.ry if b.kind == "ry" else qc.rx
-                for q, k in enumerate(b.params):
-                    gate(theta[k], q)
+        emit_blocks(qc, theta, seq, blocks)
     return Ansatz(layout=layout, variant=f"R-{entanglers}",  # type: ignore[arg-type]
                   layers=layers, order="ry-ent-rx", circuit=qc, parameters=theta,
                   blocks=tuple(blocks))
