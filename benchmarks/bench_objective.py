@@ -121,7 +121,7 @@ def objective_runs(scenes: list[str], seeds: int) -> dict[tuple[str, int], dict[
                 "control": float(np.mean(control)), "steps": len(steps),
                 "coverage": ep.coverage_after(budget), "p90": path_to(ep, 0.9),
                 "p_argmin": float(np.mean([d["p_argmin"] for d in steps])),
-                "wall": time.perf_counter() - t,
+                "ends": ep.terminated_by, "wall": time.perf_counter() - t,
             }
             print(f"  {name} seed {seed}: decision = argmin {out[(name, seed)]['rate']:.2f} "
                   f"(random-shots {out[(name, seed)]['control']:.2f}, {len(steps)} steps), "
@@ -144,6 +144,10 @@ def report_decision(runs: dict[tuple[str, int], dict[str, Any]]) -> None:
         print(f"  {name}: {np.mean([runs[k]['rate'] for k in ks]):.3f} "
               f"(random-shots {np.mean([runs[k]['control'] for k in ks]):.3f}; final-state "
               f"p(argmin) {np.mean([runs[k]['p_argmin'] for k in ks]):.3f})")
+    ends = sorted({runs[k]["ends"] for k in keys})
+    counts = {e: sum(runs[k]["ends"] == e for k in keys) for e in ends}
+    print(f"  runs end by: {counts} (stalled: "
+          f"{'none' if not counts.get('stalled') else counts['stalled']})")
     print(f"  all: mean over runs {np.mean(rate):.3f}, pooled over steps {pooled:.3f} "
           f"(target >= 0.90: {'met' if np.mean(rate) >= 0.9 else 'MISSED'}); random-shots "
           f"{np.mean(control):.3f}; paired difference {fmt(d, 3)} "
@@ -264,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
         if "coverage" in parts and s_scenes:
             report_coverage(runs, s_scenes, seeds)
     if "maps" in parts:
-        report_maps(1 if args.quick else min(seeds, 3))
+        report_maps(1 if args.quick else seeds)
     if "timing" in parts:
         report_timing(1 if args.quick else min(seeds, 3), 6 if args.quick else 16)
     print(f"\nwall time {time.perf_counter() - t0:.0f} s")
