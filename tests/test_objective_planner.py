@@ -58,6 +58,8 @@ def test_the_switch_keeps_the_surrogate_default_and_resolves_the_objectives() ->
         HQCOptions(ansatz="QAOA")
     with pytest.raises(ConfigError, match="objective.solver"):
         HQCOptions(formulation="objective", optimizer="exact")
+    with pytest.raises(ConfigError, match="adjoint gradients"):
+        HQCOptions(formulation="objective", engine="aer", optimizer="adam-adjoint")
     with pytest.raises(ConfigError, match="solver"):
         HQCOptions(**_objective(solver="greedy"))
     with pytest.raises(ConfigError, match="cvar_final_alpha"):

@@ -76,6 +76,10 @@ QAOA = "QAOA"
 """The ``ansatz`` value of the QAOA circuit (objective formulation only; ``layers`` is ``p``)."""
 
 GRADIENT_OPTIMIZERS: tuple[str, ...] = ("adam-adjoint", "lbfgs-adjoint", "adam-shift")
+ADJOINT_OPTIMIZERS: tuple[str, ...] = ("adam-adjoint", "lbfgs-adjoint")
+SAMPLING_ENGINES: tuple[str, ...] = ("qiskit", "aer", "ibm")
+"""The built-in engines without adjoint gradients (a simulator-only optimizer is refused on
+them when the options are made, not at the first step)."""
 OBJECTIVE_DEFAULTS: dict[str, Any] = {
     "optimizer": {"statevector": "adam-adjoint", "other": "adaptive-spsa"},
     "iterations": {"gradient": 30, "other": 167},
@@ -240,6 +244,10 @@ class HQCOptions(OptionsMixin):
         if objective and self.optimizer == EXACT:
             raise ConfigError("the objective formulation's exact control is objective.solver "
                               "'exact'", field="optimizer")
+        if self.optimizer in ADJOINT_OPTIMIZERS and self.engine in SAMPLING_ENGINES:
+            raise ConfigError(f"{self.optimizer} needs exact adjoint gradients, which only the "
+                              f"statevector engine has (engine {self.engine!r}; adam-shift "
+                              "works on every engine)", field="optimizer")
         check_count(self.iterations, "iterations", minimum=0, limit="max_iterations")
         check_count(self.shots, "shots", minimum=1, limit="max_shots")
         check_int(self.q_p, "q_p", minimum=1)
