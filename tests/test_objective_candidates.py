@@ -15,12 +15,14 @@ from hqcnbv.planners.frontiers import find_frontiers
 from hqcnbv.planners.gain import even_headings, heading_gains
 from hqcnbv.planners.hqc.objective.candidates import (
     CandidateRules,
-    VisibilityCache,
     candidate_set,
     lattice_cells,
     plan_path,
     ring_cells,
     split_frontier,
+)
+from hqcnbv.planners.hqc.objective.visibility import (
+    VisibilityCache,
     view_gains_at,
 )
 from hqcnbv.planners.paths import reachable_distances

@@ -18,14 +18,13 @@ from hqcnbv.planners.frontiers import find_frontiers
 from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.hqc import HQCOptions
 from hqcnbv.planners.hqc.objective import TIMING_KEYS
-from hqcnbv.planners.hqc.objective.candidates import (
-    CandidateRules,
-    candidate_set,
+from hqcnbv.planners.hqc.objective.candidates import CandidateRules, candidate_set
+from hqcnbv.planners.hqc.objective.cost import CostWeights, build_cost
+from hqcnbv.planners.hqc.objective.solve import read_out, solve_exact, solve_random_shots
+from hqcnbv.planners.hqc.objective.visibility import (
     shadow_bin,
     view_gains_at,
 )
-from hqcnbv.planners.hqc.objective.cost import CostWeights, build_cost
-from hqcnbv.planners.hqc.objective.solve import read_out, solve_exact, solve_random_shots
 from hqcnbv.planners.paths import reachable_distances
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.testing import check_planner

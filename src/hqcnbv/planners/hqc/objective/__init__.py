@@ -8,7 +8,8 @@ shortest paths through known free space; the circuit (or a control) picks the co
 module              what it holds
 ==================  ==========================================================================
 ``options``         :class:`ObjectiveOptions` (candidates, weights, solver, CVaR, warm start)
-``candidates``      candidate positions (current, frontier approaches, ring), gains, paths
+``candidates``      candidate positions (current, frontier approaches, ring, lattice), paths
+``visibility``      their visible unknown cells (exact cache across steps), gains, shadows
 ``cost``            ``J`` per code, its normalisations and penalties (:class:`CostTable`)
 ``solve``           the controls (``exact``, ``random-shots``) and the shots' readout
 ``vqe``             the circuit solver: ``H_J`` on the planner's engine, ansatz or QAOA

@@ -7,7 +7,7 @@ no candidate has a positive gain.
 
 Kept across steps: the tabu viewpoints (a view that left the map unchanged), the unknown cells
 views predicted and did not see (below), the positions' visible unknown cells
-(:class:`~.candidates.VisibilityCache`, exact) and, with ``warm_start``, the previous step's
+(:class:`~.visibility.VisibilityCache`, exact) and, with ``warm_start``, the previous step's
 optimal parameters.
 
 Notes
@@ -37,14 +37,13 @@ from hqcnbv.planners.base import Observation, Proposal
 from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.hqc.objective.candidates import (
     CandidateSet,
-    VisibilityCache,
     candidate_set,
     plan_path,
-    shadow_bin,
 )
 from hqcnbv.planners.hqc.objective.cost import CostTable, CostWeights, build_cost
 from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS
 from hqcnbv.planners.hqc.objective.solve import Solution, solve_exact, solve_random_shots
+from hqcnbv.planners.hqc.objective.visibility import VisibilityCache, shadow_bin
 from hqcnbv.world.grid import UNKNOWN
 from hqcnbv.world.pose import Pose
 
