@@ -23,7 +23,9 @@ visibility computation, as :func:`hqcnbv.planners.gain.heading_gains` does it (t
 cells a 360-degree camera sees by the sensor's exact traversal through the known map,
 unknown cells not occluding, split into the camera's wedges by
 :func:`~hqcnbv.planners.gain.wedge_sums`). Positions with no unknown cell within the camera's
-range skip it (all gains 0). Positions whose best gain is 0 are dropped; the rest are ranked
+range skip it (all gains 0); cells that views from the same direction were predicted to see
+and did not are left out (``shadow``, :mod:`.step`). Positions whose best gain is 0 are
+dropped; the rest are ranked
 by best gain (ties: shorter path, then the order above) and the best ``2**position_bits``
 kept. The decided position's executed path is the straight move when valid, else the
 smoothed shortest path (:func:`~hqcnbv.planners.paths.shortest_path`); either passes the
