@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from hqcnbv.cli.main import main
+from tests.test_hostile_inputs import _one_line
 
 MAPS = Path(__file__).parent / "data" / "maps"
 
@@ -22,17 +23,8 @@ obstacles:
 
 def _fails(capsys, tmp_path: Path, argv: list[str], *needles: str) -> str:  # type: ignore[no-untyped-def]
     out = tmp_path / "out"
-    code = main([*argv, "--out", str(out)] if argv[0] == "run" else argv)
-    err = capsys.readouterr().err
-    assert code == 2, err
-    assert "Traceback" not in err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("hqcnbv: ")
-    for needle in needles:
-        assert needle in lines[0], lines[0]
-    assert not out.exists()
-    return lines[0]
+    return _one_line(capsys, [*argv, "--out", str(out)] if argv[0] == "run" else argv,
+                     *needles, out=out)
 
 
 def _run(*extra: str) -> list[str]:
