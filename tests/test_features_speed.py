@@ -18,7 +18,7 @@ from hqcnbv.planners import Observation, PlanningContext, make_planner
 from hqcnbv.planners.gain import wedge_sums
 from hqcnbv.planners.hqc.moves import reachable_point
 from hqcnbv.sensor import Camera, visible_cells
-from hqcnbv.sensor.camera import _visible_exact, _visible_screened
+from hqcnbv.sensor.camera import _visible_numpy
 from hqcnbv.world import FREE, OCCUPIED, UNKNOWN, Pose, load_scene
 
 FULL = Camera(fov=2.0 * math.pi, range=8.0)
@@ -231,7 +231,7 @@ def test_wedge_sums_equal_the_matrix_reference() -> None:
     assert wedge_sums(dx[:0], dy[:0], headings, Camera().fov, weight[:0]).tolist() == [0.0] * 16
 
 
-# -- 4. screened 360-degree visibility (sensor.camera._visible_screened) --------------------
+# -- 4. compiled visibility (sensor.sightline) against the vectorised NumPy reference ------
 def _random_map(rng: np.random.Generator, shape: tuple[int, int]) -> np.ndarray:
     m = np.full(shape, FREE, dtype=np.int8)
     m[rng.random(shape) < 0.35] = UNKNOWN
@@ -243,40 +243,34 @@ def _random_map(rng: np.random.Generator, shape: tuple[int, int]) -> np.ndarray:
     return m
 
 
-def test_screened_visibility_equals_the_exact_traversal() -> None:
-    real = _visible_exact
+def test_compiled_visibility_equals_the_numpy_traversal() -> None:
     rng = np.random.default_rng(7)
     n_checked = 0
-    for trial in range(30):
+    for _ in range(30):
         res = 0.25
         m = _random_map(rng, (int(rng.integers(24, 60)), int(rng.integers(24, 60))))
         blocking, unknown = m == OCCUPIED, m == UNKNOWN
-        cam = Camera(fov=2 * math.pi, range=float(rng.choice([2.0, 5.0, 8.0])))
+        fov = float(rng.choice([2 * math.pi, 2 * math.pi / 3, 1.0]))
+        cam = Camera(fov=fov, range=float(rng.choice([2.0, 5.0, 8.0])))
         for k in range(6):
-            x = float(rng.uniform(0, m.shape[1] * res))
-            y = float(rng.uniform(0, m.shape[0] * res))
+            x = float(rng.uniform(-0.5, m.shape[1] * res + 0.5))  # outside the grid too
+            y = float(rng.uniform(-0.5, m.shape[0] * res + 0.5))
             if k == 1:  # cell centre
                 x, y = (math.floor(x / res) + 0.5) * res, (math.floor(y / res) + 0.5) * res
             elif k == 2:  # grid vertex (on blocking corners now and then)
                 x, y = round(x / res) * res, round(y / res) * res
             elif k == 3:  # on a grid line
                 x = round(x / res) * res
-            pose = Pose(x, y, 0.0)
-            want = real(blocking, pose, cam, res, unknown)
-            got = _visible_screened(blocking, unknown, pose, cam, res)
-            via = visible_cells(blocking, pose, cam, res, among=unknown)  # dispatches to it
-            assert np.array_equal(via[0], want[0]) and np.array_equal(via[1], want[1])
-            assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
-            n_checked += int(want[0].size)
-        if trial == 0:  # a narrower camera is delegated whole
-            narrow = Camera(fov=1.0, range=5.0)
-            got = _visible_screened(blocking, unknown, Pose(3.0, 3.0, 0.5), narrow, res)
-            want = real(blocking, Pose(3.0, 3.0, 0.5), narrow, res, unknown)
-            assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+            pose = Pose(x, y, float(rng.uniform(-4.0, 4.0)))
+            for among in (unknown, None):  # a planner's gain; sensing every cell
+                want = _visible_numpy(blocking, pose, cam, res, among)
+                got = visible_cells(blocking, pose, cam, res, among=among)
+                assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+                n_checked += int(want[0].size)
     assert n_checked > 10_000
 
 
-def test_screened_visibility_on_scene_maps() -> None:
+def test_compiled_visibility_on_scene_maps() -> None:
     for name in ("S1", "S3"):
         sc = load_scene(name)
         motion = MotionModel(sc.width, sc.height, sc.resolution)
@@ -288,8 +282,11 @@ def test_screened_visibility_on_scene_maps() -> None:
         for _ in range(8):
             pose = Pose(float(sc.start.x + rng.uniform(-4, 4)),
                         float(sc.start.y + rng.uniform(-4, 4)), 0.0)
-            want = _visible_exact(blocking, pose, FULL, sc.resolution, unknown)
-            got = _visible_screened(blocking, unknown, pose, FULL, sc.resolution)
+            want = _visible_numpy(blocking, pose, FULL, sc.resolution, unknown)
+            got = visible_cells(blocking, pose, FULL, sc.resolution, among=unknown)
+            assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+            want = _visible_numpy(sc.occupancy, pose, Camera(), sc.resolution, None)
+            got = visible_cells(sc.occupancy, pose, Camera(), sc.resolution)
             assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
 
 

@@ -5,15 +5,14 @@ the open segment from the camera to the centre crosses the interior of no blocki
 than the cell itself. The first blocking cell a ray meets is therefore observed (as occupied).
 
 The line of sight is exact, not sampled: for every candidate cell the segment is cut at every
-grid line it crosses (in grid units), and each piece of positive length is looked up once.
-This is the vectorised form of Amanatides and Woo's grid traversal.
+grid line it crosses (in grid units), and each piece of positive length is looked up once:
+Amanatides and Woo's grid traversal, compiled in :mod:`hqcnbv.sensor.sightline`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import KW_ONLY, InitVar, dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,6 +21,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_positive, check_real
+from hqcnbv.sensor.sightline import clear_mask, disc_cells
 from hqcnbv.world.grid import FREE, OCCUPIED
 from hqcnbv.world.pose import Pose
 
@@ -29,6 +29,7 @@ __all__ = ["Camera", "candidate_cells", "visible_cells", "observe"]
 
 _EPS = 1e-9
 _PIECES = 4
+_FULL = 2.0 * math.pi - 1e-12  # [rad] a field of view this wide is a full circle
 
 
 @dataclass(frozen=True)
@@ -167,28 +168,40 @@ def visible_cells(
     Returns
     -------
     rows, cols : ndarray of int
-        The visible cells (a blocking cell that a ray reaches is visible).
+        The visible cells in row-major order (a blocking cell that a ray reaches is visible).
 
     Notes
     -----
-    A summed-area table first clears every candidate whose bounding box (camera cell to target
-    cell) holds no blocking cell but the target; only the rest is traversed exactly. With a
-    360-degree camera and ``among`` (a planner's gain: the unknown cells, with the known
-    occupied ones blocking), an angular screening decides most cells first (see
-    :func:`_visible_screened`; the result is the same, tested cell for cell).
+    The candidates are those of :func:`candidate_cells`; each one's line of sight is decided
+    by the compiled traversal of :mod:`hqcnbv.sensor.sightline`, which does the arithmetic of
+    the vectorised :func:`_visible_numpy` operation for operation (the two are tested equal
+    cell for cell).
     """
-    if among is not None:
-        if among.shape != blocking.shape:
-            raise ConfigError(f"shape {among.shape} differs from the map's {blocking.shape}",
-                              field="among")
-        if camera.fov >= 2.0 * math.pi - 1e-12:
-            return _visible_screened(blocking, among, pose, camera, resolution)
-    return _visible_exact(blocking, pose, camera, resolution, among)
+    if among is not None and among.shape != blocking.shape:
+        raise ConfigError(f"shape {among.shape} differs from the map's {blocking.shape}",
+                          field="among")
+    if camera.fov >= _FULL:  # no bearing test: the candidates are a disc
+        tested = np.ones(blocking.shape, dtype=np.bool_) if among is None else among
+        rows, cols = disc_cells(np.ascontiguousarray(tested, dtype=np.bool_), float(pose.x),
+                                float(pose.y), float(camera.range), float(resolution))
+    else:
+        rows, cols = candidate_cells(blocking.shape, pose, camera, resolution)
+        if among is not None:
+            keep = among[rows, cols]
+            rows, cols = rows[keep], cols[keep]
+    ok = clear_mask(np.ascontiguousarray(blocking, dtype=np.bool_), pose.x / resolution,
+                    pose.y / resolution, rows.astype(np.intp), cols.astype(np.intp))
+    return rows[ok], cols[ok]
 
 
-def _visible_exact(blocking: NDArray[np.bool_], pose: Pose, camera: Camera, resolution: float,
+def _visible_numpy(blocking: NDArray[np.bool_], pose: Pose, camera: Camera, resolution: float,
                    among: NDArray[np.bool_] | None) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """:func:`visible_cells` by the exact traversal of every candidate (see its Notes)."""
+    """:func:`visible_cells` in vectorised NumPy: the reference of the compiled path (tests
+    and ``benchmarks/bench_core.py``).
+
+    A summed-area table first clears every candidate whose bounding box (camera cell to target
+    cell) holds no blocking cell but the target; only the rest is traversed exactly.
+    """
     rows, cols = candidate_cells(blocking.shape, pose, camera, resolution)
     if among is not None:
         keep = among[rows, cols]
@@ -229,148 +242,6 @@ def _visible_exact(blocking: NDArray[np.bool_], pose: Pose, camera: Camera, reso
     if suspect.size:
         ok[suspect] = _unoccluded(blocking, px, py, rows[suspect], cols[suspect])
     return rows[ok], cols[ok]
-
-
-_N_BINS = 4096
-_ANG_IN = 1e-7    # [rad] widening of a blocking cell's angular span (visible test)
-_ANG_OUT = 1e-4   # [rad] narrowing of a blocking cell's angular span (hidden test)
-_DIST = 1e-6      # [cells] distance margin of both tests
-_NEAR = 1e-3      # [cells] a blocking cell this close to the camera: defer everything
-_DEEP = 0.05      # [cells] blocking cells nearer than this never prove a cell hidden
-_BOX_PAIRS = 200_000  # most (undecided cell, blocking cell) pairs screened
-
-
-def _fill_min(buf: NDArray[np.float64], first: NDArray[np.int64], last: NDArray[np.int64],
-              value: NDArray[np.float64]) -> None:
-    """``buf[i % n] = min(buf[i % n], value[k])`` for every ``first[k] <= i <= last[k]``."""
-    count = np.maximum(last - first + 1, 0)
-    total = int(count.sum())
-    if total == 0:
-        return
-    ends = np.cumsum(count)
-    idx = np.arange(total, dtype=np.int64) - np.repeat(ends - count - first, count)
-    np.minimum.at(buf, idx % buf.size, np.repeat(value, count))
-
-
-def _boxes_decide(tx: NDArray[np.floating[Any]], ty: NDArray[np.floating[Any]],
-                  x0: NDArray[np.floating[Any]], y0: NDArray[np.floating[Any]]
-                  ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-    """Segment-versus-square test with margins, per pair: segment ``0 -> (tx, ty)`` and unit
-    square ``[x0, x0+1] x [y0, y0+1]`` [cells], all four arrays aligned.
-
-    Returns ``(touch, cross)``: whether the segment meets the square grown by ``_DIST``, and
-    whether it crosses the square shrunk by ``_DIST`` over a parameter length above
-    ``_DIST`` (the sensor's tolerance is ``1e-9``). Slab clipping; a zero direction component
-    becomes ``1e-300`` (the components are differences of floats of order one, so a nonzero
-    one is never that small), which gives the infinite or empty slab parameters of the limit.
-    """
-    dx = np.where(tx == 0.0, 1e-300, tx)
-    dy = np.where(ty == 0.0, 1e-300, ty)
-    off = np.array([-_DIST, 1.0 + _DIST, _DIST, 1.0 - _DIST])[:, None]
-    ax = (x0[None, :] + off) / dx[None, :]  # rows: grown lo, grown hi, shrunk lo, shrunk hi
-    ay = (y0[None, :] + off) / dy[None, :]
-    enter = np.maximum(np.maximum(np.minimum(ax[0::2], ax[1::2]),
-                                  np.minimum(ay[0::2], ay[1::2])), 0.0)
-    leave = np.minimum(np.minimum(np.maximum(ax[0::2], ax[1::2]),
-                                  np.maximum(ay[0::2], ay[1::2])), 1.0)
-    return leave[0] >= enter[0], leave[1] - enter[1] > _DIST
-
-
-def _visible_screened(blocking: NDArray[np.bool_], unknown: NDArray[np.bool_], pose: Pose,
-                      camera: Camera, resolution: float
-                      ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """``_visible_exact(blocking, pose, camera, resolution, unknown)``, same arrays in the
-    same order, faster for a 360-degree camera. When some tested cell is itself blocking (not
-    so for a map's unknown cells and known-occupied blockers), everything goes to the exact
-    traversal.
-
-    The sensor's rule (a candidate is visible unless the segment to its centre crosses the
-    interior of a blocking cell over a parameter length above ``1e-9``) is decided in three
-    stages, each only where the previous one is not sure:
-
-    1. An angular buffer of ``_N_BINS`` bearing bins holds, per bin, the nearest distance
-       [cells] of a blocking cell whose angular span (widened by ``_ANG_IN``) touches it, and
-       the smallest farthest-corner distance of a blocking cell whose span (narrowed by
-       ``_ANG_OUT``) covers the whole bin. A candidate nearer than the former misses every
-       blocking cell (visible); one farther than the latter passes through that cell, whose
-       whole square lies before it, well inside its silhouette (hidden).
-    2. The rest (near shadow edges) get an exact segment-versus-square test against the
-       blocking cells whose span holds their bearing (:func:`_boxes_decide`).
-    3. What is still undecided (a segment through a cell corner or along a cell edge) goes
-       to the exact traversal of :func:`visible_cells` itself.
-
-    Every margin is orders of magnitude above rounding and far below the grid scale, so the
-    result is the sensor's. Any other camera, a camera outside the grid or a blocking cell
-    within ``_NEAR`` cells of the camera defers everything to the exact traversal.
-    """
-    n_rows, n_cols = blocking.shape
-    px, py = pose.x / resolution, pose.y / resolution
-    if camera.fov < 2.0 * math.pi - 1e-12 or not (0.0 <= px <= n_cols and 0.0 <= py <= n_rows):
-        return _visible_exact(blocking, pose, camera, resolution, unknown)
-    rows, cols = candidate_cells(blocking.shape, pose, camera, resolution)
-    keep = unknown[rows, cols]
-    rows, cols = rows[keep], cols[keep]
-    if rows.size == 0:
-        return rows, cols
-    if blocking[rows, cols].any():  # a blocking target is visible itself: not screened here
-        return _visible_exact(blocking, pose, camera, resolution, unknown)
-    reach = camera.range / resolution + 2.0
-    r0, r1 = max(int(math.floor(py - reach)), 0), min(int(math.floor(py + reach)) + 1, n_rows)
-    c0, c1 = max(int(math.floor(px - reach)), 0), min(int(math.floor(px + reach)) + 1, n_cols)
-    br, bc = np.nonzero(blocking[r0:r1, c0:c1])
-    if br.size == 0:
-        return rows, cols
-    x0 = (bc + c0).astype(np.float64) - px  # blocking squares [x0, x0+1] x [y0, y0+1] [cells]
-    y0 = (br + r0).astype(np.float64) - py
-    x1, y1 = x0 + 1.0, y0 + 1.0
-    near = np.hypot(np.maximum(np.maximum(x0, -x1), 0.0), np.maximum(np.maximum(y0, -y1), 0.0))
-    use = near <= reach
-    x0, y0, x1, y1, near = x0[use], y0[use], x1[use], y1[use], near[use]
-    if near.size == 0:
-        return rows, cols
-    if float(near.min()) < _NEAR:
-        return _visible_exact(blocking, pose, camera, resolution, unknown)
-    far = np.hypot(np.maximum(np.abs(x0), np.abs(x1)), np.maximum(np.abs(y0), np.abs(y1)))
-    mid = np.arctan2(y0 + 0.5, x0 + 0.5)
-    rel = np.stack([np.arctan2(cy, cx) for cx, cy in ((x0, y0), (x1, y0), (x0, y1), (x1, y1))])
-    rel = (rel - mid + math.pi) % (2.0 * math.pi) - math.pi
-    lo, hi = mid + rel.min(axis=0), mid + rel.max(axis=0)
-    width = 2.0 * math.pi / _N_BINS
-    clear = np.full(_N_BINS, np.inf)
-    _fill_min(clear, np.floor((lo - _ANG_IN + math.pi) / width).astype(np.int64),
-              np.floor((hi + _ANG_IN + math.pi) / width).astype(np.int64), near)
-    hidden = np.full(_N_BINS, np.inf)
-    deep = near >= _DEEP
-    _fill_min(hidden, np.ceil((lo[deep] + _ANG_OUT + math.pi) / width).astype(np.int64),
-              np.floor((hi[deep] - _ANG_OUT + math.pi) / width).astype(np.int64) - 1, far[deep])
-    tx, ty = cols + 0.5 - px, rows + 0.5 - py
-    dist = np.hypot(tx, ty)
-    bearing = np.arctan2(ty, tx)
-    b = np.floor((bearing + math.pi) / width).astype(np.int64) % _N_BINS
-    vis = dist < clear[b] - _DIST
-    unsure = ~vis & ~(hidden[b] < dist - _DIST)
-    iu = np.flatnonzero(unsure)
-    if iu.size and iu.size * near.size <= _BOX_PAIRS:
-        # the squares whose widened angular span holds the bearing and that are near enough
-        # (the others are missed by far more than rounding), then the exact test per pair
-        span = (hi - lo) + 2.0 * _ANG_IN
-        turn = (bearing[iu][:, None] - (lo - _ANG_IN)[None, :]) % (2.0 * math.pi)
-        pu, pk = np.nonzero((turn <= span[None, :]) & (near[None, :] <= dist[iu][:, None]
-                                                      + _DIST))
-        touch, cross = _boxes_decide(tx[iu][pu], ty[iu][pu], x0[pk], y0[pk])
-        ok = np.bincount(pu[touch], minlength=iu.size) == 0
-        gone = np.bincount(pu[cross], minlength=iu.size) > 0
-        vis[iu[ok]] = True
-        unsure[iu[ok | gone]] = False
-    if unsure.any():
-        ur, uc = rows[unsure], cols[unsure]
-        ask = np.zeros(blocking.shape, dtype=bool)
-        ask[ur, uc] = True
-        vr, vc = _visible_exact(blocking, pose, camera, resolution, ask)
-        seen = np.zeros(blocking.shape, dtype=bool)
-        seen[vr, vc] = True
-        vis[unsure] = seen[ur, uc]
-    return rows[vis], cols[vis]
 
 
 def observe(

@@ -22,66 +22,22 @@ Representation (shared with the NumPy path; see :class:`hqcnbv.quantum.engines._
   ``g``; ``R_g`` is one ``2x2`` matrix per qubit (``rot[g, q]``; ``has_rot[g] = 0`` for the
   all-Z group, which needs no rotation).
 
-Compiled code is cached in a user directory, never in the package (which may be a read-only
-install): ``$NUMBA_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/hqcnbv/numba`` (default
-``~/.cache/hqcnbv/numba``). When that directory cannot be created or written, the kernels are
-compiled in memory on first use in each process instead (same results, no cache).
+Compiled code is cached as :mod:`hqcnbv.foundation.jit` says (a user directory, never the
+package).
 """
 
 from __future__ import annotations
 
 import math
-import os
-import tempfile
-from collections.abc import Callable
-from pathlib import Path
-from typing import Any
 
 import numpy as np
-from numba import njit
-from numba.core import config as _config
 from numpy.typing import NDArray
+
+from hqcnbv.foundation.jit import CACHE_DIR, jit
 
 __all__ = ["energies", "states", "CACHE_DIR"]
 
-_NUMBA_CONFIG: Any = _config  # its settings are module attributes made at run time
-
-
-def _writable_cache_dir() -> str | None:
-    """The cache directory of the module docstring if it can be created and written."""
-    user = os.environ.get("NUMBA_CACHE_DIR")
-    xdg = os.environ.get("XDG_CACHE_HOME", "")  # a relative one is ignored, as XDG says
-    base = Path(xdg if os.path.isabs(xdg) else os.path.expanduser("~/.cache"))
-    if not (user or base.is_absolute()):  # no home: no cache (never a relative "~/.cache")
-        return None
-    path = Path(user) if user else base / "hqcnbv" / "numba"
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        tempfile.TemporaryFile(dir=path).close()
-    except OSError:
-        return None
-    return str(path)
-
-
-CACHE_DIR: str | None = _writable_cache_dir()
-"""Where compiled kernels are cached; ``None``: not cached (nothing writable)."""
-
-
-def _jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
-    """``njit(nogil=True, **options)``, cached in :data:`CACHE_DIR` if any. numba picks the
-    directory at decoration, trying ``config.CACHE_DIR`` before the package's ``__pycache__``:
-    set only around the decoration, it stays as it was for anyone else's functions."""
-    def wrap(func: Callable[..., Any]) -> Any:
-        if CACHE_DIR is None:
-            return njit(cache=False, nogil=True, **options)(func)
-        saved = _NUMBA_CONFIG.CACHE_DIR
-        _NUMBA_CONFIG.CACHE_DIR = CACHE_DIR
-        try:
-            return njit(cache=True, nogil=True, **options)(func)
-        finally:
-            _NUMBA_CONFIG.CACHE_DIR = saved
-
-    return wrap
+_jit = jit
 
 
 @_jit()
