@@ -409,8 +409,9 @@ def test_claims_and_experiment_tables_are_consistent() -> None:
     from hqcnbv.experiments.table import EXPERIMENT_IDS, FIGURE_NAMES
 
     assert _table_problems(EXPERIMENTS, CLAIMS) == []
-    # the paper's eleven, then the objective formulation's targets (12-18, experiment E7)
-    assert [c.number for c in CLAIMS] == list(range(1, 19))
+    # the paper's eleven, then the objective formulation's targets (12-18, experiment E7),
+    # then the lookahead formulation's (19-22, experiment E8)
+    assert [c.number for c in CLAIMS] == list(range(1, 23))
     # the paper's experiments first; the held-out one (H, added with the held-out issue)
     # comes last, after any experiment beyond the paper
     assert EXPERIMENT_IDS[:7] == ("E1", "E2", "E3", "E4", "E5", "E6", "T")

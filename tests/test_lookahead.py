@@ -1,9 +1,12 @@
 """The ``hqc`` planner's lookahead formulation: the pair cost against explicit cell sets, the
 register ansatz (its qubit mapping, its CNOTs, the 16-qubit kernel against Qiskit), the
-options, the controls, conformance and ``hqcnbv run --formulation lookahead``."""
+options, the controls, conformance, the objective formulation's shadow rule,
+``hqcnbv run --formulation lookahead``, and what a device engine ran on in the objective and
+lookahead steps' records."""
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -15,7 +18,7 @@ from hqcnbv.cli.main import main
 from hqcnbv.errors import ConfigError
 from hqcnbv.loop import Episode, explore
 from hqcnbv.motion.model import MotionModel
-from hqcnbv.planners import PlanningContext, make_planner
+from hqcnbv.planners import Observation, PlanningContext, make_planner
 from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.hqc import HQCOptions
 from hqcnbv.planners.hqc.lookahead import (
@@ -26,6 +29,7 @@ from hqcnbv.planners.hqc.lookahead import (
 )
 from hqcnbv.planners.hqc.objective.candidates import CandidateRules, candidate_set
 from hqcnbv.planners.hqc.objective.cost import CostWeights, code_of
+from hqcnbv.planners.hqc.objective.visibility import view_gains_at
 from hqcnbv.planners.paths import reachable_distances
 from hqcnbv.quantum.ansatz import build_ansatz
 from hqcnbv.quantum.diagonal import DiagonalCost
@@ -217,3 +221,58 @@ def test_run_with_the_lookahead_formulation_on_s1(tmp_path: Path) -> None:
     assert all(v.diagnostics["n_qubits"] == 12 for v in ep.views[1:])
     assert main(["run", "--scene", "S1", "--planner", "hqc", "--formulation", "lookahead",
                  "--horizon", "3", "--out", str(tmp_path / "bad")]) == 2
+
+
+def test_the_lookahead_step_keeps_the_shadow_rule() -> None:
+    from tests.test_objective_planner import _known_left_room
+
+    m, ctx = _known_left_room()
+    here = Pose(16.125, 5.125, 0.0)  # in front of the door, looking through it
+    planner = make_planner("hqc", {**FAST, "objective": {"solver": "exact"}})
+    planner.reset(ctx, np.random.default_rng(0))
+    step = planner.objective
+    planner.plan(Observation(m, here, 2, ctx))
+    assert step.n_shadowed == 0
+    # the same map after a view from `here`: every cell it was predicted to see was missed
+    d = planner.plan(Observation(m, here, 3, ctx)).diagnostics
+    rows, _ = visible_unknown(m, here, ctx.camera, 0.25)
+    assert rows.size > 20 and step.n_shadowed == d["n_shadowed"] == rows.size
+    # the pair cost counts the cells the candidates' gains count: the shadow in both
+    obs = Observation(m, here, 3, ctx)
+    cands = step.candidates(obs)
+    cost = step.pair_cost(obs, cands)
+    n_h = cands.headings.size
+    args = dict(blocking=m == OCCUPIED, unknown=m == UNKNOWN)
+    changed = 0
+    for i, p in enumerate(cands.positions):
+        np.testing.assert_array_equal(cost.gain[i * n_h:(i + 1) * n_h], p.gains)
+        full = view_gains_at(m, p.x, p.y, cands.headings, ctx.camera, 0.25, **args)
+        changed += bool(np.any(full != p.gains))
+    assert changed > 0
+
+
+@pytest.mark.parametrize("formulation", ["objective", "lookahead"])
+def test_device_engine_info_in_every_step(formulation: str, tmp_path: Path,
+                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("qiskit_ibm_runtime")
+    from hqcnbv.quantum.engines.ibm.options import looks_like_secret
+    from tests.test_ibm_engine import FAKE_TOKEN, _strings
+
+    monkeypatch.setenv("QISKIT_IBM_TOKEN", FAKE_TOKEN)
+    options = {**FAST, "formulation": formulation, "engine": "ibm", "iterations": 3,
+               "engine_options": {"backend": "fake_torino", "shots": 64,
+                                  "transpile_trials": 1}}
+    episode = explore(load_scene("S1"), make_planner("hqc", options), max_views=3, seed=0)
+    episode.save(tmp_path / "episode.json")
+    text = (tmp_path / "episode.json").read_text()
+    record = json.loads(text)
+    for view in record["views"][1:]:
+        d = view["diagnostics"]
+        info = d["engine_info"]
+        assert "engine_info" not in d["solve"]
+        assert info["backend"]["name"] == "fake_torino" and info["backend"]["version"]
+        assert info["path"] == "fast" and info["shots"] == 64
+        assert info["depth"] > 0 and info["two_qubit_gates"] > 0
+        assert len(info["layout"]["final"]) == 10  # both: 10 qubits
+    assert FAKE_TOKEN not in text
+    assert not [s for s in _strings(record) if looks_like_secret(s)]

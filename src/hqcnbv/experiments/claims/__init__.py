@@ -3,7 +3,9 @@
 - :mod:`~hqcnbv.experiments.claims.rules`: the claim records, the verdict rule and the
   comparisons (tolerances, "A exceeds B" by a paired bootstrap interval above 0);
 - :mod:`~hqcnbv.experiments.claims.checks`: one check function per kind of statement
-  (:mod:`~.ablations` for claims 1-5, :mod:`~.versus` for 6-11);
+  (:mod:`~.ablations` for claims 1-5, :mod:`~.versus` for 6-11); beyond the paper,
+  :mod:`~.objective` for the objective formulation's targets (12-18) and :mod:`~.lookahead`
+  for the lookahead formulation's (19-22);
 - :mod:`~hqcnbv.experiments.claims.table`: the claims table and :func:`evaluate_claims`.
 """
 

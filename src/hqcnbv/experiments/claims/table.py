@@ -1,7 +1,9 @@
 """The claims table: the paper's eleven quantitative claims, what they read, how they are checked.
 
 Claims 12-18 are not the paper's: the targets of the ``hqc`` planner's objective formulation
-(experiment E7, :mod:`hqcnbv.experiments.claims.objective`).
+(experiment E7, :mod:`hqcnbv.experiments.claims.objective`); nor are claims 19-22, the
+lookahead formulation's (experiment E8, its scenes as the experiment table gives them,
+:mod:`hqcnbv.experiments.claims.lookahead`).
 
 Each row (:class:`~hqcnbv.experiments.claims.rules.ClaimSpec`) names the paper's statement,
 the experiment, arms and scenes of the experiment table (:mod:`hqcnbv.experiments.table`) it
@@ -13,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from hqcnbv.experiments.claims import checks, objective
+from hqcnbv.experiments.claims import checks, lookahead, objective
 from hqcnbv.experiments.claims.rules import ClaimData, ClaimResult, ClaimSpec
 from hqcnbv.experiments.results import Results
 from hqcnbv.experiments.table import (
@@ -22,6 +24,7 @@ from hqcnbv.experiments.table import (
     FRONTIER,
     GREEDY,
     HQC_NBV,
+    LOOKAHEAD_ID,
     OBJ_CVAR,
     OBJ_EXACT,
     OBJ_RANDOM,
@@ -109,6 +112,26 @@ CLAIMS = (*CLAIMS,
               "statevector, default budget)", OBJECTIVE_ID, (OBJ_CVAR,), ("S1",), {"ms": 50},
               objective.step_time, subject=OBJ_CVAR),
 )
+
+#: The lookahead experiment's scenes and arms (issue 11, beyond the paper), on E8's runs.
+_E8 = next(e for e in EXPERIMENTS if e.id == LOOKAHEAD_ID)
+LA_INTER, LA_INTRA, LA_OBJECTIVE = "LA-inter", "LA-intra", "Objective"
+CLAIMS = (*CLAIMS,
+    ClaimSpec(19, "", "Lookahead formulation: it needs fewer views than the one-view objective "
+              "planner to reach 90 % and 95 % coverage", LOOKAHEAD_ID, (LA_INTER, LA_OBJECTIVE),
+              _E8.scenes, {"levels": (0.9, 0.95)}, lookahead.fewer_views, subject=LA_INTER),
+    ClaimSpec(20, "", "Lookahead formulation: it needs fewer views than greedy to reach 90 % "
+              "and 95 % coverage", LOOKAHEAD_ID, (LA_INTER, GREEDY), _E8.scenes,
+              {"levels": (0.9, 0.95)}, lookahead.fewer_views, subject=LA_INTER),
+    ClaimSpec(21, "", "Lookahead formulation: with the entanglers between the two registers "
+              "its decision equals the exact pair argmin in more steps than without them "
+              "(context: the effect on views to 90 %)", LOOKAHEAD_ID, (LA_INTER, LA_INTRA),
+              _E8.scenes, {"level": 0.9}, lookahead.argmin_rate_gain, subject=LA_INTER),
+    ClaimSpec(22, "", "Lookahead formulation: a planning step takes at most 500 ms (median, S1, "
+              "statevector, default budget)", LOOKAHEAD_ID, (LA_INTER,), ("S1",), {"ms": 500},
+              objective.step_time, subject=LA_INTER),
+)
+
 
 def evaluate_claims(results: Results, *, stop_level: float = 0.95,
                     claims: Sequence[ClaimSpec] | None = None) -> list[ClaimResult]:

@@ -28,7 +28,7 @@ from hqcnbv.planners.hqc.hamiltonian import build_hamiltonian, pauli_terms
 from hqcnbv.planners.hqc.lookahead.step import LookaheadStep
 from hqcnbv.planners.hqc.objective.options import VQE
 from hqcnbv.planners.hqc.objective.step import ObjectiveStep
-from hqcnbv.planners.hqc.objective.vqe import CircuitSolver
+from hqcnbv.planners.hqc.objective.vqe import CircuitSolver, engine_info
 from hqcnbv.planners.hqc.options import (
     EXACT,
     LOOKAHEAD,
@@ -165,9 +165,9 @@ class HQCPlanner:
         diag.update(final_energy=float(res.fun), cost_trace=list(res.cost_trace),
                     n_evaluations=int(res.n_evaluations), n_iterations=int(res.n_iterations),
                     message=res.message)
-        info = getattr(prepared, "info", None)  # optional: what a device engine ran on
-        if callable(info):
-            diag["engine_info"] = info()
+        info = engine_info(prepared)
+        if info is not None:
+            diag["engine_info"] = info
         return counts, probs, diag
 
     def plan(self, obs: Observation) -> Proposal:

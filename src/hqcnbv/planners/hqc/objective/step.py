@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from hqcnbv.motion.model import polyline_length
+from hqcnbv.motion.model import Point, polyline_length
 from hqcnbv.planners.base import Observation, Proposal
 from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.hqc.objective.candidates import (
@@ -50,11 +50,19 @@ from hqcnbv.world.pose import Pose
 if TYPE_CHECKING:
     from hqcnbv.planners.hqc.options import HQCOptions
 
-__all__ = ["VariationalSolver", "ObjectiveStep", "TIMING_KEYS"]
+__all__ = ["VariationalSolver", "ObjectiveStep", "TIMING_KEYS", "solve_diagnostics"]
 
 TIMING_KEYS: tuple[str, ...] = ("features_time_s", "paths_time_s", "cost_time_s",
                                 "optimisation_time_s", "readout_time_s")
 """The timed parts of a step, in order (the diagnostics' ``timings``)."""
+
+
+def solve_diagnostics(sol: Solution) -> dict[str, Any]:
+    """A solution's diagnostics as a step records them: ``solve``, and ``engine_info`` (what
+    a device engine ran on) beside it, where the surrogate formulation records it."""
+    solve = dict(sol.diagnostics)
+    info = solve.pop("engine_info", None)
+    return {"solve": solve} if info is None else {"solve": solve, "engine_info": info}
 
 
 class VariationalSolver(Protocol):
@@ -206,42 +214,62 @@ class ObjectiveStep:
             self._theta = sol.theta
         return sol, time.perf_counter() - t0 - t_read, t_read
 
-    def plan(self, obs: Observation, rng: np.random.Generator) -> Proposal:
-        """Propose the next viewpoint (see the module notes)."""
-        m = np.asarray(obs.map)
-        t0 = time.perf_counter()
-        self._update_tabu(m)
+    def begin(self, obs: Observation) -> None:
+        """What a step learns from the view just taken, before its candidates: the tabu rule
+        and the misses (module notes)."""
+        self._update_tabu(np.asarray(obs.map))
         self._note_misses(obs)
-        cands = self.candidates(obs)
-        t1 = time.perf_counter()
-        diag: dict[str, Any] = {
-            "formulation": "objective", "solver": self.options.objective.solver,
+
+    def header(self, cands: CandidateSet) -> dict[str, Any]:
+        """The diagnostics every step of this formulation starts with."""
+        return {
+            "formulation": self.options.formulation, "solver": self.options.objective.solver,
             "n_found": dict(cands.n_found), "n_scored": cands.n_scored,
             "n_frontiers": cands.n_frontiers,
             "n_reachable_frontiers": cands.n_reachable_frontiers, "n_tabu": len(self._tabu),
             "n_shadowed": self.n_shadowed,
             "n_positions": len(cands.positions),
         }
+
+    @staticmethod
+    def done(obs: Observation, diag: dict[str, Any], features_s: float) -> Proposal:
+        """The step's answer when no candidate has a positive gain: done."""
+        diag["reason"] = "no candidate has a positive gain"
+        diag["timings"] = {"features_time_s": features_s}
+        return Proposal(obs.pose, done=True, diagnostics=diag)
+
+    def target(self, obs: Observation, cands: CandidateSet, position: int | None,
+               heading: int) -> tuple[Pose, tuple[Point, ...], str, float]:
+        """The decided view as the loop executes it: the target pose, the executed path's
+        interior points, the position's kind and the path length [units]. ``position=None``
+        (an unused code) turns in place, and the loop records the wasted view."""
+        theta = float(cands.headings[heading])
+        if position is None:
+            return Pose(obs.pose.x, obs.pose.y, theta), (), "unused", 0.0
+        p = cands.positions[position]
+        path = plan_path(np.asarray(obs.map), p, cands.field, obs.context.motion)
+        self._last = (p.cell[0], p.cell[1], heading)
+        return (Pose(p.x, p.y, theta), tuple(path[1:-1]), p.kind,
+                polyline_length(path) if len(path) > 1 else 0.0)
+
+    def plan(self, obs: Observation, rng: np.random.Generator) -> Proposal:
+        """Propose the next viewpoint (see the module notes)."""
+        t0 = time.perf_counter()
+        self.begin(obs)
+        cands = self.candidates(obs)
+        t1 = time.perf_counter()
+        diag = self.header(cands)
         if not cands.positions:
-            diag["reason"] = "no candidate has a positive gain"
-            diag["timings"] = {"features_time_s": t1 - t0}
-            return Proposal(obs.pose, done=True, diagnostics=diag)
+            return self.done(obs, diag, t1 - t0)
         t2 = time.perf_counter()
         cost = self.last_cost = self._cost(obs, cands)
         t3 = time.perf_counter()
         sol, t_opt, t_read = self._solve(cost, rng)
         code, best = sol.code, cost.argmin()
         t4 = time.perf_counter()
-        p = cands.positions[int(cost.position[code])] if cost.used[code] else None
-        heading = float(cands.headings[int(cost.heading[code])])
-        via: tuple[tuple[float, float], ...] = ()
-        if p is None:  # an unused code: turn in place (the loop records the wasted view)
-            target, kind, length = Pose(obs.pose.x, obs.pose.y, heading), "unused", 0.0
-        else:
-            path = plan_path(m, p, cands.field, obs.context.motion)
-            target, via, kind = Pose(p.x, p.y, heading), tuple(path[1:-1]), p.kind
-            length = polyline_length(path) if len(path) > 1 else 0.0
-            self._last = (p.cell[0], p.cell[1], int(cost.heading[code]))
+        target, via, kind, length = self.target(
+            obs, cands, int(cost.position[code]) if cost.used[code] else None,
+            int(cost.heading[code]))
         t5 = time.perf_counter()
         diag.update(
             decision={**cost.terms(code), "kind": kind, "path_length": length},
@@ -252,7 +280,7 @@ class ObjectiveStep:
             n_informative=int(np.count_nonzero(cost.informative)),
             n_used=int(np.count_nonzero(cost.used)),
             gain_scale=cost.gain_scale, path_scale=cost.path_scale,
-            solve=sol.diagnostics,
+            **solve_diagnostics(sol),
             cache={"hits": self.cache.hits, "updates": self.cache.updates,
                    "misses": self.cache.misses},
             timings=dict(zip(TIMING_KEYS, (t1 - t0, t5 - t4 + t2 - t1, t3 - t2, t_opt, t_read),

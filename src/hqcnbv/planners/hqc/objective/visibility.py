@@ -33,7 +33,7 @@ from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
-__all__ = ["VisibilityCache", "shadow_bin", "view_gains_at"]
+__all__ = ["VisibilityCache", "shadow_bin", "view_gains_at", "unshadowed"]
 
 
 class VisibilityCache:
@@ -146,9 +146,20 @@ def view_gains_at(m: NDArray[np.int8], x: float, y: float, headings: NDArray[np.
     else:
         rows, cols = cache.visible(m, x, y, camera, resolution, blocking=blocking,
                                    unknown=unknown)
+    rows, cols = unshadowed(rows, cols, x, y, resolution, shadow)
     dx = (cols + 0.5) * resolution - x
     dy = (rows + 0.5) * resolution - y
-    if shadow is not None and rows.size:
-        keep = ~shadow[shadow_bin(-dx, -dy, shadow.shape[0]), rows, cols]
-        dx, dy = dx[keep], dy[keep]
     return np.asarray(wedge_sums(dx, dy, headings, camera.fov), dtype=np.int64)
+
+
+def unshadowed(rows: NDArray[np.intp], cols: NDArray[np.intp], x: float, y: float,
+               resolution: float, shadow: NDArray[np.bool_] | None
+               ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """The cells ``(rows, cols)`` still counted from a viewer at ``(x, y)`` [units]: those
+    without ``shadow`` in the viewer's direction bin (all of them when ``shadow`` is None)."""
+    if shadow is None or not rows.size:
+        return rows, cols
+    dx = x - (cols + 0.5) * resolution
+    dy = y - (rows + 0.5) * resolution
+    keep = ~shadow[shadow_bin(dx, dy, shadow.shape[0]), rows, cols]
+    return rows[keep], cols[keep]

@@ -15,7 +15,9 @@ CVaR_alpha (with an optional alpha schedule over the optimizer's evaluations); `
 drawn as in the surrogate formulation, or, with ``warm_start``, the previous step's optimal
 parameters. The readout samples ``shots``
 outcomes from the optimised state and decides by majority vote, lowest ``J`` or signs
-(:func:`~hqcnbv.planners.hqc.objective.solve.read_out`).
+(:func:`~hqcnbv.planners.hqc.objective.solve.read_out`). What a device engine ran on
+(:func:`engine_info`) goes into the step's diagnostics as the surrogate formulation records
+it (``engine_info``).
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ from hqcnbv.quantum.objectives import CVaR, Expectation
 from hqcnbv.quantum.optimizers.base import evaluation_budget
 from hqcnbv.quantum.qaoa import build_qaoa, qaoa_initial_parameters
 
-__all__ = ["CircuitSolver", "objective_of"]
+__all__ = ["CircuitSolver", "objective_of", "engine_info"]
 
 
 def objective_of(alpha: float | None, final_alpha: float | None,
@@ -48,6 +50,15 @@ def objective_of(alpha: float | None, final_alpha: float | None,
         return CVaR(alpha=alpha)
     return CVaR(alpha=alpha, final_alpha=final_alpha,
                 horizon=evaluation_budget(optimizer) or 1)
+
+
+def engine_info(prepared: Any) -> dict[str, Any] | None:
+    """What a prepared problem ran on, from its optional ``info()`` (a device engine's
+    backend and version, layout, depth, two-qubit count, shots, job ids); ``None`` without.
+
+    Call it after the problem's last sample: a device records its jobs as they run."""
+    info = getattr(prepared, "info", None)
+    return dict(info()) if callable(info) else None
 
 
 class CircuitSolver:
@@ -106,4 +117,7 @@ class CircuitSolver:
             "probability": float(probs[code]), "p_argmin_ties": float(probs[ties].sum()),
             "n_distinct_shots": len(counts), "warm": bool(warm),
         }
+        info = engine_info(prepared)
+        if info is not None:
+            diag["engine_info"] = info
         return Solution(code, float(probs[best]), theta, diag), t_read
