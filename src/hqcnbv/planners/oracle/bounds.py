@@ -90,7 +90,11 @@ def lagrangian_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, 
             since += 1
             if since >= 20:
                 step_scale, since = step_scale / 2.0, 0
-        sub = y - at @ x.astype(np.float64)
+        # the rows taken are few: summing them is exact (0/1 entries) and far cheaper
+        chosen = np.flatnonzero(x)
+        taken = (np.asarray(a[chosen].sum(axis=0)).ravel() if 4 * chosen.size < n
+                 else at @ x.astype(np.float64))
+        sub = y - taken
         nrm = float(sub @ sub)
         if nrm <= 1e-18 or step_scale < 1e-6:
             break
