@@ -99,7 +99,7 @@ def test_default_suite_shares_runs_between_experiments() -> None:
     assert sorted(t.scene for t in bounds) == ["S1", "S2", "S3", "S4"]
     # the timing table's own budget
     timing = [t for t in tasks if t.memberships[0][0] == "T"]
-    assert {t.config["max_views"] for t in timing} == {10}
+    assert {t.config["max_views"] for t in timing} == {6}
 
 
 def test_only_selects_experiments_and_rejects_unknown() -> None:

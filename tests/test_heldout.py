@@ -19,6 +19,8 @@ from hqcnbv.experiments.table import (
     EXPERIMENTS,
     GREEDY,
     HELD_OUT,
+    HELD_OUT_ARMS,
+    HELD_OUT_SKIPPED,
     Arm,
     Experiment,
     arm_title,
@@ -54,6 +56,9 @@ def test_heldout_arms_are_every_planner_arm_of_the_comparisons() -> None:
     assert list(h.arms[:len(online)]) == online  # E5's arms first, greedy and the control in
     assert GREEDY in [a.label for a in h.arms] and arm_title(GREEDY) == "Greedy (ours)"
     assert all(a.planner != "oracle" for a in h.arms)
+    labels = [a.label for a in h.arms]
+    assert "LA-inter" in labels and not set(HELD_OUT_SKIPPED) & set(labels)
+    assert h.arms == HELD_OUT_ARMS and len(labels) == len(set(labels))
     # a later comparison's arms join; a repeat of an earlier planner+options does not
     extra = Experiment("E9", "x", "", ("S1",), (Arm("dup", "greedy"), Arm("new", "frontier",
                                                                            {"n_headings": 8})))

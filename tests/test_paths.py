@@ -16,6 +16,7 @@ from hqcnbv.planners.geometry import clearance_footprint, diagonal_footprint, tr
 from hqcnbv.planners.paths import (
     START,
     UNREACHED,
+    distances_between,
     path_cells,
     path_to,
     reachable_distances,
@@ -217,3 +218,16 @@ def test_paths_and_smoothed_paths_are_valid(m: np.ndarray, data: st.DataObject) 
     assert sm[0] == raw[0] and sm[-1] == raw[-1]
     assert motion.path_is_valid(m, sm)
     assert polyline_length(sm) <= polyline_length(raw) + 1e-9
+
+
+def test_distances_between_equal_single_start_fields() -> None:
+    m = np.full((24, 24), FREE, dtype=np.int8)
+    m[8:16, 10] = OCCUPIED
+    m[0:4, 0:6] = UNKNOWN
+    motion = MotionModel(6.0, 6.0, 0.25, clearance=0.25)
+    starts = [(1.0, 5.0), (5.125, 5.125), (3.3, 0.6), (0.375, 0.375)]
+    many = distances_between(m, starts, motion)
+    assert many.shape == (4, 24, 24)
+    for k, p in enumerate(starts):  # bit for bit, unreachable cells included
+        assert np.array_equal(many[k], reachable_distances(m, p, motion).distance)
+    assert np.isinf(many[0][m == OCCUPIED]).all() and distances_between(m, [], motion).shape[0] == 0

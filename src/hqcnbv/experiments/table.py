@@ -12,15 +12,17 @@ figures read them from here.
 - E5 comparison (Figs. 6, 7): HQC-NBV vs RH-NBV vs frontier on S1-S4, plus greedy, the oracle
   bound and HQC-NBV with the ``exact`` optimiser as the control.
 - E6 sample views (Fig. 5): panels of HQC-NBV's first seed on S1-S3.
-- T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer).
-- H held-out (beyond the paper): every planner arm of the comparison experiments (E5 and any
-  later one, controls included) on 12 generated scenes from the held-out seed range
+- T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer; 2 seeds, 6
+  views).
+- H held-out (beyond the paper): every planner arm of the comparison experiments (E5 and
+  E7, controls included, but the objective formulation's expectation variant) and the
+  lookahead formulation (E8's LA-inter) on 12 generated scenes from the held-out seed range
   (:data:`hqcnbv.experiments.splits.HELD_OUT_SEEDS`; 4 each of rooms, maze, clutter) and the
   two shipped real maps (:mod:`hqcnbv.experiments.scenes` resolves the references).
 - N device noise (beyond the paper, which calls HQC-NBV NISQ-compatible but runs no device):
   HQC-NBV on the ``ibm`` engine's fast path, ideal / fake Torino (Heron) / fake Sherbrooke
   (Eagle) / Torino x0.5 and x2 noise / Torino with readout mitigation, and the objective
-  formulation ideal / both devices / Torino x2, on S1 and S2 with three seeds and 8 views; the
+  formulation ideal / both devices / Torino x2, on S1 and S2 with three seeds and 6 views; the
   decision-against-argmin rates and the faithful re-runs are the table of
   :mod:`hqcnbv.experiments.noise`.
 
@@ -28,6 +30,9 @@ figures read them from here.
   diagonal cost over path-planned candidates) with ``<J>`` and with CVaR, its ``exact`` and
   ``random-shots`` controls on the same ``J``, the surrogate (HQC-NBV), greedy, RH-NBV and
   frontier, on S1-S4 and the two real maps.
+- E8 lookahead (beyond the paper): two views planned jointly on two registers, with
+  inter-register entanglers, without them and with none, the exact pair argmin and random
+  shots on the same pair cost, the one-view objective planner and greedy, on S1-S3.
 
 Our greedy planner (:data:`OURS_ARMS`, not in the paper) is an arm of every comparison of
 coverage (E1, E2, E4, E5, H): tables and figures mark it as ours. Runs shared between
@@ -46,42 +51,12 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.validation import check_choice
 
 __all__ = [
-    "Arm",
-    "Experiment",
-    "KINDS",
-    "BOUND_PLANNER",
-    "HQC_NBV",
-    "RH_NBV",
-    "FRONTIER",
-    "GREEDY",
-    "HQC_EXACT",
-    "ORACLE",
-    "CLASSICAL",
-    "CONTROL_ARMS",
-    "OURS_ARMS",
-    "HELD_OUT",
-    "OBJECTIVE_ID",
-    "OBJECTIVE_ARMS",
-    "OBJ_MEAN",
-    "OBJ_CVAR",
-    "OBJ_EXACT",
-    "OBJ_RANDOM",
-    "NOISE",
-    "NOISE_DEVICES",
-    "NOISE_ARMS",
-    "HELD_OUT_KINDS",
-    "HELD_OUT_PER_KIND",
-    "REAL_MAPS",
-    "heldout_scenes",
-    "heldout_arms",
-    "arm_title",
-    "ANSATZE",
-    "HAMILTONIANS",
-    "ENGINES",
-    "EXPERIMENTS",
-    "EXPERIMENT_IDS",
-    "FIGURE_NAMES",
-    "default_experiments",
+    "Arm", "Experiment", "KINDS", "BOUND_PLANNER", "HQC_NBV", "RH_NBV", "FRONTIER", "GREEDY",
+    "HQC_EXACT", "ORACLE", "CLASSICAL", "CONTROL_ARMS", "OURS_ARMS", "HELD_OUT", "OBJECTIVE_ID",
+    "OBJECTIVE_ARMS", "OBJ_MEAN", "OBJ_CVAR", "OBJ_EXACT", "OBJ_RANDOM", "NOISE", "NOISE_DEVICES",
+    "NOISE_ARMS", "HELD_OUT_KINDS", "HELD_OUT_PER_KIND", "REAL_MAPS", "heldout_scenes",
+    "heldout_arms", "HELD_OUT_ARMS", "HELD_OUT_SKIPPED", "arm_title", "ANSATZE", "HAMILTONIANS",
+    "ENGINES", "EXPERIMENTS", "EXPERIMENT_IDS", "FIGURE_NAMES", "default_experiments",
     "stand_in_experiments",
 ]
 
@@ -255,7 +230,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                (_MAIN,), kind="samples"),
     Experiment("T", "Planning time per view by engine", "", ("S1",),
                tuple(Arm(e, "hqc", _hqc(engine=e)) for e in ENGINES),
-               kind="timing", seeds=2, max_views=10),
+               kind="timing", seeds=2, max_views=6),
 )
 
 
@@ -314,7 +289,7 @@ NOISE_ARMS: tuple[Arm, ...] = (
 )
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     NOISE, "Device noise: HQC-NBV on fake IBM devices (fast path), coverage and decisions", "",
-    ("S1", "S2"), NOISE_ARMS, seeds=3, max_views=8))
+    ("S1", "S2"), NOISE_ARMS, seeds=3, max_views=6))
 #: Id of the objective experiment (beyond the paper: its eq. 1 as the circuit's cost, issue 10).
 OBJECTIVE_ID = "E7"
 _OBJ: dict[str, Any] = {"formulation": "objective"}
@@ -343,7 +318,8 @@ LOOKAHEAD_ID = "E8"
 _LA: dict[str, Any] = {"formulation": "lookahead"}
 #: Its arms: the register circuit with inter-register entanglers, without them (intra) and
 #: with none (NE-like), the exact pair argmin and random shots on the same pair cost, the
-#: one-view objective planner and greedy. Small (S1, 2 seeds, 12 views): the suite's budget.
+#: one-view objective planner and greedy, on S1-S3 (S4, its 80 views and the held-out scenes
+#: with every control: ``benchmarks/bench_lookahead.py``, beyond the suite's budget).
 LOOKAHEAD_ARMS: tuple[Arm, ...] = (
     Arm("LA-inter", "hqc", _LA),
     Arm("LA-intra", "hqc", {**_LA, "lookahead": {"entanglers": "intra"}}),
@@ -353,14 +329,21 @@ LOOKAHEAD_ARMS: tuple[Arm, ...] = (
     Arm("Objective", "hqc", {"formulation": "objective"}),
     _GREEDY,
 )
-# before H, which does not take these arms (heldout_arms: the suite's budget)
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     LOOKAHEAD_ID, "Lookahead: two views planned jointly on two registers (beyond the paper)",
-    "", ("S1",), LOOKAHEAD_ARMS, seeds=2, max_views=12))
+    "", ("S1", "S2", "S3"), LOOKAHEAD_ARMS))
 
+#: Arms of the comparison experiments left out of the held-out one, for the suite's budget:
+#: the expectation variant of the objective formulation (its default, CVaR, stays).
+HELD_OUT_SKIPPED: tuple[str, ...] = (OBJ_MEAN,)
+#: The held-out experiment's arms: :func:`heldout_arms` of the comparisons but
+#: :data:`HELD_OUT_SKIPPED`, then the lookahead formulation (its default, LA-inter).
+HELD_OUT_ARMS: tuple[Arm, ...] = (
+    *(a for a in heldout_arms(EXPERIMENTS) if a.label not in HELD_OUT_SKIPPED),
+    LOOKAHEAD_ARMS[0])
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     HELD_OUT, "Held-out scenes: every planner on generated floors and real maps", "",
-    heldout_scenes(), heldout_arms(EXPERIMENTS)))
+    heldout_scenes(), HELD_OUT_ARMS))
 
 #: The experiment identifiers of the table, in order.
 EXPERIMENT_IDS: tuple[str, ...] = tuple(e.id for e in EXPERIMENTS)

@@ -37,6 +37,7 @@ Examples
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -54,6 +55,8 @@ __all__ = [
     "cell_index",
     "dilate8",
     "geodesic_cells",
+    "all_shifted",
+    "diagonal_step_extras",
 ]
 
 _TOL = 1e-6
@@ -250,3 +253,37 @@ def geodesic_cells(trav: NDArray[np.bool_], seeds: NDArray[np.bool_]) -> NDArray
         front = dilate8(front) & trav & np.isinf(dist)
         dist[front] = float(level)
     return dist
+
+
+def _offsets_of(structure: NDArray[np.bool_]) -> set[tuple[int, int]]:
+    k = structure.shape[0] // 2
+    rr, cc = np.nonzero(structure)
+    return {(int(r) - k, int(c) - k) for r, c in zip(rr, cc, strict=True)}
+
+
+def all_shifted(free: NDArray[np.bool_], offsets: list[tuple[int, int]], n_r: int, n_c: int,
+                 r0: int, c0: int) -> NDArray[np.bool_]:
+    """``out[i, j]`` = all ``free[r0 + i + dr, c0 + j + dc]`` (False outside the grid)."""
+    n_rows, n_cols = free.shape
+    out = np.ones((n_r, n_c), dtype=bool)
+    for dr, dc in offsets:
+        src = np.zeros((n_r, n_c), dtype=bool)
+        i0, i1 = max(0, -(r0 + dr)), min(n_r, n_rows - (r0 + dr))
+        j0, j1 = max(0, -(c0 + dc)), min(n_c, n_cols - (c0 + dc))
+        if i1 > i0 and j1 > j0:
+            src[i0:i1, j0:j1] = free[r0 + dr + i0:r0 + dr + i1, c0 + dc + j0:c0 + dc + j1]
+        out &= src
+    return out
+
+
+@lru_cache(maxsize=32)
+def diagonal_step_extras(rad_cells: float) -> tuple[tuple[tuple[int, int], ...], ...]:
+    """Offsets [cells] near a diagonal step but in neither end disk, for directions +1 and -1
+    (``rad_cells``: the clearance radius [cells])."""
+    motion = MotionModel(1.0, 1.0, 1.0, clearance=rad_cells)
+    disk = _offsets_of(clearance_footprint(motion))
+    out = []
+    for direction in (1, -1):
+        step = _offsets_of(diagonal_footprint(motion, direction))
+        out.append(tuple(sorted(step - disk - {(dr + 1, dc + direction) for dr, dc in disk})))
+    return tuple(out)

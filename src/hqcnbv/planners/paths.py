@@ -40,26 +40,23 @@ Examples
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from hqcnbv.errors import PlanningError
 from hqcnbv.motion.model import MotionModel, Point
-from hqcnbv.planners.geometry import clearance_footprint, diagonal_footprint, traversable_mask
-from hqcnbv.world.grid import FREE
+from hqcnbv.planners.gridgraph import cell_graph, start_row
 
 __all__ = [
     "START",
     "UNREACHED",
     "DistanceField",
     "reachable_distances",
+    "distances_between",
     "path_cells",
     "path_to",
     "smooth",
@@ -117,75 +114,27 @@ class DistanceField:
         return ((col + 0.5) * self.resolution, (row + 0.5) * self.resolution)
 
 
-def _start_edges(m: NDArray[np.int8], trav: NDArray[np.bool_], start: Point,
-                 motion: MotionModel) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
-    """Flat indices of traversable cells joined straight to ``start`` and the edge lengths.
+def distances_between(m: NDArray[np.int8], starts: Sequence[Point | Sequence[float]],
+                      motion: MotionModel) -> NDArray[np.float64]:
+    """``out[k]``: :func:`reachable_distances` from ``starts[k]``, distances only [units],
+    shape ``(len(starts), n_rows, n_cols)`` (``inf`` where unreachable), from one graph.
 
-    A start on the centre of a traversable cell is joined to that cell only (its other
-    neighbours follow through the grid at the same cost). Otherwise the four cell centres
-    around the start are tried, then, if none is reachable by a valid straight move, every
-    traversable cell centre within ``radius + 2`` cells.
+    Notes
+    -----
+    The same graph and the same start edges as :func:`reachable_distances`, one Dijkstra run
+    per start: the distances are equal to its, bit for bit.
     """
-    res = motion.resolution
-    n_rows, n_cols = trav.shape
-    fx, fy = start[0] / res - 0.5, start[1] / res - 0.5
-    rc, cc = int(round(fy)), int(round(fx))
-    if (abs(fx - cc) < 1e-9 and abs(fy - rc) < 1e-9 and 0 <= rc < n_rows and 0 <= cc < n_cols
-            and trav[rc, cc]):
-        return np.array([rc * n_cols + cc], dtype=np.intp), np.zeros(1)
-    r0, c0 = int(math.floor(fy)), int(math.floor(fx))
-    k = int(math.ceil(motion.radius / res)) + 2
-    windows = (range(r0, r0 + 2), range(c0, c0 + 2)), (range(r0 - k, r0 + k + 2),
-                                                       range(c0 - k, c0 + k + 2))
-    idx: list[int] = []
-    cost: list[float] = []
-    for rows, cols in windows:
-        for r in rows:
-            for c in cols:
-                if not (0 <= r < n_rows and 0 <= c < n_cols) or not trav[r, c]:
-                    continue
-                if r * n_cols + c in idx:
-                    continue
-                p = ((c + 0.5) * res, (r + 0.5) * res)
-                if motion.segment_is_valid(m, start, p):
-                    idx.append(r * n_cols + c)
-                    cost.append(math.hypot(p[0] - start[0], p[1] - start[1]))
-        if idx:
-            break
-    return np.array(idx, dtype=np.intp), np.array(cost, dtype=np.float64)
-
-
-def _offsets_of(structure: NDArray[np.bool_]) -> set[tuple[int, int]]:
-    k = structure.shape[0] // 2
-    rr, cc = np.nonzero(structure)
-    return {(int(r) - k, int(c) - k) for r, c in zip(rr, cc, strict=True)}
-
-
-def _shifted_all(free: NDArray[np.bool_], offsets: list[tuple[int, int]], n_r: int, n_c: int,
-                 r0: int, c0: int) -> NDArray[np.bool_]:
-    """``out[i, j]`` = all ``free[r0 + i + dr, c0 + j + dc]`` (False outside the grid)."""
-    n_rows, n_cols = free.shape
-    out = np.ones((n_r, n_c), dtype=bool)
-    for dr, dc in offsets:
-        src = np.zeros((n_r, n_c), dtype=bool)
-        i0, i1 = max(0, -(r0 + dr)), min(n_r, n_rows - (r0 + dr))
-        j0, j1 = max(0, -(c0 + dc)), min(n_c, n_cols - (c0 + dc))
-        if i1 > i0 and j1 > j0:
-            src[i0:i1, j0:j1] = free[r0 + dr + i0:r0 + dr + i1, c0 + dc + j0:c0 + dc + j1]
-        out &= src
+    g = cell_graph(m, motion)
+    rows = [start_row(m, g, (float(p[0]), float(p[1])), motion) for p in starts]
+    out = np.full((len(rows), *g.trav.shape), np.inf)
+    if not rows:
+        return out
+    graph = g.with_sources([r[1] for r in rows], [r[2] for r in rows])
+    dist = dijkstra(graph, directed=True, indices=np.arange(g.n, g.n + len(rows)))
+    d = dist[:, :g.n]
+    d[np.isfinite(d) & (d < 1e-9)] = 0.0
+    out[:, g.trav] = d
     return out
-
-
-@lru_cache(maxsize=32)
-def _diagonal_extras(rad_cells: float) -> tuple[tuple[tuple[int, int], ...], ...]:
-    """Offsets near a diagonal step in neither end disk, for directions +1 and -1."""
-    motion = MotionModel(1.0, 1.0, 1.0, clearance=rad_cells)
-    disk = _offsets_of(clearance_footprint(motion))
-    out = []
-    for direction in (1, -1):
-        step = _offsets_of(diagonal_footprint(motion, direction))
-        out.append(tuple(sorted(step - disk - {(dr + 1, dc + direction) for dr, dc in disk})))
-    return tuple(out)
 
 
 def reachable_distances(m: NDArray[np.int8], start: Point | Sequence[float],
@@ -208,64 +157,11 @@ def reachable_distances(m: NDArray[np.int8], start: Point | Sequence[float],
     """
     sx, sy = float(start[0]), float(start[1])
     res = motion.resolution
-    trav = traversable_mask(m, motion)
-    n_rows, n_cols = trav.shape
-    n = int(np.count_nonzero(trav))
-    # padded by one cell, so that every neighbour lookup stays inside the arrays
-    width = n_cols + 2
-    pt = np.pad(trav, 1)
-    pad_node = np.full(pt.shape, -1, dtype=np.int32)
-    pad_node[pt] = np.arange(n, dtype=np.int32)
-    # edges as padded grid arrays, each anchored at its lower (south / west) end
-    east = np.zeros(pt.shape, dtype=bool)
-    east[:, :-1] = pt[:, :-1] & pt[:, 1:]
-    north = np.zeros(pt.shape, dtype=bool)
-    north[:-1, :] = pt[:-1, :] & pt[1:, :]
-    # diagonal steps: the swept set must be known free; it contains both end disks (so both
-    # ends are traversable) and, for some radii, cells near the middle of the step as well
-    ne = np.zeros(pt.shape, dtype=bool)  # step (r, c) -> (r + 1, c + 1)
-    nw = np.zeros(pt.shape, dtype=bool)  # step (r, c) -> (r + 1, c - 1)
-    ne[:-1, :-1] = pt[:-1, :-1] & pt[1:, 1:]
-    nw[:-1, 1:] = pt[:-1, 1:] & pt[1:, :-1]
-    extras = _diagonal_extras(motion.radius / res)
-    if any(extras):
-        free = m == FREE
-        for direction, out in ((1, ne), (-1, nw)):
-            extra = extras[0 if direction == 1 else 1]
-            if extra:
-                c0 = 0 if direction == 1 else 1
-                out[1:-2, 1 + c0:n_cols + c0] &= _shifted_all(free, list(extra), n_rows - 1,
-                                                              n_cols - 1, 0, c0)
-    # CSR rows in node order; each row's neighbours in increasing flat (hence node) order
-    diag = res * math.sqrt(2.0)
-    table = (  # (edge array, its anchor offset from the node, neighbour offset, length)
-        (ne, (-1, -1), (-1, -1), diag), (north, (-1, 0), (-1, 0), res),
-        (nw, (-1, 1), (-1, 1), diag), (east, (0, -1), (0, -1), res),
-        (east, (0, 0), (0, 1), res), (nw, (0, 0), (1, -1), diag),
-        (north, (0, 0), (1, 0), res), (ne, (0, 0), (1, 1), diag),
-    )
-    at = np.flatnonzero(pt)
-    flat_node = pad_node.ravel()
-    oks = np.empty((n, 8), dtype=bool)
-    nbs = np.empty((n, 8), dtype=np.int32)
-    for k, (edges, anchor, nbr, _) in enumerate(table):
-        oks[:, k] = edges.ravel()[at + (anchor[0] * width + anchor[1])]
-        nbs[:, k] = flat_node[at + (nbr[0] * width + nbr[1])]
-    lengths = np.array([t[3] for t in table])
-    s_flat, s_cost = _start_edges(m, trav, (sx, sy), motion)
+    g = cell_graph(m, motion)
+    trav, n = g.trav, g.n
     robot = n
-    s_rows, s_cols = np.divmod(s_flat, n_cols)
-    s_nodes = pad_node[s_rows + 1, s_cols + 1]
-    order = np.argsort(s_nodes)
-    indices = np.concatenate([nbs[oks], s_nodes[order]])
-    # csgraph ignores explicit zeros: a start exactly on a cell centre gets a tiny weight
-    data = np.concatenate([np.broadcast_to(lengths, (n, 8))[oks],
-                           np.maximum(s_cost[order], 1e-12)])
-    indptr = np.zeros(n + 2, dtype=np.int32)
-    np.cumsum(oks.sum(axis=1), out=indptr[1:n + 1])
-    indptr[n + 1] = indptr[n] + s_nodes.size
-    graph = csr_matrix((data, indices, indptr), shape=(n + 1, n + 1))
-    graph.has_sorted_indices = True
+    s_flat, nodes, cost = start_row(m, g, (sx, sy), motion)
+    graph = g.with_sources([nodes], [cost])
     dist_c, pred_c = dijkstra(graph, directed=True, indices=robot, return_predecessors=True)
     distance = np.full(trav.shape, np.inf)
     predecessor = np.full(trav.shape, UNREACHED, dtype=np.intp)

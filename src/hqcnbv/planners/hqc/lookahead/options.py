@@ -33,7 +33,9 @@ class LookaheadOptions(OptionsMixin):
         :data:`MAX_QUBITS` qubits in all (default 4 + 2: 2 x 6 = 12 qubits, chosen by the
         step-time measurement of ``benchmarks/bench_lookahead.py``).
     gamma : float
-        Weight of the second view's new cells ``E(x2 | x1)``.
+        Weight of the second view's new cells ``E(x2 | x1)`` (default 0.25: tuned with the
+        exact pair argmin on the tuning scenes, ``benchmarks/tuning/lookahead.yaml``; the
+        issue's cost with ``gamma = 1`` is an option).
     entanglers : {"inter", "intra", "none"}
         CNOTs of the register ansatz (:mod:`hqcnbv.quantum.registers`).
     """
@@ -41,7 +43,7 @@ class LookaheadOptions(OptionsMixin):
     horizon: int = 2
     position_bits: int = 4
     heading_bits: int = 2
-    gamma: float = 1.0
+    gamma: float = 0.25
     entanglers: str = "inter"
 
     def __post_init__(self) -> None:

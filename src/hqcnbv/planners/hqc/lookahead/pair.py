@@ -17,7 +17,7 @@ Notes
   second view is scored on the current map: what ``x1`` will reveal (and may then occlude)
   is unknown at planning time, the same optimistic model as the gains.
 - ``M(x1 -> x2) = D[p1, p2] / path_scale``, ``D`` the shortest-path lengths through the
-  traversable cells from each kept position (:func:`~hqcnbv.planners.paths.reachable_distances`,
+  traversable cells from each kept position (:func:`~hqcnbv.planners.paths.distances_between`,
   one field per kept position) to every other's cell (0 from a position to itself).
 - Penalties as in the objective formulation, over the pair codes: ``J_high``/``J_low`` the
   extremes over the informative pairs (``gain(x1) > 0`` and ``x2`` reachable from ``x1``),
@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.hqc.objective.candidates import Position
 from hqcnbv.planners.hqc.objective.cost import CostWeights, code_maps, wedge_cells
-from hqcnbv.planners.paths import reachable_distances
+from hqcnbv.planners.paths import distances_between
 from hqcnbv.sensor.camera import Camera
 
 __all__ = ["wedge_membership", "view_matrix", "conditional_gains", "pair_distances",
@@ -96,14 +96,15 @@ def conditional_gains(a: NDArray[np.float32]) -> tuple[NDArray[np.int64], NDArra
 def pair_distances(m: NDArray[np.int8], positions: Sequence[Position],
                    motion: MotionModel) -> NDArray[np.float64]:
     """``D[i, j]``: shortest-path length [units] from position ``i`` to position ``j``'s cell
-    through traversable cells (``inf`` if unreachable, 0 on the diagonal)."""
+    through traversable cells (``inf`` if unreachable, 0 on the diagonal), from one grid
+    graph (:func:`hqcnbv.planners.paths.distances_between`)."""
     n = len(positions)
+    fields = distances_between(m, [(p.x, p.y) for p in positions], motion)
     d = np.zeros((n, n))
-    for i, p in enumerate(positions):
-        field = reachable_distances(m, (p.x, p.y), motion)
+    for i in range(n):
         for j, q in enumerate(positions):
             if j != i:
-                d[i, j] = field.distance[q.cell]
+                d[i, j] = fields[i][q.cell]
     return d
 
 
