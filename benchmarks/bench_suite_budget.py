@@ -24,9 +24,9 @@ from collections import defaultdict
 
 from hqcnbv.experiments import build_tasks, default_suite, execute_task
 from hqcnbv.experiments.table import BOUND_PLANNER
-from hqcnbv.experiments.tasks import TaskSpec, config_hash
+from hqcnbv.experiments.tasks import SUITE_BUDGET_S, TaskSpec, config_hash
 
-TARGET_S = 15 * 60.0
+TARGET_S = SUITE_BUDGET_S
 #: The experiments of the stored reproduction whose measured wall time calibrates the estimate.
 REFERENCE_EXPS = ("E1", "E2", "E3", "E4", "E5", "E6", "T")
 

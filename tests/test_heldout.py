@@ -52,8 +52,8 @@ def test_heldout_scenes_are_twelve_generated_and_the_two_maps() -> None:
 def test_heldout_arms_are_every_planner_arm_of_the_comparisons() -> None:
     h = _heldout()
     e5 = next(e for e in EXPERIMENTS if e.id == "E5")
-    online = [a for a in e5.arms if a.planner != "oracle"]
-    assert list(h.arms[:len(online)]) == online  # E5's arms first, greedy and the control in
+    online = [a for a in e5.arms if a.planner != "oracle" and a.label not in HELD_OUT_SKIPPED]
+    assert list(h.arms[:len(online)]) == online  # E5's arms first, greedy in
     assert GREEDY in [a.label for a in h.arms] and arm_title(GREEDY) == "Greedy (ours)"
     assert all(a.planner != "oracle" for a in h.arms)
     labels = [a.label for a in h.arms]

@@ -545,3 +545,21 @@ def test_exact_options_validated_and_round_trip() -> None:
     assert err.value.field == "method"
     o = ExactOptions(method="dense", dense_max_dim=8)
     assert ExactOptions.from_dict(json.loads(json.dumps(o.to_dict()))) == o
+
+
+def test_lowest_eigenpairs_repeats_are_equal_copies() -> None:
+    rng = np.random.default_rng(3)
+    labels = ["".join(rng.choice(list("IXZ"), 8)) for _ in range(30)]
+    op = SparsePauliOp.from_list([(lab, float(c)) for lab, c in
+                                  zip(labels, rng.normal(size=30), strict=True)]).simplify()
+    v1, u1 = lowest_eigenpairs(op, 2)
+    v1c, u1c = v1.copy(), u1.copy()
+    v1[:] = 0.0  # the caller's arrays are its own
+    u1[:] = 0.0
+    v2, u2 = lowest_eigenpairs(op, 2)
+    assert np.array_equal(v2, v1c) and np.array_equal(u2, u1c)
+    dense = np.linalg.eigvalsh(op.to_matrix())
+    np.testing.assert_allclose(v2, dense[:2], atol=1e-8)
+    other = SparsePauliOp.from_list([(labels[0], 1.0)] + [(lab, 0.5) for lab in labels[1:3]])
+    np.testing.assert_allclose(lowest_eigenpairs(other, 1)[0],
+                               np.linalg.eigvalsh(other.to_matrix())[:1], atol=1e-8)

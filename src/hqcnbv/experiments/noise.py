@@ -18,7 +18,7 @@ and arm and read from the results table:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -32,11 +32,23 @@ __all__ = ["NOISE_COLUMNS", "noise_lines", "step_values"]
 NOISE_COLUMNS: tuple[str, ...] = ("decision_is_argmin", "device_same_majority", "device_tvd")
 
 
+#: The table :func:`step_values` last read and its values (the claims ask for every run's
+#: values many times over one results table).
+_LAST: list[Any] = [None, {}]
+
+
 def step_values(results: Results) -> dict[str, dict[str, list[float]]]:
-    """Per run id, the non-missing values of :data:`NOISE_COLUMNS` over its views."""
+    """Per run id, the non-missing values of :data:`NOISE_COLUMNS` over its views (do not
+    mutate: the values of the last table read are kept and handed out again)."""
     table = results.table
     if table is None or any(c not in table.column_names for c in NOISE_COLUMNS):
         return {}
+    if _LAST[0] is not table:
+        _LAST[:] = [table, _step_values(table)]
+    return cast(dict[str, dict[str, list[float]]], _LAST[1])
+
+
+def _step_values(table: Any) -> dict[str, dict[str, list[float]]]:
     ids = table.column("run_id").to_pylist()
     cols = {c: table.column(c).to_pylist() for c in NOISE_COLUMNS}
     out: dict[str, dict[str, list[float]]] = {}

@@ -25,6 +25,7 @@ from hqcnbv.experiments.results import Results, RunSeries
 from hqcnbv.experiments.scenes import scene_label
 from hqcnbv.experiments.stats import stat
 from hqcnbv.experiments.table import NOISE
+from hqcnbv.experiments.tasks import SUITE_BUDGET_S
 
 __all__ = ["TABLE_RULES", "render_report", "verdict_text", "session_lines"]
 
@@ -111,8 +112,12 @@ def _setup(data: ReportData, counts: tuple[int, int, int]) -> list[str]:
     L.append("- Tasks per experiment (a task shared by experiments counts in each): "
              + ", ".join(f"{k} {v}" for k, v in per_exp.items()))
     total = sum(float(s.get("wall_time_s") or 0.0) for s in sessions)
-    L.append(f"- Wall time: {total:.1f} s over {len(sessions)} sweep session(s); compute "
-             f"time (sum over recorded runs) {run_wall:.1f} s")
+    budget = "" if suite.quick else (
+        f" ({total / 60:.1f} min: {'within' if total <= SUITE_BUDGET_S else 'above'} the "
+        f"full suite's budget of {SUITE_BUDGET_S / 60:.0f} min on 2 cores; the report is "
+        f"built after it)")
+    L.append(f"- Wall time: {total:.1f} s over {len(sessions)} sweep session(s){budget}; "
+             f"compute time (sum over recorded runs) {run_wall:.1f} s")
     L += session_lines(sessions)
     return L
 

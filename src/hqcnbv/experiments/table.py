@@ -12,10 +12,10 @@ figures read them from here.
 - E5 comparison (Figs. 6, 7): HQC-NBV vs RH-NBV vs frontier on S1-S4, plus greedy, the oracle
   bound and HQC-NBV with the ``exact`` optimiser as the control.
 - E6 sample views (Fig. 5): panels of HQC-NBV's first seed on S1-S3.
-- T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer; 2 seeds, 6
+- T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer; 1 seed, 6
   views).
 - H held-out (beyond the paper): every planner arm of the comparison experiments (E5 and
-  E7, controls included, but the objective formulation's expectation variant) and the
+  E7, controls included, but :data:`HELD_OUT_SKIPPED`: the suite's budget) and the
   lookahead formulation (E8's LA-inter) on 12 generated scenes from the held-out seed range
   (:data:`hqcnbv.experiments.splits.HELD_OUT_SEEDS`; 4 each of rooms, maze, clutter) and the
   two shipped real maps (:mod:`hqcnbv.experiments.scenes` resolves the references).
@@ -32,7 +32,8 @@ figures read them from here.
   frontier, on S1-S4 and the two real maps.
 - E8 lookahead (beyond the paper): two views planned jointly on two registers, with
   inter-register entanglers, without them and with none, the exact pair argmin and random
-  shots on the same pair cost, the one-view objective planner and greedy, on S1-S3.
+  shots on the same pair cost, the one-view objective planner and greedy, on S1-S3 with 5
+  seeds (10 seeds and S4: ``benchmarks/bench_lookahead.py``).
 
 Our greedy planner (:data:`OURS_ARMS`, not in the paper) is an arm of every comparison of
 coverage (E1, E2, E4, E5, H): tables and figures mark it as ours. Runs shared between
@@ -230,7 +231,7 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                (_MAIN,), kind="samples"),
     Experiment("T", "Planning time per view by engine", "", ("S1",),
                tuple(Arm(e, "hqc", _hqc(engine=e)) for e in ENGINES),
-               kind="timing", seeds=2, max_views=6),
+               kind="timing", seeds=1, max_views=6),
 )
 
 
@@ -273,12 +274,12 @@ def _device(backend: str = NOISE_DEVICES[0], obj: bool = False, **engine: Any) -
 
 
 #: The device-noise arms: ideal (no noise, the same shot estimation), both devices (the first
-#: two steps re-run on the faithful path), Torino x0.5, x2, with readout mitigation; then the
+#: step of each run re-run on the faithful path), Torino x0.5, x2, with readout mitigation; then the
 #: objective formulation (mostly the argmin without noise): ideal, both devices, Torino x2.
 NOISE_ARMS: tuple[Arm, ...] = (
     Arm("ideal", "hqc", _device(noise_scale=0.0)),
-    Arm("Torino", "hqc", _device(faithful_check=2)),
-    Arm("Sherbrooke", "hqc", _device(NOISE_DEVICES[1], faithful_check=2)),
+    Arm("Torino", "hqc", _device(faithful_check=1)),
+    Arm("Sherbrooke", "hqc", _device(NOISE_DEVICES[1], faithful_check=1)),
     Arm("Torino-x0.5", "hqc", _device(noise_scale=0.5)),
     Arm("Torino-x2", "hqc", _device(noise_scale=2.0)),
     Arm("Torino-RO", "hqc", _device(mitigation="readout")),
@@ -319,7 +320,8 @@ _LA: dict[str, Any] = {"formulation": "lookahead"}
 #: Its arms: the register circuit with inter-register entanglers, without them (intra) and
 #: with none (NE-like), the exact pair argmin and random shots on the same pair cost, the
 #: one-view objective planner and greedy, on S1-S3 (S4, its 80 views and the held-out scenes
-#: with every control: ``benchmarks/bench_lookahead.py``, beyond the suite's budget).
+#: with every control, and 10 seeds: ``benchmarks/bench_lookahead.py``, beyond the suite's
+#: budget).
 LOOKAHEAD_ARMS: tuple[Arm, ...] = (
     Arm("LA-inter", "hqc", _LA),
     Arm("LA-intra", "hqc", {**_LA, "lookahead": {"entanglers": "intra"}}),
@@ -331,11 +333,12 @@ LOOKAHEAD_ARMS: tuple[Arm, ...] = (
 )
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     LOOKAHEAD_ID, "Lookahead: two views planned jointly on two registers (beyond the paper)",
-    "", ("S1", "S2", "S3"), LOOKAHEAD_ARMS))
+    "", ("S1", "S2", "S3"), LOOKAHEAD_ARMS, seeds=5))
 
 #: Arms of the comparison experiments left out of the held-out one, for the suite's budget:
-#: the expectation variant of the objective formulation (its default, CVaR, stays).
-HELD_OUT_SKIPPED: tuple[str, ...] = (OBJ_MEAN,)
+#: the expectation variant of the objective formulation (its default, CVaR, stays) and the
+#: surrogate's exact control (E5 has it on S1-S4; the objective formulation's controls stay).
+HELD_OUT_SKIPPED: tuple[str, ...] = (OBJ_MEAN, HQC_EXACT)
 #: The held-out experiment's arms: :func:`heldout_arms` of the comparisons but
 #: :data:`HELD_OUT_SKIPPED`, then the lookahead formulation (its default, LA-inter).
 HELD_OUT_ARMS: tuple[Arm, ...] = (

@@ -29,6 +29,7 @@ from hqcnbv.foundation.io import jsonable
 from hqcnbv.foundation.validation import check_int, check_real
 
 __all__ = [
+    "SUITE_BUDGET_S",
     "SuiteConfig",
     "TaskSpec",
     "default_suite",
@@ -177,6 +178,11 @@ class SuiteConfig:
         except (KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"malformed suite description ({exc!r})", source="suite.json") \
                 from None
+
+
+#: The full default suite's wall-time budget on 2 cores [s] (its report prints the measured
+#: time against it).
+SUITE_BUDGET_S = 15 * 60.0
 
 
 def default_suite(*, seeds: int = 10, master_seed: int = 2025,

@@ -30,6 +30,7 @@ uniform mixture of ground states; it does not depend on which basis the eigensol
 from __future__ import annotations
 
 import logging
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -105,10 +106,20 @@ def _sparse_matrix(h: SparsePauliOp) -> Any:
     return mat
 
 
+#: The last few results of :func:`lowest_eigenpairs` by (operator, k, method): a planning step
+#: asks for the same Hamiltonian's ground state more than once (decision and diagnostics).
+_RECENT: OrderedDict[tuple[Any, ...], tuple[NDArray[np.float64], NDArray[np.complex128]]] = (
+    OrderedDict())
+_RECENT_SIZE = 4
+
+
 def lowest_eigenpairs(h: SparsePauliOp, k: int = 1, *, method: str = "auto",
                       dense_max_dim: int = 64) -> tuple[NDArray[np.float64],
                                                         NDArray[np.complex128]]:
     """The ``k`` lowest eigenvalues (ascending) and eigenvectors (columns) of ``h``.
+
+    The computation is deterministic (a fixed ARPACK start vector); the last few results are
+    kept, keyed by the operator's Pauli table and coefficients, and handed out as copies.
 
     Parameters
     ----------
@@ -129,6 +140,21 @@ def lowest_eigenpairs(h: SparsePauliOp, k: int = 1, *, method: str = "auto",
     check_choice(method, "method", _METHODS)
     dim = 2 ** h.num_qubits
     k = max(1, min(int(k), dim))
+    key = (h.num_qubits, h.paulis.x.tobytes(), h.paulis.z.tobytes(), h.paulis.phase.tobytes(),
+           np.asarray(h.coeffs).tobytes(), k, method, dense_max_dim)
+    hit = _RECENT.get(key)
+    if hit is None:
+        hit = _lowest_eigenpairs(h, k, method, dense_max_dim)
+        _RECENT[key] = hit
+        while len(_RECENT) > _RECENT_SIZE:
+            _RECENT.popitem(last=False)
+    return hit[0].copy(), hit[1].copy()
+
+
+def _lowest_eigenpairs(h: SparsePauliOp, k: int, method: str, dense_max_dim: int
+                       ) -> tuple[NDArray[np.float64], NDArray[np.complex128]]:
+    """:func:`lowest_eigenpairs`, computed."""
+    dim = 2 ** h.num_qubits
     use_dense = method == "dense" or (method == "auto" and dim <= dense_max_dim) or k >= dim - 1
     if not use_dense:
         mat = _sparse_matrix(h)
