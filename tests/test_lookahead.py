@@ -118,6 +118,42 @@ def test_pair_cost_against_explicit_cell_sets() -> None:
     assert cost.matrix[good].max() < cost.matrix[~good].min()
 
 
+def test_ranked_codes_are_the_one_view_planners_best_views() -> None:
+    m, pose, ctx = _small_world()
+    planner = make_planner("hqc", {**FAST, "objective": {"solver": "exact"}})
+    planner.reset(ctx, np.random.default_rng(0))
+    step = planner.objective
+    obs = Observation(m, pose, 1, ctx)
+    cands = step.candidates(obs)
+    assert cands.headings.size == 16 and len(cands.positions) > 8  # the objective's counts
+    table = step._cost(obs, cands)
+    cost = step.pair_cost(obs, cands)
+    order = np.argsort(table.j, kind="stable")[:32]
+    order = order[table.used[order]]
+    assert cost.register_bits == 5 and order.size == 32
+    blocking, unknown = m == OCCUPIED, m == UNKNOWN
+    sets = []
+    for k in range(32):  # code k: the k-th best view by the one-view J
+        p = cands.positions[int(step.source[cost.position[k]])]
+        assert (int(step.source[cost.position[k]]), int(cost.heading[k])) == (
+            int(table.position[order[k]]), int(table.heading[order[k]]))
+        r, c = visible_unknown(m, Pose(p.x, p.y, float(cands.headings[cost.heading[k]])),
+                               ctx.camera, RES, blocking=blocking, unknown=unknown)
+        sets.append((p, set(zip(r.tolist(), c.tolist(), strict=True))))
+    w, g = step.weights(obs), cost.gamma
+    for k1, (p1, s1) in enumerate(sets):  # J against the explicit cell sets
+        for k2, (p2, s2) in enumerate(sets):
+            if not s1:
+                continue
+            field = reachable_distances(m, (p1.x, p1.y), ctx.motion)
+            d12 = 0.0 if p1 is p2 else float(field.distance[p2.cell])
+            want = (-len(s1) / cost.gain_scale - g * len(s2 - s1) / cost.gain_scale
+                    + w.lambda_m * (p1.distance + d12) / w.path_scale
+                    + w.lambda_s * (max(0.0, 1 - p1.clearance / w.safe_distance)
+                                    + max(0.0, 1 - p2.clearance / w.safe_distance)))
+            assert cost.j[k1 | (k2 << 5)] == pytest.approx(want, abs=1e-12)
+
+
 def test_conditional_gains_of_a_tiny_matrix() -> None:
     a = np.array([[1, 1, 0, 0], [0, 1, 1, 0], [0, 0, 0, 0]], dtype=np.float32)
     gain, cond = conditional_gains(a)
@@ -244,7 +280,9 @@ def test_the_lookahead_step_keeps_the_shadow_rule() -> None:
     n_h = cands.headings.size
     args = dict(blocking=m == OCCUPIED, unknown=m == UNKNOWN)
     changed = 0
-    for i, p in enumerate(cands.positions):
+    assert step.source.size == cost.n_positions > 0  # the codes' positions, by candidate
+    for i, k in enumerate(step.source):
+        p = cands.positions[int(k)]
         np.testing.assert_array_equal(cost.gain[i * n_h:(i + 1) * n_h], p.gains)
         full = view_gains_at(m, p.x, p.y, cands.headings, ctx.camera, 0.25, **args)
         changed += bool(np.any(full != p.gains))

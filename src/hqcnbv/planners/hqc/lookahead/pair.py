@@ -125,9 +125,10 @@ class PairCost:
     safety : ndarray of float
         ``S`` per position.
     position, heading : ndarray of int
-        A register's local code -> position and heading code.
-    n_positions, register_bits : int
-        Kept positions; qubits per register.
+        A register's local code -> position (index into the positions given; ``n_positions``
+        for an unused code) and heading (index into the headings of the view matrix).
+    n_positions, register_bits, n_headings : int
+        Kept positions; qubits per register; headings per position in the view matrix.
     gain_scale, path_scale, gamma : float
     weights : CostWeights
     """
@@ -143,6 +144,7 @@ class PairCost:
     heading: NDArray[np.intp]
     n_positions: int
     register_bits: int
+    n_headings: int
     gain_scale: float
     path_scale: float
     gamma: float
@@ -174,8 +176,7 @@ class PairCost:
         return int(self.position[local]) < self.n_positions
 
     def view(self, local: int) -> int:
-        n_h = int(self.heading.max()) + 1
-        return int(self.position[local]) * n_h + int(self.heading[local])
+        return int(self.position[local]) * self.n_headings + int(self.heading[local])
 
     def terms(self, code: int) -> dict[str, Any]:
         """The normalised terms and ``J`` of one pair code."""
@@ -199,15 +200,19 @@ class PairCost:
 def build_pair_cost(positions: Sequence[Position], views: NDArray[np.float32],
                     between: NDArray[np.float64], weights: CostWeights, *, gamma: float,
                     position_bits: int, heading_bits: int, camera: Camera,
-                    resolution: float) -> PairCost:
+                    resolution: float,
+                    codes: tuple[NDArray[np.intp], NDArray[np.intp]] | None = None,
+                    n_headings: int | None = None) -> PairCost:
     """``J`` on all ``2**(2 (position_bits + heading_bits))`` pair codes (module notes).
 
     Parameters
     ----------
     positions : sequence of Position
-        Position code ``i`` is ``positions[i]`` (at most ``2**position_bits``).
+        Position code ``i`` is ``positions[i]`` (at most ``2**position_bits``, or any number
+        with ``codes``).
     views : ndarray
-        :func:`view_matrix` of the positions.
+        :func:`view_matrix` of the positions (``n_positions`` at least ``len(positions)``,
+        or ``len(positions) + 1`` with ``codes``).
     between : ndarray
         :func:`pair_distances` of the positions [units].
     weights : CostWeights
@@ -217,9 +222,15 @@ def build_pair_cost(positions: Sequence[Position], views: NDArray[np.float32],
         One register's code.
     camera : Camera
     resolution : float
+    codes : (ndarray, ndarray), optional
+        Position (``len(positions)``: unused) and heading index of every local code; default
+        the grid of :func:`~hqcnbv.planners.hqc.objective.cost.code_maps`.
+    n_headings : int, optional
+        Headings per position in ``views`` (default ``2**heading_bits``).
     """
-    n_pos, n_h = 1 << position_bits, 1 << heading_bits
     n = len(positions)
+    n_h = (1 << heading_bits) if n_headings is None else int(n_headings)
+    n_pos = (1 << position_bits) if codes is None else n + 1
     if n > n_pos:
         raise ValueError(f"{n} positions do not fit {position_bits} bits")
     gain, cond = conditional_gains(views)
@@ -233,7 +244,7 @@ def build_pair_cost(positions: Sequence[Position], views: NDArray[np.float32],
     gain_scale = (float(max(int(gain.max(initial=0)), 1)) if weights.gain_norm == "max"
                   else wedge_cells(camera, resolution))
     ps = float(weights.path_scale)
-    pos, head = code_maps(position_bits, heading_bits)
+    pos, head = code_maps(position_bits, heading_bits) if codes is None else codes
     v = pos * n_h + head  # a local code's view index
     p1, p2 = pos[:, None], pos[None, :]
     jm = (-gain[v][:, None] / gain_scale - gamma * cond[v][:, v] / gain_scale
@@ -249,5 +260,6 @@ def build_pair_cost(positions: Sequence[Position], views: NDArray[np.float32],
     j = np.ascontiguousarray(jm.ravel(order="F"), dtype=np.float64)
     return PairCost(j=j, matrix=jm, gain=gain, cond=cond, start=start, between=dist,
                     safety=safety, position=pos, heading=head, n_positions=n,
-                    register_bits=position_bits + heading_bits, gain_scale=gain_scale,
+                    register_bits=position_bits + heading_bits, n_headings=n_h,
+                    gain_scale=gain_scale,
                     path_scale=ps, gamma=float(gamma), weights=weights)

@@ -1,8 +1,10 @@
 """One planning step of the ``lookahead`` formulation.
 
-Per step: the objective formulation's candidates (:meth:`ObjectiveStep.candidates`, the best
-``2**position_bits`` positions at ``2**heading_bits`` headings, tabu and visibility cache
-included) -> the views' cell matrix and the paths between the positions -> the pair cost
+Per step: the objective formulation's candidates (:meth:`ObjectiveStep.candidates`, tabu and
+visibility cache included) -> a register's codes (``codes="ranked"``: the best views by the
+one-view ``J``, at the objective formulation's candidate and heading counts; ``"grid"``: the
+best ``2**position_bits`` positions at ``2**heading_bits`` headings) -> the views' cell
+matrix and the paths between the codes' positions -> the pair cost
 (:mod:`.pair`) -> the solver (the register circuit, or a control, on ``J(x1, x2)``) -> ``x1``
 as a :class:`Proposal` (``x2`` is not executed: the next step plans again).
 
@@ -24,6 +26,7 @@ import time
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from hqcnbv.planners.base import Observation, Proposal
 from hqcnbv.planners.hqc.lookahead.pair import (
@@ -54,37 +57,61 @@ class LookaheadStep(ObjectiveStep):
     def __init__(self, options: HQCOptions, circuit: VariationalSolver | None = None):
         super().__init__(options, circuit)
         self.last_pair: PairCost | None = None
+        self.source: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
 
     def reset(self) -> None:
         super().reset()
         self.last_pair = None
 
     @property
+    def ranked(self) -> bool:
+        return self.options.lookahead.codes == "ranked"
+
+    @property
     def position_bits(self) -> int:
-        return self.options.lookahead.position_bits
+        """Bits of the candidate positions (the objective formulation's when ranked)."""
+        return super().position_bits if self.ranked else self.options.lookahead.position_bits
 
     @property
     def heading_bits(self) -> int:
-        return self.options.lookahead.heading_bits
+        """Bits of the candidate headings (the objective formulation's when ranked)."""
+        return super().heading_bits if self.ranked else self.options.lookahead.heading_bits
 
     def pair_cost(self, obs: Observation, cands: CandidateSet) -> PairCost:
-        """``J(x1, x2)`` on every pair code of these candidates."""
-        m = np.asarray(obs.map)
+        """``J(x1, x2)`` on every pair code of these candidates (``source`` maps its
+        positions back to the candidates')."""
+        la = self.options.lookahead
         ctx = obs.context
+        if self.ranked:  # the best views by the one-view J, code 0 the best
+            table = self._cost(obs, cands)
+            order = np.argsort(table.j, kind="stable")[:1 << la.register_bits]
+            order = order[table.used[order]]
+            source, local = np.unique(table.position[order], return_inverse=True)
+            size = 1 << la.register_bits
+            pos = np.full(size, source.size, dtype=np.intp)
+            head = np.zeros(size, dtype=np.intp)
+            pos[:order.size], head[:order.size] = local, table.heading[order]
+            codes: tuple[NDArray[np.intp], NDArray[np.intp]] | None = (pos, head)
+            positions = tuple(cands.positions[int(i)] for i in source)
+            rows = source.size + 1
+        else:
+            source = np.arange(len(cands.positions), dtype=np.intp)
+            codes, positions, rows = None, cands.positions, 1 << la.position_bits
+        m = np.asarray(obs.map)
         blocking, unknown = m == OCCUPIED, m == UNKNOWN
         shadow = self.shadow()
         cells = [unshadowed(*self.cache.visible(m, p.x, p.y, ctx.camera, ctx.resolution,
                                                 blocking=blocking, unknown=unknown),
                             p.x, p.y, ctx.resolution, shadow)
-                 for p in cands.positions]
-        views = view_matrix(cells, cands.positions, cands.headings, ctx.camera, ctx.resolution,
-                            n_positions=1 << self.position_bits)
-        between = pair_distances(m, cands.positions, ctx.motion)
-        return build_pair_cost(cands.positions, views, between, self.weights(obs),
-                               gamma=self.options.lookahead.gamma,
-                               position_bits=self.position_bits,
-                               heading_bits=self.heading_bits, camera=ctx.camera,
-                               resolution=ctx.resolution)
+                 for p in positions]
+        views = view_matrix(cells, positions, cands.headings, ctx.camera, ctx.resolution,
+                            n_positions=rows)
+        between = pair_distances(m, positions, ctx.motion)
+        self.source = source
+        return build_pair_cost(positions, views, between, self.weights(obs), gamma=la.gamma,
+                               position_bits=la.position_bits, heading_bits=la.heading_bits,
+                               camera=ctx.camera, resolution=ctx.resolution, codes=codes,
+                               n_headings=cands.headings.size)
 
     def plan(self, obs: Observation, rng: np.random.Generator) -> Proposal:
         """Propose ``x1`` of the decided pair."""
@@ -105,7 +132,7 @@ class LookaheadStep(ObjectiveStep):
         t4 = time.perf_counter()
         c1, _ = cost.split(code)
         target, via, kind, length = self.target(
-            obs, cands, int(cost.position[c1]) if cost.used(c1) else None,
+            obs, cands, int(self.source[cost.position[c1]]) if cost.used(c1) else None,
             int(cost.heading[c1]))
         t5 = time.perf_counter()
         rank = cost.rank(code)
