@@ -130,3 +130,28 @@ def test_readme_summary_matches_the_stored_report() -> None:
     assert block == readme_table_from(ROOT / "docs" / "reproduction"), (
         "README's summary table differs from the stored report; regenerate it with "
         "`hqcnbv report --readme-table docs/reproduction/`")
+
+
+def test_summary_rows_and_paper_columns_from_synthetic_comparisons() -> None:
+    from hqcnbv.experiments.readme import summary_lines
+
+    def row(arm: str, est: float) -> dict[str, object]:
+        iv = {"estimate": est, "low": est - 1.0, "high": est + 1.0, "n": 4}
+        return {"arm": arm, "scene": "pooled", "runs": 4,
+                "means": {"views90": iv, "cov20": iv, "cov40": iv, "path": iv},
+                "diffs": {"views90": {**iv, "estimate": -3.0, "low": -4.0, "high": -2.0}}}
+
+    comps = {
+        "E5": {"scenes": ["S1", "S2", "S3", "S4"], "arms": ["A", "B"], "reference": "A",
+               "rows": [row("A", 20.0), row("B", 17.0)]},
+        "E8": {"scenes": ["S1", "S2", "S3"], "arms": ["C"], "reference": "C",
+               "rows": [row("C", 15.0)]},
+        HELD_OUT: {"scenes": ["g1", "g2"], "arms": ["A", "C"], "reference": "A",
+                   "rows": [row("A", 30.0), row("C", 28.0)]},
+    }
+    lines = summary_lines({"claims": [], "comparisons": comps})
+    body = {ln.split(" | ")[0].lstrip("| "): ln for ln in lines[2:] if ln.startswith("| ")}
+    assert list(body) == ["A", "C", "B"]  # held-out arms, then E5's left out of it
+    # C's only paper-scene comparison covers S1-S3, not S1-S4: no S1-S4 cells
+    assert body["C"].split(" | ")[2:5] == ["–", "–", "–"]
+    assert body["B"].split(" | ")[2] == "17.0 (better)" and body["B"].split(" | ")[5] == "–"

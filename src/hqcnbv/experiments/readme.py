@@ -6,9 +6,10 @@ writes), so the README's copy can be checked against the stored report:
 ``hqcnbv report --readme-table DIR`` prints it, and the README holds it between
 :data:`BEGIN` and :data:`END`.
 
-Rows are the arms of the held-out comparison (else of the paper's comparison E5). Columns:
-the verdicts of the claims about the arm; pooled over S1-S4 (E5, or the first other
-comparison on the paper's scenes holding the arm) views to 90 %, coverage at 20 views and
+Rows are the arms of the held-out comparison, then those of the paper's comparison E5 that it
+left out, then the other claims' subjects. Columns: the verdicts of the claims about the arm;
+pooled over S1-S4 (E5, or the first other comparison on exactly S1-S4 holding the arm) views
+to 90 %, coverage at 20 views and
 path to the common level; pooled over the held-out scenes views to 90 %, coverage at 40 views
 and path to the common level. A cell gives the mean and, in parentheses, whether the arm is
 better or worse than the comparison's reference (the paired 95 % interval excludes 0) or
@@ -93,8 +94,7 @@ def _paper_comparison(comps: Mapping[str, Any], arm: str) -> Mapping[str, Any] |
     order = [PAPER_COMPARISON, *(k for k in comps if k not in (PAPER_COMPARISON, HELD_OUT))]
     for k in order:
         c = comps.get(k)
-        if c and arm in c.get("arms", ()) and set(c.get("scenes", ())) <= _PAPER_SCENES \
-                and len(c.get("scenes", ())) > 1:
+        if c and arm in c.get("arms", ()) and set(c.get("scenes", ())) == _PAPER_SCENES:
             return c  # type: ignore[no-any-return]
     return None
 
@@ -108,6 +108,9 @@ def summary_lines(data: Mapping[str, Any]) -> list[str]:
     base = held or comps.get(PAPER_COMPARISON) or {}
     ref = str(base.get("reference", HQC_NBV))
     arms = list(base.get("arms") or ())
+    for a in (comps.get(PAPER_COMPARISON) or {}).get("arms") or ():
+        if a not in arms:  # an arm of the paper's comparison left out of the held-out one
+            arms.append(a)
     for c in claims:
         if c["subject"] not in arms:
             arms.append(c["subject"])
