@@ -1,0 +1,56 @@
+"""Paired views-to-coverage differences of one arm against others, from a stored results table.
+
+Reads ``results.parquet`` (no re-running), pairs the runs of ``--arm`` and each ``--against``
+arm of one experiment by (scene, seed), counts a run that never reaches a level at its view
+budget (as the report does), and prints the mean paired difference with its 95 % bootstrap
+interval, pooled over the experiment's scenes and over its generated scenes alone.
+
+Run: ``.venv/bin/python benchmarks/paired_views.py docs/reproduction/results.parquet
+--experiment H --arm LA-inter --against Obj-CVaR,Greedy``
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from hqcnbv.experiments.bootstrap import paired_difference
+from hqcnbv.experiments.results import Results
+from hqcnbv.experiments.table import EXPERIMENTS
+
+LEVELS = (0.9, 0.95)
+
+
+def views_by_pair(res: Results, exp: str, arm: str, scenes: list[str], level: float
+                  ) -> dict[int, float]:
+    """Views to ``level`` (censored at the budget) by ``scene index * 1000 + seed``."""
+    return {i * 1000 + r.seed_index: float(r.views_to_censored(level))
+            for i, s in enumerate(scenes) for r in res.select(exp, arm, s)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("parquet", type=Path)
+    ap.add_argument("--experiment", default="H")
+    ap.add_argument("--arm", default="LA-inter")
+    ap.add_argument("--against", default="Obj-CVaR,Greedy")
+    a = ap.parse_args()
+    res = Results.from_parquet(a.parquet)
+    exp = next(e for e in EXPERIMENTS if e.id == a.experiment)
+    groups = {"all scenes": list(exp.scenes),
+              "generated scenes": [s for s in exp.scenes if s.startswith("gen:")]}
+    for name, scenes in groups.items():
+        if not scenes:
+            continue
+        for other in a.against.split(","):
+            for level in LEVELS:
+                mine = views_by_pair(res, exp.id, a.arm, scenes, level)
+                theirs = views_by_pair(res, exp.id, other, scenes, level)
+                iv = paired_difference(mine, theirs)
+                text = "no pairs" if iv is None else iv.fmt(1, signed=True)
+                print(f"{exp.id} {name} ({len(scenes)}): {a.arm} - {other}, views to "
+                      f"{100 * level:g} %: {text} ({len(set(mine) & set(theirs))} pairs)")
+
+
+if __name__ == "__main__":
+    main()
