@@ -262,7 +262,7 @@ def _offsets_of(structure: NDArray[np.bool_]) -> set[tuple[int, int]]:
 
 
 def all_shifted(free: NDArray[np.bool_], offsets: list[tuple[int, int]], n_r: int, n_c: int,
-                 r0: int, c0: int) -> NDArray[np.bool_]:
+                r0: int, c0: int) -> NDArray[np.bool_]:
     """``out[i, j]`` = all ``free[r0 + i + dr, c0 + j + dc]`` (False outside the grid)."""
     n_rows, n_cols = free.shape
     out = np.ones((n_r, n_c), dtype=bool)

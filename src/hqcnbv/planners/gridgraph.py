@@ -20,7 +20,7 @@ __all__ = ["CellGraph", "cell_graph", "start_edges", "start_row"]
 
 
 def start_edges(m: NDArray[np.int8], trav: NDArray[np.bool_], start: Point,
-                 motion: MotionModel) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+                motion: MotionModel) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
     """Flat indices of traversable cells joined straight to ``start`` and the edge lengths.
 
     A start on the centre of a traversable cell is joined to that cell only (its other
@@ -115,7 +115,7 @@ def cell_graph(m: NDArray[np.int8], motion: MotionModel) -> CellGraph:
             if extra:
                 c0 = 0 if direction == 1 else 1
                 out[1:-2, 1 + c0:n_cols + c0] &= all_shifted(free, list(extra), n_rows - 1,
-                                                              n_cols - 1, 0, c0)
+                                                             n_cols - 1, 0, c0)
     # CSR rows in node order; each row's neighbours in increasing flat (hence node) order
     diag = res * math.sqrt(2.0)
     table = (  # (edge array, its anchor offset from the node, neighbour offset, length)

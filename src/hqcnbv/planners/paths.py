@@ -17,8 +17,9 @@ known free and inside the grid. This module builds the matching grid graph:
   straight edge of its Euclidean length to every nearby traversable cell centre that it can
   reach with a valid straight move (checked with ``MotionModel.segment_is_valid``).
 
-Distances to every cell come from one run of ``scipy.sparse.csgraph.dijkstra`` from the robot
-node. The footprints (:func:`hqcnbv.planners.geometry.clearance_footprint` and
+The graph is built by :mod:`hqcnbv.planners.gridgraph`. Distances to every cell come from one
+run of ``scipy.sparse.csgraph.dijkstra`` from the robot node (from each start node, for
+:func:`distances_between`). The footprints (:func:`hqcnbv.planners.geometry.clearance_footprint` and
 :func:`~hqcnbv.planners.geometry.diagonal_footprint`) are computed in cell units with a
 relative tolerance of 1e-6 towards *including* a cell, so the graph is never more permissive
 than the loop; every edge of a grid path is therefore valid, and :func:`smooth` shortcuts a
