@@ -33,7 +33,7 @@ import numpy as np
 
 from hqcnbv.experiments.bootstrap import Interval, mean_interval, paired_difference
 from hqcnbv.experiments.splits import HELD_OUT_SEEDS
-from hqcnbv.loop import Episode, ExplorationEnv
+from hqcnbv.loop import Episode, ExplorationEnv, rollout
 from hqcnbv.planners import make_planner
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines import make_engine
@@ -67,15 +67,8 @@ def scene_of(name: str) -> Scene:
 
 def episode(scene: Scene, planner: str, options: dict[str, Any], seed: int,
             max_views: int) -> Episode:
-    env = ExplorationEnv(scene, max_views=max_views)
-    p = make_planner(planner, options)
-    obs, _ = env.reset(seed=seed)
-    p.reset(env.context, env.planner_rng)
-    while not env.done:
-        t = time.perf_counter()
-        prop = p.plan(obs)
-        obs = env.step(prop, plan_time_s=time.perf_counter() - t).observation
-    return env.episode(p)
+    return rollout(ExplorationEnv(scene, max_views=max_views), make_planner(planner, options),
+                   seed=seed)
 
 
 def steps(ep: Episode) -> list[dict[str, Any]]:

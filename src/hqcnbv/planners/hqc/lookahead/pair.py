@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.hqc.objective.candidates import Position
-from hqcnbv.planners.hqc.objective.cost import CostWeights, code_maps, wedge_cells
+from hqcnbv.planners.hqc.objective.cost import CodeCost, CostWeights, code_maps, wedge_cells
 from hqcnbv.planners.paths import distances_between
 from hqcnbv.sensor.camera import Camera
 
@@ -109,9 +109,10 @@ def pair_distances(m: NDArray[np.int8], positions: Sequence[Position],
 
 
 @dataclass(frozen=True, eq=False)
-class PairCost:
-    """``J`` and its terms on every pair code (duck-compatible with the objective
-    formulation's :class:`~hqcnbv.planners.hqc.objective.cost.CostTable` for the solvers).
+class PairCost(CodeCost):
+    """``J`` and its terms on every pair code (a
+    :class:`~hqcnbv.planners.hqc.objective.cost.CodeCost` for the solvers, as the objective
+    formulation's ``CostTable``).
 
     Attributes
     ----------
@@ -150,27 +151,10 @@ class PairCost:
     gamma: float
     weights: CostWeights
 
-    @property
-    def n_qubits(self) -> int:
-        return 2 * self.register_bits
-
     def split(self, code: int) -> tuple[int, int]:
         """Local codes ``(c1, c2)`` of pair code ``code``."""
         mask = (1 << self.register_bits) - 1
         return int(code) & mask, int(code) >> self.register_bits
-
-    def unit(self) -> NDArray[np.float64]:
-        lo, hi = float(self.j.min()), float(self.j.max())
-        return np.zeros_like(self.j) if hi <= lo else (self.j - lo) / (hi - lo)
-
-    def argmin(self) -> int:
-        return int(np.argmin(self.j))
-
-    def rank(self, code: int) -> int:
-        return int(np.count_nonzero(self.j < self.j[int(code)]))
-
-    def bitstring(self, code: int) -> str:
-        return format(int(code), f"0{self.n_qubits}b")
 
     def used(self, local: int) -> bool:
         return int(self.position[local]) < self.n_positions

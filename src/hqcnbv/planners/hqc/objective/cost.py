@@ -49,8 +49,8 @@ from numpy.typing import NDArray
 from hqcnbv.planners.hqc.objective.candidates import Position
 from hqcnbv.sensor.camera import Camera
 
-__all__ = ["GAIN_NORMS", "code_maps", "code_of", "CostWeights", "CostTable", "build_cost",
-           "wedge_cells"]
+__all__ = ["GAIN_NORMS", "code_maps", "code_of", "CostWeights", "CodeCost", "CostTable",
+           "build_cost", "wedge_cells"]
 
 GAIN_NORMS: tuple[str, ...] = ("max", "wedge")
 
@@ -94,8 +94,38 @@ class CostWeights:
     penalty: float
 
 
+class CodeCost:
+    """What a diagonal cost ``j`` over the basis states offers its solvers (mixed into
+    :class:`CostTable` and the lookahead's ``PairCost``)."""
+
+    j: NDArray[np.float64]
+
+    @property
+    def n_qubits(self) -> int:
+        return int(self.j.size).bit_length() - 1
+
+    def unit(self) -> NDArray[np.float64]:
+        """``J`` rescaled to ``[0, 1]``: ``(J - min J) / (max J - min J)`` (all 0 if flat)."""
+        lo, hi = float(self.j.min()), float(self.j.max())
+        if hi <= lo:
+            return np.zeros_like(self.j)
+        return np.asarray((self.j - lo) / (hi - lo), dtype=np.float64)
+
+    def argmin(self) -> int:
+        """Index of the lowest ``J`` (ties: the lowest index)."""
+        return int(np.argmin(self.j))
+
+    def rank(self, code: int) -> int:
+        """Number of codes with a strictly lower ``J`` (0: the code is an argmin)."""
+        return int(np.count_nonzero(self.j < self.j[int(code)]))
+
+    def bitstring(self, code: int) -> str:
+        """Qiskit bitstring (qubit 0 rightmost) of index ``code``."""
+        return format(int(code), f"0{self.n_qubits}b")
+
+
 @dataclass(frozen=True, eq=False)
-class CostTable:
+class CostTable(CodeCost):
     """``J`` and its terms on every code.
 
     Attributes
@@ -133,32 +163,9 @@ class CostTable:
     weights: CostWeights
 
     @property
-    def n_qubits(self) -> int:
-        return int(self.j.size).bit_length() - 1
-
-    @property
     def informative(self) -> NDArray[np.bool_]:
         """Codes with a positive gain."""
         return self.gain > 0
-
-    def unit(self) -> NDArray[np.float64]:
-        """``J`` rescaled to ``[0, 1]``: ``(J - min J) / (max J - min J)`` (all 0 if flat)."""
-        lo, hi = float(self.j.min()), float(self.j.max())
-        if hi <= lo:
-            return np.zeros_like(self.j)
-        return np.asarray((self.j - lo) / (hi - lo), dtype=np.float64)
-
-    def argmin(self) -> int:
-        """Index of the lowest ``J`` (ties: the lowest index)."""
-        return int(np.argmin(self.j))
-
-    def rank(self, code: int) -> int:
-        """Number of codes with a strictly lower ``J`` (0: the code is an argmin)."""
-        return int(np.count_nonzero(self.j < self.j[int(code)]))
-
-    def bitstring(self, code: int) -> str:
-        """Qiskit bitstring (qubit 0 rightmost) of index ``code``."""
-        return format(int(code), f"0{self.n_qubits}b")
 
     def terms(self, code: int) -> dict[str, Any]:
         """The normalised terms and ``J`` of one code."""
