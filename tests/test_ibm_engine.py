@@ -4,6 +4,7 @@ runtime path's job ids and the absence of credentials from every record."""
 from __future__ import annotations
 
 import json
+import warnings
 from typing import Any
 
 import numpy as np
@@ -250,12 +251,28 @@ def test_runtime_path_records_job_ids_and_no_account(small: Any, monkeypatch: An
     assert opened == [{"name": "my-saved-account", "instance": None}]
     assert len(info["job_ids"]) == 2 and info["local_testing_mode"]
     assert FAKE_TOKEN not in json.dumps(info)
-    # the runtime's resilience options go through to EstimatorV2 on the laid-out observable
+    # the runtime's resilience options go through to EstimatorV2 on the laid-out observable:
+    # the estimator is built with them and runs one job (whatever the runtime version says of
+    # them in local testing mode)
+    built: list[dict[str, Any]] = []
+
+    class Estimator(qiskit_ibm_runtime.EstimatorV2):  # type: ignore[misc]
+        def __init__(self, *args: Any, options: Any = None, **kwargs: Any) -> None:
+            built.append(dict(options or {}))
+            super().__init__(*args, options=options, **kwargs)
+
+    monkeypatch.setattr(qiskit_ibm_runtime, "EstimatorV2", Estimator)
     est = IBMEngine(IBMOptions(backend="ibm_stub", path="runtime", shots=64, seed=0,
                                estimator_options={"resilience_level": 1}, transpile_trials=1))
-    with pytest.warns(UserWarning, match="resilience_level"):
-        e = est.prepare(ansatz, h).energies(thetas)
+    est_prob = est.prepare(ansatz, h)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # local mode may ignore resilience
+        e = est_prob.energies(thetas)
     assert e.shape == (2,) and np.all(np.abs(e) <= np.abs(h.coeffs).sum() + 1e-9)
+    assert len(built) == 1 and built[0]["resilience_level"] == 1
+    assert built[0]["default_shots"] == 64
+    assert len(est_prob.info()["job_ids"]) == 1
+    assert FAKE_TOKEN not in json.dumps(est_prob.info())
 
 
 def test_circuit_command_prints_the_compiled_circuit(tmp_path: Any, capsys: Any) -> None:
