@@ -121,15 +121,3 @@ class _Mutable(OptionsMixin):
 def test_checker_checks_name_and_options(cls: type, msg: str) -> None:
     with pytest.raises(PlannerCheckError, match=msg):
         check_planner(cls, scenes=("S2",), max_views=2)
-
-
-def test_old_import_path_warns_and_is_the_same_checker() -> None:
-    import hqcnbv.planners.checker as old
-    import hqcnbv.testing
-
-    with pytest.warns(DeprecationWarning, match="hqcnbv.testing.check_planner"):
-        assert old.check_planner is hqcnbv.testing.check_planner
-    with pytest.warns(DeprecationWarning, match="hqcnbv.testing.PlannerCheckError"):
-        assert old.PlannerCheckError is hqcnbv.testing.PlannerCheckError
-    with pytest.raises(AttributeError):
-        old.no_such_name  # noqa: B018

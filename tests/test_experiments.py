@@ -427,20 +427,7 @@ def test_claims_and_experiment_tables_are_consistent() -> None:
         SuiteConfig((*EXPERIMENTS, EXPERIMENTS[0]))
 
 
-@pytest.mark.parametrize("old, name, new", [
-    ("tasks", "Arm", "table"), ("tasks", "stand_in_experiments", "table"),
-    ("tasks", "EXPERIMENT_IDS", "table"), ("results", "stat", "stats"),
-    ("results", "SMOOTH_WINDOW", "stats"), ("report", "FIGURE_NAMES", "table"),
-    ("report", "save_suite", "directory")])
-def test_moved_names_keep_a_deprecated_alias(old: str, name: str, new: str) -> None:
-    import importlib
 
-    old_mod = importlib.import_module(f"hqcnbv.experiments.{old}")
-    new_mod = importlib.import_module(f"hqcnbv.experiments.{new}")
-    with pytest.warns(DeprecationWarning, match=f"hqcnbv.experiments.{new}"):
-        assert getattr(old_mod, name) is getattr(new_mod, name)
-    with pytest.raises(AttributeError):
-        old_mod.no_such_name  # noqa: B018
 
 
 def test_quick_suite_is_small() -> None:

@@ -62,19 +62,8 @@ def test_options_roundtrip_and_nested_mappings() -> None:
                 {"clip": False}, {"clip": True}, {"decode_mode": "tables", "clip": "yes"}):
         with pytest.raises(ConfigError):
             HQCOptions.from_dict(bad)
-    with pytest.warns(DeprecationWarning, match="noise"), pytest.raises(ConfigError):
-        HQCOptions.from_dict({"noise": "depolarizing"})  # the statevector engine has no noise
-
-
-def test_noise_option_moves_into_the_engine_options() -> None:
-    with pytest.warns(DeprecationWarning, match="engine_options"):
-        o = HQCOptions.from_dict({"engine": "aer", "noise": "p1=0.01"})
-    assert o == HQCOptions(engine="aer", engine_options={"noise": "p1=0.01"})
-    assert "noise" not in o.to_dict()
-    with pytest.warns(DeprecationWarning):
-        kept = HQCOptions.from_dict({"engine": "aer", "noise": "p1=0.01",
-                                     "engine_options": {"noise": "p2=0.02"}})
-    assert kept.engine_options == {"noise": "p2=0.02"}
+    with pytest.raises(ConfigError, match="noise"):
+        HQCOptions.from_dict({"noise": "p1=0.01"})  # a key of engine_options, not of hqc
 
 
 def test_clip_is_a_tables_mode_option() -> None:

@@ -50,7 +50,7 @@ def _write(root: Path, files: dict[str, str]) -> Path:
     return root
 
 
-def test_checker_finds_a_back_edge_a_cycle_and_skips_marked_lines(tmp_path: Path,
+def test_checker_finds_back_edges_and_a_cycle(tmp_path: Path,
                                                                    capsys) -> None:  # type: ignore[no-untyped-def]
     root = _write(tmp_path, {
         "__init__.py": "",
@@ -60,7 +60,7 @@ def test_checker_finds_a_back_edge_a_cycle_and_skips_marked_lines(tmp_path: Path
         "quantum/__init__.py": "",
         "quantum/q.py": ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
                          "    from hqcnbv.cli import main\n"
-                         "from hqcnbv.planners import p  # layer-exception: alias\n"),
+                         "from hqcnbv.planners import p  # a comment excuses nothing\n"),
         "planners/__init__.py": "",
         "planners/p.py": "from hqcnbv.loop.x import y\n",
         "loop/__init__.py": "",
@@ -69,12 +69,12 @@ def test_checker_finds_a_back_edge_a_cycle_and_skips_marked_lines(tmp_path: Path
         "cli/main.py": "",
     })
     mods = read_package(root)
-    assert back_edges(mods) == [("hqcnbv.planners.p", "hqcnbv.loop.x", 1)]
+    assert back_edges(mods) == [("hqcnbv.planners.p", "hqcnbv.loop.x", 1),
+                                ("hqcnbv.quantum.q", "hqcnbv.planners.p", 4)]
     assert import_cycles(mods) == [["hqcnbv.world.a", "hqcnbv.world.b"]]
-    assert mods["hqcnbv.quantum.q"].excepted == (("hqcnbv.planners.p", 4),)
     assert main([str(root)]) == 1
     out = capsys.readouterr().out
-    assert "back-edges: 1" in out and "import cycles: 1" in out
+    assert "back-edges: 2" in out and "import cycles: 1" in out
 
 
 def test_layers_are_named_once() -> None:

@@ -201,18 +201,6 @@ def test_exact_false_keeps_greedy_and_the_relaxation_bounds(tiny):
     assert "milp" not in lb.lower_bounds and lb.lower_bound <= 4
 
 
-def test_milp_is_a_deprecated_name_of_exact(tiny):
-    new = oracle_bound(tiny, levels=(0.8,), exact=False, **KW)
-    with pytest.warns(DeprecationWarning, match="'milp' is now 'exact'"):
-        old = oracle_bound(tiny, levels=(0.8,), milp=False, **KW)
-    assert strip_timing(old.to_dict()) == strip_timing(new.to_dict())
-    assert old.settings["exact"] is False and "milp" not in old.settings
-    with pytest.warns(DeprecationWarning):
-        assert OracleOptions.from_dict({"milp": False}).exact is False
-    with pytest.raises(ConfigError, match="give 'exact' only"):
-        oracle_bound(tiny, milp=False, exact=False)
-
-
 def test_options_object_equals_keywords_and_round_trips(tiny):
     opts = OracleOptions(levels=(0.8,), **KW)
     by_object = oracle_bound(tiny, options=opts)

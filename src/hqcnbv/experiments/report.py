@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from hqcnbv.experiments import directory, provenance, table
 from hqcnbv.experiments.claims import RULES, ClaimResult, evaluate_claims
 from hqcnbv.experiments.compare import Comparison, compare
 from hqcnbv.experiments.directory import load_sessions, load_suite, load_tasks
@@ -32,7 +31,6 @@ from hqcnbv.experiments.rows import results_rows, sample_episodes, write_rows_cs
 from hqcnbv.experiments.runner import run_path
 from hqcnbv.experiments.store import Stored, read_parquet, rows_to_table, write_parquet
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec, build_tasks
-from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.foundation.io import write_json_atomic, write_text_atomic
 
 __all__ = [
@@ -44,11 +42,6 @@ __all__ = [
     "build_report_from_results",
     "comparisons",
 ]
-
-#: Names that moved, by the module they moved to (aliases for one release).
-__getattr__ = moved_names(__name__, {"FIGURE_NAMES": table, "save_suite": directory,
-                                     "save_tasks": directory, "append_session": directory,
-                                     "machine_info": provenance})
 
 #: File name of the stored results table.
 RESULTS_PARQUET = "results.parquet"

@@ -18,9 +18,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.experiments import rows as rows_mod
-from hqcnbv.experiments import stats
-from hqcnbv.foundation.deprecation import moved_names
 
 __all__ = [
     "RunSeries",
@@ -28,12 +25,6 @@ __all__ = [
     "Results",
 ]
 
-#: Names that moved to :mod:`hqcnbv.experiments.stats` and :mod:`~hqcnbv.experiments.rows`
-#: (aliases for one release).
-__getattr__ = moved_names(__name__, {
-    **dict.fromkeys(("GAP_TOL", "SMOOTH_WINDOW", "Stat", "stat", "smooth", "trace_gaps"), stats),
-    **dict.fromkeys(("CSV_COLUMNS", "results_rows", "write_results_csv", "bound_views",
-                     "bound_lower"), rows_mod)})
 
 def _num(s: str) -> float:
     return float(s) if s not in ("", None) else math.nan

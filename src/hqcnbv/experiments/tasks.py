@@ -24,7 +24,6 @@ import numpy as np
 from hqcnbv.errors import ConfigError, HqcnbvError
 from hqcnbv.experiments import table
 from hqcnbv.experiments.table import BOUND_PLANNER, Experiment, default_experiments
-from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.foundation.io import jsonable
 from hqcnbv.foundation.validation import check_int, check_real
 
@@ -41,10 +40,6 @@ __all__ = [
     "resolve_options",
     "quick_heldout_scenes",
 ]
-
-#: Names that moved to :mod:`hqcnbv.experiments.table` (aliases for one release).
-__getattr__ = moved_names(__name__, dict.fromkeys(
-    ("Arm", "EXPERIMENT_IDS", "KINDS", "stand_in_experiments"), table))
 
 
 def canonical_json(obj: Any) -> str:

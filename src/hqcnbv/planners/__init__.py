@@ -12,7 +12,6 @@ from hqcnbv.planners.base import (
     make_planner,
     planner_class,
     planner_names,
-    register_planner,
 )
 
 __all__ = [
@@ -25,5 +24,4 @@ __all__ = [
     "make_planner",
     "planner_class",
     "planner_names",
-    "register_planner",
 ]

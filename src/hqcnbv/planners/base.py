@@ -7,8 +7,7 @@ size, resolution, camera, motion rules), never the ground truth. The one excepti
 
 from __future__ import annotations
 
-import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -33,7 +32,6 @@ __all__ = [
     "check_real",
     "check_choice",
     "PLANNERS",
-    "register_planner",
     "make_planner",
     "planner_names",
     "planner_class",
@@ -150,14 +148,3 @@ planner_names = PLANNERS.names
 planner_class = PLANNERS.get
 make_planner = PLANNERS.make
 
-
-def register_planner(name: str) -> Callable[[type], type]:
-    """Deprecated class decorator; use ``PLANNERS.register(name, cls)`` or an entry point."""
-    warnings.warn("register_planner is deprecated; use hqcnbv.planners.PLANNERS.register "
-                  "or the 'hqcnbv.planners' entry-point group", DeprecationWarning, stacklevel=2)
-
-    def deco(cls: type) -> type:
-        PLANNERS.register(name, cls)
-        return cls
-
-    return deco

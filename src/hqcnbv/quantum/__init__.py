@@ -8,10 +8,6 @@ this package imports nothing above itself.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from types import ModuleType
-
-from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.quantum.ansatz import (
     ANSATZ_VARIANTS,
     Ansatz,
@@ -76,29 +72,3 @@ __all__ = [
     "make_optimizer",
     "optimizer_names",
 ]
-
-
-
-def _home(module: str) -> Callable[[], ModuleType]:
-    """The loader of a module of the ``hqc`` planner package."""
-    def load() -> ModuleType:
-        from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
-            decoding,
-            features,
-            hamiltonian,
-            tables,
-        )
-        return {"decoding": decoding, "features": features, "hamiltonian": hamiltonian,
-                "tables": tables}[module]
-
-    return load
-
-
-__getattr__ = moved_names(__name__, {
-    **dict.fromkeys(("DIRECTIONS", "DecodeTables", "heading_bits"), _home("tables")),
-    **dict.fromkeys(("Decoded", "decode"), _home("decoding")),
-    **dict.fromkeys(("Features", "FeatureOptions", "compute_features"), _home("features")),
-    **dict.fromkeys(("HamiltonianStructure", "HamiltonianWeights", "build_hamiltonian",
-                     "hamiltonian_components"), _home("hamiltonian")),
-})
-"""Deprecated aliases of the names that moved to the ``hqc`` planner (removed in 0.3)."""

@@ -27,10 +27,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from types import ModuleType
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.foundation.deprecation import moved_names
 from hqcnbv.foundation.options import OptionsMixin
 
 __all__ = [
@@ -46,28 +44,6 @@ __all__ = [
 
 GROUP_NAMES: tuple[str, str, str, str] = ("dir", "dist", "adj", "orient")
 
-
-
-def _tables() -> ModuleType:
-    from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
-        tables,
-    )
-    return tables
-
-
-def _decoding() -> ModuleType:
-    from hqcnbv.planners.hqc import (  # layer-exception: deprecated alias, removed in 0.3
-        decoding,
-    )
-    return decoding
-
-
-__getattr__ = moved_names(__name__, {
-    **dict.fromkeys(("DIRECTIONS", "DIRECTION_ANGLES", "DecodeTables", "heading_bits",
-                     "heading_index"), _tables),
-    **dict.fromkeys(("Decoded", "decode"), _decoding),
-})
-"""Deprecated aliases of the decode tables and decoding (moved to the ``hqc`` planner)."""
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,6 @@ from pathlib import Path
 
 __all__ = [
     "LAYERS",
-    "EXCEPTION_MARKER",
     "MAX_MODULE_LINES",
     "Module",
     "read_package",
@@ -43,10 +42,6 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
 """Layers bottom up: name and the module prefixes in it. A module may import its own layer and
 the layers below."""
 
-EXCEPTION_MARKER = "layer-exception:"
-"""An import line carrying this comment (with a reason) is left out of the checks: the lazy
-imports behind deprecated aliases."""
-
 MAX_MODULE_LINES = 400
 """Modules longer than this need a reason at their top (a line ``Longer than 400 lines: ...``)."""
 
@@ -65,8 +60,6 @@ class Module:
     imports : tuple of (str, int)
         Every ``hqcnbv`` module it imports, lazily or not (``if TYPE_CHECKING:`` blocks
         excepted), with the line of the import.
-    excepted : tuple of (str, int)
-        Imports on lines that carry :data:`EXCEPTION_MARKER`.
     long_reason : bool
         Its docstring says why it is longer than :data:`MAX_MODULE_LINES`.
     """
@@ -75,7 +68,6 @@ class Module:
     path: Path
     lines: int
     imports: tuple[tuple[str, int], ...]
-    excepted: tuple[tuple[str, int], ...]
     long_reason: bool
 
 
@@ -133,18 +125,14 @@ def read_package(src: str | Path) -> dict[str, Module]:
         src_lines = text.splitlines()
         skip = _type_checking_lines(tree)
         imports: list[tuple[str, int]] = []
-        excepted: list[tuple[str, int]] = []
         for node in ast.walk(tree):
             if not isinstance(node, ast.Import | ast.ImportFrom) or node.lineno in skip:
                 continue
-            span = src_lines[node.lineno - 1:(node.end_lineno or node.lineno)]
-            bucket = excepted if any(EXCEPTION_MARKER in s for s in span) else imports
             for t in _targets(node, name, p.name == "__init__.py", known):
                 if t != name:
-                    bucket.append((t, node.lineno))
+                    imports.append((t, node.lineno))
         doc = ast.get_docstring(tree) or ""
         out[name] = Module(name, p, len(src_lines), tuple(sorted(set(imports))),
-                           tuple(sorted(set(excepted))),
                            f"longer than {MAX_MODULE_LINES} lines" in doc.lower())
     return out
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -299,19 +298,6 @@ class HQCOptions(OptionsMixin):
                     else {"steps": DEFAULT_STEPS, "offsets": DEFAULT_OFFSETS})
             dec = {**base, **dict(dec or {})}
         object.__setattr__(self, "decode", _nested(dec, DecodeTables, "decode"))
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any] | None, *, source: str = "options") -> Any:
-        """:meth:`OptionsMixin.from_dict`; a ``noise`` key (deprecated, removed in 0.3) moves
-        into ``engine_options``."""
-        d = dict(d or {})
-        if "noise" in d:
-            warnings.warn("the hqc option 'noise' is deprecated and removed in 0.3; use "
-                          "engine_options: {noise: ...}", DeprecationWarning, stacklevel=2)
-            noise = d.pop("noise")
-            if noise is not None:
-                d["engine_options"] = {"noise": noise, **dict(d.get("engine_options") or {})}
-        return super().from_dict(d, source=source)
 
     def to_dict(self) -> dict[str, Any]:
         d = super().to_dict()

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -14,30 +13,7 @@ from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_int, check_positive, check_real
 from hqcnbv.sensor.camera import Camera
 
-__all__ = ["OracleOptions", "REMOVED_IN"]
-
-REMOVED_IN = "0.3"
-"""The release that drops the deprecated ``milp`` name of :attr:`OracleOptions.exact`."""
-
-
-def legacy_exact(options: dict[str, Any], *, stacklevel: int) -> None:
-    """Move a deprecated ``milp`` entry of ``options`` to ``exact``, with a warning (in place).
-
-    Parameters
-    ----------
-    options : dict
-        Keyword options; changed in place.
-    stacklevel : int
-        Stack level of the :class:`DeprecationWarning`, counted from the caller.
-    """
-    if "milp" not in options:
-        return
-    if "exact" in options:
-        raise ConfigError("give 'exact' only ('milp' is its deprecated name)", field="milp")
-    warnings.warn(f"the oracle option 'milp' is now 'exact'; 'milp' is removed in {REMOVED_IN}",
-                  DeprecationWarning, stacklevel=stacklevel + 1)
-    options["exact"] = options.pop("milp")
-
+__all__ = ["OracleOptions"]
 
 @dataclass(frozen=True, kw_only=True)
 class OracleOptions(OptionsMixin):
@@ -68,7 +44,7 @@ class OracleOptions(OptionsMixin):
     exact : bool
         Solve the exact MILP (default). ``False`` keeps only the greedy cover (upper bound)
         and the counting and Lagrangian lower bounds: minutes faster on S1-S4, where HiGHS
-        proves nothing within its limit anyway. Its deprecated name is ``milp``.
+        proves nothing within its limit anyway.
     """
 
     levels: tuple[float, ...] = (0.9, 0.95)
@@ -110,12 +86,8 @@ class OracleOptions(OptionsMixin):
     @classmethod
     def from_dict(cls, d: Mapping[str, Any] | None, *,
                   source: str = "options") -> OracleOptions:
-        """The options from :meth:`to_dict`'s output; ``camera`` may be a mapping.
-
-        The deprecated key ``milp`` is read as ``exact``, with a :class:`DeprecationWarning`.
-        """
+        """The options from :meth:`to_dict`'s output; ``camera`` may be a mapping."""
         kw = dict(d or {})
-        legacy_exact(kw, stacklevel=2)
         if isinstance(kw.get("camera"), Mapping):
             try:
                 kw["camera"] = Camera.from_dict(dict(kw["camera"]))

@@ -21,7 +21,7 @@ import numpy as np
 
 from hqcnbv.planners.oracle.bounds import counting_bound, lagrangian_bound
 from hqcnbv.planners.oracle.candidates import CandidateViews, candidate_views
-from hqcnbv.planners.oracle.options import OracleOptions, legacy_exact
+from hqcnbv.planners.oracle.options import OracleOptions
 from hqcnbv.planners.oracle.records import LevelBound, OracleBound, Viewpoint
 from hqcnbv.planners.oracle.reduction import ReducedCover, reduce_cover
 from hqcnbv.planners.oracle.solvers import MilpResult, greedy_cover, solve_cover_milp
@@ -34,7 +34,6 @@ log = logging.getLogger(__name__)
 
 def _options(options: OracleOptions | None, overrides: dict[str, Any]) -> OracleOptions:
     """``options`` (default: the defaults) with ``overrides`` replaced, checked."""
-    legacy_exact(overrides, stacklevel=3)
     if "camera" in overrides and overrides["camera"] is None:
         del overrides["camera"]  # ``camera=None`` always meant the loop's camera
     return dataclasses.replace(options or OracleOptions(), **overrides)
@@ -120,7 +119,7 @@ def oracle_bound(scene: Scene, *, options: OracleOptions | None = None,
         Fields of :class:`OracleOptions` to replace in ``options``: ``levels``, ``spacing``
         [units], ``headings``, ``camera`` (``None``: the loop's camera), ``clearance`` [units],
         ``time_limit`` [s], ``node_limit``, ``prune``, ``merge``, ``lagrange_iterations``,
-        ``exact``. ``milp`` is the deprecated name of ``exact`` (it warns).
+        ``exact``.
 
     Returns
     -------

@@ -15,8 +15,6 @@ True
 
 from __future__ import annotations
 
-from hqcnbv.foundation.deprecation import moved_names
-from hqcnbv.quantum import exact
 from hqcnbv.quantum.optimizers.base import (
     OPTIMIZERS,
     BatchObjective,
@@ -60,6 +58,3 @@ __all__ = [
     "calibrate_gain",
     "spsa_evaluation_count",
 ]
-
-__getattr__ = moved_names(__name__, dict.fromkeys(exact.__all__, lambda: exact))
-"""Deprecated aliases of the exact solver's names (moved to :mod:`hqcnbv.quantum.exact`)."""

@@ -4,7 +4,6 @@ where the robot can stand, on the rules of :mod:`hqcnbv.planners.geometry`."""
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 from numpy.typing import NDArray
@@ -13,7 +12,7 @@ from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.geometry import dilate8, geodesic_cells, traversable_mask
 from hqcnbv.world.grid import UNKNOWN
 
-__all__ = ["geodesic_to_frontier", "frontier_distance", "standable"]
+__all__ = ["geodesic_to_frontier", "frontier_distance"]
 
 
 def geodesic_to_frontier(m: NDArray[np.int8], stand: NDArray[np.bool_], *,
@@ -38,14 +37,3 @@ def frontier_distance(m: NDArray[np.int8], motion: MotionModel) -> NDArray[np.fl
     reach = int(math.floor(motion.radius / motion.resolution + 1e-9)) + 1
     return geodesic_to_frontier(m, traversable_mask(m, motion), reach=reach)
 
-
-def standable(m: NDArray[np.int8], radius: float, resolution: float) -> NDArray[np.bool_]:
-    """Deprecated (removed in 0.3): :func:`~hqcnbv.planners.geometry.traversable_mask` of a
-    robot of clearance ``radius`` [units] on an area the size of the grid."""
-    warnings.warn("standable(m, radius, resolution) is deprecated and removed in 0.3; use "
-                  "hqcnbv.planners.geometry.traversable_mask(m, motion)", DeprecationWarning,
-                  stacklevel=2)
-    n_rows, n_cols = m.shape
-    motion = MotionModel(n_cols * resolution, n_rows * resolution, resolution,
-                         clearance=radius)
-    return traversable_mask(m, motion)
