@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from hqcnbv.planners import Observation, OptionsMixin, PlanningContext, Proposal, planner_names
+from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.planners import Observation, PlanningContext, Proposal, planner_names
 from hqcnbv.testing import PlannerCheckError, check_planner
 from hqcnbv.world import Pose
 

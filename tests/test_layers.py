@@ -80,3 +80,19 @@ def test_checker_finds_back_edges_and_a_cycle(tmp_path: Path,
 def test_layers_are_named_once() -> None:
     prefixes = [p for _, ps in LAYERS for p in ps]
     assert len(prefixes) == len(set(prefixes))
+
+
+def test_the_public_face_resolves_its_names_from_their_homes() -> None:
+    import subprocess
+    import sys
+
+    code = ("import sys, hqcnbv; assert 'hqcnbv.loop' not in sys.modules; "
+            "from hqcnbv import explore, load_scene, make_planner, PLANNERS, Episode, "
+            "ExplorationEnv; import hqcnbv.loop, hqcnbv.planners, hqcnbv.world.scene; "
+            "assert explore is hqcnbv.loop.explore and Episode is hqcnbv.loop.Episode; "
+            "assert make_planner is hqcnbv.planners.make_planner; "
+            "assert load_scene is hqcnbv.world.scene.load_scene; "
+            "assert set(hqcnbv.__all__) == {'__version__', *hqcnbv.EXPORTS} <= set(dir(hqcnbv))")
+    subprocess.run([sys.executable, "-c", code], check=True)
+    with pytest.raises(AttributeError, match="no_such_name"):
+        hqcnbv.no_such_name  # noqa: B018

@@ -10,8 +10,9 @@ import pytest
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import strip_timing
+from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.loop import Episode, explore
-from hqcnbv.planners import Observation, OptionsMixin, PlanningContext, Proposal, make_planner
+from hqcnbv.planners import Observation, PlanningContext, Proposal, make_planner
 from hqcnbv.world import Pose, load_scene
 
 

@@ -1,25 +1,43 @@
 """hqcnbv: hybrid quantum-classical next-best-view planning (HQC-NBV, Yu and Chen, ICCV 2025).
 
-The package is organised by concept:
-
-- :mod:`hqcnbv.world` -- scenes, occupancy grids, real ROS maps;
-- :mod:`hqcnbv.sensor` -- the 2D camera and its ray casting;
-- :mod:`hqcnbv.motion` -- trajectory validation and the classical fallback;
-- :mod:`hqcnbv.loop` -- the exploration loop (Algorithm 1) and episode records;
-- :mod:`hqcnbv.planners` -- the planner protocol, registry and planners;
-- :mod:`hqcnbv.quantum` -- encoding, Hamiltonian, ansatz, engines, optimizers;
-- :mod:`hqcnbv.experiments` -- the paper's experiments and report;
-- :mod:`hqcnbv.plotting` -- figures (matplotlib imported lazily);
-- :mod:`hqcnbv.cli` -- the ``hqcnbv`` command.
+The public face: the names most sessions start from, each resolved from its home module on
+first use (``from hqcnbv import explore, load_scene, make_planner``), so that importing one
+subpackage does not import the rest. The subpackages, bottom up, are in ``docs/architecture.md``.
 """
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
+import importlib
+from typing import TYPE_CHECKING, Any
 
-try:
-    __version__ = version("hqcnbv")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0+unknown"
+from hqcnbv.foundation.version import __version__
 
-__all__ = ["__version__"]
+if TYPE_CHECKING:
+    from hqcnbv.loop import Episode, ExplorationEnv, explore
+    from hqcnbv.planners import PLANNERS, make_planner
+    from hqcnbv.world.scene import load_scene
+
+#: Public name -> the module that defines it.
+EXPORTS: dict[str, str] = {
+    "explore": "hqcnbv.loop",
+    "Episode": "hqcnbv.loop",
+    "ExplorationEnv": "hqcnbv.loop",
+    "load_scene": "hqcnbv.world.scene",
+    "make_planner": "hqcnbv.planners",
+    "PLANNERS": "hqcnbv.planners",
+}
+
+__all__ = ["__version__", "explore", "Episode", "ExplorationEnv", "load_scene", "make_planner",
+           "PLANNERS"]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in EXPORTS:
+        raise AttributeError(f"module 'hqcnbv' has no attribute {name!r}")
+    value = getattr(importlib.import_module(EXPORTS[name]), name)
+    globals()[name] = value  # resolved once
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(EXPORTS))

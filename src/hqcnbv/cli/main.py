@@ -29,8 +29,8 @@ from contextlib import contextmanager
 from types import FrameType
 from typing import Any
 
-from hqcnbv import __version__
 from hqcnbv.errors import HqcnbvError
+from hqcnbv.foundation.version import __version__
 
 __all__ = ["main", "build_parser", "COMMANDS", "SUBCOMMANDS", "EXIT_USAGE", "EXIT_INTERRUPTED",
            "interrupts"]

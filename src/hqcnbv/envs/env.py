@@ -40,13 +40,13 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from hqcnbv import __version__
 from hqcnbv.envs.codes import N_CODES, action_to_pose, encode_map, observed_pose
 from hqcnbv.envs.options import RENDER_MODES, ExploreOptions
 from hqcnbv.envs.render import FrameRenderer, HumanWindow
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import jsonable
 from hqcnbv.foundation.validation import check_choice
+from hqcnbv.foundation.version import __version__
 from hqcnbv.loop.env import TERMINATING, TRUNCATING, ExplorationEnv
 from hqcnbv.loop.episode import Episode, View
 from hqcnbv.planners.base import Planner, PlanningContext, Proposal

@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from hqcnbv import __version__
 from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.records import RUN_SCHEMA, read_record
 from hqcnbv.experiments.tasks import TaskSpec
 from hqcnbv.foundation.io import jsonable, strip_timing, write_json_atomic
+from hqcnbv.foundation.version import __version__
 
 __all__ = [
     "RUN_SCHEMA",

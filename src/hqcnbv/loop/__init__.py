@@ -10,7 +10,7 @@ from hqcnbv.loop.env import (
     ExplorationEnv,
     StepResult,
 )
-from hqcnbv.loop.episode import COVERAGE_MILESTONES, Episode, View, jsonable, write_json_atomic
+from hqcnbv.loop.episode import COVERAGE_MILESTONES, Episode, View
 from hqcnbv.loop.explore import explore, replay, rollout
 from hqcnbv.loop.world import World
 
@@ -26,8 +26,6 @@ __all__ = [
     "View",
     "World",
     "explore",
-    "jsonable",
     "replay",
     "rollout",
-    "write_json_atomic",
 ]

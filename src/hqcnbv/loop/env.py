@@ -24,11 +24,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hqcnbv import __version__
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import jsonable
 from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.validation import check_int, check_real
+from hqcnbv.foundation.version import __version__
 from hqcnbv.loop.episode import Episode, View
 from hqcnbv.loop.world import World
 from hqcnbv.motion.model import MotionModel

@@ -12,10 +12,9 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hqcnbv.foundation.io import TIMING_FIELDS, default_file_mode, jsonable, write_json_atomic
+from hqcnbv.foundation.io import jsonable, write_json_atomic
 
-__all__ = ["View", "Episode", "COVERAGE_MILESTONES", "jsonable", "write_json_atomic",
-           "TIMING_FIELDS", "default_file_mode"]
+__all__ = ["View", "Episode", "COVERAGE_MILESTONES"]
 
 COVERAGE_MILESTONES: tuple[float, ...] = (0.5, 0.7, 0.9, 0.95)
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 from hqcnbv.planners.base import (
     PLANNERS,
     Observation,
-    OptionsMixin,
     Planner,
     PlanningContext,
     Proposal,
@@ -17,7 +16,6 @@ from hqcnbv.planners.base import (
 __all__ = [
     "PLANNERS",
     "Observation",
-    "OptionsMixin",
     "Planner",
     "PlanningContext",
     "Proposal",

@@ -14,7 +14,6 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.registry import Registry
 from hqcnbv.foundation.validation import check_choice, check_int, check_positive, check_real
 from hqcnbv.motion.model import MotionModel, Point
@@ -26,7 +25,6 @@ __all__ = [
     "Observation",
     "Proposal",
     "Planner",
-    "OptionsMixin",
     "check_positive",
     "check_int",
     "check_real",

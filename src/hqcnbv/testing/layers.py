@@ -27,7 +27,7 @@ __all__ = [
 ]
 
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("foundation", ("hqcnbv", "hqcnbv.errors", "hqcnbv.foundation")),
+    ("foundation", ("hqcnbv.errors", "hqcnbv.foundation")),
     ("world", ("hqcnbv.world",)),
     ("sensor, motion", ("hqcnbv.sensor", "hqcnbv.motion")),
     ("quantum", ("hqcnbv.quantum",)),
@@ -38,6 +38,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("plotting", ("hqcnbv.plotting",)),
     ("envs", ("hqcnbv.envs",)),
     ("cli", ("hqcnbv.cli",)),
+    ("public face", ("hqcnbv",)),
 )
 """Layers bottom up: name and the module prefixes in it. A module may import its own layer and
 the layers below."""
@@ -138,11 +139,13 @@ def read_package(src: str | Path) -> dict[str, Module]:
 
 
 def layer_of(module: str) -> int:
-    """Index in :data:`LAYERS` of the layer holding ``module`` (the longest matching prefix)."""
+    """Index in :data:`LAYERS` of the layer holding ``module`` (the longest matching prefix;
+    the prefix ``hqcnbv``, the package's own ``__init__``, matches only itself)."""
     best, best_len = -1, -1
     for i, (_name, prefixes) in enumerate(LAYERS):
         for pre in prefixes:
-            if (module == pre or module.startswith(pre + ".")) and len(pre) > best_len:
+            below = module.startswith(pre + ".") and pre != "hqcnbv"
+            if (module == pre or below) and len(pre) > best_len:
                 best, best_len = i, len(pre)
     if best < 0:
         raise KeyError(f"module {module!r} is in no layer of hqcnbv.testing.layers.LAYERS")
