@@ -45,6 +45,8 @@ COMMANDS: Mapping[str, str] = {
     "report": "hqcnbv.cli.report",
     "view": "hqcnbv.cli.view",
     "tune": "hqcnbv.cli.tune",
+    "ros": "hqcnbv.cli.ros",
+    "ros-sim": "hqcnbv.cli.ros_sim",
 }
 SUBCOMMANDS: tuple[str, ...] = tuple(COMMANDS)
 EXIT_USAGE = 2

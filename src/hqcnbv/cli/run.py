@@ -28,8 +28,9 @@ from hqcnbv.world.pose import Pose
 from hqcnbv.world.rosbag import is_bag
 from hqcnbv.world.scene import Scene, builtin_scenes, load_scene
 
-__all__ = ["register", "run", "HQC_FLAGS", "add_bag_flags", "bag_options", "parse_start",
-           "planner_options", "validate", "write_outputs", "summary_rows"]
+__all__ = ["register", "run", "HQC_FLAGS", "add_bag_flags", "add_planner_flags",
+           "add_robot_flags", "add_episode_flags", "bag_options", "parse_start",
+           "planner_options", "validate", "validate_episode", "write_outputs", "summary_rows"]
 
 log = logging.getLogger(__name__)
 
@@ -72,25 +73,28 @@ def register(subparsers: Any) -> None:
                     "DIR/episode.html with --html). "
                     "All input is validated before DIR is created.",
         formatter_class=_Formatter)
+    add_episode_flags(p)
+    p.add_argument("--gif", action="store_true", help="also write DIR/episode.gif (one frame "
+                   "per view)")
+    p.add_argument("--html", action="store_true", help="also write DIR/episode.html: the "
+                   "episode viewer, one self-contained file (see `hqcnbv view`)")
+    add_planner_flags(p)
+    p.set_defaults(func=run)
+
+
+def add_episode_flags(p: argparse.ArgumentParser) -> None:
+    """Add the flags of one episode but the planner's (read by :func:`validate_episode`): the
+    scene, its start and resolution, the bag, the camera and motion, the loop's limits and
+    ``--out``."""
     p.add_argument("--scene", required=True, metavar="S",
                    help=f"a built-in scene ({', '.join(builtin_scenes())}, case-insensitive), "
                         "a scene YAML file, a ROS map_server YAML file, or a ROS 2 bag (.mcap, "
                         ".db3 or a rosbag2 folder) holding nav_msgs/OccupancyGrid messages")
-    p.add_argument("--planner", default="hqc", metavar="NAME",
-                   help="planner name: hqc (the paper's HQC-NBV), rhnbv, frontier, greedy or "
-                        "random (a baseline); an unknown name is an error that lists every "
-                        "registered planner")
-    p.add_argument("--seed", type=int, default=0,
-                   help="seed of the planner's random generator (same seed, same episode)")
     p.add_argument("--max-views", type=int, default=DEFAULT_MAX_VIEWS, metavar="N",
                    help="view budget, the start view included (the loop's default)")
     p.add_argument("--coverage", type=float, default=DEFAULT_COVERAGE, metavar="C",
                    help="stop once coverage (observed free / all free cells) reaches C, in (0, 1]")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--gif", action="store_true", help="also write DIR/episode.gif (one frame "
-                   "per view)")
-    p.add_argument("--html", action="store_true", help="also write DIR/episode.html: the "
-                   "episode viewer, one self-contained file (see `hqcnbv view`)")
     p.add_argument("--start", metavar="x,y,theta", default=None,
                    help="start pose [units, units, rad]; for a ROS map in the map frame (the "
                         "frame of its origin); default the scene's start (ROS maps: the free "
@@ -100,15 +104,21 @@ def register(subparsers: Any) -> None:
                    help="grid cell size [units/cell]; default the scene's own (ROS maps are "
                         "resampled conservatively)")
     add_bag_flags(p)
-    p.add_argument("--fov", type=float, default=DEFAULT_CAMERA.fov, metavar="RAD",
-                   help="camera field of view [rad], in (0, 2*pi] (the paper: 2*pi/3)")
-    p.add_argument("--range", type=float, default=DEFAULT_CAMERA.range, metavar="UNITS",
-                   dest="range_", help="camera range [units] (the paper: 8)")
-    p.add_argument("--clearance", type=float, default=DEFAULT_CLEARANCE, metavar="UNITS",
-                   help="robot clearance radius [units]")
+    add_robot_flags(p)
     p.add_argument("--stall-views", default=str(DEFAULT_STALL_VIEWS), metavar="N",
                    help="stop after N consecutive views that observe nothing new ('none': "
                         "never)")
+
+
+def add_planner_flags(p: argparse.ArgumentParser) -> None:
+    """Add ``--planner``, ``--seed``, ``--option``, ``--options`` and the HQC planner flags
+    (read by :func:`planner_options`)."""
+    p.add_argument("--planner", default="hqc", metavar="NAME",
+                   help="planner name: hqc (the paper's HQC-NBV), rhnbv, frontier, greedy or "
+                        "random (a baseline); an unknown name is an error that lists every "
+                        "registered planner")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the planner's random generator (same seed, same episode)")
     p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
                    help="set a planner option (VALUE is parsed as YAML); repeatable; "
                         "overrides --options")
@@ -150,7 +160,16 @@ def register(subparsers: Any) -> None:
                           "(fake_torino, fake_sherbrooke, fake_brisbane, ...) or a real one "
                           "through the saved QiskitRuntimeService account (the planner option "
                           "engine_options.backend)")
-    p.set_defaults(func=run)
+
+
+def add_robot_flags(p: argparse.ArgumentParser) -> None:
+    """Add the camera and motion flags ``--fov``, ``--range`` and ``--clearance``."""
+    p.add_argument("--fov", type=float, default=DEFAULT_CAMERA.fov, metavar="RAD",
+                   help="camera field of view [rad], in (0, 2*pi] (the paper: 2*pi/3)")
+    p.add_argument("--range", type=float, default=DEFAULT_CAMERA.range, metavar="UNITS",
+                   dest="range_", help="camera range [units] (the paper: 8)")
+    p.add_argument("--clearance", type=float, default=DEFAULT_CLEARANCE, metavar="UNITS",
+                   help="robot clearance radius [units]")
 
 
 def add_bag_flags(p: argparse.ArgumentParser) -> None:
@@ -250,11 +269,20 @@ def validate(args: argparse.Namespace) -> tuple[Scene, Planner, Camera, int | No
     -------
     scene, planner, camera, stall_views, out
     """
+    scene, planner, camera, stall, out = validate_episode(args)
+    assert planner is not None
+    return scene, planner, camera, stall, out
+
+
+def validate_episode(args: argparse.Namespace
+                     ) -> tuple[Scene, Planner | None, Camera, int | None, Path]:
+    """:func:`validate` for any command with ``run``'s flags; the planner is ``None`` when
+    ``args`` has no ``--planner`` (the simulated robot of ``hqcnbv ros-sim``)."""
     with as_flag("--max-views"):
         check_count(args.max_views, "max_views", minimum=1, limit="max_views")
     if not (math.isfinite(args.coverage) and 0.0 < args.coverage <= 1.0):
         raise ConfigError(f"must be in (0, 1], got {args.coverage!r}", source="--coverage")
-    if args.seed < 0:
+    if getattr(args, "seed", 0) < 0:
         raise ConfigError(f"must be a non-negative integer, got {args.seed}", source="--seed")
     fov = _finite(args.fov, "--fov", positive=True, upper=2.0 * math.pi)
     rng = _finite(args.range_, "--range", positive=True)
@@ -280,8 +308,8 @@ def validate(args: argparse.Namespace) -> tuple[Scene, Planner, Camera, int | No
     out = check_output_dir(args.out, flag="--out")
     with as_flag({"range": "--range", "fov": "--fov"}):
         camera = Camera(fov=fov, range=rng)
-    options = planner_options(args)
-    planner = make_planner(args.planner, options)
+    planner = (make_planner(args.planner, planner_options(args))
+               if hasattr(args, "planner") else None)
     scene = load_scene(args.scene, resolution=resolution, start=start, topic=topic,
                        time=bag_time)
     with as_flag("--clearance"):  # the loop builds it again; its limits are checked now

@@ -49,7 +49,7 @@ from hqcnbv.world.rosmap import classify, occupancy_scene
 from hqcnbv.world.scenemodel import Scene
 
 __all__ = ["BagMap", "BAG_SUFFIXES", "DEFAULT_TOPIC", "OCCUPANCY_GRID", "is_bag",
-           "read_bag_map", "load_bag_map"]
+           "read_bag_map", "load_bag_map", "decode_grid", "grid_states", "yaw_of"]
 
 log = logging.getLogger(__name__)
 
@@ -140,18 +140,43 @@ def _pick(reader: Any, conns: list[Any], topic: str, time: float | None,
     return chosen[0] - start, chosen[1], index, max(count, index)
 
 
-def _yaw(q: Any, src: str) -> float:
-    """The yaw [rad] of a quaternion (normalised or not; roll and pitch are ignored)."""
+def yaw_of(q: Any, src: str, *, field: str = "info.origin.orientation") -> float:
+    """The yaw [rad] of a quaternion (normalised or not; roll and pitch are ignored).
+
+    Raises
+    ------
+    MapError
+        Naming ``src`` and ``field``: a component is not finite, or all are zero.
+    """
     x, y, z, w = (float(q.x), float(q.y), float(q.z), float(q.w))
     if not all(math.isfinite(v) for v in (x, y, z, w)) or x * x + y * y + z * z + w * w == 0:
         raise MapError(f"expected a rotation quaternion, got ({x}, {y}, {z}, {w})", source=src,
-                       field="info.origin.orientation")
+                       field=field)
     return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
 
 
-def _grid(msg: Any, src: str, lim: Limits) -> tuple[NDArray[np.int8], float,
-                                                    tuple[float, float, float]]:
-    """The message's cells (checked), resolution and origin."""
+def decode_grid(msg: Any, src: str, limits: Limits | None = None
+                ) -> tuple[NDArray[np.int8], float, tuple[float, float, float]]:
+    """The cells (checked), resolution and origin of an ``OccupancyGrid`` message.
+
+    ``msg`` is any object with the message's fields: one decoded by ``rosbags`` or an
+    ``rclpy`` message.
+
+    Returns
+    -------
+    values : ndarray of int8, shape (height, width)
+        The message's cells (-1, 0..100), row 0 at the bottom.
+    resolution : float
+        Cell size [m/cell], the shortest decimal that rounds to the message's ``float32``.
+    origin : tuple of float
+        Map-frame pose of the lower-left cell's corner ``(x, y, yaw)`` [m, m, rad].
+
+    Raises
+    ------
+    MapError
+        Naming ``src`` and the field at fault (``info``, ``info.resolution``, ``data``, ...).
+    """
+    lim = DEFAULT_LIMITS if limits is None else limits
     info = msg.info
     width, height = int(info.width), int(info.height)
     if width < 1 or height < 1:
@@ -176,7 +201,17 @@ def _grid(msg: Any, src: str, lim: Limits) -> tuple[NDArray[np.int8], float,
     if bad.any():
         raise MapError(f"{int(np.count_nonzero(bad))} value(s) outside -1..100, e.g. "
                        f"{int(values[bad][0])}", source=src, field="data")
-    return values, resolution, (ox, oy, _yaw(info.origin.orientation, src))
+    return values, resolution, (ox, oy, yaw_of(info.origin.orientation, src))
+
+
+def grid_states(values: NDArray[np.int8], *, occupied_thresh: float = DEFAULT_OCCUPIED_THRESH,
+                free_thresh: float = DEFAULT_FREE_THRESH) -> NDArray[np.int8]:
+    """``FREE`` / ``OCCUPIED`` / ``UNKNOWN`` per cell of an ``OccupancyGrid``'s values, by the
+    ``map_server`` loader's thresholds (see the module docstring)."""
+    states = classify(np.maximum(values, 0), 100, negate=True, occupied_thresh=occupied_thresh,
+                      free_thresh=free_thresh)
+    states[values == UNKNOWN] = UNKNOWN
+    return states
 
 
 @contextmanager
@@ -257,10 +292,8 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
                            f"{exc})", source=src, field="data") from None
     finally:
         reader.close()
-    values, resolution, origin = _grid(msg, src, lim)
-    states = classify(np.maximum(values, 0), 100, negate=True, occupied_thresh=occupied_thresh,
-                      free_thresh=free_thresh)
-    states[values == UNKNOWN] = UNKNOWN
+    values, resolution, origin = decode_grid(msg, src, lim)
+    states = grid_states(values, occupied_thresh=occupied_thresh, free_thresh=free_thresh)
     return BagMap(Path(path), topic, offset / 1e9, index, count, str(msg.header.frame_id),
                   resolution, origin, values, states)
 
