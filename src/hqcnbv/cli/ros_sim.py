@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from hqcnbv.cli.run import add_episode_flags, summary_rows, validate_episode, write_outputs
+from hqcnbv.cli.run import add_episode_flags, summary_rows, validate, write_outputs
 
 __all__ = ["register", "run"]
 
@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    scene, _, camera, stall, out = validate_episode(args)
+    scene, _, camera, stall, out = validate(args)
     from hqcnbv.loop import ExplorationEnv
     from hqcnbv.ros import require_rclpy
 

@@ -30,7 +30,7 @@ from hqcnbv.world.scene import Scene, builtin_scenes, load_scene
 
 __all__ = ["register", "run", "HQC_FLAGS", "add_bag_flags", "add_planner_flags",
            "add_robot_flags", "add_episode_flags", "bag_options", "parse_start",
-           "planner_options", "validate", "validate_episode", "write_outputs", "summary_rows"]
+           "planner_options", "validate", "write_outputs", "summary_rows"]
 
 log = logging.getLogger(__name__)
 
@@ -83,7 +83,7 @@ def register(subparsers: Any) -> None:
 
 
 def add_episode_flags(p: argparse.ArgumentParser) -> None:
-    """Add the flags of one episode but the planner's (read by :func:`validate_episode`): the
+    """Add the flags of one episode but the planner's (read by :func:`validate`): the
     scene, its start and resolution, the bag, the camera and motion, the loop's limits and
     ``--out``."""
     p.add_argument("--scene", required=True, metavar="S",
@@ -262,22 +262,16 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
     return opts
 
 
-def validate(args: argparse.Namespace) -> tuple[Scene, Planner, Camera, int | None, Path]:
-    """Check every input of ``run`` and build what it needs; nothing is written.
+def validate(args: argparse.Namespace
+             ) -> tuple[Scene, Planner | None, Camera, int | None, Path]:
+    """Check every input of ``run`` (or any command with its flags) and build what it needs;
+    nothing is written. The planner is ``None`` when ``args`` has no ``--planner`` (the
+    simulated robot of ``hqcnbv ros-sim``).
 
     Returns
     -------
     scene, planner, camera, stall_views, out
     """
-    scene, planner, camera, stall, out = validate_episode(args)
-    assert planner is not None
-    return scene, planner, camera, stall, out
-
-
-def validate_episode(args: argparse.Namespace
-                     ) -> tuple[Scene, Planner | None, Camera, int | None, Path]:
-    """:func:`validate` for any command with ``run``'s flags; the planner is ``None`` when
-    ``args`` has no ``--planner`` (the simulated robot of ``hqcnbv ros-sim``)."""
     with as_flag("--max-views"):
         check_count(args.max_views, "max_views", minimum=1, limit="max_views")
     if not (math.isfinite(args.coverage) and 0.0 < args.coverage <= 1.0):
@@ -371,6 +365,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     scene, planner, camera, stall, out = validate(args)
+    assert planner is not None
     log.info("scene %s (%s), planner %s %s", scene.name, scene.description, planner.name,
              planner.options)
     err = Console(stderr=True)

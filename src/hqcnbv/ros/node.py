@@ -131,9 +131,7 @@ def make_planner_node(options: NodeOptions, *, record: Recorder | None = None) -
             self.create_service(Trigger, "~/plan_once", self.on_plan_once)
             self.create_timer(0.05, self.on_timer)
             if self.recorder is not None:
-                for topic, pub in ((topics.GOAL, self.goal_pub), (topics.PLAN, self.path_pub),
-                                   (topics.MARKERS, self.marker_pub),
-                                   (topics.STATUS, self.status_pub)):
+                for pub in (self.goal_pub, self.path_pub, self.marker_pub, self.status_pub):
                     self.recorder.add(pub.topic_name, pub.msg_type)
                 for topic, msgtype in ((topics.MAP, OccupancyGrid),
                                        (topics.AMCL_POSE, PoseWithCovarianceStamped),

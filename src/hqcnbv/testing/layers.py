@@ -37,7 +37,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("testing", ("hqcnbv.testing",)),
     ("experiments", ("hqcnbv.experiments",)),
     ("plotting", ("hqcnbv.plotting",)),
-    ("envs", ("hqcnbv.envs",)),
+    ("envs", ("hqcnbv.envs", "hqcnbv.ros")),
     ("cli", ("hqcnbv.cli",)),
 )
 """Layers bottom up: name and the module prefixes in it. A module may import its own layer and
