@@ -87,14 +87,20 @@ def node_options(args: argparse.Namespace) -> NodeOptions:
 def run(args: argparse.Namespace) -> int:
     """Run ``hqcnbv ros`` until interrupted; returns the exit code."""
     options = node_options(args)
-    from hqcnbv.ros import require_rclpy
-
-    require_rclpy()
-    from hqcnbv.ros.graph import ros_context, spin_until
-    from hqcnbv.ros.node import make_planner_node
     from hqcnbv.ros.record import Recorder
 
     recorder = Recorder(args.record) if args.record else None
+    from hqcnbv.ros import require_rclpy
+
+    try:
+        require_rclpy()
+    except BaseException:
+        if recorder is not None:
+            recorder.close()
+        raise
+    from hqcnbv.ros.graph import ros_context, spin_until
+    from hqcnbv.ros.node import make_planner_node
+
     try:
         with ros_context(args.ros_args):
             node = make_planner_node(options, record=recorder)
