@@ -140,6 +140,10 @@ def main() -> int:
     out["plan_once"] = probe.call("plan_once").success
     out["goal_after_plan_once"] = probe.spin(lambda: len(probe.goals) > n_before)
     out["status_states"] = sorted({st.get("state") for st in probe.status})
+    planned = [st for st in probe.status if st.get("state") == "planning"]
+    out["frontiers"] = planned[-1]["frontiers"] if planned else None
+    out["goal_in_status"] = planned[-1]["goal"] if planned else None
+    out["last_goal"] = list(goal_pose(probe.goals[-1]))
     print(json.dumps(out), flush=True)
     probe.node.destroy_node()
     rclpy.shutdown()

@@ -121,10 +121,10 @@ def _check_recording(tmp_path: Path, ref: Episode) -> None:
     final = replay(load_scene("S1"), ref)[-1]
     assert (bag.values == final.map).all()  # the last map message is the robot's final map
     assert bag.count == len(ref.views)
-    r = subprocess.run([*HQCNBV, "run", "--scene", str(tmp_path / "run.mcap"), "--topic", "/map",
-                        "--planner", "greedy", "--max-views", "2", "--out",
-                        str(tmp_path / "readback")], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    from hqcnbv.cli.main import main
+
+    assert main(["run", "--scene", str(tmp_path / "run.mcap"), "--topic", "/map", "--planner",
+                 "greedy", "--max-views", "2", "--out", str(tmp_path / "readback")]) == 0
     assert json.loads((tmp_path / "readback" / "episode.json").read_text())["n_views"] == 2
     from rosbags.highlevel import AnyReader
 
@@ -165,6 +165,9 @@ def test_bad_input_control_and_parameters(netns: list[str], tmp_path: Path) -> N
     assert out["stop"] and out["goals_while_stopped"] == 0 and out["stopped_status"]
     assert out["start"] and out["goal_after_start"]
     assert out["plan_once"] and out["goal_after_plan_once"]
+    assert {"waiting", "planning", "stopped"} <= set(out["status_states"])
+    assert out["frontiers"] and all(len(f) == 3 and f[2] >= 0.75 for f in out["frontiers"])
+    assert out["goal_in_status"] == out["last_goal"]
     assert "node=130" in r.stdout
 
 

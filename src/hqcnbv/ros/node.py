@@ -36,6 +36,7 @@ from hqcnbv.errors import HqcnbvError
 from hqcnbv.loop.env import seed_sequence
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.base import Observation, Planner, PlanningContext
+from hqcnbv.planners.frontiers import find_frontiers
 from hqcnbv.ros import NODE_NAME, require_rclpy, topics
 from hqcnbv.ros.convert import PlannerMap, planner_map, scene_pose, stamp_ns
 from hqcnbv.ros.params import NodeOptions
@@ -44,7 +45,10 @@ from hqcnbv.world.grid import FREE
 from hqcnbv.world.pose import Pose, wrap_angle
 from hqcnbv.world.rosmap import map_to_scene, scene_to_map
 
-__all__ = ["make_planner_node", "Goal"]
+__all__ = ["make_planner_node", "Goal", "FRONTIER_MIN_SIZE"]
+
+FRONTIER_MIN_SIZE = 0.75
+"""Frontiers shorter than this [m] are not published (explore_lite's ``min_frontier_size``)."""
 
 log = logging.getLogger(__name__)
 
@@ -84,6 +88,7 @@ def make_planner_node(options: NodeOptions, *, record: Recorder | None = None) -
             self.grid: PlannerMap | None = None
             self.pose: Pose | None = None  # map frame
             self.early_pose: tuple[Any, str] | None = None
+            self.map_msg: Any = None
             self.pose_stamp = -1
             self.pose_at = 0.0
             self.map_at = 0.0
@@ -160,13 +165,19 @@ def make_planner_node(options: NodeOptions, *, record: Recorder | None = None) -
                 return SetParametersResult(successful=False, reason=exc.one_line())
             if new != self.opts:
                 self.opts = new
-                self.planner = None  # rebuilt, and reset, at the next plan
+                self.planner = self.rng = None  # rebuilt, and reset, at the next plan
+                self.geometry = None
                 log.info("parameters set: %s", {p.name: p.value for p in params})
+                if self.map_msg is not None:  # at the new resolution and thresholds
+                    self.read_map(self.map_msg)
             return SetParametersResult(successful=True)
 
         # -- inputs ------------------------------------------------------------------------
         def on_map(self, msg: Any) -> None:
             self._record(topics.MAP, msg)
+            self.read_map(msg)
+
+        def read_map(self, msg: Any) -> None:
             res = self.opts.resolution or None
             try:
                 grid = planner_map(msg, resolution=res, occupied_thresh=self.opts.occupied_thresh,
@@ -175,7 +186,7 @@ def make_planner_node(options: NodeOptions, *, record: Recorder | None = None) -
             except HqcnbvError as exc:
                 self.get_logger().warning(f"map skipped: {exc.one_line()}")
                 return
-            self.grid, self.map_at = grid, time.perf_counter()
+            self.grid, self.map_at, self.map_msg = grid, time.perf_counter(), msg
             if self.early_pose is not None:
                 early, self.early_pose = self.early_pose, None
                 self.take_pose(*early)
@@ -324,14 +335,19 @@ def make_planner_node(options: NodeOptions, *, record: Recorder | None = None) -
             latency = time.perf_counter() - t_in
             self.goal = Goal(goal_map, stamp, time.perf_counter())
             self.n_views += 1
-            cands = _candidates(proposal.diagnostics)
+            # after the goal, so that they add nothing to its latency
+            fronts = find_frontiers(g.map, g.resolution, min_size=FRONTIER_MIN_SIZE)
             self._publish(self.marker_pub, topics.markers_msg(
-                ex.pose, ex.path, cands, origin=g.origin, frame=frame, stamp_ns=stamp,
+                ex.pose, ex.path, _candidates(proposal.diagnostics),
+                [f.centroid for f in fronts], origin=g.origin, frame=frame, stamp_ns=stamp,
                 camera_range=self.opts.range))
             self.publish_status("planning", "goal published", goal_stamp_ns=stamp,
                                 plan_time_s=plan_time, latency_s=latency,
                                 coverage_estimate=estimate, fallback=ex.fallback,
                                 planned=[target.x, target.y, target.theta],
+                                goal=[goal_map.x, goal_map.y, goal_map.theta],
+                                frontiers=[[*scene_to_map(Pose(*f.centroid, 0.0), g.origin)[:2],
+                                            f.length] for f in fronts],
                                 diagnostics=proposal.diagnostics)
             return None
 

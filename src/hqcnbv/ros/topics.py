@@ -98,10 +98,11 @@ def status_msg(fields: Mapping[str, Any]) -> Any:
 
 
 def markers_msg(goal: Pose, points: Sequence[tuple[float, float]],
-                candidates: Sequence[Pose], *, origin: Origin, frame: str, stamp_ns: int,
-                camera_range: float) -> Any:
+                candidates: Sequence[Pose], frontiers: Sequence[tuple[float, float]], *,
+                origin: Origin, frame: str, stamp_ns: int, camera_range: float) -> Any:
     """``visualization_msgs/MarkerArray``: the chosen view (an arrow), the candidate views
-    (small arrows) and the planned polyline (a line strip); the previous set is deleted."""
+    (small arrows), the frontiers' centroids (spheres) and the planned polyline (a line
+    strip); the previous set is deleted."""
     from geometry_msgs.msg import Point
     from visualization_msgs.msg import Marker, MarkerArray
 
@@ -124,6 +125,11 @@ def markers_msg(goal: Pose, points: Sequence[tuple[float, float]],
     for i, cand in enumerate(candidates):
         out.markers.append(arrow(cand, "candidates", i, max(camera_range / 16.0, 0.15),
                                  (0.2, 0.4, 0.9, 0.6)))
+    for i, (fx, fy) in enumerate(frontiers):
+        dot = arrow(Pose(fx, fy, 0.0), "frontiers", i, 0.3, (0.95, 0.7, 0.1, 0.8))
+        dot.type = Marker.SPHERE
+        dot.scale.y = dot.scale.z = 0.3
+        out.markers.append(dot)
     line = Marker(ns="path", id=0, type=Marker.LINE_STRIP, action=Marker.ADD)
     line.header.frame_id = frame
     line.header.stamp = time_msg(stamp_ns)
