@@ -14,7 +14,7 @@ from typing import Any
 
 import rclpy
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
-from nav_msgs.msg import OccupancyGrid
+from nav_msgs.msg import OccupancyGrid, Odometry
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from std_msgs.msg import String
@@ -36,6 +36,7 @@ class Probe:
         self.map_pub = n.create_publisher(OccupancyGrid, "map", topics.latched())
         self.pose_pub = n.create_publisher(PoseWithCovarianceStamped, "amcl_pose",
                                            topics.latched())
+        self.odom_pub = n.create_publisher(Odometry, "odom", topics.sensor())
         self.goals: list[Any] = []
         self.status: list[dict[str, Any]] = []
         n.create_subscription(PoseStamped, "goal_pose", self.goals.append, topics.latched())
@@ -139,11 +140,30 @@ def main() -> int:
     n_before = len(probe.goals)
     out["plan_once"] = probe.call("plan_once").success
     out["goal_after_plan_once"] = probe.spin(lambda: len(probe.goals) > n_before)
+    # the pose from odometry instead
+    out["odom_param"] = probe.set_param("pose_source", "odom")
+    g = goal_pose(probe.goals[-1])
+    n_before = len(probe.goals)
+    s = probe.stamp()
+    probe.send_map(s)
+    odom = Odometry()
+    ps = topics.pose_stamped(g, (0.0, 0.0, 0.0), "map", s)
+    odom.header, odom.pose.pose = ps.header, ps.pose
+    probe.odom_pub.publish(odom)
+    out["goal_from_odom"] = probe.spin(lambda: len(probe.goals) > n_before)
+    # a goal not reached is re-planned after replan_timeout
+    n_before = len(probe.goals)
+    out["timeout_param"] = probe.set_param("replan_timeout", 0.5)
+    out["goal_after_timeout"] = probe.spin(lambda: len(probe.goals) > n_before)
+    probe.set_param("replan_timeout", 300.0)
+    last = probe.goals[-1]
+    stamp = last.header.stamp.sec * 1_000_000_000 + last.header.stamp.nanosec
+    probe.spin(lambda: any(st.get("goal_stamp_ns") == stamp for st in probe.status))
     out["status_states"] = sorted({st.get("state") for st in probe.status})
-    planned = [st for st in probe.status if st.get("state") == "planning"]
+    planned = [st for st in probe.status if st.get("goal_stamp_ns") == stamp]
     out["frontiers"] = planned[-1]["frontiers"] if planned else None
     out["goal_in_status"] = planned[-1]["goal"] if planned else None
-    out["last_goal"] = list(goal_pose(probe.goals[-1]))
+    out["last_goal"] = list(goal_pose(last))
     print(json.dumps(out), flush=True)
     probe.node.destroy_node()
     rclpy.shutdown()

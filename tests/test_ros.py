@@ -165,6 +165,8 @@ def test_bad_input_control_and_parameters(netns: list[str], tmp_path: Path) -> N
     assert out["stop"] and out["goals_while_stopped"] == 0 and out["stopped_status"]
     assert out["start"] and out["goal_after_start"]
     assert out["plan_once"] and out["goal_after_plan_once"]
+    assert out["odom_param"]["successful"] and out["goal_from_odom"]
+    assert out["timeout_param"]["successful"] and out["goal_after_timeout"]
     assert {"waiting", "planning", "stopped"} <= set(out["status_states"])
     assert out["frontiers"] and all(len(f) == 3 and f[2] >= 0.75 for f in out["frontiers"])
     assert out["goal_in_status"] == out["last_goal"]
