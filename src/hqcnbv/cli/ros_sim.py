@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from hqcnbv.cli.run import add_episode_flags, summary_rows, validate, write_outputs
+from hqcnbv.cli.run import add_episode_flags, print_summary, validate, write_outputs
 
 __all__ = ["register", "run"]
 
@@ -35,9 +35,6 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hqcnbv ros-sim`` until the episode ends; returns the exit code."""
-    from rich.console import Console
-    from rich.table import Table
-
     scene, _, camera, stall, out = validate(args)
     from hqcnbv.loop import ExplorationEnv
     from hqcnbv.ros import require_rclpy
@@ -57,13 +54,6 @@ def run(args: argparse.Namespace) -> int:
         finally:
             node.destroy_node()
     written = write_outputs(scene, episode, out, gif=False)
-    table = Table(title=f"hqcnbv ros-sim: {scene.name} / {episode.planner.get('name')}")
-    table.add_column("quantity")
-    table.add_column("value", justify="right")
-    for k, v in summary_rows(episode):
-        table.add_row(k, v)
-    console = Console()
-    console.print(table)
-    for path in written:
-        console.print(f"wrote {path}")
+    print_summary(f"hqcnbv ros-sim: {scene.name} / {episode.planner.get('name')}", episode,
+                  written)
     return 0

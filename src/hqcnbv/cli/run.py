@@ -30,7 +30,7 @@ from hqcnbv.world.scene import Scene, builtin_scenes, load_scene
 
 __all__ = ["register", "run", "HQC_FLAGS", "add_bag_flags", "add_planner_flags",
            "add_robot_flags", "add_episode_flags", "bag_options", "parse_start",
-           "planner_options", "validate", "write_outputs", "summary_rows"]
+           "planner_options", "validate", "write_outputs", "summary_rows", "print_summary"]
 
 log = logging.getLogger(__name__)
 
@@ -264,14 +264,9 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
 
 def validate(args: argparse.Namespace
              ) -> tuple[Scene, Planner | None, Camera, int | None, Path]:
-    """Check every input of ``run`` (or any command with its flags) and build what it needs;
-    nothing is written. The planner is ``None`` when ``args`` has no ``--planner`` (the
-    simulated robot of ``hqcnbv ros-sim``).
-
-    Returns
-    -------
-    scene, planner, camera, stall_views, out
-    """
+    """Check every input of ``run`` and build what it needs (``scene, planner, camera,
+    stall_views, out``); nothing is written. ``planner`` is ``None`` for a command without
+    ``--planner`` (``hqcnbv ros-sim``)."""
     with as_flag("--max-views"):
         check_count(args.max_views, "max_views", minimum=1, limit="max_views")
     if not (math.isfinite(args.coverage) and 0.0 < args.coverage <= 1.0):
@@ -362,7 +357,6 @@ def run(args: argparse.Namespace) -> int:
     """Run ``hqcnbv run``; returns the exit code."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-    from rich.table import Table
 
     scene, planner, camera, stall, out = validate(args)
     assert planner is not None
@@ -386,13 +380,20 @@ def run(args: argparse.Namespace) -> int:
                           clearance=args.clearance, stall_views=stall, callback=callback)
         progress.update(task, total=len(episode.views), completed=len(episode.views))
     written = write_outputs(scene, episode, out, gif=args.gif, html=args.html)
-    table = Table(title=f"hqcnbv run: {scene.name} / {planner.name}")
-    table.add_column("quantity")
-    table.add_column("value", justify="right")
+    print_summary(f"hqcnbv run: {scene.name} / {planner.name}", episode, written)
+    return 0
+
+
+def print_summary(title: str, episode: Episode, written: list[Path]) -> None:
+    """Print the summary table (:func:`summary_rows`) and the files written to stdout."""
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table("quantity", "value", title=title)
+    table.columns[1].justify = "right"
     for k, v in summary_rows(episode):
         table.add_row(k, v)
     console = Console()
     console.print(table)
     for path in written:
         console.print(f"wrote {path}")
-    return 0
