@@ -67,8 +67,9 @@ class Probe:
             msg.info.resolution = bad["resolution"]
         self.map_pub.publish(msg)
 
-    def send_pose(self, pose: Pose, stamp: int, *, x: float | None = None) -> None:
-        ps = topics.pose_stamped(pose, (0.0, 0.0, 0.0), "map", stamp)
+    def send_pose(self, pose: Pose, stamp: int, *, x: float | None = None,
+                  frame: str = "map") -> None:
+        ps = topics.pose_stamped(pose, (0.0, 0.0, 0.0), frame, stamp)
         msg = PoseWithCovarianceStamped()
         msg.header, msg.pose.pose = ps.header, ps.pose
         if x is not None:
@@ -116,7 +117,8 @@ def main() -> int:
     for send in (lambda: probe.send_map(probe.stamp(), short=True),
                  lambda: probe.send_map(probe.stamp(), resolution=0.0),
                  lambda: probe.send_pose(g1, probe.stamp(), x=math.nan),
-                 lambda: probe.send_pose(g1, probe.stamp(), x=-50.0)):
+                 lambda: probe.send_pose(g1, probe.stamp(), x=-50.0),
+                 lambda: probe.send_pose(g1, probe.stamp(), frame="odom")):
         send()
         probe.spin(lambda: False, timeout=0.5)
     out["goals_after_bad_input"] = len(probe.goals)

@@ -153,10 +153,11 @@ def test_bad_input_control_and_parameters(netns: list[str], tmp_path: Path) -> N
     assert out["first_goal"] and out["goals_after_bad_input"] == 1
     assert out["still_planning"]
     skipped = [line for line in err.splitlines() if "skipped:" in line]
-    assert len(skipped) == 4, err
+    assert len(skipped) == 5, err
     assert "data: expected" in skipped[0] and "info.resolution: must be positive" in skipped[1]
     assert "position.x: must be a finite number" in skipped[2]
     assert "outside the map" in skipped[3]
+    assert "header.frame_id: 'odom' is not the map's frame 'map'" in skipped[4]
     assert not out["bad_options"]["successful"]
     assert "bogus_option" in out["bad_options"]["reason"]
     assert not out["bad_coverage"]["successful"]

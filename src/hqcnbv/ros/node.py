@@ -62,10 +62,6 @@ class Goal:
     sent_at: float
 
 
-def _parameter_value(p: Any) -> Any:
-    return p.value
-
-
 def make_planner_node(options: NodeOptions, *, record: Recorder | None = None) -> Any:
     """Build the node (``rclpy`` must be initialised).
 
@@ -158,7 +154,7 @@ def make_planner_node(options: NodeOptions, *, record: Recorder | None = None) -
             from rcl_interfaces.msg import SetParametersResult
 
             merged = self.opts.to_dict()
-            merged.update({p.name: _parameter_value(p) for p in params})
+            merged.update({p.name: p.value for p in params})
             try:
                 new = NodeOptions.from_dict(merged, source="parameter").checked()
             except HqcnbvError as exc:
@@ -204,6 +200,11 @@ def make_planner_node(options: NodeOptions, *, record: Recorder | None = None) -
         def take_pose(self, msg: Any, topic: str) -> None:
             assert self.grid is not None
             name = self.resolve_topic_name(topic)
+            frame = str(msg.header.frame_id)
+            if frame and self.grid.frame_id and frame.lstrip("/") != self.grid.frame_id.lstrip("/"):
+                self.get_logger().warning(f"pose skipped: {name}: header.frame_id: {frame!r} is "
+                                          f"not the map's frame {self.grid.frame_id!r} (no tf)")
+                return
             try:
                 scene = scene_pose(msg.pose.pose.position, msg.pose.pose.orientation, self.grid,
                                    source=name)
