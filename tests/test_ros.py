@@ -9,6 +9,7 @@ say why, unless ``CI`` is set: then they fail.
 from __future__ import annotations
 
 import json
+import math
 import os
 import random
 import shlex
@@ -16,12 +17,21 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
+from hqcnbv.errors import ConfigError, MapError
 from hqcnbv.loop import Episode, explore
 from hqcnbv.planners import make_planner
+from hqcnbv.ros.convert import planner_map, resample_belief, scene_pose, yaw_to_quaternion
+from hqcnbv.ros.params import NodeOptions
 from hqcnbv.world import load_scene
+from hqcnbv.world.pose import Pose
+from hqcnbv.world.rosbag import yaw_of
 
 HQCNBV = [sys.executable, "-m", "hqcnbv.cli.main"]
 PROBE = Path(__file__).with_name("ros_probe.py")
@@ -187,3 +197,85 @@ def test_bad_flags_are_one_line_errors(capsys: pytest.CaptureFixture[str]) -> No
         assert main(["ros", *args]) == 2, args
         lines = capsys.readouterr().err.strip().splitlines()
         assert len(lines) == 1 and where in lines[0], (args, lines)
+
+
+# -- the conversions and parameters, without a graph --------------------------------------
+
+
+def _grid_msg(values: np.ndarray, resolution: float, origin: tuple[float, float] = (0.0, 0.0),
+              frame: str = "map") -> SimpleNamespace:
+    """An object with an OccupancyGrid's fields (what rosbags and rclpy both give)."""
+    ns = SimpleNamespace
+    return ns(header=ns(frame_id=frame, stamp=ns(sec=3, nanosec=5)),
+              info=ns(width=values.shape[1], height=values.shape[0],
+                      resolution=np.float32(resolution),
+                      origin=ns(position=ns(x=origin[0], y=origin[1], z=0.0),
+                                orientation=ns(x=0.0, y=0.0, z=0.0, w=1.0))),
+              data=values.astype(np.int8).ravel())
+
+
+@given(st.floats(min_value=-math.pi, max_value=math.pi, allow_nan=False))
+def test_headings_survive_the_quaternion_exactly(theta: float) -> None:
+    z, w = yaw_to_quaternion(theta)
+    assert yaw_of(SimpleNamespace(x=0.0, y=0.0, z=z, w=w), "q") == theta
+    assert abs(z * z + w * w - 1.0) < 1e-15
+
+
+def test_planner_map_reads_and_resamples_by_the_loader_rules() -> None:
+    v = np.zeros((10, 20), dtype=np.int8)
+    v[0, 0] = 100           # occupied wins a 5 x 5 block
+    v[9, 19] = -1           # unknown, else
+    v[5, 7] = 30            # between the thresholds: unknown
+    v[2, 12] = 20           # below free_thresh: free
+    g = planner_map(_grid_msg(v, 0.05, (1.5, -2.0)), resolution=0.25)
+    assert g.map.tolist() == [[100, 0, 0, 0], [0, -1, 0, -1]]
+    assert (g.resolution, g.origin, g.width, g.height) == (0.25, (1.5, -2.0, 0.0), 1.0, 0.5)
+    assert g.stamp_ns == 3_000_000_005 and g.frame_id == "map"
+    assert planner_map(_grid_msg(v, 0.25)).map.tolist() == np.where(
+        v == 30, -1, np.where(v == 20, 0, v)).tolist()  # the map's own: unchanged cells
+    assert resample_belief(np.array([[0, -1], [0, 0]], dtype=np.int8), 1.0, 2.0).tolist() == [
+        [-1]]
+
+
+@pytest.mark.parametrize(("change", "field"), [
+    ({"data": np.zeros(199, dtype=np.int8)}, "data"),
+    ({"resolution": 0.0}, "info.resolution"),
+    ({"resolution": float("nan")}, "info.resolution"),
+    ({"data": np.full(200, 101, dtype=np.int16)}, "data"),
+])
+def test_planner_map_refuses_malformed_messages(change: dict, field: str) -> None:
+    msg = _grid_msg(np.zeros((10, 20), dtype=np.int8), 0.25)
+    if "data" in change:
+        msg.data = change["data"]
+    if "resolution" in change:
+        msg.info.resolution = change["resolution"]
+    with pytest.raises(MapError) as err:
+        planner_map(msg, source="/map")
+    assert err.value.source == "/map" and err.value.field == field
+
+
+def test_scene_pose_checks_numbers_and_the_map() -> None:
+    g = planner_map(_grid_msg(np.zeros((8, 8), dtype=np.int8), 0.25, (10.0, 20.0)))
+    ns = SimpleNamespace
+    q = ns(x=0.0, y=0.0, z=0.0, w=1.0)
+    assert scene_pose(ns(x=11.0, y=21.5), q, g) == Pose(1.0, 1.5, 0.0)
+    for pos, orient, what in ((ns(x=math.nan, y=21.0), q, "position.x"),
+                              (ns(x=11.0, y=21.0), ns(x=0.0, y=0.0, z=math.inf, w=1.0),
+                               "orientation"),
+                              (ns(x=5.0, y=21.0), q, "position")):
+        with pytest.raises(MapError) as err:
+            scene_pose(pos, orient, g, source="amcl_pose")
+        assert err.value.field == what
+
+
+def test_node_options_check_like_the_cli() -> None:
+    assert NodeOptions.from_dict({"planner": "greedy"}).checked().make_planner().name == "greedy"
+    for d, field in (({"planner": "greedy", "planner_options": "bogus: 1"}, "bogus"),
+                     ({"planner_options": "[1, 2]"}, None),
+                     ({"fov": 0.0}, "fov"), ({"range": -1.0}, "range"),
+                     ({"coverage_target": 0.0}, "coverage_target"),
+                     ({"pose_source": "tf"}, "pose_source"), ({"seed": -1}, "seed"),
+                     ({"map_wait": math.nan}, "map_wait"), ({"nope": 1}, "nope")):
+        with pytest.raises(ConfigError) as err:
+            NodeOptions.from_dict(d, source="parameter").checked()
+        assert field is None or field in err.value.one_line(), (d, err.value.one_line())
