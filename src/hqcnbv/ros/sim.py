@@ -6,7 +6,8 @@ resolution, the origin at the scene's lower-left corner) and its pose on ``amcl_
 with one stamp per view. It takes each ``goal_pose`` with the path of the same stamp on
 ``hqcnbv_planner/plan`` (and the planner's status of that stamp, for the view's diagnostics
 and planning time), executes the move by the loop's motion rules, observes, and publishes
-again, until the episode ends (the loop's end rules, or the planner's status ``done``).
+again, until the episode ends (the loop's end rules, or the node's status ``done`` or
+``coverage``: it plans no more).
 
 Notes
 -----
@@ -37,6 +38,8 @@ __all__ = ["make_sim_node", "RemotePlanner"]
 log = logging.getLogger(__name__)
 
 ORIGIN: Origin = (0.0, 0.0, 0.0)
+FINAL_STATES: tuple[str, ...] = ("done", "coverage")
+"""The node's states that end the episode (``planner_done``): it plans no more."""
 
 
 @dataclass(frozen=True)
@@ -127,7 +130,7 @@ def make_sim_node(env: ExplorationEnv, *, seed: Seed = 0, frame: str = "map",
             if "goal_stamp_ns" in fields:
                 self.status[int(fields["goal_stamp_ns"])] = fields
                 self.try_execute()
-            elif fields.get("state") == "done" and not self.done:
+            elif fields.get("state") in FINAL_STATES and not self.done:
                 self.env.step(Proposal(self.env.pose, done=True,
                                        diagnostics=fields.get("diagnostics") or {}))
                 self.get_logger().info(f"planner done: {fields.get('reason')}")
