@@ -117,7 +117,8 @@ def test_closed_loop_equals_in_process_explore(netns: list[str], tmp_path: Path,
     assert [v.coverage for v in ros.views] == [v.coverage for v in ref.views]
     assert ros.planner == ref.planner and ros.seed == 0
     assert (tmp_path / "sim" / "episode.png").is_file()
-    assert (tmp_path / "run.mcap").is_file() and not (tmp_path / "run.mcap.partial").exists()
+    assert (tmp_path / "run.mcap").is_file()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".run.mcap")]
     if name == "greedy":
         _check_recording(tmp_path, ref)
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 import shutil
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -57,9 +58,9 @@ class Recorder:
         except ModuleNotFoundError:
             raise ConfigError("recording needs the rosbags package: pip install "
                               "'hqcnbv[ros2]'", source="--record") from None
-        self._folder = self.path.with_name(self.path.name + ".partial")
-        if self._folder.exists():
-            shutil.rmtree(self._folder)
+        # a hidden folder of its own next to the target (the rename stays on one file system)
+        self._tmp = Path(tempfile.mkdtemp(dir=self.path.parent, prefix=f".{self.path.name}."))
+        self._folder = self._tmp / "bag"
         self._store = get_typestore(Stores.ROS2_KILTED)
         self._writer = Writer(self._folder, version=9, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
@@ -84,14 +85,15 @@ class Recorder:
         """Finish the file and move it into place; returns its path (``None``, and no file,
         when nothing was recorded)."""
         self._writer.close()
-        if self.count == 0:
-            shutil.rmtree(self._folder)
-            return None
-        files = sorted(self._folder.glob("*.mcap"))
-        if len(files) != 1:
-            raise ConfigError(f"the recording folder holds {len(files)} .mcap files",
-                              source=str(self._folder))
-        files[0].replace(self.path)
-        shutil.rmtree(self._folder)
+        try:
+            if self.count == 0:
+                return None
+            files = sorted(self._folder.glob("*.mcap"))
+            if len(files) != 1:
+                raise ConfigError(f"the recording folder holds {len(files)} .mcap files",
+                                  source=str(self._folder))
+            files[0].replace(self.path)
+        finally:
+            shutil.rmtree(self._tmp)
         log.info("recorded %d messages to %s", self.count, self.path)
         return self.path
