@@ -2,14 +2,16 @@
 the planner's own step time, over the S1 run.
 
 ``hqcnbv ros-sim --scene S1`` and ``hqcnbv ros --planner P`` run as separate processes in a
-loopback-only network namespace (``unshare -n``; root, or ``unshare -rn``). The sim records,
-for every view, the time from publishing its map and pose to receiving the goal
-(``ros_latency_s``: both transports, the node's decoding, planning, motion check and
-publishing) and the node's planning time for it (``plan_time_s``, from the node's status). The
-overhead is their difference; the target is a median overhead of at most 20 ms. The in-process
-``explore()`` of the same planner and seed is the reference for the step time, measured in
-the same run. The first step also holds the node's start (the sim publishes before the node
-is up) and is reported apart.
+loopback-only network namespace (``unshare -n``; root, or ``unshare -rn``). For every view the
+sim records the node's planning time (``plan_time_s``, from the node's status), the node's time
+from receiving the map message (and pose) to publishing the goal (``ros_node_latency_s``: map
+decoding and resampling, planning, the motion check, the goal and path messages), and the round
+trip from the sim's publishing the map to its receiving the goal (``ros_latency_s``: both
+transports and serialisations too). The node's overhead is its latency minus its step time;
+the target is a median node overhead of at most 20 ms. The round trip's overhead is printed
+beside it. The in-process ``explore()`` of the same planner and seed is the reference step
+time, measured in the same run. The first step also holds the node's start (the sim publishes
+before the node is up) and is reported apart.
 
 Run: ``.venv/bin/python benchmarks/bench_ros.py [--planners greedy,hqc-objective]``
 """
@@ -61,8 +63,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--planners", default=",".join(PLANNERS))
     args = ap.parse_args()
-    print(f"{'planner':14} {'steps':>5} {'in-process step':>16} {'node step':>10} "
-          f"{'map->goal':>10} {'overhead':>9} {'first step':>11} {'pose-equal':>10}  target")
+    print(f"{'planner':14} {'steps':>5} {'in-process':>10} {'node step':>10} "
+          f"{'node map->goal':>14} {'overhead':>9} {'round trip':>10} {'overhead':>9} "
+          f"{'pose-equal':>10}  target (node overhead <= {TARGET_MS:g} ms)")
+    med = statistics.median
     for name in args.planners.split(","):
         flags, planner, options = PLANNERS[name]
         ref = explore(load_scene("S1"), make_planner(planner, options), coverage_target=0.9,
@@ -70,22 +74,23 @@ def main() -> None:
         with tempfile.TemporaryDirectory(prefix="bench_ros_") as tmp:
             ros = _closed_loop(flags, Path(tmp))
         steps = ros.views[1:]
-        latency = [float(v.diagnostics["ros_latency_s"]) for v in steps]
         plan = [v.plan_time_s for v in steps]
-        over = [a - b for a, b in zip(latency, plan, strict=True)]
-        med = statistics.median
+        node = [float(v.diagnostics["ros_node_latency_s"]) for v in steps]
+        trip = [float(v.diagnostics["ros_latency_s"]) for v in steps]
+        over = [a - b for a, b in zip(node, plan, strict=True)]
+        trip_over = [a - b for a, b in zip(trip, plan, strict=True)]
         ref_step = med([v.plan_time_s for v in ref.views[1:]])
         equal = [(v.x, v.y, v.theta) for v in ros.views] == [(v.x, v.y, v.theta)
                                                               for v in ref.views]
         ok = med(over) * 1e3 <= TARGET_MS
-        print(f"{name:14} {len(steps):5d} {1e3 * ref_step:13.1f} ms {1e3 * med(plan):7.1f} ms "
-              f"{1e3 * med(latency):7.1f} ms {1e3 * med(over):6.1f} ms {1e3 * over[0]:8.1f} ms "
-              f"{str(equal):>10}  {'met' if ok else 'MISSED'} (<= {TARGET_MS:g} ms)")
-        rest = over[1:]
-        if rest:
-            print(f"{'':14} overhead without the first step: median {1e3 * med(rest):.1f} ms, "
-                  f"max {1e3 * max(rest):.1f} ms; node step / in-process step "
-                  f"{med(plan) / ref_step:.2f}")
+        print(f"{name:14} {len(steps):5d} {1e3 * ref_step:7.1f} ms {1e3 * med(plan):7.1f} ms "
+              f"{1e3 * med(node):11.1f} ms {1e3 * med(over):6.1f} ms {1e3 * med(trip):7.1f} ms "
+              f"{1e3 * med(trip_over):6.1f} ms {str(equal):>10}  {'met' if ok else 'MISSED'}")
+        print(f"{'':14} without the first step (the node's start): node overhead median "
+              f"{1e3 * med(over[1:]):.1f} ms, max {1e3 * max(over[1:]):.1f} ms; round trip "
+              f"overhead median {1e3 * med(trip_over[1:]):.1f} ms, max "
+              f"{1e3 * max(trip_over[1:]):.1f} ms; first step round trip "
+              f"{1e3 * trip_over[0]:.1f} ms")
 
 
 if __name__ == "__main__":

@@ -12,8 +12,10 @@ again, until the episode ends (the loop's end rules, or the node's status ``done
 Notes
 -----
 A goal whose path has not arrived within ``pair_wait`` seconds is executed as a straight move
-(a goal sent by hand, e.g. from RViz). Each view's diagnostics gain ``ros_latency_s``: the
-time from publishing the map and pose to receiving the goal [s].
+(a goal sent by hand, e.g. from RViz). Each view's diagnostics gain ``ros_latency_s``, the
+time from publishing the map and pose to receiving the goal (the round trip) [s], and
+``ros_node_latency_s``, the node's time from receiving the map and pose to publishing the goal
+[s].
 """
 
 from __future__ import annotations
@@ -98,13 +100,13 @@ def make_sim_node(env: ExplorationEnv, *, seed: Seed = 0, frame: str = "map",
             from geometry_msgs.msg import PoseWithCovarianceStamped
 
             stamp = self.get_clock().now().nanoseconds
+            self.published_at = time.perf_counter()  # the latency runs from the map message
             self.map_pub.publish(topics.occupancy_grid(self.env.map, env.scene.resolution,
                                                        ORIGIN, frame, stamp))
             msg = PoseWithCovarianceStamped()
             ps = topics.pose_stamped(self.env.pose, ORIGIN, frame, stamp)
             msg.header, msg.pose.pose = ps.header, ps.pose
             self.pose_pub.publish(msg)
-            self.published_at = time.perf_counter()
 
         def on_goal(self, msg: Any) -> None:
             stamp = stamp_ns(msg.header.stamp)
@@ -167,6 +169,8 @@ def make_sim_node(env: ExplorationEnv, *, seed: Seed = 0, frame: str = "map",
                             for q in path.poses[1:-1])
             diagnostics = dict(status.get("diagnostics") or {})
             diagnostics["ros_latency_s"] = received - self.published_at
+            if "latency_s" in status:
+                diagnostics["ros_node_latency_s"] = status["latency_s"]
             plan_time = float(status.get("plan_time_s", received - self.published_at))
             result = self.env.step(Proposal(goal, via=via, diagnostics=diagnostics),
                                    plan_time_s=plan_time)
