@@ -36,7 +36,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("testing", ("hqcnbv.testing",)),
     ("experiments", ("hqcnbv.experiments",)),
     ("plotting", ("hqcnbv.plotting",)),
-    ("envs", ("hqcnbv.envs",)),
+    ("envs", ("hqcnbv.envs", "hqcnbv.ros")),
     ("cli", ("hqcnbv.cli",)),
     ("public face", ("hqcnbv",)),
 )
