@@ -27,8 +27,15 @@ def test_segment_validity_needs_known_free_clearance() -> None:
     m[8, 20] = UNKNOWN  # centre (5.125, 2.125): 0.125 from the segment
     assert not mm.segment_is_valid(m, (2.0, 2.0), (8.0, 2.0))
     m[8, 20] = FREE
-    m[9, 20] = OCCUPIED  # centre (5.125, 2.375): 0.375 away, beyond the clearance
+    m[10, 20] = OCCUPIED  # centre (5.125, 2.625): in no disk of a touched cell
     assert mm.segment_is_valid(m, (2.0, 2.0), (8.0, 2.0))
+    m[10, 20] = FREE
+    # centre (5.125, 2.375): 0.375 away, beyond the clearance, but in the disk of cell
+    # (8, 20), whose square the segment (on the line y = 2, between rows 7 and 8) touches:
+    # the robot would stand where the standing rule forbids it
+    m[9, 20] = OCCUPIED
+    assert not mm.segment_is_valid(m, (2.0, 2.0), (8.0, 2.0))
+    assert mm.segment_is_valid(m, (2.0, 1.875), (8.0, 1.875))  # along row 7's centres
     assert not mm.segment_is_valid(m, (2.0, 2.0), (12.0, 2.0))  # leaves the area
     assert not mm.segment_is_valid(m, (0.1, 2.0), (3.0, 2.0))  # too close to the border
 
@@ -40,9 +47,9 @@ def test_fallback_goes_to_furthest_valid_point_and_turns() -> None:
     ex = mm.execute(m, Pose(2.0, 5.0, 0.0), Pose(9.0, 5.0, 1.0))
     assert ex.fallback
     end = ex.pose
-    # the furthest valid x keeps the unknown cell centres (6.125, 5 +- 0.125) beyond the radius
-    # 0.25: x < 6.125 - sqrt(0.25**2 - 0.125**2); bisection stops within resolution / 8
-    limit = 6.125 - math.sqrt(0.25**2 - 0.125**2)
+    # column 23 (x in [5.75, 6)) is not standable (its disk holds column 24), so the furthest
+    # valid x stays short of its square: x < 5.75; bisection stops within resolution / 8
+    limit = 5.75
     assert limit - 0.25 / 8 <= end.x < limit
     assert end.y == 5.0 and end.theta == 1.0
     assert mm.segment_is_valid(m, (2.0, 5.0), (end.x, end.y))

@@ -98,9 +98,10 @@ def test_distance_around_a_wall() -> None:
     m[0:7, 5] = OCCUPIED
     motion = _motion(m.shape)
     f = reachable_distances(m, _centre(1, 2), motion)
-    # (1,2) -> (8,5): 3 diagonal + 4 straight steps; the same back down to (1,8)
-    assert math.isclose(f.distance[8, 5], (4 + 3 * SQ2) * RES)
-    assert math.isclose(f.distance[1, 8], (8 + 6 * SQ2) * RES)
+    # (1,2) -> (8,4) -> (8,5): the diagonal (7,4) -> (8,5) would touch the square of (7,5),
+    # which is not traversable, so 2 diagonal + 6 straight steps; the same back down to (1,8)
+    assert math.isclose(f.distance[8, 5], (6 + 2 * SQ2) * RES)
+    assert math.isclose(f.distance[1, 8], (12 + 4 * SQ2) * RES)
     assert (8, 5) in path_cells(f, 1, 8)
     assert np.isinf(f.distance[7, 5])
 
@@ -185,9 +186,11 @@ def test_smooth_keeps_the_corner_of_an_l_corridor() -> None:
     assert pts[0] == _centre(2, 1) and pts[-1] == _centre(10, 10)
     assert motion.path_is_valid(m, pts)
     assert not motion.segment_is_valid(m, pts[0], pts[-1])
-    # one corner waypoint, in the 2x2 block where the corridor turns
-    assert len(pts) == 3
-    assert pts[1] in [_centre(r, c) for r in (2, 3) for c in (9, 10)]
+    # the traversable cells are the corridor's middle line, so the shortcut at the turn may
+    # touch only the squares near it: one or two corner waypoints, near where it turns
+    assert len(pts) in (3, 4)
+    assert all(_centre(1, 8)[0] <= x <= _centre(4, 10)[0] and y <= _centre(4, 10)[1]
+               for x, y in pts[1:-1])
     assert polyline_length(pts) < polyline_length(path_to(f, 10, 10)) - 1e-9
 
 

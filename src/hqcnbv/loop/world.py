@@ -44,14 +44,15 @@ class World:
     def view(self, pose: Pose) -> int:
         """Observe from ``pose`` and know the robot's own footprint; return new observed cells.
 
-        The footprint (cells within the clearance radius of the position) becomes known in
-        ``M`` because the robot stands there; it does not count towards coverage.
+        The footprint (:meth:`MotionModel.footprint`: what the standing rule checks at the
+        position) becomes known in ``M`` because the robot stands there; it does not count
+        towards coverage.
         """
         rows, cols = observe(self.scene.occupancy, self.map, pose, self.camera,
                              self.scene.resolution)
         before = int(np.count_nonzero(self.observed))
         self.observed[rows, cols] = True
-        fr, fc, _ = self.motion.swept_cells((pose.x, pose.y), (pose.x, pose.y))
+        fr, fc = self.motion.footprint((pose.x, pose.y))
         unknown = self.map[fr, fc] == -1
         fr, fc = fr[unknown], fc[unknown]
         self.map[fr, fc] = np.where(self.scene.occupancy[fr, fc], OCCUPIED, FREE).astype(np.int8)

@@ -1,17 +1,34 @@
 """Trajectory validation and the paper's classical fallback strategy.
 
-A straight segment is valid iff it stays in the area (the robot's clearance disk inside
-``[0, W] x [0, H]`` at both ends, hence all along) and every cell whose centre lies within
-the robot's clearance radius of the segment is *known free* in the robot's map ``M``. The
-radius used is ``max(clearance, resolution/sqrt(2))``: a segment that crosses a cell's interior
-passes within half a diagonal of its centre, so a valid segment never crosses a cell that is
-not known free (and known-free cells are free in the ground truth).
+A straight segment is valid iff
+
+1. it stays in the area (the robot's clearance disk inside ``[0, W] x [0, H]`` at both ends,
+   hence all along);
+2. every cell whose centre lies within the robot's clearance radius of the segment is *known
+   free* in the robot's map ``M`` (the *sweep*). The radius used is
+   ``max(clearance, resolution/sqrt(2))``: a segment that crosses a cell's interior passes
+   within half a diagonal of its centre, so a valid segment never crosses a cell that is not
+   known free (and known-free cells are free in the ground truth);
+3. every cell whose closed square the segment touches is *standable* in ``M``
+   (:func:`hqcnbv.world.standing.standable_cells` on the known-free cells: its whole
+   clearance disk about its centre is known free and inside the grid, and its centre is at
+   least ``clearance`` from the area's border).
+
+Rule 3 is the standing rule the planners' grid graph, the scene generator and the coverage
+ceiling use, applied to every point of a move: the robot is somewhere only when it is on a
+cell where it may stand. Without it, the sweep alone lets a robot whose disk is as wide as a
+two-cell gap slip through the gap off the cell centres (the disk then holds no blocked
+centre), where no standable cell, hence no grid path and no ceiling pose, exists. With it,
+the positions a sequence of valid moves reaches are exactly the cells 4-connected through
+standable cells to the start's (a segment's touched squares form a 4-connected chain, and an
+axis step between two standable centres is valid).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import KW_ONLY, InitVar, dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,11 +39,23 @@ from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_positive
 from hqcnbv.world.grid import FREE
 from hqcnbv.world.pose import Pose
-from hqcnbv.world.standing import clearance_radius
+from hqcnbv.world.standing import clearance_disk, clearance_radius
 
 __all__ = ["MotionModel", "Execution", "polyline_length"]
 
 Point = tuple[float, float]
+
+_TOUCH = 1e-9
+"""Tolerance [cells] towards counting a square as touched by a segment."""
+
+
+@lru_cache(maxsize=32)
+def _disk_offsets(clearance: float, resolution: float) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Row and column offsets of :func:`clearance_disk`."""
+    disk = clearance_disk(clearance, resolution)
+    k = disk.shape[0] // 2
+    dr, dc = np.nonzero(disk)
+    return (dr - k).astype(np.intp), (dc - k).astype(np.intp)
 
 
 def polyline_length(points: list[Point] | tuple[Point, ...]) -> float:
@@ -179,14 +208,80 @@ class MotionModel(OptionsMixin):
         inside = (rr >= 0) & (rr < n_rows) & (cc >= 0) & (cc < n_cols)
         return rr[inside].astype(np.intp), cc[inside].astype(np.intp), bool((~inside).any())
 
+    def touched_cells(self, a: Point, b: Point) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """Cells whose closed square the segment ``a``-``b`` touches (a tolerance of 1e-9
+        cells towards touching), inside the grid or not.
+
+        Returns
+        -------
+        rows, cols : ndarray of int
+        """
+        res = self.resolution
+        ax, ay, bx, by = a[0] / res, a[1] / res, b[0] / res, b[1] / res
+        cols = np.arange(math.floor(min(ax, bx) - _TOUCH), math.floor(max(ax, bx) + _TOUCH) + 1)
+        rows = np.arange(math.floor(min(ay, by) - _TOUCH), math.floor(max(ay, by) + _TOUCH) + 1)
+        cc, rr = np.meshgrid(cols, rows)
+        dx, dy = bx - ax, by - ay
+        norm = math.hypot(dx, dy)
+        if norm > 0.0:
+            # signed distances [cells] of the square's corners from the segment's line
+            nx, ny = -dy / norm, dx / norm
+            base = (cc - ax) * nx + (rr - ay) * ny
+            corners = np.stack([base, base + nx, base + ny, base + nx + ny])
+            keep = (corners.min(axis=0) <= _TOUCH) & (corners.max(axis=0) >= -_TOUCH)
+            rr, cc = rr[keep], cc[keep]
+        return rr.ravel().astype(np.intp), cc.ravel().astype(np.intp)
+
+    def footprint(self, p: Point) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """The cells the standing rule checks for a robot at ``p``: the clearance disks of the
+        cells whose closed square holds ``p``, and the cells within :attr:`radius` of ``p``;
+        only those inside the grid, without repeats.
+
+        Returns
+        -------
+        rows, cols : ndarray of int
+        """
+        tr, tc = self.touched_cells(p, p)
+        dr, dc = _disk_offsets(self.clearance, self.resolution)
+        sr, sc, _ = self.swept_cells(p, p)
+        rr = np.concatenate([(tr[:, None] + dr[None, :]).ravel(), sr])
+        cc = np.concatenate([(tc[:, None] + dc[None, :]).ravel(), sc])
+        n_rows = int(round(self.height / self.resolution))
+        n_cols = int(round(self.width / self.resolution))
+        keep = (rr >= 0) & (rr < n_rows) & (cc >= 0) & (cc < n_cols)
+        flat = np.unique(rr[keep] * n_cols + cc[keep])
+        return (flat // n_cols).astype(np.intp), (flat % n_cols).astype(np.intp)
+
+    def standable_at(self, m: NDArray[np.int8], rows: NDArray[np.intp],
+                     cols: NDArray[np.intp]) -> NDArray[np.bool_]:
+        """Whether each cell ``(rows[k], cols[k])`` is standable in map ``m`` (the module's
+        rule 3; cells outside the grid are not)."""
+        n_rows, n_cols = m.shape
+        res, cl = self.resolution, self.clearance
+        x = (cols + 0.5) * res
+        y = (rows + 0.5) * res
+        ok = (cl <= x) & (x <= self.width - cl) & (cl <= y) & (y <= self.height - cl)
+        dr, dc = _disk_offsets(cl, res)
+        rr = rows[:, None] + dr[None, :]
+        cc = cols[:, None] + dc[None, :]
+        inside = (rr >= 0) & (rr < n_rows) & (cc >= 0) & (cc < n_cols)
+        free = np.zeros(rr.shape, dtype=bool)
+        free[inside] = m[rr[inside], cc[inside]] == FREE
+        return np.asarray(ok & free.all(axis=1), dtype=bool)
+
     def segment_is_valid(self, m: NDArray[np.int8], a: Point, b: Point) -> bool:
-        """Whether the straight move ``a`` -> ``b`` is valid in map ``m``."""
+        """Whether the straight move ``a`` -> ``b`` is valid in map ``m`` (the module's rules
+        1-3)."""
         if not (self.in_area(*a) and self.in_area(*b)):
             return False
-        rows, cols, outside = self.swept_cells(a, b)
-        if outside:
+        rows, cols = self.touched_cells(b, b)  # the cheap test that rejects most moves first
+        if not bool(self.standable_at(m, rows, cols).all()):
             return False
-        return bool(np.all(m[rows, cols] == FREE))
+        rows, cols, outside = self.swept_cells(a, b)
+        if outside or not bool(np.all(m[rows, cols] == FREE)):
+            return False
+        rows, cols = self.touched_cells(a, b)
+        return bool(self.standable_at(m, rows, cols).all())
 
     def path_is_valid(self, m: NDArray[np.int8], points: tuple[Point, ...] | list[Point]) -> bool:
         """Whether every segment of the polyline ``points`` is valid."""
@@ -260,7 +355,10 @@ class MotionModel(OptionsMixin):
         centre's 4-neighbour nearest to the disk's centre strictly inside, so that neighbour is
         free. The radius is inflated by ``1e-10`` [units^2] in the closed form (a margin far
         above rounding); the end points are then re-checked with :meth:`swept_cells`'
-        arithmetic and shortened in the rare case rounding still fails them.
+        arithmetic and shortened in the rare case rounding still fails them. Rule 3 (the
+        standing rule) bounds ``t`` by the entry distance of the ray into the closed square of
+        the first cell that is not standable (a slab test), re-checked the same way with
+        :meth:`segment_is_valid`.
         """
         ang = np.atleast_1d(np.asarray(angles, dtype=np.float64)).reshape(-1)
         out = np.zeros(ang.shape, dtype=np.float64)
@@ -307,6 +405,7 @@ class MotionModel(OptionsMixin):
         hit = (s > 0.0) & (q2 >= 0.0)
         t_hit = np.where(hit, s - np.sqrt(np.maximum(q2, 0.0)), np.inf).min(axis=1, initial=np.inf)
         t = np.minimum(t, np.maximum(t_hit, 0.0))
+        t = np.minimum(t, self._standing_reach(m, ax, ay, ux, uy, r0, r1, c0, c1))
         # pairs (bearing, centre) for the exact re-check: closed-form distance to the segment
         # within 1e-6 of the radius (rounding cannot move any other centre inside it)
         d2 = np.where(s <= 0.0, (ox * ox + oy * oy)[None, :],
@@ -334,7 +433,61 @@ class MotionModel(OptionsMixin):
                 break
             t[bad] = np.maximum(t[bad] - back[bad], 0.0)
             back[bad] *= 2.0
+        for k in np.flatnonzero(t > 0.0).tolist():  # rule 3 with touched_cells' arithmetic
+            step = 1e-9
+            while t[k] > 0.0 and not self.segment_is_valid(
+                    m, (ax, ay), (ax + t[k] * ux[k], ay + t[k] * uy[k])):
+                t[k] = max(t[k] - step, 0.0)
+                step *= 2.0
         return t
+
+    def _standing_reach(self, m: NDArray[np.int8], ax: float, ay: float,
+                        ux: NDArray[np.float64], uy: NDArray[np.float64],
+                        r0: int, r1: int, c0: int, c1: int) -> NDArray[np.float64]:
+        """Per bearing, the distance [units] at which the ray from ``(ax, ay)`` first touches
+        the closed square of a cell that is not standable (rows ``r0:r1``, cols ``c0:c1``
+        searched; ``inf`` if none), shortened by a margin of 1e-9 cells.
+
+        Only non-standable cells with a standable 8-neighbour can be touched first: the ray
+        starts on a standable cell, and where it first touches another square it still
+        touches the last standable one, which shares that point.
+        """
+        res = self.resolution
+        rows, cols = np.mgrid[r0 - 1:r1 + 1, c0 - 1:c1 + 1]
+        st = self.standable_at(m, rows.ravel().astype(np.intp),
+                               cols.ravel().astype(np.intp)).reshape(rows.shape)
+        near = np.zeros_like(st)
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                near[1:-1, 1:-1] |= st[1 + dr:st.shape[0] - 1 + dr, 1 + dc:st.shape[1] - 1 + dc]
+        block = near & ~st
+        block[[0, -1], :] = False
+        block[:, [0, -1]] = False
+        br, bc = rows[block].astype(np.float64), cols[block].astype(np.float64)
+        out = np.full(ux.shape, np.inf)
+        if br.size == 0:
+            return out
+        px, py = ax / res, ay / res
+
+        def slab(p: float, u: NDArray[np.float64], lo: NDArray[np.float64]
+                 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+            lo_, hi_ = lo[None, :] - _TOUCH, lo[None, :] + 1.0 + _TOUCH
+            uu = u[:, None]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t0, t1 = (lo_ - p) / uu, (hi_ - p) / uu
+            inside = (lo_ <= p) & (p <= hi_)
+            zero = uu == 0.0
+            enter = np.where(zero, np.where(inside, -np.inf, np.inf), np.minimum(t0, t1))
+            leave = np.where(zero, np.where(inside, np.inf, -np.inf), np.maximum(t0, t1))
+            return enter, leave
+
+        ex, lx = slab(px, ux, bc)
+        ey, ly = slab(py, uy, br)
+        enter, leave = np.maximum(ex, ey), np.minimum(lx, ly)
+        hit = (enter <= leave) & (leave >= 0.0)
+        first = np.where(hit, np.maximum(enter, 0.0), np.inf).min(axis=1)
+        return np.asarray(np.where(np.isfinite(first), np.maximum(first - _TOUCH, 0.0) * res,
+                                   np.inf), dtype=np.float64)
 
     def execute(self, m: NDArray[np.int8], start: Pose, target: Pose,
                 via: tuple[Point, ...] = ()) -> Execution:

@@ -101,12 +101,15 @@ def cell_graph(m: NDArray[np.int8], motion: MotionModel) -> CellGraph:
     east[:, :-1] = pt[:, :-1] & pt[:, 1:]
     north = np.zeros(pt.shape, dtype=bool)
     north[:-1, :] = pt[:-1, :] & pt[1:, :]
-    # diagonal steps: the swept set must be known free; it contains both end disks (so both
-    # ends are traversable) and, for some radii, cells near the middle of the step as well
+    # diagonal steps: the step passes through the shared corner, so it touches the squares
+    # of all four cells around it, which must be traversable (the loop's standing rule); the
+    # swept set must be known free: it contains both end disks and, for some radii, cells
+    # near the middle of the step as well
     ne = np.zeros(pt.shape, dtype=bool)  # step (r, c) -> (r + 1, c + 1)
     nw = np.zeros(pt.shape, dtype=bool)  # step (r, c) -> (r + 1, c - 1)
-    ne[:-1, :-1] = pt[:-1, :-1] & pt[1:, 1:]
-    nw[:-1, 1:] = pt[:-1, 1:] & pt[1:, :-1]
+    square = pt[:-1, :-1] & pt[1:, 1:] & pt[:-1, 1:] & pt[1:, :-1]
+    ne[:-1, :-1] = square
+    nw[:-1, 1:] = square
     extras = diagonal_step_extras(motion.radius / res)
     if any(extras):
         free = m == FREE

@@ -11,7 +11,9 @@ known free and inside the grid. This module builds the matching grid graph:
   it): :func:`hqcnbv.planners.geometry.traversable_mask`;
 - axis edges join 4-neighbouring traversable cells (cost one cell): the cells near an axis
   step between two cell centres are exactly those near either end, so such a step is valid;
-- diagonal edges (cost ``sqrt(2)`` cells) join 8-neighbours whose whole swept set (the cells
+- diagonal edges (cost ``sqrt(2)`` cells) join 8-neighbours whose two common 4-neighbours
+  are traversable too (the step passes through the four cells' shared corner, and the loop
+  requires every square a move touches to be standable) and whose whole swept set (the cells
   near the diagonal segment, which can be more than the two end disks) is known free;
 - the robot's own position, which may lie off cell centres, is a node of its own joined by a
   straight edge of its Euclidean length to every nearby traversable cell centre that it can
