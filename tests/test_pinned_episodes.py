@@ -1,5 +1,7 @@
-"""Episodes pinned before the layered-package refactor (commit df16757): the same seeds must
-give the same poses, coverage and fallbacks from every planner."""
+"""Pinned episodes: the same seeds must give the same poses, coverage and fallbacks from every
+planner. Regenerated deliberately when the loop's motion rule gained the standing rule (every
+square a move touches standable) and rhnbv its initialization motion; see
+``docs/paper-mapping.md``."""
 
 from __future__ import annotations
 

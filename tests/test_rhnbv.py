@@ -64,7 +64,7 @@ def _half_known_map() -> np.ndarray:
 def test_first_edge_is_executed_and_the_rest_reinserted():
     ctx = _context()
     m = _half_known_map()
-    p = RhnbvPlanner(RhnbvOptions(extension_range=1.5, degressive_coeff=0.0))
+    p = RhnbvPlanner(RhnbvOptions(extension_range=1.5, degressive_coeff=0.0, initial_turns=0))
     p.reset(ctx, np.random.default_rng(3))
     prop = p.plan(_obs(m, Pose(1.0, 5.0, 0.0), ctx))
     tree = p.tree
@@ -97,7 +97,7 @@ def test_first_edge_is_executed_and_the_rest_reinserted():
 def test_reinserted_nodes_are_revalidated():
     ctx = _context()
     m = _half_known_map()
-    p = RhnbvPlanner(RhnbvOptions(extension_range=1.5, degressive_coeff=0.0))
+    p = RhnbvPlanner(RhnbvOptions(extension_range=1.5, degressive_coeff=0.0, initial_turns=0))
     p.reset(ctx, np.random.default_rng(3))
     prop = p.plan(_obs(m, Pose(1.0, 5.0, 0.0), ctx))
     assert len(p.memory) >= 1
@@ -119,7 +119,7 @@ def test_reinserted_nodes_are_revalidated():
 def test_done_on_a_fully_known_map():
     ctx = _context()
     m = np.full((40, 40), FREE, dtype=np.int8)
-    p = RhnbvPlanner(RhnbvOptions(initial_iterations=5, cutoff_iterations=20))
+    p = RhnbvPlanner(RhnbvOptions(initial_iterations=5, cutoff_iterations=20, initial_turns=0))
     p.reset(ctx, np.random.default_rng(0))
     prop = p.plan(_obs(m, Pose(5.0, 5.0, 0.0), ctx))
     assert prop.done
@@ -134,7 +134,10 @@ def test_explores_s1():
     cov = [v.coverage for v in ep.views]
     assert all(b > a for a, b in zip(cov, cov[1:], strict=False))
     opts = RhnbvOptions()
-    for v in ep.views[1:]:
+    # the initialization motion: two turns in place cover every heading with a 120-degree FOV
+    assert [v.diagnostics.get("reason") for v in ep.views[1:3]] == ["initialization"] * 2
+    assert all((v.x, v.y) == (ep.views[0].x, ep.views[0].y) for v in ep.views[1:3])
+    for v in ep.views[3:]:
         assert not v.fallback                    # edges are valid under the loop's own rule
         assert v.step_length <= opts.extension_range + 1e-9
         assert v.diagnostics["tree_size"] >= opts.initial_iterations

@@ -27,6 +27,12 @@ the robot's map ``M``:
    to the previous viewpoint (``getPathBackToPrevious``).
 5. Only the first edge of the best branch is executed (``getBestEdge``); the rest of the branch
    is memorised for the next tree (``memorizeBestBranch``).
+6. Before the first plan, the *initialization motion* of nbvplanner's ``exploration.cpp``
+   ("necessary that the known free space allows the planning of initial paths"): the robot
+   turns in place, one view per turn, until its views have covered every heading
+   (``initial_turns``; by default ``ceil(2*pi / fov) - 1`` turns of ``2*pi / (turns + 1)``).
+   Without it, a camera of less than 360 degrees leaves too little known free space around
+   the start for a straight edge, every sample fails, and the planner quits after one view.
 
 Only ``M``, the pose and the :class:`~hqcnbv.planners.base.PlanningContext` are used, never the
 ground truth.
@@ -110,6 +116,9 @@ class RhnbvOptions(OptionsMixin):
         (nbvplanner's hard-coded 1000).
     reinsert_branch : bool
         Reinsert the remainder of the previous best branch (nbvplanner always does).
+    initial_turns : int, optional
+        Turns in place before the first plan (nbvplanner's initialization motion); ``None``:
+        ``ceil(2*pi / fov) - 1``, enough for the views to cover every heading.
     """
 
     extension_range: float = 4.0
@@ -120,8 +129,11 @@ class RhnbvOptions(OptionsMixin):
     overshoot: float = 0.0
     failure_factor: int = 1000
     reinsert_branch: bool = True
+    initial_turns: int | None = None
 
     def __post_init__(self) -> None:
+        if self.initial_turns is not None:
+            check_int(self.initial_turns, "initial_turns", minimum=0)
         check_positive(self.extension_range, "extension_range")
         check_positive(self.degressive_coeff, "degressive_coeff", allow_zero=True)
         check_positive(self.zero_gain, "zero_gain", allow_zero=True)
@@ -240,6 +252,8 @@ class RhnbvPlanner:
         self.tree: RrtTree | None = None
         self.memory: list[Pose] = []
         self.history: list[Pose] = []
+        self._turns = 0
+        self._turns_left = 0
 
     def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
         self._context = context
@@ -247,6 +261,11 @@ class RhnbvPlanner:
         self.tree = None
         self.memory = []
         self.history = []
+        turns = self.options.initial_turns
+        if turns is None:
+            turns = max(0, math.ceil(2.0 * math.pi / context.camera.fov - 1e-9) - 1)
+        self._turns = int(turns)
+        self._turns_left = int(turns)
 
     # -- tree growth ---------------------------------------------------------------------
     def _extend(self, tree: RrtTree, m: NDArray[np.int8],
@@ -282,6 +301,12 @@ class RhnbvPlanner:
 
     def plan(self, obs: Observation) -> Proposal:
         o = self.options
+        if self._turns_left > 0:
+            self._turns_left -= 1
+            p = obs.pose
+            turn = 2.0 * math.pi / (self._turns + 1)
+            return Proposal(Pose(p.x, p.y, wrap_angle(p.theta + turn)),
+                            diagnostics={"reason": "initialization"})
         context = obs.context
         motion = context.motion
         m = obs.map
