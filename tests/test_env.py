@@ -64,10 +64,12 @@ def test_planner_done_terminates_without_a_view() -> None:
     env = ExplorationEnv(load_scene("S1"), max_views=10)
     ep, results = _drive(env, _Stay(done_after=3), 0)
     last = results[-1]
-    assert (last.terminated, last.truncated, last.terminated_by) == (True, False, "planner_done")
+    # S1 still has reachable frontiers after three views: the planner gave up
+    assert (last.terminated, last.truncated, last.terminated_by) == (False, True, "gave_up")
     assert last.view is None and last.done and last.new_cells == 0
     assert all(not r.done and r.terminated_by is None for r in results[:-1])
-    assert len(ep.views) == 3 and ep.terminated_by == "planner_done"
+    assert len(ep.views) == 3 and ep.terminated_by == "gave_up"
+    assert ep.frontiers_left is not None and ep.frontiers_left > 0
 
 
 def test_view_budget_truncates() -> None:

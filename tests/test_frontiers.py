@@ -98,3 +98,20 @@ def test_approach_does_not_snap_through_a_wall() -> None:
     fs = find_frontiers(m, RES)
     assert [f.cells[0][1] for f in fs] == [6]
     assert frontier_approaches(fs, field, m, snap_distance=1.0) == [None]
+
+
+def test_reachable_frontiers_counts_only_what_a_reachable_view_predicts() -> None:
+    from hqcnbv.motion.model import MotionModel
+    from hqcnbv.planners.frontiers import reachable_frontiers
+    from hqcnbv.sensor.camera import Camera
+    from hqcnbv.world.grid import OCCUPIED, UNKNOWN
+
+    motion = MotionModel(5.0, 5.0, 0.25, clearance=0.25)
+    cam = Camera()
+    m = np.zeros((20, 20), dtype=np.int8)
+    assert reachable_frontiers(m, (2.625, 2.625), motion, cam) == 0  # all known
+    m[:, 15:] = UNKNOWN
+    assert reachable_frontiers(m, (2.625, 2.625), motion, cam) == 1
+    # a known wall between the robot and the unknown side: nothing predicted from here
+    m[:, 10] = OCCUPIED
+    assert reachable_frontiers(m, (1.125, 2.625), motion, cam) == 0

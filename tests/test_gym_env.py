@@ -354,8 +354,9 @@ def test_policy_action_targets_the_planners_pose() -> None:
     got = action_to_pose(action, 20.0, 20.0)
     assert (got.x, got.y) == pytest.approx((want.x, want.y), abs=1e-5)
     done = Proposal(Pose(0, 0, 0), done=True)
-    *_, terminated, _, info = env.step(done)
-    assert terminated and info["terminated_by"] == "planner_done"
+    *_, terminated, truncated, info = env.step(done)
+    # frontiers are left after one view: the loop calls that giving up (a truncation)
+    assert not terminated and truncated and info["terminated_by"] == "gave_up"
 
 
 def test_policy_needs_a_reset_and_an_explore_env() -> None:

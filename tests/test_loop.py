@@ -92,7 +92,9 @@ class _Stub:
 
 def test_termination_reasons() -> None:
     s1 = load_scene("S1")
-    assert explore(s1, _Stub(), max_views=10).terminated_by == "planner_done"
+    # done with reachable frontiers left is giving up, not done
+    gave_up = explore(s1, _Stub(), max_views=10)
+    assert gave_up.terminated_by == "gave_up" and gave_up.frontiers_left > 0
     assert explore(s1, _Stub(_StubOptions(done_after=99)), max_views=10,
                    stall_views=2).terminated_by == "stalled"
     assert explore(s1, _Stub(_StubOptions(done_after=99)), max_views=4,

@@ -66,6 +66,7 @@ class RunSeries:
     gap_curve: NDArray[np.float64] | None = None
     wall_time_s: float = math.nan
     package_version: str = ""
+    frontiers_left: int | None = None
 
     @property
     def n_views(self) -> int:
@@ -150,7 +151,15 @@ def _series(rid: str, rs: list[Mapping[str, Any]]) -> RunSeries:
         _parse_members(first["memberships"]), col("coverage"), col("path_length"),
         col("plan_time_s"), col("final_gap"), col("iters_to_tol"), col("iterations"),
         None if curve is None or curve == "" else np.asarray(curve, dtype=float),
-        _num(first.get("wall_time_s", "")), str(first.get("package_version", "")))
+        _num(first.get("wall_time_s", "")), str(first.get("package_version", "")),
+        _count(first.get("frontiers_left")))
+
+
+def _count(value: Any) -> int | None:
+    """An optional count column: ``None`` when empty or missing."""
+    if value is None or value == "":
+        return None
+    return int(float(value))
 
 
 def _parse_members(text: str) -> tuple[tuple[str, str], ...]:

@@ -44,6 +44,7 @@ __all__ = [
     "CSV_COLUMNS",
     "TABLE_COLUMNS",
     "COLUMN_KINDS",
+    "OPTIONAL_COLUMNS",
     "bound_views",
     "bound_lower",
     "results_rows",
@@ -58,12 +59,15 @@ CSV_COLUMNS: tuple[str, ...] = (
     "coverage", "path_length", "step_length", "new_cells", "fallback", "plan_time_s",
     "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol", "iterations",
     "evaluations", "lower_bound", "error", "wall_time_s", "package_version",
-    "decision_is_argmin", "device_same_majority", "device_tvd",
+    "decision_is_argmin", "device_same_majority", "device_tvd", "frontiers_left",
 )
 #: The columns of ``results.parquet`` and :meth:`Results.to_dataframe`.
 TABLE_COLUMNS: tuple[str, ...] = (*CSV_COLUMNS, "gap_curve")
+#: Columns a table written before they existed may lack (read back as empty).
+OPTIONAL_COLUMNS: tuple[str, ...] = ("frontiers_left",)
 
-_INT = ("seed_index", "max_views", "n_views", "view", "new_cells", "lower_bound")
+_INT = ("seed_index", "max_views", "n_views", "view", "new_cells", "lower_bound",
+        "frontiers_left")
 _BOOL = ("fallback", "decision_is_argmin", "device_same_majority")
 _FLOAT = ("level", "x", "y", "theta", "coverage", "path_length", "step_length", "plan_time_s",
           "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol",
@@ -155,6 +159,7 @@ def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, A
                               d.get("ground_energy")) if "cost_trace" in d else {}
             rows.append({
                 **base, "n_views": str(len(views)), "terminated_by": str(ep["terminated_by"]),
+                "frontiers_left": _fmt(ep.get("frontiers_left")),
                 "view": str(i), "x": _fmt(v["x"]), "y": _fmt(v["y"]), "theta": _fmt(v["theta"]),
                 "coverage": _fmt(v["coverage"]), "path_length": _fmt(v["path_length"]),
                 "step_length": _fmt(v["step_length"]), "new_cells": _fmt(v.get("new_cells")),

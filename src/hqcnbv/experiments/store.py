@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.experiments.rows import COLUMN_KINDS, TABLE_COLUMNS
+from hqcnbv.experiments.rows import COLUMN_KINDS, OPTIONAL_COLUMNS, TABLE_COLUMNS
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
 from hqcnbv.foundation.io import atomic_path
 
@@ -184,7 +184,8 @@ def read_parquet(path: str | Path) -> tuple[Any, Stored]:
         meta = json.loads(zlib.decompress(base64.b64decode(raw)))
     except (ValueError, zlib.error) as exc:
         raise ConfigError(f"malformed metadata ({exc})", source=src) from None
-    missing = [c for c in TABLE_COLUMNS if c not in table.column_names]
+    missing = [c for c in TABLE_COLUMNS
+               if c not in table.column_names and c not in OPTIONAL_COLUMNS]
     if missing:
         raise ConfigError(f"missing column(s) {', '.join(missing)}", source=src)
     return table.replace_schema_metadata(None), Stored.from_json(meta, src)

@@ -7,11 +7,15 @@ the ground truth and the robot's map; it draws no random numbers itself. The gen
 planner must be reset with comes from the seed given to :meth:`ExplorationEnv.reset`, so the
 same seed gives the same episode.
 
-An episode ends after the start view or a step for one of four reasons, checked in this
+An episode ends after the start view or a step for one of five reasons, checked in this
 order: ``"coverage"`` (the target is reached), ``"max_views"`` (the view budget is spent),
-``"stalled"`` (``stall_views`` views in a row observed nothing new) and ``"planner_done"`` (the
-planner proposed ``done``). Coverage and ``planner_done`` *terminate* the episode (nothing is
-left to gain); the view budget and a stall *truncate* it (a limit of the loop).
+``"stalled"`` (``stall_views`` views in a row observed nothing new), and, when the planner
+proposed ``done``, ``"planner_done"`` if no reachable frontier is left
+(:func:`hqcnbv.planners.frontiers.reachable_frontiers`) or ``"gave_up"`` if one is. Coverage
+and ``planner_done`` *terminate* the episode (nothing is left to gain); the view budget, a
+stall and giving up *truncate* it (a limit of the loop or of the planner, not of the scene).
+The number of reachable frontiers when the episode ended is recorded
+(``Episode.frontiers_left``).
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ from hqcnbv.loop.episode import Episode, View
 from hqcnbv.loop.world import World
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.base import Observation, Planner, PlanningContext, Proposal
+from hqcnbv.planners.frontiers import reachable_frontiers
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.pose import Pose
 from hqcnbv.world.scene import Scene
@@ -53,8 +58,9 @@ DEFAULT_STALL_VIEWS = 10
 
 TERMINATING: tuple[str, ...] = ("coverage", "planner_done")
 """End reasons that terminate an episode: nothing is left to explore."""
-TRUNCATING: tuple[str, ...] = ("max_views", "stalled")
-"""End reasons that truncate an episode: a limit of the loop, not of the scene."""
+TRUNCATING: tuple[str, ...] = ("max_views", "stalled", "gave_up")
+"""End reasons that truncate an episode: a limit of the loop or the planner, not of the
+scene."""
 
 Seed = int | np.random.SeedSequence | None
 
@@ -198,6 +204,7 @@ class ExplorationEnv:
         self._path_length = 0.0
         self._stalled = 0
         self._terminated_by: str | None = None
+        self._frontiers_left: int | None = None
         self._t_start = 0.0
 
     def reset(self, *, seed: Seed = None) -> tuple[Observation, View]:
@@ -227,7 +234,10 @@ class ExplorationEnv:
         self._views = [start]
         self._path_length = 0.0
         self._stalled = 0
+        self._frontiers_left = None
         self._terminated_by = self._end_reason()
+        if self._terminated_by is not None:
+            self._count_frontiers()
         return self.observation(), start
 
     def step(self, proposal: Proposal, *, plan_time_s: float = 0.0) -> StepResult:
@@ -247,13 +257,16 @@ class ExplorationEnv:
         """
         world = self._running_world()
         if proposal.done:
-            self._terminated_by = "planner_done"
-            return StepResult(self.observation(), None, terminated=True, truncated=False,
-                              terminated_by="planner_done")
+            left = self._count_frontiers()
+            label = self._terminated_by = "planner_done" if left == 0 else "gave_up"
+            return StepResult(self.observation(), None, terminated=label in TERMINATING,
+                              truncated=label in TRUNCATING, terminated_by=label)
         previous = self._views[-1].coverage
         view = self._execute(world, proposal, plan_time_s)
         self._views.append(view)
         reason = self._terminated_by = self._end_reason()
+        if reason is not None:
+            self._count_frontiers()
         return StepResult(self.observation(), view, terminated=reason in TERMINATING,
                           truncated=reason in TRUNCATING, terminated_by=reason,
                           new_cells=view.new_cells, step_length=view.step_length,
@@ -278,6 +291,7 @@ class ExplorationEnv:
             max_views=self.max_views,
             views=tuple(self._views),
             terminated_by=self._terminated_by,
+            frontiers_left=self._frontiers_left,
             settings=self.settings,
             package_version=__version__,
             wall_time_s=time.perf_counter() - self._t_start,
@@ -375,6 +389,18 @@ class ExplorationEnv:
                     execution.fallback, plan_time_s, new, execution.path,
                     planned if all(math.isfinite(v) for v in planned) else None,
                     jsonable(dict(proposal.diagnostics)))
+
+    def _count_frontiers(self) -> int:
+        """Record and return the reachable frontiers left on the robot's map."""
+        left = reachable_frontiers(self.world.map, (self._pose.x, self._pose.y), self.motion,
+                                   self.camera)
+        self._frontiers_left = left
+        return left
+
+    @property
+    def frontiers_left(self) -> int | None:
+        """Reachable frontiers when the episode ended (``None`` while it runs)."""
+        return self._frontiers_left
 
     def _end_reason(self) -> str | None:
         """Why the episode ends after the last view, ``None`` if it goes on."""

@@ -96,13 +96,17 @@ class Episode:
     views : tuple of View
         Every view, the start observation first.
     terminated_by : str
-        ``"coverage"``, ``"max_views"``, ``"planner_done"`` or ``"stalled"``.
+        ``"coverage"``, ``"max_views"``, ``"stalled"``, ``"planner_done"`` (no reachable
+        frontier left) or ``"gave_up"`` (the planner proposed ``done`` with one left).
     settings : Mapping
         Camera, motion and loop settings.
     package_version : str
         hqcnbv's version.
     wall_time_s : float
         Total wall time of the run [s].
+    frontiers_left : int or None
+        Reachable frontiers on the robot's map when the run ended
+        (:func:`hqcnbv.planners.frontiers.reachable_frontiers`); ``None`` if not recorded.
     """
 
     scene: Mapping[str, Any]
@@ -115,6 +119,7 @@ class Episode:
     settings: Mapping[str, Any]
     package_version: str
     wall_time_s: float = 0.0
+    frontiers_left: int | None = None
 
     @property
     def final_coverage(self) -> float:
@@ -160,6 +165,7 @@ class Episode:
             "terminated_by": self.terminated_by,
             "package_version": self.package_version,
             "wall_time_s": self.wall_time_s,
+            "frontiers_left": self.frontiers_left,
         })
 
     @classmethod
@@ -170,6 +176,7 @@ class Episode:
             views=tuple(View.from_dict(v) for v in d["views"]),
             terminated_by=d["terminated_by"], settings=d.get("settings", {}),
             package_version=d["package_version"], wall_time_s=d.get("wall_time_s", 0.0),
+            frontiers_left=d.get("frontiers_left"),
         )
 
     def save(self, path: str | Path) -> None:

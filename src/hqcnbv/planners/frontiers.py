@@ -34,15 +34,19 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.geometry import frontier_mask
-from hqcnbv.planners.paths import DistanceField
-from hqcnbv.world.grid import FREE
+from hqcnbv.planners.paths import DistanceField, reachable_distances
+from hqcnbv.sensor.camera import Camera, visible_cells
+from hqcnbv.world.grid import FREE, OCCUPIED, UNKNOWN
+from hqcnbv.world.pose import Pose
 
 __all__ = [
     "Frontier",
     "Approach",
     "find_frontiers",
     "frontier_approaches",
+    "reachable_frontiers",
 ]
 
 _EIGHT = np.ones((3, 3), dtype=bool)
@@ -242,3 +246,63 @@ def frontier_approaches(frontiers: list[Frontier], field: DistanceField, m: NDAr
                 break
         out.append(found)
     return out
+
+
+
+def reachable_frontiers(m: NDArray[np.int8], position: tuple[float, float],
+                        motion: MotionModel, camera: Camera) -> int:
+    """Number of frontiers of ``m`` with a positive predicted gain from a reachable place.
+
+    A frontier (:func:`find_frontiers`, every size) counts when one of the unknown
+    4-neighbours of its cells is visible, in the planners' optimistic model (known occupied
+    cells block, unknown cells do not; ``camera``'s range, any heading), from the centre of a
+    cell reachable from ``position`` (:func:`hqcnbv.planners.paths.reachable_distances`): a
+    view there predicts at least that cell.
+
+    Parameters
+    ----------
+    m : ndarray of int8
+        The robot's map.
+    position : (x, y)
+        The robot's position [units].
+    motion : MotionModel
+        The loop's motion rules.
+    camera : Camera
+        The robot's camera (its range).
+
+    Notes
+    -----
+    Lines of sight between cell centres are symmetric (the ceiling's argument,
+    :mod:`hqcnbv.sensor.ceiling`), so each unknown neighbour is tested once, from its own
+    centre, against the reachable cells.
+    """
+    frontiers = find_frontiers(m, motion.resolution)
+    if not frontiers:
+        return 0
+    reach = reachable_distances(m, position, motion).reachable
+    if not reach.any():
+        return 0
+    res = motion.resolution
+    blocking = m == OCCUPIED
+    unknown = m == UNKNOWN
+    full = Camera(fov=2.0 * math.pi, range=camera.range)
+    n_rows, n_cols = m.shape
+    verdict: dict[tuple[int, int], bool] = {}
+    count = 0
+    for f in frontiers:
+        for r, c in f.cells:
+            hit = False
+            for nr, nc in ((r + 1, c), (r - 1, c), (r, c + 1), (r, c - 1)):
+                if not (0 <= nr < n_rows and 0 <= nc < n_cols) or not unknown[nr, nc]:
+                    continue
+                if (nr, nc) not in verdict:
+                    rows, _ = visible_cells(blocking, Pose((nc + 0.5) * res, (nr + 0.5) * res,
+                                                           0.0), full, res, among=reach)
+                    verdict[(nr, nc)] = rows.size > 0
+                if verdict[(nr, nc)]:
+                    hit = True
+                    break
+            if hit:
+                count += 1
+                break
+    return count

@@ -12,8 +12,9 @@ where two arms are compared (:mod:`hqcnbv.experiments.bootstrap`):
 - :func:`at_least`: a metric of the first arm is at least (``direction=1``: coverage after the
   paper's budgets) or at most (``-1``: path length to 90 % coverage) the second arm's: the
   mean paired difference on the right side of 0 (its 95 % interval shown);
-- :func:`never_stalls`: no run of the arms ends because ``stall_views`` views in a row saw
-  nothing (``terminated_by == "stalled"``);
+- :func:`never_stalls`: no run of the arms ends before its view budget and the coverage
+  target with a reachable frontier left (the episode's ``frontiers_left``: a stall, or a
+  planner that gave up, counts whatever its label; a run without the count fails);
 - :func:`within_views_of`: on a real map, the first arm's coverage after ``ceil(1.2 V)``
   views (``V``: the second arm's number of views in the same seed's run) is at least
   ``0.95 C`` (``C``: the second arm's final coverage), on the mean over seeds of
@@ -119,20 +120,31 @@ def at_least(d: ClaimData, spec: ClaimSpec) -> Finding:
     return f"{first} - {second}: " + "; ".join(parts), checks, values
 
 
+def _left_early(r: RunSeries) -> bool:
+    """The run ended before its budget and target with reachable frontiers (or no count)."""
+    if r.terminated_by in ("coverage", "max_views"):
+        return False
+    return r.frontiers_left is None or r.frontiers_left > 0
+
+
 def never_stalls(d: ClaimData, spec: ClaimSpec) -> Finding:
-    """Per scene: no run of the arms ends ``stalled``."""
+    """Per scene: no run of the arms ends early with a reachable frontier left."""
     checks, parts = [], []
     for s in spec.scenes:
         for arm in spec.arms:
             runs = d.runs(arm, s)
-            stalled = sum(1 for r in runs if r.terminated_by == "stalled")
+            early = [r for r in runs if _left_early(r)]
             ends = sorted({r.terminated_by for r in runs})
-            checks.append(Check(f"{s}: no run of {arm} stalls", None if not runs
-                                else stalled == 0, f"{stalled}/{len(runs)} stalled (ends: "
+            left = ", ".join(f"{r.terminated_by}:{r.frontiers_left}" for r in early)
+            checks.append(Check(f"{s}: no run of {arm} stops with a reachable frontier left",
+                                None if not runs else not early,
+                                f"{len(early)}/{len(runs)} stopped early with frontiers left"
+                                f"{' (' + left + ')' if left else ''} (ends: "
                                 f"{', '.join(ends) or 'none'})",
-                                "no run ends 'stalled'"))
-            parts.append(f"{s} {arm} {stalled}/{len(runs)}")
-    return "stalled runs: " + "; ".join(parts), checks, {}
+                                "every run that ends before its budget and target has 0 "
+                                "reachable frontiers (frontiers_left)"))
+            parts.append(f"{s} {arm} {len(early)}/{len(runs)}")
+    return "runs stopped with reachable frontiers left: " + "; ".join(parts), checks, {}
 
 
 def within_views_of(d: ClaimData, spec: ClaimSpec) -> Finding:

@@ -100,8 +100,9 @@ CLAIMS = (*CLAIMS,
               OBJECTIVE_ID, (OBJ_CVAR, GREEDY), _S1234,
               {"metric": "path", "level": 0.9, "direction": -1}, objective.at_least,
               subject=OBJ_CVAR),
-    ClaimSpec(16, "", "Objective formulation: it never stalls while a reachable frontier exists "
-              "(no run ends 'stalled'; the exact control on the same J too)", OBJECTIVE_ID,
+    ClaimSpec(16, "", "Objective formulation: it never stops while a reachable frontier exists "
+              "(no run ends before its budget and target with frontiers_left > 0; the exact "
+              "control on the same J too)", OBJECTIVE_ID,
               (OBJ_CVAR, OBJ_EXACT), (*_S1234, "map:depot", "map:tb3_sandbox"), {},
               objective.never_stalls, subject=OBJ_CVAR),
     ClaimSpec(17, "", "Objective formulation: on the shipped real maps it reaches 95 % of "
