@@ -10,8 +10,9 @@ Parts (``--parts``, all by default):
   on the statevector engine and on Aer, same parameters, in the same run (values compared);
 - ``views``: views to 90 % and 95 % of the lookahead planner (default options) against the
   one-view objective planner, greedy, the exact pair argmin and random shots, paired by seed,
-  mean differences with their 95 % bootstrap intervals (``--scenes``; ``gen`` adds generated
-  held-out scenes, seeds from ``HELD_OUT_SEEDS``);
+  mean differences with their 95 % bootstrap intervals (``--scenes``; ``genK`` adds the
+  generated rooms scene of tuning seed ``TUNING_SEEDS.start + K``: development never reads
+  a held-out scene);
 - ``entangle``: inter-register entanglers against none between the registers ("intra") and
   none at all ("none"): the decision == exact pair argmin rate and views to 90 %, paired;
 - ``smoke``: a short run on every paper scene and both shipped maps.
@@ -32,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from hqcnbv.experiments.bootstrap import Interval, mean_interval, paired_difference
-from hqcnbv.experiments.splits import HELD_OUT_SEEDS
+from hqcnbv.experiments.splits import TUNING_SEEDS
 from hqcnbv.loop import Episode, ExplorationEnv, rollout
 from hqcnbv.planners import make_planner
 from hqcnbv.quantum.diagonal import DiagonalCost
@@ -61,7 +62,7 @@ def scene_of(name: str) -> Scene:
     if (MAPS / f"{name}.yaml").exists():
         return load_scene(MAPS / f"{name}.yaml")
     if name.startswith("gen"):
-        return generate_scene("rooms", HELD_OUT_SEEDS.start + int(name[3:] or 0))
+        return generate_scene("rooms", TUNING_SEEDS[int(name[3:] or 0)])
     return load_scene(name)
 
 
