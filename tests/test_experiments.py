@@ -269,7 +269,12 @@ def test_execute_task_matches_explore_and_records_seed() -> None:
     rec = execute_task(t.id, t.config)
     assert rec["status"] == "ok" and rec["id"] == t.id
     assert rec["config"]["seed"] == {"entropy": 2025, "spawn_key": [0]}
-    ep = explore(load_scene("S2", resolution=0.5), make_planner("random", {"max_step": 2.0}),
+    from hqcnbv.experiments.starts import random_start
+
+    assert t.config["start"] == "random"
+    scene = load_scene("S2", resolution=0.5)
+    scene = scene.with_start(random_start(scene, master_seed=2025, seed_index=0))
+    ep = explore(scene, make_planner("random", {"max_step": 2.0}),
                  coverage_target=1.0, max_views=4, seed=np.random.SeedSequence(2025,
                                                                                 spawn_key=(0,)))
     assert strip_timing(rec["episode"]) == strip_timing(ep.to_dict())

@@ -56,6 +56,7 @@ def load_record(path: str | Path) -> dict[str, Any] | None:
 
 def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
     from hqcnbv.experiments.scenes import resolve_scene
+    from hqcnbv.experiments.starts import random_start
     from hqcnbv.loop import explore
     from hqcnbv.planners import make_planner
 
@@ -63,6 +64,9 @@ def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
     planner = make_planner(config["planner"], dict(config["options"]))
     seed = np.random.SeedSequence(entropy=config["seed"]["entropy"],
                                   spawn_key=tuple(config["seed"]["spawn_key"]))
+    if config.get("start") == "random":
+        scene = scene.with_start(random_start(scene, master_seed=int(config["seed"]["entropy"]),
+                                              seed_index=int(config["seed_index"])))
     episode = explore(scene, planner, coverage_target=float(config["coverage_target"]),
                       max_views=int(config["max_views"]), seed=seed,
                       stall_views=config.get("stall_views"))

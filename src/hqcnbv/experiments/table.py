@@ -63,6 +63,8 @@ __all__ = [
 
 #: Experiment kinds: coverage curves, optimiser convergence, sample panels, timing.
 KINDS: tuple[str, ...] = ("coverage", "convergence", "samples", "timing")
+#: How an experiment's runs start: the paper's fixed start, or a random one per seed.
+STARTS: tuple[str, ...] = ("random", "fixed")
 
 #: Pseudo-planner name of the offline oracle bound (not an online planner).
 BOUND_PLANNER = "oracle"
@@ -163,6 +165,10 @@ class Experiment:
         Number of seeds (default: the suite's).
     max_views : int, optional
         View budget for every scene (default: the suite's per-scene budget).
+    start : {"random", "fixed"}
+        ``"random"``: each (scene, seed) starts from its own pose
+        (:func:`hqcnbv.experiments.starts.random_start`), the same for every arm;
+        ``"fixed"``: every run starts from the scene's start pose (the paper's E1-E6).
     """
 
     id: str
@@ -173,10 +179,12 @@ class Experiment:
     kind: str = "coverage"
     seeds: int | None = None
     max_views: int | None = None
+    start: str = "random"
 
     def __post_init__(self) -> None:
         _check_label(self.id, "experiment.id")
         check_choice(self.kind, f"{self.id}.kind", KINDS)
+        check_choice(self.start, f"{self.id}.start", STARTS)
         labels = [a.label for a in self.arms]
         if len(set(labels)) != len(labels):
             raise ConfigError(f"duplicate arm labels {labels}", field=f"{self.id}.arms")
@@ -191,13 +199,15 @@ class Experiment:
     def to_dict(self) -> dict[str, Any]:
         return {"id": self.id, "title": self.title, "figure": self.figure,
                 "scenes": list(self.scenes), "arms": [a.to_dict() for a in self.arms],
-                "kind": self.kind, "seeds": self.seeds, "max_views": self.max_views}
+                "kind": self.kind, "seeds": self.seeds, "max_views": self.max_views,
+                "start": self.start}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Experiment:
         return cls(str(d["id"]), str(d.get("title", "")), str(d.get("figure", "")),
                    tuple(d["scenes"]), tuple(Arm.from_dict(a) for a in d["arms"]),
-                   str(d.get("kind", "coverage")), d.get("seeds"), d.get("max_views"))
+                   str(d.get("kind", "coverage")), d.get("seeds"), d.get("max_views"),
+                   str(d.get("start", "fixed")))
 
 
 def _hqc(ansatz: str = "FA", hamiltonian: str = "CH", **options: Any) -> dict[str, Any]:
@@ -214,21 +224,22 @@ _ORACLE = Arm(ORACLE, BOUND_PLANNER, {"exact": False})
 #: The experiment table (do not mutate: :func:`default_experiments` hands out copies).
 EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment("E1", "Entanglement ablation: coverage against views", "Fig. 2", ("S1", "S2"),
-               (*(Arm(a, "hqc", _hqc(ansatz=a)) for a in ANSATZE), _GREEDY)),
+               (*(Arm(a, "hqc", _hqc(ansatz=a)) for a in ANSATZE), _GREEDY), start="fixed"),
     Experiment("E2", "Coherence ablation: coverage against views", "Fig. 3", ("S1", "S2"),
-               (*(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS), _GREEDY)),
+               (*(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS), _GREEDY),
+               start="fixed"),
     Experiment("E3", "Convergence of one optimisation: normalised gap against iteration",
                "Fig. 4 (left)", ("S1", "S2"),
                tuple(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS),
-               kind="convergence"),
+               kind="convergence", start="fixed"),
     Experiment("E4", "Scaling: HQC-NBV coverage against views on S1-S4", "Fig. 4 (right)",
-               ("S1", "S2", "S3", "S4"), (_MAIN, _GREEDY, _ORACLE)),
+               ("S1", "S2", "S3", "S4"), (_MAIN, _GREEDY, _ORACLE), start="fixed"),
     Experiment("E5", "Comparison with classical planners", "Figs. 6, 7",
                ("S1", "S2", "S3", "S4"),
                (_MAIN, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"), _GREEDY,
-                Arm(HQC_EXACT, "hqc", _hqc(optimizer="exact")), _ORACLE)),
+                Arm(HQC_EXACT, "hqc", _hqc(optimizer="exact")), _ORACLE), start="fixed"),
     Experiment("E6", "Sample views planned by HQC-NBV", "Fig. 5", ("S1", "S2", "S3"),
-               (_MAIN,), kind="samples"),
+               (_MAIN,), kind="samples", start="fixed"),
     Experiment("T", "Planning time per view by engine", "", ("S1",),
                tuple(Arm(e, "hqc", _hqc(engine=e)) for e in ENGINES),
                kind="timing", seeds=1, max_views=6),

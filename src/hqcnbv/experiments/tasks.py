@@ -9,6 +9,11 @@ Seeds are derived with :class:`numpy.random.SeedSequence` as
 ``SeedSequence(entropy=master_seed, spawn_key=(seed_index,))``: a run's seed depends only on
 the master seed and its seed index, never on which other runs exist, and every arm sees the
 same seeds (common random numbers across planners).
+
+An episode task of an experiment with random starts carries ``"start": "random"``: its start
+pose is drawn from its seed and its scene (:func:`hqcnbv.experiments.starts.random_start`), so
+every arm of the same seed starts from the same pose. Tasks of the paper's E1-E6 carry no
+``start`` (the scene's own start) and keep their configuration hashes.
 """
 
 from __future__ import annotations
@@ -343,6 +348,8 @@ def build_tasks(suite: SuiteConfig) -> list[TaskSpec]:
                     base.update(kind="episode", coverage_target=suite.coverage_target,
                                 max_views=suite.views_for(scene, exp),
                                 stall_views=suite.stall_views)
+                if arm.planner != BOUND_PLANNER and exp.start == "random":
+                    base["start"] = "random"
                 for i in seeds:
                     cfg = dict(base, seed_index=i,
                                seed={"entropy": suite.master_seed, "spawn_key": [i]})
