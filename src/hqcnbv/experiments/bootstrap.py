@@ -39,6 +39,7 @@ __all__ = [
     "bootstrap",
     "mean_interval",
     "paired_difference",
+    "cluster_paired_difference",
     "excludes_zero",
 ]
 
@@ -183,6 +184,59 @@ def paired_difference(a: Mapping[int, float] | Sequence[float],
     xa, xb = pair(a, b)
     d = xa - xb
     return _constant(d) or bootstrap(lambda idx: d[idx].mean(axis=1), d.size)
+
+
+def cluster_paired_difference(a: Mapping[str, Mapping[int, float] | Sequence[float]],
+                              b: Mapping[str, Mapping[int, float] | Sequence[float]]
+                              ) -> Interval | None:
+    """Mean over scenes of the scenes' mean paired differences ``a - b``, with a two-stage
+    (cluster) bootstrap interval: scenes resampled, seeds resampled within each.
+
+    Parameters
+    ----------
+    a, b : Mapping of scene to values by seed
+        Per scene, the values of each arm by seed index (paired within the scene).
+
+    Returns
+    -------
+    Interval or None
+        ``n`` is the number of scenes; ``None`` with fewer than :data:`MIN_PAIRS` scenes that
+        have a pair.
+
+    Notes
+    -----
+    Runs of one scene share its geometry (and, with fixed starts, everything but the
+    planner's random numbers), so they are not independent replicates of the population of
+    scenes: the scene is the unit. Stage one draws ``S`` scenes with replacement from the
+    ``S`` scenes; stage two draws, for every drawn scene, its ``n_j`` pairs with replacement;
+    the statistic is the mean of the drawn scenes' mean differences (every scene weighs the
+    same, whatever its number of seeds; Davison and Hinkley, *Bootstrap Methods and their
+    Application*, 1997, sec. 3.8). The draws come from ``default_rng(SEED)``, so the
+    interval depends only on its data.
+    """
+    diffs = []
+    for scene in sorted(set(a) & set(b)):
+        xa, xb = pair(a[scene], b[scene])
+        if xa.size:
+            diffs.append(xa - xb)
+    n_s = len(diffs)
+    if n_s < MIN_PAIRS:
+        return None
+    means = np.array([d.mean() for d in diffs])
+    est = float(means.mean())
+    rng = np.random.default_rng(SEED)
+    pick = rng.integers(0, n_s, size=(RESAMPLES, n_s))
+    slot = np.empty(pick.shape, dtype=float)
+    for j, d in enumerate(diffs):
+        where = pick == j
+        count = int(where.sum())
+        if count:
+            idx = rng.integers(0, d.size, size=(count, d.size))
+            slot[where] = d[idx].mean(axis=1)
+    boot = slot.mean(axis=1)
+    alpha = (1.0 - CONFIDENCE) / 2.0
+    lo, hi = np.quantile(boot, [alpha, 1.0 - alpha])
+    return Interval(est, float(lo), float(hi), n_s)
 
 
 def excludes_zero(iv: Interval | None, direction: int = 1) -> bool | None:
