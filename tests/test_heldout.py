@@ -115,7 +115,8 @@ def test_tiny_heldout_sweep_reports_per_scene_and_pooled(tmp_path: Path) -> None
     comp = json.loads((tmp_path / "claims.json").read_text())["comparisons"][HELD_OUT]
     rows = {(r["arm"], r["scene"]): r for r in comp["rows"]}
     pooled = rows[(GREEDY, POOLED)]
-    assert pooled["runs"] == 6 and pooled["diffs"]["cov20"]["n"] == 6
+    # the pooled interval is a cluster bootstrap: its n counts scenes, not (scene, seed) pairs
+    assert pooled["runs"] == 6 and pooled["diffs"]["cov20"]["n"] == 2
     mean = pooled["means"]["final"]
     assert mean["low"] <= mean["estimate"] <= mean["high"]
     assert set(comp["levels"]) == set(scenes)

@@ -5,8 +5,12 @@ For each scene the common coverage level and the common path are computed over t
 arm as the mean over seeds with its bootstrap interval, read there. Each arm is also paired
 with the reference arm by seed: the paired difference and its interval
 (:mod:`hqcnbv.experiments.bootstrap`), the path metrics of the pair read at the level and
-path common to the two arms. *Pooled* pools the runs of all scenes: pairs are (scene, seed),
-each scene read at its own levels.
+path common to the two arms. *Pooled* pools the runs of all scenes, each scene read at its own
+levels; its intervals are cluster (two-stage) bootstrap intervals: scenes resampled, seeds
+within them (:func:`~hqcnbv.experiments.bootstrap.cluster_paired_difference`), so a scene
+counts once however many seeds it has. When the scenes are of more than one kind (generated
+``rooms``, ``maze``, ``clutter``, real ``map``, the paper's ``S``), every kind with two or more
+scenes also gets a pooled row, named :func:`kind_row` of the kind.
 """
 
 from __future__ import annotations
@@ -15,7 +19,13 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from hqcnbv.experiments.bootstrap import Interval, excludes_zero, mean_interval, paired_difference
+from hqcnbv.experiments.bootstrap import (
+    Interval,
+    cluster_paired_difference,
+    excludes_zero,
+    mean_interval,
+    paired_difference,
+)
 from hqcnbv.experiments.metrics import (
     common_level,
     common_path,
@@ -37,6 +47,8 @@ __all__ = [
     "scene_levels",
     "compare",
     "judge",
+    "kind_of",
+    "kind_row",
 ]
 
 #: The "scene" of the rows pooled over every scene.
@@ -185,13 +197,49 @@ def _values(runs: Sequence[RunSeries], metric: Metric, levels: SceneLevels, offs
 _Values = dict[str, dict[int, float]]
 
 
+def kind_of(scene: str) -> str:
+    """The kind of a scene reference: the generator's kind, ``"map"`` or ``"S"``."""
+    if scene.startswith("gen:"):
+        return scene.split(":")[1]
+    if scene.startswith("map:") or scene.endswith((".yaml", ".yml")):
+        return "map"
+    return "S"
+
+
+def kind_row(kind: str) -> str:
+    """The ``scene`` of the rows pooled over the scenes of one kind."""
+    return f"{POOLED}:{kind}"
+
+
+def _clusters(values: Mapping[int, float]) -> dict[str, dict[int, float]]:
+    out: dict[str, dict[int, float]] = {}
+    for k, v in values.items():
+        out.setdefault(str(k // _STRIDE), {})[k % _STRIDE] = v
+    return out
+
+
+def _cluster_mean(values: Mapping[int, float]) -> Interval | None:
+    groups = _clusters(values)
+    if len(groups) < 2:
+        return mean_interval(values)
+    return cluster_paired_difference(groups, {g: dict.fromkeys(v, 0.0)
+                                              for g, v in groups.items()})
+
+
 def _row(arm: str, scene: str, per_metric: _Values, pair: tuple[_Values, _Values] | None,
          runs: Sequence[RunSeries]) -> ArmRow:
     reached = {"views90": sum(1 for r in runs if r.views_to(0.9) is not None),
                "views95": sum(1 for r in runs if r.views_to(0.95) is not None)}
-    means = {m.key: mean_interval(per_metric[m.key]) for m in METRICS}
-    diffs = ({} if pair is None else
-             {m.key: paired_difference(pair[0][m.key], pair[1][m.key]) for m in METRICS})
+    pooled = scene.startswith(POOLED)
+    mean = _cluster_mean if pooled else mean_interval
+    means = {m.key: mean(per_metric[m.key]) for m in METRICS}
+    if pair is None:
+        diffs: dict[str, Interval | None] = {}
+    elif pooled:
+        diffs = {m.key: cluster_paired_difference(_clusters(pair[0][m.key]),
+                                                  _clusters(pair[1][m.key])) for m in METRICS}
+    else:
+        diffs = {m.key: paired_difference(pair[0][m.key], pair[1][m.key]) for m in METRICS}
     return ArmRow(arm, scene, len(runs), reached, means, diffs)
 
 
@@ -224,11 +272,22 @@ def compare(results: Results, experiment: Experiment, *, reference: str | None =
     levels: dict[str, SceneLevels] = {}
     rows: list[ArmRow] = []
     keys = [m.key for m in METRICS]
-    pooled: dict[str, _Values] = {a: {k: {} for k in keys} for a in arms}
-    pooled_pairs: dict[str, tuple[_Values, _Values]] = {
-        a: ({k: {} for k in keys}, {k: {} for k in keys}) for a in arms if a != ref}
-    pooled_runs: dict[str, list[RunSeries]] = {a: [] for a in arms}
+    kinds = {kind_of(s) for s in experiment.scenes}
+    groups = [(POOLED, tuple(experiment.scenes))] if len(experiment.scenes) > 1 else []
+    if len(kinds) > 1:
+        for kd in sorted(kinds):
+            members = tuple(s for s in experiment.scenes if kind_of(s) == kd)
+            if len(members) > 1:
+                groups.append((kind_row(kd), members))
+    pooled: dict[str, dict[str, _Values]] = {
+        g: {a: {k: {} for k in keys} for a in arms} for g, _ in groups}
+    pooled_pairs: dict[str, dict[str, tuple[_Values, _Values]]] = {
+        g: {a: ({k: {} for k in keys}, {k: {} for k in keys}) for a in arms if a != ref}
+        for g, _ in groups}
+    pooled_runs: dict[str, dict[str, list[RunSeries]]] = {
+        g: {a: [] for a in arms} for g, _ in groups}
     for i, scene in enumerate(experiment.scenes):
+        mine = [g for g, members in groups if scene in members]
         off = i * _STRIDE
         runs = {a: results.select(experiment.id, a, scene) for a in arms}
         lv = scene_levels([r for rs in runs.values() for r in rs], stop_level)
@@ -241,16 +300,18 @@ def compare(results: Results, experiment: Experiment, *, reference: str | None =
                 pa, pr = _metric_values(runs[a], plv, off), _metric_values(runs[ref], plv, off)
                 pair = ({k: vals[a][k] if k not in LEVEL_METRICS else pa[k] for k in keys},
                         {k: vals[ref][k] if k not in LEVEL_METRICS else pr[k] for k in keys})
-                for k in keys:
-                    pooled_pairs[a][0][k].update(pair[0][k])
-                    pooled_pairs[a][1][k].update(pair[1][k])
+                for g in mine:
+                    for k in keys:
+                        pooled_pairs[g][a][0][k].update(pair[0][k])
+                        pooled_pairs[g][a][1][k].update(pair[1][k])
             rows.append(_row(a, scene, vals[a], pair, runs[a]))
-            pooled_runs[a] += runs[a]
-            for k in keys:
-                pooled[a][k].update(vals[a][k])
-    if len(experiment.scenes) > 1:
+            for g in mine:
+                pooled_runs[g][a] += runs[a]
+                for k in keys:
+                    pooled[g][a][k].update(vals[a][k])
+    for g, _ in groups:
         for a in arms:
-            rows.append(_row(a, POOLED, pooled[a], pooled_pairs.get(a), pooled_runs[a]))
+            rows.append(_row(a, g, pooled[g][a], pooled_pairs[g].get(a), pooled_runs[g][a]))
     return Comparison(experiment.id, ref, arms, tuple(experiment.scenes), levels, tuple(rows))
 
 

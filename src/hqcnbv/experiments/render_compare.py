@@ -46,8 +46,15 @@ def levels_text(comp: Comparison, scene: str) -> str:
     return f"common level {100 * lv.level:.1f} %, common path {path}"
 
 
+_POOLED_NOTE = "pooled over scenes, cluster bootstrap: scenes resampled, seeds within them"
+
+
 def _scene_title(scene: str) -> str:
-    return "pooled" if scene == POOLED else scene_label(scene)
+    if scene == POOLED:
+        return "pooled"
+    if scene.startswith(POOLED + ":"):
+        return f"pooled, {scene.split(':', 1)[1]} scenes"
+    return scene_label(scene)
 
 
 def _row_cells(row: ArmRow) -> list[str]:
@@ -64,7 +71,8 @@ def comparison_lines(comp: Comparison) -> list[str]:
     """The table of means with intervals, per scene (and pooled), every arm."""
     head = ["scene", "arm", "runs"] + [m.title for m in METRICS]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    scenes = [*comp.scenes, *([POOLED] if len(comp.scenes) > 1 else [])]
+    pooled = sorted({r.scene for r in comp.rows if r.scene.startswith(POOLED + ":")})
+    scenes = [*comp.scenes, *([POOLED] if len(comp.scenes) > 1 else []), *pooled]
     for scene in scenes:
         for arm in comp.arms:
             row = comp.row(arm, scene)
@@ -87,7 +95,7 @@ def difference_lines(comp: Comparison) -> list[str]:
     scene = POOLED if len(comp.scenes) > 1 else (comp.scenes[0] if comp.scenes else POOLED)
     head = ["arm"] + [m.title for m in METRICS]
     lines = [f"Paired differences to {arm_title(comp.reference)} "
-             f"({'pooled over scenes, pairs = (scene, seed)' if scene == POOLED else scene}; "
+             f"({_POOLED_NOTE if scene == POOLED else scene}; "
              "mean of arm - reference [95 % CI], the path metrics of each pair read at the "
              "level and path common to the two arms; better / worse when the interval "
              "excludes 0):",
