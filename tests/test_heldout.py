@@ -36,13 +36,15 @@ def _heldout() -> Experiment:
     return next(e for e in EXPERIMENTS if e.id == HELD_OUT)
 
 
-def test_heldout_scenes_are_twelve_generated_and_the_two_maps() -> None:
-    scenes = _heldout().scenes
+def test_heldout_scenes_are_thirty_six_generated_and_the_two_maps() -> None:
+    h = _heldout()
+    scenes = h.scenes
     gen = [parse_generated(s) for s in scenes if s.startswith("gen:")]
-    assert [k for k, _, _ in gen] == ["rooms"] * 4 + ["maze"] * 4 + ["clutter"] * 4
+    assert [k for k, _, _ in gen] == ["rooms"] * 12 + ["maze"] * 12 + ["clutter"] * 12
     seeds = [s for _, s, _ in gen]
-    assert len(set(seeds)) == 12 and all(s in HELD_OUT_SEEDS for s in seeds)
-    assert scenes[12:] == ("map:depot", "map:tb3_sandbox")
+    assert len(set(seeds)) == 36 and all(s in HELD_OUT_SEEDS for s in seeds)
+    assert scenes[36:] == ("map:depot", "map:tb3_sandbox")
+    assert h.seeds == 3 and h.start == "random"  # more scenes, fewer seeds
     # every one of them is refused as a tuning scene: tuning and evaluation stay apart
     for ref in scenes:
         with pytest.raises(ConfigError):

@@ -55,7 +55,8 @@ __all__ = [
     "Arm", "Experiment", "KINDS", "BOUND_PLANNER", "HQC_NBV", "RH_NBV", "FRONTIER", "GREEDY",
     "HQC_EXACT", "ORACLE", "CLASSICAL", "CONTROL_ARMS", "OURS_ARMS", "HELD_OUT", "OBJECTIVE_ID",
     "OBJECTIVE_ARMS", "OBJ_MEAN", "OBJ_CVAR", "OBJ_EXACT", "OBJ_RANDOM", "NOISE", "NOISE_DEVICES",
-    "NOISE_ARMS", "HELD_OUT_KINDS", "HELD_OUT_PER_KIND", "REAL_MAPS", "heldout_scenes",
+    "NOISE_ARMS", "HELD_OUT_KINDS", "HELD_OUT_PER_KIND", "HELD_OUT_SEEDS_PER_SCENE", "REAL_MAPS",
+    "heldout_scenes",
     "heldout_arms", "HELD_OUT_ARMS", "HELD_OUT_SKIPPED", "arm_title", "ANSATZE", "HAMILTONIANS",
     "ENGINES", "EXPERIMENTS", "EXPERIMENT_IDS", "FIGURE_NAMES", "default_experiments",
     "stand_in_experiments",
@@ -84,9 +85,11 @@ CONTROL_ARMS: tuple[str, ...] = (HQC_EXACT,)
 OURS_ARMS: tuple[str, ...] = (GREEDY,)
 #: Id of the held-out experiment.
 HELD_OUT = "H"
-#: Generator kinds of the held-out scenes, and scenes per kind.
+#: Generator kinds of the held-out scenes, scenes per kind and seeds per scene: more scenes
+#: and fewer seeds, since the scene is the unit of replication (the cluster bootstrap).
 HELD_OUT_KINDS: tuple[str, ...] = ("rooms", "maze", "clutter")
-HELD_OUT_PER_KIND = 4
+HELD_OUT_PER_KIND = 12
+HELD_OUT_SEEDS_PER_SCENE = 3
 #: The shipped real ROS maps (``tests/data/maps/``) of the held-out experiment.
 REAL_MAPS: tuple[str, ...] = ("depot", "tb3_sandbox")
 #: Arm labels of the ablations (each is also the option value it sets).
@@ -357,7 +360,7 @@ HELD_OUT_ARMS: tuple[Arm, ...] = (
     LOOKAHEAD_ARMS[0])
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     HELD_OUT, "Held-out scenes: every planner on generated floors and real maps", "",
-    heldout_scenes(), HELD_OUT_ARMS))
+    heldout_scenes(), HELD_OUT_ARMS, seeds=HELD_OUT_SEEDS_PER_SCENE))
 
 #: The experiment identifiers of the table, in order.
 EXPERIMENT_IDS: tuple[str, ...] = tuple(e.id for e in EXPERIMENTS)
