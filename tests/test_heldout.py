@@ -89,7 +89,7 @@ def test_scene_references_resolve() -> None:
 
 def test_quick_suite_runs_a_slice_of_the_heldout_experiment() -> None:
     h = next(e for e in quick_suite().experiments if e.id == HELD_OUT)
-    assert h.scenes == ("gen:rooms:1000000", "gen:maze:1000004", "gen:clutter:1000008",
+    assert h.scenes == ("gen:rooms:1000000", "gen:maze:1000012", "gen:clutter:1000024",
                         "map:depot")
     assert h.arms == _heldout().arms
 
