@@ -11,14 +11,17 @@ where two arms are compared (:mod:`hqcnbv.experiments.bootstrap`):
   own runs, paired by seed; "exceeds" is the paired interval above 0);
 - :func:`at_least`: a metric of the first arm is at least (``direction=1``: coverage after the
   paper's budgets) or at most (``-1``: path length to 90 % coverage) the second arm's: the
-  mean paired difference on the right side of 0 (its 95 % interval shown);
+  paired 95 % interval of the difference on the right side of 0 (the interval rule);
+- :func:`pooled_at_least`: coverage after ``targets["views"]`` views of the first arm at least
+  the second's over all the claim's scenes pooled: the cluster (two-stage) bootstrap interval
+  of the difference, scenes resampled and seeds within them, above 0 (the held-out claims);
 - :func:`never_stalls`: no run of the arms ends before its view budget and the coverage
   target with a reachable frontier left (the episode's ``frontiers_left``: a stall, or a
   planner that gave up, counts whatever its label; a run without the count fails);
 - :func:`within_views_of`: on a real map, the first arm's coverage after ``ceil(1.2 V)``
   views (``V``: the second arm's number of views in the same seed's run) is at least
-  ``0.95 C`` (``C``: the second arm's final coverage), on the mean over seeds of
-  ``coverage - 0.95 C``;
+  ``0.95 C`` (``C``: the second arm's final coverage): the 95 % interval of the mean over
+  seeds of ``coverage - 0.95 C`` at or above 0 (a margin of 0 meets the target);
 - :func:`step_time`: the median planning time per step of the first arm is at most
   ``targets["ms"]`` (a wall-clock figure of the machine the suite ran on).
 """
@@ -30,14 +33,20 @@ from collections.abc import Callable
 
 import numpy as np
 
-from hqcnbv.experiments.bootstrap import paired_difference
+from hqcnbv.experiments.bootstrap import (
+    cluster_paired_difference,
+    excludes_zero,
+    mean_interval,
+    paired_difference,
+)
 from hqcnbv.experiments.claims.format import compare_check, diff_text, stat_of
 from hqcnbv.experiments.claims.rules import Check, ClaimData, ClaimSpec, Finding
 from hqcnbv.experiments.metrics import path_to
 from hqcnbv.experiments.noise import step_values
 from hqcnbv.experiments.results import RunSeries
 
-__all__ = ["argmin_rate", "argmin_rate_beats", "at_least", "never_stalls", "within_views_of",
+__all__ = ["argmin_rate", "argmin_rate_beats", "at_least", "pooled_at_least", "never_stalls",
+           "within_views_of",
            "step_time", "rates_by_seed"]
 
 
@@ -104,7 +113,7 @@ def at_least(d: ClaimData, spec: ClaimSpec) -> Finding:
         fn = _metric(spec, s)
         a, b = d.by_seed(first, s, fn), d.by_seed(second, s, fn)
         iv = paired_difference(a, b)
-        ok = None if iv is None else bool(direction * iv.estimate >= -1e-12)
+        ok = excludes_zero(iv, direction)
         sa, sb = stat_of(a), stat_of(b)
         dunit = " pp" if unit == " %" else unit
         value = (f"{first} {sa.fmt(digits, scale, unit)}, {second} "
@@ -113,11 +122,32 @@ def at_least(d: ClaimData, spec: ClaimSpec) -> Finding:
         rel = ">=" if direction > 0 else "<="
         checks.append(Check(f"{s}: {first}'s {what(s)} {'at least' if direction > 0 else 'at most'}"
                             f" {second}'s", ok, value,
-                            f"mean paired {first} - {second} {rel} 0 (95 % CI shown; pairs of "
-                            "seeds both have)"))
+                            f"paired 95 % CI of {first} - {second} {rel[0]} 0 (pairs of seeds "
+                            "both have)"))
         parts.append(f"{s} {diff_text(iv, digits, scale, dunit)}")
         values[s] = None if iv is None else iv.to_dict()
     return f"{first} - {second}: " + "; ".join(parts), checks, values
+
+
+def pooled_at_least(d: ClaimData, spec: ClaimSpec) -> Finding:
+    """Over the scenes pooled: the first arm's coverage after ``views`` views exceeds the
+    second's (cluster-bootstrap interval of the difference above 0)."""
+    first, second = spec.arms[:2]
+    n = int(spec.targets["views"])
+
+    def cov(r: RunSeries) -> float:
+        return r.coverage_at(n)
+
+    a = {s: d.by_seed(first, s, cov) for s in spec.scenes}
+    b = {s: d.by_seed(second, s, cov) for s in spec.scenes}
+    iv = cluster_paired_difference(a, b)
+    ok = excludes_zero(iv, 1)
+    text = diff_text(iv, 1, 100.0, " pp")
+    check = Check(f"pooled over {len(spec.scenes)} scenes: {first}'s coverage at {n} views "
+                  f"above {second}'s", ok, f"{first} - {second} {text}",
+                  "cluster-bootstrap 95 % CI (scenes resampled, seeds within them) > 0")
+    return (f"{first} - {second} at {n} views, pooled: {text}", [check],
+            {"pooled": None if iv is None else iv.to_dict()})
 
 
 def _left_early(r: RunSeries) -> bool:
@@ -164,14 +194,15 @@ def within_views_of(d: ClaimData, spec: ClaimSpec) -> Finding:
             m = r.coverage_at(n) - share * g.final_coverage
             margins.append(m)
             met += m >= -1e-12
-        ok = None if not margins else bool(float(np.mean(margins)) >= -1e-12)
+        iv = mean_interval(margins)
+        ok = None if iv is None else bool(iv.low >= -1e-12)
         value = ("no pairs" if not margins else
                  f"mean margin {100 * float(np.mean(margins)):+.1f} pp; {met}/{len(margins)} "
                  "seeds meet it")
         checks.append(Check(f"{s}: {first} reaches {100 * share:g} % of {second}'s coverage "
                             f"within {second}'s views x {factor:g}", ok, value,
-                            f"mean over seeds of coverage({first}, ceil({factor:g} V)) - "
-                            f"{share:g} C({second}) >= 0"))
+                            f"95 % CI of the mean over seeds of coverage({first}, "
+                            f"ceil({factor:g} V)) - {share:g} C({second}) at or above 0"))
         parts.append(f"{s} {value}")
     return "; ".join(parts), checks, {}
 

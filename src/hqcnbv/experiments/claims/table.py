@@ -23,6 +23,7 @@ from hqcnbv.experiments.table import (
     EXPERIMENTS,
     FRONTIER,
     GREEDY,
+    HELD_OUT,
     HQC_NBV,
     LOOKAHEAD_ID,
     OBJ_CVAR,
@@ -131,6 +132,19 @@ CLAIMS = (*CLAIMS,
     ClaimSpec(22, "", "Lookahead formulation: a planning step takes at most 500 ms (median, S1, "
               "statevector, default budget)", LOOKAHEAD_ID, (LA_INTER,), ("S1",), {"ms": 500},
               objective.step_time, subject=LA_INTER),
+)
+
+_H = next(e for e in EXPERIMENTS if e.id == HELD_OUT)
+#: The claims read on the held-out scenes, pooled with the cluster bootstrap.
+CLAIMS = (*CLAIMS,
+    ClaimSpec(23, "", "Objective formulation on the held-out scenes: coverage after 40 views "
+              "above greedy's (pooled over scenes, cluster interval)", HELD_OUT,
+              (OBJ_CVAR, GREEDY), _H.scenes, {"views": 40}, objective.pooled_at_least,
+              subject=OBJ_CVAR),
+    ClaimSpec(24, "", "Lookahead formulation on the held-out scenes: coverage after 40 views "
+              "above greedy's (pooled over scenes, cluster interval)", HELD_OUT,
+              (LA_INTER, GREEDY), _H.scenes, {"views": 40}, objective.pooled_at_least,
+              subject=LA_INTER),
 )
 
 
