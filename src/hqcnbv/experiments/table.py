@@ -85,8 +85,7 @@ CONTROL_ARMS: tuple[str, ...] = (HQC_EXACT,)
 OURS_ARMS: tuple[str, ...] = (GREEDY,)
 #: Id of the held-out experiment.
 HELD_OUT = "H"
-#: Generator kinds of the held-out scenes, scenes per kind and seeds per scene: more scenes
-#: and fewer seeds, since the scene is the unit of replication (the cluster bootstrap).
+#: Held-out generator kinds, scenes per kind, seeds per scene (the scene is the unit).
 HELD_OUT_KINDS: tuple[str, ...] = ("rooms", "maze", "clutter")
 HELD_OUT_PER_KIND = 12
 HELD_OUT_SEEDS_PER_SCENE = 3

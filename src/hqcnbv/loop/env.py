@@ -1,6 +1,9 @@
 """The exploration loop as an environment: ``reset`` observes the start pose, ``step`` executes
 one proposal.
 
+Longer than 400 lines: the end reasons, the step result and the state between planner calls
+are one contract that every driver (the rollout, the Gymnasium layer) relies on.
+
 :func:`hqcnbv.loop.explore` is a rollout over :class:`ExplorationEnv`; a Gymnasium
 environment, or any other driver of a planner, is a thin layer over it. The environment holds
 the ground truth and the robot's map; it draws no random numbers itself. The generator the

@@ -1,5 +1,9 @@
 """Trajectory validation and the paper's classical fallback strategy.
 
+Longer than 400 lines: the three validity rules, their exact vectorised reach
+(:meth:`MotionModel.ray_reach`) and the fallback must share one arithmetic, so they live in
+one class.
+
 A straight segment is valid iff
 
 1. it stays in the area (the robot's clearance disk inside ``[0, W] x [0, H]`` at both ends,
