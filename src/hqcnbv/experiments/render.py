@@ -34,7 +34,9 @@ TABLE_RULES: tuple[str, ...] = (
     "Comparison tables: every cell is the mean over runs with its "
     f"{100 * bootstrap.CONFIDENCE:g} % percentile-bootstrap interval [low, high] "
     f"({bootstrap.RESAMPLES:,} resamples of the runs). Paired differences pair each arm's run "
-    "with the reference arm's run of the same seed (and scene, when pooled); an arm is "
+    "with the reference arm's run of the same seed and scene. Pooled rows (over all scenes, "
+    "and per scene kind) use a cluster (two-stage) bootstrap: scenes resampled, then seeds "
+    "within each, every scene weighing the same; their n counts scenes. An arm is "
     "**better** or **worse** than the reference when the interval of the difference excludes "
     "0, else there is no difference.",
     "Columns: " + "; ".join(m.title for m in METRICS) + ". Views to a level count runs that "
