@@ -55,7 +55,7 @@ def test_the_held_out_experiment_draws_held_out_seeds() -> None:
     from hqcnbv.experiments.table import heldout_scenes
 
     gen = [parse_generated(r) for r in heldout_scenes() if r.startswith("gen:")]
-    assert len(gen) == 12
+    assert len(gen) == 36  # 12 per kind
     assert all(seed in HELD_OUT_SEEDS for _, seed, _ in gen)
 
 
