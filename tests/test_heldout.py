@@ -36,13 +36,15 @@ def _heldout() -> Experiment:
     return next(e for e in EXPERIMENTS if e.id == HELD_OUT)
 
 
-def test_heldout_scenes_are_twelve_generated_and_the_two_maps() -> None:
-    scenes = _heldout().scenes
+def test_heldout_scenes_are_thirty_six_generated_and_the_two_maps() -> None:
+    h = _heldout()
+    scenes = h.scenes
     gen = [parse_generated(s) for s in scenes if s.startswith("gen:")]
-    assert [k for k, _, _ in gen] == ["rooms"] * 4 + ["maze"] * 4 + ["clutter"] * 4
+    assert [k for k, _, _ in gen] == ["rooms"] * 12 + ["maze"] * 12 + ["clutter"] * 12
     seeds = [s for _, s, _ in gen]
-    assert len(set(seeds)) == 12 and all(s in HELD_OUT_SEEDS for s in seeds)
-    assert scenes[12:] == ("map:depot", "map:tb3_sandbox")
+    assert len(set(seeds)) == 36 and all(s in HELD_OUT_SEEDS for s in seeds)
+    assert scenes[36:] == ("map:depot", "map:tb3_sandbox")
+    assert h.seeds == 3 and h.start == "random"  # more scenes, fewer seeds
     # every one of them is refused as a tuning scene: tuning and evaluation stay apart
     for ref in scenes:
         with pytest.raises(ConfigError):
@@ -87,7 +89,7 @@ def test_scene_references_resolve() -> None:
 
 def test_quick_suite_runs_a_slice_of_the_heldout_experiment() -> None:
     h = next(e for e in quick_suite().experiments if e.id == HELD_OUT)
-    assert h.scenes == ("gen:rooms:1000000", "gen:maze:1000004", "gen:clutter:1000008",
+    assert h.scenes == ("gen:rooms:1000000", "gen:maze:1000012", "gen:clutter:1000024",
                         "map:depot")
     assert h.arms == _heldout().arms
 
@@ -115,7 +117,8 @@ def test_tiny_heldout_sweep_reports_per_scene_and_pooled(tmp_path: Path) -> None
     comp = json.loads((tmp_path / "claims.json").read_text())["comparisons"][HELD_OUT]
     rows = {(r["arm"], r["scene"]): r for r in comp["rows"]}
     pooled = rows[(GREEDY, POOLED)]
-    assert pooled["runs"] == 6 and pooled["diffs"]["cov20"]["n"] == 6
+    # the pooled interval is a cluster bootstrap: its n counts scenes, not (scene, seed) pairs
+    assert pooled["runs"] == 6 and pooled["diffs"]["cov20"]["n"] == 2
     mean = pooled["means"]["final"]
     assert mean["low"] <= mean["estimate"] <= mean["high"]
     assert set(comp["levels"]) == set(scenes)

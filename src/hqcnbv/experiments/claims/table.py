@@ -23,6 +23,7 @@ from hqcnbv.experiments.table import (
     EXPERIMENTS,
     FRONTIER,
     GREEDY,
+    HELD_OUT,
     HQC_NBV,
     LOOKAHEAD_ID,
     OBJ_CVAR,
@@ -100,8 +101,9 @@ CLAIMS = (*CLAIMS,
               OBJECTIVE_ID, (OBJ_CVAR, GREEDY), _S1234,
               {"metric": "path", "level": 0.9, "direction": -1}, objective.at_least,
               subject=OBJ_CVAR),
-    ClaimSpec(16, "", "Objective formulation: it never stalls while a reachable frontier exists "
-              "(no run ends 'stalled'; the exact control on the same J too)", OBJECTIVE_ID,
+    ClaimSpec(16, "", "Objective formulation: it never stops while a reachable frontier exists "
+              "(no run ends before its budget and target with frontiers_left > 0; the exact "
+              "control on the same J too)", OBJECTIVE_ID,
               (OBJ_CVAR, OBJ_EXACT), (*_S1234, "map:depot", "map:tb3_sandbox"), {},
               objective.never_stalls, subject=OBJ_CVAR),
     ClaimSpec(17, "", "Objective formulation: on the shipped real maps it reaches 95 % of "
@@ -130,6 +132,19 @@ CLAIMS = (*CLAIMS,
     ClaimSpec(22, "", "Lookahead formulation: a planning step takes at most 500 ms (median, S1, "
               "statevector, default budget)", LOOKAHEAD_ID, (LA_INTER,), ("S1",), {"ms": 500},
               objective.step_time, subject=LA_INTER),
+)
+
+_H = next(e for e in EXPERIMENTS if e.id == HELD_OUT)
+#: The claims read on the held-out scenes, pooled with the cluster bootstrap.
+CLAIMS = (*CLAIMS,
+    ClaimSpec(23, "", "Objective formulation on the held-out scenes: coverage after 40 views "
+              "above greedy's (pooled over scenes, cluster interval)", HELD_OUT,
+              (OBJ_CVAR, GREEDY), _H.scenes, {"views": 40}, objective.pooled_at_least,
+              subject=OBJ_CVAR),
+    ClaimSpec(24, "", "Lookahead formulation on the held-out scenes: coverage after 40 views "
+              "above greedy's (pooled over scenes, cluster interval)", HELD_OUT,
+              (LA_INTER, GREEDY), _H.scenes, {"views": 40}, objective.pooled_at_least,
+              subject=LA_INTER),
 )
 
 
