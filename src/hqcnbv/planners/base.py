@@ -143,6 +143,7 @@ PLANNERS = Registry("planner", {
     "rhnbv": "hqcnbv.planners.rhnbv:RhnbvPlanner",
     "greedy": "hqcnbv.planners.greedy:GreedyPlanner",
     "hqc": "hqcnbv.planners.hqc:HQCPlanner",
+    "tour": "hqcnbv.planners.tour:TourPlanner",
 }, group="hqcnbv.planners")
 """Every planner by name; other packages add theirs through the ``hqcnbv.planners`` entry points."""
 

@@ -1,0 +1,128 @@
+"""The frontier information structure: clusters and their viewpoint candidates, updated
+incrementally (FUEL's "frontier information structure", in 2D).
+
+Notes
+-----
+After a view, :meth:`FrontierInfo.update` redoes the clusters the map change touched
+(:class:`hqcnbv.planners.tour.clusters.ClusterSet`) and the candidates of new clusters and of
+kept clusters with a changed cell within
+:func:`~hqcnbv.planners.tour.viewpoints.dependence_radius` of their centroid; other clusters'
+candidates cannot have changed. The structure therefore equals one built from scratch on the
+same map (:func:`full_info`), which the tests check along real episodes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqcnbv.planners.base import PlanningContext
+from hqcnbv.planners.gain import even_headings
+from hqcnbv.planners.geometry import traversable_mask
+from hqcnbv.planners.tour.clusters import Cluster, ClusterSet
+from hqcnbv.planners.tour.options import TourOptions
+from hqcnbv.planners.tour.viewpoints import Viewpoints, cluster_viewpoints, dependence_radius
+from hqcnbv.world.grid import OCCUPIED, UNKNOWN
+
+__all__ = ["FrontierInfo", "UpdateStats", "full_info"]
+
+
+@dataclass(frozen=True)
+class UpdateStats:
+    """What one update redid.
+
+    Attributes
+    ----------
+    n_clusters : int
+        Clusters after the update.
+    added, removed : tuple of int
+        Ids of the clusters made and dropped.
+    refreshed : tuple of int
+        Ids of kept clusters whose candidates were recomputed (a change within their
+        dependence radius).
+    """
+
+    n_clusters: int
+    added: tuple[int, ...] = ()
+    removed: tuple[int, ...] = ()
+    refreshed: tuple[int, ...] = ()
+
+    @property
+    def n_recomputed(self) -> int:
+        """Clusters whose candidates were computed by this update."""
+        return len(self.added) + len(self.refreshed)
+
+
+class FrontierInfo:
+    """Frontier clusters with their viewpoint candidates, kept up to date map by map.
+
+    Parameters
+    ----------
+    context : PlanningContext
+        The episode's static facts (resolution, camera, motion rules).
+    options : TourOptions
+        Gives ``split_radius``, ``sample_radii``, ``sample_angles`` and ``n_headings``.
+    """
+
+    def __init__(self, context: PlanningContext, options: TourOptions):
+        self.context = context
+        self.options = options
+        self.headings = even_headings(options.n_headings)
+        self._clusters = ClusterSet(context.resolution, options.split_radius)
+        self._views: dict[int, Viewpoints] = {}
+        self._map: NDArray[np.int8] | None = None
+        self._radius = dependence_radius(options.sample_radii, context.camera, context.motion)
+
+    def entries(self) -> list[tuple[int, Cluster, Viewpoints]]:
+        """Every cluster with its id and candidates, in canonical order."""
+        return [(cid, c, self._views[cid]) for cid, c in self._clusters.ordered()]
+
+    def update(self, m: NDArray[np.int8]) -> UpdateStats:
+        """Bring the structure up to date with map ``m`` (see the module notes)."""
+        first = self._map is None or self._map.shape != m.shape
+        changed = None if first else np.argwhere(m != self._map)
+        self._map = np.array(m, copy=True)
+        if changed is not None and changed.shape[0] == 0:
+            return UpdateStats(len(self._views))
+        added, removed = self._clusters.update(m)
+        for cid in removed:
+            self._views.pop(cid, None)
+        todo = list(added)
+        refreshed: list[int] = []
+        if changed is not None:
+            res = self.context.resolution
+            cy = (changed[:, 0] + 0.5) * res
+            cx = (changed[:, 1] + 0.5) * res
+            r2 = self._radius ** 2
+            fresh = set(added)
+            for cid, c in self._clusters.ordered():
+                if cid in fresh:
+                    continue
+                dx, dy = cx - c.centroid[0], cy - c.centroid[1]
+                if float((dx * dx + dy * dy).min()) <= r2:
+                    todo.append(cid)
+                    refreshed.append(cid)
+        if todo:
+            self._compute(m, todo)
+        return UpdateStats(len(self._views), tuple(added), tuple(removed), tuple(refreshed))
+
+    def _compute(self, m: NDArray[np.int8], ids: list[int]) -> None:
+        ctx, o = self.context, self.options
+        trav = traversable_mask(m, ctx.motion)
+        blocking, unknown = m == OCCUPIED, m == UNKNOWN
+        for cid in ids:
+            self._views[cid] = cluster_viewpoints(
+                m, trav, self._clusters.clusters[cid].centroid, radii=o.sample_radii,
+                n_angles=o.sample_angles, headings=self.headings, camera=ctx.camera,
+                resolution=ctx.resolution, blocking=blocking, unknown=unknown)
+
+
+def full_info(m: NDArray[np.int8], context: PlanningContext,
+              options: TourOptions) -> list[tuple[Cluster, Viewpoints]]:
+    """The structure of ``m`` built from scratch (the reference for the incremental one):
+    every cluster with its candidates, in canonical order."""
+    fresh = FrontierInfo(context, options)
+    fresh.update(m)
+    return [(c, v) for _, c, v in fresh.entries()]
