@@ -64,6 +64,13 @@ class Cluster:
         return self.size * self.resolution
 
     @property
+    def extent(self) -> float:
+        """Distance from the centroid to the furthest cell centre [units]."""
+        dx = (self.cols + 0.5) * self.resolution - self.centroid[0]
+        dy = (self.rows + 0.5) * self.resolution - self.centroid[1]
+        return float(np.sqrt((dx * dx + dy * dy).max()))
+
+    @property
     def key(self) -> tuple[int, int]:
         """``(row, col)`` of its first cell: the canonical order of clusters."""
         return (int(self.rows[0]), int(self.cols[0]))
@@ -141,7 +148,7 @@ class ClusterSet:
         self.split_radius = float(split_radius)
         self.clusters: dict[int, Cluster] = {}
         self._mask: NDArray[np.bool_] | None = None
-        self._owner = np.zeros((0, 0), dtype=np.int32)  # component id per cell, -1 none
+        self._owner: NDArray[np.int32] = np.zeros((0, 0), dtype=np.int32)  # component per cell
         self._parts: dict[int, list[int]] = {}  # component id -> cluster ids
         self._next_component = 0
         self._next_cluster = 0
@@ -160,12 +167,12 @@ class ClusterSet:
         """
         mask = frontier_mask(m)
         if self._mask is None or self._mask.shape != mask.shape:
-            removed = list(self.clusters)
+            dropped = list(self.clusters)
             self.clusters.clear()
             self._parts.clear()
             self._owner = np.full(mask.shape, -1, dtype=np.int32)
             self._mask = mask
-            return self._add(_components(mask, 0, 0)), removed
+            return self._add(_components(mask, 0, 0)), dropped
         change = mask ^ self._mask
         self._mask = mask
         if not change.any():

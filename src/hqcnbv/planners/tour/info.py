@@ -6,7 +6,8 @@ Notes
 After a view, :meth:`FrontierInfo.update` redoes the clusters the map change touched
 (:class:`hqcnbv.planners.tour.clusters.ClusterSet`) and the candidates of new clusters and of
 kept clusters with a changed cell within
-:func:`~hqcnbv.planners.tour.viewpoints.dependence_radius` of their centroid; other clusters'
+:func:`~hqcnbv.planners.tour.viewpoints.dependence_radius` of their centroid (the sampling
+radius, or the cluster's extent, plus a margin); other clusters'
 candidates cannot have changed. The structure therefore equals one built from scratch on the
 same map (:func:`full_info`), which the tests check along real episodes.
 """
@@ -23,7 +24,12 @@ from hqcnbv.planners.gain import even_headings
 from hqcnbv.planners.geometry import traversable_mask
 from hqcnbv.planners.tour.clusters import Cluster, ClusterSet
 from hqcnbv.planners.tour.options import TourOptions
-from hqcnbv.planners.tour.viewpoints import Viewpoints, cluster_viewpoints, dependence_radius
+from hqcnbv.planners.tour.viewpoints import (
+    Viewpoints,
+    cluster_viewpoints,
+    dependence_radius,
+    unknown_side,
+)
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 
 __all__ = ["FrontierInfo", "UpdateStats", "full_info"]
@@ -73,7 +79,6 @@ class FrontierInfo:
         self._clusters = ClusterSet(context.resolution, options.split_radius)
         self._views: dict[int, Viewpoints] = {}
         self._map: NDArray[np.int8] | None = None
-        self._radius = dependence_radius(options.sample_radii, context.camera, context.motion)
 
     def entries(self) -> list[tuple[int, Cluster, Viewpoints]]:
         """Every cluster with its id and candidates, in canonical order."""
@@ -95,13 +100,15 @@ class FrontierInfo:
             res = self.context.resolution
             cy = (changed[:, 0] + 0.5) * res
             cx = (changed[:, 1] + 0.5) * res
-            r2 = self._radius ** 2
             fresh = set(added)
+            view = self.options.gain == "view"
             for cid, c in self._clusters.ordered():
                 if cid in fresh:
                     continue
+                r = dependence_radius(self.options.sample_radii, c.extent, self.context.motion,
+                                      self.context.camera if view else None)
                 dx, dy = cx - c.centroid[0], cy - c.centroid[1]
-                if float((dx * dx + dy * dy).min()) <= r2:
+                if float((dx * dx + dy * dy).min()) <= r * r:
                     todo.append(cid)
                     refreshed.append(cid)
         if todo:
@@ -113,10 +120,12 @@ class FrontierInfo:
         trav = traversable_mask(m, ctx.motion)
         blocking, unknown = m == OCCUPIED, m == UNKNOWN
         for cid in ids:
+            c = self._clusters.clusters[cid]
             self._views[cid] = cluster_viewpoints(
-                m, trav, self._clusters.clusters[cid].centroid, radii=o.sample_radii,
-                n_angles=o.sample_angles, headings=self.headings, camera=ctx.camera,
-                resolution=ctx.resolution, blocking=blocking, unknown=unknown)
+                m, trav, c.centroid, radii=o.sample_radii, n_angles=o.sample_angles,
+                headings=self.headings, camera=ctx.camera, resolution=ctx.resolution,
+                blocking=blocking,
+                cells=unknown if o.gain == "view" else unknown_side(unknown, c.rows, c.cols))
 
 
 def full_info(m: NDArray[np.int8], context: PlanningContext,

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_positive
+from hqcnbv.foundation.validation import check_choice, check_positive
 
 __all__ = ["TourOptions"]
 
@@ -19,6 +19,11 @@ class TourOptions(OptionsMixin):
 
     Parameters
     ----------
+    gain : str
+        What a viewpoint's predicted gain counts [cells]: ``"side"``, the cluster's unknown
+        side it would see (FUEL's coverage of the cluster); ``"view"``, every unknown cell
+        it would see (the package's view gain, as ``greedy``). See
+        :mod:`hqcnbv.planners.tour.viewpoints`.
     gain_threshold : int
         Smallest predicted gain [cells] of a viewpoint that makes it a tour target. Clusters
         with no viewpoint at or above it are visited only when no cluster has one (a
@@ -65,22 +70,24 @@ class TourOptions(OptionsMixin):
         forever).
     """
 
-    gain_threshold: int = 40
+    gain: str = "view"
+    gain_threshold: int = 150
     n_viewpoints: int = 3
     refine_depth: int = 3
     exact_max: int = 10
     solution_limit: int = 20
     turn_weight: float = 0.5
-    gain_weight: float = 0.0
+    gain_weight: float = 0.03
     min_frontier_size: float = 0.75
     split_radius: float = 3.0
-    sample_radii: tuple[float, ...] = (0.0, 1.5, 3.0, 4.5)
-    sample_angles: int = 12
+    sample_radii: tuple[float, ...] = (0.0, 2.0, 4.0)
+    sample_angles: int = 8
     n_headings: int = 16
     snap_distance: float | None = None
     tabu: bool = True
 
     def __post_init__(self) -> None:
+        check_choice(self.gain, "gain", ("side", "view"))
         check_count(self.gain_threshold, "gain_threshold", minimum=1)
         check_count(self.n_viewpoints, "n_viewpoints", minimum=1)
         check_count(self.refine_depth, "refine_depth", minimum=1)

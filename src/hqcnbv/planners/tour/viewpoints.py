@@ -4,17 +4,32 @@ As FUEL samples viewpoints in cylindrical coordinates around a cluster's centre,
 are sampled on rings around the cluster's centroid (``sample_radii`` [units], ``sample_angles``
 per ring of positive radius, snapped to cell centres, duplicates dropped). A position is kept
 if the robot may stand there (:func:`hqcnbv.planners.geometry.traversable_mask`) and some
-heading, of ``n_headings`` evenly spaced ones, sees an unknown cell; its gains per heading
-(:func:`hqcnbv.planners.gain.heading_gains`, the number of visible unknown cells) are kept.
+heading, of ``n_headings`` evenly spaced ones, has a positive gain; its gains per heading are
+kept. The gain (option ``gain``) counts, with known occupied cells occluding and unknown ones
+not (:func:`hqcnbv.planners.gain.heading_gains`):
+
+- ``"view"`` (default): every unknown cell the view would see, the package's view gain (as
+  the ``greedy`` planner scores views);
+- ``"side"``: only the cluster's *unknown side*, the unknown 4-neighbours of its cells
+  (:func:`unknown_side`), in the manner of FUEL, whose gain is the number of the cluster's
+  cells covered.
 
 Notes
 -----
-*Locality.* The candidates of a cluster depend only on its centroid and on the map within
-:func:`dependence_radius` of that centroid: the positions lie within ``max(sample_radii)``
+*The two gains.* ``"view"`` predicts coverage better in open space, but also counts the
+unknown inside thick walls and behind undiscovered ones, and costs a full trace per position.
+``"side"`` is local and cheap (a few cells traced) and counts what the view resolves of the
+cluster (a ray that reaches an unknown neighbour's centre observes it), but a view that
+resolves a wall-side frontier often adds no free cell. On the tuning split ``"view"`` needed
+fewer views (``docs/paper-mapping.md``).
+
+*Locality.* The candidates of a cluster depend only on its cells and on the map within
+:func:`dependence_radius` of its centroid: the positions lie within ``max(sample_radii)``
 (plus half a cell of snapping) of it, standing depends on the cells within the clearance
-radius of a position, and gain on the cells within the camera's range. A map change further
-away cannot change them, which is what lets :class:`hqcnbv.planners.tour.info.FrontierInfo`
-redo only the clusters near a change.
+radius of a position, and the traced cells lie within the camera's range of a position
+(``"view"``) or within ``extent`` (the furthest cell) plus a cell of the centroid
+(``"side"``). A map change further away cannot change them, which is what lets
+:class:`hqcnbv.planners.tour.info.FrontierInfo` redo only the clusters near a change.
 """
 
 from __future__ import annotations
@@ -29,7 +44,8 @@ from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.gain import heading_gains
 from hqcnbv.sensor.camera import Camera
 
-__all__ = ["Viewpoints", "sample_cells", "cluster_viewpoints", "dependence_radius"]
+__all__ = ["Viewpoints", "sample_cells", "cluster_viewpoints", "unknown_side",
+           "dependence_radius"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,7 +57,8 @@ class Viewpoints:
     rows, cols : ndarray of int, shape (n,)
         Cells of the positions (the robot stands on their centres).
     gains : ndarray of int64, shape (n, n_headings)
-        Visible unknown cells per heading; every position has a positive entry.
+        Visible cells of the cluster's unknown side per heading; every position has a
+        positive entry.
     """
 
     rows: NDArray[np.intp]
@@ -92,7 +109,7 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
                        centroid: tuple[float, float], *, radii: tuple[float, ...],
                        n_angles: int, headings: NDArray[np.float64], camera: Camera,
                        resolution: float, blocking: NDArray[np.bool_],
-                       unknown: NDArray[np.bool_]) -> Viewpoints:
+                       cells: NDArray[np.bool_]) -> Viewpoints:
     """The candidate viewpoints of the cluster with this centroid (see the module notes).
 
     Parameters
@@ -111,8 +128,10 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
         The robot's camera.
     resolution : float
         Cell size [units/cell].
-    blocking, unknown : ndarray of bool
-        ``m == OCCUPIED`` and ``m == UNKNOWN``.
+    blocking : ndarray of bool
+        ``m == OCCUPIED``.
+    cells : ndarray of bool
+        The cells that count: the cluster's unknown side (:func:`unknown_side`).
     """
     rows, cols = sample_cells(centroid, radii, n_angles, resolution, m.shape[:2])
     keep = trav[rows, cols]
@@ -122,7 +141,7 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
     gains: list[NDArray[np.int64]] = []
     for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
         g = heading_gains(m, (c + 0.5) * resolution, (r + 0.5) * resolution, headings, camera,
-                          resolution, blocking=blocking, unknown=unknown)
+                          resolution, blocking=blocking, unknown=cells)
         if g.max(initial=0) > 0:
             out_r.append(r)
             out_c.append(c)
@@ -132,8 +151,27 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
                       np.array(gains, dtype=np.int64).reshape(len(gains), n_h))
 
 
-def dependence_radius(radii: tuple[float, ...], camera: Camera, motion: MotionModel) -> float:
-    """Distance from a centroid [units] beyond which a map change cannot change its
-    candidates (see the module notes), with a margin of two cells."""
+def unknown_side(unknown: NDArray[np.bool_], rows: NDArray[np.intp],
+                 cols: NDArray[np.intp]) -> NDArray[np.bool_]:
+    """The unknown cells 4-adjacent to the cells ``(rows, cols)``, as a mask like
+    ``unknown``."""
+    n_rows, n_cols = unknown.shape
+    out = np.zeros(unknown.shape, dtype=bool)
+    for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+        r, c = rows + dr, cols + dc
+        ok = (r >= 0) & (r < n_rows) & (c >= 0) & (c < n_cols)
+        out[r[ok], c[ok]] = True
+    return out & unknown
+
+
+def dependence_radius(radii: tuple[float, ...], extent: float, motion: MotionModel,
+                      camera: Camera | None = None) -> float:
+    """Distance from a centroid [units] beyond which a map change cannot change the
+    candidates of a cluster whose furthest cell is ``extent`` [units] from it (see the module
+    notes), with a margin of two cells; with ``camera``, for the gain that counts every
+    unknown cell within the camera's range (``gain="view"``)."""
     res = motion.resolution
-    return max(radii) + 0.5 * math.sqrt(2.0) * res + max(camera.range, motion.radius) + 2.0 * res
+    reach = max(radii) + 0.5 * math.sqrt(2.0) * res
+    if camera is not None:
+        return reach + max(camera.range, motion.radius) + 2.0 * res
+    return max(reach + motion.radius, extent + res) + 2.0 * res
