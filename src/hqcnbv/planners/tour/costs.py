@@ -7,11 +7,9 @@ Notes
 :mod:`hqcnbv.planners.paths` between two viewpoint cells. Each viewpoint has a distance field
 (one Dijkstra run, :func:`hqcnbv.planners.paths.distances_between`); the graph is undirected
 and a viewpoint stands on a cell centre, so ``D_a[b] = D_b[a]`` on one map, and an edge uses
-the smaller of the two. Fields are kept (:class:`FieldCache`) until the candidates of their
-cluster are recomputed (a map change near the cluster, see
-:class:`hqcnbv.planners.tour.info.FrontierInfo`), as FUEL keeps its connection costs: known
-free space only grows, so a kept field is a valid path length, possibly longer than the
-shortest on the current map.
+the smaller of the two. Fields are kept (:class:`FieldCache`) while their cluster exists, as
+FUEL keeps its connection costs: known free space only grows, so a kept field gives a valid
+path length, possibly longer than the shortest on the current map.
 
 *Turn part.* ``turn_weight * |wrap(theta_b - theta_a)|`` [units of path per rad], FUEL's yaw
 term with the turn rate folded into the weight.

@@ -8,7 +8,9 @@ After a view, :meth:`FrontierInfo.update` redoes the clusters the map change tou
 kept clusters with a changed cell within
 :func:`~hqcnbv.planners.tour.viewpoints.dependence_radius` of their centroid (the sampling
 radius, or the cluster's extent, plus a margin); other clusters'
-candidates cannot have changed. The structure therefore equals one built from scratch on the
+candidates cannot have changed. With ``gain="view"`` the gains of a position do not depend on
+the cluster, so they are kept per position (and shared between clusters) until a cell within
+the camera's range of it changes. The structure therefore equals one built from scratch on the
 same map (:func:`full_info`), which the tests check along real episodes.
 """
 
@@ -18,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import ndimage
 
 from hqcnbv.planners.base import PlanningContext
 from hqcnbv.planners.gain import even_headings
@@ -79,6 +82,8 @@ class FrontierInfo:
         self._clusters = ClusterSet(context.resolution, options.split_radius)
         self._views: dict[int, Viewpoints] = {}
         self._map: NDArray[np.int8] | None = None
+        # gain="view": gains per position, kept while the map within range is unchanged
+        self._memo: dict[tuple[int, int], NDArray[np.int64]] = {}
 
     def entries(self) -> list[tuple[int, Cluster, Viewpoints]]:
         """Every cluster with its id and candidates, in canonical order."""
@@ -91,6 +96,7 @@ class FrontierInfo:
         self._map = np.array(m, copy=True)
         if changed is not None and changed.shape[0] == 0:
             return UpdateStats(len(self._views))
+        self._forget_gains(m, changed)
         added, removed = self._clusters.update(m)
         for cid in removed:
             self._views.pop(cid, None)
@@ -115,6 +121,19 @@ class FrontierInfo:
             self._compute(m, todo)
         return UpdateStats(len(self._views), tuple(added), tuple(removed), tuple(refreshed))
 
+    def _forget_gains(self, m: NDArray[np.int8], changed: NDArray[np.intp] | None) -> None:
+        """Drop the kept gains of positions with a changed cell within the camera's range
+        (plus two cells): only those can have changed."""
+        if changed is None or not self._memo:
+            self._memo.clear()
+            return
+        mask = np.ones(m.shape, dtype=bool)
+        mask[changed[:, 0], changed[:, 1]] = False
+        near = ndimage.distance_transform_edt(mask) * self.context.resolution
+        reach = self.context.camera.range + 2.0 * self.context.resolution
+        for cell in [k for k in self._memo if near[k] <= reach]:
+            del self._memo[cell]
+
     def _compute(self, m: NDArray[np.int8], ids: list[int]) -> None:
         ctx, o = self.context, self.options
         trav = traversable_mask(m, ctx.motion)
@@ -125,7 +144,8 @@ class FrontierInfo:
                 m, trav, c.centroid, radii=o.sample_radii, n_angles=o.sample_angles,
                 headings=self.headings, camera=ctx.camera, resolution=ctx.resolution,
                 blocking=blocking,
-                cells=unknown if o.gain == "view" else unknown_side(unknown, c.rows, c.cols))
+                cells=unknown if o.gain == "view" else unknown_side(unknown, c.rows, c.cols),
+                memo=self._memo if o.gain == "view" else None)
 
 
 def full_info(m: NDArray[np.int8], context: PlanningContext,

@@ -75,7 +75,7 @@ class TourOptions(OptionsMixin):
     n_viewpoints: int = 3
     refine_depth: int = 3
     exact_max: int = 10
-    solution_limit: int = 20
+    solution_limit: int = 10
     turn_weight: float = 0.5
     gain_weight: float = 0.03
     min_frontier_size: float = 0.75

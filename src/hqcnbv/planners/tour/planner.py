@@ -96,7 +96,7 @@ class TourPlanner:
         m, motion = obs.map, obs.context.motion
         t0 = time.perf_counter()
         stats = self._info.update(m)
-        self._cache.drop_owner({*stats.removed, *stats.refreshed, _FALLBACK_OWNER})
+        self._cache.drop_owner({*stats.removed, _FALLBACK_OWNER})
         self._update_tabu(m)
         t1 = time.perf_counter()
         field = reachable_distances(m, (obs.pose.x, obs.pose.y), motion)

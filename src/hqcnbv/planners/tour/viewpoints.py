@@ -109,7 +109,9 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
                        centroid: tuple[float, float], *, radii: tuple[float, ...],
                        n_angles: int, headings: NDArray[np.float64], camera: Camera,
                        resolution: float, blocking: NDArray[np.bool_],
-                       cells: NDArray[np.bool_]) -> Viewpoints:
+                       cells: NDArray[np.bool_],
+                       memo: dict[tuple[int, int], NDArray[np.int64]] | None = None
+                       ) -> Viewpoints:
     """The candidate viewpoints of the cluster with this centroid (see the module notes).
 
     Parameters
@@ -131,7 +133,11 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
     blocking : ndarray of bool
         ``m == OCCUPIED``.
     cells : ndarray of bool
-        The cells that count: the cluster's unknown side (:func:`unknown_side`).
+        The cells that count: the unknown cells (``gain="view"``) or the cluster's unknown
+        side (:func:`unknown_side`).
+    memo : dict, optional
+        Gains per position already known on this map (for ``gain="view"``, where they do not
+        depend on the cluster); filled with those computed here.
     """
     rows, cols = sample_cells(centroid, radii, n_angles, resolution, m.shape[:2])
     keep = trav[rows, cols]
@@ -140,8 +146,12 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
     out_c: list[int] = []
     gains: list[NDArray[np.int64]] = []
     for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
-        g = heading_gains(m, (c + 0.5) * resolution, (r + 0.5) * resolution, headings, camera,
-                          resolution, blocking=blocking, unknown=cells)
+        g = None if memo is None else memo.get((r, c))
+        if g is None:
+            g = heading_gains(m, (c + 0.5) * resolution, (r + 0.5) * resolution, headings,
+                              camera, resolution, blocking=blocking, unknown=cells)
+            if memo is not None:
+                memo[(r, c)] = g
         if g.max(initial=0) > 0:
             out_r.append(r)
             out_c.append(c)
