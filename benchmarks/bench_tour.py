@@ -5,8 +5,9 @@ Usage: python benchmarks/bench_tour.py [--part time|views|both] [--views 60]
 
 ``time``: one tour episode per scene (S4, depot, tb3_sandbox; ``--views`` views at most),
 the median planning step and its parts as the planner records them (frontier update, tour,
-refinement), and the incremental frontier update against a full recompute of the same
-structure on the same maps (measured in this run, the ratio printed).
+refinement), the incremental frontier update against a full recompute of the same structure
+on the same maps, and greedy's median step on the same scene (all measured in this run, the
+ratios printed).
 
 ``views``: on the tuning split only (T1-T3 and generated scenes from the tuning seed range),
 views to 95 % coverage of ``tour`` (deterministic: one run) and ``greedy`` (seeds 0-2), and
@@ -42,7 +43,8 @@ def _ms(xs: list[float]) -> float:
 def bench_time(max_views: int) -> None:
     """Step times and the incremental-versus-full ratio."""
     print(f"{'scene':12} {'steps':>5} {'step':>7} {'update':>7} {'tour':>7} {'refine':>7} "
-          f"{'full':>7} {'full/inc':>8} {'recomp':>6} {'clust':>5}   [ms, medians]")
+          f"{'full':>7} {'full/inc':>8} {'recomp':>6} {'clust':>5} {'greedy':>7} {'x greedy':>8}"
+          "   [ms, medians]")
     for ref in TIME_SCENES:
         scene = resolve_scene(ref)
         env = ExplorationEnv(scene, max_views=max_views)
@@ -66,10 +68,12 @@ def bench_time(max_views: int) -> None:
             full.append(time.perf_counter() - t1)
             obs = env.step(prop).observation
         name = Path(ref).stem
+        greedy = explore(scene, make_planner("greedy"), max_views=max_views, seed=0)
+        g_ms = _ms([v.plan_time_s for v in greedy.views[1:]])
         print(f"{name:12} {len(step):>5} {_ms(step):>7.1f} {_ms(upd):>7.1f} {_ms(tour):>7.1f} "
               f"{_ms(ref_t):>7.1f} {_ms(full):>7.1f} {_ms(full) / max(_ms(upd), 1e-9):>8.2f} "
-              f"{statistics.median(recomp):>6.0f} {statistics.median(clust):>5.0f}",
-              flush=True)
+              f"{statistics.median(recomp):>6.0f} {statistics.median(clust):>5.0f} "
+              f"{g_ms:>7.1f} {_ms(step) / g_ms:>8.2f}", flush=True)
 
 
 def _views_to(ep: object, level: float) -> int | None:

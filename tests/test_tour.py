@@ -55,14 +55,15 @@ def _same(inc: list, ref: list) -> bool:
 
 # --- the frontier information structure ---------------------------------------------------
 
-@pytest.mark.parametrize("gain", ["side", "view"])
-def test_incremental_structure_equals_full_recompute_along_an_episode(gain: str) -> None:
+@pytest.mark.parametrize("gain,wall_prior", [("side", False), ("view", False), ("view", True)])
+def test_incremental_structure_equals_full_recompute_along_an_episode(gain: str,
+                                                                      wall_prior: bool) -> None:
     scene = resolve_scene(str(TUNING / "T2.yaml"))
     env = ExplorationEnv(scene, max_views=14 if gain == "side" else 8, stall_views=None)
     obs, _ = env.reset(seed=0)
     walker = make_planner("greedy")
     walker.reset(env.context, env.planner_rng)
-    opts = TourOptions(gain=gain)
+    opts = TourOptions(gain=gain, wall_prior=wall_prior)
     info = FrontierInfo(env.context, opts)
     n_kept = 0
     while not env.done:

@@ -24,7 +24,7 @@ from scipy import ndimage
 
 from hqcnbv.planners.base import PlanningContext
 from hqcnbv.planners.gain import even_headings
-from hqcnbv.planners.geometry import traversable_mask
+from hqcnbv.planners.geometry import dilate8, traversable_mask
 from hqcnbv.planners.tour.clusters import Cluster, ClusterSet
 from hqcnbv.planners.tour.options import TourOptions
 from hqcnbv.planners.tour.viewpoints import (
@@ -138,6 +138,11 @@ class FrontierInfo:
         ctx, o = self.context, self.options
         trav = traversable_mask(m, ctx.motion)
         blocking, unknown = m == OCCUPIED, m == UNKNOWN
+        if o.wall_prior:
+            # an unknown cell beside a known occupied one is taken to stop rays: walls seen at
+            # a grazing angle leave their continuation unobserved, and the gain model would
+            # otherwise see through it into the wall, from every pose along it
+            blocking = blocking | (unknown & dilate8(blocking))
         for cid in ids:
             c = self._clusters.clusters[cid]
             self._views[cid] = cluster_viewpoints(

@@ -64,6 +64,11 @@ class TourOptions(OptionsMixin):
         For clusters without a reachable sampled viewpoint: largest distance from a frontier
         cell to its approach goal [units] (as the ``frontier`` planner); ``None``: the motion
         radius plus two cells.
+    wall_prior : bool
+        In the gain model, an unknown cell 8-adjacent to a known occupied cell stops rays
+        (it still counts itself when reached): the continuation of a wall seen at a grazing
+        angle stays unobserved, and rays through it would count the wall's inside, from every
+        pose along it, however often it is looked at.
     tabu : bool
         Never propose again a viewpoint (cell, heading) whose view left the map unchanged
         (the gain model is optimistic, so such a viewpoint could otherwise be proposed
@@ -84,6 +89,7 @@ class TourOptions(OptionsMixin):
     sample_angles: int = 8
     n_headings: int = 16
     snap_distance: float | None = None
+    wall_prior: bool = False
     tabu: bool = True
 
     def __post_init__(self) -> None:
