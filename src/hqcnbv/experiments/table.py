@@ -58,7 +58,7 @@ __all__ = [
     "NOISE_ARMS", "HELD_OUT_KINDS", "HELD_OUT_PER_KIND", "REAL_MAPS", "heldout_scenes",
     "heldout_arms", "HELD_OUT_ARMS", "HELD_OUT_SKIPPED", "arm_title", "ANSATZE", "HAMILTONIANS",
     "ENGINES", "EXPERIMENTS", "EXPERIMENT_IDS", "FIGURE_NAMES", "default_experiments",
-    "stand_in_experiments",
+    "stand_in_experiments", "TOUR",
 ]
 
 #: Experiment kinds: coverage curves, optimiser convergence, sample panels, timing.
@@ -72,6 +72,7 @@ HQC_NBV = "HQC-NBV"
 RH_NBV = "RH-NBV"
 FRONTIER = "Frontier"
 GREEDY = "Greedy"
+TOUR = "Tour"
 HQC_EXACT = "HQC-exact"
 ORACLE = "oracle"
 #: The paper's classical baselines.
@@ -79,7 +80,7 @@ CLASSICAL: tuple[str, ...] = (RH_NBV, FRONTIER)
 #: Control arms (drawn dashed): HQC-NBV with the exact ground state instead of the optimiser.
 CONTROL_ARMS: tuple[str, ...] = (HQC_EXACT,)
 #: Arms of planners that are ours, not the paper's (marked "(ours)" in tables and figures).
-OURS_ARMS: tuple[str, ...] = (GREEDY,)
+OURS_ARMS: tuple[str, ...] = (GREEDY, TOUR)
 #: Id of the held-out experiment.
 HELD_OUT = "H"
 #: Generator kinds of the held-out scenes, and scenes per kind.
@@ -207,6 +208,7 @@ def _hqc(ansatz: str = "FA", hamiltonian: str = "CH", **options: Any) -> dict[st
 
 _MAIN = Arm(HQC_NBV, "hqc", _hqc())
 _GREEDY = Arm(GREEDY, "greedy")
+_TOUR = Arm(TOUR, "tour")
 # No exact (MILP) cover in the sweep: on S1-S4 HiGHS proves nothing within minutes (see the
 # oracle's docs); greedy cover (upper) and Lagrangian/counting (lower) bounds are reported.
 _ORACLE = Arm(ORACLE, BOUND_PLANNER, {"exact": False})
@@ -214,18 +216,18 @@ _ORACLE = Arm(ORACLE, BOUND_PLANNER, {"exact": False})
 #: The experiment table (do not mutate: :func:`default_experiments` hands out copies).
 EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment("E1", "Entanglement ablation: coverage against views", "Fig. 2", ("S1", "S2"),
-               (*(Arm(a, "hqc", _hqc(ansatz=a)) for a in ANSATZE), _GREEDY)),
+               (*(Arm(a, "hqc", _hqc(ansatz=a)) for a in ANSATZE), _GREEDY, _TOUR)),
     Experiment("E2", "Coherence ablation: coverage against views", "Fig. 3", ("S1", "S2"),
-               (*(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS), _GREEDY)),
+               (*(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS), _GREEDY, _TOUR)),
     Experiment("E3", "Convergence of one optimisation: normalised gap against iteration",
                "Fig. 4 (left)", ("S1", "S2"),
                tuple(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS),
                kind="convergence"),
     Experiment("E4", "Scaling: HQC-NBV coverage against views on S1-S4", "Fig. 4 (right)",
-               ("S1", "S2", "S3", "S4"), (_MAIN, _GREEDY, _ORACLE)),
+               ("S1", "S2", "S3", "S4"), (_MAIN, _GREEDY, _TOUR, _ORACLE)),
     Experiment("E5", "Comparison with classical planners", "Figs. 6, 7",
                ("S1", "S2", "S3", "S4"),
-               (_MAIN, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"), _GREEDY,
+               (_MAIN, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"), _GREEDY, _TOUR,
                 Arm(HQC_EXACT, "hqc", _hqc(optimizer="exact")), _ORACLE)),
     Experiment("E6", "Sample views planned by HQC-NBV", "Fig. 5", ("S1", "S2", "S3"),
                (_MAIN,), kind="samples"),
@@ -305,7 +307,7 @@ OBJECTIVE_ARMS: tuple[Arm, ...] = (
     Arm(OBJ_CVAR, "hqc", _OBJ),
     Arm(OBJ_EXACT, "hqc", {**_OBJ, "objective": {"solver": "exact"}}),
     Arm(OBJ_RANDOM, "hqc", {**_OBJ, "objective": {"solver": "random-shots"}}),
-    _MAIN, _GREEDY, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"),
+    _MAIN, _GREEDY, _TOUR, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"),
 )
 # the held-out experiment (last) takes these arms too: the objective formulation on scenes it
 # was never tuned on; the real maps (heldout_scenes with no generated scene) are E7's as well,
@@ -330,6 +332,7 @@ LOOKAHEAD_ARMS: tuple[Arm, ...] = (
     Arm("LA-random-shots", "hqc", {**_LA, "objective": {"solver": "random-shots"}}),
     Arm("Objective", "hqc", {"formulation": "objective"}),
     _GREEDY,
+    _TOUR,
 )
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     LOOKAHEAD_ID, "Lookahead: two views planned jointly on two registers (beyond the paper)",

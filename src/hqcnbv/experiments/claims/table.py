@@ -30,13 +30,14 @@ from hqcnbv.experiments.table import (
     OBJ_RANDOM,
     OBJECTIVE_ID,
     RH_NBV,
+    TOUR,
 )
 
 __all__ = ["CLAIMS", "evaluate_claims", "subject_of"]
 
 _S12 = ("S1", "S2")
 #: Arms of the comparison claims' context rows: ours, not the paper's (never in a verdict).
-_OURS = (GREEDY,)
+_OURS = (GREEDY, TOUR)
 _S123 = ("S1", "S2", "S3")
 
 #: The claims, in the paper's order.
