@@ -415,8 +415,9 @@ def test_claims_and_experiment_tables_are_consistent() -> None:
 
     assert _table_problems(EXPERIMENTS, CLAIMS) == []
     # the paper's eleven, then the objective formulation's targets (12-18, experiment E7),
-    # then the lookahead formulation's (19-22, experiment E8)
-    assert [c.number for c in CLAIMS] == list(range(1, 23))
+    # then the lookahead formulation's (19-22, experiment E8), then the two held-out ones
+    # (23-24, experiment H)
+    assert [c.number for c in CLAIMS] == list(range(1, 25))
     # the paper's experiments first; the held-out one (H, added with the held-out issue)
     # comes last, after any experiment beyond the paper
     assert EXPERIMENT_IDS[:7] == ("E1", "E2", "E3", "E4", "E5", "E6", "T")
@@ -430,9 +431,6 @@ def test_claims_and_experiment_tables_are_consistent() -> None:
     assert _table_problems((*EXPERIMENTS, EXPERIMENTS[0]), ()) == ["duplicate experiment id E1"]
     with pytest.raises(Exception, match="duplicate experiment ids"):
         SuiteConfig((*EXPERIMENTS, EXPERIMENTS[0]))
-
-
-
 
 
 def test_quick_suite_is_small() -> None:

@@ -1,0 +1,187 @@
+"""Viewpoint candidates of a frontier cluster, by predicted gain.
+
+As FUEL samples viewpoints in cylindrical coordinates around a cluster's centre, positions
+are sampled on rings around the cluster's centroid (``sample_radii`` [units], ``sample_angles``
+per ring of positive radius, snapped to cell centres, duplicates dropped). A position is kept
+if the robot may stand there (:func:`hqcnbv.planners.geometry.traversable_mask`) and some
+heading, of ``n_headings`` evenly spaced ones, has a positive gain; its gains per heading are
+kept. The gain (option ``gain``) counts, with known occupied cells occluding and unknown ones
+not (:func:`hqcnbv.planners.gain.heading_gains`):
+
+- ``"view"`` (default): every unknown cell the view would see, the package's view gain (as
+  the ``greedy`` planner scores views);
+- ``"side"``: only the cluster's *unknown side*, the unknown 4-neighbours of its cells
+  (:func:`unknown_side`), in the manner of FUEL, whose gain is the number of the cluster's
+  cells covered.
+
+Notes
+-----
+*The two gains.* ``"view"`` predicts coverage better in open space, but also counts the
+unknown inside thick walls and behind undiscovered ones, and costs a full trace per position.
+``"side"`` is local and cheap (a few cells traced) and counts what the view resolves of the
+cluster (a ray that reaches an unknown neighbour's centre observes it), but a view that
+resolves a wall-side frontier often adds no free cell. On the tuning split ``"view"`` needed
+fewer views (``docs/paper-mapping.md``).
+
+*Locality.* The candidates of a cluster depend only on its cells and on the map within
+:func:`dependence_radius` of its centroid: the positions lie within ``max(sample_radii)``
+(plus half a cell of snapping) of it, standing depends on the cells within the clearance
+radius of a position, and the traced cells lie within the camera's range of a position
+(``"view"``) or within ``extent`` (the furthest cell) plus a cell of the centroid
+(``"side"``). A map change further away cannot change them, which is what lets
+:class:`hqcnbv.planners.tour.info.FrontierInfo` redo only the clusters near a change.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqcnbv.motion.model import MotionModel
+from hqcnbv.planners.gain import heading_gains
+from hqcnbv.sensor.camera import Camera
+
+__all__ = ["Viewpoints", "sample_cells", "cluster_viewpoints", "unknown_side",
+           "dependence_radius"]
+
+
+@dataclass(frozen=True, eq=False)
+class Viewpoints:
+    """The candidate positions of one cluster and their gain per heading.
+
+    Attributes
+    ----------
+    rows, cols : ndarray of int, shape (n,)
+        Cells of the positions (the robot stands on their centres).
+    gains : ndarray of int64, shape (n, n_headings)
+        Visible cells of the cluster's unknown side per heading; every position has a
+        positive entry.
+    """
+
+    rows: NDArray[np.intp]
+    cols: NDArray[np.intp]
+    gains: NDArray[np.int64]
+
+    @property
+    def n(self) -> int:
+        """Number of positions."""
+        return int(self.rows.size)
+
+    def equals(self, other: Viewpoints) -> bool:
+        """Same positions, in the same order, with the same gains."""
+        return (np.array_equal(self.rows, other.rows) and np.array_equal(self.cols, other.cols)
+                and np.array_equal(self.gains, other.gains))
+
+
+def sample_cells(centroid: tuple[float, float], radii: tuple[float, ...], n_angles: int,
+                 resolution: float, shape: tuple[int, int]) -> tuple[NDArray[np.intp],
+                                                                    NDArray[np.intp]]:
+    """Cells of the ring samples around ``centroid`` inside the grid, first occurrence first.
+
+    Ring ``r > 0`` has ``n_angles`` points at bearings ``2 pi k / n_angles``; ``r = 0`` is the
+    centroid itself.
+    """
+    pts: list[tuple[float, float]] = []
+    for r in radii:
+        if r <= 0.0:
+            pts.append(centroid)
+            continue
+        for k in range(n_angles):
+            a = 2.0 * math.pi * k / n_angles
+            pts.append((centroid[0] + r * math.cos(a), centroid[1] + r * math.sin(a)))
+    seen: set[tuple[int, int]] = set()
+    rows: list[int] = []
+    cols: list[int] = []
+    for x, y in pts:
+        r_, c_ = int(math.floor(y / resolution)), int(math.floor(x / resolution))
+        if not (0 <= r_ < shape[0] and 0 <= c_ < shape[1]) or (r_, c_) in seen:
+            continue
+        seen.add((r_, c_))
+        rows.append(r_)
+        cols.append(c_)
+    return np.array(rows, dtype=np.intp), np.array(cols, dtype=np.intp)
+
+
+def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
+                       centroid: tuple[float, float], *, radii: tuple[float, ...],
+                       n_angles: int, headings: NDArray[np.float64], camera: Camera,
+                       resolution: float, blocking: NDArray[np.bool_],
+                       cells: NDArray[np.bool_],
+                       memo: dict[tuple[int, int], NDArray[np.int64]] | None = None
+                       ) -> Viewpoints:
+    """The candidate viewpoints of the cluster with this centroid (see the module notes).
+
+    Parameters
+    ----------
+    m : ndarray of int8
+        The robot's map.
+    trav : ndarray of bool
+        Its traversable cells.
+    centroid : (x, y)
+        The cluster's centroid [units].
+    radii, n_angles
+        The sampling rings (:func:`sample_cells`).
+    headings : ndarray of float
+        Headings tried [rad].
+    camera : Camera
+        The robot's camera.
+    resolution : float
+        Cell size [units/cell].
+    blocking : ndarray of bool
+        ``m == OCCUPIED``.
+    cells : ndarray of bool
+        The cells that count: the unknown cells (``gain="view"``) or the cluster's unknown
+        side (:func:`unknown_side`).
+    memo : dict, optional
+        Gains per position already known on this map (for ``gain="view"``, where they do not
+        depend on the cluster); filled with those computed here.
+    """
+    rows, cols = sample_cells(centroid, radii, n_angles, resolution, m.shape[:2])
+    keep = trav[rows, cols]
+    rows, cols = rows[keep], cols[keep]
+    out_r: list[int] = []
+    out_c: list[int] = []
+    gains: list[NDArray[np.int64]] = []
+    for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
+        g = None if memo is None else memo.get((r, c))
+        if g is None:
+            g = heading_gains(m, (c + 0.5) * resolution, (r + 0.5) * resolution, headings,
+                              camera, resolution, blocking=blocking, unknown=cells)
+            if memo is not None:
+                memo[(r, c)] = g
+        if g.max(initial=0) > 0:
+            out_r.append(r)
+            out_c.append(c)
+            gains.append(np.asarray(g, dtype=np.int64))
+    n_h = int(np.asarray(headings).size)
+    return Viewpoints(np.array(out_r, dtype=np.intp), np.array(out_c, dtype=np.intp),
+                      np.array(gains, dtype=np.int64).reshape(len(gains), n_h))
+
+
+def unknown_side(unknown: NDArray[np.bool_], rows: NDArray[np.intp],
+                 cols: NDArray[np.intp]) -> NDArray[np.bool_]:
+    """The unknown cells 4-adjacent to the cells ``(rows, cols)``, as a mask like
+    ``unknown``."""
+    n_rows, n_cols = unknown.shape
+    out = np.zeros(unknown.shape, dtype=bool)
+    for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+        r, c = rows + dr, cols + dc
+        ok = (r >= 0) & (r < n_rows) & (c >= 0) & (c < n_cols)
+        out[r[ok], c[ok]] = True
+    return out & unknown
+
+
+def dependence_radius(radii: tuple[float, ...], extent: float, motion: MotionModel,
+                      camera: Camera | None = None) -> float:
+    """Distance from a centroid [units] beyond which a map change cannot change the
+    candidates of a cluster whose furthest cell is ``extent`` [units] from it (see the module
+    notes), with a margin of two cells; with ``camera``, for the gain that counts every
+    unknown cell within the camera's range (``gain="view"``)."""
+    res = motion.resolution
+    reach = max(radii) + 0.5 * math.sqrt(2.0) * res
+    if camera is not None:
+        return reach + max(camera.range, motion.radius) + 2.0 * res
+    return max(reach + motion.radius, extent + res) + 2.0 * res
