@@ -130,8 +130,18 @@ function isNumbers(v) {
     return typeof x === "number";
   });
 }
+/* [min, max] of a list of numbers, by a loop: Math.min.apply / spreading passes every value
+   as an argument and overflows the call stack from about 10^5 values. */
+function extent(values) {
+  var lo = Infinity, hi = -Infinity;
+  for (var i = 0; i < values.length; i++) {
+    if (values[i] < lo) lo = values[i];
+    if (values[i] > hi) hi = values[i];
+  }
+  return [lo, hi];
+}
 function sparkline(values) {
-  var w = 120, h = 22, lo = Math.min.apply(null, values), hi = Math.max.apply(null, values);
+  var w = 120, h = 22, ext = extent(values), lo = ext[0], hi = ext[1];
   var span = hi - lo || 1, pts = [];
   values.forEach(function (v, i) {
     var x = values.length > 1 ? (i / (values.length - 1)) * (w - 2) + 1 : w / 2;
@@ -151,7 +161,7 @@ function valueCell(v, compact) {
     td.textContent = "[" + v.map(function (x) { return fmt(x, 4); }).join(", ") + "]";
   } else if (isNumbers(v)) {
     if (!compact) td.appendChild(sparkline(v));
-    var lo = Math.min.apply(null, v), hi = Math.max.apply(null, v);
+    var ext = extent(v), lo = ext[0], hi = ext[1];
     td.appendChild(document.createTextNode(
       v.length + " values: first " + fmt(v[0], 4) + ", last " + fmt(v[v.length - 1], 4) +
       ", min " + fmt(lo, 4) + ", max " + fmt(hi, 4)));
