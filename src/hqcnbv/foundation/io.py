@@ -89,6 +89,10 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         yield tmp
         os.chmod(tmp, default_file_mode())
         os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        # a write error (a full disk) names no file, or the temporary one: name the output
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -138,16 +142,50 @@ def check_output_dir(path: str | Path, *, flag: str = "--out") -> Path:
     return out
 
 
-def check_output_file(path: str | Path, *, flag: str = "--out") -> Path:
+def check_output_file(path: str | Path, *, flag: str = "--out",
+                      inputs: Iterable[str | Path] = (),
+                      suffixes: Iterable[str] | None = None) -> Path:
     """An output file that can be written atomically (its folder created), or
-    :class:`ConfigError` naming ``flag``; nothing is left behind."""
+    :class:`ConfigError` naming ``flag``; nothing is left behind.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    flag : str
+        The option that gave it.
+    inputs : iterable of str or Path
+        The command's input files: the output must be none of them (it would replace the
+        input).
+    suffixes : iterable of str, optional
+        The suffixes (lower case, without the dot) the file may have; ``""`` allows none.
+    """
     if not str(path).strip():
         raise ConfigError("must not be empty (give a file name)", source=flag)
     out = Path(path)
+    if suffixes is not None:
+        allowed = tuple(suffixes)
+        if out.suffix[1:].lower() not in allowed:
+            shown = ", ".join(s for s in allowed if s)
+            raise ConfigError(f"suffix {out.suffix or 'none'!r} is not one of the formats "
+                              f"{shown}", source=str(out), field=flag)
     if out.is_dir():
         raise ConfigError("is a directory (give a file name)", source=str(out), field=flag)
+    for given in inputs:
+        if _same_file(out, Path(given)):
+            raise ConfigError(f"is the input {str(given)!r}; writing it would replace the "
+                              "input (give another file)", source=str(out), field=flag)
+    if out.exists() and not out.is_file():
+        raise ConfigError("exists and is not a regular file", source=str(out), field=flag)
     _writable_ancestor(out, flag)
     return out
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return a.resolve() == b.resolve()
 
 
 _TEMPORARY = re.compile(r"^\.(?P<name>.+)\.[A-Za-z0-9_]{8}(?P<suffix>\.[^.]+)$")

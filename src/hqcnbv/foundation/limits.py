@@ -76,6 +76,25 @@ class Limits(OptionsMixin):
     max_yaml_depth : int
         Nesting depth of YAML nodes. Default 64 (a scene needs 6, its numbers counted);
         beyond about 300 the parser would exhaust Python's recursion limit.
+    max_json_depth : int
+        Nesting depth of a JSON document (an episode record, ``claims.json``, a results
+        table's metadata). Default 64 (an episode record needs 6); Python's JSON parser
+        exhausts the recursion limit at about 1,000.
+    max_string_chars : int
+        Characters of one string read from a record or a results table, checked before the
+        table's values are converted (one string repeated per row is held once per row).
+        Default 100,000 (the longest a report writes is an error message of a few hundred).
+    max_record_bytes : int
+        Bytes of a JSON record (an episode, ``claims.json``) and of a compressed input once
+        inflated (a results table's metadata), checked before reading, and while inflating,
+        never after. Default 256 MB (an episode of 10,000 views is about 50 MB; the full
+        suite's metadata about 2 MB).
+    max_generated_cells : int
+        Grid cells of a generated scene (``scenes --generate``, ``gen:`` references).
+        Generation repairs the draft by flood fills until it is connected, so its time and
+        memory grow faster than the cells (measured at 160,000 cells: rooms 0.4 s and 120 MB,
+        maze 5 s and 310 MB, clutter 6 s and 110 MB; a 640,000-cell maze ran past 200 s). Default
+        250,000 (e.g. 125 x 125 units at the default 0.25).
     max_range : float
         Camera range [units]. Default 1e6: no scene needs more, and a range near the
         largest float overflows the sensor's cell arithmetic.
@@ -128,6 +147,10 @@ class Limits(OptionsMixin):
     max_file_bytes: int = 1_000_000
     max_yaml_aliases: int = 0
     max_yaml_depth: int = 64
+    max_json_depth: int = 64
+    max_string_chars: int = 100_000
+    max_record_bytes: int = 256_000_000
+    max_generated_cells: int = 250_000
     max_range: float = 1e6
     max_clearance_cells: float = 1000.0
     max_qubits: int = 20
@@ -146,6 +169,9 @@ class Limits(OptionsMixin):
         check_int(self.max_file_bytes, "max_file_bytes", minimum=1)
         check_int(self.max_yaml_aliases, "max_yaml_aliases", minimum=0)
         check_int(self.max_yaml_depth, "max_yaml_depth", minimum=1)
+        for name in ("max_json_depth", "max_string_chars", "max_record_bytes",
+                     "max_generated_cells"):
+            check_int(getattr(self, name), name, minimum=1)
         check_positive(self.max_range, "max_range")
         check_positive(self.max_clearance_cells, "max_clearance_cells")
         for name in COUNT_LIMITS:

@@ -13,7 +13,8 @@ import numpy as np
 
 from hqcnbv.errors import ConfigError
 
-__all__ = ["check_positive", "check_int", "check_real", "check_choice", "check_bool"]
+__all__ = ["check_positive", "check_int", "check_real", "check_choice", "check_bool",
+           "check_vector", "check_mapping", "check_str"]
 
 
 def check_positive(value: float, name: str, *, allow_zero: bool = False,
@@ -80,3 +81,42 @@ def check_bool(value: Any, name: str, *, source: str | None = None,
     """Raise ``error`` naming ``name`` unless ``value`` is ``True`` or ``False``."""
     if not isinstance(value, bool | np.bool_):
         raise error(f"must be true or false, got {value!r}", source=source, field=name)
+
+
+def check_vector(value: Any, name: str, n: int, *, source: str | None = None,
+                 error: type[ConfigError] = ConfigError) -> tuple[float, ...]:
+    """``value`` as ``n`` floats, or ``error`` naming ``name``: it must be a list, tuple or
+    1-D array of ``n`` finite real numbers (no strings, booleans, mappings or complex
+    numbers, which ``float()`` or ``numpy`` would convert or truncate)."""
+    if isinstance(value, np.ndarray):
+        ok = value.ndim == 1 and (np.issubdtype(value.dtype, np.integer)
+                                  or np.issubdtype(value.dtype, np.floating))
+        items: list[Any] = value.tolist() if ok else []
+    else:
+        ok = isinstance(value, list | tuple)
+        items = list(value) if ok else []
+    ok = ok and len(items) == n and all(
+        isinstance(v, int | float | np.integer | np.floating)
+        and not isinstance(v, bool | np.bool_) and math.isfinite(v) for v in items)
+    if not ok:
+        shown = repr(value)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        raise error(f"expected {n} finite numbers, got {shown}", source=source, field=name)
+    return tuple(float(v) for v in items)
+
+
+def check_mapping(value: Any, name: str, *, source: str | None = None,
+                  error: type[ConfigError] = ConfigError) -> None:
+    """Raise ``error`` naming ``name`` unless ``value`` is a mapping with string keys."""
+    if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+        raise error(f"expected a mapping, got {type(value).__name__}", source=source,
+                    field=name)
+
+
+def check_str(value: Any, name: str, *, allow_none: bool = False, source: str | None = None,
+              error: type[ConfigError] = ConfigError) -> None:
+    """Raise ``error`` naming ``name`` unless ``value`` is a string (or ``None`` with
+    ``allow_none``)."""
+    if not (isinstance(value, str) or (allow_none and value is None)):
+        raise error(f"expected a string, got {type(value).__name__}", source=source,
+                    field=name)
