@@ -7,6 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from hqcnbv.cli.console import plain_console
 from hqcnbv.cli.run import add_bag_flags, bag_options
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import check_output_file
@@ -85,10 +86,9 @@ def _check_writable(out: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hqcnbv scenes``; returns the exit code."""
-    from rich.console import Console
     from rich.table import Table
 
-    console = Console()
+    console = plain_console()
     if args.generate is not None:
         return _generate(args, console)
     for flag in ("seed", "size", "clearance"):
@@ -140,6 +140,18 @@ def _size(text: str | None) -> tuple[float, float]:
     return (values[0], values[1])
 
 
+def _generate_flag(args: argparse.Namespace, field: str | None) -> str:
+    """The flag behind a generator error's ``field``: a grid or clearance measured in cells
+    depends on ``--resolution`` too, which is named when it was given and the other was
+    not (the defaults are not the user's doing)."""
+    flag = {"kind": "--generate", "seed": "--seed", "resolution": "--resolution",
+            "clearance": "--clearance"}.get(field or "", "--size")
+    given = {"--size": args.size, "--clearance": args.clearance}
+    if flag in given and given[flag] is None and args.resolution is not None:
+        return "--resolution"
+    return flag
+
+
 def _generate(args: argparse.Namespace, console: Any) -> int:
     """``--generate KIND --seed N [--size W,H] --out FILE.yaml``."""
     from hqcnbv.sensor.ceiling import ceiling
@@ -165,9 +177,7 @@ def _generate(args: argparse.Namespace, console: Any) -> int:
         gen = generate(args.generate, args.seed, size=_size(args.size), resolution=resolution,
                        clearance=clearance)
     except ConfigError as exc:
-        flag = {"kind": "--generate", "seed": "--seed", "resolution": "--resolution",
-                "clearance": "--clearance"}.get(exc.field or "", "--size")
-        raise ConfigError(exc.message, source=flag) from None
+        raise ConfigError(exc.message, source=_generate_flag(args, exc.field)) from None
     result = ceiling(gen.scene, clearance=clearance)
     write_scene_yaml(gen.scene, out)
     console.print(f"wrote {out}: {gen.scene.description}")

@@ -120,14 +120,21 @@ def _check(kind: Any, seed: Any, size: Any, resolution: Any, clearance: Any,
     check_positive(clearance, "clearance", allow_zero=True)
     width, height = float(size[0]), float(size[1])
     lim = DEFAULT_LIMITS if limits is None else limits
+    # the grid first: a tiny resolution makes both the grid and the clearance too large,
+    # and the grid is what it asks for
+    what = f"{width:g} x {height:g} [units] at resolution {resolution:g}"
+    check_grid_cells(width / resolution, height / resolution, limits=limits, error=ConfigError,
+                     field="size", what=what)
+    cells = round(width / resolution) * round(height / resolution)
+    if cells > lim.max_generated_cells:
+        raise ConfigError(f"{what} is {cells} cells, above the limit of "
+                          f"{lim.max_generated_cells} cells for a generated scene "
+                          "(Limits.max_generated_cells)", field="size")
     if not clearance / resolution <= lim.max_clearance_cells:
         raise ConfigError(f"{clearance:g} [units] is {clearance / resolution:.6g} cells at "
                           f"resolution {resolution:g}, above the limit of "
                           f"{lim.max_clearance_cells:g} cells (Limits.max_clearance_cells)",
                           field="clearance")
-    check_grid_cells(width / resolution, height / resolution, limits=limits, error=ConfigError,
-                     field="size", what=f"{width:g} x {height:g} [units] at resolution "
-                                        f"{resolution:g}")
     for name, v in (("size[0]", width), ("size[1]", height)):
         cells = v / resolution
         if abs(cells - round(cells)) > 1e-6:
