@@ -170,7 +170,7 @@ def _run(argv: list[str] | None) -> int:
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
         sys.stderr.write(f"hqcnbv: {where}{exc.strerror or exc}\n")
-        return 1
+        return EXIT_USAGE
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from hqcnbv.cli.console import escape, plain_console
 from hqcnbv.cli.flags import as_flag
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import check_output_dir, remove_stale_temporaries
@@ -352,7 +353,7 @@ def run(args: argparse.Namespace) -> int:
                         TextColumn("view {task.completed:.0f}/{task.total:.0f}"),
                         TimeElapsedColumn(), console=err, transient=False)
     with progress:
-        task = progress.add_task(f"{scene.name} {planner.name}", total=args.max_views,
+        task = progress.add_task(escape(f"{scene.name} {planner.name}"), total=args.max_views,
                                  coverage=0.0)
 
         def callback(n: int, view: View) -> None:
@@ -368,7 +369,7 @@ def run(args: argparse.Namespace) -> int:
     table.add_column("value", justify="right")
     for k, v in summary_rows(episode):
         table.add_row(k, v)
-    console = Console()
+    console = plain_console()
     console.print(table)
     for path in written:
         console.print(f"wrote {path}")

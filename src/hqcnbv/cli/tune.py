@@ -8,6 +8,7 @@ import logging
 from pathlib import Path
 from typing import Any
 
+from hqcnbv.cli.console import plain_console
 from hqcnbv.errors import ConfigError
 
 __all__ = ["register", "run"]
@@ -44,7 +45,6 @@ def _quiet_optuna(verbose: int) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hqcnbv tune``; returns the exit code."""
-    from rich.console import Console
     from rich.table import Table
 
     from hqcnbv.experiments.tuning import load_tuning_config, run_tuning
@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     config = load_tuning_config(args.config)
     _quiet_optuna(args.verbose)
     result = run_tuning(config, study_path, trials=args.trials)
-    console = Console()
+    console = plain_console()
     console.print(f"study {result.study!r} in {result.storage}: {result.n_trials} trials "
                   f"({result.n_new} new, {result.n_complete} complete)")
     if result.best_value is None:

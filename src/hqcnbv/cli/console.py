@@ -1,0 +1,28 @@
+"""The commands' rich consoles: user text (paths, scene and study names) is printed as text.
+
+A folder named ``out[/]`` or a scene named ``[bold`` must not be read as rich markup (an
+unbalanced tag raises ``MarkupError``) nor ``:smile:`` as an emoji, so the consoles of the
+commands print without markup, emoji codes or highlighting; where a rich format string needs
+markup (a progress bar's column), the user's part goes through :func:`escape`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["plain_console", "escape"]
+
+
+def plain_console(*, stderr: bool = False) -> Any:
+    """A :class:`rich.console.Console` that prints strings as they are (no markup, emoji or
+    highlighting)."""
+    from rich.console import Console
+
+    return Console(stderr=stderr, markup=False, emoji=False, highlight=False)
+
+
+def escape(text: str) -> str:
+    """``text`` with its rich markup escaped, to be printed as it is inside markup."""
+    from rich.markup import escape as rich_escape
+
+    return rich_escape(text)
