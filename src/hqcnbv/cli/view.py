@@ -8,13 +8,15 @@ and grid resolution are used, so a run with ``--start`` or ``--resolution`` need
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.io import check_output_file
+from hqcnbv.foundation.readers import read_json_file
 from hqcnbv.loop import Episode
+from hqcnbv.loop.recordcheck import episode_from_record
 from hqcnbv.world.pose import Pose
 from hqcnbv.world.scene import Scene, builtin_scenes, load_scene
 
@@ -54,33 +56,15 @@ def load_episode(path: str | Path) -> tuple[Episode, Path]:
     Raises
     ------
     ConfigError
-        Naming the file: missing, unreadable, not JSON, or not an episode record.
+        Naming the file (and the field): missing, not a regular file, unreadable, not
+        JSON, nested too deeply, or not an episode record with every field of its type
+        (:func:`~hqcnbv.loop.recordcheck.check_episode_record`).
     """
     path = Path(path)
     if path.is_dir():
         path = path / EPISODE_FILE
     src = str(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError("no such file", source=src) from None
-    except OSError as exc:
-        raise ConfigError(f"cannot read: {exc.strerror or exc}", source=src) from None
-    except UnicodeDecodeError:
-        raise ConfigError("not a UTF-8 text file", source=src) from None
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"malformed JSON ({exc.msg})", source=src,
-                          field=f"line {exc.lineno}") from None
-    if not isinstance(data, dict):
-        raise ConfigError("not an episode record (expected a JSON object)", source=src)
-    try:
-        episode = Episode.from_dict(data)
-    except KeyError as exc:
-        raise ConfigError(f"not an episode record (no {exc.args[0]!r})", source=src) from None
-    except (TypeError, ValueError) as exc:
-        raise ConfigError(f"not an episode record ({exc})", source=src) from None
-    if not episode.views:
-        raise ConfigError("the episode has no views", source=src, field="views")
+    episode = episode_from_record(read_json_file(path), source=src)
     return episode, path
 
 
@@ -118,12 +102,19 @@ def episode_scene(episode: Episode, scene: str | None, *, source: str) -> Scene:
     return loaded
 
 
-def output_path(out: str | None, episode_path: Path) -> Path:
-    """Where to write: ``out`` (a folder: ``out/episode.html``), default next to the episode."""
+def output_path(out: str | None, episode_path: Path, *, inputs: tuple[Path, ...] = ()
+                ) -> Path:
+    """Where to write: ``out`` (a folder: ``out/episode.html``), default next to the episode;
+    checked like every ``--out`` (:func:`~hqcnbv.foundation.io.check_output_file`), and
+    never the episode or another of the ``inputs``."""
+    target: str | Path
     if out is None:
-        return episode_path.with_name(HTML_FILE)
-    path = Path(out)
-    return path / HTML_FILE if path.is_dir() else path
+        target = episode_path.with_name(HTML_FILE)
+    elif out.strip() and Path(out).is_dir():
+        target = Path(out) / HTML_FILE
+    else:
+        target = out  # an empty name is refused by the check
+    return check_output_file(target, flag="--out", inputs=(episode_path, *inputs))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -131,10 +122,11 @@ def run(args: argparse.Namespace) -> int:
     from hqcnbv.plotting.viewer import write_episode_html
 
     episode, path = load_episode(args.episode)
-    scene = episode_scene(episode, args.scene, source=str(path))
-    out = output_path(args.out, path)
+    scene_file = Path(args.scene) if args.scene is not None else None
+    out = output_path(args.out, path, inputs=() if scene_file is None else (scene_file,))
     if not out.parent.exists():
         raise ConfigError("no such folder", source=str(out.parent), field="--out")
+    scene = episode_scene(episode, args.scene, source=str(path))
     write_episode_html(scene, episode, out, title=args.title)
     size = out.stat().st_size
     sys.stdout.write(f"wrote {out} ({size / 1e6:.2f} MB, {len(episode.views)} views)\n")

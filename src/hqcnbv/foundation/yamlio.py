@@ -21,7 +21,6 @@ naming the source and, where it applies, the key path or line.
 
 from __future__ import annotations
 
-import os
 import re
 from pathlib import Path
 from typing import Any
@@ -32,6 +31,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
+from hqcnbv.foundation.readers import read_input_bytes
 
 __all__ = ["load_yaml_text", "load_yaml_file"]
 
@@ -249,18 +249,8 @@ def load_yaml_file(path: str | Path, *, limits: Limits | None = None,
     """
     lim = DEFAULT_LIMITS if limits is None else limits
     src = str(path)
-    try:
-        with open(path, "rb") as fh:
-            size = os.fstat(fh.fileno()).st_size
-            if size > lim.max_file_bytes:
-                raise error(f"{size} bytes, above the limit of {lim.max_file_bytes} bytes "
-                            "(Limits.max_file_bytes)", source=src)
-            raw = fh.read(lim.max_file_bytes + 1)
-    except OSError as exc:
-        raise error(f"cannot read: {exc.strerror or exc}", source=src) from None
-    if len(raw) > lim.max_file_bytes:  # grew while being read, or a device
-        raise error(f"more than {lim.max_file_bytes} bytes (Limits.max_file_bytes)",
-                    source=src)
+    raw = read_input_bytes(path, max_bytes=lim.max_file_bytes, what="Limits.max_file_bytes",
+                           error=error)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.errors import MapError
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
+from hqcnbv.foundation.readers import check_input_file
 from hqcnbv.foundation.validation import check_real
 from hqcnbv.world.grid import UNKNOWN
 from hqcnbv.world.pose import Pose
@@ -121,8 +122,10 @@ def _pick(reader: Any, conns: list[Any], topic: str, time: float | None,
           src: str) -> tuple[int, bytes, int, int]:
     """``(time after the bag's start [ns], raw message, index, count)`` of the message to
     read: the latest one at or before ``time`` (ties: the last stored)."""
-    start = int(reader.start_time)
-    stop = None if time is None else start + int(round(time * 1e9)) + 1  # exclusive
+    start, end = int(reader.start_time), int(reader.end_time)
+    # a time past the bag's end selects its last message (and 1e300 s overflows int64)
+    late = time is None or time * 1e9 > end - start
+    stop = None if late else start + int(round(time * 1e9)) + 1  # exclusive
     count = sum(int(c.msgcount) for c in conns)
     chosen: tuple[int, bytes] | None = None
     index = 0
@@ -140,43 +143,139 @@ def _pick(reader: Any, conns: list[Any], topic: str, time: float | None,
     return chosen[0] - start, chosen[1], index, max(count, index)
 
 
+def _quaternion_part(q: Any, key: str, src: str) -> float:
+    name = f"info.origin.orientation.{key}"
+    value = getattr(q, key, None)
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise MapError(f"expected a number, got {type(value).__name__}", source=src,
+                       field=name)
+    return float(value)
+
+
 def _yaw(q: Any, src: str) -> float:
     """The yaw [rad] of a quaternion (normalised or not; roll and pitch are ignored)."""
-    x, y, z, w = (float(q.x), float(q.y), float(q.z), float(q.w))
+    x, y, z, w = (_quaternion_part(q, k, src) for k in "xyzw")
     if not all(math.isfinite(v) for v in (x, y, z, w)) or x * x + y * y + z * z + w * w == 0:
         raise MapError(f"expected a rotation quaternion, got ({x}, {y}, {z}, {w})", source=src,
                        field="info.origin.orientation")
     return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
 
 
+def _field(msg: Any, name: str, src: str) -> Any:
+    """``msg.<name>`` (dotted), or :class:`MapError`: the bag carries its own message
+    definition, which may lack a field of the standard one."""
+    value = msg
+    for part in name.split("."):
+        try:
+            value = getattr(value, part)
+        except AttributeError:
+            raise MapError(f"the bag's {OCCUPANCY_GRID} definition has no field {name!r}",
+                           source=src, field=name) from None
+    return value
+
+
+def _number(msg: Any, name: str, src: str, *, integer: bool = False) -> float:
+    """A numeric field of the message, checked for its type (a bag's own definition may make
+    it a string) and, for a float, finiteness."""
+    value = _field(msg, name, src)
+    kinds: tuple[type, ...] = (int, np.integer) if integer else (
+        int, float, np.integer, np.floating)
+    if isinstance(value, bool) or not isinstance(value, kinds):
+        raise MapError(f"expected {'an integer' if integer else 'a number'}, got "
+                       f"{type(value).__name__} {value!r:.40}", source=src, field=name)
+    if not integer:
+        check_real(float(value), name, source=src, error=MapError)
+    return float(value)
+
+
 def _grid(msg: Any, src: str, lim: Limits) -> tuple[NDArray[np.int8], float,
                                                     tuple[float, float, float]]:
     """The message's cells (checked), resolution and origin."""
-    info = msg.info
-    width, height = int(info.width), int(info.height)
+    width = int(_number(msg, "info.width", src, integer=True))
+    height = int(_number(msg, "info.height", src, integer=True))
     if width < 1 or height < 1:
         raise MapError(f"the grid is {width} x {height} cells", source=src, field="info")
     if width * height > lim.max_image_pixels:
         raise MapError(f"{width} x {height} = {width * height} cells, above the limit of "
                        f"{lim.max_image_pixels} (Limits.max_image_pixels)", source=src,
                        field="info")
-    check_real(float(info.resolution), "info.resolution", low=0.0, low_open=True, source=src,
-               error=MapError)
-    resolution = float(str(np.float32(info.resolution)))
-    pos = info.origin.position
-    ox, oy = float(pos.x), float(pos.y)
-    for name, v in (("x", ox), ("y", oy)):
-        check_real(v, f"info.origin.position.{name}", source=src, error=MapError)
-    data = np.asarray(msg.data)
+    res = _number(msg, "info.resolution", src)
+    check_real(res, "info.resolution", low=0.0, low_open=True, source=src, error=MapError)
+    resolution = float(str(np.float32(res)))
+    ox = _number(msg, "info.origin.position.x", src)
+    oy = _number(msg, "info.origin.position.y", src)
+    data = np.asarray(_field(msg, "data", src))
+    if data.dtype != np.int8:  # int16 or float cells would be clipped or cast silently
+        raise MapError(f"expected int8 cells (-1, 0..100), got {data.dtype} (the bag's own "
+                       f"definition of {OCCUPANCY_GRID})", source=src, field="data")
     if data.size != width * height:
         raise MapError(f"expected {width * height} values for {width} x {height} cells, got "
                        f"{data.size}", source=src, field="data")
-    values = data.astype(np.int8).reshape(height, width)
+    values = data.reshape(height, width)
     bad = (values < -1) | (values > 100)
     if bad.any():
         raise MapError(f"{int(np.count_nonzero(bad))} value(s) outside -1..100, e.g. "
                        f"{int(values[bad][0])}", source=src, field="data")
-    return values, resolution, (ox, oy, _yaw(info.origin.orientation, src))
+    return values, resolution, (ox, oy, _yaw(_field(msg, "info.origin.orientation", src),
+                                             src))
+
+
+class _BoundedZstd:
+    """The ``zstd`` module as ``rosbags`` uses it, with ``decompress`` stopping at a limit."""
+
+    def __init__(self, module: Any, limit: int, src: str) -> None:
+        self._module, self._limit, self._src = module, limit, src
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._module, name)
+
+    def decompress(self, data: bytes, *args: Any, **kwargs: Any) -> bytes:
+        return _inflate_zstd(self._module, data, self._limit, self._src)
+
+
+def _too_large(limit: int, src: str) -> MapError:
+    return MapError(f"a compressed message or chunk inflates to more than {limit} bytes "
+                    "(Limits.max_record_bytes)", source=src, field="data")
+
+
+def _inflate_zstd(module: Any, data: bytes, limit: int, src: str) -> bytes:
+    inflater = module.ZstdDecompressor()
+    out = inflater.decompress(data, max_length=limit + 1)
+    if len(out) > limit or not inflater.eof:
+        raise _too_large(limit, src)
+    return bytes(out)
+
+
+def _inflate_lz4(data: bytes, limit: int, src: str) -> bytes:
+    from lz4.frame import LZ4FrameDecompressor
+
+    inflater = LZ4FrameDecompressor()
+    out = inflater.decompress(data, max_length=limit + 1)
+    if len(out) > limit or not inflater.eof:
+        raise _too_large(limit, src)
+    return bytes(out)
+
+
+@contextmanager
+def _bounded_inflation(limit: int, src: str) -> Iterator[None]:
+    """Make ``rosbags`` inflate compressed chunks and messages at most to ``limit`` bytes:
+    its decoders inflate in full and check the size afterwards, so a small bag could take
+    gigabytes before its message is refused."""
+    import rosbags.rosbag2.reader as reader_mod
+    import rosbags.rosbag2.storage_mcap as mcap_mod
+
+    table = mcap_mod.DECOMPRESSORS
+    saved = dict(table), reader_mod.zstd
+    zstd = saved[1]
+    table["zstd"] = lambda data, _size: _inflate_zstd(zstd, data, limit, src)
+    table["lz4"] = lambda data, _size: _inflate_lz4(data, limit, src)
+    reader_mod.zstd = _BoundedZstd(zstd, limit, src)  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        table.clear()
+        table.update(saved[0])
+        reader_mod.zstd = zstd
 
 
 @contextmanager
@@ -229,6 +328,7 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
     lim = DEFAULT_LIMITS if limits is None else limits
     if not Path(path).exists():
         raise MapError("no such file or folder", source=src)
+    check_input_file(path, allow_dir=True, error=MapError)
     rb = _rosbags(src)
     with _bag_errors(src):
         store = rb.typesys.get_typestore(rb.typesys.Stores.ROS2_HUMBLE)
@@ -244,7 +344,8 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
         if types != [OCCUPANCY_GRID]:
             raise MapError(f"topic {topic} has type {', '.join(types)}, expected "
                            f"{OCCUPANCY_GRID}", source=src, field="topic")
-        with _bag_errors(src):
+        inflated = max(lim.max_image_pixels + _HEADER_BYTES, lim.max_record_bytes)
+        with _bag_errors(src), _bounded_inflation(inflated, src):
             offset, raw, index, count = _pick(reader, conns, topic, time, src)
         if len(raw) > lim.max_image_pixels + _HEADER_BYTES:
             raise MapError(f"a {len(raw)}-byte message holds more cells than the limit of "
@@ -261,7 +362,8 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
     states = classify(np.maximum(values, 0), 100, negate=True, occupied_thresh=occupied_thresh,
                       free_thresh=free_thresh)
     states[values == UNKNOWN] = UNKNOWN
-    return BagMap(Path(path), topic, offset / 1e9, index, count, str(msg.header.frame_id),
+    frame = _field(msg, "header.frame_id", src)
+    return BagMap(Path(path), topic, offset / 1e9, index, count, str(frame),
                   resolution, origin, values, states)
 
 
