@@ -81,15 +81,19 @@ def test_rows_round_trip_through_a_typed_table() -> None:
 
 def test_parquet_file_keeps_the_table_and_the_metadata(tmp_path: Path) -> None:
     suite = quick_suite(only=("E5",))
-    stored = Stored(suite, (), ({"started_utc": "x", "wall_time_s": 3.5},),
-                    {"r1": {"views": [{"x": 1.0}]}})
+    episode = {"scene": {"name": "S1"}, "planner": {"name": "random"}, "seed": 0,
+               "coverage_target": 0.9, "max_views": 2, "terminated_by": "max_views",
+               "package_version": "0.1.0",
+               "views": [{"x": 1.0, "y": 1.0, "theta": 0.0, "coverage": 0.1, "path_length": 0.0,
+                          "step_length": 0.0, "fallback": False, "plan_time_s": 0.0}]}
+    stored = Stored(suite, (), ({"started_utc": "x", "wall_time_s": 3.5},), {"r1": episode})
     path = write_parquet(tmp_path / "results.parquet", rows_to_table(_rows()), stored)
     table, back = read_parquet(path)
     assert table.equals(rows_to_table(_rows()))
     assert back.suite == suite and back.sessions == stored.sessions
     assert back.episodes == stored.episodes
     res = Results.from_parquet(path)
-    assert res.episodes == {"r1": {"views": [{"x": 1.0}]}}
+    assert res.episodes == {"r1": episode}
 
 
 def test_unreadable_files_are_config_errors(tmp_path: Path) -> None:

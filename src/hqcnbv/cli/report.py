@@ -13,6 +13,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.readme import readme_table_from
 from hqcnbv.experiments.report import ReportSummary, build_report, build_report_from_results
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
+from hqcnbv.foundation.io import check_output_dir
 from hqcnbv.plotting.figures import write_report_figures
 
 __all__ = ["register", "run", "rebuild", "rebuild_from_results", "warn_unreadable"]
@@ -66,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(readme_table_from(args.dir))
         return 0
     if args.results is not None:
+        if args.dir is not None:
+            check_output_dir(args.dir, flag="DIR")
         rep = rebuild_from_results(args.results, args.dir)
     elif args.dir is None:
         raise ConfigError("name the sweep directory DIR, or give --results FILE", source="report")

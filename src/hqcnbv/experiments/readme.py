@@ -18,7 +18,6 @@ not distinguishable from it (=).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -27,6 +26,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.bootstrap import Interval
 from hqcnbv.experiments.compare import METRICS, POOLED, Metric, judge
 from hqcnbv.experiments.table import HELD_OUT, HQC_NBV, arm_title
+from hqcnbv.foundation.readers import read_json_file
 
 __all__ = ["BEGIN", "END", "PAPER_COMPARISON", "summary_lines", "readme_table",
            "readme_table_from", "readme_block"]
@@ -142,18 +142,70 @@ def summary_lines(data: Mapping[str, Any]) -> list[str]:
     return lines
 
 
+def _check_claims(data: Any, src: str) -> None:
+    """Raise :class:`ConfigError` naming the field unless ``data`` has the shape of a
+    ``claims.json``: a mapping with a list of claims (mappings with a number and a verdict)
+    and a mapping of comparisons (mappings with lists of arms, scenes and rows)."""
+    def bad(field: str, want: str, got: Any) -> ConfigError:
+        return ConfigError(f"expected {want}, got {type(got).__name__}", source=src,
+                           field=field)
+
+    if not isinstance(data, dict):
+        raise bad("", "a JSON object", data)
+    claims = data.get("claims") or []
+    if not isinstance(claims, list):
+        raise bad("claims", "a list", claims)
+    for i, c in enumerate(claims):
+        if not isinstance(c, dict):
+            raise bad(f"claims[{i}]", "a mapping", c)
+        for key in ("number", "verdict"):
+            if not isinstance(c.get(key), int | str) or isinstance(c.get(key), bool):
+                raise bad(f"claims[{i}].{key}", "a number or a string", c.get(key))
+        if not isinstance(c.get("subject") or "", str):
+            raise bad(f"claims[{i}].subject", "a string", c.get("subject"))
+    comps = data.get("comparisons") or {}
+    if not isinstance(comps, dict):
+        raise bad("comparisons", "a mapping", comps)
+    for name, comp in comps.items():
+        where = f"comparisons.{name}"
+        if not isinstance(comp, dict):
+            raise bad(where, "a mapping", comp)
+        for key in ("arms", "scenes", "rows"):
+            if not isinstance(comp.get(key) or [], list):
+                raise bad(f"{where}.{key}", "a list", comp.get(key))
+        if not isinstance(comp.get("reference", ""), str):
+            raise bad(f"{where}.reference", "a string", comp.get("reference"))
+        for j, row in enumerate(comp.get("rows") or ()):
+            if not isinstance(row, dict):
+                raise bad(f"{where}.rows[{j}]", "a mapping", row)
+            for key in ("means", "diffs"):
+                if not isinstance(row.get(key) or {}, dict) or not all(
+                        isinstance(v, dict) or v is None for v in (row.get(key) or {}).values()):
+                    raise bad(f"{where}.rows[{j}].{key}", "a mapping of intervals",
+                              row.get(key))
+
+
 def readme_table_from(path: str | Path) -> str:
-    """The summary table of a report directory (its ``claims.json``) or a ``claims.json``."""
+    """The summary table of a report directory (its ``claims.json``) or a ``claims.json``.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file (and the field): missing, not a regular file, not JSON, or not of
+        the shape of a ``claims.json``.
+    """
     p = Path(path)
     p = p / "claims.json" if p.is_dir() else p
-    try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except OSError:
+    if not p.exists():
         raise ConfigError("no claims.json (build the report first: `hqcnbv report DIR`)",
+                          source=str(p))
+    data = read_json_file(p)
+    _check_claims(data, str(p))
+    try:
+        return readme_table(data)
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise ConfigError(f"not a claims.json of this hqcnbv ({type(exc).__name__}: {exc})",
                           source=str(p)) from None
-    except ValueError as exc:
-        raise ConfigError(f"malformed JSON ({exc})", source=str(p)) from None
-    return readme_table(data)
 
 
 def readme_table(data: Mapping[str, Any]) -> str:

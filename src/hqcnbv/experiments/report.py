@@ -156,9 +156,9 @@ def build_report_from_results(results_file: str | Path, out_dir: str | Path | No
     """
     path = Path(results_file)
     out = Path(out_dir) if out_dir is not None else path.parent
-    out.mkdir(parents=True, exist_ok=True)
     table_, stored = read_parquet(path)
-    results = Results.from_table(table_, episodes=stored.episodes)
+    results = Results.from_table(table_, episodes=stored.episodes, source=str(path))
+    out.mkdir(parents=True, exist_ok=True)  # only once the table is known to be usable
     return _with_files(_finish(out, stored, results, {}, figures), None, path)
 
 

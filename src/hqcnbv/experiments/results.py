@@ -26,6 +26,7 @@ __all__ = [
     "RunSeries",
     "BoundRow",
     "Results",
+    "check_row",
 ]
 
 #: Names that moved to :mod:`hqcnbv.experiments.stats` and :mod:`~hqcnbv.experiments.rows`
@@ -153,6 +154,54 @@ def _series(rid: str, rs: list[Mapping[str, Any]]) -> RunSeries:
         _num(first.get("wall_time_s", "")), str(first.get("package_version", "")))
 
 
+_STATUSES = ("ok", "failed")
+_KINDS = ("episode", "bound")
+
+
+def _bad_value(source: str, i: int, col: str, want: str, got: Any) -> ConfigError:
+    shown = repr(got) if len(repr(got)) <= 40 else repr(got)[:37] + "..."
+    return ConfigError(f"expected {want}, got {shown}", source=source, field=f"row {i}: {col}")
+
+
+def _as_number(r: Mapping[str, Any], col: str, i: int, source: str, *, integer: bool,
+               low: float = -math.inf, high: float = math.inf) -> None:
+    text = r.get(col, "")
+    want = "an integer" if integer else "a finite number"
+    want += "" if (low, high) == (-math.inf, math.inf) else f" in [{low:g}, {high:g}]"
+    try:
+        v = int(text) if integer else float(text)
+    except (TypeError, ValueError):
+        raise _bad_value(source, i, col, want, text) from None
+    if not (math.isfinite(v) and low <= v <= high):
+        raise _bad_value(source, i, col, want, text)
+
+
+def check_row(r: Mapping[str, Any], i: int, source: str) -> None:
+    """Raise :class:`ConfigError` naming ``source``, row ``i`` and the column unless the row
+    (as text) has what a report reads: a status, a kind, parseable memberships, and for a
+    finished episode its view, coverage in [0, 1], seed index and budget; for a bound its
+    level."""
+    status = r.get("status", "")
+    if status not in _STATUSES:
+        raise _bad_value(source, i, "status", "'ok' or 'failed'", status or None)
+    members = r.get("memberships", "")
+    if not isinstance(members, str) or any(
+            not e or not a for e, _, a in (m.partition(":") for m in members.split())):
+        raise _bad_value(source, i, "memberships", "'experiment:arm' items", members)
+    if status != "ok":
+        return
+    kind = r.get("kind", "")
+    if kind not in _KINDS:
+        raise _bad_value(source, i, "kind", "'episode' or 'bound'", kind or None)
+    if kind == "bound":
+        _as_number(r, "level", i, source, integer=False, low=0.0, high=1.0)
+        return
+    _as_number(r, "view", i, source, integer=True, low=1)
+    _as_number(r, "coverage", i, source, integer=False, low=0.0, high=1.0)
+    _as_number(r, "seed_index", i, source, integer=True, low=0)
+    _as_number(r, "max_views", i, source, integer=True, low=1)
+
+
 def _parse_members(text: str) -> tuple[tuple[str, str], ...]:
     out = []
     for item in text.split():
@@ -191,12 +240,21 @@ class Results:
 
     @classmethod
     def from_rows(cls, rows: Iterable[Mapping[str, Any]], *, table: Any = None,
-                  episodes: Mapping[str, Mapping[str, Any]] | None = None) -> Results:
-        """Group rows of the results table (as text, :mod:`~hqcnbv.experiments.rows`) by run."""
+                  episodes: Mapping[str, Mapping[str, Any]] | None = None,
+                  source: str = "results") -> Results:
+        """Group rows of the results table (as text, :mod:`~hqcnbv.experiments.rows`) by run.
+
+        Raises
+        ------
+        ConfigError
+            Naming ``source``, the row and the column of a value a report cannot use
+            (:func:`check_row`).
+        """
         per_run: dict[str, list[Mapping[str, Any]]] = {}
         bounds: list[BoundRow] = []
         failed: list[dict[str, str]] = []
-        for r in rows:
+        for i, r in enumerate(rows):
+            check_row(r, i, source)
             wall, version = _num(r.get("wall_time_s", "")), str(r.get("package_version", ""))
             if r["status"] != "ok":
                 failed.append({k: r.get(k, "") for k in ("run_id", "scene", "planner",
@@ -214,12 +272,13 @@ class Results:
         return cls(runs, bounds, failed, table=table, episodes=episodes)
 
     @classmethod
-    def from_table(cls, table: Any, *, episodes: Mapping[str, Mapping[str, Any]] | None = None
-                   ) -> Results:
+    def from_table(cls, table: Any, *, episodes: Mapping[str, Mapping[str, Any]] | None = None,
+                   source: str = "results") -> Results:
         """Group a pyarrow table of :data:`~hqcnbv.experiments.rows.TABLE_COLUMNS` by run."""
         from hqcnbv.experiments.store import table_to_rows
 
-        return cls.from_rows(table_to_rows(table), table=table, episodes=episodes)
+        return cls.from_rows(table_to_rows(table), table=table, episodes=episodes,
+                             source=source)
 
     @classmethod
     def from_csv(cls, path: str | Path) -> Results:
@@ -228,7 +287,7 @@ class Results:
 
         with open(path, encoding="utf-8", newline="") as fh:
             rows = list(csv.DictReader(fh))
-        return cls.from_rows(rows, table=rows_to_table(rows))
+        return cls.from_rows(rows, table=rows_to_table(rows), source=str(path))
 
     @classmethod
     def from_parquet(cls, path: str | Path) -> Results:
@@ -236,7 +295,7 @@ class Results:
         from hqcnbv.experiments.store import read_parquet
 
         table, stored = read_parquet(path)
-        return cls.from_table(table, episodes=stored.episodes)
+        return cls.from_table(table, episodes=stored.episodes, source=str(path))
 
     def to_dataframe(self) -> Any:
         """The results table as a :class:`pandas.DataFrame` (the columns of

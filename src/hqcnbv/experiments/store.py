@@ -25,6 +25,9 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.rows import COLUMN_KINDS, TABLE_COLUMNS
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
 from hqcnbv.foundation.io import atomic_path
+from hqcnbv.foundation.limits import Limits, active_limits
+from hqcnbv.foundation.readers import check_input_file, inflate, parse_json
+from hqcnbv.loop.recordcheck import check_episode_record
 
 __all__ = [
     "STORE_SCHEMA",
@@ -137,6 +140,8 @@ class Stored:
         if d.get("schema") != STORE_SCHEMA:
             raise ConfigError(f"unknown results schema {d.get('schema')!r} (expected "
                               f"{STORE_SCHEMA!r})", source=source)
+        for run_id, episode in (d.get("episodes") or {}).items():
+            check_episode_record(episode, source=source, field=f"hqcnbv.episodes.{run_id}")
         try:
             tasks = tuple(TaskSpec(str(t["id"]), dict(t["config"]),
                                    tuple((str(e), str(a)) for e, a in t["memberships"]))
@@ -161,30 +166,111 @@ def write_parquet(path: str | Path, table: Any, stored: Stored) -> Path:
     return path
 
 
-def read_parquet(path: str | Path) -> tuple[Any, Stored]:
+def _base_type(pa: Any, t: Any) -> Any:
+    return t.value_type if pa.types.is_dictionary(t) else t
+
+
+def _type_ok(pa: Any, kind: str, t: Any) -> bool:
+    """Whether a column of arrow type ``t`` holds values of ``kind`` (an all-null column
+    holds none)."""
+    t = _base_type(pa, t)
+    if pa.types.is_null(t):
+        return True
+    if kind == "str":
+        return bool(pa.types.is_string(t) or pa.types.is_large_string(t))
+    if kind == "int":
+        return bool(pa.types.is_integer(t))
+    if kind == "float":
+        return bool(pa.types.is_floating(t) or pa.types.is_integer(t))
+    if kind == "bool":
+        return bool(pa.types.is_boolean(t))
+    return bool((pa.types.is_list(t) or pa.types.is_large_list(t))
+                and (pa.types.is_floating(t.value_type) or pa.types.is_null(t.value_type)))
+
+
+def _longest_string(pa: Any, column: Any) -> int:
+    """The longest string of a string column [characters], computed by arrow on the distinct
+    values of a dictionary column (never converted to Python strings)."""
+    import pyarrow.compute as pc
+
+    most = 0
+    for chunk in column.chunks:
+        values = chunk.dictionary if pa.types.is_dictionary(chunk.type) else chunk
+        if len(values):
+            longest = pc.max(pc.utf8_length(values)).as_py()
+            most = max(most, int(longest or 0))
+    return most
+
+
+def _check_columns(pa: Any, table: Any, src: str, lim: Limits) -> None:
+    """Every column of :data:`TABLE_COLUMNS` present, of its kind, with bounded strings."""
+    missing = [c for c in TABLE_COLUMNS if c not in table.column_names]
+    if missing:
+        raise ConfigError(f"missing column(s) {', '.join(missing)}", source=src)
+    for col in TABLE_COLUMNS:
+        kind, column = COLUMN_KINDS[col], table.column(col)
+        if not _type_ok(pa, kind, column.type):
+            raise ConfigError(f"expected a column of {_KIND_NAMES[kind]}, got "
+                              f"{_base_type(pa, column.type)}", source=src, field=col)
+        if kind == "str" and not pa.types.is_null(_base_type(pa, column.type)):
+            longest = _longest_string(pa, column)
+            if longest > lim.max_string_chars:
+                raise ConfigError(f"a string of {longest} characters, above the limit of "
+                                  f"{lim.max_string_chars} (Limits.max_string_chars)",
+                                  source=src, field=col)
+
+
+_KIND_NAMES = {"str": "strings", "int": "integers", "float": "numbers", "bool": "booleans",
+               "floats": "lists of numbers"}
+
+
+def _metadata(raw: bytes, src: str, lim: Limits) -> Mapping[str, Any]:
+    """The ``hqcnbv`` metadata: base64 of zlib-compressed JSON, inflated within
+    ``Limits.max_record_bytes`` and parsed within the depth and string limits."""
+    try:
+        packed = base64.b64decode(raw, validate=True)
+    except ValueError as exc:
+        raise ConfigError(f"malformed metadata ({exc})", source=src, field="hqcnbv") from None
+    meta = parse_json(inflate(packed, source=src, field="hqcnbv", limits=lim), source=src,
+                      field="hqcnbv", limits=lim)
+    if not isinstance(meta, dict):
+        raise ConfigError(f"malformed metadata (expected a JSON object, got "
+                          f"{type(meta).__name__})", source=src, field="hqcnbv")
+    return meta
+
+
+def read_parquet(path: str | Path, *, limits: Limits | None = None) -> tuple[Any, Stored]:
     """The table and the metadata of ``results.parquet``.
+
+    The file must be a regular file; its metadata is inflated and parsed within the limits
+    (``max_record_bytes``, ``max_json_depth``, ``max_string_chars``) and every column is
+    checked for its kind and its strings' length before any value is converted.
 
     Raises
     ------
     ConfigError
-        The file is missing, not Parquet, or has no hqcnbv metadata.
+        The file is missing, not a regular file, not Parquet, has no (or malformed, or too
+        large) hqcnbv metadata, or a column of the wrong kind.
     """
     pa = arrow()
     src = str(path)
+    lim = active_limits() if limits is None else limits
+    if Path(path).exists():  # a missing file: "cannot read" below
+        check_input_file(path)
     try:
         # ParquetFile, not read_table: the dataset layer would import pandas for nothing
         with pa.parquet.ParquetFile(path) as fh:
+            raw = (fh.schema_arrow.metadata or {}).get(_META_KEY)
+            if raw is None:
+                raise ConfigError("not an hqcnbv results table (no 'hqcnbv' metadata)",
+                                  source=src)
+            if len(raw) > lim.max_record_bytes:
+                raise ConfigError(f"{len(raw)} bytes of metadata, above the limit of "
+                                  f"{lim.max_record_bytes} (Limits.max_record_bytes)",
+                                  source=src, field="hqcnbv")
+            meta = _metadata(raw, src, lim)
             table = fh.read()
     except (OSError, pa.ArrowException) as exc:
         raise ConfigError(f"cannot read a results table ({exc})", source=src) from None
-    raw = (table.schema.metadata or {}).get(_META_KEY)
-    if raw is None:
-        raise ConfigError("not an hqcnbv results table (no 'hqcnbv' metadata)", source=src)
-    try:
-        meta = json.loads(zlib.decompress(base64.b64decode(raw)))
-    except (ValueError, zlib.error) as exc:
-        raise ConfigError(f"malformed metadata ({exc})", source=src) from None
-    missing = [c for c in TABLE_COLUMNS if c not in table.column_names]
-    if missing:
-        raise ConfigError(f"missing column(s) {', '.join(missing)}", source=src)
+    _check_columns(pa, table, src, lim)
     return table.replace_schema_metadata(None), Stored.from_json(meta, src)

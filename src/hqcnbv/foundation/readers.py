@@ -38,9 +38,9 @@ def _kind(mode: int) -> str:
 
 def _refuse_special(mode: int, src: str, field: str | None, error: type[ConfigError]) -> None:
     if stat.S_ISDIR(mode):
-        raise error("is a directory, not a file", source=src, field=field)
+        raise error("cannot read: is a directory, not a file", source=src, field=field)
     if not stat.S_ISREG(mode):
-        raise error(f"is {_kind(mode)}, not a regular file (inputs are read from files)",
+        raise error(f"cannot read: is {_kind(mode)}, not a regular file",
                     source=src, field=field)
 
 
