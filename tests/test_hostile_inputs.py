@@ -800,3 +800,391 @@ def test_a_killed_sweep_resumes_with_identical_records(capsys, tmp_path: Path,  
         assert p.returncode == 0, err
     assert (out / "REPORT.md").read_text().startswith("# ")
     assert [p.name for p in out.iterdir() if p.name.startswith(".") and p.name != ".lock"] == []
+
+
+# --------------------------------------------------------------------------- episode records
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> dict:  # type: ignore[type-arg]
+    """A 3-view episode record of S1 (as JSON)."""
+    import json
+
+    out = tmp_path_factory.mktemp("recorded") / "ep"
+    assert main(["run", "--scene", "S1", "--planner", "random", "--max-views", "3",
+                 "--out", str(out)]) == 0
+    return json.loads((out / "episode.json").read_text())  # type: ignore[no-any-return]
+
+
+def _record(tmp_path: Path, data: object, name: str = "episode.json") -> Path:
+    import json
+
+    path = tmp_path / name
+    path.write_text(data if isinstance(data, str) else json.dumps(data))
+    return path
+
+
+def _edited(recorded: dict, edit: str, value: object) -> dict:  # type: ignore[type-arg]
+    """``recorded`` with the value at the dotted path ``edit`` (``views.1.x``) replaced."""
+    import copy
+
+    data = copy.deepcopy(recorded)
+    *head, last = edit.split(".")
+    node = data
+    for key in head:
+        node = node[int(key)] if isinstance(node, list) else node[key]
+    node[int(last) if isinstance(node, list) else last] = value
+    return data
+
+
+@pytest.mark.parametrize("edit,value,needle", [
+    ("views.1.x", "3.5", "views[1].x: must be a finite number"),
+    ("views.1.y", None, "views[1].y: must be a finite number"),
+    ("views.0.theta", [1, 2], "views[0].theta: must be a finite number"),
+    ("scene", [], "scene: expected a mapping, got list"),
+    ("planner", "random", "planner: expected a mapping"),
+    ("settings.resolution", "0.25", "settings.resolution: must be positive"),
+    ("views.1.path", {"a": 1}, "views[1].path: expected a list of (x, y) points"),
+    ("views.1.path", [[1, "2"]], "views[1].path[0]: expected 2 finite numbers"),
+    ("views.1.new_cells", "12", "views[1].new_cells: must be an integer"),
+    ("views.1.fallback", "no", "views[1].fallback: must be true or false"),
+    ("views.1.planned", [1, 2], "views[1].planned: expected 3 finite numbers"),
+    ("views.2.coverage", 2.5, "views[2].coverage: must be a finite number in [0.0, 1.0]"),
+    ("views", [], "views: the episode has no views"),
+])
+def test_view_checks_every_field_of_the_record(capsys, tmp_path: Path, recorded,  # type: ignore[no-untyped-def]
+                                               edit: str, value: object, needle: str) -> None:
+    path = _record(tmp_path, _edited(recorded, edit, value))
+    _one_line(capsys, ["view", str(path)], f"{path}: {needle}", out=tmp_path / "episode.html")
+
+
+def test_view_refuses_nan_deep_nesting_and_long_strings(capsys, tmp_path: Path,  # type: ignore[no-untyped-def]
+                                                        recorded) -> None:
+    import json
+
+    text = json.dumps(recorded).replace('"x": ', '"x": NaN, "_": ', 1)
+    path = _record(tmp_path, text)
+    _one_line(capsys, ["view", str(path)], str(path), "NaN is not a JSON value",
+              out=tmp_path / "episode.html")
+    deep = _edited(recorded, "views.1.diagnostics", {"a": "[" * 100_000 + "]" * 100_000})
+    path = _record(tmp_path, json.dumps(deep).replace('"[[[', "[[[", 1).replace(']]]"', "]]]"))
+    _one_line(capsys, ["view", str(path)], str(path), "levels deep (Limits.max_json_depth)",
+              out=tmp_path / "episode.html")
+    shallow = {"a": 1}
+    for _ in range(80):
+        shallow = {"a": shallow}
+    path = _record(tmp_path, _edited(recorded, "views.1.diagnostics", shallow))
+    _one_line(capsys, ["view", str(path)], f"{path}: views[1].diagnostics.a.a.",
+              "Limits.max_json_depth", out=tmp_path / "episode.html")
+    path = _record(tmp_path, _edited(recorded, "planner.name", "p" * 200_000))
+    _one_line(capsys, ["view", str(path)], f"{path}: planner.name: a string of 200000",
+              "Limits.max_string_chars", out=tmp_path / "episode.html")
+
+
+def test_view_out_is_checked_like_run_out(capsys, tmp_path: Path, recorded) -> None:  # type: ignore[no-untyped-def]
+    path = _record(tmp_path, recorded)
+    before = path.read_bytes()
+    _one_line(capsys, ["view", str(path), "--out", ""], "--out: must not be empty")
+    _one_line(capsys, ["view", str(path), "--out", "/proc/x.html"],
+              "/proc/x.html: --out: cannot create or write in '/proc'")
+    for same in (str(path), str(tmp_path / "." / "episode.json")):
+        _one_line(capsys, ["view", str(path), "--out", same], "--out: is the input",
+                  str(path))
+    assert path.read_bytes() == before  # the record is intact
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["episode.json"]
+    assert main(["view", str(path), "--out", str(tmp_path)]) == 0  # a folder: FOLDER/episode.html
+    assert (tmp_path / "episode.html").is_file()
+
+
+def test_fifos_are_refused_at_once(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    fifo = tmp_path / "episode.json"
+    os.mkfifo(fifo)
+    _one_line(capsys, ["view", str(fifo)], f"{fifo}: cannot read: is a FIFO")
+    for name in ("map.mcap", "scene.yaml"):
+        os.mkfifo(tmp_path / name)
+        _one_line(capsys, _run(tmp_path, "--scene", str(tmp_path / name)),
+                  f"{tmp_path / name}", "is a FIFO", out=tmp_path / "out")
+    _one_line(capsys, ["report", "--results", str(fifo), str(tmp_path / "rep")],
+              f"{fifo}", "is a FIFO", out=tmp_path / "rep")
+
+
+# --------------------------------------------------------------------------- ROS 2 bags
+
+GRID = "nav_msgs/msg/OccupancyGrid"
+_BASE_TYPES = {
+    "builtin_interfaces/msg/Time": "int32 sec\nuint32 nanosec",
+    "std_msgs/msg/Header": "builtin_interfaces/Time stamp\nstring frame_id",
+    "geometry_msgs/msg/Point": "float64 x\nfloat64 y\nfloat64 z",
+    "geometry_msgs/msg/Quaternion": "float64 x\nfloat64 y\nfloat64 z\nfloat64 w",
+    "geometry_msgs/msg/Pose": "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation",
+}
+
+
+def _grid_bag(tmp_path: Path, *, data: str = "int8", width: str = "uint32",
+              resolution: str = "float32", info: bool = True, values: object = None,
+              meta: dict | None = None, compress: bool = False) -> str:  # type: ignore[type-arg]
+    """An .mcap bag with one /map message of an OccupancyGrid whose definition is the bag's
+    own: ``data``, ``width`` and ``resolution`` of the given types, or no ``info`` at all."""
+    import numpy as np
+
+    pytest.importorskip("rosbags")
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.EMPTY)
+    defs = dict(_BASE_TYPES)
+    defs["nav_msgs/msg/MapMetaData"] = (f"builtin_interfaces/Time map_load_time\n{resolution} "
+                                        f"resolution\n{width} width\nuint32 height\n"
+                                        "geometry_msgs/Pose origin")
+    defs[GRID] = ("std_msgs/Header header\n" + ("nav_msgs/MapMetaData info\n" if info else "")
+                  + f"{data}[] data")
+    for name, text in defs.items():
+        store.register(get_types_from_msg(text, name))
+    t = store.types
+    stamp = t["builtin_interfaces/msg/Time"](sec=0, nanosec=0)
+    header = t["std_msgs/msg/Header"](stamp=stamp, frame_id="map")
+    fields = {"header": header}
+    cells = np.asarray(values if values is not None else np.zeros(4), dtype=data)
+    if info:
+        pose = t["geometry_msgs/msg/Pose"](
+            position=t["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
+            orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))
+        m = {"map_load_time": stamp, "resolution": 0.5, "width": 2, "height": 2,
+             "origin": pose, **(meta or {})}
+        fields["info"] = t["nav_msgs/msg/MapMetaData"](**m)
+    msg = t[GRID](**fields, data=cells)
+    folder = tmp_path / "bag"
+    writer = Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP)
+    if compress:
+        from rosbags.rosbag2 import CompressionFormat, CompressionMode
+
+        writer.set_compression(CompressionMode.MESSAGE, CompressionFormat.ZSTD)
+    with writer:
+        conn = writer.add_connection("/map", GRID, typestore=store)
+        writer.write(conn, 1_700_000_000 * 10**9, store.serialize_cdr(msg, GRID))
+    return str(folder)
+
+
+@pytest.mark.parametrize("kwargs,needle", [
+    ({"info": False}, "info.width: the bag's nav_msgs/msg/OccupancyGrid definition has no "
+                      "field 'info.width'"),
+    ({"data": "int16", "values": [356, -255, 0, 0]}, "data: expected int8 cells"),
+    ({"data": "float32", "values": [float("nan"), 0, 0, 0]}, "data: expected int8 cells"),
+    ({"width": "float32", "meta": {"width": float("nan")}}, "info.width: expected an integer"),
+    ({"resolution": "string", "meta": {"resolution": "0.5"}},
+     "info.resolution: expected a number, got str"),
+])
+def test_bags_own_message_definition_is_checked(capsys, tmp_path: Path, kwargs: dict,  # type: ignore[no-untyped-def, type-arg]
+                                                needle: str) -> None:
+    bag = _grid_bag(tmp_path, **kwargs)
+    _one_line(capsys, _run(tmp_path, "--scene", bag), f"{bag}: {needle}", out=tmp_path / "out")
+    _one_line(capsys, ["scenes", "--show", bag, "--out", str(tmp_path / "s.png")],
+              f"{bag}: {needle}", out=tmp_path / "s.png")
+
+
+def test_bag_env_refuses_a_bad_definition(tmp_path: Path) -> None:
+    pytest.importorskip("gymnasium")
+    from hqcnbv.envs import ExploreEnv
+
+    bag = _grid_bag(tmp_path, info=False)
+    with pytest.raises(MapError, match="has no field 'info.width'"):
+        ExploreEnv(bag)
+
+
+def test_bag_time_past_the_end_reads_the_last_message(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    from hqcnbv.world.rosbag import read_bag_map
+
+    bag = _grid_bag(tmp_path)
+    for t in (1e300, 1e10):
+        assert read_bag_map(bag, time=t).index == 1
+    _one_line(capsys, _run(tmp_path, "--scene", bag, "--time", "inf"), "--time",
+              out=tmp_path / "out")
+
+
+#: ``hqcnbv`` in a process whose address space may grow by 1.5 GB once the CLI and its readers
+#: are imported (their mappings alone are about 1.8 GB of address space, little of it used).
+_BOUNDED_MAIN = """
+import resource, sys
+import pyarrow.parquet
+from hqcnbv.cli.main import build_parser, main
+build_parser()
+size = next(int(line.split()[1]) for line in open("/proc/self/status")
+            if line.startswith("VmSize")) * 1024
+room = size + (3 << 29)
+resource.setrlimit(resource.RLIMIT_AS, (room, room))
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def _bomb_bag(tmp_path: Path, inflated: int) -> str:
+    """A bag whose one /map message is stored zstd-compressed (rosbag2's message mode) and
+    inflates to ``inflated`` zero bytes: a few KB on disk."""
+    pytest.importorskip("rosbags")
+    import yaml as pyyaml
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    try:
+        from compression import zstd  # type: ignore[import-not-found]
+    except ImportError:
+        from backports import zstd  # type: ignore[import-not-found, no-redef]
+
+    frame = zstd.compress(bytes(1 << 24))
+    blob = frame * (inflated >> 24)  # concatenated frames inflate to their sum
+    folder = tmp_path / "bomb"
+    with Writer(folder, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection("/map", GRID, typestore=get_typestore(Stores.ROS2_HUMBLE))
+        writer.write(conn, 1_700_000_000 * 10**9, blob)
+    meta = pyyaml.safe_load((folder / "metadata.yaml").read_text())
+    meta["rosbag2_bagfile_information"].update(compression_mode="message",
+                                               compression_format="zstd")
+    (folder / "metadata.yaml").write_text(pyyaml.safe_dump(meta))
+    return str(folder)
+
+
+def test_bag_inflation_is_bounded_in_process(tmp_path: Path) -> None:
+    from hqcnbv.world.rosbag import read_bag_map
+
+    bag = _bomb_bag(tmp_path, 1 << 24)
+    with pytest.raises(MapError, match="inflates to more than 1000000 bytes"):
+        read_bag_map(bag, limits=Limits(max_image_pixels=1000, max_record_bytes=1_000_000))
+
+
+def test_bag_inflating_to_1_5_gb_is_refused_in_bounded_memory(tmp_path: Path) -> None:
+    bag = _bomb_bag(tmp_path, 1536 << 20)
+    assert sum(p.stat().st_size for p in Path(bag).iterdir()) < 200_000
+    code = _BOUNDED_MAIN
+    proc = subprocess.run([sys.executable, "-c", code, "scenes", "--show", bag, "--out",
+                           str(tmp_path / "x.png")], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        f"hqcnbv: {bag}: data: a compressed message or chunk inflates to more than "
+        "100000000 bytes (Limits.max_record_bytes)"]
+    assert not (tmp_path / "x.png").exists()
+
+
+# --------------------------------------------------------------------------- report --results
+
+
+def _results(tmp_path: Path, *, columns: dict | None = None, meta: bytes | None = None,  # type: ignore[type-arg]
+             episodes: dict | None = None, edit_rows=None) -> Path:  # type: ignore[no-untyped-def, type-arg]
+    """A small results.parquet (the rows of tests/test_parquet.py), with ``columns``
+    replaced by arrow arrays, ``edit_rows`` applied to its rows, or raw ``meta``."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from hqcnbv.experiments import quick_suite
+    from hqcnbv.experiments.store import Stored, rows_to_table, write_parquet
+    from tests.test_parquet import _rows
+
+    rows = _rows()
+    if edit_rows is not None:
+        edit_rows(rows)
+    table = rows_to_table(rows)
+    for name, array in (columns or {}).items():
+        table = table.set_column(table.column_names.index(name), name, array)
+    path = tmp_path / "results.parquet"
+    if meta is None:
+        write_parquet(path, table, Stored(quick_suite(only=("E5",)), (), (), episodes or {}))
+    else:
+        pq.write_table(table.replace_schema_metadata({b"hqcnbv": meta}), path)
+    assert pa is not None
+    return path
+
+
+def _report(capsys, path: Path, *needles: str) -> None:  # type: ignore[no-untyped-def]
+    out = path.parent / "rebuilt"
+    _one_line(capsys, ["report", "--results", str(path), str(out)], str(path), *needles,
+              out=out)
+
+
+def _meta(data: object) -> bytes:
+    import base64
+    import json
+
+    text = data if isinstance(data, str) else json.dumps(data)
+    return base64.b64encode(zlib.compress(text.encode()))
+
+
+@pytest.mark.parametrize("case,needle", [
+    ("coverage-str", "coverage: expected a column of numbers, got string"),
+    ("seed-str", "seed_index: expected a column of integers, got string"),
+    ("gap-str", "gap_curve: expected a column of lists of numbers, got string"),
+    ("view-empty", "row 1: view: expected an integer in [1, inf], got ''"),
+    ("coverage-nan", "row 0: coverage: expected a finite number in [0, 1], got ''"),
+    ("status-null", "row 0: status: expected 'ok' or 'failed', got None"),
+    ("members-odd", "row 0: memberships: expected 'experiment:arm' items"),
+])
+def test_report_results_checks_the_table(capsys, tmp_path: Path, case: str,  # type: ignore[no-untyped-def]
+                                         needle: str) -> None:
+    import pyarrow as pa
+
+    n = 4
+    columns = {"coverage-str": {"coverage": pa.array(["x"] * n)},
+               "seed-str": {"seed_index": pa.array(["3"] * n)},
+               "gap-str": {"gap_curve": pa.array(["1,2"] * n)},
+               "coverage-nan": {"coverage": pa.array([None] * n, type=pa.float64())}}.get(case)
+
+    def edit(rows: list) -> None:  # type: ignore[type-arg]
+        if case == "view-empty":
+            rows[1]["view"] = ""
+        elif case == "status-null":
+            rows[0]["status"] = ""
+        elif case == "members-odd":
+            rows[0]["memberships"] = "E5 :arm"
+
+    _report(capsys, _results(tmp_path, columns=columns, edit_rows=edit), needle)
+
+
+def test_report_results_bounds_metadata_and_strings(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    import pyarrow as pa
+
+    _report(capsys, _results(tmp_path, meta=_meta([1, 2])),
+            "hqcnbv: malformed metadata (expected a JSON object, got list)")
+    _report(capsys, _results(tmp_path, meta=_meta("[" * 50_000 + "]" * 50_000)),
+            "hqcnbv: nested more than 64 levels deep (Limits.max_json_depth)")
+    _report(capsys, _results(tmp_path, columns={"error": pa.array(["e" * 200_000] * 4)
+                                                .dictionary_encode()}),
+            "error: a string of 200000 characters", "Limits.max_string_chars")
+    _report(capsys, _results(tmp_path, episodes={"r1": {"views": "x"}}),
+            "hqcnbv.episodes.r1.scene: not an episode record (no 'scene')")
+
+
+def test_report_results_zlib_bomb_in_bounded_memory(tmp_path: Path) -> None:
+    import base64
+
+    comp = zlib.compressobj(9)
+    block = b" " * (1 << 24)
+    packed = b"".join(comp.compress(block) for _ in range(7)) + comp.compress(b"{}")
+    path = _results(tmp_path, meta=base64.b64encode(packed + comp.flush()))
+    assert path.stat().st_size < 2_000_000
+    code = _BOUNDED_MAIN
+    out = tmp_path / "rebuilt"
+    proc = subprocess.run([sys.executable, "-c", code, "report", "--results", str(path),
+                           str(out)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        f"hqcnbv: {path}: hqcnbv: inflates to more than 100000000 bytes "
+        "(Limits.max_record_bytes)"]
+    assert not out.exists()
+
+
+def test_report_dir_and_claims_are_checked(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    import json
+
+    path = _results(tmp_path)
+    afile = tmp_path / "file"
+    afile.write_text("x")
+    _one_line(capsys, ["report", "--results", str(path), str(afile)],
+              f"{afile}: DIR: exists and is not a directory")
+    _one_line(capsys, ["report", "--results", str(path), "/proc/x"],
+              "/proc/x: DIR: cannot create or write in '/proc'")
+    claims = tmp_path / "claims.json"
+    for data, needle in (([], "expected a JSON object, got list"),
+                         ({"claims": {"a": 1}}, "claims: expected a list, got dict"),
+                         ({"claims": [1]}, "claims[0]: expected a mapping, got int"),
+                         ({"comparisons": {"H": {"rows": [{"means": [1]}]}}},
+                          "comparisons.H.rows[0].means: expected a mapping of intervals")):
+        claims.write_text(json.dumps(data))
+        _one_line(capsys, ["report", "--readme-table", str(tmp_path)], f"{claims}", needle)

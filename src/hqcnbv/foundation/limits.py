@@ -87,8 +87,8 @@ class Limits(OptionsMixin):
     max_record_bytes : int
         Bytes of a JSON record (an episode, ``claims.json``) and of a compressed input once
         inflated (a results table's metadata), checked before reading, and while inflating,
-        never after. Default 256 MB (an episode of 10,000 views is about 50 MB; the full
-        suite's metadata about 2 MB).
+        never after. Default 100 MB (an episode of 10,000 ``hqc`` views is about 50 MB; the
+        full suite's metadata about 2 MB).
     max_generated_cells : int
         Grid cells of a generated scene (``scenes --generate``, ``gen:`` references).
         Generation repairs the draft by flood fills until it is connected, so its time and
@@ -149,7 +149,7 @@ class Limits(OptionsMixin):
     max_yaml_depth: int = 64
     max_json_depth: int = 64
     max_string_chars: int = 100_000
-    max_record_bytes: int = 256_000_000
+    max_record_bytes: int = 100_000_000
     max_generated_cells: int = 250_000
     max_range: float = 1e6
     max_clearance_cells: float = 1000.0

@@ -183,13 +183,21 @@ def inflate(data: bytes, *, source: str, field: str | None = None,
     ``Limits.max_record_bytes`` (never inflated in full first)."""
     lim = active_limits() if limits is None else limits
     inflater = zlib.decompressobj()
+    out = bytearray()
+    pending = data
     try:
-        out = inflater.decompress(data, lim.max_record_bytes + 1)
+        # in steps, so that memory follows what the data really inflates to
+        while pending and not inflater.eof:
+            out += inflater.decompress(pending, _STEP)
+            pending = inflater.unconsumed_tail
+            if len(out) > lim.max_record_bytes:
+                raise error(f"inflates to more than {lim.max_record_bytes} bytes "
+                            "(Limits.max_record_bytes)", source=source, field=field)
     except zlib.error as exc:
         raise error(f"malformed compressed data ({exc})", source=source, field=field) from None
-    if len(out) > lim.max_record_bytes or inflater.unconsumed_tail:
-        raise error(f"inflates to more than {lim.max_record_bytes} bytes "
-                    "(Limits.max_record_bytes)", source=source, field=field)
     if not inflater.eof:
         raise error("malformed compressed data (truncated)", source=source, field=field)
-    return out
+    return bytes(out)
+
+
+_STEP = 1 << 20

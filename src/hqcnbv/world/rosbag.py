@@ -239,10 +239,19 @@ def _too_large(limit: int, src: str) -> MapError:
 
 
 def _inflate_zstd(module: Any, data: bytes, limit: int, src: str) -> bytes:
-    inflater = module.ZstdDecompressor()
-    out = inflater.decompress(data, max_length=limit + 1)
-    if len(out) > limit or not inflater.eof:
-        raise _too_large(limit, src)
+    """``data`` (one or more zstd frames) inflated, refused beyond ``limit`` bytes."""
+    out = bytearray()
+    while data:
+        inflater = module.ZstdDecompressor()
+        out += inflater.decompress(data, max_length=limit + 1 - len(out))
+        if len(out) > limit:
+            raise _too_large(limit, src)
+        if not inflater.eof:
+            if inflater.needs_input:
+                raise MapError("malformed compressed message (truncated zstd frame)",
+                               source=src, field="data")
+            raise _too_large(limit, src)
+        data = inflater.unused_data
     return bytes(out)
 
 
