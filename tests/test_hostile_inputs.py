@@ -1188,3 +1188,122 @@ def test_report_dir_and_claims_are_checked(capsys, tmp_path: Path) -> None:  # t
                           "comparisons.H.rows[0].means: expected a mapping of intervals")):
         claims.write_text(json.dumps(data))
         _one_line(capsys, ["report", "--readme-table", str(tmp_path)], f"{claims}", needle)
+
+
+# --------------------------------------------------------------------------- tune
+
+TUNE = """study: tiny
+planner: greedy
+scenes: ['{scene}']
+seeds: [0]
+max_views: {max_views}
+objective: {{metric: coverage, views: 2}}
+fixed: {{n_candidates: 8, n_headings: 8}}
+space:
+  distance_weight: {{float: [0.05, 2.0], log: true}}
+sampler: {{seed: 3, startup_trials: 2}}
+"""
+
+
+def _tune_config(tmp_path: Path, scene: str = "gen:clutter:0:8x8", max_views: int = 2) -> str:
+    return _file(tmp_path, TUNE.format(scene=scene, max_views=max_views), "tune.yaml")
+
+
+def _tune(config: str, study: Path | str, trials: int = 0) -> list[str]:
+    return ["tune", "--config", config, "--study", str(study), "--trials", str(trials)]
+
+
+def test_tune_checks_every_trial_before_the_study(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    pytest.importorskip("optuna")
+    db = tmp_path / "s" / "tune.db"
+    cfg = _tune_config(tmp_path, scene="gen:maze:0:1200x1200")
+    _one_line(capsys, _tune(cfg, db, 1), f"{cfg}: scenes[0]:", "Limits.max_generated_cells",
+              out=db.parent)
+    cfg = _tune_config(tmp_path, max_views=100_000)
+    _one_line(capsys, _tune(cfg, db, 1), "max_views: 100000 is above the limit of 10000",
+              out=db.parent)
+
+
+def test_tune_storage_errors_name_the_study(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    import sqlite3
+
+    pytest.importorskip("optuna")
+    cfg = _tune_config(tmp_path)
+    _one_line(capsys, _tune(cfg, "/proc/x/tune.db"), "/proc/x/tune.db: --study: cannot create")
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    _one_line(capsys, _tune(cfg, afile / "tune.db"), "--study: cannot create or write in",
+              "(not a folder)")
+    garbage = tmp_path / "garbage.db"
+    garbage.write_bytes(b"\x00garbage" * 100)
+    _one_line(capsys, _tune(cfg, garbage), f"{garbage}: --study: not an SQLite file")
+    other = tmp_path / "other.db"
+    with sqlite3.connect(other) as db:
+        db.execute("CREATE TABLE accounts (id INTEGER)")
+    before = other.read_bytes()
+    _one_line(capsys, _tune(cfg, other), f"{other}: --study: an SQLite file of another "
+              "program (tables accounts)")
+    assert other.read_bytes() == before
+    fifo = tmp_path / "fifo.db"
+    os.mkfifo(fifo)
+    _one_line(capsys, _tune(cfg, fifo), f"{fifo}: --study:", "exists and is not a regular file")
+
+
+def test_tune_full_disk_is_one_line(capsys, tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    optuna = pytest.importorskip("optuna")
+    import sqlite3
+
+    from sqlalchemy.exc import OperationalError
+
+    def full(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise OperationalError("INSERT", {}, sqlite3.OperationalError("database or disk is full"))
+
+    monkeypatch.setattr(optuna, "create_study", full)
+    db = tmp_path / "tune.db"
+    _one_line(capsys, _tune(_tune_config(tmp_path), db),
+              f"{db}: --study: cannot use the study file (database or disk is full)")
+
+
+def test_tune_study_path_is_escaped_and_creation_is_safe(tmp_path: Path) -> None:
+    import threading
+
+    pytest.importorskip("optuna")
+    from hqcnbv.experiments.tuning import load_tuning_config, run_tuning
+
+    config = load_tuning_config(_tune_config(tmp_path))
+    db = tmp_path / "out" / "x?mode=ro.db"
+    run_tuning(config, db, trials=0)
+    assert db.is_file() and not (tmp_path / "out" / "x").exists()
+    errors: list[BaseException] = []
+
+    def start() -> None:
+        try:
+            run_tuning(config, tmp_path / "both.db", trials=0)
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=start) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+
+
+def test_tune_interrupt_is_one_line(tmp_path: Path) -> None:
+    pytest.importorskip("optuna")
+    code = """
+import os, signal, sys
+import hqcnbv.experiments.tuning.study as study
+from hqcnbv.cli.main import main
+def interrupted(*args, **kwargs):
+    os.kill(os.getpid(), signal.SIGINT)
+    raise AssertionError("not interrupted")
+study._run_value = interrupted
+sys.exit(main(sys.argv[1:]))
+"""
+    proc = subprocess.run([sys.executable, "-c", code,
+                           *_tune(_tune_config(tmp_path), tmp_path / "tune.db", 2)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.strip().splitlines() == ["hqcnbv: interrupted"]

@@ -15,10 +15,10 @@ __all__ = ["plain_console", "escape"]
 
 def plain_console(*, stderr: bool = False) -> Any:
     """A :class:`rich.console.Console` that prints strings as they are (no markup, emoji or
-    highlighting)."""
+    highlighting, and a long path is not wrapped: it stays copyable)."""
     from rich.console import Console
 
-    return Console(stderr=stderr, markup=False, emoji=False, highlight=False)
+    return Console(stderr=stderr, markup=False, emoji=False, highlight=False, soft_wrap=True)
 
 
 def escape(text: str) -> str:

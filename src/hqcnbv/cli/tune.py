@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from hqcnbv.cli.console import plain_console
-from hqcnbv.errors import ConfigError
+from hqcnbv.errors import ConfigError, HqcnbvError
 
 __all__ = ["register", "run"]
 
@@ -34,13 +34,39 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
+class _TrialFailures(logging.Filter):
+    """Optuna logs a failed trial with its traceback. An interrupt is the command's to report
+    (one line, exit 130), so its record is dropped; an error of ours is one line already, so
+    its traceback is."""
+
+    interrupted = False
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        exc = record.exc_info[1] if record.exc_info else None
+        if isinstance(exc, KeyboardInterrupt):
+            self.interrupted = True
+            return False
+        if self.interrupted and record.getMessage().endswith("failed with value None."):
+            return False  # Optuna's second line about the interrupted trial
+        if isinstance(exc, HqcnbvError):
+            record.exc_info, record.exc_text = None, None
+        return True
+
+
+_FILTER = _TrialFailures()
+
+
 def _quiet_optuna(verbose: int) -> None:
-    """Optuna logs every trial at INFO on its own handler: only with ``-v``."""
+    """Optuna logs every trial at INFO on its own handler: only with ``-v``; failed trials
+    without tracebacks (:class:`_TrialFailures`)."""
     try:
         import optuna
     except ImportError:
         return  # run_tuning names the missing extra
     optuna.logging.set_verbosity(logging.INFO if verbose > 0 else logging.WARNING)
+    logger = logging.getLogger("optuna.study._optimize")
+    if _FILTER not in logger.filters:
+        logger.addFilter(_FILTER)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -3,8 +3,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
-from collections.abc import Mapping
+import sqlite3
+import urllib.parse
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -15,12 +18,16 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.scenes import GEN_PREFIX, MAP_PREFIX, resolve_scene, scene_label
 from hqcnbv.experiments.splits import check_tuning_config
 from hqcnbv.experiments.tuning.config import TuningConfig, default_params, trial_options
-from hqcnbv.foundation.io import jsonable
+from hqcnbv.foundation.io import check_output_file, jsonable
+from hqcnbv.foundation.limits import check_count
+from hqcnbv.foundation.locks import folder_lock
+from hqcnbv.foundation.readers import check_input_file
 from hqcnbv.foundation.validation import check_int
 from hqcnbv.loop.explore import explore
 from hqcnbv.planners import make_planner
+from hqcnbv.world.scene import Scene
 
-__all__ = ["TuningResult", "run_tuning"]
+__all__ = ["TuningResult", "run_tuning", "check_trials"]
 
 log = logging.getLogger(__name__)
 
@@ -75,9 +82,9 @@ def _suggest(trial: Any, name: str, spec: Mapping[str, Any]) -> Any:
     return trial.suggest_float(name, lo, hi, step=spec.get("step"), log=spec["log"])
 
 
-def _run_value(config: TuningConfig, ref: str, options: Mapping[str, Any], seed: int) -> float:
+def _run_value(config: TuningConfig, scene: Scene, options: Mapping[str, Any],
+               seed: int) -> float:
     """The objective's value of one run."""
-    scene = resolve_scene(ref)
     planner = make_planner(config.planner, options)
     if config.metric == "views_to":
         ep = explore(scene, planner, coverage_target=config.level, max_views=config.max_views,
@@ -89,7 +96,51 @@ def _run_value(config: TuningConfig, ref: str, options: Mapping[str, Any], seed:
     return float(ep.coverage_after(config.views))
 
 
-def _evaluate(config: TuningConfig, trial: Any) -> float:
+def _space_points(config: TuningConfig) -> list[dict[str, Any]]:
+    """The search space's corners, one option at a time: every choice, and both ends of
+    every range (the other options at their planner's values)."""
+    points = []
+    for name, spec in config.space.items():
+        values = spec["choice"] if "choice" in spec else spec.get("int", spec.get("float"))
+        points += [{name: v} for v in values]
+    return points
+
+
+def check_trials(config: TuningConfig) -> dict[str, Scene]:
+    """Build what every trial needs before the study starts: each scene (loaded or generated
+    once, within the limits), the loop's budget, and the planner at every corner of the
+    search space; a trial can then fail only on a combination of options.
+
+    Returns
+    -------
+    dict of str to Scene
+        The scenes by reference.
+
+    Raises
+    ------
+    ConfigError
+        Naming the configuration file and the field (``scenes[i]``, ``max_views``,
+        ``space.<option>``).
+    """
+    src = config.source
+    check_count(config.max_views, "max_views", minimum=1, limit="max_views")
+    scenes: dict[str, Scene] = {}
+    for i, ref in enumerate(config.scenes):
+        try:
+            scenes[ref] = resolve_scene(ref)
+        except ConfigError as exc:
+            raise ConfigError(exc.one_line(), source=src, field=f"scenes[{i}]") from None
+    for point in _space_points(config):
+        (name, value), = point.items()
+        try:
+            make_planner(config.planner, trial_options(config.fixed, point))
+        except ConfigError as exc:
+            raise ConfigError(f"the planner refuses {value!r}: {exc.one_line()}", source=src,
+                              field=f"space.{name}") from None
+    return scenes
+
+
+def _evaluate(config: TuningConfig, trial: Any, scenes: Mapping[str, Scene]) -> float:
     params = {name: _suggest(trial, name, spec) for name, spec in config.space.items()}
     options = trial_options(config.fixed, params)
     make_planner(config.planner, options)  # a refused option fails the trial here
@@ -97,17 +148,82 @@ def _evaluate(config: TuningConfig, trial: Any) -> float:
     for ref in config.scenes:
         label = scene_label(ref) if ref.startswith((GEN_PREFIX, MAP_PREFIX)) else Path(ref).stem
         for seed in config.seeds:
-            runs[f"{label}/{seed}"] = _run_value(config, ref, options, seed)
+            runs[f"{label}/{seed}"] = _run_value(config, scenes[ref], options, seed)
     trial.set_user_attr("runs", runs)
     value = float(np.mean(list(runs.values())))
     log.info("trial %d: %s = %.4g with %s", trial.number, config.metric, value, params)
     return value
 
 
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+
+
+def _check_study_file(path: Path) -> None:
+    """``--study``: a file that can be created, or an SQLite file that is empty or an Optuna
+    study (never another program's database, which Optuna would add its tables to)."""
+    check_output_file(path, flag="--study")
+    if not path.exists():
+        return
+    check_input_file(path, field="--study")
+    with open(path, "rb") as fh:
+        head = fh.read(len(_SQLITE_MAGIC))
+    if not head:
+        return  # an empty file: a new database
+    if head != _SQLITE_MAGIC:
+        raise ConfigError("not an SQLite file (give an Optuna study file, or a new name)",
+                          source=str(path), field="--study")
+    uri = "file:" + urllib.parse.quote(str(path.resolve())) + "?mode=ro"
+    try:
+        with contextlib.closing(sqlite3.connect(uri, uri=True)) as db:
+            tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master "
+                                               "WHERE type = 'table'")}
+    except sqlite3.Error as exc:
+        raise ConfigError(f"cannot read the SQLite file ({exc})", source=str(path),
+                          field="--study") from None
+    if tables and "studies" not in tables:
+        shown = ", ".join(sorted(tables)[:5])
+        raise ConfigError(f"an SQLite file of another program (tables {shown}), not an "
+                          "Optuna study", source=str(path), field="--study")
+
+
+@contextlib.contextmanager
+def _storage_errors(path: Path) -> Iterator[None]:
+    """The errors of Optuna's storage (SQLAlchemy, SQLite, the file system) as one
+    :class:`ConfigError` naming the study file."""
+    from optuna.exceptions import OptunaError
+    from sqlalchemy.exc import SQLAlchemyError
+
+    try:
+        yield
+    except (SQLAlchemyError, OptunaError, sqlite3.Error, OSError) as exc:
+        orig = getattr(exc, "orig", None) or exc
+        text = str(orig).strip().splitlines()[0] if str(orig).strip() else type(orig).__name__
+        raise ConfigError(f"cannot use the study file ({text})", source=str(path),
+                          field="--study") from None
+
+
+def _study_url(path: Path) -> str:
+    """The SQLAlchemy URL of the SQLite file ``path``, its name escaped (``x?mode=ro.db`` is
+    a file name, not a query)."""
+    from sqlalchemy.engine import URL
+
+    return str(URL.create("sqlite", database=str(path.resolve())).render_as_string(
+        hide_password=False))
+
+
 def _open_study(optuna: Any, config: TuningConfig, storage_path: Path) -> Any:
-    storage = optuna.storages.RDBStorage(url=f"sqlite:///{storage_path.resolve()}")
-    study = optuna.create_study(study_name=config.study, storage=storage,
-                                direction=config.direction, load_if_exists=True)
+    _check_study_file(storage_path)
+    storage_path.parent.mkdir(parents=True, exist_ok=True)
+    # one creator at a time: two tuners starting one new study would race on its tables
+    with folder_lock(storage_path.parent, wait=True, marker=False), \
+            _storage_errors(storage_path):
+        storage = optuna.storages.RDBStorage(url=_study_url(storage_path))
+        study = optuna.create_study(study_name=config.study, storage=storage,
+                                    direction=config.direction, load_if_exists=True)
+        return _check_study(study, config, storage_path)
+
+
+def _check_study(study: Any, config: TuningConfig, storage_path: Path) -> Any:
     want = config.config_hash()
     have = study.user_attrs.get("config_hash")
     if have is None and not study.trials:
@@ -147,7 +263,7 @@ def run_tuning(config: TuningConfig, storage: str | Path, *, trials: int) -> Tun
     except ImportError:
         raise ConfigError("needs Optuna: pip install 'hqcnbv[tune]'", source="tune") from None
     path = Path(storage)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    scenes = check_trials(config)
     study = _open_study(optuna, config, path)
     before = len(study.trials)
     if config.defaults_first and before == 0:
@@ -156,7 +272,9 @@ def run_tuning(config: TuningConfig, storage: str | Path, *, trials: int) -> Tun
                                          n_startup_trials=config.startup_trials)
     study.sampler = sampler
     if trials:
-        study.optimize(lambda t: _evaluate(config, t), n_trials=trials, catch=(ConfigError,))
+        with _storage_errors(path):
+            study.optimize(lambda t: _evaluate(config, t, scenes), n_trials=trials,
+                           catch=(ConfigError,))
     complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     best = study.best_trial if complete else None
     first = study.trials[0] if study.trials else None
