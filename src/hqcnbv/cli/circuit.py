@@ -21,6 +21,7 @@ import logging
 import sys
 from typing import Any
 
+from hqcnbv.cli.scenes import image_formats
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import atomic_path, check_output_file, write_text_atomic
 from hqcnbv.quantum.ansatz import ANSATZ_ORDERS, ANSATZ_VARIANTS, build_ansatz
@@ -114,12 +115,14 @@ def run(args: argparse.Namespace) -> int:
         ansatz = build_ansatz(layout, variant=args.ansatz, layers=args.layers,
                               order=args.order, barriers=args.backend is None)
     except ConfigError as exc:
-        raise ConfigError(exc.message, source=f"--{exc.field or 'ansatz'}") from None
+        flag = {"qubits": "--qp", "layers": "--layers", "order": "--order",
+                "variant": "--ansatz"}.get(exc.field or "", "--ansatz")
+        raise ConfigError(exc.message, source=flag) from None
+    out = check_output_file(args.out, flag="--out", suffixes=("txt", *image_formats()))
     circuit = ansatz.circuit
     lines: list[str] = []
     if args.backend is not None:
         circuit, lines = _compiled(args, ansatz)
-    out = check_output_file(args.out, flag="--out")
     text = out.suffix.lower() == ".txt"
     if not text and importlib.util.find_spec("pylatexenc") is None:
         out = out.with_suffix(".txt")

@@ -81,6 +81,8 @@ class IBMOptions(OptionsMixin):
         2; ``benchmarks/bench_device.py`` prints the table).
     seed_transpiler : int
         Seed of the transpiler's stochastic passes (layout, routing): same seed, same circuit.
+        At most ``2**32 - 65`` (the transpiler takes 32-bit seeds; a 64-bit one overflows),
+        so that every trial's seed fits.
     transpile_trials : int
         Compile with seeds ``seed_transpiler .. seed_transpiler + trials - 1`` and keep the
         circuit of highest estimated success probability (then fewest two-qubit gates, then
@@ -158,7 +160,7 @@ class IBMOptions(OptionsMixin):
     def __post_init__(self) -> None:
         _check_name(self.backend, "backend", allow_none=False)
         check_int(self.optimization_level, "optimization_level", minimum=0, maximum=3)
-        check_int(self.seed_transpiler, "seed_transpiler", minimum=0)
+        check_int(self.seed_transpiler, "seed_transpiler", minimum=0, maximum=2**32 - 65)
         check_int(self.transpile_trials, "transpile_trials", minimum=1, maximum=64)
         check_shots(self.shots)
         check_choice(self.path, "path", PATHS)
