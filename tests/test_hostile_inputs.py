@@ -1307,3 +1307,87 @@ sys.exit(main(sys.argv[1:]))
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr.strip().splitlines() == ["hqcnbv: interrupted"]
+
+
+# --------------------------------------------------------------------------- generate, circuit, markup
+
+
+def test_generate_is_bounded_and_names_the_given_flag(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "g.yaml"
+    gen = ["scenes", "--generate", "maze", "--seed", "1", "--out", str(out)]
+    for kind in ("rooms", "maze", "clutter"):
+        _one_line(capsys, [*gen[:2], kind, *gen[3:], "--size", "1200,1200"],
+                  "hqcnbv: --size: 1200 x 1200 [units] at resolution 0.25 is 23040000 cells",
+                  "Limits.max_generated_cells", out=out)
+    _one_line(capsys, [*gen, "--resolution", "1e-9"], "hqcnbv: --resolution: 20 x 20 [units] "
+              "at resolution 1e-09", "Limits.max_cells", out=out)
+    _one_line(capsys, [*gen, "--resolution", "1e-4", "--size", "2,2"],
+              "hqcnbv: --size: 2 x 2 [units] at resolution 0.0001", out=out)
+
+
+def test_circuit_flags_are_named(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "c.txt"
+    _one_line(capsys, ["circuit", "--qp", "9", "--out", str(out)],
+              "hqcnbv: --qp: 25 qubits, above the limit of 20", out=out)
+    _one_line(capsys, ["circuit", "--out", str(tmp_path / "x.xyz")],
+              "--out: suffix '.xyz' is not one of the formats txt, ", out=tmp_path / "x.xyz")
+    _one_line(capsys, ["circuit", "--backend", "fake_torino", "--seed-transpiler",
+                       str(2**64), "--out", str(out)],
+              "hqcnbv: --seed-transpiler: must be an integer in [0, 4294967231]", out=out)
+
+
+def test_markup_in_user_text_is_printed_as_text(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    odd = tmp_path / "out[/]:smile:[bold"
+    assert main(["run", "--scene", "S1", "--planner", "random", "--max-views", "2", "--out",
+                 str(odd)]) == 0
+    captured = capsys.readouterr()
+    assert f"wrote {odd}/episode.json" in captured.out and "Traceback" not in captured.err
+    (tmp_path / "s[").mkdir()
+    scene = _file(tmp_path, SCENE.replace("name: T", "name: '[/]T[bold'"), "s[/].yaml")
+    assert main(["scenes", "--show", scene, "--out", str(tmp_path / "s[/].png")]) == 0
+    assert f"wrote {tmp_path / 's[/].png'}" in capsys.readouterr().out
+    assert main(["run", "--scene", scene, "--planner", "random", "--max-views", "2", "--out",
+                 str(tmp_path / "o2")]) == 0
+    assert "Traceback" not in capsys.readouterr().err
+    pytest.importorskip("optuna")
+    study = tmp_path / "st[/]" / "t[/].db"
+    assert main(_tune(_tune_config(tmp_path), study, 0)) == 0
+    assert f"in {study}: 0 trials" in capsys.readouterr().out
+
+
+def test_viewer_extremes_of_long_lists_do_not_spread(tmp_path: Path) -> None:
+    """The page's extremes of a 300,000-value trace, by its own function, in Node."""
+    node = shutil.which("node")
+    js = (SRC / "plotting" / "viewer" / "viewer-data.js").read_text()
+    for name in ("viewer-data.js", "viewer-map.js", "viewer-app.js"):
+        text = (SRC / "plotting" / "viewer" / name).read_text()
+        assert ".apply(" not in text and "(..." not in text, name
+    if node is None:
+        pytest.skip("node is not installed")
+    start = js.index("function extent(")
+    body = js[start:js.index("\n}\n", start) + 3]
+    script = tmp_path / "extent.js"
+    script.write_text(body + "var v = [];\nfor (var i = 0; i < 300000; i++) v.push(i % 977 - 5);"
+                      "\nconsole.log(JSON.stringify(extent(v)));\n")
+    proc = subprocess.run([node, str(script)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[-5,971]"
+
+
+def test_disk_full_names_the_file(capsys, tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    import errno
+
+    from hqcnbv.foundation import io as io_mod
+
+    def full(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", full)
+    out = tmp_path / "out"
+    assert main(_run(tmp_path, "--scene", "S1")) == 2
+    err = capsys.readouterr().err  # the progress bar, then the line
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1] == (f"hqcnbv: {out / 'episode.json'}: No space left "
+                                            "on device")
+    assert io_mod is not None
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]
