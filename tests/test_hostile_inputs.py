@@ -845,10 +845,10 @@ def _edited(recorded: dict, edit: str, value: object) -> dict:  # type: ignore[t
     ("planner", "random", "planner: expected a mapping"),
     ("settings.resolution", "0.25", "settings.resolution: must be positive"),
     ("views.1.path", {"a": 1}, "views[1].path: expected a list of (x, y) points"),
-    ("views.1.path", [[1, "2"]], "views[1].path[0]: expected 2 finite numbers"),
+    ("views.1.path", [[1, "2"]], "views[1].path[0]: expected 2 components"),
     ("views.1.new_cells", "12", "views[1].new_cells: must be an integer"),
     ("views.1.fallback", "no", "views[1].fallback: must be true or false"),
-    ("views.1.planned", [1, 2], "views[1].planned: expected 3 finite numbers"),
+    ("views.1.planned", [1, 2], "views[1].planned: expected 3 components"),
     ("views.2.coverage", 2.5, "views[2].coverage: must be a finite number in [0.0, 1.0]"),
     ("views", [], "views: the episode has no views"),
 ])
@@ -1309,7 +1309,7 @@ sys.exit(main(sys.argv[1:]))
     assert proc.stderr.strip().splitlines() == ["hqcnbv: interrupted"]
 
 
-# --------------------------------------------------------------------------- generate, circuit, markup
+# ------------------------------------------------------------- generate, circuit, markup
 
 
 def test_generate_is_bounded_and_names_the_given_flag(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
@@ -1391,3 +1391,37 @@ def test_disk_full_names_the_file(capsys, tmp_path: Path, monkeypatch) -> None: 
                                             "on device")
     assert io_mod is not None
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+# --------------------------------------------------------------------------- Gymnasium env
+
+
+VECTOR = "^{}: expected 3 components, each a finite real number"
+
+
+@pytest.mark.parametrize("action", ["abc", {"x": 1}, [1j, 0.0, 0.0], [0.1, "0.2", 0.3],
+                                    [True, 0.0, 0.0], [[0.1, 0.2, 0.3]]])
+def test_env_actions_are_config_errors_naming_the_argument(action: object) -> None:
+    pytest.importorskip("gymnasium")
+    import numpy as np
+
+    from hqcnbv.envs import ExploreEnv
+
+    env = ExploreEnv("S1")
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match=VECTOR.format("action")):
+        env.step(action)
+    with pytest.raises(ConfigError, match=VECTOR.format("action")):
+        env.step(np.array([1 + 1j, 0, 0]))
+    env.step(np.zeros(3, np.float32))  # the environment is still usable
+
+
+def test_env_start_is_a_config_error_naming_the_argument() -> None:
+    pytest.importorskip("gymnasium")
+    from hqcnbv.envs import ExploreEnv
+
+    with pytest.raises(ConfigError, match=VECTOR.format("start") + ", got 'abc'"):
+        ExploreEnv("S1", start="abc")  # type: ignore[arg-type]
+    env = ExploreEnv("S1")
+    with pytest.raises(ConfigError, match=VECTOR.format("reset: start")):
+        env.reset(options={"start": "abc"})

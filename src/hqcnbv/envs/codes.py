@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.validation import check_vector
 from hqcnbv.world.grid import FREE, OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose, wrap_angle
 
@@ -133,20 +134,15 @@ def action_to_pose(action: Any, width: float, height: float) -> Pose:
     Raises
     ------
     ConfigError
-        ``action`` does not have three finite components.
+        ``action`` is not three finite real numbers (a list, tuple or array of them).
 
     Examples
     --------
     >>> action_to_pose([-1.0, 1.0, 0.5], 20.0, 10.0)
     Pose(x=0.0, y=10.0, theta=1.5707963267948966)
     """
-    a = np.asarray(action, dtype=np.float64)
-    if a.shape != (3,):
-        raise ConfigError(f"expected 3 components (x, y, theta), got shape {a.shape}",
-                          field="action")
-    if not np.all(np.isfinite(a)):
-        raise ConfigError(f"expected finite numbers, got {a.tolist()}", field="action")
-    a = np.clip(a, -1.0, 1.0)
+    # checked, not converted: numpy would parse "1" strings and drop imaginary parts
+    a = np.clip(np.asarray(check_vector(action, "action", 3), dtype=np.float64), -1.0, 1.0)
     return Pose(float((a[0] + 1.0) / 2.0 * width), float((a[1] + 1.0) / 2.0 * height),
                 wrap_angle(float(a[2]) * math.pi))
 

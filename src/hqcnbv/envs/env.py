@@ -46,7 +46,7 @@ from hqcnbv.envs.options import RENDER_MODES, ExploreOptions
 from hqcnbv.envs.render import FrameRenderer, HumanWindow
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import jsonable
-from hqcnbv.foundation.validation import check_choice
+from hqcnbv.foundation.validation import check_choice, check_vector
 from hqcnbv.loop.env import TERMINATING, TRUNCATING, ExplorationEnv
 from hqcnbv.loop.episode import Episode, View
 from hqcnbv.planners.base import Planner, PlanningContext, Proposal
@@ -274,11 +274,7 @@ class ExploreEnv(gym.Env[ObsType, ActType]):
             raise ConfigError(f"unknown reset option(s) {', '.join(unknown)} (known: start)",
                               source="reset", field=unknown[0])
         if "start" in opts:
-            s = opts["start"]
-            if not isinstance(s, Sequence | np.ndarray) or len(s) != 3:
-                raise ConfigError(f"expected (x, y, theta), got {s!r}", source="reset",
-                                  field="start")
-            pose = Pose(*(float(v) for v in s))
+            pose = Pose(*check_vector(opts["start"], "start", 3, source="reset"))
             self.scene.with_start(pose)  # validates: inside the area, not in an obstacle
             return pose
         if self.options.random_start:
@@ -335,9 +331,7 @@ def _scene(scene: str | Path | Scene, *, resolution: float | None,
     """The scene object, loaded like ``hqcnbv run --scene`` unless one is given."""
     pose = None
     if start is not None:
-        if len(start) != 3:
-            raise ConfigError(f"expected (x, y, theta), got {start!r}", field="start")
-        pose = Pose(*(float(v) for v in start))
+        pose = Pose(*check_vector(start, "start", 3))
     if isinstance(scene, Scene):
         if resolution is not None or topic is not None or time is not None:
             raise ConfigError("resolution, topic and time apply to a scene loaded by name "

@@ -101,7 +101,8 @@ def check_vector(value: Any, name: str, n: int, *, source: str | None = None,
     if not ok:
         shown = repr(value)
         shown = shown if len(shown) <= 60 else shown[:57] + "..."
-        raise error(f"expected {n} finite numbers, got {shown}", source=source, field=name)
+        raise error(f"expected {n} components, each a finite real number, got {shown}",
+                    source=source, field=name)
     return tuple(float(v) for v in items)
 
 
