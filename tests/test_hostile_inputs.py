@@ -1425,3 +1425,21 @@ def test_env_start_is_a_config_error_naming_the_argument() -> None:
     env = ExploreEnv("S1")
     with pytest.raises(ConfigError, match=VECTOR.format("reset: start")):
         env.reset(options={"start": "abc"})
+
+
+def test_an_interrupt_during_shutdown_is_130_and_one_line(tmp_path: Path, recorded) -> None:  # type: ignore[no-untyped-def]
+    """A SIGTERM landing after the command has printed its result, while the process shuts
+    down (here: from an exit function), still gives the line and 130, never 143."""
+    path = _record(tmp_path, recorded)
+    code = """
+import atexit, os, signal, sys
+atexit.register(lambda: os.kill(os.getpid(), signal.SIGTERM))
+from hqcnbv.cli.main import main
+sys.argv = ["hqcnbv", *sys.argv[1:]]
+main()
+"""
+    proc = subprocess.run([sys.executable, "-c", code, "view", str(path)], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 130, (proc.returncode, proc.stderr)
+    assert proc.stdout.startswith(f"wrote {tmp_path / 'episode.html'}")
+    assert proc.stderr.strip().splitlines() == ["hqcnbv: interrupted"]

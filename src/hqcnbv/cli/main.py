@@ -4,7 +4,8 @@ The subcommands are listed in :data:`COMMANDS`: each is a module that exports
 ``register(subparsers)`` and ``run(args) -> int``.
 
 Any :class:`hqcnbv.errors.HqcnbvError` becomes one line on stderr,
-``hqcnbv: <source>: <field>: <message>``, and exit code 2 (no traceback); argparse usage errors
+``hqcnbv: <source>: <field>: <message>``, and exit code 2 (no traceback); so does an
+``OSError`` (a full disk, an I/O error: ``hqcnbv: <file>: <reason>``); argparse usage errors
 also exit with 2.
 
 An interrupt, ``SIGINT`` (Ctrl-C) or ``SIGTERM`` (``kill``, a batch scheduler), raises
@@ -18,6 +19,7 @@ makes the command exit 130, never 0.
 from __future__ import annotations
 
 import argparse
+import atexit
 import importlib
 import logging
 import os
@@ -27,7 +29,7 @@ import threading
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from types import FrameType
-from typing import Any
+from typing import Any, NoReturn
 
 from hqcnbv import __version__
 from hqcnbv.errors import HqcnbvError
@@ -176,23 +178,58 @@ def _run(argv: list[str] | None) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line with ``argv``; returns the exit code.
 
-    ``argv=None`` (``sys.argv[1:]``) is the process entry point (the ``hqcnbv`` script): an
-    interrupt after the command has finished, while the interpreter shuts down, then still
-    prints one line and exits 130. With an explicit ``argv`` (tests, notebooks) the signal
+    ``argv=None`` (``sys.argv[1:]``) is the process entry point (the ``hqcnbv`` script): it
+    does not return but ends the process (:func:`_finish_process`), so that an interrupt
+    after the command has finished, while the process shuts down, still prints one line and
+    exits 130. With an explicit ``argv`` (tests, notebooks) the signal
     handlers are restored on return.
     """
     _single_threaded_blas()
+    entry = argv is None and threading.current_thread() is threading.main_thread()
     try:
         with interrupts() as state:
             code = _run(argv)
+            if entry:  # from here on an interrupt waits for _finish_process
+                signal.pthread_sigmask(signal.SIG_BLOCK, _INTERRUPTS)
             if state.received is not None and code != EXIT_INTERRUPTED:
                 code = _interrupted()
     except KeyboardInterrupt:
         code = _interrupted()
-    if argv is None and threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGINT, signal.SIGTERM):
+    if entry:
+        for sig in _INTERRUPTS:  # other threads may still take one
             signal.signal(sig, _exit_on_interrupt)
+        _finish_process(code)
     return code
+
+
+_INTERRUPTS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _finish_process(code: int) -> NoReturn:
+    """End the ``hqcnbv`` process with ``code``, interrupts blocked.
+
+    The interpreter's own shutdown resets the signal handlers before it is done, so a
+    SIGTERM landing then would end the process with 143 and no line. Instead the exit
+    functions run here (``atexit``: flushing logs, stopping workers) with SIGINT and SIGTERM
+    blocked; an interrupt that arrived meanwhile is pending, and gives the one line and 130;
+    then the process exits without the interpreter's teardown (whose destructors have nothing
+    left to write).
+    """
+    if code != EXIT_INTERRUPTED:
+        signal.pthread_sigmask(signal.SIG_BLOCK, _INTERRUPTS)
+    try:
+        getattr(atexit, "_run_exitfuncs")()  # noqa: B009 - the interpreter's own runner
+    except BaseException:  # noqa: BLE001, S110 - exiting anyway; each reports itself
+        pass
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # noqa: BLE001, S110 - a stream busy or closed: exiting anyway
+            pass
+    if code != EXIT_INTERRUPTED and set(signal.sigpending()) & set(_INTERRUPTS):
+        os.write(2, b"hqcnbv: interrupted\n")
+        code = EXIT_INTERRUPTED
+    os._exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover
