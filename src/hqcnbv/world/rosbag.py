@@ -124,8 +124,9 @@ def _pick(reader: Any, conns: list[Any], topic: str, time: float | None,
     read: the latest one at or before ``time`` (ties: the last stored)."""
     start, end = int(reader.start_time), int(reader.end_time)
     # a time past the bag's end selects its last message (and 1e300 s overflows int64)
-    late = time is None or time * 1e9 > end - start
-    stop = None if late else start + int(round(time * 1e9)) + 1  # exclusive
+    stop = None
+    if time is not None and time * 1e9 <= end - start:
+        stop = start + int(round(time * 1e9)) + 1  # exclusive
     count = sum(int(c.msgcount) for c in conns)
     chosen: tuple[int, bytes] | None = None
     index = 0
@@ -178,9 +179,9 @@ def _number(msg: Any, name: str, src: str, *, integer: bool = False) -> float:
     """A numeric field of the message, checked for its type (a bag's own definition may make
     it a string) and, for a float, finiteness."""
     value = _field(msg, name, src)
-    kinds: tuple[type, ...] = (int, np.integer) if integer else (
-        int, float, np.integer, np.floating)
-    if isinstance(value, bool) or not isinstance(value, kinds):
+    numeric = isinstance(value, int | float | np.integer | np.floating)
+    if (isinstance(value, bool) or not numeric
+            or (integer and not isinstance(value, int | np.integer))):
         raise MapError(f"expected {'an integer' if integer else 'a number'}, got "
                        f"{type(value).__name__} {value!r:.40}", source=src, field=name)
     if not integer:

@@ -102,7 +102,7 @@ def _space_points(config: TuningConfig) -> list[dict[str, Any]]:
     points = []
     for name, spec in config.space.items():
         values = spec["choice"] if "choice" in spec else spec.get("int", spec.get("float"))
-        points += [{name: v} for v in values]
+        points += [{name: v} for v in values or ()]
     return points
 
 
