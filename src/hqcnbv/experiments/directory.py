@@ -22,6 +22,8 @@ from typing import Any
 from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
 from hqcnbv.foundation.io import write_json_atomic
+from hqcnbv.foundation.readers import read_json_file
+from hqcnbv.foundation.validation import check_int
 
 __all__ = [
     "save_suite",
@@ -63,12 +65,25 @@ def load_tasks(out_dir: str | Path) -> list[TaskSpec] | None:
     path = Path(out_dir) / "tasks.json"
     if not path.exists():
         return None
+    data = read_json_file(path)
+    if not isinstance(data, list):
+        raise ConfigError("malformed task list (expected a JSON list)", source=str(path))
+    return [task_from_json(d, source=str(path), field=f"[{i}]") for i, d in enumerate(data)]
+
+
+def task_from_json(d: Any, *, source: str, field: str) -> TaskSpec:
+    """A :class:`TaskSpec` from its JSON form (``tasks.json``, a results table's metadata),
+    its id, config, seed index and memberships checked, or :class:`ConfigError` naming
+    ``source`` and ``field``."""
+    if not isinstance(d, dict) or not isinstance(d.get("config"), dict):
+        raise ConfigError("malformed task (expected a mapping with a config mapping)",
+                          source=source, field=field)
+    check_int(d["config"].get("seed_index", 0), f"{field}.config.seed_index", source=source)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        return [TaskSpec(d["id"], d["config"], tuple((str(e), str(a)) for e, a in
-                                                     d["memberships"])) for d in data]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise ConfigError(f"malformed task list ({exc!r})", source=str(path)) from None
+        return TaskSpec(str(d["id"]), dict(d["config"]),
+                        tuple((str(e), str(a)) for e, a in d["memberships"]))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"malformed task ({exc!r})", source=source, field=field) from None
 
 
 def append_session(out_dir: str | Path, session: Mapping[str, Any]) -> None:

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.experiments.directory import task_from_json
 from hqcnbv.experiments.rows import COLUMN_KINDS, TABLE_COLUMNS
 from hqcnbv.experiments.tasks import SuiteConfig, TaskSpec
 from hqcnbv.foundation.io import atomic_path
@@ -143,9 +144,8 @@ class Stored:
         for run_id, episode in (d.get("episodes") or {}).items():
             check_episode_record(episode, source=source, field=f"hqcnbv.episodes.{run_id}")
         try:
-            tasks = tuple(TaskSpec(str(t["id"]), dict(t["config"]),
-                                   tuple((str(e), str(a)) for e, a in t["memberships"]))
-                          for t in d["tasks"])
+            tasks = tuple(task_from_json(t, source=source, field=f"hqcnbv.tasks[{i}]")
+                          for i, t in enumerate(d["tasks"]))
             return cls(SuiteConfig.from_dict(d["suite"]), tasks,
                        tuple(dict(s) for s in d.get("sessions") or ()),
                        {str(k): dict(v) for k, v in (d.get("episodes") or {}).items()})

@@ -376,14 +376,16 @@ def occupancy_scene(states: NDArray[np.int8], map_resolution: float,
             raise MapError("expected finite numbers", source=src, field="start")
         if not (0.0 <= pose.x <= width and 0.0 <= pose.y <= height):
             ox, oy, _ = origin
-            raise MapError(f"start ({start[0]:g}, {start[1]:g}) (map frame) is outside the map "
+            # the start in full: rounded, a start just outside would look inside
+            raise MapError(f"start ({float(start[0])!r}, {float(start[1])!r}) (map frame) is "
+                           "outside the map "
                            f"[{ox:g}, {ox + width:g}] x [{oy:g}, {oy + height:g}]",
                            source=src, field="start")
         row = min(n_rows - 1, int(math.floor(pose.y / res)))
         col = min(n_cols - 1, int(math.floor(pose.x / res)))
         if grid[row, col]:
-            raise MapError(f"start ({start[0]:g}, {start[1]:g}) (map frame) is in an occupied "
-                           "or unknown cell", source=src, field="start")
+            raise MapError(f"start ({float(start[0])!r}, {float(start[1])!r}) (map frame) is in "
+                           "an occupied or unknown cell", source=src, field="start")
     ox, oy, yaw = origin
     n_px = states.size
     frac_free = float(np.count_nonzero(states == FREE)) / n_px
