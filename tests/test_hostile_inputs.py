@@ -1443,3 +1443,27 @@ main()
     assert proc.returncode == 130, (proc.returncode, proc.stderr)
     assert proc.stdout.startswith(f"wrote {tmp_path / 'episode.html'}")
     assert proc.stderr.strip().splitlines() == ["hqcnbv: interrupted"]
+
+
+# --------------------------------------------------------------------------- round 1's last two
+
+
+def test_a_start_just_outside_the_map_is_printed_in_full(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    _one_line(capsys, _run(tmp_path, "--scene", str(MAPS / "depot.yaml"),
+                           "--start=-1.0000001,0,0"),
+              "start: start (-1.0000001, 0.0) (map frame) is outside the map",
+              out=tmp_path / "out")
+
+
+def test_report_on_a_task_list_with_a_bad_seed_index(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    import json
+
+    from hqcnbv.experiments import quick_suite, save_suite
+
+    save_suite(tmp_path, quick_suite(only=("E5",)))
+    (tmp_path / "runs").mkdir()
+    tasks = tmp_path / "tasks.json"
+    tasks.write_text(json.dumps([{"id": "t1", "config": {"seed_index": "x"},
+                                  "memberships": [["E5", "HQC-NBV"]]}]))
+    _one_line(capsys, ["report", str(tmp_path)],
+              f"{tasks}: [0].config.seed_index: must be an integer >= 0, got 'x'")
