@@ -44,6 +44,7 @@ from hqcnbv.errors import MapError
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
 from hqcnbv.foundation.readers import check_input_file
 from hqcnbv.foundation.validation import check_real
+from hqcnbv.world.baginflate import bounded_inflation
 from hqcnbv.world.grid import UNKNOWN
 from hqcnbv.world.pose import Pose
 from hqcnbv.world.rosmap import classify, occupancy_scene
@@ -221,73 +222,6 @@ def _grid(msg: Any, src: str, lim: Limits) -> tuple[NDArray[np.int8], float,
                                              src))
 
 
-class _BoundedZstd:
-    """The ``zstd`` module as ``rosbags`` uses it, with ``decompress`` stopping at a limit."""
-
-    def __init__(self, module: Any, limit: int, src: str) -> None:
-        self._module, self._limit, self._src = module, limit, src
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._module, name)
-
-    def decompress(self, data: bytes, *args: Any, **kwargs: Any) -> bytes:
-        return _inflate_zstd(self._module, data, self._limit, self._src)
-
-
-def _too_large(limit: int, src: str) -> MapError:
-    return MapError(f"a compressed message or chunk inflates to more than {limit} bytes "
-                    "(Limits.max_record_bytes)", source=src, field="data")
-
-
-def _inflate_zstd(module: Any, data: bytes, limit: int, src: str) -> bytes:
-    """``data`` (one or more zstd frames) inflated, refused beyond ``limit`` bytes."""
-    out = bytearray()
-    while data:
-        inflater = module.ZstdDecompressor()
-        out += inflater.decompress(data, max_length=limit + 1 - len(out))
-        if len(out) > limit:
-            raise _too_large(limit, src)
-        if not inflater.eof:
-            if inflater.needs_input:
-                raise MapError("malformed compressed message (truncated zstd frame)",
-                               source=src, field="data")
-            raise _too_large(limit, src)
-        data = inflater.unused_data
-    return bytes(out)
-
-
-def _inflate_lz4(data: bytes, limit: int, src: str) -> bytes:
-    from lz4.frame import LZ4FrameDecompressor
-
-    inflater = LZ4FrameDecompressor()
-    out = inflater.decompress(data, max_length=limit + 1)
-    if len(out) > limit or not inflater.eof:
-        raise _too_large(limit, src)
-    return bytes(out)
-
-
-@contextmanager
-def _bounded_inflation(limit: int, src: str) -> Iterator[None]:
-    """Make ``rosbags`` inflate compressed chunks and messages at most to ``limit`` bytes:
-    its decoders inflate in full and check the size afterwards, so a small bag could take
-    gigabytes before its message is refused."""
-    import rosbags.rosbag2.reader as reader_mod
-    import rosbags.rosbag2.storage_mcap as mcap_mod
-
-    table = mcap_mod.DECOMPRESSORS
-    saved = dict(table), reader_mod.zstd
-    zstd = saved[1]
-    table["zstd"] = lambda data, _size: _inflate_zstd(zstd, data, limit, src)
-    table["lz4"] = lambda data, _size: _inflate_lz4(data, limit, src)
-    reader_mod.zstd = _BoundedZstd(zstd, limit, src)  # type: ignore[assignment]
-    try:
-        yield
-    finally:
-        table.clear()
-        table.update(saved[0])
-        reader_mod.zstd = zstd
-
-
 @contextmanager
 def _bag_errors(src: str) -> Iterator[None]:
     """Turn the errors of ``rosbags`` and its storage back-ends into one :class:`MapError`:
@@ -355,7 +289,7 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
             raise MapError(f"topic {topic} has type {', '.join(types)}, expected "
                            f"{OCCUPANCY_GRID}", source=src, field="topic")
         inflated = max(lim.max_image_pixels + _HEADER_BYTES, lim.max_record_bytes)
-        with _bag_errors(src), _bounded_inflation(inflated, src):
+        with _bag_errors(src), bounded_inflation(inflated, src):
             offset, raw, index, count = _pick(reader, conns, topic, time, src)
         if len(raw) > lim.max_image_pixels + _HEADER_BYTES:
             raise MapError(f"a {len(raw)}-byte message holds more cells than the limit of "
