@@ -217,10 +217,13 @@ def _finish_process(code: int) -> NoReturn:
     """
     if code != EXIT_INTERRUPTED:
         signal.pthread_sigmask(signal.SIG_BLOCK, _INTERRUPTS)
-    try:
-        getattr(atexit, "_run_exitfuncs")()  # noqa: B009 - the interpreter's own runner
-    except BaseException:  # noqa: BLE001, S110 - exiting anyway; each reports itself
-        pass
+    # the interpreter's own order: wait for the other threads, then the exit functions
+    for step in (getattr(threading, "_shutdown", None), getattr(atexit, "_run_exitfuncs")):  # noqa: B009
+        try:
+            if step is not None:
+                step()
+        except BaseException:  # noqa: BLE001, S110 - exiting anyway; each reports itself
+            pass
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
