@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from hqcnbv.cli.console import escape, plain_console
 from hqcnbv.cli.flags import as_flag
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import check_output_dir, remove_stale_temporaries
@@ -369,7 +370,7 @@ def run(args: argparse.Namespace) -> int:
                         TextColumn("view {task.completed:.0f}/{task.total:.0f}"),
                         TimeElapsedColumn(), console=err, transient=False)
     with progress:
-        task = progress.add_task(f"{scene.name} {planner.name}", total=args.max_views,
+        task = progress.add_task(escape(f"{scene.name} {planner.name}"), total=args.max_views,
                                  coverage=0.0)
 
         def callback(n: int, view: View) -> None:
@@ -386,14 +387,13 @@ def run(args: argparse.Namespace) -> int:
 
 def print_summary(title: str, episode: Episode, written: list[Path]) -> None:
     """Print the summary table (:func:`summary_rows`) and the files written to stdout."""
-    from rich.console import Console
     from rich.table import Table
 
     table = Table("quantity", "value", title=title)
     table.columns[1].justify = "right"
     for k, v in summary_rows(episode):
         table.add_row(k, v)
-    console = Console()
+    console = plain_console()
     console.print(table)
     for path in written:
         console.print(f"wrote {path}")

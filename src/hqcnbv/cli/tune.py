@@ -8,7 +8,8 @@ import logging
 from pathlib import Path
 from typing import Any
 
-from hqcnbv.errors import ConfigError
+from hqcnbv.cli.console import plain_console
+from hqcnbv.errors import ConfigError, HqcnbvError
 
 __all__ = ["register", "run"]
 
@@ -33,18 +34,43 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
+class _TrialFailures(logging.Filter):
+    """Optuna logs a failed trial with its traceback. An interrupt is the command's to report
+    (one line, exit 130), so its record is dropped; an error of ours is one line already, so
+    its traceback is."""
+
+    interrupted = False
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        exc = record.exc_info[1] if record.exc_info else None
+        if isinstance(exc, KeyboardInterrupt):
+            self.interrupted = True
+            return False
+        if self.interrupted and record.getMessage().endswith("failed with value None."):
+            return False  # Optuna's second line about the interrupted trial
+        if isinstance(exc, HqcnbvError):
+            record.exc_info, record.exc_text = None, None
+        return True
+
+
+_FILTER = _TrialFailures()
+
+
 def _quiet_optuna(verbose: int) -> None:
-    """Optuna logs every trial at INFO on its own handler: only with ``-v``."""
+    """Optuna logs every trial at INFO on its own handler: only with ``-v``; failed trials
+    without tracebacks (:class:`_TrialFailures`)."""
     try:
         import optuna
     except ImportError:
         return  # run_tuning names the missing extra
     optuna.logging.set_verbosity(logging.INFO if verbose > 0 else logging.WARNING)
+    logger = logging.getLogger("optuna.study._optimize")
+    if _FILTER not in logger.filters:
+        logger.addFilter(_FILTER)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hqcnbv tune``; returns the exit code."""
-    from rich.console import Console
     from rich.table import Table
 
     from hqcnbv.experiments.tuning import load_tuning_config, run_tuning
@@ -58,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     config = load_tuning_config(args.config)
     _quiet_optuna(args.verbose)
     result = run_tuning(config, study_path, trials=args.trials)
-    console = Console()
+    console = plain_console()
     console.print(f"study {result.study!r} in {result.storage}: {result.n_trials} trials "
                   f"({result.n_new} new, {result.n_complete} complete)")
     if result.best_value is None:

@@ -42,7 +42,9 @@ from numpy.typing import NDArray
 
 from hqcnbv.errors import MapError
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
+from hqcnbv.foundation.readers import check_input_file
 from hqcnbv.foundation.validation import check_real
+from hqcnbv.world.baginflate import bounded_inflation
 from hqcnbv.world.grid import UNKNOWN
 from hqcnbv.world.pose import Pose
 from hqcnbv.world.rosmap import classify, occupancy_scene
@@ -121,8 +123,11 @@ def _pick(reader: Any, conns: list[Any], topic: str, time: float | None,
           src: str) -> tuple[int, bytes, int, int]:
     """``(time after the bag's start [ns], raw message, index, count)`` of the message to
     read: the latest one at or before ``time`` (ties: the last stored)."""
-    start = int(reader.start_time)
-    stop = None if time is None else start + int(round(time * 1e9)) + 1  # exclusive
+    start, end = int(reader.start_time), int(reader.end_time)
+    # a time past the bag's end selects its last message (and 1e300 s overflows int64)
+    stop = None
+    if time is not None and time * 1e9 <= end - start:
+        stop = start + int(round(time * 1e9)) + 1  # exclusive
     count = sum(int(c.msgcount) for c in conns)
     chosen: tuple[int, bytes] | None = None
     index = 0
@@ -140,27 +145,64 @@ def _pick(reader: Any, conns: list[Any], topic: str, time: float | None,
     return chosen[0] - start, chosen[1], index, max(count, index)
 
 
+def _quaternion_part(q: Any, key: str, src: str, field: str) -> float:
+    name = f"{field}.{key}"
+    value = getattr(q, key, None)
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise MapError(f"expected a number, got {type(value).__name__}", source=src,
+                       field=name)
+    return float(value)
+
+
 def yaw_of(q: Any, src: str, *, field: str = "info.origin.orientation") -> float:
     """The yaw [rad] of a quaternion (normalised or not; roll and pitch are ignored).
 
     Raises
     ------
     MapError
-        Naming ``src`` and ``field``: a component is not finite, or all are zero.
+        Naming ``src`` and ``field``: a component is missing, not a number, not finite, or
+        all are zero.
     """
-    x, y, z, w = (float(q.x), float(q.y), float(q.z), float(q.w))
+    x, y, z, w = (_quaternion_part(q, k, src, field) for k in "xyzw")
     if not all(math.isfinite(v) for v in (x, y, z, w)) or x * x + y * y + z * z + w * w == 0:
         raise MapError(f"expected a rotation quaternion, got ({x}, {y}, {z}, {w})", source=src,
                        field=field)
     return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
 
 
+def _field(msg: Any, name: str, src: str) -> Any:
+    """``msg.<name>`` (dotted), or :class:`MapError`: the bag carries its own message
+    definition, which may lack a field of the standard one."""
+    value = msg
+    for part in name.split("."):
+        try:
+            value = getattr(value, part)
+        except AttributeError:
+            raise MapError(f"the bag's {OCCUPANCY_GRID} definition has no field {name!r}",
+                           source=src, field=name) from None
+    return value
+
+
+def _number(msg: Any, name: str, src: str, *, integer: bool = False) -> float:
+    """A numeric field of the message, checked for its type (a bag's own definition may make
+    it a string) and, for a float, finiteness."""
+    value = _field(msg, name, src)
+    numeric = isinstance(value, int | float | np.integer | np.floating)
+    if (isinstance(value, bool) or not numeric
+            or (integer and not isinstance(value, int | np.integer))):
+        raise MapError(f"expected {'an integer' if integer else 'a number'}, got "
+                       f"{type(value).__name__} {value!r:.40}", source=src, field=name)
+    if not integer:
+        check_real(float(value), name, source=src, error=MapError)
+    return float(value)
+
+
 def decode_grid(msg: Any, src: str, limits: Limits | None = None
                 ) -> tuple[NDArray[np.int8], float, tuple[float, float, float]]:
     """The cells (checked), resolution and origin of an ``OccupancyGrid`` message.
 
-    ``msg`` is any object with the message's fields: one decoded by ``rosbags`` or an
-    ``rclpy`` message.
+    ``msg`` is any object with the message's fields: one decoded by ``rosbags`` (whose
+    definition comes from the bag and is checked field by field) or an ``rclpy`` message.
 
     Returns
     -------
@@ -177,31 +219,33 @@ def decode_grid(msg: Any, src: str, limits: Limits | None = None
         Naming ``src`` and the field at fault (``info``, ``info.resolution``, ``data``, ...).
     """
     lim = DEFAULT_LIMITS if limits is None else limits
-    info = msg.info
-    width, height = int(info.width), int(info.height)
+    width = int(_number(msg, "info.width", src, integer=True))
+    height = int(_number(msg, "info.height", src, integer=True))
     if width < 1 or height < 1:
         raise MapError(f"the grid is {width} x {height} cells", source=src, field="info")
     if width * height > lim.max_image_pixels:
         raise MapError(f"{width} x {height} = {width * height} cells, above the limit of "
                        f"{lim.max_image_pixels} (Limits.max_image_pixels)", source=src,
                        field="info")
-    check_real(float(info.resolution), "info.resolution", low=0.0, low_open=True, source=src,
-               error=MapError)
-    resolution = float(str(np.float32(info.resolution)))
-    pos = info.origin.position
-    ox, oy = float(pos.x), float(pos.y)
-    for name, v in (("x", ox), ("y", oy)):
-        check_real(v, f"info.origin.position.{name}", source=src, error=MapError)
-    data = np.asarray(msg.data)
+    res = _number(msg, "info.resolution", src)
+    check_real(res, "info.resolution", low=0.0, low_open=True, source=src, error=MapError)
+    resolution = float(str(np.float32(res)))
+    ox = _number(msg, "info.origin.position.x", src)
+    oy = _number(msg, "info.origin.position.y", src)
+    data = np.asarray(_field(msg, "data", src))
+    if data.dtype != np.int8:  # int16 or float cells would be clipped or cast silently
+        raise MapError(f"expected int8 cells (-1, 0..100), got {data.dtype} (the bag's own "
+                       f"definition of {OCCUPANCY_GRID})", source=src, field="data")
     if data.size != width * height:
         raise MapError(f"expected {width * height} values for {width} x {height} cells, got "
                        f"{data.size}", source=src, field="data")
-    values = data.astype(np.int8).reshape(height, width)
+    values = data.reshape(height, width)
     bad = (values < -1) | (values > 100)
     if bad.any():
         raise MapError(f"{int(np.count_nonzero(bad))} value(s) outside -1..100, e.g. "
                        f"{int(values[bad][0])}", source=src, field="data")
-    return values, resolution, (ox, oy, yaw_of(info.origin.orientation, src))
+    return values, resolution, (ox, oy, yaw_of(_field(msg, "info.origin.orientation", src),
+                                               src))
 
 
 def grid_states(values: NDArray[np.int8], *, occupied_thresh: float = DEFAULT_OCCUPIED_THRESH,
@@ -264,6 +308,7 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
     lim = DEFAULT_LIMITS if limits is None else limits
     if not Path(path).exists():
         raise MapError("no such file or folder", source=src)
+    check_input_file(path, allow_dir=True, error=MapError)
     rb = _rosbags(src)
     with _bag_errors(src):
         store = rb.typesys.get_typestore(rb.typesys.Stores.ROS2_HUMBLE)
@@ -279,7 +324,8 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
         if types != [OCCUPANCY_GRID]:
             raise MapError(f"topic {topic} has type {', '.join(types)}, expected "
                            f"{OCCUPANCY_GRID}", source=src, field="topic")
-        with _bag_errors(src):
+        inflated = max(lim.max_image_pixels + _HEADER_BYTES, lim.max_record_bytes)
+        with _bag_errors(src), bounded_inflation(inflated, src):
             offset, raw, index, count = _pick(reader, conns, topic, time, src)
         if len(raw) > lim.max_image_pixels + _HEADER_BYTES:
             raise MapError(f"a {len(raw)}-byte message holds more cells than the limit of "
@@ -294,7 +340,8 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
         reader.close()
     values, resolution, origin = decode_grid(msg, src, lim)
     states = grid_states(values, occupied_thresh=occupied_thresh, free_thresh=free_thresh)
-    return BagMap(Path(path), topic, offset / 1e9, index, count, str(msg.header.frame_id),
+    frame = _field(msg, "header.frame_id", src)
+    return BagMap(Path(path), topic, offset / 1e9, index, count, str(frame),
                   resolution, origin, values, states)
 
 
