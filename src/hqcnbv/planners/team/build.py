@@ -1,0 +1,131 @@
+"""The team cost of one round from what the planners see: the shared map, the ``K`` poses and
+the objective formulation's candidate machinery.
+
+Notes
+-----
+Robot ``i``'s codes are exactly the objective formulation's (``position_bits +
+heading_bits`` qubits, :mod:`hqcnbv.planners.hqc.objective.cost`): its candidates
+(:func:`~hqcnbv.planners.hqc.objective.candidates.candidate_set` from its own pose on the
+shared map) and its eq.-1 cost ``u_i = J_i`` with the same padding of uninformative and unused
+codes. A view's cells are the unknown cells its camera sees at the code's heading
+(:func:`~hqcnbv.planners.gain.visible_unknown`, the cells its gain counts, before the
+objective's tabu and shadow discounts); the pair terms use them over the same ``gain_scale`` as
+``E`` (:mod:`hqcnbv.planners.team.terms`), with ``separation`` = two clearance radii of the
+motion model. With ``gain_norm="max"`` every robot's ``E`` is put over the team's largest gain
+(one unit for all robots and the overlaps; :func:`common_scale`). Centralised planning with
+perfect communication is assumed (one map).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqcnbv.planners.base import PlanningContext
+from hqcnbv.planners.gain import visible_unknown
+from hqcnbv.planners.hqc.objective.candidates import CandidateSet, candidate_set
+from hqcnbv.planners.hqc.objective.cost import CostTable, CostWeights, build_cost
+from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
+from hqcnbv.planners.team.cost import TeamCost
+from hqcnbv.planners.team.terms import team_cost_of_views
+from hqcnbv.world.grid import OCCUPIED, UNKNOWN
+from hqcnbv.world.pose import Pose
+
+__all__ = ["TeamProblem", "build_team_cost", "common_scale"]
+
+
+@dataclass(frozen=True, eq=False)
+class TeamProblem:
+    """One round's team cost with the per-robot pieces it was built from.
+
+    Attributes
+    ----------
+    cost : TeamCost
+    candidates : tuple of CandidateSet
+        Robot ``i``'s positions (position code ``p`` is ``candidates[i].positions[p]``).
+    tables : tuple of CostTable
+        Robot ``i``'s eq.-1 cost (``u_i = tables[i].j``).
+    separation : float
+        Two clearances [units].
+    """
+
+    cost: TeamCost
+    candidates: tuple[CandidateSet, ...]
+    tables: tuple[CostTable, ...]
+    separation: float
+
+
+def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: PlanningContext,
+                    options: ObjectiveOptions | None = None, *, position_bits: int = 4,
+                    heading_bits: int = 2) -> TeamProblem | None:
+    """The round's :class:`TeamProblem` (module notes); ``None`` when some robot has no
+    candidate with a positive gain.
+
+    Parameters
+    ----------
+    m : ndarray of int8
+        The shared map.
+    poses : sequence of Pose
+        The robots' current poses [units, rad].
+    context : PlanningContext
+    options : ObjectiveOptions, optional
+        Candidate rules and cost weights (default: the objective formulation's).
+    position_bits, heading_bits : int
+        Each robot's code: ``b = position_bits + heading_bits`` qubits.
+    """
+    o = options or ObjectiveOptions()
+    cam, res = context.camera, context.resolution
+    weights = CostWeights(o.lambda_m, o.lambda_s, o.gain_norm,
+                          cam.range if o.path_scale is None else o.path_scale,
+                          o.safe_distance, o.penalty)
+    cands, tables = [], []
+    for pose in poses:
+        cs = candidate_set(m, (pose.x, pose.y), context, o.rules, n_keep=1 << position_bits,
+                           n_headings=1 << heading_bits)
+        if not cs.positions:
+            return None
+        cands.append(cs)
+        tables.append(build_cost(cs.positions, weights, position_bits=position_bits,
+                                 heading_bits=heading_bits, camera=cam, resolution=res))
+    blocking, unknown = m == OCCUPIED, m == UNKNOWN
+    n_cols = m.shape[1]
+    k, n = len(poses), 1 << (position_bits + heading_bits)
+    goals = np.zeros((k, n, 2))
+    cells: list[list[NDArray[np.int64]]] = []
+    for i, (cs, t) in enumerate(zip(cands, tables, strict=True)):
+        views = []
+        for c in range(n):
+            if not t.used[c] or t.gain[c] <= 0:
+                views.append(np.zeros(0, dtype=np.int64))
+                continue
+            p = cs.positions[int(t.position[c])]
+            goals[i, c] = (p.x, p.y)
+            rows, cols = visible_unknown(m, Pose(p.x, p.y, float(cs.headings[t.heading[c]])),
+                                         cam, res, blocking=blocking, unknown=unknown)
+            views.append((rows * n_cols + cols).astype(np.int64))
+        cells.append(views)
+    used = np.stack([t.used for t in tables])
+    gains = np.stack([t.gain for t in tables])
+    separation = 2.0 * context.motion.radius
+    scale = max(t.gain_scale for t in tables)
+    u = np.stack([common_scale(t, scale, o.penalty) for t in tables])
+    here = np.array([(p.x, p.y) for p in poses], dtype=np.float64)
+    cost = team_cost_of_views(u, cells, goals, here, n_cells=m.size, gain_scale=scale,
+                              separation=separation, used=used, gains=gains)
+    return TeamProblem(cost, tuple(cands), tuple(tables), separation)
+
+
+def common_scale(table: CostTable, scale: float, penalty: float) -> NDArray[np.float64]:
+    """``J`` of ``table`` with ``E`` over ``scale`` [cells] instead of its own gain scale,
+    padded again by the rule of :func:`~hqcnbv.planners.hqc.objective.cost.build_cost`."""
+    good = table.gain > 0
+    j = table.j + table.gain * (1.0 / table.gain_scale - 1.0 / scale)
+    if not good.any():
+        return np.asarray(table.j, dtype=np.float64)
+    high, low = float(j[good].max()), float(j[good].min())
+    step = penalty * (high - low if high > low else 1.0)
+    return np.asarray(np.where(good, j, np.where(table.used, high + step, high + 2.0 * step)),
+                      dtype=np.float64)
