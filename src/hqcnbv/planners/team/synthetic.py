@@ -50,8 +50,8 @@ class SyntheticSpec(OptionsMixin):
     n_robots: int = 4
     bits: int = 6
     size: int = 96
-    cluster: float = 10.0
-    reach: float = 18.0
+    cluster: float = 12.0
+    reach: float = 12.0
     radius: float = 7.0
     density: float = 0.7
     lambda_m: float = 0.15

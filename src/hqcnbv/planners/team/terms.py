@@ -20,6 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import scipy.sparse
 from numpy.typing import NDArray
 
 from hqcnbv.planners.team.cost import TeamCost
@@ -28,14 +29,15 @@ __all__ = ["view_masks", "team_cost_of_views", "default_conflict"]
 
 
 def view_masks(cells: Sequence[Sequence[NDArray[np.int64]]], n_cells: int
-               ) -> tuple[NDArray[np.float32], ...]:
-    """Per robot, the ``(2^b, n_cells)`` 0/1 matrix of the cells each view sees."""
+               ) -> tuple[scipy.sparse.csr_array, ...]:
+    """Per robot, the sparse ``(2^b, n_cells)`` 0/1 matrix of the cells each view sees."""
     out = []
     for views in cells:
-        m = np.zeros((len(views), n_cells), dtype=np.float32)
-        for c, idx in enumerate(views):
-            m[c, np.asarray(idx, dtype=np.int64)] = 1.0
-        out.append(m)
+        idx = [np.asarray(v, dtype=np.int64) for v in views]
+        rows = np.repeat(np.arange(len(idx)), [v.size for v in idx])
+        cols = np.concatenate(idx) if idx else np.zeros(0, dtype=np.int64)
+        out.append(scipy.sparse.csr_array((np.ones(rows.size, dtype=np.int64), (rows, cols)),
+                                          shape=(len(idx), n_cells)))
     return tuple(out)
 
 
@@ -88,7 +90,7 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
     ws, overlaps = [], []
     for i in range(k):
         for j in range(i + 1, k):
-            ov = np.rint(masks[i] @ masks[j].T).astype(np.int64)
+            ov = np.asarray((masks[i] @ masks[j].T).toarray(), dtype=np.int64)
             d = np.linalg.norm(goals[i][:, None, :] - goals[j][None, :, :], axis=-1)
             clash = (d < separation) & used[i][:, None] & used[j][None, :]
             ws.append(ov / gain_scale + pen * clash)

@@ -1,0 +1,163 @@
+"""Team solvers on synthetic instances of the team-exploration shape: per-round gap to the
+exact (or best-known) optimum and time, and one 24-qubit energy evaluation on the statevector
+engine against Aer.
+
+Instances: ``K`` robots clustered so that about 46 % of the cross-robot view pairs share a cell
+(:mod:`hqcnbv.planners.team.synthetic`, default spec), at ``K x b`` = 3 x 4, 4 x 4, 4 x 5 and
+4 x 6 qubits (12, 16, 20, 24). Solvers: exact brute force (the reference), CP-SAT
+(deterministic-time budget), annealing, Burgard's sequential assignment, random sampling, and
+the circuits (CVaR-VQE on registers with inter-register entanglers, QAOA p = 1, 2, 3; Adam on
+exact adjoint gradients on the statevector engine), with the controls: random at the circuit's
+readout samples, at its hardware-equivalent cost evaluations, and random and annealing at its
+wall time (a count: throughput measured in this run times the circuit's time). The gap is
+``(J - J*) / |J*|``. Times are wall-clock on a shared machine: read the ratios.
+
+    python benchmarks/bench_team.py                      # default, a few minutes
+    python benchmarks/bench_team.py --circuit-max-qubits 24 --iterations 30 --seeds 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from typing import Any
+
+import numpy as np
+
+from hqcnbv.planners.team import (
+    AnnealOptions,
+    CircuitOptions,
+    CpSatOptions,
+    SyntheticSpec,
+    TeamCost,
+    TeamSolution,
+    overlap_fraction,
+    relative_gap,
+    solve_anneal,
+    solve_burgard,
+    solve_circuit,
+    solve_cpsat,
+    solve_exact,
+    solve_random,
+    synthetic_instance,
+)
+
+SIZES: tuple[tuple[int, int], ...] = ((3, 4), (4, 4), (4, 5), (4, 6))
+CIRCUITS: tuple[tuple[str, int], ...] = (("registers", 2), ("qaoa", 1), ("qaoa", 2),
+                                         ("qaoa", 3))
+
+
+def timed(fn: Any, *args: Any, **kw: Any) -> tuple[TeamSolution, float]:
+    t = time.perf_counter()
+    out = fn(*args, **kw)
+    return out, time.perf_counter() - t
+
+
+def rate(fn: Any, n: int, *args: Any) -> float:
+    """Evaluations per second of ``fn(n)`` measured now."""
+    sol, t = timed(fn, n, *args)
+    return sol.n_evaluations / max(t, 1e-9)
+
+
+def one_instance(cost: TeamCost, seed: int, args: argparse.Namespace,
+                 rows: dict[str, list[tuple[float, float, int]]]) -> None:
+    streams = np.random.SeedSequence(seed).spawn(8)
+    gen = iter(np.random.default_rng(s) for s in streams)
+    ref, t_ref = timed(solve_exact, cost)
+    opt = ref.cost
+
+    def add(name: str, sol: TeamSolution, t: float) -> None:
+        rows.setdefault(name, []).append((relative_gap(sol.cost, opt), t, sol.n_evaluations))
+
+    add("exact", ref, t_ref)
+    add("cp-sat", *timed(solve_cpsat, cost,
+                         options=CpSatOptions(max_deterministic_time=args.cpsat_dtime)))
+    anneal = AnnealOptions(steps=args.anneal_steps)
+    add("anneal", *timed(solve_anneal, cost, next(gen), options=anneal))
+    add("burgard", *timed(solve_burgard, cost))
+    add(f"random {args.shots}", *timed(solve_random, cost, args.shots, next(gen)))
+    if cost.n_qubits > args.circuit_max_qubits:
+        return
+    r_random = rate(lambda n, g: solve_random(cost, n, g), 200_000, next(gen))
+    r_anneal = rate(lambda n, g: solve_anneal(cost, g, options=AnnealOptions(steps=n)),
+                    20_000, next(gen))
+    for ansatz, layers in CIRCUITS:
+        o = CircuitOptions(ansatz=ansatz, layers=layers, iterations=args.iterations,
+                           shots=args.shots)
+        g = np.random.default_rng(np.random.SeedSequence([seed, layers, len(ansatz)]))
+        sol, t = timed(solve_circuit, cost, g, options=o)
+        add(o.name, sol, t)
+        if ansatz == "registers" or layers == 1 or args.all_controls:
+            ce = int(sol.diagnostics["cost_evaluations"])
+            add(f"  random @ cost evals of {o.name}", *timed(solve_random, cost, ce, g))
+            n_r = max(1, int(r_random * t))
+            add(f"  random @ time of {o.name}", *timed(solve_random, cost, n_r, g))
+            n_a = max(1, int(r_anneal * t))
+            add(f"  anneal @ time of {o.name}",
+                *timed(solve_anneal, cost, g, options=AnnealOptions(steps=n_a)))
+
+
+def energy24(repeats: int) -> None:
+    """One 24-qubit energy evaluation of the register ansatz, statevector against Aer."""
+    from hqcnbv.planners.team.circuit import circuit_problem
+    from hqcnbv.quantum.engines import make_engine
+
+    cost = synthetic_instance(SyntheticSpec(n_robots=4, bits=6), np.random.default_rng(0))
+    o = CircuitOptions(cvar_alpha=None)
+    out: dict[str, tuple[float, float]] = {}
+    for name in ("statevector", "aer"):
+        rng = np.random.default_rng(1)
+        ansatz, prepared, _, _ = circuit_problem(cost, o, rng, make_engine(name, {}))
+        theta = np.random.default_rng(2).uniform(-np.pi, np.pi, ansatz.n_params)
+        prepared.energies(theta[None, :])  # compile / transpile once
+        times = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            e = float(np.asarray(prepared.energies(theta[None, :]))[0])
+            times.append(time.perf_counter() - t)
+        out[name] = (statistics.median(times), e)
+    sv, aer = out["statevector"], out["aer"]
+    print(f"\n24 qubits (4 registers x 6, inter entanglers, 2 layers, expectation of the unit "
+          f"J): statevector {sv[0]:.2f} s, aer {aer[0]:.2f} s per energy (median of "
+          f"{repeats}); aer / statevector {aer[0] / sv[0]:.1f}x (target >= 10x); energies "
+          f"{sv[1]:.10f} vs {aer[1]:.10f} (|diff| {abs(sv[1] - aer[1]):.1e})")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, default=1, help="instances per size")
+    ap.add_argument("--iterations", type=int, default=5, help="optimizer iterations")
+    ap.add_argument("--shots", type=int, default=1024)
+    ap.add_argument("--circuit-max-qubits", type=int, default=20)
+    ap.add_argument("--anneal-steps", type=int, default=20_000)
+    ap.add_argument("--cpsat-dtime", type=float, default=5.0,
+                    help="CP-SAT max_deterministic_time [deterministic units]")
+    ap.add_argument("--all-controls", action="store_true",
+                    help="equal-time controls for every circuit (default: CVaR-VQE, QAOA p=1)")
+    ap.add_argument("--energy-repeats", type=int, default=2)
+    ap.add_argument("--no-energy24", action="store_true")
+    args = ap.parse_args()
+    print(f"{'qubits':>6} {'solver':<36} {'gap median':>10} {'gap max':>8} {'time s':>8} "
+          f"{'evals':>10}")
+    for k, b in SIZES:
+        rows: dict[str, list[tuple[float, float, int]]] = {}
+        ovs = []
+        for seed in range(args.seeds):
+            cost = synthetic_instance(SyntheticSpec(n_robots=k, bits=b),
+                                      np.random.default_rng(np.random.SeedSequence([k, b, seed])))
+            ovs.append(overlap_fraction(cost))
+            one_instance(cost, seed, args, rows)
+        print(f"{k * b:>6} K={k} b={b}, {args.seeds} instance(s), overlapping cross-robot view "
+              f"pairs {100 * statistics.mean(ovs):.1f} %")
+        for name, vals in rows.items():
+            gaps = [v[0] for v in vals]
+            print(f"{'':>6} {name:<36} {100 * statistics.median(gaps):>9.2f}% "
+                  f"{100 * max(gaps):>7.2f}% {statistics.median(v[1] for v in vals):>8.3f} "
+                  f"{int(statistics.median(v[2] for v in vals)):>10}")
+    if not args.no_energy24:
+        energy24(args.energy_repeats)
+
+
+if __name__ == "__main__":
+    main()
