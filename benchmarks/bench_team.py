@@ -19,12 +19,14 @@ wall time (a count: throughput measured in this run times the circuit's time). T
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import time
 from typing import Any
 
 import numpy as np
 
+from hqcnbv.foundation.limits import active_limits, use_limits
 from hqcnbv.planners.team import (
     AnnealOptions,
     CircuitOptions,
@@ -131,16 +133,24 @@ def main() -> None:
     ap.add_argument("--shots", type=int, default=1024)
     ap.add_argument("--circuit-max-qubits", type=int, default=20)
     ap.add_argument("--anneal-steps", type=int, default=20_000)
-    ap.add_argument("--cpsat-dtime", type=float, default=5.0,
+    ap.add_argument("--cpsat-dtime", type=float, default=2.0,
                     help="CP-SAT max_deterministic_time [deterministic units]")
     ap.add_argument("--all-controls", action="store_true",
                     help="equal-time controls for every circuit (default: CVaR-VQE, QAOA p=1)")
-    ap.add_argument("--energy-repeats", type=int, default=2)
+    ap.add_argument("--energy-repeats", type=int, default=1)
     ap.add_argument("--no-energy24", action="store_true")
+    ap.add_argument("--only-energy24", action="store_true")
     args = ap.parse_args()
+    # the register circuits go up to 24 qubits here (the package's default cap is lower)
+    with use_limits(dataclasses.replace(active_limits(), max_qubits=24)):
+        run(args)
+
+
+def run(args: argparse.Namespace) -> None:
+    """The table, then the 24-qubit energy."""
     print(f"{'qubits':>6} {'solver':<36} {'gap median':>10} {'gap max':>8} {'time s':>8} "
           f"{'evals':>10}")
-    for k, b in SIZES:
+    for k, b in () if args.only_energy24 else SIZES:
         rows: dict[str, list[tuple[float, float, int]]] = {}
         ovs = []
         for seed in range(args.seeds):
