@@ -1467,3 +1467,21 @@ def test_report_on_a_task_list_with_a_bad_seed_index(capsys, tmp_path: Path) -> 
                                   "memberships": [["E5", "HQC-NBV"]]}]))
     _one_line(capsys, ["report", str(tmp_path)],
               f"{tasks}: [0].config.seed_index: must be an integer >= 0, got 'x'")
+
+
+def test_a_missing_ibm_account_is_one_line_before_any_progress(  # type: ignore[no-untyped-def]
+        tmp_path, capsys, monkeypatch) -> None:
+    qiskit_ibm_runtime = pytest.importorskip("qiskit_ibm_runtime")
+    from hqcnbv.quantum.engines.ibm.backends import load_backend
+
+    class NoAccount:
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            raise qiskit_ibm_runtime.accounts.AccountNotFoundError("no saved account")
+
+    monkeypatch.setattr(qiskit_ibm_runtime, "QiskitRuntimeService", NoAccount)
+    getattr(load_backend, "cache_clear", lambda: None)()
+    out = tmp_path / "hw"
+    line = _one_line(capsys, ["run", "--scene", "S1", "--planner", "hqc", "--backend",
+                              "ibm_torino", "--max-views", "2", "--out", str(out)],
+                     "account", "save_account", out=out)
+    assert "coverage" not in line  # no progress bar came first

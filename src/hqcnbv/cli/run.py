@@ -300,6 +300,8 @@ def validate(args: argparse.Namespace
         camera = Camera(fov=fov, range=rng)
     planner = (make_planner(args.planner, planner_options(args))
                if hasattr(args, "planner") else None)
+    if getattr(getattr(planner, "options", None), "engine", None) == "ibm":
+        planner.engine.backend  # type: ignore[union-attr]  # noqa: B018 - opens the account now
     scene = load_scene(args.scene, resolution=resolution, start=start, topic=topic,
                        time=bag_time)
     with as_flag("--clearance"):  # the loop builds it again; its limits are checked now
