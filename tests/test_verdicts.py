@@ -129,10 +129,11 @@ def test_paths_are_compared_at_the_common_coverage_level() -> None:
     first = c9.checks[0]
     assert first.description.startswith("S1: HQC-NBV's path to 80 %") and first.passed is True
     assert first.rule == "paired 95 % CI of HQC-NBV - RH-NBV < 0"
-    # greedy's rows are context: longer paths there never change the verdict
+    # the rows of our planners (greedy, tour) are context: longer paths there never change
+    # the verdict
     ctx = [ch for ch in c9.checks if ch.context]
-    assert ctx and all("Greedy" in ch.description or "coverage over" in ch.description
-                       for ch in ctx)
+    assert ctx and all("Greedy" in ch.description or "Tour" in ch.description
+                       or "coverage over" in ch.description for ch in ctx)
     again = evaluate_claims(_e5([10, 10.5, 11], [12, 12.5, 13], [1, 1, 1]))[8]
     assert again.verdict == c9.verdict
     assert [ch.passed for ch in again.checks if not ch.context] == \

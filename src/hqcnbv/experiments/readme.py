@@ -137,7 +137,8 @@ def summary_lines(data: Mapping[str, Any]) -> list[str]:
               f"the path columns give the mean paired difference to {arm_title(ref)}, each "
               "scene read at the coverage level both arms reached in all their runs. In "
               f"parentheses: better or worse than {arm_title(ref)} by the paired 95 % "
-              "bootstrap interval, = when the interval contains 0. Claims: the verdicts of the "
+              "interval of the cluster bootstrap (scenes resampled, seeds within them), = when "
+              "the interval contains 0. Claims: the verdicts of the "
               "paper's claims about that arm (claim numbers in parentheses)."]
     return lines
 

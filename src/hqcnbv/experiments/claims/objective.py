@@ -143,7 +143,9 @@ def pooled_at_least(d: ClaimData, spec: ClaimSpec) -> Finding:
     iv = cluster_paired_difference(a, b)
     ok = excludes_zero(iv, 1)
     text = diff_text(iv, 1, 100.0, " pp")
-    check = Check(f"pooled over {len(spec.scenes)} scenes: {first}'s coverage at {n} views "
+    both = sum(1 for s in spec.scenes if set(a[s]) & set(b[s]))
+    check = Check(f"pooled over {both} of {len(spec.scenes)} scenes (those both arms ran): "
+                  f"{first}'s coverage at {n} views "
                   f"above {second}'s", ok, f"{first} - {second} {text}",
                   "cluster-bootstrap 95 % CI (scenes resampled, seeds within them) > 0")
     return (f"{first} - {second} at {n} views, pooled: {text}", [check],
