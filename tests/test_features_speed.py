@@ -103,8 +103,10 @@ def test_ray_reach_stops_at_the_closed_form_boundary() -> None:
     m = np.full((40, 40), FREE, dtype=np.int8)
     m[:, 24:] = UNKNOWN  # x >= 6 unknown
     got = check_reach(mm, m, (2.0, 5.0), [0.0, math.pi / 2, math.pi, -math.pi / 2], 7.0)
-    # east: the unknown centres (6.125, 5 +- 0.125) come within 0.25 at this x
-    limit = 6.125 - math.sqrt(0.25**2 - 0.125**2) - 2.0
+    # east: the robot stands only in cells whose centre lies farther than the clearance from
+    # every cell not free; column 23 (centre x 5.875) is 0.25 from the unknown column 24, so
+    # the reach ends at its west edge, x = 5.75
+    limit = 5.75 - 2.0
     assert limit - 1e-6 <= got[0] < limit
     # north and south: the border, y = 10 - 0.25 and 0.25, closed (in_area uses <=)
     assert got[1] == pytest.approx(4.75, abs=1e-8) and got[1] <= 4.75
@@ -134,13 +136,15 @@ def test_ray_reach_sees_cells_outside_the_grid() -> None:
 
 
 def test_ray_reach_axis_moves_tangent_to_cells() -> None:
-    # moves along a row of centres exactly one radius away: blocking at distance == radius
+    # moves along a row of centres: the cell straight below the occupied one has its centre
+    # exactly one clearance away from it, so the robot may not stand in it (distance ==
+    # radius blocks); its diagonal neighbour (0.354 away) is standable
     mm = MotionModel(10.0, 10.0, 0.25, clearance=0.25)
     m = np.full((40, 40), FREE, dtype=np.int8)
-    m[21, 30] = OCCUPIED  # centre (7.625, 5.375); the move along y = 5.125 passes 0.25 away
+    m[21, 30] = OCCUPIED  # centre (7.625, 5.375); cell (20, 30) at (7.625, 5.125) is blocked
     a = (2.125, 5.125)
     got = check_reach(mm, m, a, [0.0], 7.0)
-    assert got[0] == pytest.approx(7.625 - 2.125, abs=1e-4) and got[0] < 7.625 - 2.125
+    assert got[0] == pytest.approx(7.5 - 2.125, abs=1e-4) and got[0] < 7.5 - 2.125
 
 
 @st.composite
@@ -352,7 +356,7 @@ def test_candidate_steps_use_the_exact_reach() -> None:
 
     m = np.full((40, 40), FREE, dtype=np.int8)
     m[:, 24:] = UNKNOWN  # x >= 6 unknown: east from (2, 5) the reach is exactly `limit`
-    limit = 6.125 - math.sqrt(0.25**2 - 0.125**2) - 2.0  # 3.9085 [units]
+    limit = 5.75 - 2.0  # [units]: the west edge of the first cell where the robot may not stand
     motion = MotionModel(10.0, 10.0, 0.25)
     ctx = PlanningContext(10.0, 10.0, 0.25, Camera(), motion)
     pose = Pose(2.0, 5.0, 0.0)

@@ -97,7 +97,7 @@ def _check_quick_sweep(out: Path, capsys: Any, *, workers: str) -> None:
     assert text.index("## How to read this report") < text.index("## Setup")
     assert text.count("percentile-bootstrap interval") == 2 and "### Verdict rules" not in text
     claims = json.loads((out / "claims.json").read_text())["claims"]
-    assert [c["number"] for c in claims] == list(range(1, 23))  # the paper's 11, E7's, E8's
+    assert [c["number"] for c in claims] == list(range(1, 25))  # the paper's 11, E7, E8, H
     assert all(c["verdict"] in VERDICTS for c in claims)
     for c in claims:
         assert f"| {c['number']} | {c['figure']} |" in text and f"**{c['verdict']}**" in text

@@ -266,8 +266,7 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
 def validate(args: argparse.Namespace
              ) -> tuple[Scene, Planner | None, Camera, int | None, Path]:
     """Check every input of ``run`` and build what it needs (``scene, planner, camera,
-    stall_views, out``); nothing is written. ``planner`` is ``None`` for a command without
-    ``--planner`` (``hqcnbv ros-sim``)."""
+    stall_views, out``; ``planner`` ``None`` without ``--planner``); nothing is written."""
     with as_flag("--max-views"):
         check_count(args.max_views, "max_views", minimum=1, limit="max_views")
     if not (math.isfinite(args.coverage) and 0.0 < args.coverage <= 1.0):

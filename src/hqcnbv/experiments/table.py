@@ -14,18 +14,15 @@ figures read them from here.
 - E6 sample views (Fig. 5): panels of HQC-NBV's first seed on S1-S3.
 - T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer; 1 seed, 6
   views).
-- H held-out (beyond the paper): every planner arm of the comparison experiments (E5 and
-  E7, controls included, but :data:`HELD_OUT_SKIPPED`: the suite's budget) and the
-  lookahead formulation (E8's LA-inter) on 12 generated scenes from the held-out seed range
-  (:data:`hqcnbv.experiments.splits.HELD_OUT_SEEDS`; 4 each of rooms, maze, clutter) and the
-  two shipped real maps (:mod:`hqcnbv.experiments.scenes` resolves the references).
+- H held-out (beyond the paper): every planner arm of E5 and E7 (but
+  :data:`HELD_OUT_SKIPPED`) and E8's LA-inter on 36 generated scenes from the held-out seed
+  range (12 each of rooms, maze, clutter) and the two shipped real maps, 3 seeds each.
 - N device noise (beyond the paper, which calls HQC-NBV NISQ-compatible but runs no device):
   HQC-NBV on the ``ibm`` engine's fast path, ideal / fake Torino (Heron) / fake Sherbrooke
   (Eagle) / Torino x0.5 and x2 noise / Torino with readout mitigation, and the objective
   formulation ideal / both devices / Torino x2, on S1 and S2 with three seeds and 6 views; the
   decision-against-argmin rates and the faithful re-runs are the table of
   :mod:`hqcnbv.experiments.noise`.
-
 - E7 objective (beyond the paper): the ``hqc`` planner's objective formulation (eq. 1 as a
   diagonal cost over path-planned candidates) with ``<J>`` and with CVaR, its ``exact`` and
   ``random-shots`` controls on the same ``J``, the surrogate (HQC-NBV), greedy, RH-NBV and
@@ -35,9 +32,10 @@ figures read them from here.
   shots on the same pair cost, the one-view objective planner and greedy, on S1-S3 with 5
   seeds (10 seeds and S4: ``benchmarks/bench_lookahead.py``).
 
-Our greedy planner (:data:`OURS_ARMS`, not in the paper) is an arm of every comparison of
-coverage (E1, E2, E4, E5, H): tables and figures mark it as ours. Runs shared between
-experiments (same planner, options, scene, budget and seed) are run once.
+Our planners greedy and tour (:data:`OURS_ARMS`, not in the paper) are arms of every
+experiment with greedy; tables and figures mark them as ours. E1-E6 start from the paper's
+fixed start poses, every other experiment from a random start per (scene, seed). Runs shared
+between experiments (same planner, options, scene, start, budget and seed) are run once.
 """
 
 from __future__ import annotations
@@ -53,14 +51,12 @@ from hqcnbv.foundation.validation import check_choice
 
 __all__ = [
     "Arm", "Experiment", "KINDS", "BOUND_PLANNER", "HQC_NBV", "RH_NBV", "FRONTIER", "GREEDY",
-    "HQC_EXACT", "ORACLE", "CLASSICAL", "CONTROL_ARMS", "OURS_ARMS", "HELD_OUT", "OBJECTIVE_ID",
-    "OBJECTIVE_ARMS", "OBJ_MEAN", "OBJ_CVAR", "OBJ_EXACT", "OBJ_RANDOM", "NOISE", "NOISE_DEVICES",
-    "NOISE_ARMS", "HELD_OUT_KINDS", "HELD_OUT_PER_KIND", "HELD_OUT_SEEDS_PER_SCENE", "REAL_MAPS",
-    "heldout_scenes",
-    "heldout_arms", "HELD_OUT_ARMS", "HELD_OUT_SKIPPED", "arm_title", "ANSATZE", "HAMILTONIANS",
-    "ENGINES", "EXPERIMENTS", "EXPERIMENT_IDS", "FIGURE_NAMES", "default_experiments",
-    "stand_in_experiments", "TOUR",
-]
+    "TOUR", "HQC_EXACT", "ORACLE", "CLASSICAL", "CONTROL_ARMS", "OURS_ARMS", "HELD_OUT",
+    "OBJECTIVE_ID", "OBJECTIVE_ARMS", "OBJ_MEAN", "OBJ_CVAR", "OBJ_EXACT", "OBJ_RANDOM", "NOISE",
+    "NOISE_DEVICES", "NOISE_ARMS", "HELD_OUT_KINDS", "HELD_OUT_PER_KIND",
+    "HELD_OUT_SEEDS_PER_SCENE", "REAL_MAPS", "heldout_scenes", "heldout_arms", "HELD_OUT_ARMS",
+    "HELD_OUT_SKIPPED", "arm_title", "ANSATZE", "HAMILTONIANS", "ENGINES", "EXPERIMENTS",
+    "EXPERIMENT_IDS", "FIGURE_NAMES", "default_experiments", "stand_in_experiments"]
 
 #: Experiment kinds: coverage curves, optimiser convergence, sample panels, timing.
 KINDS: tuple[str, ...] = ("coverage", "convergence", "samples", "timing")
