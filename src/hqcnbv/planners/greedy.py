@@ -36,6 +36,7 @@ from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import even_headings, heading_gains
 from hqcnbv.planners.geometry import cell_index
 from hqcnbv.planners.paths import reachable_distances, shortest_path
+from hqcnbv.planners.tabu import ViewTabu
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
@@ -108,31 +109,23 @@ class GreedyPlanner:
         self.options = options or GreedyOptions()
         self._rng = np.random.default_rng(0)
         self._context: PlanningContext | None = None
-        self._tabu: set[tuple[int, int, int]] = set()
-        self._last: tuple[int, int, int] | None = None
-        self._last_known = -1
+        self._tabu = ViewTabu(enabled=self.options.tabu)
 
     def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
         self._context = context
         self._rng = np.random.default_rng(rng)
-        self._tabu = set()
-        self._last = None
-        self._last_known = -1
+        self._tabu.clear()
 
     @property
     def tabu(self) -> frozenset[tuple[int, int, int]]:
         """Viewpoints never proposed again: ``(row, col, heading index)``."""
-        return frozenset(self._tabu)
+        return self._tabu.listed()
 
     def plan(self, obs: Observation) -> Proposal:
         o, ctx = self.options, obs.context
         m, res, motion = obs.map, ctx.resolution, ctx.motion
         here = (obs.pose.x, obs.pose.y)
-        known = int(np.count_nonzero(m != UNKNOWN))
-        if o.tabu and self._last is not None and known <= self._last_known:
-            self._tabu.add(self._last)
-        self._last = None
-        self._last_known = known
+        self._tabu.update(m)
         field = reachable_distances(m, here, motion)
         reach = field.reachable
         if o.max_distance is not None:
@@ -193,7 +186,7 @@ class GreedyPlanner:
         best_util, i, k, gain = best
         x, y, d, goal, kind = cands[i]
         theta = float(headings[k])
-        self._last = (*cell_index(x, y, res, m.shape), k)
+        self._tabu.proposed((*cell_index(x, y, res, m.shape), k))
         via: tuple[tuple[float, float], ...] = ()
         if goal is not None:
             path = shortest_path(m, field, goal[0], goal[1], motion)

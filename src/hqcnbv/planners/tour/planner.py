@@ -36,6 +36,7 @@ from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import heading_gains
 from hqcnbv.planners.paths import DistanceField, reachable_distances, shortest_path
+from hqcnbv.planners.tabu import ViewTabu
 from hqcnbv.planners.tour.atsp import solve_open_atsp
 from hqcnbv.planners.tour.costs import FieldCache, tour_matrix
 from hqcnbv.planners.tour.info import FrontierInfo
@@ -71,23 +72,19 @@ class TourPlanner:
         self._context: PlanningContext | None = None
         self._info: FrontierInfo | None = None
         self._cache: FieldCache | None = None
-        self._tabu: set[tuple[int, int, int]] = set()
-        self._last: tuple[int, int, int] | None = None
-        self._last_known = -1
+        self._tabu = ViewTabu(enabled=self.options.tabu)
 
     def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
         # the planner draws no random numbers: every choice is a deterministic optimum
         self._context = context
         self._info = FrontierInfo(context, self.options)
         self._cache = FieldCache(context.motion)
-        self._tabu = set()
-        self._last = None
-        self._last_known = -1
+        self._tabu.clear()
 
     @property
     def tabu(self) -> frozenset[tuple[int, int, int]]:
         """Viewpoints never proposed again: ``(row, col, heading index)``."""
-        return frozenset(self._tabu)
+        return self._tabu.listed()
 
     def plan(self, obs: Observation) -> Proposal:
         if self._info is None or self._cache is None:
@@ -97,7 +94,7 @@ class TourPlanner:
         t0 = time.perf_counter()
         stats = self._info.update(m)
         self._cache.drop_owner({*stats.removed, _FALLBACK_OWNER})
-        self._update_tabu(m)
+        self._tabu.update(m)
         t1 = time.perf_counter()
         field = reachable_distances(m, (obs.pose.x, obs.pose.y), motion)
         targets = self._targets(m, field)
@@ -115,7 +112,7 @@ class TourPlanner:
         chosen, refine_cost = self._refine(m, field, obs.pose.theta, targets, order)
         path = shortest_path(m, field, chosen.cell[0], chosen.cell[1], motion)
         t3 = time.perf_counter()
-        self._last = (*chosen.cell, chosen.heading)
+        self._tabu.proposed((*chosen.cell, chosen.heading))
         res = obs.context.resolution
         x, y = (chosen.cell[1] + 0.5) * res, (chosen.cell[0] + 0.5) * res
         diag.update(tour_diag)
@@ -126,14 +123,6 @@ class TourPlanner:
             "tour_time_s": t2 - t1, "refine_time_s": t3 - t2,
         })
         return Proposal(Pose(x, y, chosen.theta), via=tuple(path[1:-1]), diagnostics=diag)
-
-    def _update_tabu(self, m: NDArray[np.int8]) -> None:
-        """Put the last proposal on the tabu list if its view left the map unchanged."""
-        known = int(np.count_nonzero(m != UNKNOWN))
-        if self.options.tabu and self._last is not None and known <= self._last_known:
-            self._tabu.add(self._last)
-        self._last = None
-        self._last_known = known
 
     def _candidates(self, vps: Viewpoints, field: DistanceField, min_gain: int
                     ) -> list[Candidate]:
