@@ -24,7 +24,7 @@ UV_COMPILE := $(TOOLS)/bin/uv pip compile --quiet --generate-hashes --python-ver
 # make test-latest: the newest versions pyproject.toml's ranges allow, in a venv of its own
 LATEST := .venv-latest
 
-.PHONY: run test install clean bench lock lock-upgrade test-latest
+.PHONY: run test install clean bench lock lock-upgrade test-latest drift
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -62,6 +62,17 @@ lock: $(TOOLS)/bin/uv
 # every package to the newest version the ranges allow (then make test)
 lock-upgrade:
 	$(MAKE) lock LOCK_UPGRADE=--upgrade
+
+# make drift: the packages whose newest allowed version differs from its pin in the test lock
+# (prints them; exits 1 when there are any, 0 when the newest allowed versions are the locked ones)
+drift: $(TOOLS)/bin/uv
+	$(UV_COMPILE) --upgrade --no-header --no-annotate --extra test pyproject.toml $(LOCK_BUILD) \
+		-o .drift-newest.txt
+	@grep -hoE '^[A-Za-z0-9._-]+==[^ ;\\]+' $(LOCK_TEST) | sort > .drift-locked.txt
+	@grep -hoE '^[A-Za-z0-9._-]+==[^ ;\\]+' .drift-newest.txt | sort > .drift-latest.txt
+	@rm -f .drift-newest.txt; status=0; \
+	diff .drift-locked.txt .drift-latest.txt > .drift-diff.txt || status=1; \
+	sed -nE 's/^> /newer allowed: /p' .drift-diff.txt; rm -f .drift-*.txt; exit $$status
 
 test-latest:
 	rm -rf $(LATEST)
