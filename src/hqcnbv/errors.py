@@ -1,8 +1,6 @@
-"""The package's error hierarchy.
-
-Every error a user can cause (a bad file, a bad option, an unknown name) is a
-:class:`HqcnbvError`. The CLI turns any of them into one line, ``source: field: message``,
-and exit code 2.
+"""The package's error hierarchy: every error a user can cause (a bad file, a bad option, an
+unknown name) is a :class:`HqcnbvError`, which the CLI turns into one line,
+``source: field: message``, and exit code 2.
 """
 
 from __future__ import annotations

@@ -1,6 +1,5 @@
-"""The foundation layer: options, validation, I/O and registries.
-
-Nothing here imports any other part of the package except :mod:`hqcnbv.errors`.
+"""The foundation layer: options, validation, I/O and registries; it imports nothing of the
+package but :mod:`hqcnbv.errors`.
 """
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
 """File I/O shared by every layer: JSON conversion, atomic writes, output-path checks,
-timing-field stripping."""
+timing-field stripping.
+"""
 
 from __future__ import annotations
 

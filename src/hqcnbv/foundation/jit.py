@@ -1,10 +1,4 @@
-"""Compiling hot kernels with numba, cached in a user directory, never in the package.
-
-Compiled code is cached in ``$NUMBA_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/hqcnbv/numba``
-(default ``~/.cache/hqcnbv/numba``): the package may be a read-only install. When that
-directory cannot be created or written, kernels are compiled in memory on first use in each
-process instead (same results, no cache).
-"""
+"""Compiling hot kernels with numba, cached in a user directory, never in the package."""
 
 from __future__ import annotations
 
@@ -50,6 +44,11 @@ def jit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
     numba picks the cache directory at decoration, trying ``config.CACHE_DIR`` before the
     package's ``__pycache__``: it is set only around the decoration, so it stays as it was for
     anyone else's functions.
+
+    Compiled code is cached in ``$NUMBA_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/hqcnbv/numba``
+    (default ``~/.cache/hqcnbv/numba``): the package may be a read-only install. When that
+    directory cannot be created or written, kernels are compiled in memory on first use in each
+    process instead (same results, no cache).
     """
     def wrap(func: Callable[..., Any]) -> Any:
         if CACHE_DIR is None:

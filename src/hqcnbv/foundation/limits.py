@@ -1,26 +1,6 @@
-"""Resource limits: the largest inputs the package accepts before it allocates anything.
-
-Every limit is checked up front and a breach is one :class:`~hqcnbv.errors.ConfigError`
-(or :class:`~hqcnbv.errors.SceneError` / :class:`~hqcnbv.errors.MapError`) naming the file or
-option, the size asked for and the limit. The defaults fit a machine of about 24 GB with a
-few worker processes; a user with a big map raises the one that stops it, knowingly:
-
->>> from hqcnbv.foundation.limits import Limits
->>> Limits(max_cells=100_000_000).max_cells
-100000000
-
-Functions that check a limit take ``limits=None``, meaning :func:`active_limits`: the limits
-of the innermost :func:`use_limits` block, else :data:`DEFAULT_LIMITS`. Option records (planner,
-engine and optimizer options), which are built from plain mappings, check their counts against
-:func:`active_limits` through :func:`check_count`:
-
->>> from hqcnbv.foundation.limits import check_count, use_limits
->>> check_count(200_000, "tries", minimum=1)
-Traceback (most recent call last):
-...
-hqcnbv.errors.ConfigError: tries: 200000 is above the limit of 100000 (Limits.max_count)
->>> with use_limits(Limits(max_count=10**6)):
-...     check_count(200_000, "tries", minimum=1)
+"""Resource limits: the largest inputs the package accepts before it allocates anything, each
+checked up front, a breach being one error naming the file or option, the size asked for and
+the limit.
 """
 
 from __future__ import annotations
@@ -140,6 +120,18 @@ class Limits(OptionsMixin):
         Every other count option (headings, candidates, tries, windows, resamplings, batch
         sizes, ...). Default 100,000 (measured: the greedy planner with 100,000 headings
         takes 4 s and 235 MB for 3 views of S1).
+
+    Notes
+    -----
+    A breach is one :class:`~hqcnbv.errors.ConfigError` (or :class:`~hqcnbv.errors.SceneError` /
+    :class:`~hqcnbv.errors.MapError`) naming the file or option, the size asked for and the limit.
+    A user with a big map raises the one limit that stops it, knowingly:
+
+    >>> from hqcnbv.foundation.limits import Limits
+    >>> Limits(max_cells=100_000_000).max_cells
+    100000000
+
+    Functions that check a limit take ``limits=None``, meaning :func:`active_limits`.
     """
 
     max_cells: int = 25_000_000
@@ -234,6 +226,19 @@ def check_count(value: Any, name: str, *, minimum: int = 0, limit: str = "max_co
         The :class:`Limits` field bounding it (one of :data:`COUNT_LIMITS`).
     limits : Limits, optional
         Default :func:`active_limits`.
+
+    Notes
+    -----
+    Option records (planner, engine and optimizer options), which are built from plain mappings,
+    check their counts against :func:`active_limits` through this function:
+
+    >>> from hqcnbv.foundation.limits import Limits, check_count, use_limits
+    >>> check_count(200_000, "tries", minimum=1)
+    Traceback (most recent call last):
+    ...
+    hqcnbv.errors.ConfigError: tries: 200000 is above the limit of 100000 (Limits.max_count)
+    >>> with use_limits(Limits(max_count=10**6)):
+    ...     check_count(200_000, "tries", minimum=1)
     """
     if limit not in COUNT_LIMITS:
         raise ValueError(f"unknown count limit {limit!r} (known: {', '.join(COUNT_LIMITS)})")

@@ -1,11 +1,5 @@
 """An exclusive lock on a folder (``DIR/.lock``), so that two processes never write one
 sweep folder at once.
-
-The lock is ``flock(2)`` on ``DIR/.lock``: the kernel releases it when the holder exits, even
-by ``SIGKILL``, so a stale lock never needs cleaning. The file itself stays (removing a lock
-file races with a process about to lock it) and names the holder (pid, host, command), which
-the error of a second process quotes. With ``marker=False`` the folder itself is locked and
-nothing is written into it (no holder is named then).
 """
 
 from __future__ import annotations
@@ -80,6 +74,14 @@ def folder_lock(folder: str | Path, *, wait: bool = False, what: str = "the fold
     ------
     FolderBusyError
         ``wait=False`` and another process holds the lock: names the folder and the holder.
+
+    Notes
+    -----
+    The lock is ``flock(2)`` on ``DIR/.lock``: the kernel releases it when the holder exits, even
+    by ``SIGKILL``, so a stale lock never needs cleaning. The file itself stays (removing a lock
+    file races with a process about to lock it) and names the holder (pid, host, command), which
+    the error of a second process quotes. With ``marker=False`` the folder itself is locked and
+    nothing is written into it (no holder is named then).
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

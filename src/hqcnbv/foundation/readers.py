@@ -1,12 +1,6 @@
-"""Checked readers: an input is a regular file, read within a size, and what it holds has a
-bounded nesting depth and bounded strings.
-
-Every reader of a file a user names goes through :func:`check_input_file` (or
-:func:`read_input_bytes`, which checks the opened file itself): a FIFO, a socket or a device
-would block or never end, so it is refused before it is read. JSON records are parsed by
-:func:`read_json_file` and checked by :func:`check_tree`; compressed parts are inflated by
-:func:`inflate`, which stops at the limit instead of checking the size afterwards. The limits
-are those of :mod:`hqcnbv.foundation.limits`.
+"""Checked readers: an input is a regular file (a FIFO, a socket or a device would block or never
+end, so it is refused before it is read), read within a size, and what it holds has a bounded
+nesting depth and bounded strings (the limits of :mod:`hqcnbv.foundation.limits`).
 """
 
 from __future__ import annotations

@@ -1,9 +1,6 @@
-"""Declarative registries of pluggable parts (planners, engines, optimizers).
-
-A registry is a table of ``name -> "module:Class"`` entries, resolved lazily on first use, as
-Gymnasium registers its environments. Other packages add entries through an entry-point group
-(``[project.entry-points."hqcnbv.planners"]`` in their ``pyproject.toml``), or at run time with
-:meth:`Registry.register`.
+"""Declarative registries of pluggable parts (planners, engines, optimizers): tables of
+``name -> "module:Class"`` entries resolved lazily on first use, as Gymnasium registers its
+environments.
 """
 
 from __future__ import annotations

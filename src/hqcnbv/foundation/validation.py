@@ -1,6 +1,5 @@
-"""Option validators: every "must be ..." message of the package comes from here.
-
-Each raises ``error`` (a :class:`ConfigError` by default, or a subclass such as
+"""Option validators: every "must be ..." message of the package comes from here, each raising
+``error`` (a :class:`ConfigError` by default, or a subclass such as
 :class:`~hqcnbv.errors.SceneError`) naming ``source`` and the field ``name``.
 """
 

@@ -1,22 +1,5 @@
-"""The package's one YAML reader: safe, strict and bounded.
-
-Built on :class:`yaml.SafeLoader` (no Python objects are ever constructed), with these rules:
-
-- **Duplicate keys are errors**, named by their key path (``obstacles[1].rect``) and both
-  lines, instead of the last value silently winning.
-- **Aliases are refused** (``Limits.max_yaml_aliases``, default 0): scene, map and option
-  files need none, and aliases are how a few hundred bytes expand into gigabytes ("billion
-  laughs"). Anchors alone are harmless and allowed. With the limit raised, a document whose
-  alias-expanded node count exceeds ``Limits.max_file_bytes`` is refused as well.
-- **Nesting is bounded** (``Limits.max_yaml_depth``), so the recursive parser never hits
-  Python's recursion limit.
-- **Size is bounded** (``Limits.max_file_bytes``), checked before reading or parsing.
-- **Numbers in exponent form are floats**, as in YAML 1.2: ``1e9``, ``1E-3``, ``.5``,
-  ``-2.5e+3`` and ``1.5e9`` (YAML 1.1, hence plain PyYAML, reads the first and the last as
-  strings). Everything YAML 1.1 reads as a float still is (``.inf``, ``.nan``, ``1_000.5``).
-
-Errors are one :class:`~hqcnbv.errors.ConfigError` (or the subclass given as ``error``)
-naming the source and, where it applies, the key path or line.
+"""The package's one YAML reader: safe (:class:`yaml.SafeLoader`, no Python object is ever
+constructed), strict (duplicate keys are errors) and bounded (size, nesting, aliases).
 """
 
 from __future__ import annotations
@@ -186,6 +169,26 @@ def load_yaml_text(text: str, *, source: str, field: str | None = None,
     ConfigError
         Of class ``error``: malformed YAML (with its line), a duplicate key (with its key
         path), an alias, too deep a nesting or too large a text.
+
+    Notes
+    -----
+    The rules:
+
+    - **Duplicate keys are errors**, named by their key path (``obstacles[1].rect``) and both
+      lines, instead of the last value silently winning.
+    - **Aliases are refused** (``Limits.max_yaml_aliases``, default 0): scene, map and option
+      files need none, and aliases are how a few hundred bytes expand into gigabytes ("billion
+      laughs"). Anchors alone are harmless and allowed. With the limit raised, a document whose
+      alias-expanded node count exceeds ``Limits.max_file_bytes`` is refused as well.
+    - **Nesting is bounded** (``Limits.max_yaml_depth``), so the recursive parser never hits
+      Python's recursion limit.
+    - **Size is bounded** (``Limits.max_file_bytes``), checked before reading or parsing.
+    - **Numbers in exponent form are floats**, as in YAML 1.2: ``1e9``, ``1E-3``, ``.5``,
+      ``-2.5e+3`` and ``1.5e9`` (YAML 1.1, hence plain PyYAML, reads the first and the last as
+      strings). Everything YAML 1.1 reads as a float still is (``.inf``, ``.nan``, ``1_000.5``).
+
+    Errors are one :class:`~hqcnbv.errors.ConfigError` (or the subclass given as ``error``)
+    naming the source and, where it applies, the key path or line.
 
     Examples
     --------
