@@ -1,9 +1,4 @@
-"""Bounded inflation of a ROS 2 bag's compressed chunks and messages.
-
-``rosbags`` inflates a zstd or lz4 chunk (MCAP) or message (rosbag2's message mode) in full
-and checks its size afterwards, so a bag of a few KB could take gigabytes before its message
-is refused. :func:`bounded_inflation` makes it stop at a limit instead.
-"""
+"""Bounded inflation of a ROS 2 bag's compressed chunks and messages."""
 
 from __future__ import annotations
 
@@ -65,7 +60,14 @@ def _inflate_lz4(data: bytes, limit: int, src: str) -> bytes:
 def bounded_inflation(limit: int, src: str) -> Iterator[None]:
     """Make ``rosbags`` inflate compressed chunks and messages at most to ``limit`` bytes:
     its decoders inflate in full and check the size afterwards, so a small bag could take
-    gigabytes before its message is refused."""
+    gigabytes before its message is refused.
+
+    Notes
+    -----
+    ``rosbags`` inflates a zstd or lz4 chunk (MCAP) or message (rosbag2's message mode) in full
+    and checks its size afterwards, so a bag of a few KB could take gigabytes before its message
+    is refused; inside this block it stops at ``limit`` instead.
+    """
     import rosbags.rosbag2.reader as reader_mod
     import rosbags.rosbag2.storage_mcap as mcap_mod
 

@@ -1,15 +1,4 @@
-"""Obstacle shapes and their rasterisation onto the grid.
-
-Rasterisation rules (documented in ``docs/paper-mapping.md``):
-
-- a rectangle marks every cell whose box overlaps its interior; rectangles on the grid's
-  lines (the built-in scenes) therefore rasterise exactly;
-- a polygon marks every cell whose centre lies inside it, plus every cell that contains one
-  of its vertices or whose box a polygon edge crosses (so thin slanted walls stay closed).
-
-Polygons must be simple (no two edges meet except neighbours at their shared vertex, each
-corner given once) and have a non-zero area; :class:`Polygon` refuses any other.
-"""
+"""Obstacle shapes (rectangles and simple polygons) and their rasterisation onto the grid."""
 
 from __future__ import annotations
 
@@ -56,6 +45,11 @@ class Polygon:
     ------
     SceneError
         If it is not simple or has zero area (see :func:`polygon_defect`).
+
+    Notes
+    -----
+    Polygons must be simple (no two edges meet except neighbours at their shared vertex, each
+    corner given once) and have a non-zero area; any other is refused.
     """
 
     points: tuple[tuple[float, float], ...]
@@ -131,6 +125,13 @@ def rasterise(
         ``(n_rows, n_cols)`` of the grid.
     resolution : float
         Cell size [units/cell].
+
+    Notes
+    -----
+    A rectangle marks every cell whose box overlaps its interior; rectangles on the grid's lines
+    (the built-in scenes) therefore rasterise exactly. A polygon marks every cell whose centre lies
+    inside it, plus every cell that contains one of its vertices or whose box a polygon edge
+    crosses (so thin slanted walls stay closed).
     """
     grid = np.zeros(shape, dtype=bool)
     for ob in obstacles:

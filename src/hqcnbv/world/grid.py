@@ -1,12 +1,8 @@
-"""Grid conventions shared by every module.
-
-Arrays are indexed ``[row, col]``; ``row`` grows with ``y`` and ``col`` with ``x``, so row 0 is
-the bottom of the area (world origin at the lower left). A cell ``(row, col)`` covers the
-half-open box ``[col*res, (col+1)*res) x [row*res, (row+1)*res)``; its centre is at
-``((col+0.5)*res, (row+0.5)*res)``.
-
-The robot's map ``M`` is a ternary ``int8`` grid in ROS ``OccupancyGrid`` values:
-:data:`UNKNOWN` (-1), :data:`FREE` (0) and :data:`OCCUPIED` (100).
+"""Grid conventions shared by every module: arrays are indexed ``[row, col]``, ``row`` growing
+with ``y`` and ``col`` with ``x`` (row 0 is the bottom, world origin at the lower left); cell
+``(row, col)`` covers ``[col*res, (col+1)*res) x [row*res, (row+1)*res)``, centre
+``((col+0.5)*res, (row+0.5)*res)``; the robot's map ``M`` is ``int8`` in ROS ``OccupancyGrid``
+values, :data:`UNKNOWN` (-1), :data:`FREE` (0) and :data:`OCCUPIED` (100).
 """
 
 from __future__ import annotations

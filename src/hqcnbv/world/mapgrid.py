@@ -1,7 +1,5 @@
-"""Ground-truth grids of real maps: conservative resampling and the default start cell.
-
-Both work on boolean grids (``True`` = occupied, row 0 at the bottom) and know nothing of the
-map file; :func:`hqcnbv.world.rosmap.load_ros_map` uses them.
+"""Ground-truth grids of real maps: conservative resampling and the default start cell, on
+boolean grids (``True`` = occupied, row 0 at the bottom) that know nothing of the map file.
 """
 
 from __future__ import annotations

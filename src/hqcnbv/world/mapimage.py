@@ -1,11 +1,6 @@
-"""Occupancy map images: PGM parsed here, any other format through Pillow.
-
-- PGM ``P5`` (binary, 8 or 16 bit big-endian) and ``P2`` (ASCII), ``#`` comments included.
-  The header is read first and the pixel count checked against ``Limits.max_image_pixels``
-  before the pixel data is read.
-- Other formats through Pillow, its colour channels averaged as ``map_server`` does; the
-  size comes from the header Pillow reads on opening and is checked before decoding. Pillow's
-  own refusal of a decompression bomb is reported in the same terms.
+"""Occupancy map images: PGM (``P5`` binary, 8 or 16 bit big-endian, and ``P2`` ASCII) parsed
+here, any other format through Pillow, the pixel count checked against
+``Limits.max_image_pixels`` from the header before any pixel is decoded.
 """
 
 from __future__ import annotations
@@ -226,6 +221,12 @@ def read_image(path: str | Path, *, limits: Limits | None = None
     ------
     MapError
         Naming the file and ``header`` or ``pixels``.
+
+    Notes
+    -----
+    Pillow's colour channels are averaged as ``map_server`` does; the size comes from the header
+    Pillow reads on opening and is checked before decoding. Pillow's own refusal of a
+    decompression bomb is reported in the same terms.
     """
     src = str(path)
     try:

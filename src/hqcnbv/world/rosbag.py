@@ -1,30 +1,7 @@
-"""Occupancy maps from ROS 2 bags: a ``nav_msgs/msg/OccupancyGrid`` message of a topic.
-
-Read with the ``rosbags`` library (the ``ros`` extra: ``pip install 'hqcnbv[ros]'``); no ROS
-installation is needed. A bag is a ``.mcap`` file, a ``.db3`` file, or a rosbag2 folder (one
-holding ``metadata.yaml``).
-
-Rules:
-
-- The message: the topic's last message, or with ``time=T`` the last one recorded at or
-  before ``T`` seconds after the bag's start (the earliest message of any topic), by the
-  bag's recording timestamps.
-- The grid: ``info.width x info.height`` cells of ``info.resolution`` metres, row-major from
-  the cell at ``info.origin`` (row 0 at the bottom, as in this package), the origin's yaw
-  taken from its quaternion (roll and pitch are ignored, as ``map_server`` does).
-- The values: -1 is unknown; ``v`` in 0..100 is the occupancy probability ``p = v / 100``,
-  occupied if ``p > occupied_thresh``, free if ``p < free_thresh``, unknown otherwise, by the
-  ``map_server`` loader's rule (:func:`hqcnbv.world.rosmap.classify`) with Nav2's default
-  thresholds 0.65 and 0.25. Any other value makes the message malformed.
-- Everything after that is the ``map_server`` loader's (:func:`hqcnbv.world.rosmap.
-  occupancy_scene`): unknown counts as occupied, resampling to 0.25 m by default, the
-  largest-clearance default start, a given start in the map frame.
-
-Notes
------
-``info.resolution`` is a ``float32`` in the message; it is read as the shortest decimal that
-rounds to it (0.05, not 0.05000000074505806), the value a map file states, so that the
-resampled grid matches the ``map_server`` path cell for cell.
+"""Occupancy maps from ROS 2 bags: a ``nav_msgs/msg/OccupancyGrid`` message of a topic, read with
+the ``rosbags`` library (the ``ros`` extra: ``pip install 'hqcnbv[ros]'``; no ROS installation
+is needed) from a ``.mcap`` file, a ``.db3`` file or a rosbag2 folder (one holding
+``metadata.yaml``).
 """
 
 from __future__ import annotations
@@ -217,6 +194,16 @@ def decode_grid(msg: Any, src: str, limits: Limits | None = None
     ------
     MapError
         Naming ``src`` and the field at fault (``info``, ``info.resolution``, ``data``, ...).
+
+    Notes
+    -----
+    The grid is ``info.width x info.height`` cells of ``info.resolution`` metres, row-major from
+    the cell at ``info.origin`` (row 0 at the bottom, as in this package), the origin's yaw taken
+    from its quaternion (roll and pitch are ignored, as ``map_server`` does).
+
+    ``info.resolution`` is a ``float32`` in the message; it is read as the shortest decimal that
+    rounds to it (0.05, not 0.05000000074505806), the value a map file states, so that the
+    resampled grid matches the ``map_server`` path cell for cell.
     """
     lim = DEFAULT_LIMITS if limits is None else limits
     width = int(_number(msg, "info.width", src, integer=True))
@@ -251,7 +238,15 @@ def decode_grid(msg: Any, src: str, limits: Limits | None = None
 def grid_states(values: NDArray[np.int8], *, occupied_thresh: float = DEFAULT_OCCUPIED_THRESH,
                 free_thresh: float = DEFAULT_FREE_THRESH) -> NDArray[np.int8]:
     """``FREE`` / ``OCCUPIED`` / ``UNKNOWN`` per cell of an ``OccupancyGrid``'s values, by the
-    ``map_server`` loader's thresholds (see the module docstring)."""
+    ``map_server`` loader's thresholds.
+
+    Notes
+    -----
+    -1 is unknown; ``v`` in 0..100 is the occupancy probability ``p = v / 100``, occupied if
+    ``p > occupied_thresh``, free if ``p < free_thresh``, unknown otherwise, by the
+    ``map_server`` loader's rule (:func:`hqcnbv.world.rosmap.classify`) with Nav2's default
+    thresholds 0.65 and 0.25. Any other value makes the message malformed.
+    """
     states = classify(np.maximum(values, 0), 100, negate=True, occupied_thresh=occupied_thresh,
                       free_thresh=free_thresh)
     states[values == UNKNOWN] = UNKNOWN
@@ -276,7 +271,7 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
                  occupied_thresh: float = DEFAULT_OCCUPIED_THRESH,
                  free_thresh: float = DEFAULT_FREE_THRESH,
                  limits: Limits | None = None) -> BagMap:
-    """Read one ``OccupancyGrid`` message from a ROS 2 bag (see the module docstring).
+    """Read one ``OccupancyGrid`` message from a ROS 2 bag.
 
     Parameters
     ----------
@@ -296,6 +291,15 @@ def read_bag_map(path: str | Path, *, topic: str | None = None, time: float | No
     MapError
         Naming the bag and the field at fault: ``topic`` (missing, wrong type, no message),
         ``time``, ``data`` / ``info...`` (a malformed message), or none (not a readable bag).
+
+    Notes
+    -----
+    The message is the topic's last message, or with ``time=T`` the last one recorded at or
+    before ``T`` seconds after the bag's start (the earliest message of any topic), by the bag's
+    recording timestamps. Its grid is read by :func:`decode_grid`, its values by
+    :func:`grid_states`; everything after that is the ``map_server`` loader's
+    (:func:`hqcnbv.world.rosmap.occupancy_scene`): unknown counts as occupied, resampling to
+    0.25 m by default, the largest-clearance default start, a given start in the map frame.
     """
     src = str(path)
     topic = DEFAULT_TOPIC if topic is None else topic

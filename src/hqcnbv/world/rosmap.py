@@ -1,39 +1,5 @@
-"""Real occupancy maps in the ROS ``map_server`` format (a YAML file naming a PGM image).
-
-Format (ROS ``map_server`` and Nav2 ``map_io``):
-
-- ``image``: the occupancy image, relative to the YAML file (or absolute). PGM ``P5`` (binary,
-  8 or 16 bit) and ``P2`` (ASCII) are parsed natively, ``#`` comments included; any other
-  image format is read with Pillow and, like ``map_server``, its colour channels are averaged
-  (:mod:`hqcnbv.world.mapimage`).
-- ``resolution`` [m/pixel], ``origin: [x, y, yaw]`` the pose of the lower-left pixel's
-  corner in the map frame [m, m, rad], ``negate`` (0/1), ``occupied_thresh`` and
-  ``free_thresh`` (required, as in ``map_server``), ``mode`` (optional, default ``trinary``).
-- A pixel value ``x`` (``0..maxval``) reads as ``p = (maxval - x) / maxval`` when ``negate`` is
-  0 and ``p = x / maxval`` when it is 1; ``p > occupied_thresh`` is occupied,
-  ``p < free_thresh`` is free, anything else unknown (``trinary``). In ``scale`` mode the
-  in-between values are partial occupancies in ROS; for a boolean ground truth they are
-  treated like unknown. ``raw`` mode carries no free/occupied semantics and is rejected.
-- Image row 0 is the top of the map; it is flipped so that our row 0 is the bottom.
-
-Conventions of this loader (recorded in the scene description):
-
-- One scene unit is one metre. The scene's area ``[0, W] x [0, H]`` is the image's extent:
-  scene ``(0, 0)`` is the map-frame ``origin``; with a non-zero yaw the scene axes are the
-  image's axes (a map-frame pose is rotated by ``-yaw`` after subtracting the origin).
-- Unknown pixels count as occupied in the ground truth (outside the building).
-- With ``resolution=R`` different from the map's own, the grid is resampled: a cell is
-  occupied if any map pixel overlapping its interior is occupied or unknown (conservative).
-  If the image extent is not a whole number of cells, the last row/column of cells is padded
-  with occupied space (outside the image is unknown).
-- ``start`` is given in the **map frame** (the frame of ``origin``), like a ROS pose; without
-  one the start is the free cell centre with the largest clearance (Euclidean distance
-  transform of the free space, the area border counting as an obstacle), ties broken by the
-  distance to the area centre, then by row, then by column; heading 0.
-
-Limits (:class:`~hqcnbv.foundation.limits.Limits`), each checked before the allocation it
-bounds: the YAML file's size and content (:mod:`hqcnbv.foundation.yamlio`), the image's pixel
-count (from the image header, before decoding) and the resampled grid's cell count.
+"""Real occupancy maps in the ROS ``map_server`` format (a YAML file naming an image), read and
+turned into a :class:`Scene` by the rules of ``map_server`` and Nav2 ``map_io``.
 """
 
 from __future__ import annotations
@@ -193,6 +159,29 @@ def read_ros_map(yaml_path: str | Path, *, limits: Limits | None = None) -> RosM
     ------
     MapError
         Naming the file (the YAML or the image) and the field at fault.
+
+    Notes
+    -----
+    The format (ROS ``map_server`` and Nav2 ``map_io``):
+
+    - ``image``: the occupancy image, relative to the YAML file (or absolute). PGM ``P5`` (binary,
+      8 or 16 bit) and ``P2`` (ASCII) are parsed natively, ``#`` comments included; any other
+      image format is read with Pillow and, like ``map_server``, its colour channels are averaged
+      (:mod:`hqcnbv.world.mapimage`).
+    - ``resolution`` [m/pixel], ``origin: [x, y, yaw]`` the pose of the lower-left pixel's
+      corner in the map frame [m, m, rad], ``negate`` (0/1), ``occupied_thresh`` and
+      ``free_thresh`` (required, as in ``map_server``), ``mode`` (optional, default ``trinary``).
+    - A pixel value ``x`` (``0..maxval``) reads as ``p = (maxval - x) / maxval`` when ``negate`` is
+      0 and ``p = x / maxval`` when it is 1; ``p > occupied_thresh`` is occupied,
+      ``p < free_thresh`` is free, anything else unknown (``trinary``). In ``scale`` mode the
+      in-between values are partial occupancies in ROS; for a boolean ground truth they are
+      treated like unknown. ``raw`` mode carries no free/occupied semantics and is rejected.
+    - Image row 0 is the top of the map; it is flipped so that our row 0 is the bottom.
+
+    Each limit (:class:`~hqcnbv.foundation.limits.Limits`) is checked before the allocation it
+    bounds: the YAML file's size and content (:mod:`hqcnbv.foundation.yamlio`), the image's pixel
+    count (from the image header, before decoding) and, in :func:`occupancy_scene`, the resampled
+    grid's cell count.
     """
     ypath = Path(yaml_path)
     src = str(ypath)
@@ -268,7 +257,8 @@ def scene_to_map(pose: Pose, origin: tuple[float, float, float]) -> Pose:
 
 def load_ros_map(yaml_path: str | Path, *, resolution: float | None = None,
                  start: Pose | None = None, limits: Limits | None = None) -> Scene:
-    """Load a ROS ``map_server`` map as a :class:`Scene` (see the module docstring).
+    """Load a ROS ``map_server`` map as a :class:`Scene` (the format: :func:`read_ros_map`;
+    the conventions: :func:`occupancy_scene`).
 
     Parameters
     ----------
@@ -315,7 +305,7 @@ def occupancy_scene(states: NDArray[np.int8], map_resolution: float,
                     origin: tuple[float, float, float], *, name: str, source: str, label: str,
                     data_field: str = "image", resolution: float | None = None,
                     start: Pose | None = None, limits: Limits | None = None) -> Scene:
-    """A :class:`Scene` from a real map's per-cell states, by the rules of the module docstring.
+    """A :class:`Scene` from a real map's per-cell states (the rules are in Notes).
 
     Shared by the ``map_server`` loader (:func:`load_ros_map`) and the ROS 2 bag loader
     (:mod:`hqcnbv.world.rosbag`): unknown counts as occupied, the grid is resampled
@@ -343,6 +333,23 @@ def occupancy_scene(states: NDArray[np.int8], map_resolution: float,
     ------
     MapError
         Naming ``source`` and the field at fault.
+
+    Notes
+    -----
+    The loader's conventions (recorded in the scene description):
+
+    - One scene unit is one metre. The scene's area ``[0, W] x [0, H]`` is the image's extent:
+      scene ``(0, 0)`` is the map-frame ``origin``; with a non-zero yaw the scene axes are the
+      image's axes (a map-frame pose is rotated by ``-yaw`` after subtracting the origin).
+    - Unknown pixels count as occupied in the ground truth (outside the building).
+    - With ``resolution=R`` different from the map's own, the grid is resampled: a cell is
+      occupied if any map pixel overlapping its interior is occupied or unknown (conservative).
+      If the image extent is not a whole number of cells, the last row/column of cells is padded
+      with occupied space (outside the image is unknown).
+    - ``start`` is given in the **map frame** (the frame of ``origin``), like a ROS pose; without
+      one the start is the free cell centre with the largest clearance (Euclidean distance
+      transform of the free space, the area border counting as an obstacle), ties broken by the
+      distance to the area centre, then by row, then by column; heading 0.
     """
     src = source
     occupied = np.asarray(states != FREE)

@@ -1,12 +1,7 @@
-"""Scenes by name or file: the built-in scenes, scene YAML files, ROS maps and ROS 2 bags.
-
-A scene is loaded from a YAML file (see ``docs/scenes.md``) or by the name of a built-in
-scene (``S1``..``S4``, case-insensitive), or from a real ROS map (:mod:`hqcnbv.world.rosmap`)
-or the ``OccupancyGrid`` of a ROS 2 bag (:mod:`hqcnbv.world.rosbag`: a ``.mcap`` or ``.db3``
-file, or a rosbag2 folder).
-Files are read with :func:`hqcnbv.foundation.yamlio.load_yaml_file` (duplicate keys and
-aliases are errors, ``1e9`` is a number). The scene itself, its validation and its limits
-are in :mod:`hqcnbv.world.scenemodel`, whose names this module also exports.
+"""Scenes by name or file: the built-in scenes (``S1``..``S4``), scene YAML files (see
+``docs/scenes.md``), ROS maps (:mod:`hqcnbv.world.rosmap`) and ROS 2 bags
+(:mod:`hqcnbv.world.rosbag`); the model itself is :mod:`hqcnbv.world.scenemodel`, whose names
+this module also exports.
 """
 
 from __future__ import annotations
@@ -66,6 +61,12 @@ def load_scene(name_or_path: str | Path, *, resolution: float | None = None,
         ``time`` given for a scene that is not a bag.
     UnknownNameError
         No built-in scene or file of that name.
+
+    Notes
+    -----
+    Built-in names are case-insensitive. Files are read with
+    :func:`hqcnbv.foundation.yamlio.load_yaml_file` (duplicate keys and aliases are errors,
+    ``1e9`` is a number).
 
     Examples
     --------

@@ -1,9 +1,6 @@
-"""The scene model: a bounded 2D area, its obstacles, a grid resolution and a start pose,
-and the validation of a scene mapping (as read from YAML).
-
-The area border is a wall: nothing outside ``[0, W] x [0, H]`` exists. The grid is bounded by
-``Limits.max_cells`` before anything is allocated. Loading by name or file is
-:func:`hqcnbv.world.scene.load_scene`.
+"""The scene model: a bounded 2D area (its border is a wall: nothing outside ``[0, W] x [0, H]``
+exists), its obstacles, a grid resolution bounded by ``Limits.max_cells`` before anything is
+allocated, a start pose, and the validation of a scene mapping (as read from YAML).
 """
 
 from __future__ import annotations

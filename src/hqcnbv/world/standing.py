@@ -1,18 +1,6 @@
-"""The loop's standing rule on a grid: where a robot of a given clearance may stand.
-
-One rule for every layer: the motion model's effective radius, the planners' traversable
-mask on the robot's map and the scene generator's connectivity on the ground truth.
-
-Notes
------
-In cell units with the grid conventions of :mod:`hqcnbv.world.grid`.
-
-- *Radius* (:func:`clearance_radius`): ``max(clearance, resolution / sqrt(2))`` [units] (a
-  segment crossing a cell's interior passes within half a diagonal of its centre).
-- *Disk* (:func:`clearance_disk`): offsets whose centre lies within the radius of the centre
-  cell's centre, with a relative tolerance of 1e-6 towards inclusion.
-- *Standable* (:func:`standable_cells`): a cell whose whole disk is free and inside the grid,
-  and whose centre is at least ``clearance`` from the area's border.
+"""The loop's standing rule on a grid: where a robot of a given clearance may stand, one rule for
+the motion model's effective radius, the planners' traversable mask on the robot's map and the
+scene generator's connectivity on the ground truth.
 """
 
 from __future__ import annotations
@@ -28,7 +16,13 @@ __all__ = ["clearance_radius", "clearance_disk", "standable_cells"]
 _TOL = 1e-6
 
 def clearance_radius(clearance: float, resolution: float) -> float:
-    """The effective clearance radius [units]: ``max(clearance, resolution / sqrt(2))``."""
+    """The effective clearance radius [units]: ``max(clearance, resolution / sqrt(2))``.
+
+    Notes
+    -----
+    A segment crossing a cell's interior passes within half a diagonal of its centre, hence the
+    lower bound ``resolution / sqrt(2)``.
+    """
     return max(clearance, resolution / math.sqrt(2.0) + 1e-9)
 
 
@@ -51,7 +45,7 @@ def clearance_disk(clearance: float, resolution: float) -> NDArray[np.bool_]:
 def standable_cells(occupied: NDArray[np.bool_], resolution: float, clearance: float, *,
                     width: float | None = None, height: float | None = None
                     ) -> NDArray[np.bool_]:
-    """Cells where the robot may stand (see the module notes); unknown cells count as occupied.
+    """Cells where the robot may stand; unknown cells count as occupied.
 
     Parameters
     ----------
@@ -63,6 +57,12 @@ def standable_cells(occupied: NDArray[np.bool_], resolution: float, clearance: f
         Robot clearance radius [units].
     width, height : float, optional
         Area size [units] for the border rule (default: the grid's extent).
+
+    Notes
+    -----
+    In cell units with the grid conventions of :mod:`hqcnbv.world.grid`: a cell is standable when
+    its whole :func:`clearance_disk` is free and inside the grid, and its centre is at least
+    ``clearance`` from the area's border.
     """
     free = ~np.asarray(occupied, dtype=bool)
     ok = np.asarray(ndimage.binary_erosion(free, structure=clearance_disk(clearance, resolution),

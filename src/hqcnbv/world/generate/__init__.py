@@ -1,16 +1,6 @@
 """Scene generator: office floors (``rooms``), mazes (``maze``) and cluttered halls
-(``clutter``), each connected for the robot's clearance, written as ordinary scene files.
-
->>> from hqcnbv.world.generate import generate_scene
->>> generate_scene("rooms", 7, size=(12.0, 10.0)).name
-'rooms-7'
-
-The kinds are in :mod:`~hqcnbv.world.generate.rooms`, :mod:`~hqcnbv.world.generate.maze` and
-:mod:`~hqcnbv.world.generate.clutter`; the connectivity rules in
-:mod:`~hqcnbv.world.generate.reach`; the repair in :mod:`~hqcnbv.world.generate.core`; the
-scene file writer in :mod:`~hqcnbv.world.generate.sceneyaml`. The coverage ceiling (what the
-camera can see from where the robot can go) needs the sensor:
-:func:`hqcnbv.sensor.ceiling.coverage_ceiling`.
+(``clutter``), each connected for the robot's clearance, written as ordinary scene files
+(``generate_scene("rooms", 7, size=(12.0, 10.0)).name == "rooms-7"``).
 """
 
 from __future__ import annotations

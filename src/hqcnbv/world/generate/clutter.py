@@ -1,23 +1,4 @@
-"""The ``clutter`` kind: a hall with random rectangles and polygons.
-
-Notes
------
-The start cell is drawn first (at least a passage and half a unit from the border) and keeps
-a disk of ``max(1 unit, one passage)`` clear. Obstacles are then drawn one by one until their
-cells cover a drawn fraction in ``[0.08, 0.22]`` of the hall (or 400 tries):
-
-- a rectangle (probability 0.45): a block 0.5 to 3 units a side, or (one in three) a wall
-  piece one cell to 0.5 units thick and 2 to 5 units long, on grid lines;
-- otherwise a star-shaped polygon: 3 to 8 vertices at jittered even angles around a centre,
-  each at 0.55 to 1 times a radius of 0.5 to 2 units, coordinates rounded to 1 mm (simple by
-  construction; :func:`~hqcnbv.world.geometry.polygon_defect` is checked anyway).
-
-An obstacle is kept when it is *separate* (no cell within one passage,
-:meth:`Grid.door`, of another obstacle or of the border) or, with probability 0.25, when it
-is *attached* (it touches or overlaps another obstacle or the border). Attached obstacles
-build walls and clusters; where a cluster closes off space, the repair removes the latest
-obstacle at its edge (:func:`hqcnbv.world.generate.core.repair`).
-"""
+"""The ``clutter`` kind: a hall with random rectangles and polygons."""
 
 from __future__ import annotations
 
@@ -86,7 +67,26 @@ def _start(rng: np.random.Generator, grid: Grid) -> tuple[int, int]:
 
 
 def draw(rng: np.random.Generator, grid: Grid) -> Draft:
-    """Draw a cluttered hall (see the module notes)."""
+    """Draw a cluttered hall.
+
+    Notes
+    -----
+    The start cell is drawn first (at least a passage and half a unit from the border) and keeps
+    a disk of ``max(1 unit, one passage)`` clear. Obstacles are then drawn one by one until their
+    cells cover a drawn fraction in ``[0.08, 0.22]`` of the hall (or 400 tries):
+
+    - a rectangle (probability 0.45): a block 0.5 to 3 units a side, or (one in three) a wall
+      piece one cell to 0.5 units thick and 2 to 5 units long, on grid lines;
+    - otherwise a star-shaped polygon: 3 to 8 vertices at jittered even angles around a centre,
+      each at 0.55 to 1 times a radius of 0.5 to 2 units, coordinates rounded to 1 mm (simple by
+      construction; :func:`~hqcnbv.world.geometry.polygon_defect` is checked anyway).
+
+    An obstacle is kept when it is *separate* (no cell within one passage,
+    :meth:`Grid.door`, of another obstacle or of the border) or, with probability 0.25, when it
+    is *attached* (it touches or overlaps another obstacle or the border). Attached obstacles
+    build walls and clusters; where a cluster closes off space, the repair removes the latest
+    obstacle at its edge (:func:`hqcnbv.world.generate.core.repair`).
+    """
     shape = (grid.n_rows, grid.n_cols)
     start = _start(rng, grid)
     keep_out = np.zeros(shape, dtype=bool)

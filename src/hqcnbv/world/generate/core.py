@@ -1,26 +1,4 @@
-"""Generated scenes: draw a kind, repair it until it is connected, and build the scene.
-
-Notes
------
-``generate(kind, seed)`` draws with ``np.random.default_rng(seed)`` alone, so a scene
-depends only on ``(kind, seed, size, resolution, clearance)``. A draw is *connected* in the
-sense of :func:`hqcnbv.world.generate.reach.reach_defects`: every cell where the robot can
-stand is reachable from the start, and every free cell is touched by the robot at some
-reachable cell. The repair (:func:`repair`), in order:
-
-1. the start cell must be standable, or the draw is redrawn;
-2. while some standable cells are stranded, the latest-drawn removable obstacle (clutter,
-   desks; never a wall of a room or a maze) touching the largest stranded region is removed;
-   if there is none, the draw is redrawn;
-3. the free cells that are still untouched (slivers and corners narrower than the robot) are
-   filled, as grid-aligned rectangles appended to the obstacles;
-4. the kind checks that it kept its character (``Kind.finish``: a hall keeps a rectangle
-   and a polygon), or the draw is redrawn.
-
-Redraws continue the same generator, so they are deterministic too; after
-:data:`MAX_DRAWS` draws the generator gives up with a :class:`RuntimeError` (never observed:
-rooms and mazes are connected by construction and the tests draw many seeds of each kind).
-"""
+"""Generated scenes: draw a kind, repair it until it is connected, and build the scene."""
 
 from __future__ import annotations
 
@@ -156,7 +134,7 @@ def _stranded_region(stranded: NDArray[np.bool_]) -> NDArray[np.bool_]:
 
 def repair(draft: Draft,
            grid: Grid) -> tuple[list[Obstacle], dict[str, int], list[int]] | None:
-    """Repair a draft until it is connected (see the module notes).
+    """Repair a draft until it is connected.
 
     Returns
     -------
@@ -164,6 +142,27 @@ def repair(draft: Draft,
         The repaired obstacles (the kept ones of the draft, then the fills),
         ``{"removed": ..., "filled_cells": ...}`` and the indices of the kept draft
         obstacles; ``None`` when the draft must be redrawn.
+
+    Notes
+    -----
+    ``generate(kind, seed)`` draws with ``np.random.default_rng(seed)`` alone, so a scene
+    depends only on ``(kind, seed, size, resolution, clearance)``. A draw is *connected* in the
+    sense of :func:`hqcnbv.world.generate.reach.reach_defects`: every cell where the robot can
+    stand is reachable from the start, and every free cell is touched by the robot at some
+    reachable cell. The repair (:func:`repair`), in order:
+
+    1. the start cell must be standable, or the draw is redrawn;
+    2. while some standable cells are stranded, the latest-drawn removable obstacle (clutter,
+       desks; never a wall of a room or a maze) touching the largest stranded region is removed;
+       if there is none, the draw is redrawn;
+    3. the free cells that are still untouched (slivers and corners narrower than the robot) are
+       filled, as grid-aligned rectangles appended to the obstacles;
+    4. the kind checks that it kept its character (``Kind.finish``: a hall keeps a rectangle
+       and a polygon), or the draw is redrawn.
+
+    Redraws continue the same generator, so they are deterministic too; after
+    :data:`MAX_DRAWS` draws the generator gives up with a :class:`RuntimeError` (never observed:
+    rooms and mazes are connected by construction and the tests draw many seeds of each kind).
     """
     shape = (grid.n_rows, grid.n_cols)
     res, clr = grid.resolution, grid.clearance

@@ -1,8 +1,6 @@
-"""What every scene kind draws on: the grid it draws in, the draft it returns, and grid-aligned
-rectangles.
-
-Every kind works in whole cells, so that its rectangles lie on grid lines and rasterise
-exactly (:func:`hqcnbv.world.geometry.rasterise`); only the clutter polygons are free-form.
+"""What every scene kind draws on: the grid it draws in (whole cells, so that rectangles lie on
+grid lines and rasterise exactly; only the clutter polygons are free-form), the draft it
+returns, and grid-aligned rectangles.
 """
 
 from __future__ import annotations

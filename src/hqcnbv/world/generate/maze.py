@@ -1,18 +1,4 @@
-"""The ``maze`` kind: corridors of one random width on a lattice, with dead ends and loops.
-
-Notes
------
-The area is cut into an ``nx x ny`` lattice of maze cells: cell ``i`` along x spans the
-columns ``[i p, i p + w)`` (the last one runs to the area's edge), with wall lines of ``t``
-cells between neighbours (pitch ``p = w + t``); the area's border is the outer wall. The
-corridor width ``w`` is drawn between the narrowest door (:meth:`Grid.door`) and 1.75 units,
-the wall thickness between one cell and 0.5 units.
-
-A randomised depth-first search carves a spanning tree of the lattice (long corridors, every
-leaf a dead end); then a fraction in ``[0.05, 0.25]`` (at least one) of the remaining walls
-is opened, each only if at least one dead end survives it, which makes loops. The features
-hold the lattice and every open link, so the maze graph can be read back from the raster.
-"""
+"""The ``maze`` kind: corridors of one random width on a lattice, with dead ends and loops."""
 
 from __future__ import annotations
 
@@ -115,7 +101,21 @@ def _add_loops(rng: np.random.Generator, tree: set[Link], nx: int,
 
 
 def draw(rng: np.random.Generator, grid: Grid) -> Draft:
-    """Draw a maze (see the module notes)."""
+    """Draw a maze.
+
+    Notes
+    -----
+    The area is cut into an ``nx x ny`` lattice of maze cells: cell ``i`` along x spans the
+    columns ``[i p, i p + w)`` (the last one runs to the area's edge), with wall lines of ``t``
+    cells between neighbours (pitch ``p = w + t``); the area's border is the outer wall. The
+    corridor width ``w`` is drawn between the narrowest door (:meth:`Grid.door`) and 1.75 units,
+    the wall thickness between one cell and 0.5 units.
+
+    A randomised depth-first search carves a spanning tree of the lattice (long corridors, every
+    leaf a dead end); then a fraction in ``[0.05, 0.25]`` (at least one) of the remaining walls
+    is opened, each only if at least one dead end survives it, which makes loops. The features
+    hold the lattice and every open link, so the maze graph can be read back from the raster.
+    """
     w_min = grid.door()
     width = int(rng.integers(w_min, max(w_min, grid.cells(1.75)) + 1))
     wall = int(rng.integers(1, max(1, grid.cells(0.5)) + 1))

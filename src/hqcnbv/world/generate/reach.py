@@ -1,23 +1,6 @@
-"""Where a robot of a given clearance can stand and go on a ground-truth grid.
-
-The standing rule itself (radius, disk, standable cells) is :mod:`hqcnbv.world.standing`,
-shared with the motion model and :func:`hqcnbv.planners.geometry.traversable_mask`.
-
-Notes
------
-All in cell units with the grid conventions of :mod:`hqcnbv.world.grid`.
-
-- *Reachable* (:func:`reachable_cells`): the standable cells 4-connected to the start cell
-  through standable cells. An axis step between the centres of two standable cells sweeps
-  exactly the union of their two disks, so every such step is a valid move of the loop's
-  motion model; 4-connection is therefore a sufficient rule (diagonal and off-centre moves
-  may join a little more).
-- *Touched* (:func:`touched_cells`): the cells under the robot's disk at some reachable
-  cell, and their 8-neighbours (so that the corner cell of a room, next to the cells under
-  the robot pressed into that corner, counts).
-
-A generated scene is *connected* when every standable cell is reachable and every free cell
-is touched (:func:`reach_defects`).
+"""Where a robot of a given clearance can stand and go on a ground-truth grid (in cell units with
+the grid conventions of :mod:`hqcnbv.world.grid`; the standing rule itself is
+:mod:`hqcnbv.world.standing`).
 """
 
 from __future__ import annotations
@@ -75,6 +58,12 @@ def reachable_cells(standable: NDArray[np.bool_],
         From :func:`standable_cells`.
     start : (row, col) or ndarray of bool
         The start cell, or a mask of seed cells; seeds that are not standable seed nothing.
+
+    Notes
+    -----
+    An axis step between the centres of two standable cells sweeps exactly the union of their two
+    disks, so every such step is a valid move of the loop's motion model; 4-connection is
+    therefore a sufficient rule (diagonal and off-centre moves may join a little more).
     """
     seeds = np.zeros_like(standable, dtype=bool)
     if isinstance(start, tuple):
@@ -91,7 +80,13 @@ def reachable_cells(standable: NDArray[np.bool_],
 
 def touched_cells(reachable: NDArray[np.bool_], resolution: float,
                   clearance: float) -> NDArray[np.bool_]:
-    """Cells under the robot's disk at a reachable cell, and their 8-neighbours."""
+    """Cells under the robot's disk at a reachable cell, and their 8-neighbours.
+
+    Notes
+    -----
+    The 8-neighbours count so that the corner cell of a room, next to the cells under the robot
+    pressed into that corner, is touched.
+    """
     body = ndimage.binary_dilation(reachable, structure=clearance_disk(clearance, resolution))
     return np.asarray(ndimage.binary_dilation(body, structure=_EIGHT), dtype=bool)
 
@@ -132,6 +127,11 @@ def reach_defects(occupied: NDArray[np.bool_], start: tuple[int, int], resolutio
         The start cell.
     resolution, clearance : float
         [units/cell], [units].
+
+    Notes
+    -----
+    A generated scene is *connected* when every standable cell is reachable
+    (:func:`reachable_cells`) and every free cell is touched (:func:`touched_cells`).
     """
     occupied = np.asarray(occupied, dtype=bool)
     standable = standable_cells(occupied, resolution, clearance)

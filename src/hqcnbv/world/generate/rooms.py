@@ -1,31 +1,5 @@
 """The ``rooms`` kind: an office floor of parallel corridors, rooms on their sides and doors
 of random widths.
-
-Notes
------
-Drawn in a frame ``(u, v)`` [cells], ``u`` along the corridors (the longer side of the area;
-x when square) and ``v`` across, then turned onto the grid. Across ``v`` the floor is a
-sequence of bands: rooms, corridor, rooms, corridor, ..., rooms (``max(1, depth // 15
-units)`` corridors, as many as fit; with one corridor the rooms may lie on one side only).
-Every corridor runs the whole length and has a wall of ``t`` cells (one cell to 0.5 units)
-on each side that faces rooms.
-
-- A room band is split along ``u`` into rooms 2.5 to 6 units wide by cross walls; a band
-  deeper than 8 units is split along ``v`` into two layers (probability 0.7): in a band
-  between two corridors each layer faces its own corridor, in a band at the area's border the
-  inner layer opens only into the room in front of it.
-- Every room facing a corridor has a door onto it (onto a random one of the two if it faces
-  two, with probability 0.3 onto both); every inner room has a door into the room in front;
-  neighbouring rooms are joined by a door with probability 0.25. Door widths are drawn between
-  the narrowest door (:meth:`Grid.door`) and 2 units, and each door keeps a wall cell on both
-  sides.
-- In every band between two corridors one room is a connector: open to both corridors.
-- A room gets a desk (probability 0.4), at least one passage plus a cell from its walls.
-- The start is in a random corridor, on its centre line, heading random.
-
-The features list every room and every door as cell boxes ``[row0, col0, row1, col1]`` with
-the direction the door runs along (``"col"``: along x), so doors can be checked in the
-raster.
 """
 
 from __future__ import annotations
@@ -284,7 +258,34 @@ def _door_records(floor: _Floor, grid: Grid, along_x: bool) -> list[dict[str, An
 
 
 def draw(rng: np.random.Generator, grid: Grid) -> Draft:
-    """Draw an office floor (see the module notes)."""
+    """Draw an office floor.
+
+    Notes
+    -----
+    Drawn in a frame ``(u, v)`` [cells], ``u`` along the corridors (the longer side of the area;
+    x when square) and ``v`` across, then turned onto the grid. Across ``v`` the floor is a
+    sequence of bands: rooms, corridor, rooms, corridor, ..., rooms (``max(1, depth // 15
+    units)`` corridors, as many as fit; with one corridor the rooms may lie on one side only).
+    Every corridor runs the whole length and has a wall of ``t`` cells (one cell to 0.5 units)
+    on each side that faces rooms.
+
+    - A room band is split along ``u`` into rooms 2.5 to 6 units wide by cross walls; a band
+      deeper than 8 units is split along ``v`` into two layers (probability 0.7): in a band
+      between two corridors each layer faces its own corridor, in a band at the area's border the
+      inner layer opens only into the room in front of it.
+    - Every room facing a corridor has a door onto it (onto a random one of the two if it faces
+      two, with probability 0.3 onto both); every inner room has a door into the room in front;
+      neighbouring rooms are joined by a door with probability 0.25. Door widths are drawn between
+      the narrowest door (:meth:`Grid.door`) and 2 units, and each door keeps a wall cell on both
+      sides.
+    - In every band between two corridors one room is a connector: open to both corridors.
+    - A room gets a desk (probability 0.4), at least one passage plus a cell from its walls.
+    - The start is in a random corridor, on its centre line, heading random.
+
+    The features list every room and every door as cell boxes ``[row0, col0, row1, col1]`` with
+    the direction the door runs along (``"col"``: along x), so doors can be checked in the
+    raster.
+    """
     length, depth, along_x = _frame(grid)
     s, corr, bands = _bands(rng, grid, _sizes(rng, grid), depth)
     floor = _Floor(length, depth, s)

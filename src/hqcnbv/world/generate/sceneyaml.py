@@ -1,9 +1,5 @@
-"""Write a scene as an ordinary scene YAML file (the schema of
-:mod:`hqcnbv.world.scenemodel`), one obstacle a line.
-
-Numbers are written with Python's ``repr`` (the shortest text that reads back as the same
-float) and strings as JSON strings (valid YAML double-quoted scalars), so
-``load_scene(path)`` gives back the same geometry, hash for hash.
+"""Write a scene as an ordinary scene YAML file (the schema of :mod:`hqcnbv.world.scenemodel`),
+one obstacle a line, so that ``load_scene(path)`` gives back the same geometry, hash for hash.
 """
 
 from __future__ import annotations
@@ -38,6 +34,12 @@ def scene_yaml(scene: Scene) -> str:
     ------
     ConfigError
         If the scene is a raster (a ROS map), which has no obstacles to write.
+
+    Notes
+    -----
+    Numbers are written with Python's ``repr`` (the shortest text that reads back as the same
+    float) and strings as JSON strings (valid YAML double-quoted scalars), so ``load_scene(path)``
+    gives back the same geometry, hash for hash.
     """
     if scene.raster is not None:
         raise ConfigError("a raster scene (a ROS map) has no obstacles to write",
