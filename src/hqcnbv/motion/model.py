@@ -1,31 +1,7 @@
-"""Trajectory validation and the paper's classical fallback strategy.
-
-Longer than 400 lines: the three validity rules, their exact vectorised reach
-(:meth:`MotionModel.ray_reach`) and the fallback must share one arithmetic, so they live in
-one class.
-
-A straight segment is valid iff
-
-1. it stays in the area (the robot's clearance disk inside ``[0, W] x [0, H]`` at both ends,
-   hence all along);
-2. every cell whose centre lies within the robot's clearance radius of the segment is *known
-   free* in the robot's map ``M`` (the *sweep*). The radius used is
-   ``max(clearance, resolution/sqrt(2))``: a segment that crosses a cell's interior passes
-   within half a diagonal of its centre, so a valid segment never crosses a cell that is not
-   known free (and known-free cells are free in the ground truth);
-3. every cell whose closed square the segment touches is *standable* in ``M``
-   (:func:`hqcnbv.world.standing.standable_cells` on the known-free cells: its whole
-   clearance disk about its centre is known free and inside the grid, and its centre is at
-   least ``clearance`` from the area's border).
-
-Rule 3 is the standing rule the planners' grid graph, the scene generator and the coverage
-ceiling use, applied to every point of a move: the robot is somewhere only when it is on a
-cell where it may stand. Without it, the sweep alone lets a robot whose disk is as wide as a
-two-cell gap slip through the gap off the cell centres (the disk then holds no blocked
-centre), where no standable cell, hence no grid path and no ceiling pose, exists. With it,
-the positions a sequence of valid moves reaches are exactly the cells 4-connected through
-standable cells to the start's (a segment's touched squares form a 4-connected chain, and an
-axis step between two standable centres is valid).
+"""Trajectory validation and the paper's classical fallback strategy. Longer than 400 lines: the
+three validity rules (:meth:`MotionModel.segment_is_valid`), their exact vectorised reach
+(:meth:`MotionModel.ray_reach`) and the fallback must share one arithmetic, so they live in one
+class.
 """
 
 from __future__ import annotations
@@ -274,8 +250,35 @@ class MotionModel(OptionsMixin):
         return np.asarray(ok & free.all(axis=1), dtype=bool)
 
     def segment_is_valid(self, m: NDArray[np.int8], a: Point, b: Point) -> bool:
-        """Whether the straight move ``a`` -> ``b`` is valid in map ``m`` (the module's rules
-        1-3)."""
+        """Whether the straight move ``a`` -> ``b`` is valid in map ``m`` (rules 1-3 of
+        the Notes).
+
+        Notes
+        -----
+        A straight segment is valid iff
+
+        1. it stays in the area (the robot's clearance disk inside ``[0, W] x [0, H]`` at both
+           ends, hence all along);
+        2. every cell whose centre lies within the robot's clearance radius of the segment is
+           *known free* in the robot's map ``M`` (the *sweep*). The radius used is
+           ``max(clearance, resolution/sqrt(2))``: a segment that crosses a cell's interior
+           passes within half a diagonal of its centre, so a valid segment never crosses a
+           cell that is not known free (and known-free cells are free in the ground truth);
+        3. every cell whose closed square the segment touches is *standable* in ``M``
+           (:func:`hqcnbv.world.standing.standable_cells` on the known-free cells: its whole
+           clearance disk about its centre is known free and inside the grid, and its centre
+           is at least ``clearance`` from the area's border).
+
+        Rule 3 is the standing rule the planners' grid graph, the scene generator and the
+        coverage ceiling use, applied to every point of a move: the robot is somewhere only
+        when it is on a cell where it may stand. Without it, the sweep alone lets a robot whose
+        disk is as wide as a two-cell gap slip through the gap off the cell centres (the disk
+        then holds no blocked centre), where no standable cell, hence no grid path and no
+        ceiling pose, exists. With it, the positions a sequence of valid moves reaches are
+        exactly the cells 4-connected through standable cells to the start's (a segment's
+        touched squares form a 4-connected chain, and an axis step between two standable
+        centres is valid).
+        """
         if not (self.in_area(*a) and self.in_area(*b)):
             return False
         rows, cols = self.touched_cells(b, b)  # the cheap test that rejects most moves first

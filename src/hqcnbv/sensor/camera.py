@@ -1,13 +1,4 @@
-"""The 2D camera: a field-of-view wedge with a maximum range, and exact grid line of sight.
-
-A cell is observed from a pose iff its centre is within range, inside the field of view, and
-the open segment from the camera to the centre crosses the interior of no blocking cell other
-than the cell itself. The first blocking cell a ray meets is therefore observed (as occupied).
-
-The line of sight is exact, not sampled: for every candidate cell the segment is cut at every
-grid line it crosses (in grid units), and each piece of positive length is looked up once:
-Amanatides and Woo's grid traversal, compiled in :mod:`hqcnbv.sensor.sightline`.
-"""
+"""The 2D camera: a field-of-view wedge with a maximum range, and exact grid line of sight."""
 
 from __future__ import annotations
 
@@ -172,6 +163,15 @@ def visible_cells(
 
     Notes
     -----
+    A cell is observed from a pose iff its centre is within range, inside the field of view,
+    and the open segment from the camera to the centre crosses the interior of no blocking cell
+    other than the cell itself. The first blocking cell a ray meets is therefore observed (as
+    occupied).
+
+    The line of sight is exact, not sampled: for every candidate cell the segment is cut at
+    every grid line it crosses (in grid units), and each piece of positive length is looked up
+    once (Amanatides and Woo's grid traversal).
+
     The candidates are those of :func:`candidate_cells`; each one's line of sight is decided
     by the compiled traversal of :mod:`hqcnbv.sensor.sightline`, which does the arithmetic of
     the vectorised :func:`_visible_numpy` operation for operation (the two are tested equal

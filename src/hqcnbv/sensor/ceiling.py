@@ -1,32 +1,5 @@
-"""The coverage ceiling: the most of a scene the camera can ever see from where the robot can
-go.
-
-Notes
------
-The ceiling is the fraction of free ground-truth cells visible (:func:`visible_cells`, the
-camera's range, ground-truth occupancy blocking) from some *reachable pose*: the start pose,
-or the centre of a reachable cell (:func:`hqcnbv.world.generate.reach.reachable_cells`: 4-
-connected through cells where the robot stands, seeded by the standable cells next to the
-start that a straight move from the start reaches, ``MotionModel.segment_is_valid``), at any
-heading. The robot may turn to any heading, and the union of the field-of-view wedges over
-all headings is the full disk, so a 360-degree camera of the same range is used.
-
-It is computed exactly for that set of poses, in two passes:
-
-1. the union of what is visible from the start and from the reachable cells on a lattice of
-   ``stride`` cells (default: a quarter of the range), each view testing only the free cells
-   not yet seen; then, for each free cell still unseen (row by row), a view from its nearest
-   reachable cell, if that cell has not viewed yet;
-2. every free cell still unseen is tested from its own centre against the reachable cells:
-   the line of sight between two cell centres is symmetric (the same segment crosses the
-   same cell interiors), so the cell is visible from some reachable cell iff one of them is
-   visible from it.
-
-The first pass only saves work (it sees most cells with few views); the result is that of
-the second test applied to every free cell.
-
-A coverage target above the ceiling can never be met: the loop's coverage counts observed
-free cells over all free cells.
+"""The coverage ceiling: the most of a scene the camera can ever see from where the robot can go
+(a coverage target above it can never be met).
 """
 
 from __future__ import annotations
@@ -84,7 +57,7 @@ class Ceiling:
 
 
 def reachable_from_start(scene: Scene, motion: MotionModel) -> NDArray[np.bool_]:
-    """The reachable cells of ``scene`` for ``motion`` (see the module notes)."""
+    """The reachable cells of ``scene`` for ``motion`` (see :func:`ceiling`)."""
     occ = scene.occupancy
     res = scene.resolution
     standable = standable_cells(occ, res, motion.clearance)
@@ -104,7 +77,7 @@ def reachable_from_start(scene: Scene, motion: MotionModel) -> NDArray[np.bool_]
 
 def ceiling(scene: Scene, camera: Camera | None = None, clearance: float = 0.25, *,
             stride: int | None = None) -> Ceiling:
-    """The coverage ceiling of ``scene`` with its counts (see the module notes).
+    """The coverage ceiling of ``scene`` with its counts.
 
     Parameters
     ----------
@@ -116,6 +89,33 @@ def ceiling(scene: Scene, camera: Camera | None = None, clearance: float = 0.25,
     stride : int, optional
         Lattice of the first pass [cells] (default ``max(1, round(range / 4 / resolution))``);
         it changes the work, not the result.
+
+    Notes
+    -----
+    The ceiling is the fraction of free ground-truth cells visible (:func:`visible_cells`, the
+    camera's range, ground-truth occupancy blocking) from some *reachable pose*: the start pose,
+    or the centre of a reachable cell (:func:`hqcnbv.world.generate.reach.reachable_cells`: 4-
+    connected through cells where the robot stands, seeded by the standable cells next to the
+    start that a straight move from the start reaches, ``MotionModel.segment_is_valid``), at any
+    heading. The robot may turn to any heading, and the union of the field-of-view wedges over
+    all headings is the full disk, so a 360-degree camera of the same range is used.
+
+    It is computed exactly for that set of poses, in two passes:
+
+    1. the union of what is visible from the start and from the reachable cells on a lattice of
+       ``stride`` cells (default: a quarter of the range), each view testing only the free cells
+       not yet seen; then, for each free cell still unseen (row by row), a view from its nearest
+       reachable cell, if that cell has not viewed yet;
+    2. every free cell still unseen is tested from its own centre against the reachable cells:
+       the line of sight between two cell centres is symmetric (the same segment crosses the
+       same cell interiors), so the cell is visible from some reachable cell iff one of them is
+       visible from it.
+
+    The first pass only saves work (it sees most cells with few views); the result is that of
+    the second test applied to every free cell.
+
+    A coverage target above the ceiling can never be met: the loop's coverage counts observed
+    free cells over all free cells.
     """
     cam = Camera() if camera is None else camera
     res = scene.resolution
@@ -164,7 +164,7 @@ def coverage_ceiling(scene: Scene, camera: Camera | None = None,
                      clearance: float = 0.25) -> float:
     """The fraction of free cells the camera can see from some reachable pose, in ``[0, 1]``.
 
-    See :func:`ceiling` and the module notes.
+    See :func:`ceiling`.
 
     Examples
     --------

@@ -1,9 +1,7 @@
-"""Compiled exact line of sight: the camera's visibility rule, one target cell at a time.
-
-Why compiled: a planner predicts the gain of some hundred views per step, each testing up to
-about 3,200 cells. Vectorised NumPy spends most of that in the overhead of many small array
-operations (``benchmarks/bench_core.py`` prints both paths side by side), so the rule runs
-here as a loop with an early exit at the first blocking cell.
+"""Compiled exact line of sight: the camera's visibility rule, one target cell at a time, as a
+loop with an early exit at the first blocking cell (a planner predicts the gain of some hundred
+views per step, each testing up to about 3,200 cells, and vectorised NumPy spends most of that
+in the overhead of many small array operations; ``benchmarks/bench_core.py`` times both).
 """
 
 from __future__ import annotations
