@@ -1,8 +1,6 @@
-"""The planner interface: what a planner sees, what it returns, and the registry by name.
-
-A planner sees only the robot's map ``M``, its pose and the static facts of the episode (area
-size, resolution, camera, motion rules), never the ground truth. The one exception is the
-``oracle`` bound, which is not an online planner.
+"""The planner interface: what a planner sees (the robot's map ``M``, its pose and the static
+facts of the episode, never the ground truth; the ``oracle`` bound, not an online planner, is
+the one exception), what it returns, and the registry by name.
 """
 
 from __future__ import annotations

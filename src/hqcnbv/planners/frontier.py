@@ -1,48 +1,4 @@
-"""The ``frontier`` planner: frontier-based exploration after Yamauchi (1997) and explore_lite.
-
-Every view:
-
-1. Frontiers of the robot's map (:func:`hqcnbv.planners.frontiers.find_frontiers`), kept if
-   at least ``min_frontier_size`` long [units].
-2. Shortest-path distances from the robot through known free space under the loop's
-   clearance rule (:func:`hqcnbv.planners.paths.reachable_distances`).
-3. Each frontier's goal: of its cells, the one nearest its centroid that has a reachable
-   traversable cell within ``snap_distance``; the goal is that traversable cell (frontier
-   cells themselves border unknown space, so they are usually too close to it to stand on).
-   Frontiers without such a goal are skipped this view (not blacklisted).
-4. Cost as explore_lite's ``frontierCost``: ``potential_scale * d - gain_scale * s`` with
-   ``d`` the path distance to the goal [units] (``distance="euclidean"``: explore_lite's
-   ``min_distance``, the straight-line distance from the robot to the frontier's nearest
-   cell) and ``s`` the frontier's size in cells (``size="length"``: its length
-   ``size * resolution`` [units]).
-5. The cheapest frontier not on the blacklist is the target. Blacklisting follows
-   explore_lite with views in place of seconds: its centroid is blacklisted (a frontier is on
-   the blacklist if its centroid is within ``blacklist_tolerance`` cells, per axis, of a
-   blacklisted centroid) when it was the target for ``progress_views`` consecutive views
-   without progress (same goal: centroid within ``same_goal_tolerance``; progress: the
-   distance to it decreased), or when the robot did not reach the goal last sent (the
-   analogue of move_base aborting). After blacklisting the choice is made again.
-6. The robot moves along the smoothed shortest path (``Proposal.via``) and at the goal faces
-   the unknown side: ``heading="gain"`` picks the heading, of ``n_headings``, with the
-   largest visible-unknown gain at the goal (the limited-FOV stand-in for the 360-degree
-   sensing of the originals); ``heading="unknown"`` faces the centroid of the unknown cells
-   within camera range of the goal.
-
-The planner finishes (``done``) when no reachable frontier is left off the blacklist; the
-diagnostics say why.
-
-Units: explore_lite computes ``potential_scale * min_distance * res - gain_scale * size *
-res`` with ``min_distance`` already in metres and ``size`` a number of cells; the common
-factor ``res`` does not change the ranking, so its cost ranks frontiers by ``potential_scale
-* d [m] - gain_scale * size [cells]``, which is what ``size="cells"`` (default) reproduces on
-our grid. The balance therefore depends on the grid: on a typical 0.05 m costmap a metre of
-frontier is 20 cells, on our 0.25-unit grid 4 cells. ``size="length"`` uses a
-resolution-independent length instead (then ``potential_scale = 3 * 0.05 = 0.15`` gives the
-metric balance of explore_lite on a 0.05 m costmap). explore_lite's ``orientation_scale`` is
-read but never used in its cost, so it is not an option here. ``min_frontier_size`` 0.75 m
-(explore_lite's launch default, compared with ``size * res``) is 0.75 units here, taking one
-unit as one metre (3 cells at 0.25 units/cell).
-"""
+"""The ``frontier`` planner: frontier-based exploration after Yamauchi (1997) and explore_lite."""
 
 from __future__ import annotations
 
@@ -103,6 +59,20 @@ class FrontierOptions(OptionsMixin):
         5).
     same_goal_tolerance : float
         Two centroids closer than this are the same goal [units] (explore_lite: 0.01 m).
+
+    Notes
+    -----
+    Units: explore_lite computes ``potential_scale * min_distance * res - gain_scale * size *
+    res`` with ``min_distance`` already in metres and ``size`` a number of cells; the common
+    factor ``res`` does not change the ranking, so its cost ranks frontiers by ``potential_scale
+    * d [m] - gain_scale * size [cells]``, which is what ``size="cells"`` (default) reproduces on
+    the grid. The balance therefore depends on the grid: on a typical 0.05 m costmap a metre of
+    frontier is 20 cells, on the default 0.25-unit grid 4 cells. ``size="length"`` uses a
+    resolution-independent length instead (then ``potential_scale = 3 * 0.05 = 0.15`` gives the
+    metric balance of explore_lite on a 0.05 m costmap). explore_lite's ``orientation_scale`` is
+    read but never used in its cost, so it is not an option here. ``min_frontier_size`` 0.75 m
+    (explore_lite's launch default, compared with ``size * res``) is 0.75 units here, taking one
+    unit as one metre (3 cells at 0.25 units/cell).
     """
 
     potential_scale: float = 3.0
@@ -159,7 +129,41 @@ def unknown_heading(m: NDArray[np.int8], x: float, y: float, camera: Camera,
 
 
 class FrontierPlanner:
-    """Frontier exploration: go to the cheapest reachable frontier, blacklist hopeless ones."""
+    """Frontier exploration: go to the cheapest reachable frontier, blacklist hopeless ones.
+
+    Notes
+    -----
+    Every view:
+
+    1. Frontiers of the robot's map (:func:`hqcnbv.planners.frontiers.find_frontiers`), kept if
+       at least ``min_frontier_size`` long [units].
+    2. Shortest-path distances from the robot through known free space under the loop's
+       clearance rule (:func:`hqcnbv.planners.paths.reachable_distances`).
+    3. Each frontier's goal: of its cells, the one nearest its centroid that has a reachable
+       traversable cell within ``snap_distance``; the goal is that traversable cell (frontier
+       cells themselves border unknown space, so they are usually too close to it to stand on).
+       Frontiers without such a goal are skipped this view (not blacklisted).
+    4. Cost as explore_lite's ``frontierCost``: ``potential_scale * d - gain_scale * s`` with
+       ``d`` the path distance to the goal [units] (``distance="euclidean"``: explore_lite's
+       ``min_distance``, the straight-line distance from the robot to the frontier's nearest
+       cell) and ``s`` the frontier's size in cells (``size="length"``: its length
+       ``size * resolution`` [units]).
+    5. The cheapest frontier not on the blacklist is the target. Blacklisting follows
+       explore_lite with views in place of seconds: its centroid is blacklisted (a frontier is on
+       the blacklist if its centroid is within ``blacklist_tolerance`` cells, per axis, of a
+       blacklisted centroid) when it was the target for ``progress_views`` consecutive views
+       without progress (same goal: centroid within ``same_goal_tolerance``; progress: the
+       distance to it decreased), or when the robot did not reach the goal last sent (the
+       analogue of move_base aborting). After blacklisting the choice is made again.
+    6. The robot moves along the smoothed shortest path (``Proposal.via``) and at the goal faces
+       the unknown side: ``heading="gain"`` picks the heading, of ``n_headings``, with the
+       largest visible-unknown gain at the goal (the limited-FOV stand-in for the 360-degree
+       sensing of the originals); ``heading="unknown"`` faces the centroid of the unknown cells
+       within camera range of the goal.
+
+    The planner finishes (``done``) when no reachable frontier is left off the blacklist; the
+    diagnostics say why.
+    """
 
     name = "frontier"
     Options = FrontierOptions

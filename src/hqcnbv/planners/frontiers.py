@@ -1,27 +1,5 @@
-"""Frontier detection on the robot's map, and reachable approach points for frontiers.
-
-A *frontier cell* is a known free cell with at least one unknown 4-neighbour (Yamauchi 1997:
-"open cells adjacent to unknown cells"; :func:`hqcnbv.planners.geometry.frontier_mask`); cells
-outside the grid are not unknown (the area border is a wall). A *frontier* is an 8-connected
-cluster of frontier cells, kept if its length (cells times the resolution, as explore_lite
-measures ``size * resolution``) is at least ``min_size`` [units].
-
-The ROS package explore_lite marks the *unknown* side instead (unknown cells with a free
-4-neighbour); both sides of the boundary give the same clusters up to one cell of offset. We
-follow Yamauchi here because a free frontier cell is a place the robot could in principle be.
-
-:func:`frontier_approaches` turns frontiers into reachable goals using a
-:class:`hqcnbv.planners.paths.DistanceField`: frontier cells are usually too close to unknown
-space to be traversable under the loop's clearance rule, so the goal is the nearest
-*reachable traversable* cell to a frontier cell, within a snap distance.
-
-Examples
---------
->>> import numpy as np
->>> m = np.full((3, 4), -1, dtype=np.int8)
->>> m[:, :2] = 0
->>> [f.size for f in find_frontiers(m, 0.25)]
-[3]
+"""Frontier detection on the robot's map (8-connected clusters of frontier cells), and reachable
+approach points for frontiers.
 """
 
 from __future__ import annotations
@@ -141,6 +119,27 @@ def find_frontiers(m: NDArray[np.int8], resolution: float, *,
     -------
     list of Frontier
         In the order of ``scipy.ndimage.label`` (by first cell in row-major order).
+
+    Notes
+    -----
+    A *frontier cell* is a known free cell with at least one unknown 4-neighbour (Yamauchi 1997:
+    "open cells adjacent to unknown cells"; :func:`hqcnbv.planners.geometry.frontier_mask`); cells
+    outside the grid are not unknown (the area border is a wall). A *frontier* is an 8-connected
+    cluster of frontier cells, kept if its length (cells times the resolution, as explore_lite
+    measures ``size * resolution``) is at least ``min_size`` [units].
+
+    The ROS package explore_lite marks the *unknown* side instead (unknown cells with a free
+    4-neighbour); both sides of the boundary give the same clusters up to one cell of offset.
+    Yamauchi's side is used because a free frontier cell is a place the robot could in principle
+    be.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = np.full((3, 4), -1, dtype=np.int8)
+    >>> m[:, :2] = 0
+    >>> [f.size for f in find_frontiers(m, 0.25)]
+    [3]
     """
     mask = frontier_mask(m)
     labels, n = ndimage.label(mask, structure=_EIGHT)
@@ -205,6 +204,12 @@ def frontier_approaches(frontiers: list[Frontier], field: DistanceField, m: NDAr
     -------
     list of Approach or None
         One entry per frontier, in the same order.
+
+    Notes
+    -----
+    Frontier cells are usually too close to unknown space to be traversable under the loop's
+    clearance rule, so the goal is the nearest *reachable traversable* cell to a frontier cell,
+    within a snap distance, found with the :class:`hqcnbv.planners.paths.DistanceField`.
     """
     res = field.resolution
     reach = field.reachable

@@ -1,28 +1,6 @@
-"""Information gain of a viewpoint from the robot's map alone.
-
-The gain of a pose is the number of *unknown* cells its camera would see, with known
-occupied cells occluding and unknown cells not occluding (the optimistic model of
-nbvplanner). It reuses the sensor's exact ray casting.
-
-Notes
------
-The gains of many headings at one position come from one visibility computation
-(:func:`heading_gains`): occlusion does not depend on the heading, so the cells a camera of
-field of view ``fov`` sees at heading ``theta`` are the cells a 360-degree camera sees that
-pass the camera's own wedge test (:func:`hqcnbv.sensor.camera.candidate_cells`):
-
-- a cell whose centre is at the camera (squared distance below 1e-18 [units^2]) is in every
-  wedge;
-- otherwise the cell is in the wedge iff ``|wrap(bearing - theta)| <= fov / 2 + 1e-12``
-  [rad], with ``bearing = atan2(dy, dx)`` from the camera to the cell centre and ``wrap``
-  into ``[-pi, pi)`` as ``(a + pi) % (2 pi) - pi``;
-- with ``fov >= 2 pi - 1e-12`` every cell is in every wedge.
-
-:func:`wedge_sums` evaluates this rule for ``H`` headings and ``N`` cells in
-O((N + H) log N): the bearings are sorted once and each wedge is summed from a cumulative sum
-by binary search, on the wedge's interval and its two ``2 pi`` shifts. Cells whose bearing
-lies within 1e-9 [rad] of a wedge edge are then decided by the wrap test itself, so the
-result equals the camera's rule exactly, not just up to rounding.
+"""Information gain of a viewpoint from the robot's map alone: the number of *unknown* cells its
+camera would see, known occupied cells occluding and unknown cells not (the optimistic model of
+nbvplanner), by the sensor's exact ray casting.
 """
 
 from __future__ import annotations
@@ -118,7 +96,20 @@ def wedge_sums(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
 
     Notes
     -----
-    The wedge rule of the module notes, evaluated by sorted bearings and binary search.
+    The camera's own wedge rule (:func:`hqcnbv.sensor.camera.candidate_cells`):
+
+    - a cell whose centre is at the camera (squared distance below 1e-18 [units^2]) is in
+      every wedge;
+    - otherwise the cell is in the wedge iff ``|wrap(bearing - theta)| <= fov / 2 + 1e-12``
+      [rad], with ``bearing = atan2(dy, dx)`` from the camera to the cell centre and ``wrap``
+      into ``[-pi, pi)`` as ``(a + pi) % (2 pi) - pi``;
+    - with ``fov >= 2 pi - 1e-12`` every cell is in every wedge.
+
+    It is evaluated for ``H`` headings and ``N`` cells in O((N + H) log N): the bearings are
+    sorted once and each wedge is summed from a cumulative sum by binary search, on the
+    wedge's interval and its two ``2 pi`` shifts. Cells whose bearing lies within 1e-9 [rad] of
+    a wedge edge are then decided by the wrap test itself, so the result equals the camera's
+    rule exactly, not just up to rounding.
     """
     th = np.asarray(headings, dtype=np.float64).ravel()
     n_h = th.size
@@ -218,7 +209,9 @@ def heading_gains(m: NDArray[np.int8], x: float, y: float,
     Notes
     -----
     The visible unknown cells of a 360-degree camera of the same range, split into wedges by
-    :func:`wedge_sums` (the camera's wedge rule, see the module notes).
+    :func:`wedge_sums` (the camera's wedge rule): occlusion does not depend on the heading,
+    so the cells a camera of field of view ``fov`` sees at heading ``theta`` are the cells a
+    360-degree camera sees that pass the camera's own wedge test.
     """
     full = Camera(fov=_TWO_PI, range=camera.range)
     rows, cols = visible_unknown(m, Pose(x, y, 0.0), full, resolution, blocking=blocking,

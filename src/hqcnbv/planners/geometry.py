@@ -1,37 +1,6 @@
-"""Map geometry of the robot's map, one set of rules: standing cells, frontiers, indexing, reach.
-
-Every planner reasons about the robot's map ``M`` (int8: -1 unknown, 0 free, 100 occupied)
-with the functions here, so that "where can the robot stand", "where is a frontier", "which
-cell holds this point" and "how far is it through standable space" mean the same in every
-planner.
-
-Notes
------
-The rules, all in cell units with the grid conventions of :mod:`hqcnbv.world.grid`:
-
-- *Clearance disk* (:func:`clearance_footprint`): the cells whose centre lies within
-  ``MotionModel.radius`` of a cell's centre, with a relative tolerance of 1e-6 towards
-  *including* a cell (so no rule built on it is more permissive than the loop).
-- *Traversable* (:func:`traversable_mask`): the robot may stand on a cell iff its whole
-  clearance disk is known free and inside the grid, and the cell's centre is at least
-  ``MotionModel.clearance`` from the area's border (``MotionModel.in_area``). This is the
-  loop's own standing rule at cell centres.
-- *Frontier cell* (:func:`frontier_mask`): a known free cell with at least one unknown
-  4-neighbour (Yamauchi 1997); cells outside the grid are not unknown.
-- *Cell index* (:func:`cell_index`): the cell whose half-open box holds the point, clamped
-  into the grid.
-- *Geodesic distance* (:func:`geodesic_cells`): breadth-first distance [cells] through a mask,
-  8-connected, every step (axis or diagonal) counting one.
-
-Examples
---------
->>> import numpy as np
->>> m = np.full((3, 4), -1, dtype=np.int8)
->>> m[:, :2] = 0
->>> frontier_mask(m)[:, 1].tolist(), has_frontier(m)
-([True, True, True], True)
->>> cell_index(9.0, -1.0, 0.25, m.shape)
-(0, 3)
+"""Map geometry of the robot's map, one set of rules for every planner (in cell units with the
+grid conventions of :mod:`hqcnbv.world.grid`): where the robot can stand, where a frontier is,
+which cell holds a point and how far a cell is through standable space.
 """
 
 from __future__ import annotations
@@ -84,6 +53,11 @@ def clearance_footprint(motion: MotionModel) -> NDArray[np.bool_]:
         Element ``[k + dr, k + dc]`` is True iff the cell at offset ``(dr, dc)`` has its
         centre within ``motion.radius`` of the centre cell's centre (relative tolerance
         1e-6 towards inclusion).
+
+    Notes
+    -----
+    The tolerance leans towards *including* a cell, so no rule built on the disk is more
+    permissive than the loop.
     """
     return clearance_disk(motion.clearance, motion.resolution)
 
@@ -134,7 +108,7 @@ def traversable_mask(m: NDArray[np.int8], motion: MotionModel) -> NDArray[np.boo
     -----
     A cell is traversable iff every cell of its :func:`clearance_footprint` is known free
     and inside the grid, and its centre is at least ``motion.clearance`` from the area's
-    border (``MotionModel.in_area``).
+    border (``MotionModel.in_area``). This is the loop's own standing rule at cell centres.
     """
     return standable_cells(m != FREE, motion.resolution, motion.clearance, width=motion.width,
                            height=motion.height)
@@ -154,7 +128,16 @@ def frontier_mask(m: NDArray[np.int8]) -> NDArray[np.bool_]:
 
     Notes
     -----
-    Cells outside the grid are not unknown (the area's border is a wall).
+    Yamauchi's (1997) frontier cells. Cells outside the grid are not unknown (the area's
+    border is a wall).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = np.full((3, 4), -1, dtype=np.int8)
+    >>> m[:, :2] = 0
+    >>> frontier_mask(m)[:, 1].tolist(), has_frontier(m)
+    ([True, True, True], True)
     """
     unknown = m == UNKNOWN
     near = np.zeros_like(unknown)
@@ -202,6 +185,11 @@ def cell_index(x: float, y: float, resolution: float,
     Inside the grid this is :func:`hqcnbv.world.grid.cell_of` (cell boxes are half-open, so
     a point on the top or right border of the area lies in no cell and is clamped into the
     last row or column).
+
+    Examples
+    --------
+    >>> cell_index(9.0, -1.0, 0.25, (3, 4))
+    (0, 3)
     """
     r, c = cell_of(x, y, resolution)
     return min(max(r, 0), int(shape[0]) - 1), min(max(c, 0), int(shape[1]) - 1)
@@ -243,6 +231,10 @@ def geodesic_cells(trav: NDArray[np.bool_], seeds: NDArray[np.bool_]) -> NDArray
         Fewest 8-connected steps (axis and diagonal steps each count one) from a
         traversable seed to each cell, along traversable cells; 0 at the traversable seeds,
         ``inf`` where no such path exists (in particular outside ``trav``).
+
+    Notes
+    -----
+    Breadth-first, 8-connected: every step (axis or diagonal) counts one cell.
     """
     dist = np.full(trav.shape, np.inf)
     front = seeds & trav

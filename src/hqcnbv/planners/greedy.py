@@ -1,25 +1,4 @@
-"""The ``greedy`` planner: the classical next-best view on the robot's map.
-
-Every view, candidate viewpoints are sampled in reachable known free space: ``n_candidates``
-random reachable traversable cells (drawn with the planner's generator), the reachable goal
-of every frontier (as the ``frontier`` planner computes it) and the current position, each
-with ``n_headings`` evenly spaced headings. Each candidate is scored by its gain (the number
-of unknown cells its camera would see, :func:`hqcnbv.planners.gain.view_gain`, counted as an
-area ``cells * resolution**2`` [units^2]) against the shortest-path distance ``d`` [units]
-through known free space:
-
-- ``utility="difference"`` (default): ``gain - distance_weight * d``;
-- ``utility="exponential"``: ``gain * exp(-distance_weight * d)`` (Gonzalez-Banos and
-  Latombe 2002; the form RH-NBV uses).
-
-The robot goes to the best candidate along the smoothed shortest path. The planner finishes
-(``done``) when no candidate has a positive gain. A viewpoint whose view left the map
-unchanged is never proposed again (option ``tabu``; see :class:`GreedyOptions`).
-
-The gains of all headings at one position come from one visibility computation
-(:func:`hqcnbv.planners.gain.heading_gains`, equal to
-:func:`~hqcnbv.planners.gain.view_gain` for each heading).
-"""
+"""The ``greedy`` planner: the classical next-best view on the robot's map."""
 
 from __future__ import annotations
 
@@ -100,7 +79,30 @@ class GreedyOptions(OptionsMixin):
 
 
 class GreedyPlanner:
-    """Classical next-best view: the best sampled viewpoint by gain against path distance."""
+    """Classical next-best view: the best sampled viewpoint by gain against path distance.
+
+    Notes
+    -----
+    Every view, candidate viewpoints are sampled in reachable known free space: ``n_candidates``
+    random reachable traversable cells (drawn with the planner's generator), the reachable goal
+    of every frontier (as the ``frontier`` planner computes it) and the current position, each
+    with ``n_headings`` evenly spaced headings. Each candidate is scored by its gain (the number
+    of unknown cells its camera would see, :func:`hqcnbv.planners.gain.view_gain`, counted as an
+    area ``cells * resolution**2`` [units^2]) against the shortest-path distance ``d`` [units]
+    through known free space:
+
+    - ``utility="difference"`` (default): ``gain - distance_weight * d``;
+    - ``utility="exponential"``: ``gain * exp(-distance_weight * d)`` (Gonzalez-Banos and
+      Latombe 2002; the form RH-NBV uses).
+
+    The robot goes to the best candidate along the smoothed shortest path. The planner finishes
+    (``done``) when no candidate has a positive gain. A viewpoint whose view left the map
+    unchanged is never proposed again (option ``tabu``; see :class:`GreedyOptions`).
+
+    The gains of all headings at one position come from one visibility computation
+    (:func:`hqcnbv.planners.gain.heading_gains`, equal to
+    :func:`~hqcnbv.planners.gain.view_gain` for each heading).
+    """
 
     name = "greedy"
     Options = GreedyOptions

@@ -1,44 +1,6 @@
-"""Shortest paths through known free space under the loop's clearance rule.
-
-The loop (:class:`hqcnbv.motion.model.MotionModel`) accepts a straight move iff every cell
-whose centre lies within the effective radius ``r = MotionModel.radius`` of the segment is
-known free and inside the grid. This module builds the matching grid graph:
-
-- a cell is *traversable* iff every cell whose centre is within ``r`` of its centre is known
-  free and inside the grid (the erosion of known free space by the clearance disk), and its
-  centre is at least ``MotionModel.clearance`` from the area's border
-  (``MotionModel.in_area``; the area is convex, so a segment between two such points stays in
-  it): :func:`hqcnbv.planners.geometry.traversable_mask`;
-- axis edges join 4-neighbouring traversable cells (cost one cell): the cells near an axis
-  step between two cell centres are exactly those near either end, so such a step is valid;
-- diagonal edges (cost ``sqrt(2)`` cells) join 8-neighbours whose two common 4-neighbours
-  are traversable too (the step passes through the four cells' shared corner, and the loop
-  requires every square a move touches to be standable) and whose whole swept set (the cells
-  near the diagonal segment, which can be more than the two end disks) is known free;
-- the robot's own position, which may lie off cell centres, is a node of its own joined by a
-  straight edge of its Euclidean length to every nearby traversable cell centre that it can
-  reach with a valid straight move (checked with ``MotionModel.segment_is_valid``).
-
-The graph is built by :mod:`hqcnbv.planners.gridgraph`. Distances to every cell come from one
-run of ``scipy.sparse.csgraph.dijkstra`` from the robot node (from each start node, for
-:func:`distances_between`). The footprints (:func:`hqcnbv.planners.geometry.clearance_footprint` and
-:func:`~hqcnbv.planners.geometry.diagonal_footprint`) are computed in cell units with a
-relative tolerance of 1e-6 towards *including* a cell, so the graph is never more permissive
-than the loop; every edge of a grid path is therefore valid, and :func:`smooth` shortcuts a
-path only through segments that ``MotionModel.segment_is_valid`` accepts, so smoothed paths
-pass ``path_is_valid``.
-
-Examples
---------
->>> import numpy as np
->>> from hqcnbv.motion.model import MotionModel
->>> m = np.zeros((8, 8), dtype=np.int8)
->>> motion = MotionModel(2.0, 2.0, 0.25, clearance=0.25)
->>> f = reachable_distances(m, (0.375, 0.375), motion)
->>> round(float(f.distance[1, 5]), 6)
-1.0
->>> smooth(m, path_to(f, 1, 5), motion)
-[(0.375, 0.375), (1.375, 0.375)]
+"""Shortest paths through known free space under the loop's clearance rule, on a grid graph that
+is never more permissive than the loop (:class:`hqcnbv.motion.model.MotionModel`), so that
+every grid path, and every path :func:`smooth` makes of it, is a sequence of valid moves.
 """
 
 from __future__ import annotations
@@ -157,6 +119,45 @@ def reachable_distances(m: NDArray[np.int8], start: Point | Sequence[float],
     Returns
     -------
     DistanceField
+
+    Notes
+    -----
+    The loop accepts a straight move iff every cell whose centre lies within the effective radius
+    ``r = MotionModel.radius`` of the segment is known free and inside the grid. The matching grid
+    graph (built by :mod:`hqcnbv.planners.gridgraph`):
+
+    - a cell is *traversable* iff every cell whose centre is within ``r`` of its centre is known
+      free and inside the grid (the erosion of known free space by the clearance disk), and its
+      centre is at least ``MotionModel.clearance`` from the area's border
+      (``MotionModel.in_area``; the area is convex, so a segment between two such points stays in
+      it): :func:`hqcnbv.planners.geometry.traversable_mask`;
+    - axis edges join 4-neighbouring traversable cells (cost one cell): the cells near an axis
+      step between two cell centres are exactly those near either end, so such a step is valid;
+    - diagonal edges (cost ``sqrt(2)`` cells) join 8-neighbours whose two common 4-neighbours
+      are traversable too (the step passes through the four cells' shared corner, and the loop
+      requires every square a move touches to be standable) and whose whole swept set (the cells
+      near the diagonal segment, which can be more than the two end disks) is known free;
+    - the robot's own position, which may lie off cell centres, is a node of its own joined by a
+      straight edge of its Euclidean length to every nearby traversable cell centre that it can
+      reach with a valid straight move (checked with ``MotionModel.segment_is_valid``).
+
+    Distances to every cell come from one run of ``scipy.sparse.csgraph.dijkstra`` from the robot
+    node. The footprints (:func:`hqcnbv.planners.geometry.clearance_footprint` and
+    :func:`~hqcnbv.planners.geometry.diagonal_footprint`) are computed in cell units with a
+    relative tolerance of 1e-6 towards *including* a cell, so the graph is never more permissive
+    than the loop; every edge of a grid path is therefore valid.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hqcnbv.motion.model import MotionModel
+    >>> m = np.zeros((8, 8), dtype=np.int8)
+    >>> motion = MotionModel(2.0, 2.0, 0.25, clearance=0.25)
+    >>> f = reachable_distances(m, (0.375, 0.375), motion)
+    >>> round(float(f.distance[1, 5]), 6)
+    1.0
+    >>> smooth(m, path_to(f, 1, 5), motion)
+    [(0.375, 0.375), (1.375, 0.375)]
     """
     sx, sy = float(start[0]), float(start[1])
     res = motion.resolution

@@ -1,52 +1,5 @@
-"""The ``rhnbv`` planner: receding-horizon next-best-view, a 2D port of ethz-asl/nbvplanner.
-
-Bircher et al., "Receding Horizon Next-Best-View Planner for 3D Exploration", ICRA 2016, as
-implemented in ``nbvplanner/src/rrt.cpp`` and ``nbvplanner/include/nbvplanner/nbvp.hpp``. Each
-call grows a rapidly-exploring random tree rooted at the current pose in *known free* space of
-the robot's map ``M``:
-
-1. The remainder of the previous best branch is reinserted first (``RrtTree::initialize``):
-   each stored node, from the shallowest to the deepest, is attached to its nearest node of
-   the new tree, clipped to the extension range, re-validated against the updated map and
-   given a freshly computed gain.
-2. Then the tree grows (``RrtTree::iterate``): a sample uniform in the area (nbvplanner
-   samples a ball around the root whose radius is the area's diagonal and rejects samples
-   outside the bounds shrunk by half the robot's box, which is uniform in the shrunk area), the
-   nearest node by position, a new position at most ``extension_range`` from it, the edge
-   validated with the loop's own rule (:meth:`MotionModel.segment_is_valid`), and a random yaw.
-3. The branch gain of a node ``n`` with parent ``p`` is
-   ``G(n) = G(p) + g(n) * exp(-lambda * d(n))``, ``d(n)`` the path length from the root along
-   the tree and ``g(n)`` the number of unknown cells its camera would see
-   (:func:`hqcnbv.planners.gain.view_gain`: known occupied cells occlude, unknown cells do not,
-   as ``OctomapManager::getVisibility(..., stop_at_unknown_cell=false)``). The root's ``G`` is
-   the zero-gain threshold.
-4. Growth continues while no branch gain exceeds the zero-gain threshold or fewer than
-   ``initial_iterations`` nodes were added; once more than ``cutoff_iterations`` nodes exist
-   without gain, the planner reports that nothing is left (``Proposal(done=True)``;
-   nbvplanner shuts down). After ``failure_factor * (nodes + 1)`` sampling attempts it returns
-   to the previous viewpoint (``getPathBackToPrevious``).
-5. Only the first edge of the best branch is executed (``getBestEdge``); the rest of the branch
-   is memorised for the next tree (``memorizeBestBranch``).
-6. Before the first plan, the *initialization motion* of nbvplanner's ``exploration.cpp``
-   ("necessary that the known free space allows the planning of initial paths"): the robot
-   turns in place, one view per turn, until its views have covered every heading
-   (``initial_turns``; by default ``ceil(2*pi / fov) - 1`` turns of ``2*pi / (turns + 1)``).
-   Without it, a camera of less than 360 degrees leaves too little known free space around
-   the start for a straight edge, every sample fails, and the planner quits after one view.
-
-Only ``M``, the pose and the :class:`~hqcnbv.planners.base.PlanningContext` are used, never the
-ground truth.
-
-Units
------
-nbvplanner's configurations (``exploration.yaml``) use ``extension_range`` 1.0 m with a gain
-range of 2.0 m (``area_exploration.yaml``: 1.0 m with 5.0 m), i.e. an edge of 1/2 to 1/5 of the
-sensor reach, and a degressive coefficient of 0.5 per metre. Our camera reaches 8 units, so the
-default extension range is half the reach, 4 units: one edge moves the camera as far, relative
-to what it sees, as nbvplanner's. ``degressive_coeff`` stays 0.5 [1/units] (nbvplanner's
-configured value; its code default is 0.25); note that ``degressive_coeff * extension_range`` is
-then 2 instead of nbvplanner's 0.5, so the default favours shorter moves more strongly than the
-original; ``degressive_coeff=0.125`` keeps nbvplanner's product.
+"""The ``rhnbv`` planner: receding-horizon next-best-view, a 2D port of ethz-asl/nbvplanner
+(Bircher et al., "Receding Horizon Next-Best-View Planner for 3D Exploration", ICRA 2016).
 """
 
 from __future__ import annotations
@@ -119,6 +72,17 @@ class RhnbvOptions(OptionsMixin):
     initial_turns : int, optional
         Turns in place before the first plan (nbvplanner's initialization motion); ``None``:
         ``ceil(2*pi / fov) - 1``, enough for the views to cover every heading.
+
+    Notes
+    -----
+    Units: nbvplanner's configurations (``exploration.yaml``) use ``extension_range`` 1.0 m with a
+    gain range of 2.0 m (``area_exploration.yaml``: 1.0 m with 5.0 m), i.e. an edge of 1/2 to 1/5
+    of the sensor reach, and a degressive coefficient of 0.5 per metre. The camera reaches 8
+    units, so the default extension range is half the reach, 4 units: one edge moves the camera
+    as far, relative to what it sees, as nbvplanner's. ``degressive_coeff`` stays 0.5 [1/units]
+    (nbvplanner's configured value; its code default is 0.25); ``degressive_coeff *
+    extension_range`` is then 2 instead of nbvplanner's 0.5, so the default favours shorter moves
+    more strongly than the original; ``degressive_coeff=0.125`` keeps nbvplanner's product.
     """
 
     extension_range: float = 4.0
@@ -230,7 +194,7 @@ class RrtTree:
 
 
 class RhnbvPlanner:
-    """Receding-horizon NBV (nbvplanner) on the robot's 2D map; see the module docstring.
+    """Receding-horizon NBV (nbvplanner) on the robot's 2D map.
 
     Attributes
     ----------
@@ -240,6 +204,45 @@ class RhnbvPlanner:
         The remainder of the last best branch (shallowest first), reinserted next plan.
     history : list of Pose
         Roots of the executed edges (nbvplanner's ``history_``).
+
+    Notes
+    -----
+    As implemented in ``nbvplanner/src/rrt.cpp`` and ``nbvplanner/include/nbvplanner/nbvp.hpp``.
+    Each call grows a rapidly-exploring random tree rooted at the current pose in *known free*
+    space of the robot's map ``M``:
+
+    1. The remainder of the previous best branch is reinserted first (``RrtTree::initialize``):
+       each stored node, from the shallowest to the deepest, is attached to its nearest node of
+       the new tree, clipped to the extension range, re-validated against the updated map and
+       given a freshly computed gain.
+    2. Then the tree grows (``RrtTree::iterate``): a sample uniform in the area (nbvplanner
+       samples a ball around the root whose radius is the area's diagonal and rejects samples
+       outside the bounds shrunk by half the robot's box, which is uniform in the shrunk area),
+       the nearest node by position, a new position at most ``extension_range`` from it, the edge
+       validated with the loop's own rule (:meth:`MotionModel.segment_is_valid`), and a random
+       yaw.
+    3. The branch gain of a node ``n`` with parent ``p`` is
+       ``G(n) = G(p) + g(n) * exp(-lambda * d(n))``, ``d(n)`` the path length from the root along
+       the tree and ``g(n)`` the number of unknown cells its camera would see
+       (:func:`hqcnbv.planners.gain.view_gain`: known occupied cells occlude, unknown cells do
+       not, as ``OctomapManager::getVisibility(..., stop_at_unknown_cell=false)``). The root's
+       ``G`` is the zero-gain threshold.
+    4. Growth continues while no branch gain exceeds the zero-gain threshold or fewer than
+       ``initial_iterations`` nodes were added; once more than ``cutoff_iterations`` nodes exist
+       without gain, the planner reports that nothing is left (``Proposal(done=True)``;
+       nbvplanner shuts down). After ``failure_factor * (nodes + 1)`` sampling attempts it returns
+       to the previous viewpoint (``getPathBackToPrevious``).
+    5. Only the first edge of the best branch is executed (``getBestEdge``); the rest of the
+       branch is memorised for the next tree (``memorizeBestBranch``).
+    6. Before the first plan, the *initialization motion* of nbvplanner's ``exploration.cpp``
+       ("necessary that the known free space allows the planning of initial paths"): the robot
+       turns in place, one view per turn, until its views have covered every heading
+       (``initial_turns``; by default ``ceil(2*pi / fov) - 1`` turns of ``2*pi / (turns + 1)``).
+       Without it, a camera of less than 360 degrees leaves too little known free space around
+       the start for a straight edge, every sample fails, and the planner quits after one view.
+
+    Only ``M``, the pose and the :class:`~hqcnbv.planners.base.PlanningContext` are used, never
+    the ground truth.
     """
 
     name = "rhnbv"

@@ -1,15 +1,6 @@
 """The ``oracle`` bound: the fewest views that reach a coverage level, from the ground truth.
-
-**This package reads the ground truth** (``scene.occupancy``). It is not an online planner and
-is not registered as one; it gives a reference against which planners are judged.
-
-- :mod:`~hqcnbv.planners.oracle.candidates`: lattice viewpoints and the free cells each sees.
-- :mod:`~hqcnbv.planners.oracle.reduction`: exact reductions of the partial set cover.
-- :mod:`~hqcnbv.planners.oracle.solvers`: greedy cover and the exact MILP (HiGHS).
-- :mod:`~hqcnbv.planners.oracle.bounds`: counting and Lagrangian lower bounds.
-- :mod:`~hqcnbv.planners.oracle.records`: :class:`LevelBound` and :class:`OracleBound`.
-- :mod:`~hqcnbv.planners.oracle.options`: :class:`OracleOptions`.
-- :mod:`~hqcnbv.planners.oracle.orchestrator`: :func:`oracle_bound`, which ties them together.
+**This package reads the ground truth** (``scene.occupancy``); it is not an online planner and
+is not registered as one, but a reference against which planners are judged.
 """
 
 from __future__ import annotations

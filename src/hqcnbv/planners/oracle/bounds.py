@@ -1,9 +1,7 @@
-"""Lower bounds on the fewest rows of a weighted partial set cover, without solving it.
-
-The problem ``mat``, ``weights``, ``need`` is as in :mod:`~hqcnbv.planners.oracle.solvers`.
-
-Both hold for every instance, so they bound the optimum even when the MILP stops at its limit
-before its own dual bound is useful.
+"""Lower bounds on the fewest rows of a weighted partial set cover (``mat``, ``weights``,
+``need`` as in :mod:`~hqcnbv.planners.oracle.solvers`), without solving it; both hold for every
+instance, so they bound the optimum even when the MILP stops at its limit before its own dual
+bound is useful.
 """
 
 from __future__ import annotations

@@ -1,9 +1,5 @@
-"""Candidate viewpoints of the oracle bound and the free cells each covers (reads the ground truth).
-
-Candidates are a lattice of positions ``spacing`` apart that satisfy the loop's clearance rule
-on the ground truth (:meth:`MotionModel.segment_is_valid` of a zero-length move on the true
-map), times ``headings`` equally spaced headings. Each candidate covers the *free* cells that
-the true sensor sees from it (:func:`hqcnbv.sensor.visible_cells` on ``scene.occupancy``).
+"""Candidate viewpoints of the oracle bound and the free cells each covers (reads the ground
+truth).
 """
 
 from __future__ import annotations
@@ -115,6 +111,13 @@ def candidate_views(scene: Scene, *, spacing: float = 0.5, headings: int = 16,
     -------
     CandidateViews
         The candidates, their cover matrix and the start view's cells.
+
+    Notes
+    -----
+    Candidates are a lattice of positions ``spacing`` apart that satisfy the loop's clearance rule
+    on the ground truth (:meth:`MotionModel.segment_is_valid` of a zero-length move on the true
+    map), times ``headings`` equally spaced headings. Each candidate covers the *free* cells that
+    the true sensor sees from it (:func:`hqcnbv.sensor.visible_cells` on ``scene.occupancy``).
     """
     camera = camera or Camera()
     res = scene.resolution

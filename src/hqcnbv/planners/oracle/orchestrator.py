@@ -1,12 +1,5 @@
-"""The oracle bound of a scene: candidates, reductions, solvers and bounds, level by level.
-
-**This module reads the ground truth** (``scene.occupancy``). The start view is free: the loop
-always observes at the start pose, so its cells count as covered and it counts as one view.
-Each level needs ``ceil(level * n_free)`` observed free cells; the rest of the start view's
-is a partial set cover over the candidates (:mod:`hqcnbv.planners.oracle.candidates`), reduced
-exactly (:mod:`~hqcnbv.planners.oracle.reduction`), solved greedily and, with ``exact``, as a
-MILP (:mod:`~hqcnbv.planners.oracle.solvers`), and bounded from below
-(:mod:`~hqcnbv.planners.oracle.bounds`).
+"""The oracle bound of a scene: candidates, reductions, solvers and bounds, level by level
+(**reads the ground truth**, ``scene.occupancy``).
 """
 
 from __future__ import annotations
@@ -130,6 +123,16 @@ def oracle_bound(scene: Scene, *, options: OracleOptions | None = None,
     ------
     ConfigError
         If an option is out of range.
+
+    Notes
+    -----
+    The start view is free: the loop always observes at the start pose, so its cells count as
+    covered and it counts as one view. Each level needs ``ceil(level * n_free)`` observed free
+    cells; the rest of the start view's is a partial set cover over the candidates
+    (:mod:`hqcnbv.planners.oracle.candidates`), reduced exactly
+    (:mod:`~hqcnbv.planners.oracle.reduction`), solved greedily and, with ``exact``, as a MILP
+    (:mod:`~hqcnbv.planners.oracle.solvers`), and bounded from below
+    (:mod:`~hqcnbv.planners.oracle.bounds`).
     """
     opts = _options(options, overrides)
     t0 = time.perf_counter()

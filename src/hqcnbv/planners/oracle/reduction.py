@@ -1,9 +1,5 @@
-"""Exact reductions of a weighted partial set-cover problem (rows: sets, columns: elements).
-
-:func:`reduce_cover` removes the cells already covered; merges cells covered by exactly the
-same rows into one element whose weight is their count; drops rows whose element set is a
-subset of another's (equal sets keep the first); then merges elements again. None of these
-changes the optimum.
+"""Exact reductions of a weighted partial set-cover problem (rows: sets, columns: elements),
+none of which changes the optimum.
 """
 
 from __future__ import annotations
@@ -144,6 +140,12 @@ def reduce_cover(cover: sp.csr_matrix, covered: NDArray[np.intp], *, prune: bool
     -------
     ReducedCover
         The residual problem and which candidates it keeps.
+
+    Notes
+    -----
+    Removes the cells already covered; merges cells covered by exactly the same rows into one
+    element whose weight is their count; drops rows whose element set is a subset of another's
+    (equal sets keep the first); then merges elements again. None of these changes the optimum.
     """
     n_cells = cover.shape[1]
     keep_col = np.ones(n_cells, dtype=bool)

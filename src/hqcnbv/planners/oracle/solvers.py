@@ -1,16 +1,8 @@
-"""Solvers of the weighted partial set cover: the fewest rows whose union weighs ``need``.
-
-Every function here and in :mod:`~hqcnbv.planners.oracle.bounds` takes the problem as ``mat``
-(``csr_matrix`` of bool, shape ``(n_rows, n_elements)``: the sets, one per row), ``weights``
-(ints, shape ``(n_elements,)``: each element's weight [cells]) and ``need`` (the weight to
-cover [cells]).
-
-The exact problem is a MILP solved with :func:`scipy.optimize.milp` (HiGHS)::
-
-    min sum_j x_j   s.t.   y_e <= sum_{j covers e} x_j,   sum_e w_e y_e >= need,
-                           x, y binary.
-
-:func:`greedy_cover` gives an upper bound on the same problem.
+"""Solvers of the weighted partial set cover: the fewest rows whose union weighs ``need``, exactly
+as a MILP (HiGHS) or greedily as an upper bound. Every function here and in
+:mod:`~hqcnbv.planners.oracle.bounds` takes the problem as ``mat`` (``csr_matrix`` of bool,
+shape ``(n_rows, n_elements)``: the sets, one per row), ``weights`` (ints, shape
+``(n_elements,)``: each element's weight [cells]) and ``need`` (the weight to cover [cells]).
 """
 
 from __future__ import annotations
@@ -111,6 +103,13 @@ def solve_cover_milp(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, 
     -------
     MilpResult
         The best cover found, HiGHS's dual bound and status.
+
+    Notes
+    -----
+    The MILP, solved with :func:`scipy.optimize.milp` (HiGHS)::
+
+        min sum_j x_j   s.t.   y_e <= sum_{j covers e} x_j,   sum_e w_e y_e >= need,
+                               x, y binary.
     """
     n, k = mat.shape
     if need <= 0:
