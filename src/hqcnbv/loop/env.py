@@ -1,24 +1,7 @@
 """The exploration loop as an environment: ``reset`` observes the start pose, ``step`` executes
-one proposal.
-
+one proposal; :func:`hqcnbv.loop.explore` and the Gymnasium layer are thin drivers over it.
 Longer than 400 lines: the end reasons, the step result and the state between planner calls
 are one contract that every driver (the rollout, the Gymnasium layer) relies on.
-
-:func:`hqcnbv.loop.explore` is a rollout over :class:`ExplorationEnv`; a Gymnasium
-environment, or any other driver of a planner, is a thin layer over it. The environment holds
-the ground truth and the robot's map; it draws no random numbers itself. The generator the
-planner must be reset with comes from the seed given to :meth:`ExplorationEnv.reset`, so the
-same seed gives the same episode.
-
-An episode ends after the start view or a step for one of five reasons, checked in this
-order: ``"coverage"`` (the target is reached), ``"max_views"`` (the view budget is spent),
-``"stalled"`` (``stall_views`` views in a row observed nothing new), and, when the planner
-proposed ``done``, ``"planner_done"`` if no reachable frontier is left
-(:func:`hqcnbv.planners.frontiers.reachable_frontiers`) or ``"gave_up"`` if one is. Coverage
-and ``planner_done`` *terminate* the episode (nothing is left to gain); the view budget, a
-stall and giving up *truncate* it (a limit of the loop or of the planner, not of the scene).
-The number of reachable frontiers when the episode ended is recorded
-(``Episode.frontiers_left``).
 """
 
 from __future__ import annotations
@@ -161,6 +144,22 @@ class ExplorationEnv:
         The static facts a planner is reset with.
     coverage_target, max_views, stall_views, clearance
         The loop's settings, as given.
+
+    Notes
+    -----
+    The environment holds the ground truth and the robot's map; it draws no random numbers
+    itself. The generator the planner must be reset with comes from the seed given to
+    :meth:`reset`, so the same seed gives the same episode.
+
+    An episode ends after the start view or a step for one of five reasons, checked in this
+    order: ``"coverage"`` (the target is reached), ``"max_views"`` (the view budget is spent),
+    ``"stalled"`` (``stall_views`` views in a row observed nothing new), and, when the planner
+    proposed ``done``, ``"planner_done"`` if no reachable frontier is left
+    (:func:`hqcnbv.planners.frontiers.reachable_frontiers`) or ``"gave_up"`` if one is. Coverage
+    and ``planner_done`` *terminate* the episode (nothing is left to gain); the view budget, a
+    stall and giving up *truncate* it (a limit of the loop or of the planner, not of the scene).
+    The number of reachable frontiers when the episode ended is recorded
+    (``Episode.frontiers_left``).
 
     Examples
     --------

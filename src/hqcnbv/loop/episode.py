@@ -1,7 +1,6 @@
-"""The episode record: what one exploration run did, the same for every planner.
-
-It is written as ``episode.json`` and is deterministic for a given seed apart from the timing
-fields (``plan_time_s``, ``wall_time_s``).
+"""The episode record: what one exploration run did, the same for every planner, written as
+``episode.json`` and deterministic for a given seed apart from the timing fields
+(``plan_time_s``, ``wall_time_s``).
 """
 
 from __future__ import annotations
