@@ -1,16 +1,6 @@
 """Gymnasium environments over the exploration loop (the ``gym`` extra:
-``pip install 'hqcnbv[gym]'``).
-
-Importing this package registers ``hqcnbv/Explore-v0``::
-
-    import gymnasium as gym
-    import hqcnbv.envs
-
-    env = gym.make("hqcnbv/Explore-v0", scene="S1", render_mode="rgb_array")
-
-The environment is :class:`ExploreEnv` (spaces, reward and end rules in
-:mod:`hqcnbv.envs.env`), its map codes and action mapping are in :mod:`hqcnbv.envs.codes`,
-and :class:`PlannerPolicy` lets any registered planner act on it.
+``pip install 'hqcnbv[gym]'``); importing this package registers ``hqcnbv/Explore-v0``
+(:class:`ExploreEnv`), and :class:`PlannerPolicy` lets any registered planner act on it.
 """
 
 from __future__ import annotations

@@ -1,31 +1,7 @@
-"""The environment's encodings: the map as ``uint8`` codes, and actions as normalised poses.
-
-Both are plain NumPy (no Gymnasium) and exact where they can be: :func:`decode_map` inverts
-:func:`encode_map` cell for cell, and :func:`observed_pose` keeps every heading in
-``[-pi, pi]`` unchanged, so a planner fed the decoded observation sees what the loop holds.
-
-Notes
------
-Map codes (:data:`UNKNOWN_CODE`, :data:`FREE_CODE`, :data:`OCCUPIED_CODE`):
-
-========  ===========  ===============================
-code      robot's map  meaning
-========  ===========  ===============================
-0         -1           unknown (not yet observed)
-1         0            free
-2         100          occupied
-========  ===========  ===============================
-
-The map keeps the package's grid convention: ``[row, col]``, row 0 at the **bottom**
-(``y = 0``), so ``map[::-1]`` is the map as an image with north up.
-
-Action mapping: an action ``a`` in ``[-1, 1]^3`` is the target pose
-
-``x = (a[0] + 1) / 2 * W``, ``y = (a[1] + 1) / 2 * H``, ``theta = wrap(pi * a[2])``
-
-with ``W x H`` the area [units] and ``wrap`` into ``[-pi, pi)``; components outside
-``[-1, 1]`` are clipped first. :func:`pose_to_action` is its inverse (up to ``float32``
-rounding of the action).
+"""The environment's encodings: the map as ``uint8`` codes, and actions as normalised poses, both
+plain NumPy and exact where they can be (:func:`decode_map` inverts :func:`encode_map` cell for
+cell, and :func:`observed_pose` keeps every heading in ``[-pi, pi]`` unchanged), so a planner
+fed the decoded observation sees what the loop holds.
 """
 
 from __future__ import annotations
@@ -89,6 +65,21 @@ def encode_map(m: NDArray[np.int8]) -> NDArray[np.uint8]:
     ConfigError
         ``m`` holds a value other than -1, 0 or 100.
 
+    Notes
+    -----
+    Map codes (:data:`UNKNOWN_CODE`, :data:`FREE_CODE`, :data:`OCCUPIED_CODE`):
+
+    ========  ===========  ===============================
+    code      robot's map  meaning
+    ========  ===========  ===============================
+    0         -1           unknown (not yet observed)
+    1         0            free
+    2         100          occupied
+    ========  ===========  ===============================
+
+    The map keeps the package's grid convention: ``[row, col]``, row 0 at the **bottom**
+    (``y = 0``), so ``map[::-1]`` is the map as an image with north up.
+
     Examples
     --------
     >>> encode_map(np.array([[-1, 0, 100]], dtype=np.int8)).tolist()
@@ -122,7 +113,7 @@ def decode_map(codes: NDArray[Any]) -> NDArray[np.int8]:
 
 
 def action_to_pose(action: Any, width: float, height: float) -> Pose:
-    """The target pose of a normalised action (see the module notes).
+    """The target pose of a normalised action.
 
     Parameters
     ----------
@@ -135,6 +126,16 @@ def action_to_pose(action: Any, width: float, height: float) -> Pose:
     ------
     ConfigError
         ``action`` is not three finite real numbers (a list, tuple or array of them).
+
+    Notes
+    -----
+    An action ``a`` in ``[-1, 1]^3`` is the target pose
+
+    ``x = (a[0] + 1) / 2 * W``, ``y = (a[1] + 1) / 2 * H``, ``theta = wrap(pi * a[2])``
+
+    with ``W x H`` the area [units] and ``wrap`` into ``[-pi, pi)``; components outside
+    ``[-1, 1]`` are clipped first. :func:`pose_to_action` is its inverse (up to ``float32``
+    rounding of the action).
 
     Examples
     --------

@@ -1,31 +1,6 @@
-"""``hqcnbv/Explore-v0``: camera next-best-view exploration as a Gymnasium environment.
-
-A thin layer over :class:`hqcnbv.loop.env.ExplorationEnv`: the loop's motion rules, classical
-fallback, exact line of sight, coverage and end rules are the ones of ``hqcnbv run``.
-
-Notes
------
-- Observation: ``{"map": uint8 (n_rows, n_cols), "pose": float64 (3,)}``. The map codes are
-  0 unknown, 1 free, 2 occupied (:mod:`hqcnbv.envs.codes`), row 0 at the bottom. The pose is
-  ``(x [units], y [units], theta [rad])`` in ``[0, W] x [0, H] x [-pi, pi]``.
-- Action: ``Box(-1, 1, (3,), float32)``, the normalised target pose (:mod:`hqcnbv.envs.codes`);
-  the robot moves along the straight segment to it, with the loop's fallback. A
-  :class:`~hqcnbv.planners.base.Proposal` is accepted as an action too (a pose, waypoints,
-  or ``done``), passed to the loop unchanged: that is how a planner acts
-  (:class:`hqcnbv.envs.policy.PlannerPolicy`).
-- Reward: ``coverage_gain - path_cost * step_length`` (:class:`ExploreOptions`).
-- ``terminated``: the coverage target is reached, the map has no frontier cell left
-  (:func:`hqcnbv.planners.geometry.has_frontier`: no known free cell borders an unknown
-  one), or a proposal said ``done``. ``truncated``: the view budget is spent, or
-  ``stall_views`` views in a row observed nothing new. ``info["terminated_by"]`` names the reason.
-- An episode that ends with the start view (a budget of one view, the target reached or no
-  frontier at once) reports it at the first :meth:`ExploreEnv.step`, which then does not
-  move. Stepping after the end is an error until :meth:`ExploreEnv.reset`.
-- Seeding: ``reset(seed=s)`` seeds the planner generator exactly as ``explore(seed=s)``
-  does (``np.random.SeedSequence(s)``), so a planner acting through the environment gives
-  the episode of ``hqcnbv run --seed s``. The environment's own draws (``random_start``, and
-  the seeds of later ``reset()`` calls without a seed) come from a generator seeded from
-  :attr:`np_random`, so they are independent of the planner's.
+"""``hqcnbv/Explore-v0``: camera next-best-view exploration as a Gymnasium environment, a thin
+layer over :class:`hqcnbv.loop.env.ExplorationEnv` whose motion rules, classical fallback,
+exact line of sight, coverage and end rules are the ones of ``hqcnbv run``.
 """
 
 from __future__ import annotations
@@ -67,7 +42,7 @@ ActType = NDArray[np.floating[Any]] | Proposal
 
 
 class ExploreEnv(gym.Env[ObsType, ActType]):
-    """Explore a scene view by view (see the module notes for the spaces and the rules).
+    """Explore a scene view by view (the spaces and the rules are in Notes).
 
     Parameters
     ----------
@@ -97,6 +72,34 @@ class ExploreEnv(gym.Env[ObsType, ActType]):
     loop : ExplorationEnv
         The loop the environment drives (the ground truth is in it; a policy sees only the
         observation).
+
+    Notes
+    -----
+    - Observation: ``{"map": uint8 (n_rows, n_cols), "pose": float64 (3,)}``. The map codes are
+      0 unknown, 1 free, 2 occupied (:mod:`hqcnbv.envs.codes`), row 0 at the bottom. The pose is
+      ``(x [units], y [units], theta [rad])`` in ``[0, W] x [0, H] x [-pi, pi]``.
+    - Action: ``Box(-1, 1, (3,), float32)``, the normalised target pose (:mod:`hqcnbv.envs.codes`);
+      the robot moves along the straight segment to it, with the loop's fallback. A
+      :class:`~hqcnbv.planners.base.Proposal` is accepted as an action too (a pose, waypoints,
+      or ``done``), passed to the loop unchanged: that is how a planner acts
+      (:class:`hqcnbv.envs.policy.PlannerPolicy`).
+    - Reward: ``coverage_gain - path_cost * step_length`` (:class:`ExploreOptions`).
+    - ``terminated``: the coverage target is reached, the map has no frontier cell left
+      (:func:`hqcnbv.planners.geometry.has_frontier`: no known free cell borders an unknown
+      one), or a proposal said ``done``. ``truncated``: the view budget is spent, or
+      ``stall_views`` views in a row observed nothing new. ``info["terminated_by"]`` names the
+      reason.
+    - An episode that ends with the start view (a budget of one view, the target reached or no
+      frontier at once) reports it at the first :meth:`ExploreEnv.step`, which then does not
+      move. Stepping after the end is an error until :meth:`ExploreEnv.reset`.
+    - Seeding: ``reset(seed=s)`` seeds the planner generator exactly as ``explore(seed=s)``
+      does (``np.random.SeedSequence(s)``), so a planner acting through the environment gives
+      the episode of ``hqcnbv run --seed s``. The environment's own draws (``random_start``, and
+      the seeds of later ``reset()`` calls without a seed) come from a generator seeded from
+      :attr:`np_random`, so they are independent of the planner's.
+
+    Importing :mod:`hqcnbv.envs` registers it: ``gym.make("hqcnbv/Explore-v0", scene="S1",
+    render_mode="rgb_array")``.
 
     Examples
     --------

@@ -1,13 +1,4 @@
-"""Any registered planner as a policy of the Gymnasium environment.
-
-The policy turns the environment's observation back into the planner's
-:class:`~hqcnbv.planners.base.Observation` (the map decoded cell for cell, the pose as
-observed) and returns the planner's :class:`~hqcnbv.planners.base.Proposal`, which the
-environment accepts as an action and executes as ``explore()`` does, waypoints included. So
-the same seed gives the episode of ``hqcnbv run``. :meth:`PlannerPolicy.action` gives the
-same target as a normalised ``Box`` action instead (e.g. as labels for imitation learning);
-it drops the waypoints, so the robot then moves in a straight line.
-"""
+"""Any registered planner as a policy of the Gymnasium environment."""
 
 from __future__ import annotations
 
@@ -34,6 +25,16 @@ class PlannerPolicy:
         A planner, or a registered planner's name.
     options : mapping, optional
         The planner's options (with a name only).
+
+    Notes
+    -----
+    The policy turns the environment's observation back into the planner's
+    :class:`~hqcnbv.planners.base.Observation` (the map decoded cell for cell, the pose as
+    observed) and returns the planner's :class:`~hqcnbv.planners.base.Proposal`, which the
+    environment accepts as an action and executes as ``explore()`` does, waypoints included. So
+    the same seed gives the episode of ``hqcnbv run``. :meth:`action` gives the same target as a
+    normalised ``Box`` action instead (e.g. as labels for imitation learning); it drops the
+    waypoints, so the robot then moves in a straight line.
 
     Examples
     --------

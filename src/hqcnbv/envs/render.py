@@ -1,11 +1,4 @@
-"""Rendering the environment's state with the package's episode figure (Fig. 5 look).
-
-``"rgb_array"`` draws with Agg into a figure kept between frames and returns the pixels.
-``"human"`` shows the same drawing in a matplotlib window through pyplot, the one place the
-package uses pyplot: a window needs a GUI backend. Without one (no display, or a
-non-interactive backend such as Agg chosen by ``MPLBACKEND``) it logs one warning and draws
-nothing.
-"""
+"""Rendering the environment's state with the package's episode figure (Fig. 5 look)."""
 
 from __future__ import annotations
 
@@ -55,6 +48,10 @@ class FrameRenderer:
         Figure width [inches].
     dpi : float
         Resolution [dots/inch]; the frame is about ``width * dpi`` pixels wide.
+
+    Notes
+    -----
+    ``"rgb_array"`` draws with Agg into a figure kept between frames and returns the pixels.
     """
 
     def __init__(self, scene: Scene, *, width: float = 5.0, dpi: float = 80.0):
@@ -81,6 +78,13 @@ class HumanWindow:
         The scene.
     fps : float
         Frames per second [1/s]: each frame is shown for ``1 / fps`` seconds.
+
+    Notes
+    -----
+    ``"human"`` shows the same drawing in a matplotlib window through pyplot, the one place the
+    package uses pyplot: a window needs a GUI backend. Without one (no display, or a
+    non-interactive backend such as Agg chosen by ``MPLBACKEND``) it logs one warning and draws
+    nothing.
     """
 
     def __init__(self, scene: Scene, *, fps: float):
