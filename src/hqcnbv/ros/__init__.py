@@ -1,9 +1,7 @@
 """The planner on a ROS 2 graph: the node ``hqcnbv_planner``, a simulated robot, the message
-conversions, the node's parameters and the rosbag2 recording.
-
-Needs the ``ros2`` extra (``pip install 'hqcnbv[ros2]'``: the ``ros-rclpy`` wheels and the
-message packages on PyPI); :func:`require_rclpy` says so in one line when it is missing. Only
-the modules :mod:`~hqcnbv.ros.params` and :mod:`~hqcnbv.ros.convert` import without it.
+conversions, the node's parameters and the rosbag2 recording. Needs the ``ros2`` extra
+(``pip install 'hqcnbv[ros2]'``), which :func:`require_rclpy` names when it is missing; only
+:mod:`~hqcnbv.ros.params` and :mod:`~hqcnbv.ros.convert` import without it.
 """
 
 from __future__ import annotations

@@ -1,19 +1,5 @@
-"""Messages <-> the package's maps and poses.
-
-The map arrives as a ``nav_msgs/OccupancyGrid`` and is read by the ROS 2 bag loader's rules
-(:func:`hqcnbv.world.rosbag.decode_grid`, :func:`~hqcnbv.world.rosbag.grid_states`: -1
-unknown, 0..100 by ``map_server``'s thresholds), then resampled to the planner's resolution
-conservatively by the loader's rule (:func:`hqcnbv.world.mapgrid.resample_occupied`: a cell
-is occupied if any map cell in it is, else unknown if any is, else free). Scene coordinates
-start at the grid's origin (:func:`hqcnbv.world.rosmap.map_to_scene`).
-
-Notes
------
-A heading travels as a quaternion ``(0, 0, sin(theta/2), cos(theta/2))``. About one heading in
-twelve does not decode to the same float, so :func:`yaw_to_quaternion` nudges the components
-by at most a few units in the last place until :func:`~hqcnbv.world.rosbag.yaw_of` gives
-``theta`` back exactly: with positions (``float64`` in the messages) and the map (integers) the
-pose survives the round trip bit for bit, and an episode over ROS equals the in-process one.
+"""Messages <-> the package's maps and poses, by the ROS 2 bag loader's rules, so that a pose and
+a map survive the round trip bit for bit.
 """
 
 from __future__ import annotations
@@ -146,6 +132,15 @@ def planner_map(msg: Any, *, resolution: float | None = None,
     ------
     MapError
         Naming ``source`` and the field at fault (``data``, ``info.resolution``, ...).
+
+    Notes
+    -----
+    The map arrives as a ``nav_msgs/OccupancyGrid`` and is read by the ROS 2 bag loader's rules
+    (:func:`hqcnbv.world.rosbag.decode_grid`, :func:`~hqcnbv.world.rosbag.grid_states`: -1
+    unknown, 0..100 by ``map_server``'s thresholds), then resampled to the planner's resolution
+    conservatively by the loader's rule (:func:`hqcnbv.world.mapgrid.resample_occupied`: a cell
+    is occupied if any map cell in it is, else unknown if any is, else free). Scene coordinates
+    start at the grid's origin (:func:`hqcnbv.world.rosmap.map_to_scene`).
     """
     values, map_res, origin = decode_grid(msg, source, limits)
     states = grid_states(values, occupied_thresh=occupied_thresh, free_thresh=free_thresh)
@@ -167,7 +162,17 @@ def stamp_ns(stamp: Any) -> int:
 
 def yaw_to_quaternion(theta: float) -> tuple[float, float]:
     """``(z, w)`` of the yaw quaternion that :func:`~hqcnbv.world.rosbag.yaw_of` decodes to
-    ``theta`` exactly (see the module's Notes); ``x = y = 0``."""
+    ``theta`` exactly; ``x = y = 0``.
+
+    Notes
+    -----
+    A heading travels as a quaternion ``(0, 0, sin(theta/2), cos(theta/2))``. About one
+    heading in twelve does not decode to the same float, so the components are nudged by at
+    most a few units in the last place until :func:`~hqcnbv.world.rosbag.yaw_of` gives
+    ``theta`` back exactly: with positions (``float64`` in the messages) and the map
+    (integers) the pose survives the round trip bit for bit, and an episode over ROS equals
+    the in-process one.
+    """
     z, w = math.sin(theta / 2.0), math.cos(theta / 2.0)
 
     def nudge(v: float, k: int) -> float:

@@ -1,25 +1,5 @@
-"""The planner as the ROS 2 node ``hqcnbv_planner``.
-
-It reads the map (``nav_msgs/OccupancyGrid`` on ``map``) and the robot's pose in the map frame
-(``amcl_pose`` or ``odom``, by the ``pose_source`` parameter), and publishes the next view on
-``goal_pose`` (``geometry_msgs/PoseStamped``), the path to it on ``~/plan``
-(``nav_msgs/Path``), the chosen and candidate views on ``~/views``
-(``visualization_msgs/MarkerArray``) and its state on ``~/status`` (``std_msgs/String``, one
-JSON object). ``~/start``, ``~/stop`` and ``~/plan_once`` (``std_srvs/Trigger``) control it.
-
-Notes
------
-When it plans: there is no goal yet, the robot has reached the goal (``goal_tolerance``,
-``heading_tolerance``), a map update puts the goal in a cell that is not free, or the goal is
-older than ``replan_timeout``. It plans from a map stamped no earlier than the pose that
-triggered the plan (waiting up to ``map_wait`` for one), once per trigger: the map and the pose
-of one view, as the in-process loop gives them.
-
-What it publishes is executable: the proposal goes through the loop's motion rules
-(:meth:`hqcnbv.motion.model.MotionModel.execute`, the classical fallback included) on the map
-it was planned on, and the goal is where that execution ends. It stops, and says why on
-``~/status``, when the planner reports that no reachable frontier with positive gain is left
-(``done``) or when the coverage estimate reaches ``coverage_target``.
+"""The planner as the ROS 2 node ``hqcnbv_planner``: it reads the map and the robot's pose and
+publishes the next view, the path to it, the views and its state.
 """
 
 from __future__ import annotations
@@ -71,6 +51,27 @@ def make_planner_node(options: NodeOptions, *, record: Recorder | None = None) -
         The initial parameters (checked).
     record : Recorder, optional
         Writes every input and output message.
+
+    Notes
+    -----
+    It reads the map (``nav_msgs/OccupancyGrid`` on ``map``) and the robot's pose in the map frame
+    (``amcl_pose`` or ``odom``, by the ``pose_source`` parameter), and publishes the next view on
+    ``goal_pose`` (``geometry_msgs/PoseStamped``), the path to it on ``~/plan``
+    (``nav_msgs/Path``), the chosen and candidate views on ``~/views``
+    (``visualization_msgs/MarkerArray``) and its state on ``~/status`` (``std_msgs/String``, one
+    JSON object). ``~/start``, ``~/stop`` and ``~/plan_once`` (``std_srvs/Trigger``) control it.
+
+    When it plans: there is no goal yet, the robot has reached the goal (``goal_tolerance``,
+    ``heading_tolerance``), a map update puts the goal in a cell that is not free, or the goal is
+    older than ``replan_timeout``. It plans from a map stamped no earlier than the pose that
+    triggered the plan (waiting up to ``map_wait`` for one), once per trigger: the map and the pose
+    of one view, as the in-process loop gives them.
+
+    What it publishes is executable: the proposal goes through the loop's motion rules
+    (:meth:`hqcnbv.motion.model.MotionModel.execute`, the classical fallback included) on the map
+    it was planned on, and the goal is where that execution ends. It stops, and says why on
+    ``~/status``, when the planner reports that no reachable frontier with positive gain is left
+    (``done``) or when the coverage estimate reaches ``coverage_target``.
     """
     require_rclpy()
     from rclpy.node import Node

@@ -1,10 +1,4 @@
-"""The planner node's parameters: one frozen dataclass, checked as the CLI checks its flags.
-
-Every field is a ROS parameter of the node ``hqcnbv_planner`` of the same name. A change is
-refused at set time, with the one-line reason, unless the whole set is valid: the planner's
-options go through the planner's own ``from_dict`` (via :func:`hqcnbv.planners.make_planner`)
-and the camera through :class:`~hqcnbv.sensor.camera.Camera`.
-"""
+"""The planner node's parameters: one frozen dataclass, checked as the CLI checks its flags."""
 
 from __future__ import annotations
 
@@ -63,6 +57,13 @@ class NodeOptions(OptionsMixin):
         most this long for one [s] (0: plan from the latest map at once).
     occupied_thresh, free_thresh : float
         ``map_server``'s occupancy thresholds in ``[0, 1]`` for the map's 0..100 values.
+
+    Notes
+    -----
+    Every field is a ROS parameter of the node ``hqcnbv_planner`` of the same name. A change is
+    refused at set time, with the one-line reason, unless the whole set is valid: the planner's
+    options go through the planner's own ``from_dict`` (via :func:`hqcnbv.planners.make_planner`)
+    and the camera through :class:`~hqcnbv.sensor.camera.Camera`.
     """
 
     planner: str = "hqc"

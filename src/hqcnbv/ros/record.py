@@ -1,11 +1,4 @@
-"""Recording a node's messages as one rosbag2 ``.mcap`` file, with the ``rosbags`` writer.
-
-The messages are serialised by ``rclpy`` (CDR, as on the wire) and written with the message
-definitions of the ``rosbags`` type store, so that ``hqcnbv run --scene run.mcap --topic /map``
-and the ROS 2 tools read the file. It is written as a rosbag2 folder next to the target and
-the folder's ``.mcap`` is moved into place when the recording closes: an interrupted recording
-leaves no half-written file under the target's name.
-"""
+"""Recording a node's messages as one rosbag2 ``.mcap`` file, with the ``rosbags`` writer."""
 
 from __future__ import annotations
 
@@ -40,6 +33,14 @@ class Recorder:
     ------
     ConfigError
         The path exists, its folder does not, or ``rosbags`` is missing.
+
+    Notes
+    -----
+    The messages are serialised by ``rclpy`` (CDR, as on the wire) and written with the message
+    definitions of the ``rosbags`` type store, so that ``hqcnbv run --scene run.mcap --topic /map``
+    and the ROS 2 tools read the file. It is written as a rosbag2 folder next to the target and
+    the folder's ``.mcap`` is moved into place when the recording closes: an interrupted recording
+    leaves no half-written file under the target's name.
     """
 
     def __init__(self, path: str | Path):

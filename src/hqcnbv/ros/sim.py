@@ -1,21 +1,5 @@
 """A simulated robot on the ROS 2 graph: :class:`~hqcnbv.loop.env.ExplorationEnv` as the node
-``hqcnbv_sim``.
-
-It publishes the robot's own map on ``map`` (-1 unknown, 0 free, 100 occupied, at the scene's
-resolution, the origin at the scene's lower-left corner) and its pose on ``amcl_pose``, both
-with one stamp per view. It takes each ``goal_pose`` with the path of the same stamp on
-``hqcnbv_planner/plan`` (and the planner's status of that stamp, for the view's diagnostics
-and planning time), executes the move by the loop's motion rules, observes, and publishes
-again, until the episode ends (the loop's end rules, or the node's status ``done`` or
-``coverage``: it plans no more).
-
-Notes
------
-A goal whose path has not arrived within ``pair_wait`` seconds is executed as a straight move
-(a goal sent by hand, e.g. from RViz). Each view's diagnostics gain ``ros_latency_s``, the
-time from publishing the map and pose to receiving the goal (the round trip) [s], and
-``ros_node_latency_s``, the node's time from receiving the map and pose to publishing the goal
-[s].
+``hqcnbv_sim``, publishing the robot's map and pose and executing each goal by the loop's rules.
 """
 
 from __future__ import annotations
@@ -58,6 +42,22 @@ def make_sim_node(env: ExplorationEnv, *, seed: Seed = 0, frame: str = "map",
     publishes the start view.
 
     The node's ``done`` is true once the episode has ended, and ``episode()`` returns it.
+
+    Notes
+    -----
+    It publishes the robot's own map on ``map`` (-1 unknown, 0 free, 100 occupied, at the scene's
+    resolution, the origin at the scene's lower-left corner) and its pose on ``amcl_pose``, both
+    with one stamp per view. It takes each ``goal_pose`` with the path of the same stamp on
+    ``hqcnbv_planner/plan`` (and the planner's status of that stamp, for the view's diagnostics
+    and planning time), executes the move by the loop's motion rules, observes, and publishes
+    again, until the episode ends (the loop's end rules, or the node's status ``done`` or
+    ``coverage``: it plans no more).
+
+    A goal whose path has not arrived within ``pair_wait`` seconds is executed as a straight move
+    (a goal sent by hand, e.g. from RViz). Each view's diagnostics gain ``ros_latency_s``, the
+    time from publishing the map and pose to receiving the goal (the round trip) [s], and
+    ``ros_node_latency_s``, the node's time from receiving the map and pose to publishing the goal
+    [s].
     """
     require_rclpy()
     from rclpy.node import Node

@@ -1,10 +1,6 @@
-"""The graph's topic names, QoS profiles and message builders shared by the node and the sim.
-
-Names are relative, so a namespace or a remapping (``--ros-args -r map:=/slam/map``) moves
-them. ``map`` and ``amcl_pose`` are reliable and transient local, as ``map_server``,
-``slam_toolbox`` and AMCL publish them; the node's outputs are reliable and transient local
-too, so that a subscriber that joins late (RViz, the sim robot) gets the latest one, and a
-volatile subscriber (Nav2's ``bt_navigator`` on ``goal_pose``) is still compatible.
+"""The graph's topic names, QoS profiles and message builders shared by the node and the sim;
+names are relative, so a namespace or a remapping (``--ros-args -r map:=/slam/map``) moves
+them.
 """
 
 from __future__ import annotations
@@ -32,7 +28,15 @@ STATUS = "~/status"
 
 
 def latched(depth: int = 1) -> Any:
-    """Reliable, transient local, keep last ``depth``."""
+    """Reliable, transient local, keep last ``depth``.
+
+    Notes
+    -----
+    ``map`` and ``amcl_pose`` are reliable and transient local, as ``map_server``,
+    ``slam_toolbox`` and AMCL publish them; the node's outputs are reliable and transient local
+    too, so that a subscriber that joins late (RViz, the sim robot) gets the latest one, and a
+    volatile subscriber (Nav2's ``bt_navigator`` on ``goal_pose``) is still compatible.
+    """
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     return QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST,
