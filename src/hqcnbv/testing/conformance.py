@@ -1,18 +1,4 @@
-"""A public conformance checker that every planner must pass (like Gymnasium's ``check_env``).
-
-``check_planner`` runs a planner through short episodes of the loop's
-:class:`~hqcnbv.loop.env.ExplorationEnv` and checks, at every step, that it keeps the contract
-of :class:`hqcnbv.planners.base.Planner`:
-
-- it has a ``name`` and frozen ``options`` that round-trip through ``to_dict`` / ``from_dict``;
-- ``plan`` returns a :class:`Proposal` with a finite pose inside the area (or ``done``), finite
-  waypoints, and JSON-serialisable diagnostics;
-- it does not write to the map it is given (the loop hands it a read-only view);
-- its randomness comes only from the generator ``reset`` gives it: the same seed gives the
-  same episode, on two fresh instances;
-- it sees no ground truth: an :class:`Observation` carries only the map, the pose and the
-  context (this is by construction; the checker cannot see inside a planner).
-"""
+"""A public conformance checker that every planner must pass (like Gymnasium's ``check_env``)."""
 
 from __future__ import annotations
 
@@ -62,6 +48,21 @@ def check_planner(
         Views per episode.
     seed : int
         Seed of the episodes.
+
+    Notes
+    -----
+    ``check_planner`` runs a planner through short episodes of the loop's
+    :class:`~hqcnbv.loop.env.ExplorationEnv` and checks, at every step, that it keeps the contract
+    of :class:`hqcnbv.planners.base.Planner`:
+
+    - it has a ``name`` and frozen ``options`` that round-trip through ``to_dict`` / ``from_dict``;
+    - ``plan`` returns a :class:`Proposal` with a finite pose inside the area (or ``done``), finite
+      waypoints, and JSON-serialisable diagnostics;
+    - it does not write to the map it is given (the loop hands it a read-only view);
+    - its randomness comes only from the generator ``reset`` gives it: the same seed gives the
+      same episode, on two fresh instances;
+    - it sees no ground truth: an :class:`Observation` carries only the map, the pose and the
+      context (this is by construction; the checker cannot see inside a planner).
 
     Examples
     --------

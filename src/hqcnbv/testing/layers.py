@@ -1,8 +1,7 @@
-"""The package's layers, its import graph, and the checks that keep them apart.
-
-Run ``python -m hqcnbv.testing.layers [SRC_DIR]`` for a report: module sizes, import cycles
-and back-edges (imports from a lower layer into a higher one). The source is read as text, so
-the report also runs on an old checkout of the package.
+"""The package's layers, its import graph, and the checks that keep them apart:
+``python -m hqcnbv.testing.layers [SRC_DIR]`` reports module sizes, import cycles and
+back-edges (imports from a lower layer into a higher one), reading the source as text so that
+it also runs on an old checkout.
 """
 
 from __future__ import annotations
