@@ -1,10 +1,6 @@
-"""The paper's section-6 experiments and the held-out one: experiment table, tasks, sweep
-runner, results (``results.csv``, ``results.parquet``), paired comparisons, claims, report (the
-report's figures are drawn by :mod:`hqcnbv.plotting.figures`).
-
->>> from hqcnbv.experiments import quick_suite, build_tasks
->>> len(build_tasks(quick_suite())) > 0
-True
+"""The paper's section-6 experiments and those beyond it: experiment table, tasks, sweep runner,
+results (``results.csv``, ``results.parquet``), paired comparisons, claims, report (the report's
+figures are drawn by :mod:`hqcnbv.plotting.figures`).
 """
 
 from __future__ import annotations

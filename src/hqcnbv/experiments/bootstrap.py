@@ -1,19 +1,7 @@
-"""Paired comparisons over seeds: percentile-bootstrap intervals of a paired difference.
-
-Two arms run on the same seeds see the same start pose and the same random numbers (common
-random numbers, :mod:`hqcnbv.experiments.tasks`), so they are compared *paired by seed*: the
-statistic is computed on the pairs ``(a_i, b_i)`` of one seed index ``i``, and its 95 % interval
-comes from a percentile bootstrap over the pairs.
-
-Notes
------
-The bootstrap (Efron and Tibshirani, *An Introduction to the Bootstrap*, 1993, ch. 13) draws
-:data:`RESAMPLES` resamples of the ``n`` pairs with replacement, computes the statistic on each
-and takes its 2.5 % and 97.5 % quantiles (:data:`CONFIDENCE`). The resample indices come from
-``numpy.random.default_rng(SEED)``, drawn afresh for every ``n``, so an interval depends only on
-its data, never on which other intervals were computed before. "A exceeds B" means that the
-interval of ``A - B`` lies above 0 (:func:`excludes_zero`); with fewer than :data:`MIN_PAIRS`
-pairs there is no interval (no data).
+"""Paired comparisons over seeds: percentile-bootstrap intervals of a paired difference. Two arms
+run on the same seeds see the same start pose and the same random numbers (common random
+numbers), so they are compared *paired by seed*, the statistic computed on the pairs
+``(a_i, b_i)`` of one seed index ``i``.
 """
 
 from __future__ import annotations
@@ -145,6 +133,16 @@ def bootstrap(statistic: Callable[[NDArray[np.intp]], NDArray[np.float64]], n: i
     -------
     Interval or None
         ``None`` with fewer than :data:`MIN_PAIRS` pairs or a non-finite estimate.
+
+    Notes
+    -----
+    The bootstrap (Efron and Tibshirani, *An Introduction to the Bootstrap*, 1993, ch. 13) draws
+    :data:`RESAMPLES` resamples of the ``n`` pairs with replacement, computes the statistic on each
+    and takes its 2.5 % and 97.5 % quantiles (:data:`CONFIDENCE`). The resample indices come from
+    ``numpy.random.default_rng(SEED)``, drawn afresh for every ``n``, so an interval depends only on
+    its data, never on which other intervals were computed before. "A exceeds B" means that the
+    interval of ``A - B`` lies above 0 (:func:`excludes_zero`); with fewer than :data:`MIN_PAIRS`
+    pairs there is no interval (no data).
     """
     if n < MIN_PAIRS:
         return None

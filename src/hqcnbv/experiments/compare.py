@@ -1,17 +1,4 @@
-"""Comparison tables: every arm of an experiment against a reference arm, per scene and pooled.
-
-For each scene the common coverage level and the common path are computed over the runs of
-*all* arms (:mod:`hqcnbv.experiments.metrics`); every metric of :data:`METRICS` is given per
-arm as the mean over seeds with its bootstrap interval, read there. Each arm is also paired
-with the reference arm by seed: the paired difference and its interval
-(:mod:`hqcnbv.experiments.bootstrap`), the path metrics of the pair read at the level and
-path common to the two arms. *Pooled* pools the runs of all scenes, each scene read at its own
-levels; its intervals are cluster (two-stage) bootstrap intervals: scenes resampled, seeds
-within them (:func:`~hqcnbv.experiments.bootstrap.cluster_paired_difference`), so a scene
-counts once however many seeds it has. When the scenes are of more than one kind (generated
-``rooms``, ``maze``, ``clutter``, real ``map``, the paper's ``S``), every kind with two or more
-scenes also gets a pooled row, named :func:`kind_row` of the kind.
-"""
+"""Comparison tables: every arm of an experiment against a reference arm, per scene and pooled."""
 
 from __future__ import annotations
 
@@ -266,6 +253,20 @@ def compare(results: Results, experiment: Experiment, *, reference: str | None =
         The arm every other is paired with.
     stop_level : float
         The cap of each scene's common coverage level.
+
+    Notes
+    -----
+    For each scene the common coverage level and the common path are computed over the runs of
+    *all* arms (:mod:`hqcnbv.experiments.metrics`); every metric of :data:`METRICS` is given per
+    arm as the mean over seeds with its bootstrap interval, read there. Each arm is also paired
+    with the reference arm by seed: the paired difference and its interval
+    (:mod:`hqcnbv.experiments.bootstrap`), the path metrics of the pair read at the level and
+    path common to the two arms. *Pooled* pools the runs of all scenes, each scene read at its own
+    levels; its intervals are cluster (two-stage) bootstrap intervals: scenes resampled, seeds
+    within them (:func:`~hqcnbv.experiments.bootstrap.cluster_paired_difference`), so a scene
+    counts once however many seeds it has. When the scenes are of more than one kind (generated
+    ``rooms``, ``maze``, ``clutter``, real ``map``, the paper's ``S``), every kind with two or more
+    scenes also gets a pooled row, named :func:`kind_row` of the kind.
     """
     arms = tuple(a.label for a in experiment.arms if a.planner != BOUND_PLANNER)
     ref = reference if reference is not None else (arms[0] if arms else "")

@@ -1,15 +1,8 @@
-"""The sweep directory: what ``hqcnbv reproduce --out DIR`` writes, and reading it back.
-
-::
-
-    DIR/suite.json      the suite configuration (every experiment, arm, option)
-    DIR/tasks.json      the task list (id, config, memberships) of the last sweep
-    DIR/sweep.json      the sweep sessions (start, wall time, backend, counts)
-    DIR/runs/<id>.json  one record per run (see :mod:`hqcnbv.experiments.runner`)
-    DIR/results.csv     one row per run and view (rebuilt, :mod:`hqcnbv.experiments.results`)
-    DIR/claims.json     the claims, checks, verdicts and numbers (rebuilt)
-    DIR/REPORT.md       the report, PNG figures beside it (rebuilt,
-                        :mod:`hqcnbv.experiments.report`)
+"""The sweep directory that ``hqcnbv reproduce --out DIR`` writes, and reading it back:
+``suite.json`` (the suite configuration), ``tasks.json`` (the task list of the last sweep),
+``sweep.json`` (the sweep sessions), ``runs/<id>.json`` (one record per run,
+:mod:`hqcnbv.experiments.records`) and, rebuilt from them, ``results.csv``, ``claims.json`` and
+``REPORT.md`` with its PNG figures (:mod:`hqcnbv.experiments.report`).
 """
 
 from __future__ import annotations

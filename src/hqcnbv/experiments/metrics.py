@@ -1,20 +1,7 @@
-"""Per-run metrics that compare arms on equal work: path to a common coverage level, and the
-area under coverage against path.
-
-Notes
------
-Runs of different planners stop at different coverages, so a path length read "where each
-run first reaches 95 %, or at its end" compares different amounts of work. Here a comparison
-(a set of arms on one scene) is read at levels that *every* run of it reached:
-
-- the *common coverage level* :func:`common_level` is the lowest final coverage over the runs,
-  floored to :data:`LEVEL_STEP` and capped at the suite's stop level;
-- :func:`path_to` is the executed path length [units] up to the first view reaching a level;
-- :func:`efficiency_at` is the coverage [%] of that view per unit of that path [%/unit];
-- the *common path* :func:`common_path` is the shortest total path over the runs [units], and
-  :func:`coverage_auc` the area under coverage against path over ``[0, P]`` divided by ``P``:
-  the mean coverage [0, 1] over the first ``P`` units of path. Coverage is a step function of
-  path: a view's coverage holds from its path length until the next view's.
+"""Per-run metrics that compare arms on equal work, read at levels that *every* run of a
+comparison (a set of arms on one scene) reached: path to a common coverage level, and the area
+under coverage against path (runs of different planners stop at different coverages, so a
+path read "where each run first reaches 95 %, or at its end" would compare different work).
 """
 
 from __future__ import annotations
@@ -43,6 +30,11 @@ def common_level(runs: Iterable[RunSeries], cap: float = 1.0) -> float | None:
     """The highest level (multiple of :data:`LEVEL_STEP`, at most ``cap``) every run reached.
 
     ``None`` without runs.
+
+    Notes
+    -----
+    The lowest final coverage over the runs, floored to :data:`LEVEL_STEP` and capped at the
+    suite's stop level.
     """
     finals = [r.final_coverage for r in runs if r.n_views]
     if not finals:
@@ -76,9 +68,16 @@ def efficiency_at(run: RunSeries, level: float) -> float | None:
 
 
 def coverage_auc(run: RunSeries, horizon: float) -> float | None:
-    """Mean coverage [0, 1] over the first ``horizon`` units of path (see module notes).
+    """Mean coverage [0, 1] over the first ``horizon`` units of path.
 
     ``None`` if ``horizon`` is not positive or the run's path is shorter than ``horizon``.
+
+    Notes
+    -----
+    The area under coverage against path over ``[0, P]`` divided by ``P`` (``P`` the
+    :func:`common_path`, the shortest total path over the runs): the mean coverage [0, 1] over the
+    first ``P`` units of path. Coverage is a step function of path: a view's coverage holds from
+    its path length until the next view's.
     """
     if not run.n_views or not (horizon > 0) or float(run.path_length[-1]) < horizon - 1e-9:
         return None

@@ -1,18 +1,5 @@
 """The device-noise experiment's own table: decisions against the noiseless argmin, and the
 fast path's steps re-run on the faithful path.
-
-Experiment ``N`` (:mod:`hqcnbv.experiments.table`) runs HQC-NBV through the ``ibm`` engine's
-fast path: ideal (the compiled circuit without noise), two fake devices of different
-families, one device's noise scaled x0.5 and x2, and that device with readout mitigation. Its
-coverage against views is the usual comparison table; :func:`noise_lines` adds, per scene
-and arm and read from the results table:
-
-- the rate at which a step's decision (the bitstring read out) equals the noiseless classical
-  minimum of that step's cost (column ``decision_is_argmin``), the mean over runs of each
-  run's rate with its bootstrap interval;
-- the steps re-run on the faithful path (the engine's ``faithful_check``): how many, the share
-  whose majority vote is the same on both paths (``device_same_majority``) and the mean
-  total-variation distance of the two paths' distributions (``device_tvd``).
 """
 
 from __future__ import annotations
@@ -75,7 +62,23 @@ def _cell(values: Sequence[float], digits: int = 1, scale: float = 100.0) -> str
 
 
 def noise_lines(results: Results, exp: Experiment) -> list[str]:
-    """The Markdown table of the noise experiment (see the module docstring)."""
+    """The Markdown table of the noise experiment.
+
+    Notes
+    -----
+    Experiment ``N`` (:mod:`hqcnbv.experiments.table`) runs HQC-NBV through the ``ibm`` engine's
+    fast path: ideal (the compiled circuit without noise), two fake devices of different
+    families, one device's noise scaled x0.5 and x2, and that device with readout mitigation. Its
+    coverage against views is the usual comparison table; :func:`noise_lines` adds, per scene
+    and arm and read from the results table:
+
+    - the rate at which a step's decision (the bitstring read out) equals the noiseless classical
+      minimum of that step's cost (column ``decision_is_argmin``), the mean over runs of each
+      run's rate with its bootstrap interval;
+    - the steps re-run on the faithful path (the engine's ``faithful_check``): how many, the share
+      whose majority vote is the same on both paths (``device_same_majority``) and the mean
+      total-variation distance of the two paths' distributions (``device_tvd``).
+    """
     steps = step_values(results)
     lines = ["Decisions and the faithful re-runs (the fast path's steps re-run on the faithful "
              "path: Aer with the device's noise model):", "",

@@ -1,8 +1,7 @@
-"""Where a sweep ran: the machine, the package versions and the source revision.
-
-``hqcnbv reproduce`` records these in every sweep session (``sweep.json``), so that a report
-rebuilt later, elsewhere or from ``results.parquet`` names the machine and the commit that
-produced the runs, not the ones that rendered the report.
+"""Where a sweep ran: the machine, the package versions and the source revision, recorded by
+``hqcnbv reproduce`` in every sweep session (``sweep.json``) so that a report rebuilt later,
+elsewhere or from ``results.parquet`` names the machine and the commit that produced the runs,
+not the ones that rendered the report.
 """
 
 from __future__ import annotations

@@ -1,19 +1,7 @@
-"""The summary table of a reproduction: each planner against the paper's claims and against
-each other, on the paper's scenes and on the held-out ones.
-
-It is computed from ``claims.json`` alone (the claims and the comparison tables a report
-writes), so the README's copy can be checked against the stored report:
-``hqcnbv report --readme-table DIR`` prints it, and the README holds it between
-:data:`BEGIN` and :data:`END`.
-
-Rows are the arms of the held-out comparison, then those of the paper's comparison E5 that it
-left out, then the other claims' subjects. Columns: the verdicts of the claims about the arm;
-pooled over S1-S4 (E5, or the first other comparison on exactly S1-S4 holding the arm) views
-to 90 %, coverage at 20 views and
-path to the common level; pooled over the held-out scenes views to 90 %, coverage at 40 views
-and path to the common level. A cell gives the mean and, in parentheses, whether the arm is
-better or worse than the comparison's reference (the paired 95 % interval excludes 0) or
-not distinguishable from it (=).
+"""The summary table of a reproduction: each planner against the claims and against each other,
+on the paper's scenes and on the held-out ones, computed from ``claims.json`` alone so that the
+README's copy (between :data:`BEGIN` and :data:`END`; ``hqcnbv report --readme-table DIR``
+prints it) can be checked against the stored report.
 """
 
 from __future__ import annotations
@@ -100,7 +88,19 @@ def _paper_comparison(comps: Mapping[str, Any], arm: str) -> Mapping[str, Any] |
 
 
 def summary_lines(data: Mapping[str, Any]) -> list[str]:
-    """The summary table's Markdown lines, from the content of ``claims.json``."""
+    """The summary table's Markdown lines, from the content of ``claims.json``.
+
+    Notes
+    -----
+    Rows are the arms of the held-out comparison, then those of the paper's comparison E5 that it
+    left out, then the other claims' subjects. Columns: the verdicts of the claims about the arm;
+    pooled over S1-S4 (E5, or the first other comparison on exactly S1-S4 holding the arm) views
+    to 90 %, coverage at 20 views and
+    path to the common level; pooled over the held-out scenes views to 90 %, coverage at 40 views
+    and path to the common level. A cell gives the mean and, in parentheses, whether the arm is
+    better or worse than the comparison's reference (the paired 95 % interval excludes 0) or
+    not distinguishable from it (=).
+    """
     # a claims.json written before claims named their subject holds the paper's claims only
     claims = [dict(c, subject=c.get("subject") or HQC_NBV) for c in data.get("claims") or ()]
     comps = dict(data.get("comparisons") or {})

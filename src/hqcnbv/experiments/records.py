@@ -1,22 +1,5 @@
-"""Run records (``DIR/runs/<id>.json``): reading them back with a schema check.
-
-A sweep trusts a record only if it passes :func:`check_record`: a file that is missing, empty,
-truncated, not JSON, a directory, or valid JSON with bad content (``episode: null``, views as a
-string, a coverage of ``"abc"``, a missing field, a non-integer ``seed_index``, a config that
-does not hash to the run id) is *unreadable*. ``hqcnbv reproduce`` reruns such a task (never
-trusting its ``status``), and ``hqcnbv report`` counts it as not run and says which file and
-field is at fault.
-
-The record (schema ``hqcnbv.run/1``)::
-
-    {"schema": "hqcnbv.run/1", "id": <hash of config>, "config": {...},
-     "status": "ok" | "failed",
-     "episode": <the Episode record that `hqcnbv run` writes> | null,
-     "bound": <OracleBound.to_dict()> | null,       # kind "bound" only
-     "error": {"type", "message", "traceback"} | null,
-     "wall_time_s": <float>, "package_version": <str>}
-
-The check covers every field the report and the sweep read; other fields are free.
+"""Run records (``DIR/runs/<id>.json``, schema ``hqcnbv.run/1``): reading them back with a schema
+check, so that a sweep never trusts a record that fails it.
 """
 
 from __future__ import annotations
@@ -181,6 +164,26 @@ def check_record(data: Any, task_id: str) -> dict[str, Any]:
         The parsed JSON.
     task_id : str
         The run id the record must be of (its file's stem).
+
+    Notes
+    -----
+    A sweep trusts a record only if it passes :func:`check_record`: a file that is missing, empty,
+    truncated, not JSON, a directory, or valid JSON with bad content (``episode: null``, views as a
+    string, a coverage of ``"abc"``, a missing field, a non-integer ``seed_index``, a config that
+    does not hash to the run id) is *unreadable*. ``hqcnbv reproduce`` reruns such a task (never
+    trusting its ``status``), and ``hqcnbv report`` counts it as not run and says which file and
+    field is at fault.
+
+    The record (schema ``hqcnbv.run/1``)::
+
+        {"schema": "hqcnbv.run/1", "id": <hash of config>, "config": {...},
+         "status": "ok" | "failed",
+         "episode": <the Episode record that `hqcnbv run` writes> | null,
+         "bound": <OracleBound.to_dict()> | null,       # kind "bound" only
+         "error": {"type", "message", "traceback"} | null,
+         "wall_time_s": <float>, "package_version": <str>}
+
+    The check covers every field the report and the sweep read; other fields are free.
     """
     rec = _mapping(data, "record")
     if rec.get("schema") != RUN_SCHEMA:

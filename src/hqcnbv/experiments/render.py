@@ -1,9 +1,7 @@
-"""The Markdown of ``REPORT.md``: rules first, then the summary, setup, claims with one row per
-check, the experiments with their comparison tables, timing and failures.
-
-Everything here is a function of :class:`~hqcnbv.experiments.report.ReportData` (the results
-table, the suite, the tasks, the sweep sessions): the same data gives the same text, whether
-it was read from ``runs/`` or from ``results.parquet``.
+"""The Markdown of ``REPORT.md`` (rules first, then the summary, setup, claims with one row per
+check, the experiments with their comparison tables, timing and failures), a function of
+:class:`~hqcnbv.experiments.report.ReportData` alone, so that the same data gives the same
+text whether it was read from ``runs/`` or from ``results.parquet``.
 """
 
 from __future__ import annotations

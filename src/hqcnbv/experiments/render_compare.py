@@ -1,9 +1,7 @@
-"""Markdown of the comparison tables (:mod:`hqcnbv.experiments.compare`) in ``REPORT.md``.
-
-Per experiment: one table of means with 95 % intervals per scene and arm (pooled over scenes
-when there are several), one of paired differences to the reference arm, and the oracle
-bound's rows when the experiment has one. Arms that are ours or controls are marked
-(:func:`hqcnbv.experiments.table.arm_title`).
+"""Markdown of the comparison tables (:mod:`hqcnbv.experiments.compare`) in ``REPORT.md``: per
+experiment, the means with 95 % intervals per scene and arm (pooled over scenes when there are
+several), the paired differences to the reference arm, and the oracle bound's rows when the
+experiment has one; arms that are ours or controls are marked.
 """
 
 from __future__ import annotations

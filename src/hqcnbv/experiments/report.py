@@ -1,16 +1,7 @@
-"""Building a report: ``results.csv``, ``results.parquet``, ``claims.json`` and ``REPORT.md``.
-
-Two entry points, one path: :func:`build_report` reads ``DIR/runs/``, writes the results table
-(``results.csv`` and ``results.parquet``, :mod:`hqcnbv.experiments.store`) and then builds the
-report from the table read back; :func:`build_report_from_results` builds it from a
-``results.parquet`` alone (no ``runs/``). Both evaluate the claims and the comparison tables
-on the same :class:`~hqcnbv.experiments.results.Results`, so they write the same report.
-
-The sweep directory is described in :mod:`hqcnbv.experiments.directory`. The figures are drawn
-by the plotting layer: the builders take the drawing function
-(:func:`hqcnbv.plotting.figures.write_report_figures`, which ``hqcnbv report`` and
-``hqcnbv reproduce`` pass) and embed the figures it returns. The Markdown is written by
-:mod:`hqcnbv.experiments.render`.
+"""Building a report: ``results.csv``, ``results.parquet``, ``claims.json`` and ``REPORT.md``, by
+one path from ``DIR/runs/`` (:func:`build_report`) or from a ``results.parquet`` alone
+(:func:`build_report_from_results`), both evaluating the claims and the comparison tables on
+the same :class:`~hqcnbv.experiments.results.Results`, so that they write the same report.
 """
 
 from __future__ import annotations
@@ -114,6 +105,15 @@ def build_report(out_dir: str | Path, *, suite: SuiteConfig | None = None,
         Draws the figures into ``DIR`` and returns them, e.g.
         :func:`hqcnbv.plotting.figures.write_report_figures`; ``None``: a report without
         figures.
+
+    Notes
+    -----
+    Writes the results table (``results.csv`` and ``results.parquet``,
+    :mod:`hqcnbv.experiments.store`) and then builds the report from the table read back. The
+    figures are drawn by the plotting layer: the builders take the drawing function
+    (:func:`hqcnbv.plotting.figures.write_report_figures`, which ``hqcnbv report`` and ``hqcnbv
+    reproduce`` pass) and embed the figures it returns. The Markdown is written by
+    :mod:`hqcnbv.experiments.render`.
     """
     out = Path(out_dir)
     suite = suite or load_suite(out)

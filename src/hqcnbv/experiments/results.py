@@ -1,8 +1,6 @@
-"""The results table read back, grouped by run: :class:`Results` and :class:`RunSeries`.
-
-The table's rows and columns are defined in :mod:`hqcnbv.experiments.rows`; it is read from
-``results.parquet`` (:meth:`Results.from_parquet`, :mod:`hqcnbv.experiments.store`) or
-``results.csv`` (:meth:`Results.from_csv`). The claims, comparisons and figures read it only.
+"""The results table read back, grouped by run (:class:`Results`, :class:`RunSeries`), from
+``results.parquet`` or ``results.csv``; its rows and columns are defined in
+:mod:`hqcnbv.experiments.rows`, and the claims, comparisons and figures only read it.
 """
 
 from __future__ import annotations

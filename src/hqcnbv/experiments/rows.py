@@ -1,29 +1,6 @@
-"""From run records to the rows of the results table (``results.csv``, ``results.parquet``).
-
-The table has one row per run and view (episodes), one row per run and coverage level
-(oracle bounds, ``kind == "bound"``: ``view`` is the smallest number of views found that reach
-the level, ``lower_bound`` the proven lower bound, both empty if unknown) and one row per
-failed run (``status == "failed"``, no view). The claims and the figures are computed from
-this table only (:class:`hqcnbv.experiments.results.Results`), so the report's numbers can be
-recomputed from it by anyone.
-
-Columns (:data:`CSV_COLUMNS`): ``run_id, status, kind, scene, planner, engine, options,
-memberships, seed_index, max_views, n_views, terminated_by, view, level, x, y, theta,
-coverage, path_length, step_length, new_cells, fallback, plan_time_s, final_energy,
-ground_energy, cost_start, final_gap, iters_to_tol, iterations, evaluations, lower_bound,
-error, wall_time_s, package_version, decision_is_argmin, device_same_majority, device_tvd``.
-``decision_is_argmin`` says whether a step's decision is the noiseless classical minimum of
-its cost (``hqc`` steps); ``device_same_majority`` and ``device_tvd`` are a device step's
-faithful re-run (the ``ibm`` engine's ``faithful_check``: the same majority vote, and the
-total-variation distance of the fast and faithful distributions). ``memberships`` lists the
-``experiment:arm`` pairs using the run, separated by spaces; ``wall_time_s`` [s] and
-``package_version`` are the run's (repeated on each of its rows). ``results.parquet`` adds
-``gap_curve`` (:data:`TABLE_COLUMNS`): on a run's first view, the per-run mean of the
-smoothed normalised gap against iteration (:func:`hqcnbv.experiments.stats.run_gap_curve`),
-which Fig. 4 (left) draws.
-
-The convergence columns (``cost_start``, ``final_gap``, ``iters_to_tol``, ``iterations``) are
-defined in :mod:`hqcnbv.experiments.stats`.
+"""From run records to the rows of the results table (``results.csv``, ``results.parquet``), from
+which alone the claims and the figures are computed, so that anyone can recompute the report's
+numbers from it.
 """
 
 from __future__ import annotations
@@ -121,6 +98,33 @@ def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, A
 
     Every value is the text ``results.csv`` holds (``""`` for none), except ``gap_curve``
     (a list of floats, on the first view of a run with optimiser traces only).
+
+    Notes
+    -----
+    The table has one row per run and view (episodes), one row per run and coverage level
+    (oracle bounds, ``kind == "bound"``: ``view`` is the smallest number of views found that reach
+    the level, ``lower_bound`` the proven lower bound, both empty if unknown) and one row per
+    failed run (``status == "failed"``, no view). The claims and the figures are computed from
+    this table only (:class:`hqcnbv.experiments.results.Results`), so the report's numbers can be
+    recomputed from it by anyone.
+
+    Columns (:data:`CSV_COLUMNS`): ``run_id, status, kind, scene, planner, engine, options,
+    memberships, seed_index, max_views, n_views, terminated_by, view, level, x, y, theta,
+    coverage, path_length, step_length, new_cells, fallback, plan_time_s, final_energy,
+    ground_energy, cost_start, final_gap, iters_to_tol, iterations, evaluations, lower_bound,
+    error, wall_time_s, package_version, decision_is_argmin, device_same_majority, device_tvd``.
+    ``decision_is_argmin`` says whether a step's decision is the noiseless classical minimum of
+    its cost (``hqc`` steps); ``device_same_majority`` and ``device_tvd`` are a device step's
+    faithful re-run (the ``ibm`` engine's ``faithful_check``: the same majority vote, and the
+    total-variation distance of the fast and faithful distributions). ``memberships`` lists the
+    ``experiment:arm`` pairs using the run, separated by spaces; ``wall_time_s`` [s] and
+    ``package_version`` are the run's (repeated on each of its rows). ``results.parquet`` adds
+    ``gap_curve`` (:data:`TABLE_COLUMNS`): on a run's first view, the per-run mean of the
+    smoothed normalised gap against iteration (:func:`hqcnbv.experiments.stats.run_gap_curve`),
+    which Fig. 4 (left) draws.
+
+    The convergence columns (``cost_start``, ``final_gap``, ``iters_to_tol``, ``iterations``) are
+    defined in :mod:`hqcnbv.experiments.stats`.
     """
     rows: list[dict[str, Any]] = []
     for t in tasks:

@@ -1,12 +1,4 @@
-"""Running the tasks of a sweep: in-process, on a process pool or on a Dask cluster.
-
-Every finished task is written atomically to ``DIR/runs/<task id>.json`` by the submitting
-process as soon as it completes, so an interrupted sweep loses only the runs in flight.
-A rerun skips the runs already finished and retries the failed ones.
-
-The run record (schema ``hqcnbv.run/1``) and its check are described in
-:mod:`hqcnbv.experiments.records`: a record that fails the check is rerun, never trusted.
-"""
+"""Running the tasks of a sweep: in-process, on a process pool or on a Dask cluster."""
 
 from __future__ import annotations
 
@@ -310,6 +302,13 @@ def run_sweep(
     ------
     KeyboardInterrupt
         Re-raised after cancelling pending work; finished runs are already on disk.
+
+    Notes
+    -----
+    Every finished task is written atomically to ``DIR/runs/<task id>.json`` by the submitting
+    process as soon as it completes, so an interrupted sweep loses only the runs in flight. A
+    rerun skips the runs already finished and retries the failed ones; a record that fails the
+    check of :mod:`hqcnbv.experiments.records` is rerun, never trusted.
     """
     out = Path(out_dir)
     (out / "runs").mkdir(parents=True, exist_ok=True)

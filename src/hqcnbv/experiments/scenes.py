@@ -1,18 +1,5 @@
-"""Scene references of the experiment table: built-in names, generated scenes, shipped maps.
-
-A task names its scene by a *reference* (a string, part of the run hash):
-
-- a built-in name (``"S1"``), a scene YAML or a ROS map path: :func:`hqcnbv.world.load_scene`;
-- ``"gen:KIND:SEED"`` or ``"gen:KIND:SEED:WxH"``: the scene
-  :func:`hqcnbv.world.generate.generate_scene` draws for ``KIND`` (``rooms``, ``maze``,
-  ``clutter``) and ``SEED``, of size ``W x H`` units (default the generator's, 20 x 20); the
-  suite's resolution override, if any, is the generator's resolution;
-- ``"map:NAME"``: the real ROS map ``NAME.yaml`` shipped with the source tree in
-  ``tests/data/maps/`` (``depot``, ``tb3_sandbox``), looked up in the directory named by the
-  environment variable :data:`MAPS_ENV`, then in the source checkout the package runs from,
-  then under the working directory.
-
-Resolved scenes are cached per process (generation and map loading are deterministic).
+"""Scene references of the experiment table: built-in names, generated scenes (``gen:KIND:SEED``),
+shipped maps (``map:NAME``), each a string that is part of the run hash.
 """
 
 from __future__ import annotations
@@ -100,7 +87,7 @@ def _map_path(name: str) -> Path:
 
 @lru_cache(maxsize=64)
 def resolve_scene(ref: str, resolution: float | None = None) -> Scene:
-    """The scene a reference names (see the module docstring).
+    """The scene a reference names.
 
     Parameters
     ----------
@@ -113,6 +100,22 @@ def resolve_scene(ref: str, resolution: float | None = None) -> Scene:
     ------
     SceneError, UnknownNameError
         An unknown or malformed reference, or a scene that does not load.
+
+    Notes
+    -----
+    A task names its scene by a *reference* (a string, part of the run hash):
+
+    - a built-in name (``"S1"``), a scene YAML or a ROS map path: :func:`hqcnbv.world.load_scene`;
+    - ``"gen:KIND:SEED"`` or ``"gen:KIND:SEED:WxH"``: the scene
+      :func:`hqcnbv.world.generate.generate_scene` draws for ``KIND`` (``rooms``, ``maze``,
+      ``clutter``) and ``SEED``, of size ``W x H`` units (default the generator's, 20 x 20); the
+      suite's resolution override, if any, is the generator's resolution;
+    - ``"map:NAME"``: the real ROS map ``NAME.yaml`` shipped with the source tree in
+      ``tests/data/maps/`` (``depot``, ``tb3_sandbox``), looked up in the directory named by the
+      environment variable :data:`MAPS_ENV`, then in the source checkout the package runs from,
+      then under the working directory.
+
+    Resolved scenes are cached per process (generation and map loading are deterministic).
     """
     if ref.startswith(GEN_PREFIX):
         from hqcnbv.world.generate import generate_scene

@@ -1,22 +1,5 @@
 """Tuning apart from evaluation: disjoint generator seed ranges, the tuning scene set, and the
 check every tuning configuration passes before anything runs.
-
-Notes
------
-- *Seeds.* Generated scenes (:func:`hqcnbv.world.generate.generate_scene`) are drawn from
-  :data:`TUNING_SEEDS` (0 to 9,999) for tuning and from :data:`HELD_OUT_SEEDS` (1,000,000 on)
-  for evaluation, for every kind alike (:data:`SEED_SPLITS`); nothing in between is used.
-- *Tuning scenes.* ``benchmarks/tuning_scenes/T1-T3.yaml`` (known by their geometry hashes,
-  :data:`TUNING_SCENE_HASHES`, so a copy elsewhere is still recognised and an edited file is
-  not) and generated scenes from the tuning range.
-- *Evaluation only.* The paper's scenes S1-S4 (by name, by a file named after them, or by
-  their geometry), the shipped real maps (``map:`` references, ROS map files) and generated
-  scenes from the held-out range.
-
-:func:`check_tuning_config` refuses a configuration that names anything evaluation-only
-anywhere, any integer in the held-out range anywhere, or a ``scenes`` entry that is not a
-tuning scene. Scene references are those of :mod:`hqcnbv.experiments.scenes` (``gen:KIND:SEED``,
-``gen:KIND:SEED:WxH``, ``map:NAME``, a built-in name, a file).
 """
 
 from __future__ import annotations
@@ -125,7 +108,7 @@ def check_scene_ref(ref: str, *, source: str | None = None, field: str = "scene"
     Parameters
     ----------
     ref : str
-        A scene reference (see the module notes).
+        A scene reference (:mod:`hqcnbv.experiments.scenes`).
     source, field : str
         What an error names.
     base : Path, optional
@@ -193,6 +176,23 @@ def check_tuning_config(config: Mapping[str, Any], *, source: str | None = None,
     ------
     ConfigError
         Naming the field at fault.
+
+    Notes
+    -----
+    - *Seeds.* Generated scenes (:func:`hqcnbv.world.generate.generate_scene`) are drawn from
+      :data:`TUNING_SEEDS` (0 to 9,999) for tuning and from :data:`HELD_OUT_SEEDS` (1,000,000 on)
+      for evaluation, for every kind alike (:data:`SEED_SPLITS`); nothing in between is used.
+    - *Tuning scenes.* ``benchmarks/tuning_scenes/T1-T3.yaml`` (known by their geometry hashes,
+      :data:`TUNING_SCENE_HASHES`, so a copy elsewhere is still recognised and an edited file is
+      not) and generated scenes from the tuning range.
+    - *Evaluation only.* The paper's scenes S1-S4 (by name, by a file named after them, or by
+      their geometry), the shipped real maps (``map:`` references, ROS map files) and generated
+      scenes from the held-out range.
+
+    :func:`check_tuning_config` refuses a configuration that names anything evaluation-only
+    anywhere, any integer in the held-out range anywhere, or a ``scenes`` entry that is not a
+    tuning scene. Scene references are those of :mod:`hqcnbv.experiments.scenes` (``gen:KIND:SEED``,
+    ``gen:KIND:SEED:WxH``, ``map:NAME``, a built-in name, a file).
     """
     if not isinstance(config, Mapping):
         raise ConfigError("a tuning configuration must be a mapping", source=source)

@@ -1,15 +1,4 @@
-"""Random start poses: one per (scene, seed), shared by every arm.
-
-Notes
------
-The start of seed ``i`` on a scene is the centre of a cell drawn uniformly from the standable
-cells reachable from the scene's own start (:func:`hqcnbv.sensor.ceiling.reachable_from_start`:
-the cells the loop's motion rule lets the robot reach), with a heading uniform in
-``[-pi, pi)``. The generator is ``SeedSequence(entropy=(master_seed, h), spawn_key=(i,))``
-with ``h`` the scene's geometry hash as an integer: it depends on the scene and the seed only,
-never on the planner, so every arm of a seed starts from the same pose, and it is a stream of
-its own (the planners' streams are ``SeedSequence(master_seed, spawn_key=(i,))``).
-"""
+"""Random start poses: one per (scene, seed), shared by every arm."""
 
 from __future__ import annotations
 
@@ -26,7 +15,7 @@ __all__ = ["random_start", "start_generator"]
 
 
 def start_generator(scene: Scene, master_seed: int, seed_index: int) -> np.random.Generator:
-    """The generator of seed ``seed_index``'s start on ``scene`` (see the module notes)."""
+    """The generator of seed ``seed_index``'s start on ``scene`` (see :func:`random_start`)."""
     ss = np.random.SeedSequence(entropy=(int(master_seed), int(scene.geometry_hash, 16)),
                                 spawn_key=(int(seed_index),))
     return np.random.default_rng(ss)
@@ -34,7 +23,7 @@ def start_generator(scene: Scene, master_seed: int, seed_index: int) -> np.rando
 
 def random_start(scene: Scene, *, master_seed: int, seed_index: int,
                  clearance: float = 0.25) -> Pose:
-    """The start pose of seed ``seed_index`` on ``scene`` (see the module notes).
+    """The start pose of seed ``seed_index`` on ``scene``.
 
     Parameters
     ----------
@@ -50,6 +39,16 @@ def random_start(scene: Scene, *, master_seed: int, seed_index: int,
     -------
     Pose
         The scene's own start when no cell is reachable from it.
+
+    Notes
+    -----
+    The start of seed ``i`` on a scene is the centre of a cell drawn uniformly from the standable
+    cells reachable from the scene's own start (:func:`hqcnbv.sensor.ceiling.reachable_from_start`:
+    the cells the loop's motion rule lets the robot reach), with a heading uniform in
+    ``[-pi, pi)``. The generator is ``SeedSequence(entropy=(master_seed, h), spawn_key=(i,))``
+    with ``h`` the scene's geometry hash as an integer: it depends on the scene and the seed only,
+    never on the planner, so every arm of a seed starts from the same pose, and it is a stream of
+    its own (the planners' streams are ``SeedSequence(master_seed, spawn_key=(i,))``).
     """
     motion = MotionModel(scene.width, scene.height, scene.resolution, clearance)
     rows, cols = np.nonzero(reachable_from_start(scene, motion))

@@ -1,13 +1,5 @@
-"""Statistics over seeds and the convergence metrics of one optimisation.
-
-Convergence metrics of one optimisation (one planning step of ``hqc``), comparable across
-Hamiltonians whose raw energies are not: the *normalised gap* of iteration ``i`` is
-``g_i = (c_i - E0) / (c_0 - E0)``, the fraction of the initial gap to the Hamiltonian's own
-exact ground energy ``E0`` that remains (1 at the start, 0 at the ground state).
-``final_gap`` is that of the step's final energy; ``iters_to_tol`` is the first iteration
-(1-based) at which the trailing moving average (window :data:`SMOOTH_WINDOW`) of ``g`` falls
-to :data:`GAP_TOL` or below, ``None`` if it never does; ``iterations`` is the trace's length
-(comparisons count a step that never converges at ``iterations``).
+"""Statistics over seeds and the convergence metrics of one optimisation (one planning step of
+``hqc``), comparable across Hamiltonians whose raw energies are not.
 """
 
 from __future__ import annotations
@@ -91,7 +83,18 @@ def trace_gaps(cost_trace: Sequence[float], ground_energy: float) -> NDArray[np.
 def trace_metrics(cost_trace: Sequence[float], final_energy: float | None,
                   ground_energy: float | None, *, tol: float = GAP_TOL,
                   window: int = SMOOTH_WINDOW) -> dict[str, float | None]:
-    """``cost_start``, ``final_gap`` and ``iters_to_tol`` of one optimisation (see module)."""
+    """``cost_start``, ``final_gap`` and ``iters_to_tol`` of one optimisation.
+
+    Notes
+    -----
+    The *normalised gap* of iteration ``i`` is ``g_i = (c_i - E0) / (c_0 - E0)``, the fraction
+    of the initial gap to the Hamiltonian's own exact ground energy ``E0`` that remains (1 at
+    the start, 0 at the ground state). ``final_gap`` is that of the step's final energy;
+    ``iters_to_tol`` is the first iteration (1-based) at which the trailing moving average
+    (window :data:`SMOOTH_WINDOW`) of ``g`` falls to :data:`GAP_TOL` or below, ``None`` if it
+    never does; ``iterations`` is the trace's length (comparisons count a step that never
+    converges at ``iterations``).
+    """
     out: dict[str, float | None] = {"cost_start": None, "final_gap": None, "iters_to_tol": None,
                                     "iterations": float(len(cost_trace)) if cost_trace else None}
     if ground_energy is None or not cost_trace:

@@ -1,13 +1,6 @@
-"""``results.parquet``: the results table, typed and compressed, with what a report needs.
-
-The table holds the rows of :mod:`hqcnbv.experiments.rows` with typed columns
-(:data:`~hqcnbv.experiments.rows.COLUMN_KINDS`; strings dictionary-encoded, zstd
-compression). Its schema metadata (key ``hqcnbv``, zlib-compressed JSON, base64) holds the
-suite, the task list, the sweep sessions and the few episodes the sample panels draw, so that
-``hqcnbv report --results FILE`` rebuilds the report and its figures from this file alone.
-
-pyarrow is a dependency of the package (the reproduction writes this file on every run); it
-is imported only when a table is built or read.
+"""``results.parquet``: the results table, typed and compressed, with what a report needs, so
+that ``hqcnbv report --results FILE`` rebuilds the report and its figures from this file alone
+(pyarrow, a dependency of the package, is imported only when a table is built or read).
 """
 
 from __future__ import annotations
@@ -154,7 +147,15 @@ class Stored:
 
 
 def write_parquet(path: str | Path, table: Any, stored: Stored) -> Path:
-    """Write ``table`` with ``stored`` as metadata, zstd-compressed, atomically."""
+    """Write ``table`` with ``stored`` as metadata, zstd-compressed, atomically.
+
+    Notes
+    -----
+    The table holds the rows of :mod:`hqcnbv.experiments.rows` with typed columns
+    (:data:`~hqcnbv.experiments.rows.COLUMN_KINDS`; strings dictionary-encoded, zstd
+    compression). Its schema metadata (key ``hqcnbv``, zlib-compressed JSON, base64) holds the
+    suite, the task list, the sweep sessions and the few episodes the sample panels draw.
+    """
     pa = arrow()
     meta = base64.b64encode(zlib.compress(json.dumps(stored.to_json(), sort_keys=True,
                                                      separators=(",", ":")).encode(), 9))

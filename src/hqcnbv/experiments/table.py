@@ -1,41 +1,5 @@
-"""The experiment table: the paper's section-6 experiments and their arms, as data.
-
-An *experiment* is a set of *arms* (a labelled planner with options) run on a set of scenes.
-:data:`EXPERIMENTS` is the one place where experiment ids, arm labels, scenes and budgets are
-written; the suite, the claims (:data:`hqcnbv.experiments.claims.CLAIMS`), the report and the
-figures read them from here.
-
-- E1 entanglement ablation (Fig. 2): ansatz FA / NE / IG / EG, Hamiltonian CH, S1, S2.
-- E2 coherence ablation (Fig. 3): Hamiltonian CH / NC / SQX, ansatz FA, S1, S2.
-- E3 convergence (Fig. 4 left): the cost traces of E2's runs (same tasks).
-- E4 scaling (Fig. 4 right): HQC-NBV on S1-S4, with the oracle bound.
-- E5 comparison (Figs. 6, 7): HQC-NBV vs RH-NBV vs frontier on S1-S4, plus greedy, the oracle
-  bound and HQC-NBV with the ``exact`` optimiser as the control.
-- E6 sample views (Fig. 5): panels of HQC-NBV's first seed on S1-S3.
-- T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer; 1 seed, 6
-  views).
-- H held-out (beyond the paper): every planner arm of E5 and E7 (but
-  :data:`HELD_OUT_SKIPPED`) and E8's LA-inter on 36 generated scenes from the held-out seed
-  range (12 each of rooms, maze, clutter) and the two shipped real maps, 3 seeds each.
-- N device noise (beyond the paper, which calls HQC-NBV NISQ-compatible but runs no device):
-  HQC-NBV on the ``ibm`` engine's fast path, ideal / fake Torino (Heron) / fake Sherbrooke
-  (Eagle) / Torino x0.5 and x2 noise / Torino with readout mitigation, and the objective
-  formulation ideal / both devices / Torino x2, on S1 and S2 with three seeds and 6 views; the
-  decision-against-argmin rates and the faithful re-runs are the table of
-  :mod:`hqcnbv.experiments.noise`.
-- E7 objective (beyond the paper): the ``hqc`` planner's objective formulation (eq. 1 as a
-  diagonal cost over path-planned candidates) with ``<J>`` and with CVaR, its ``exact`` and
-  ``random-shots`` controls on the same ``J``, the surrogate (HQC-NBV), greedy, RH-NBV and
-  frontier, on S1-S4 and the two real maps.
-- E8 lookahead (beyond the paper): two views planned jointly on two registers, with
-  inter-register entanglers, without them and with none, the exact pair argmin and random
-  shots on the same pair cost, the one-view objective planner and greedy, on S1-S3 with 5
-  seeds (10 seeds and S4: ``benchmarks/bench_lookahead.py``).
-
-Our planners greedy and tour (:data:`OURS_ARMS`, not in the paper) are arms of every
-experiment with greedy; tables and figures mark them as ours. E1-E6 start from the paper's
-fixed start poses, every other experiment from a random start per (scene, seed). Runs shared
-between experiments (same planner, options, scene, start, budget and seed) are run once.
+"""The experiment table as data: :data:`EXPERIMENTS` (listed in :func:`default_experiments`) is
+the one place where experiment ids, arm labels, scenes and budgets are written.
 """
 
 from __future__ import annotations
@@ -149,7 +113,8 @@ class Experiment:
     Parameters
     ----------
     id : str
-        ``"E1"`` ... ``"E6"``, ``"T"`` (timing) or any label.
+        ``"E1"`` ... ``"E8"``, ``"T"`` (timing), ``"H"`` (held-out), ``"N"`` (device noise) or
+        any label.
     title : str
         What it shows.
     figure : str
@@ -303,7 +268,7 @@ NOISE_ARMS: tuple[Arm, ...] = (
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     NOISE, "Device noise: HQC-NBV on fake IBM devices (fast path), coverage and decisions", "",
     ("S1", "S2"), NOISE_ARMS, seeds=3, max_views=6))
-#: Id of the objective experiment (beyond the paper: its eq. 1 as the circuit's cost, issue 10).
+#: Id of the objective experiment (beyond the paper: its eq. 1 as the circuit's cost).
 OBJECTIVE_ID = "E7"
 _OBJ: dict[str, Any] = {"formulation": "objective"}
 #: Arm labels of the objective experiment: the objective formulation's circuit with the
@@ -326,7 +291,7 @@ EXPERIMENTS = (*EXPERIMENTS, Experiment(
     OBJECTIVE_ID, "Eq. 1 as the cost: the objective formulation, its controls and the planners",
     "", ("S1", "S2", "S3", "S4", *heldout_scenes(per_kind=0)), OBJECTIVE_ARMS))
 
-#: Id of the lookahead experiment (beyond the paper: two views chosen jointly, issue 11).
+#: Id of the lookahead experiment (beyond the paper: two views chosen jointly).
 LOOKAHEAD_ID = "E8"
 _LA: dict[str, Any] = {"formulation": "lookahead"}
 #: Its arms: the register circuit with inter-register entanglers, without them (intra) and
@@ -378,7 +343,40 @@ FIGURE_NAMES: Mapping[str, str] = {
 
 
 def default_experiments() -> tuple[Experiment, ...]:
-    """A copy of :data:`EXPERIMENTS` (the paper's section 6 plus greedy, oracle, exact, timing)."""
+    """A copy of :data:`EXPERIMENTS`: the paper's section-6 experiments and those beyond it.
+
+    Notes
+    -----
+    - E1 entanglement ablation (Fig. 2): ansatz FA / NE / IG / EG, Hamiltonian CH, S1, S2.
+    - E2 coherence ablation (Fig. 3): Hamiltonian CH / NC / SQX, ansatz FA, S1, S2.
+    - E3 convergence (Fig. 4 left): the cost traces of E2's runs (same tasks).
+    - E4 scaling (Fig. 4 right): HQC-NBV on S1-S4, with the oracle bound.
+    - E5 comparison (Figs. 6, 7): HQC-NBV vs RH-NBV vs frontier on S1-S4, plus greedy, the
+      oracle bound and HQC-NBV with the ``exact`` optimiser as the control.
+    - E6 sample views (Fig. 5): panels of HQC-NBV's first seed on S1-S3.
+    - T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer).
+    - H held-out (beyond the paper): every planner arm of E5 and E7 (but
+      :data:`HELD_OUT_SKIPPED`) and E8's LA-inter on 36 generated scenes from the held-out
+      seed range (12 each of rooms, maze, clutter) and the two shipped real maps, 3 seeds each.
+    - N device noise (beyond the paper, which calls HQC-NBV NISQ-compatible but runs no
+      device): HQC-NBV on the ``ibm`` engine's fast path, ideal / fake Torino (Heron) / fake
+      Sherbrooke (Eagle) / Torino x0.5 and x2 noise / Torino with readout mitigation, and the
+      objective formulation ideal / both devices / Torino x2, on S1 and S2 with three seeds and
+      6 views; the decision-against-argmin rates and the faithful re-runs are the table of
+      :mod:`hqcnbv.experiments.noise`.
+    - E7 objective (beyond the paper): the ``hqc`` planner's objective formulation (eq. 1 as a
+      diagonal cost over path-planned candidates) with ``<J>`` and with CVaR, its ``exact`` and
+      ``random-shots`` controls on the same ``J``, the surrogate (HQC-NBV), greedy, RH-NBV and
+      frontier, on S1-S4 and the two real maps.
+    - E8 lookahead (beyond the paper): two views planned jointly on two registers, with
+      inter-register entanglers, without them and with none, the exact pair argmin and random
+      shots on the same pair cost, the one-view objective planner and greedy, on S1-S3 with 5
+      seeds.
+
+    Our planners greedy and tour (:data:`OURS_ARMS`, not in the paper) are arms of every
+    experiment with greedy; tables and figures mark them as ours. E1-E6 start from the paper's
+    fixed start poses, every other experiment from a random start per (scene, seed).
+    """
     return copy.deepcopy(EXPERIMENTS)
 
 

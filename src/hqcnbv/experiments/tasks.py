@@ -1,19 +1,6 @@
-"""The suite and its tasks: which runs a reproduction makes, and how they are seeded.
-
-A *task* is one run: scene x planner x options x seed, for the experiments of the table
-(:mod:`hqcnbv.experiments.table`). Tasks shared by several experiments (e.g. HQC-NBV with the
-full ansatz and the complete Hamiltonian on S1 appears in E1, E2, E4 and E5) are run once: a
-task is identified by the hash of its full configuration.
-
-Seeds are derived with :class:`numpy.random.SeedSequence` as
-``SeedSequence(entropy=master_seed, spawn_key=(seed_index,))``: a run's seed depends only on
-the master seed and its seed index, never on which other runs exist, and every arm sees the
-same seeds (common random numbers across planners).
-
-An episode task of an experiment with random starts carries ``"start": "random"``: its start
-pose is drawn from its seed and its scene (:func:`hqcnbv.experiments.starts.random_start`), so
-every arm of the same seed starts from the same pose. Tasks of the paper's E1-E6 carry no
-``start`` (the scene's own start) and keep their configuration hashes.
+"""The suite and its tasks: which runs a reproduction makes (a *task* is one run, scene x planner
+x options x seed, of the experiments of :mod:`hqcnbv.experiments.table`), and how they are
+seeded.
 """
 
 from __future__ import annotations
@@ -59,7 +46,13 @@ def config_hash(config: Mapping[str, Any]) -> str:
 
 
 def seed_sequence(master_seed: int, seed_index: int) -> np.random.SeedSequence:
-    """The seed of run ``seed_index``: ``SeedSequence(entropy=master_seed, spawn_key=(i,))``."""
+    """The seed of run ``seed_index``: ``SeedSequence(entropy=master_seed, spawn_key=(i,))``.
+
+    Notes
+    -----
+    A run's seed depends only on the master seed and its seed index, never on which other runs
+    exist, and every arm sees the same seeds (common random numbers across planners).
+    """
     return np.random.SeedSequence(entropy=master_seed, spawn_key=(seed_index,))
 
 
@@ -315,6 +308,17 @@ def build_tasks(suite: SuiteConfig) -> list[TaskSpec]:
     """Every run of the selected experiments, deduplicated by configuration hash.
 
     The order is deterministic: experiment table order, then scene, arm and seed.
+
+    Notes
+    -----
+    Tasks shared by several experiments (e.g. HQC-NBV with the full ansatz and the complete
+    Hamiltonian on S1 appears in E1, E2, E4 and E5) are run once: a task is identified by the hash
+    of its full configuration.
+
+    An episode task of an experiment with random starts carries ``"start": "random"``: its start
+    pose is drawn from its seed and its scene (:func:`hqcnbv.experiments.starts.random_start`), so
+    every arm of the same seed starts from the same pose. Tasks of the paper's E1-E6 carry no
+    ``start`` (the scene's own start) and keep their configuration hashes.
     """
     by_id: dict[str, tuple[dict[str, Any], list[tuple[str, str]]]] = {}
     resolved: dict[str, dict[str, Any]] = {}

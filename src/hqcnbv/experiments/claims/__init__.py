@@ -1,12 +1,7 @@
-"""The paper's eleven quantitative claims, checked against our results.
-
-- :mod:`~hqcnbv.experiments.claims.rules`: the claim records, the verdict rule and the
-  comparisons (tolerances, "A exceeds B" by a paired bootstrap interval above 0);
-- :mod:`~hqcnbv.experiments.claims.checks`: one check function per kind of statement
-  (:mod:`~.ablations` for claims 1-5, :mod:`~.versus` for 6-11); beyond the paper,
-  :mod:`~.objective` for the objective formulation's targets (12-18) and :mod:`~.lookahead`
-  for the lookahead formulation's (19-22);
-- :mod:`~hqcnbv.experiments.claims.table`: the claims table and :func:`evaluate_claims`.
+"""The 24 claims checked against the results: the paper's eleven quantitative claims (1-11) and
+the targets set beyond it for the objective formulation (12-18), the lookahead formulation
+(19-22) and the held-out scenes (23-24), with the verdict rule of
+:mod:`~hqcnbv.experiments.claims.rules` and the table of :mod:`~hqcnbv.experiments.claims.table`.
 """
 
 from __future__ import annotations

@@ -1,10 +1,4 @@
-"""Checks of the ablation and scaling claims (1-5): HQC variants against each other.
-
-Every check reads one row of the claims table (:data:`hqcnbv.experiments.claims.CLAIMS`): the
-experiment, the arms and scenes it compares (in the order its docstring names), and the
-paper's numbers (``spec.targets``). It returns a :data:`~.rules.Finding`: our numbers in words,
-the checks (one row each) and our numbers as data.
-"""
+"""Checks of the ablation and scaling claims (1-5): HQC variants against each other."""
 
 from __future__ import annotations
 

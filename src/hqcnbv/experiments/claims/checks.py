@@ -1,8 +1,7 @@
-"""The checks of the paper's claims: one function per kind of statement.
-
-The ablation and scaling claims (1-5) are checked in :mod:`~.ablations`, the comparisons with
-the classical planners (6-11) in :mod:`~.versus`; this module gathers them for the claims
-table (:data:`hqcnbv.experiments.claims.CLAIMS`).
+"""The checks of the paper's claims, one function per kind of statement, gathered for the claims
+table: the ablation and scaling claims (1-5) from :mod:`~.ablations`, the comparisons with the
+classical planners (6-11) from :mod:`~.versus` (the targets beyond the paper are checked in
+:mod:`~.objective` and :mod:`~.lookahead`).
 """
 
 from __future__ import annotations

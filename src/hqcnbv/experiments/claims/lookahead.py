@@ -1,23 +1,8 @@
-"""Checks of the lookahead formulation's targets (claims 19-22, experiment E8; issue 11).
-
-Not the paper's claims: the targets set for the ``hqc`` planner's lookahead formulation (two
-views chosen jointly on two registers), each checked per scene of E8, paired by seed
-(:mod:`hqcnbv.experiments.bootstrap`):
-
-- :func:`fewer_views`: per scene and per level of ``targets["levels"]``, the first arm needs
-  fewer views than the second to reach the level: the paired 95 % interval of the views
-  difference lies below 0. A run that never reaches the level within its view budget counts
-  at that budget (:meth:`~hqcnbv.experiments.results.RunSeries.views_to_censored`), in both
-  arms alike, and the check also needs at least half of the first arm's runs to reach the
-  level (:func:`~hqcnbv.experiments.claims.rules.enough_reach`): censoring the first arm's
-  runs would understate its views, so a verdict of "fewer" never rests on runs of it that did
-  not get there. The runs reaching the level are shown for both arms.
-- :func:`argmin_rate_gain`: per scene, the first arm's decision = exact pair argmin rate
-  (results column ``decision_is_argmin``: no pair code has a lower ``J``) exceeds the second
-  arm's (:func:`~hqcnbv.experiments.claims.objective.argmin_rate_beats`), with a context row
-  (never in the verdict) of the effect on views to ``targets["level"]``, shown either way.
-
-The step-time target reuses :func:`~hqcnbv.experiments.claims.objective.step_time`.
+"""Checks of the lookahead formulation's targets (claims 19-22, experiment E8): not the paper's
+claims but the targets set for the ``hqc`` planner's lookahead formulation (two views chosen
+jointly on two registers), each checked per scene of E8, paired by seed
+(:mod:`hqcnbv.experiments.bootstrap`); the step-time target reuses
+:func:`~hqcnbv.experiments.claims.objective.step_time`.
 """
 
 from __future__ import annotations
@@ -47,7 +32,8 @@ RULE_CENSORED = ("a run that never reaches the level counts at its view budget (
 def views_check(d: ClaimData, scene: str, a: str, b: str, level: float, *,
                 context: bool = False) -> tuple[Check, Interval | None]:
     """The check that ``a`` needs fewer views than ``b`` to reach ``level`` on ``scene``
-    (module notes), and the paired difference ``a - b`` [views] (``None`` without pairs)."""
+    (the rule in :func:`fewer_views`), and the paired difference ``a - b`` [views] (``None``
+    without pairs)."""
     va, vb = (d.by_seed(x, scene, lambda r: r.views_to_censored(level)) for x in (a, b))
     lv = level_text(level)
     base = compare_check(f"{scene}: {a} needs fewer views than {b} to reach {lv}", (a, va),
@@ -66,7 +52,19 @@ def _data(iv: Interval | None) -> dict[str, Any] | None:
 
 def fewer_views(d: ClaimData, spec: ClaimSpec) -> Finding:
     """Arms ``(first, second)``: per scene and level of ``targets["levels"]``, ``first`` needs
-    fewer views than ``second`` to reach it (paired; censoring in the module notes)."""
+    fewer views than ``second`` to reach it (paired; censoring in Notes).
+
+    Notes
+    -----
+    Per scene and per level of ``targets["levels"]``, the first arm needs
+    fewer views than the second to reach the level: the paired 95 % interval of the views
+    difference lies below 0. A run that never reaches the level within its view budget counts
+    at that budget (:meth:`~hqcnbv.experiments.results.RunSeries.views_to_censored`), in both
+    arms alike, and the check also needs at least half of the first arm's runs to reach the
+    level (:func:`~hqcnbv.experiments.claims.rules.enough_reach`): censoring the first arm's
+    runs would understate its views, so a verdict of "fewer" never rests on runs of it that did
+    not get there. The runs reaching the level are shown for both arms.
+    """
     first, second = spec.arms
     checks, parts = [], []
     values: dict[str, dict[str, object]] = {}
@@ -84,7 +82,15 @@ def fewer_views(d: ClaimData, spec: ClaimSpec) -> Finding:
 def argmin_rate_gain(d: ClaimData, spec: ClaimSpec) -> Finding:
     """Arms ``(first, second)``: per scene, ``first``'s decision = pair argmin rate exceeds
     ``second``'s (paired), and a context row: ``first`` needs fewer views than ``second`` to
-    reach ``targets["level"]`` (the effect and its interval, either way)."""
+    reach ``targets["level"]`` (the effect and its interval, either way).
+
+    Notes
+    -----
+    Per scene, the first arm's decision = exact pair argmin rate
+    (results column ``decision_is_argmin``: no pair code has a lower ``J``) exceeds the second
+    arm's (:func:`~hqcnbv.experiments.claims.objective.argmin_rate_beats`), with a context row
+    (never in the verdict) of the effect on views to ``targets["level"]``, shown either way.
+    """
     first, second = spec.arms
     level = float(spec.targets["level"])
     lv = level_text(level)

@@ -1,29 +1,7 @@
-"""Checks of the objective formulation's targets (claims 12-18, experiment E7; issue 10).
-
-Not the paper's claims: the targets set for the ``hqc`` planner's objective formulation (the
-paper's eq. 1 as the circuit's cost), each checked per scene on E7's runs, paired by seed
-where two arms are compared (:mod:`hqcnbv.experiments.bootstrap`):
-
-- :func:`argmin_rate`: the share of a run's planning steps whose decision is the argmin of
-  that step's ``J`` (results column ``decision_is_argmin``), averaged over runs, is at least
-  ``targets["rate"]``;
-- :func:`argmin_rate_beats`: that share exceeds the ``random-shots`` control's (each arm on its
-  own runs, paired by seed; "exceeds" is the paired interval above 0);
-- :func:`at_least`: a metric of the first arm is at least (``direction=1``: coverage after the
-  paper's budgets) or at most (``-1``: path length to 90 % coverage) the second arm's: the
-  paired 95 % interval of the difference on the right side of 0 (the interval rule);
-- :func:`pooled_at_least`: coverage after ``targets["views"]`` views of the first arm at least
-  the second's over all the claim's scenes pooled: the cluster (two-stage) bootstrap interval
-  of the difference, scenes resampled and seeds within them, above 0 (the held-out claims);
-- :func:`never_stalls`: no run of the arms ends before its view budget and the coverage
-  target with a reachable frontier left (the episode's ``frontiers_left``: a stall, or a
-  planner that gave up, counts whatever its label; a run without the count fails);
-- :func:`within_views_of`: on a real map, the first arm's coverage after ``ceil(1.2 V)``
-  views (``V``: the second arm's number of views in the same seed's run) is at least
-  ``0.95 C`` (``C``: the second arm's final coverage): the 95 % interval of the mean over
-  seeds of ``coverage - 0.95 C`` at or above 0 (a margin of 0 meets the target);
-- :func:`step_time`: the median planning time per step of the first arm is at most
-  ``targets["ms"]`` (a wall-clock figure of the machine the suite ran on).
+"""Checks of the objective formulation's targets (claims 12-18 on experiment E7, 23-24 on the
+held-out scenes): not the paper's claims but the targets set for the ``hqc`` planner's
+objective formulation (the paper's eq. 1 as the circuit's cost), each checked per scene,
+paired by seed where two arms are compared (:mod:`hqcnbv.experiments.bootstrap`).
 """
 
 from __future__ import annotations
@@ -62,7 +40,14 @@ def rates_by_seed(d: ClaimData, arm: str, scene: str) -> dict[int, float]:
 
 
 def argmin_rate(d: ClaimData, spec: ClaimSpec) -> Finding:
-    """Per scene: the first arm's mean decision = argmin rate is at least ``rate``."""
+    """Per scene: the first arm's mean decision = argmin rate is at least ``rate``.
+
+    Notes
+    -----
+    The share of a run's planning steps whose decision is the argmin of
+    that step's ``J`` (results column ``decision_is_argmin``), averaged over runs, is at least
+    ``targets["rate"]``.
+    """
     (arm,) = spec.arms[:1]
     target = spec.targets["rate"]
     checks, parts, values = [], [], {}
@@ -78,7 +63,13 @@ def argmin_rate(d: ClaimData, spec: ClaimSpec) -> Finding:
 
 
 def argmin_rate_beats(d: ClaimData, spec: ClaimSpec) -> Finding:
-    """Per scene: the first arm's decision = argmin rate exceeds the second arm's (paired)."""
+    """Per scene: the first arm's decision = argmin rate exceeds the second arm's (paired).
+
+    Notes
+    -----
+    The share of decisions equal to the argmin exceeds the ``random-shots`` control's (each
+    arm on its own runs, paired by seed; "exceeds" is the paired interval above 0).
+    """
     first, second = spec.arms
     checks, parts = [], []
     for s in spec.scenes:
@@ -101,7 +92,14 @@ def _metric(spec: ClaimSpec, scene: str) -> Callable[[RunSeries], float | None]:
 
 def at_least(d: ClaimData, spec: ClaimSpec) -> Finding:
     """Per scene: the first arm's metric is at least (``direction`` 1) or at most (-1) the
-    second's, on the mean paired difference (the interval shown)."""
+    second's, on the mean paired difference (the interval shown).
+
+    Notes
+    -----
+    A metric of the first arm is at least (``direction=1``: coverage after the
+    paper's budgets) or at most (``-1``: path length to 90 % coverage) the second arm's: the
+    paired 95 % interval of the difference on the right side of 0 (the interval rule).
+    """
     first, second = spec.arms
     t = spec.targets
     direction = int(t["direction"])
@@ -131,7 +129,14 @@ def at_least(d: ClaimData, spec: ClaimSpec) -> Finding:
 
 def pooled_at_least(d: ClaimData, spec: ClaimSpec) -> Finding:
     """Over the scenes pooled: the first arm's coverage after ``views`` views exceeds the
-    second's (cluster-bootstrap interval of the difference above 0)."""
+    second's (cluster-bootstrap interval of the difference above 0).
+
+    Notes
+    -----
+    Coverage after ``targets["views"]`` views of the first arm at least
+    the second's over all the claim's scenes pooled: the cluster (two-stage) bootstrap interval
+    of the difference, scenes resampled and seeds within them, above 0 (the held-out claims).
+    """
     first, second = spec.arms[:2]
     n = int(spec.targets["views"])
 
@@ -160,7 +165,14 @@ def _left_early(r: RunSeries) -> bool:
 
 
 def never_stalls(d: ClaimData, spec: ClaimSpec) -> Finding:
-    """Per scene: no run of the arms ends early with a reachable frontier left."""
+    """Per scene: no run of the arms ends early with a reachable frontier left.
+
+    Notes
+    -----
+    No run of the arms ends before its view budget and the coverage
+    target with a reachable frontier left (the episode's ``frontiers_left``: a stall, or a
+    planner that gave up, counts whatever its label; a run without the count fails).
+    """
     checks, parts = [], []
     for s in spec.scenes:
         for arm in spec.arms:
@@ -181,7 +193,15 @@ def never_stalls(d: ClaimData, spec: ClaimSpec) -> Finding:
 
 def within_views_of(d: ClaimData, spec: ClaimSpec) -> Finding:
     """Per scene: the first arm reaches ``share`` of the second arm's final coverage within
-    ``factor`` times its views (paired by seed, on the mean margin)."""
+    ``factor`` times its views (paired by seed, on the mean margin).
+
+    Notes
+    -----
+    On a real map, the first arm's coverage after ``ceil(1.2 V)``
+    views (``V``: the second arm's number of views in the same seed's run) is at least
+    ``0.95 C`` (``C``: the second arm's final coverage): the 95 % interval of the mean over
+    seeds of ``coverage - 0.95 C`` at or above 0 (a margin of 0 meets the target).
+    """
     first, second = spec.arms
     share, factor = float(spec.targets["share"]), float(spec.targets["factor"])
     checks, parts = [], []
@@ -210,7 +230,13 @@ def within_views_of(d: ClaimData, spec: ClaimSpec) -> Finding:
 
 
 def step_time(d: ClaimData, spec: ClaimSpec) -> Finding:
-    """Per scene: the first arm's median planning time per step is at most ``ms``."""
+    """Per scene: the first arm's median planning time per step is at most ``ms``.
+
+    Notes
+    -----
+    The median planning time per step of the first arm is at most
+    ``targets["ms"]`` (a wall-clock figure of the machine the suite ran on).
+    """
     (arm,) = spec.arms[:1]
     ms = float(spec.targets["ms"])
     checks, parts = [], []

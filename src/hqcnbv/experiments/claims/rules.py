@@ -1,25 +1,5 @@
-"""How a claim is judged: the records of a claim, the verdict rule and the comparisons.
-
-Every claim is broken into *checks* (one comparison each, a row of the report with its
-numbers, its rule and pass or fail), and the verdict follows one rule for all claims
-(:func:`verdict`): **holds** if every check passes, **does not hold** if none passes,
-**partly** otherwise, naming the checks that failed (a check without data cannot pass);
-**no data** if no check could be evaluated (e.g. a planner is missing). *Context* rows
-(``Check.context``: comparisons with arms the paper does not name, such as our ``greedy``)
-are shown beside the checks but do not enter the verdict.
-
-Comparisons (written out once in :data:`RULES`, at the top of the report):
-
-- "A exceeds B" (:func:`exceeds`): runs are paired by seed, and the 95 % percentile-bootstrap
-  interval of the mean paired difference ``A - B`` (:mod:`hqcnbv.experiments.bootstrap`)
-  lies above 0.
-- A coverage the paper states is matched within :data:`COVERAGE_TOL_PP` percentage points, a
-  view count or a path length within :data:`REL_TOL` relative, a percentage difference
-  within :data:`PERCENT_TOL_PP` percentage points, a range of percentages widened by
-  :data:`RANGE_TOL_PP` on both ends (all on the mean over seeds).
-- Views to a coverage level: a run that never reaches it counts at its view budget.
-- Path length and efficiency are read at the comparison's common coverage level
-  (:mod:`hqcnbv.experiments.metrics`), with the area under coverage against path beside them.
+"""How a claim is judged: the records of a claim, the verdict rule (:func:`verdict`) and the
+comparisons (written out once in :data:`RULES`, at the top of the report).
 """
 
 from __future__ import annotations
@@ -227,7 +207,7 @@ class ClaimSpec:
     Attributes
     ----------
     number : int
-        The claim's number (1 ... 11).
+        The claim's number (1 ... 24; 1-11 are the paper's).
     figure : str
         The paper's figure it is read from (e.g. ``"Fig. 2"``).
     paper : str
@@ -240,7 +220,8 @@ class ClaimSpec:
     scenes : tuple of str
         The scenes it reads, in the order its check documents.
     targets : Mapping
-        The paper's numbers (and the view counts and levels they are stated at).
+        The paper's numbers, or the targets beyond the paper (and the view counts and levels
+        they are stated at).
     check : callable
         ``check(data, spec) -> Finding`` (:mod:`hqcnbv.experiments.claims.checks`).
     context : tuple of str
@@ -248,6 +229,12 @@ class ClaimSpec:
     subject : str
         The arm the claim is about; default the paper's planner for an experiment of the
         paper (one with a figure), else the first arm.
+
+    Notes
+    -----
+    Every check reads one row: the experiment, the arms and scenes it compares (in the order its
+    docstring names) and the numbers (``targets``). It returns a :data:`Finding`: our numbers in
+    words, the checks (one row each) and our numbers as data.
     """
 
     number: int
@@ -270,6 +257,29 @@ def verdict(checks: Sequence[Check]) -> str:
     """The rule: all pass -> holds; none passes -> does not hold; else partly; no data.
 
     Context rows are left out.
+
+    Notes
+    -----
+    Every claim is broken into *checks* (one comparison each, a row of the report with its
+    numbers, its rule and pass or fail), and the verdict follows one rule for all claims:
+    **holds** if every check passes, **does not hold** if none passes, **partly** otherwise,
+    naming the checks that failed (a check without data cannot pass); **no data** if no check
+    could be evaluated (e.g. a planner is missing). *Context* rows (``Check.context``: comparisons
+    with arms the paper does not name, such as our ``greedy``) are shown beside the checks but do
+    not enter the verdict.
+
+    The comparisons (:data:`RULES`):
+
+    - "A exceeds B" (:func:`exceeds`): runs are paired by seed, and the 95 % percentile-bootstrap
+      interval of the mean paired difference ``A - B`` (:mod:`hqcnbv.experiments.bootstrap`)
+      lies above 0.
+    - A coverage the paper states is matched within :data:`COVERAGE_TOL_PP` percentage points, a
+      view count or a path length within :data:`REL_TOL` relative, a percentage difference
+      within :data:`PERCENT_TOL_PP` percentage points, a range of percentages widened by
+      :data:`RANGE_TOL_PP` on both ends (all on the mean over seeds).
+    - Views to a coverage level: a run that never reaches it counts at its view budget.
+    - Path length and efficiency are read at the comparison's common coverage level
+      (:mod:`hqcnbv.experiments.metrics`), with the area under coverage against path beside them.
     """
     counted = [c for c in checks if not c.context]
     evaluated = [c for c in counted if c.passed is not None]

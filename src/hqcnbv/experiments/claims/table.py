@@ -1,14 +1,5 @@
-"""The claims table: the paper's eleven quantitative claims, what they read, how they are checked.
-
-Claims 12-18 are not the paper's: the targets of the ``hqc`` planner's objective formulation
-(experiment E7, :mod:`hqcnbv.experiments.claims.objective`); nor are claims 19-22, the
-lookahead formulation's (experiment E8, its scenes as the experiment table gives them,
-:mod:`hqcnbv.experiments.claims.lookahead`).
-
-Each row (:class:`~hqcnbv.experiments.claims.rules.ClaimSpec`) names the paper's statement,
-the experiment, arms and scenes of the experiment table (:mod:`hqcnbv.experiments.table`) it
-reads, the paper's numbers, and the check (:mod:`hqcnbv.experiments.claims.checks`). The
-verdict of every claim follows one rule (:func:`~hqcnbv.experiments.claims.rules.verdict`).
+"""The claims table: the paper's eleven quantitative claims (1-11) and the targets beyond the
+paper (12-24), what they read and how they are checked.
 """
 
 from __future__ import annotations
@@ -85,7 +76,7 @@ CLAIMS: tuple[ClaimSpec, ...] = (
 _S1234 = ("S1", "S2", "S3", "S4")
 #: The paper's view budgets of S1-S4 (Figs. 4 and 6).
 _BUDGETS = {"S1": 16, "S2": 11, "S3": 13, "S4": 56}
-#: The objective formulation's targets (issue 10, beyond the paper), on E7's runs.
+#: The objective formulation's targets (beyond the paper), on E7's runs.
 CLAIMS = (*CLAIMS,
     ClaimSpec(12, "", "Objective formulation: the decision equals the argmin of J in at least "
               "90 % of steps (statevector engine, default budget)", OBJECTIVE_ID, (OBJ_CVAR,),
@@ -116,7 +107,7 @@ CLAIMS = (*CLAIMS,
               objective.step_time, subject=OBJ_CVAR),
 )
 
-#: The lookahead experiment's scenes and arms (issue 11, beyond the paper), on E8's runs.
+#: The lookahead experiment's scenes and arms (beyond the paper), on E8's runs.
 _E8 = next(e for e in EXPERIMENTS if e.id == LOOKAHEAD_ID)
 LA_INTER, LA_INTRA, LA_OBJECTIVE = "LA-inter", "LA-intra", "Objective"
 CLAIMS = (*CLAIMS,

@@ -1,10 +1,8 @@
-"""Checks of the comparison claims (6-11): HQC-NBV against the classical planners.
-
-Each check compares the claim's first arm with the others, paired by seed, and adds context
-rows (never part of the verdict) for the arms of ``spec.context``, e.g. our ``greedy``. Path
-length and efficiency are read at the common coverage level of the claim's arms on the scene
-(a context row: of its pair), with the mean coverage over the common path beside them
-(:mod:`hqcnbv.experiments.metrics`).
+"""Checks of the comparison claims (6-11): HQC-NBV against the classical planners, each check
+comparing the claim's first arm with the others, paired by seed, with context rows (never
+part of the verdict) for the arms of ``spec.context``, e.g. our ``greedy``; path length and
+efficiency are read at the common coverage level of the claim's arms on the scene, with the
+mean coverage over the common path beside them (:mod:`hqcnbv.experiments.metrics`).
 """
 
 from __future__ import annotations

@@ -30,7 +30,7 @@ _PARAM_KINDS = ("float", "int", "choice")
 
 @dataclass(frozen=True)
 class TuningConfig:
-    """A parsed tuning configuration (see the module notes).
+    """A parsed tuning configuration.
 
     Attributes
     ----------
@@ -56,6 +56,27 @@ class TuningConfig:
     clearance : float
     stall_views : int or None
     source : str or None
+
+    Notes
+    -----
+    A configuration (YAML, read with :func:`hqcnbv.foundation.yamlio.load_yaml_file`) names
+    the planner, the scenes, the seeds, the objective and the search space; it is checked by
+    :func:`hqcnbv.experiments.splits.check_tuning_config` before anything else happens.
+    Example (``benchmarks/tuning/greedy.yaml``)::
+
+        study: greedy                 # the study's name in the storage (default: the file's stem)
+        planner: greedy
+        scenes: [../tuning_scenes/T1.yaml, gen:rooms:0, gen:maze:0:12x12]
+        seeds: [0, 1]                 # planner seeds, each scene
+        max_views: 30
+        objective: {metric: views_to, level: 0.9}   # or {metric: coverage, views: 20}
+        fixed: {n_headings: 16}       # planner options of every trial
+        space:                        # the options searched; dotted names reach nested options
+          distance_weight: {float: [0.05, 5.0], log: true}
+          n_candidates: {int: [16, 96], step: 16}
+          utility: {choice: [difference, exponential]}
+        sampler: {seed: 0, startup_trials: 8, defaults_first: true}  # Optuna's TPE sampler
+        loop: {clearance: 0.25, stall_views: 10}
     """
 
     study: str

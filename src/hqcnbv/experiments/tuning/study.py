@@ -255,6 +255,23 @@ def run_tuning(config: TuningConfig, storage: str | Path, *, trials: int) -> Tun
     ConfigError
         An evaluation-only scene, a study of another configuration in ``storage``, or Optuna
         missing.
+
+    Notes
+    -----
+    - *Objective.* ``views_to``: the mean over scenes and seeds of the views needed to reach
+      ``level`` coverage, a run that never does counting ``max_views + 1`` (minimised; the loop
+      stops at ``level``). ``coverage``: the mean coverage after ``views`` views (maximised).
+      Each trial stores the value of every run as the user attribute ``runs``.
+    - *Storage.* An Optuna RDB storage in an SQLite file. Running again with the same file and
+      configuration continues the study: ``N`` more trials. The configuration's hash is stored
+      with the study, and a study made from another configuration is refused.
+    - *Determinism.* The runs are deterministic; the TPE sampler is seeded with
+      ``sampler.seed`` plus the number of trials already in the study, so a resumed study does
+      not replay the random start-up suggestions of the first run.
+    - *Reference.* With ``sampler.defaults_first``, a new study's first trial is the planner's
+      own values of the searched options (its defaults, or ``fixed``), so the study shows what
+      tuning gained.
+    - A trial whose options the planner refuses is recorded as failed (Optuna's ``catch``).
     """
     check_int(trials, "trials", minimum=0)
     check_tuning_config({"scenes": list(config.scenes)}, source=config.source)
