@@ -1,8 +1,7 @@
 """hqcnbv: hybrid quantum-classical next-best-view planning (HQC-NBV, Yu and Chen, ICCV 2025).
-
-The public face: the names most sessions start from, each resolved from its home module on
-first use (``from hqcnbv import explore, load_scene, make_planner``), so that importing one
-subpackage does not import the rest. The subpackages, bottom up, are in ``docs/architecture.md``.
+The public face: ``explore``, ``load_scene``, ``make_planner``, ``PLANNERS``, ``Episode`` and
+``ExplorationEnv``, each resolved from its home module on first use, so that importing one
+subpackage does not import the rest; the layers, bottom up, are in ``docs/architecture.md``.
 """
 
 from __future__ import annotations

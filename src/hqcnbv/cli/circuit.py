@@ -1,16 +1,5 @@
-"""``hqcnbv circuit``: draw the variational ansatz with Qiskit's circuit drawer.
-
-Examples
---------
-``hqcnbv circuit --ansatz FA --layers 5 --qp 4 --out fa.png``
-
-``hqcnbv circuit --backend fake_torino --out torino.txt``: the ansatz compiled for an IBM
-backend (the ``ibm`` engine's compilation): prints its depth, native gate counts, two-qubit
-gate count, layout and estimated success probability, and draws the compiled circuit on the
-physical qubits it uses.
-
-A ``.txt`` output (or a missing ``pylatexenc``, which Qiskit's matplotlib drawer needs) gives
-the text drawing instead.
+"""``hqcnbv circuit``: draw the variational ansatz with Qiskit's circuit drawer, or compiled for
+an IBM backend.
 """
 
 from __future__ import annotations
@@ -104,7 +93,17 @@ def _compiled(args: argparse.Namespace, ansatz: Any) -> tuple[Any, list[str]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Draw the circuit; returns the exit code."""
+    """Draw the circuit; returns the exit code.
+
+    Notes
+    -----
+    ``hqcnbv circuit --ansatz FA --layers 5 --qp 4 --out fa.png`` draws the ansatz.
+    ``hqcnbv circuit --backend fake_torino --out torino.txt`` compiles it for an IBM backend (the
+    ``ibm`` engine's compilation), prints its depth, native gate counts, two-qubit gate count,
+    layout and estimated success probability, and draws the compiled circuit on the physical
+    qubits it uses. A ``.txt`` output (or a missing ``pylatexenc``, which Qiskit's matplotlib
+    drawer needs) gives the text drawing instead.
+    """
     try:
         layout = QubitLayout(args.qp)
     except ConfigError as exc:

@@ -1,9 +1,7 @@
-"""The commands' rich consoles: user text (paths, scene and study names) is printed as text.
-
-A folder named ``out[/]`` or a scene named ``[bold`` must not be read as rich markup (an
-unbalanced tag raises ``MarkupError``) nor ``:smile:`` as an emoji, so the consoles of the
-commands print without markup, emoji codes or highlighting; where a rich format string needs
-markup (a progress bar's column), the user's part goes through :func:`escape`.
+"""The commands' rich consoles: user text (paths, scene and study names) is printed as text,
+never read as rich markup (``out[/]`` would raise ``MarkupError``), emoji codes or
+highlighting; where a rich format string needs markup (a progress bar's column), the user's
+part goes through :func:`escape`.
 """
 
 from __future__ import annotations

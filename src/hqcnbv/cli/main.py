@@ -1,19 +1,5 @@
-"""Entry point of the ``hqcnbv`` command.
-
-The subcommands are listed in :data:`COMMANDS`: each is a module that exports
-``register(subparsers)`` and ``run(args) -> int``.
-
-Any :class:`hqcnbv.errors.HqcnbvError` becomes one line on stderr,
-``hqcnbv: <source>: <field>: <message>``, and exit code 2 (no traceback); so does an
-``OSError`` (a full disk, an I/O error: ``hqcnbv: <file>: <reason>``); argparse usage errors
-also exit with 2.
-
-An interrupt, ``SIGINT`` (Ctrl-C) or ``SIGTERM`` (``kill``, a batch scheduler), raises
-:class:`KeyboardInterrupt` in the main thread, so every ``finally`` and every atomic write's
-clean-up runs; the command then prints one line, ``hqcnbv: interrupted``, and exits 130. An
-interrupt that lands in a destructor or a callback that cannot propagate it (Python reports it
-as "Exception ignored in ...", e.g. inside matplotlib's finalizers) is silenced and still
-makes the command exit 130, never 0.
+"""Entry point of the ``hqcnbv`` command: the subcommands of :data:`COMMANDS`, each a module that
+exports ``register(subparsers)`` and ``run(args) -> int``.
 """
 
 from __future__ import annotations
@@ -121,7 +107,17 @@ class _Interrupts:
 def interrupts() -> Iterator[_Interrupts]:
     """SIGINT and SIGTERM raise :class:`KeyboardInterrupt` inside the block (main thread
     only); an interrupt swallowed by a destructor is recorded in ``.received``. The previous
-    handlers are restored afterwards."""
+    handlers are restored afterwards.
+
+    Notes
+    -----
+    An interrupt, ``SIGINT`` (Ctrl-C) or ``SIGTERM`` (``kill``, a batch scheduler), raises
+    :class:`KeyboardInterrupt` in the main thread, so every ``finally`` and every atomic write's
+    clean-up runs; the command then prints one line, ``hqcnbv: interrupted``, and exits 130. An
+    interrupt that lands in a destructor or a callback that cannot propagate it (Python reports it
+    as "Exception ignored in ...", e.g. inside matplotlib's finalizers) is silenced and still
+    makes the command exit 130, never 0.
+    """
     state = _Interrupts()
     if threading.current_thread() is not threading.main_thread():
         yield state
@@ -185,6 +181,14 @@ def main(argv: list[str] | None = None) -> int:
     after the command has finished, while the process shuts down, still prints one line and
     exits 130. With an explicit ``argv`` (tests, notebooks) the signal
     handlers are restored on return.
+
+    Notes
+    -----
+    Any :class:`hqcnbv.errors.HqcnbvError` becomes one line on stderr,
+    ``hqcnbv: <source>: <field>: <message>``, and exit code 2 (no traceback); so does an
+    ``OSError`` (a full disk, an I/O error: ``hqcnbv: <file>: <reason>``); argparse usage errors
+    also exit with 2. An interrupt (see :func:`interrupts`) prints ``hqcnbv: interrupted`` and
+    exits 130.
     """
     _single_threaded_blas()
     entry = argv is None and threading.current_thread() is threading.main_thread()

@@ -1,8 +1,6 @@
-"""``hqcnbv ros``: the planner as the ROS 2 node ``hqcnbv_planner``.
-
-The flags set the node's initial parameters (:class:`hqcnbv.ros.params.NodeOptions`); all are
-checked, and the planner built, before the node joins the graph. ``--ros-args`` passes the
-rest of the line to ROS (remappings, ``-p`` parameters, a namespace).
+"""``hqcnbv ros``: the planner as the ROS 2 node ``hqcnbv_planner``, its flags the node's initial
+parameters (:class:`hqcnbv.ros.params.NodeOptions`), all checked and the planner built before
+the node joins the graph; ``--ros-args`` passes the rest of the line to ROS.
 """
 
 from __future__ import annotations

@@ -1,8 +1,5 @@
-"""``hqcnbv ros-sim``: a simulated robot on the ROS 2 graph, for ``hqcnbv ros`` to explore.
-
-It publishes the robot's own map on ``map`` and its pose on ``amcl_pose``, executes each
-``goal_pose`` by the loop's motion rules, and writes ``DIR/episode.json`` and
-``DIR/episode.png`` when the episode ends, as ``hqcnbv run`` does.
+"""``hqcnbv ros-sim``: a simulated robot on the ROS 2 graph for ``hqcnbv ros`` to explore, writing
+``DIR/episode.json`` and ``DIR/episode.png`` when the episode ends, as ``hqcnbv run`` does.
 """
 
 from __future__ import annotations

@@ -1,8 +1,6 @@
-"""``hqcnbv run``: explore one scene with one planner and write the episode and its figures.
-
-Everything is validated (scene, start, camera, planner and its options, the output folder)
-before the run starts and before ``--out`` is created; every file is written atomically, so a
-bad input leaves nothing in ``--out``.
+"""``hqcnbv run``: explore one scene with one planner and write the episode and its figures;
+everything is validated before the run starts and before ``--out`` is created, and every file
+is written atomically, so a bad input leaves nothing in ``--out``.
 """
 
 from __future__ import annotations

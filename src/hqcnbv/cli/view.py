@@ -1,9 +1,4 @@
-"""``hqcnbv view EPISODE``: write the episode viewer, one self-contained HTML file.
-
-The scene is found from the record: a built-in scene by its name, or the scene YAML / ROS map
-given with ``--scene``; its geometry must match the record's hash. The episode's own start pose
-and grid resolution are used, so a run with ``--start`` or ``--resolution`` needs neither here.
-"""
+"""``hqcnbv view EPISODE``: write the episode viewer, one self-contained HTML file."""
 
 from __future__ import annotations
 
@@ -76,6 +71,13 @@ def episode_scene(episode: Episode, scene: str | None, *, source: str) -> Scene:
     ConfigError
         No ``scene`` was given and the record's scene is not built in; or the scene's geometry
         differs from the record's (its hash).
+
+    Notes
+    -----
+    The scene is found from the record: a built-in scene by its name, or the scene YAML / ROS map
+    given with ``--scene``; its geometry must match the record's hash. The episode's own start
+    pose and grid resolution are used, so a run with ``--start`` or ``--resolution`` needs neither
+    here.
     """
     name = str(episode.scene.get("name", ""))
     if scene is None:
