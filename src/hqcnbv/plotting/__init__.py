@@ -1,7 +1,6 @@
-"""Figures in the look of the paper's Fig. 5 (matplotlib is imported lazily, Agg only).
-
-Red obstacles, blue field-of-view wedges, green observed cells and the executed path.
-Plot functions take ``ax=None`` and return their artists; computation never plots.
+"""Figures in the look of the paper's Fig. 5 (red obstacles, blue field-of-view wedges, green
+observed cells and the executed path); matplotlib is imported lazily, Agg only, and plot
+functions take ``ax=None`` and return their artists.
 """
 
 from __future__ import annotations

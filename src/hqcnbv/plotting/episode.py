@@ -1,8 +1,6 @@
 """Drawing an episode as in the paper's Fig. 5: red obstacles, blue FOV wedges, green observed
-cells, and the executed path.
-
-The observed cells are recomputed by replaying the views (:func:`hqcnbv.loop.replay`); the
-sensor is deterministic, so they are exactly what the run observed.
+cells (recomputed by replaying the views, :func:`hqcnbv.loop.replay`, exactly what the run
+observed since the sensor is deterministic), and the executed path.
 """
 
 from __future__ import annotations

@@ -1,10 +1,5 @@
-"""The figures of the reproduction report (PNG), drawn from the results table alone.
-
-:func:`write_report_figures` draws every figure of a report into the sweep directory; it is
-the ``figures`` argument that ``hqcnbv report`` and ``hqcnbv reproduce`` pass to
-:func:`hqcnbv.experiments.report.build_report`. File names come from
-:data:`hqcnbv.experiments.table.FIGURE_NAMES`. matplotlib is imported lazily and used through
-:class:`matplotlib.figure.Figure` (no pyplot state, no display needed).
+"""The figures of the reproduction report (PNG), drawn from the results table alone through
+:class:`matplotlib.figure.Figure` (imported lazily; no pyplot state, no display needed).
 """
 
 from __future__ import annotations
@@ -241,6 +236,12 @@ def write_report_figures(data: ReportData) -> ReportFigures:
     """Draw the figures of every selected experiment into ``data.out_dir``.
 
     A figure that fails is logged and left out, so that the report is still written.
+
+    Notes
+    -----
+    This is the ``figures`` argument that ``hqcnbv report`` and ``hqcnbv reproduce`` pass to
+    :func:`hqcnbv.experiments.report.build_report`. File names come from
+    :data:`hqcnbv.experiments.table.FIGURE_NAMES`.
     """
     out, suite, results = data.out_dir, data.suite, data.results
     figures: list[tuple[str, Path]] = []

@@ -1,9 +1,6 @@
-"""The episode viewer in the browser: one self-contained HTML file per episode.
-
-:func:`viewer_payload` computes what the page shows (the replayed map history, the views, the
-summary); :func:`render_viewer` puts it into the page (``template.html``, ``viewer.css`` and
-the script's three parts ``viewer-*.js``, package data of this subpackage);
-:func:`write_episode_html` does both.
+"""The episode viewer in the browser: one self-contained HTML file per episode
+(:func:`viewer_payload` computes what the page shows, :func:`render_viewer` puts it into the
+page, :func:`write_episode_html` does both).
 """
 
 from __future__ import annotations

@@ -1,16 +1,5 @@
-"""Compact text encoding of integer grids for the browser viewer: run-length pairs as
-LEB128 varints, then base64.
-
-A grid of small non-negative integers (a view number per cell, a map code per cell) is
-flattened row-major and written as ``value, run_length, value, run_length, ...``; every number
-is an unsigned LEB128 varint (7 bits per byte, the high bit set on every byte but the last).
-The viewer's JavaScript decodes it with the same rules (``decodeRuns`` in ``viewer-data.js``).
-
-Notes
------
-Maps revealed by a camera are made of large connected patches that became known at the same
-view, so runs are long: the 160 x 160 grid of S4 after 60 views takes a few kilobytes where
-one byte per cell would take 25.6 kB per grid.
+"""Compact text encoding of integer grids for the browser viewer: run-length pairs as LEB128
+varints, then base64.
 """
 
 from __future__ import annotations
@@ -73,6 +62,17 @@ def encode_runs(values: NDArray[np.integer]) -> str:
     ------
     ConfigError
         A value is negative.
+
+    Notes
+    -----
+    A grid of small non-negative integers (a view number per cell, a map code per cell) is
+    flattened row-major and written as ``value, run_length, value, run_length, ...``; every number
+    is an unsigned LEB128 varint (7 bits per byte, the high bit set on every byte but the last).
+    The viewer's JavaScript decodes it with the same rules (``decodeRuns`` in ``viewer-data.js``).
+
+    Maps revealed by a camera are made of large connected patches that became known at the same
+    view, so runs are long: the 160 x 160 grid of S4 after 60 views takes a few kilobytes where
+    one byte per cell would take 25.6 kB per grid.
     """
     v, n = runs_of(values)
     if v.size and int(v.min()) < 0:

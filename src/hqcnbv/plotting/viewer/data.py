@@ -1,16 +1,5 @@
-"""What the browser viewer shows, computed from a scene and an episode: the per-cell history of
-the robot's map (replayed view by view), the views and the episode's summary.
-
-Nothing here renders; :mod:`hqcnbv.plotting.viewer.html` puts the payload into the page.
-
-Notes
------
-The map after view ``k`` is not stored ``k`` times. Each cell is written once with the view at
-which it first became known in the robot's map (``known_at``, 0 = never) and at which the camera
-first observed it (``observed_at``); a cell's value never changes once known (the sensor writes
-ground truth), so its final map code (``final``: 0 unknown, 1 free, 2 occupied) completes the
-history. The page rebuilds the map after view ``k`` as ``0 < known_at <= k``. The four grids are
-run-length coded (:mod:`hqcnbv.plotting.viewer.codec`).
+"""What the browser viewer shows, computed from a scene and an episode (nothing here renders):
+the per-cell history of the robot's map, the views and the episode's summary.
 """
 
 from __future__ import annotations
@@ -88,6 +77,15 @@ def cell_history(scene: Scene, episode: Episode, *, camera: Camera | None = None
         The record (at least one view).
     camera, clearance : optional
         As in :func:`~hqcnbv.loop.replay` (default: the episode's settings).
+
+    Notes
+    -----
+    The map after view ``k`` is not stored ``k`` times. Each cell is written once with the view at
+    which it first became known in the robot's map (``known_at``, 0 = never) and at which the camera
+    first observed it (``observed_at``); a cell's value never changes once known (the sensor writes
+    ground truth), so its final map code (``final``: 0 unknown, 1 free, 2 occupied) completes the
+    history. The page rebuilds the map after view ``k`` as ``0 < known_at <= k``. The four grids are
+    run-length coded (:mod:`hqcnbv.plotting.viewer.codec`).
     """
     shape = scene.shape
     known_at = np.zeros(shape, dtype=np.int64)

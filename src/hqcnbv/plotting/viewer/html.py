@@ -1,14 +1,6 @@
 """The episode viewer as one self-contained HTML file: the template, its style sheet and script
-(package data next to this module) and the payload of :func:`viewer_payload`, inlined.
-
-The page loads nothing from the network: no external script, style sheet, font or image.
-
-Notes
------
-The viewer is hand-written JavaScript drawing on a ``<canvas>`` (the map) and in SVG (the
-coverage curve), chosen on measurement (the figures for S4 with 60 views are in the README:
-well inside the budget of 5 MB and 2 s). A charting library inlined instead would spend that
-budget on itself: ``plotly.min.js`` of plotly 7.2.0 alone is 4,815,814 bytes.
+(package data next to this module) and the payload of :func:`viewer_payload`, inlined; the page
+loads nothing from the network.
 """
 
 from __future__ import annotations
@@ -59,6 +51,13 @@ def render_viewer(payload: Mapping[str, Any]) -> str:
     ------
     ValueError
         The payload is not of this viewer's format, or holds a non-finite number.
+
+    Notes
+    -----
+    The viewer is hand-written JavaScript drawing on a ``<canvas>`` (the map) and in SVG (the
+    coverage curve): a charting library inlined instead would spend the page's budget (5 MB and
+    2 s for S4 with 60 views) on itself; ``plotly.min.js`` of plotly 7.2.0 alone is 4,815,814
+    bytes.
     """
     if payload.get("format") != FORMAT:
         raise ValueError(f"payload format must be {FORMAT!r}, got {payload.get('format')!r}")
