@@ -164,24 +164,19 @@ def read_ros_map(yaml_path: str | Path, *, limits: Limits | None = None) -> RosM
     -----
     The format (ROS ``map_server`` and Nav2 ``map_io``):
 
-    - ``image``: the occupancy image, relative to the YAML file (or absolute). PGM ``P5`` (binary,
-      8 or 16 bit) and ``P2`` (ASCII) are parsed natively, ``#`` comments included; any other
-      image format is read with Pillow and, like ``map_server``, its colour channels are averaged
-      (:mod:`hqcnbv.world.mapimage`).
+    - ``image``: the occupancy image, relative to the YAML file (or absolute), read by
+      :func:`hqcnbv.world.mapimage.read_image` (PGM natively, any other format with Pillow).
     - ``resolution`` [m/pixel], ``origin: [x, y, yaw]`` the pose of the lower-left pixel's
       corner in the map frame [m, m, rad], ``negate`` (0/1), ``occupied_thresh`` and
       ``free_thresh`` (required, as in ``map_server``), ``mode`` (optional, default ``trinary``).
     - A pixel value ``x`` (``0..maxval``) reads as ``p = (maxval - x) / maxval`` when ``negate`` is
       0 and ``p = x / maxval`` when it is 1; ``p > occupied_thresh`` is occupied,
-      ``p < free_thresh`` is free, anything else unknown (``trinary``). In ``scale`` mode the
-      in-between values are partial occupancies in ROS; for a boolean ground truth they are
-      treated like unknown. ``raw`` mode carries no free/occupied semantics and is rejected.
+      ``p < free_thresh`` is free, anything else unknown (``trinary``; in ``scale`` mode the
+      in-between values, partial occupancies in ROS, are unknown too). ``raw`` mode is rejected.
     - Image row 0 is the top of the map; it is flipped so that our row 0 is the bottom.
 
-    Each limit (:class:`~hqcnbv.foundation.limits.Limits`) is checked before the allocation it
-    bounds: the YAML file's size and content (:mod:`hqcnbv.foundation.yamlio`), the image's pixel
-    count (from the image header, before decoding) and, in :func:`occupancy_scene`, the resampled
-    grid's cell count.
+    Each limit is checked before the allocation it bounds: the YAML file's size and content, the
+    image's pixel count (from its header) and, in :func:`occupancy_scene`, the grid's cells.
     """
     ypath = Path(yaml_path)
     src = str(ypath)
@@ -307,10 +302,7 @@ def occupancy_scene(states: NDArray[np.int8], map_resolution: float,
                     start: Pose | None = None, limits: Limits | None = None) -> Scene:
     """A :class:`Scene` from a real map's per-cell states (the rules are in Notes).
 
-    Shared by the ``map_server`` loader (:func:`load_ros_map`) and the ROS 2 bag loader
-    (:mod:`hqcnbv.world.rosbag`): unknown counts as occupied, the grid is resampled
-    conservatively, the default start is the free cell with the largest clearance, and a
-    given start is in the map frame.
+    Shared by the ``map_server`` loader (:func:`load_ros_map`) and the ROS 2 bag loader.
 
     Parameters
     ----------
