@@ -68,9 +68,10 @@ def noise_lines(results: Results, exp: Experiment) -> list[str]:
     -----
     Experiment ``N`` (:mod:`hqcnbv.experiments.table`) runs HQC-NBV through the ``ibm`` engine's
     fast path: ideal (the compiled circuit without noise), two fake devices of different
-    families, one device's noise scaled x0.5 and x2, and that device with readout mitigation. Its
-    coverage against views is the usual comparison table; :func:`noise_lines` adds, per scene
-    and arm and read from the results table:
+    families, one device's noise scaled x0.5 and x2, and that device with readout mitigation,
+    then the objective formulation ideal, on both devices and with x2 noise. Its coverage against
+    views is the usual comparison table; this table adds, per scene and arm and read from the
+    results table:
 
     - the rate at which a step's decision (the bitstring read out) equals the noiseless classical
       minimum of that step's cost (column ``decision_is_argmin``), the mean over runs of each
