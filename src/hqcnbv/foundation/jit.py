@@ -17,7 +17,7 @@ _NUMBA_CONFIG: Any = _config  # its settings are module attributes made at run t
 
 
 def _writable_cache_dir() -> str | None:
-    """The cache directory of the module docstring if it can be created and written."""
+    """The cache directory (see :func:`jit`) if it can be created and written."""
     user = os.environ.get("NUMBA_CACHE_DIR")
     xdg = os.environ.get("XDG_CACHE_HOME", "")  # a relative one is ignored, as XDG says
     base = Path(xdg if os.path.isabs(xdg) else os.path.expanduser("~/.cache"))

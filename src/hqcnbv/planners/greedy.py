@@ -41,7 +41,7 @@ class GreedyOptions(OptionsMixin):
         ``lambda``: [units^2 of gain per unit of path] for ``difference``, [1/units] for
         ``exponential``.
     utility : str
-        ``"difference"`` or ``"exponential"`` (see the module notes).
+        ``"difference"`` or ``"exponential"`` (see :class:`GreedyPlanner`).
     max_distance : float, optional
         Ignore positions further than this along the path [units]; ``None``: no limit.
     min_frontier_size : float

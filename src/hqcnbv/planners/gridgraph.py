@@ -1,6 +1,6 @@
-"""The grid graph of a map under the loop's clearance rule (see :mod:`hqcnbv.planners.paths`,
-whose module docstring defines it): traversable cells as nodes, axis and diagonal edges, and
-start nodes joined to the cells a straight valid move reaches."""
+"""The grid graph of a map under the loop's clearance rule (defined in the Notes of
+:func:`hqcnbv.planners.paths.reachable_distances`): traversable cells as nodes, axis and
+diagonal edges, and start nodes joined to the cells a straight valid move reaches."""
 
 from __future__ import annotations
 
@@ -86,7 +86,7 @@ class CellGraph:
 
 
 def cell_graph(m: NDArray[np.int8], motion: MotionModel) -> CellGraph:
-    """The grid graph of the module docstring, without the robot's node."""
+    """The grid graph of the module, without the robot's node."""
     res = motion.resolution
     trav = traversable_mask(m, motion)
     n_rows, n_cols = trav.shape

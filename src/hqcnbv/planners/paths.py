@@ -214,7 +214,7 @@ def path_cells(field: DistanceField, row: int, col: int) -> list[tuple[int, int]
 def path_to(field: DistanceField, row: int, col: int) -> list[Point]:
     """A shortest path as a polyline: the start position, then cell centres to ``(row, col)``.
 
-    Every segment is valid under the loop's rule (see the module notes). Raises
+    Every segment is valid under the loop's rule (see :func:`reachable_distances`). Raises
     :class:`~hqcnbv.errors.PlanningError` if the cell is unreachable.
     """
     return [field.start, *(field.centre(r, c) for r, c in path_cells(field, row, col))]

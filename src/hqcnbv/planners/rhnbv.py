@@ -49,7 +49,7 @@ class RhnbvOptions(OptionsMixin):
     Parameters
     ----------
     extension_range : float
-        Maximum edge length [units] (``nbvp/tree/extension_range``); see the module notes.
+        Maximum edge length [units] (``nbvp/tree/extension_range``); see Notes.
     degressive_coeff : float
         ``lambda`` of the branch gain [1/units] (``nbvp/gain/degressive_coeff``).
     initial_iterations : int

@@ -21,7 +21,7 @@ def counting_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int) ->
     Parameters
     ----------
     mat, weights, need
-        The problem (see the module docstring).
+        The problem (as in :mod:`~hqcnbv.planners.oracle.solvers`).
 
     Returns
     -------
@@ -47,7 +47,7 @@ def lagrangian_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, 
     Parameters
     ----------
     mat, weights, need
-        The problem (see the module docstring).
+        The problem (as in :mod:`~hqcnbv.planners.oracle.solvers`).
     iterations : int
         Polyak subgradient steps at most.
 

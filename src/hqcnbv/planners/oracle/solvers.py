@@ -28,7 +28,7 @@ def greedy_cover(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int) -> l
     Parameters
     ----------
     mat, weights, need
-        The problem (see the module docstring).
+        The problem (as the module names it).
 
     Returns
     -------
@@ -93,7 +93,7 @@ def solve_cover_milp(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, 
     Parameters
     ----------
     mat, weights, need
-        The problem (see the module docstring).
+        The problem (as the module names it).
     time_limit : float, optional
         HiGHS's own wall-clock limit [s] (``None``: none).
     node_limit : int, optional
