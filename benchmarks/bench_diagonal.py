@@ -35,8 +35,8 @@ from numpy.typing import NDArray
 
 from hqcnbv.quantum.ansatz import build_ansatz, initial_parameters
 from hqcnbv.quantum.diagonal import DiagonalCost
+from hqcnbv.quantum.encoding import grouped_layout
 from hqcnbv.quantum.engines import make_engine
-from hqcnbv.quantum.grouping import grouped_layout
 from hqcnbv.quantum.objectives import CVaR, Expectation
 from hqcnbv.quantum.optimizers import evaluation_budget, make_optimizer
 from hqcnbv.quantum.qaoa import build_qaoa, qaoa_initial_parameters

@@ -58,7 +58,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0, help="seed of parameters and coefficients")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
-    layout = QubitLayout(4)
+    layout = QubitLayout.paper(4)
     ansatz = build_ansatz(layout, variant="FA", layers=5)
     h = hqc_shaped_hamiltonian(layout, rng)
     thetas = rng.normal(0.0, 1.0, size=(64, ansatz.n_params))

@@ -111,7 +111,7 @@ def objective_runs(scenes: list[str], seeds: int) -> dict[tuple[str, int], dict[
                 if cost is not None and cost is not seen[0]:  # a step that built J
                     seen[0] = cost
                     sol = solve_random_shots(cost, p.options.shots, rng)
-                    control.append(cost.rank(sol.code) == 0)
+                    control.append(cost.diagonal.rank(sol.code) == 0)
 
             t = time.perf_counter()
             ep = episode(scene, "hqc", OBJECTIVE, seed, 2 * budget, hook)

@@ -15,7 +15,7 @@ from hqcnbv.quantum.objectives import CVaR, cvar_reweighted
 from hqcnbv.quantum.optimizers import evaluation_budget, make_optimizer
 from hqcnbv.quantum.optimizers.gradient import parameter_shift_gradient
 
-LAYOUT = QubitLayout(3)  # 7 qubits
+LAYOUT = QubitLayout.paper(3)  # 7 qubits
 
 
 def central_difference(fun, theta: np.ndarray, eps: float = 1e-5) -> np.ndarray:  # type: ignore[no-untyped-def]

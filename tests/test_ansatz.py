@@ -26,7 +26,7 @@ def test_parameter_count_and_order() -> None:
     assert a.n_qubits == 10 and a.layers == 5 and a.variant == "FA"
     assert a.n_params == 100 == a.circuit.num_parameters
     assert list(a.circuit.parameters) == list(a.parameters)
-    assert build_ansatz(QubitLayout(3), layers=2).n_params == 2 * 7 * 2
+    assert build_ansatz(QubitLayout.paper(3), layers=2).n_params == 2 * 7 * 2
 
 
 @pytest.mark.parametrize("variant, per_layer", [("FA", 9), ("NE", 0), ("IG", 6), ("EG", 3)])
@@ -54,7 +54,7 @@ def test_exact_pairs_variants() -> None:
 
 
 def test_exact_pairs_qp3() -> None:
-    a = build_ansatz(QubitLayout(3), variant="FA", layers=2)
+    a = build_ansatz(QubitLayout.paper(3), variant="FA", layers=2)
     # dir (0,1), dist (2,), adj (3,), orient (4,5,6)
     assert list(a.cnot_pairs(1)) == [(0, 1), (4, 5), (5, 6), (4, 0), (3, 2), (3, 0)]
     assert list(a.cnot_pairs(2)) == [(0, 1), (4, 5), (5, 6), (0, 3), (2, 3), (0, 4)]
@@ -114,13 +114,14 @@ def test_bad_arguments(kw: dict[str, object]) -> None:
 
 
 def test_grouped_layout_any_size() -> None:
-    """GroupedLayout: the paper's 10-qubit groups give the same circuit; 12 qubits run exactly."""
+    """Any group sizes: the paper's 10-qubit groups give the same circuit; 12 qubits run
+    exactly."""
     from qiskit.quantum_info import SparsePauliOp
 
+    from hqcnbv.quantum.encoding import grouped_layout
     from hqcnbv.quantum.engines import make_engine
-    from hqcnbv.quantum.grouping import GroupedLayout, grouped_layout
 
-    paper = build_ansatz(QubitLayout(4), layers=2)
+    paper = build_ansatz(QubitLayout.paper(4), layers=2)
     same = build_ansatz(grouped_layout(10), layers=2)
     assert same.blocks == paper.blocks
     lay = grouped_layout(12)
@@ -132,6 +133,6 @@ def test_grouped_layout_any_size() -> None:
     assert np.abs(p - ref).max() < 1e-10
     assert a.to_dict()["group_sizes"]["orient"] == 4
     with pytest.raises(ConfigError):
-        GroupedLayout(0, 2, 2, 4)
+        QubitLayout(dir_size=0)
     with pytest.raises(ConfigError):
         grouped_layout(3)

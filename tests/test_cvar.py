@@ -76,7 +76,7 @@ def test_cvar_properties(seed: int, alpha: float) -> None:
 @pytest.mark.parametrize("engine", ["statevector", "aer"])
 def test_cvar_from_many_shots_matches_exact(engine: str) -> None:
     rng = np.random.default_rng(11)
-    a = build_ansatz(QubitLayout(3), layers=2)
+    a = build_ansatz(QubitLayout.paper(3), layers=2)
     cost = DiagonalCost(rng.normal(size=1 << a.n_qubits))
     th = rng.normal(size=(6, a.n_params))
     exact = make_engine("statevector").prepare(a, cost, objective=CVaR(alpha=0.1))
@@ -95,7 +95,7 @@ def test_schedule_follows_the_evaluation_count() -> None:
     assert CVaR(alpha=0.5, final_alpha=0.1).with_horizon(4).alpha_at(2) == pytest.approx(0.3)
     # the prepared problem uses alpha(n_evaluations) for a whole batch, then advances
     rng = np.random.default_rng(3)
-    a = build_ansatz(QubitLayout(3), layers=1)
+    a = build_ansatz(QubitLayout.paper(3), layers=1)
     cost = DiagonalCost(rng.normal(size=1 << a.n_qubits))
     th = rng.normal(size=(3, a.n_params))
     pr = make_engine("statevector").prepare(a, cost, objective=obj)

@@ -96,7 +96,7 @@ def test_cost_validation_and_helpers() -> None:
 
 # -- engines on a diagonal cost --------------------------------------------------------------
 
-SMALL = QubitLayout(3)  # 7 qubits
+SMALL = QubitLayout.paper(3)  # 7 qubits
 
 
 def _reference_probs(ansatz, thetas):  # type: ignore[no-untyped-def]

@@ -49,7 +49,7 @@ def test_layout_paper_default() -> None:
 
 @pytest.mark.parametrize("q_p, n", [(3, 7), (4, 10), (5, 13), (6, 16)])
 def test_layout_groups_partition_qubits(q_p: int, n: int) -> None:
-    lay = QubitLayout(q_p)
+    lay = QubitLayout.paper(q_p)
     assert lay.n_qubits == n == 2 + 2 * (q_p - 2) + q_p
     flat = [q for g in lay.groups.values() for q in g]
     assert flat == list(range(n))
@@ -59,7 +59,7 @@ def test_layout_groups_partition_qubits(q_p: int, n: int) -> None:
 @pytest.mark.parametrize("bad", [2, 0, -1, 4.0, True, "4"])
 def test_layout_rejects_bad_qp(bad: object) -> None:
     with pytest.raises(ConfigError):
-        QubitLayout(bad)  # type: ignore[arg-type]
+        QubitLayout.paper(bad)  # type: ignore[arg-type]
 
 
 def test_qiskit_key_is_little_endian() -> None:
@@ -146,7 +146,7 @@ def test_default_move_directions_evenly_spaced() -> None:
 
 def test_tables_derive_from_qp() -> None:
     t = DecodeTables()
-    lay3 = QubitLayout(3)
+    lay3 = QubitLayout.paper(3)
     assert t.step_table(lay3) == (2.0, 4.0)
     assert t.offset_table(lay3) == pytest.approx((-math.pi / 8, math.pi / 8))
     assert len(t.heading_table(lay3)) == 8
@@ -177,7 +177,7 @@ def test_bad_bitstrings(bad: object) -> None:
 
 @pytest.mark.parametrize("q_p", [3, 4])
 def test_heading_bits_round_trip(q_p: int) -> None:
-    lay = QubitLayout(q_p)
+    lay = QubitLayout.paper(q_p)
     table = DecodeTables().heading_table(lay)
     spacing = 2 * math.pi / len(table)
     for k, h in enumerate(table):

@@ -72,7 +72,7 @@ def test_registry() -> None:
 def test_statevector_matches_qiskit_states_and_energies(q_p: int, variant: str) -> None:
     rng = np.random.default_rng(100 * q_p + ANSATZ_VARIANTS.index(variant))
     for order in ANSATZ_ORDERS:
-        a = build_ansatz(QubitLayout(q_p), variant=variant, layers=3 if q_p == 3 else 5,
+        a = build_ansatz(QubitLayout.paper(q_p), variant=variant, layers=3 if q_p == 3 else 5,
                          order=order)
         h = random_hamiltonian(a.n_qubits, rng)
         th = rng.uniform(-np.pi, np.pi, size=(3, a.n_params))
@@ -96,7 +96,7 @@ def test_kernels_agree_beyond_the_default_size(q_p: int) -> None:
     """The compiled kernel's two memory layouts are chosen from n; check other sizes against
     the NumPy path (13 qubits: Qiskit references would be slow) and identity-padded layers."""
     rng = np.random.default_rng(q_p)
-    a = build_ansatz(QubitLayout(q_p), variant="FA", layers=2, order="rx-ent-ry")
+    a = build_ansatz(QubitLayout.paper(q_p), variant="FA", layers=2, order="rx-ent-ry")
     h = random_hamiltonian(a.n_qubits, rng, terms=12)
     th = rng.uniform(-np.pi, np.pi, size=(4, a.n_params))
     th[1] = 0.0  # every rotation the identity: the kernel skips identity matrices
@@ -123,7 +123,7 @@ def test_statevector_hqc_shape_uses_two_groups() -> None:
 
 def test_probabilities_and_batch_consistency() -> None:
     rng = np.random.default_rng(11)
-    a = build_ansatz(QubitLayout(3), layers=3)
+    a = build_ansatz(QubitLayout.paper(3), layers=3)
     h = random_hamiltonian(7, rng)
     pr = make_engine("statevector").prepare(a, h)
     th = rng.normal(size=(6, a.n_params))
@@ -145,7 +145,7 @@ def test_probabilities_and_batch_consistency() -> None:
 
 def test_n_evaluations_counted_exactly() -> None:
     rng = np.random.default_rng(2)
-    a = build_ansatz(QubitLayout(3), layers=2)
+    a = build_ansatz(QubitLayout.paper(3), layers=2)
     h = random_hamiltonian(7, rng)
     for name in ("statevector", "qiskit", "aer"):
         pr = make_engine(name).prepare(a, h)
@@ -175,7 +175,7 @@ def test_qiskit_engine_agrees() -> None:
 
 def test_aer_noiseless_exact_agrees() -> None:
     rng = np.random.default_rng(4)
-    a = build_ansatz(QubitLayout(3), variant="EG", layers=3)
+    a = build_ansatz(QubitLayout.paper(3), variant="EG", layers=3)
     h = random_hamiltonian(7, rng)
     th = rng.normal(size=(4, a.n_params))
     pr = make_engine("aer").prepare(a, h)
@@ -193,7 +193,7 @@ def stat_bound(h: SparsePauliOp, shots: int) -> float:
                                           ("aer", {"shots": 4000, "seed": 1})])
 def test_shot_estimates_within_statistics(engine: str, opts: dict[str, int]) -> None:
     rng = np.random.default_rng(6)
-    a = build_ansatz(QubitLayout(3), layers=2)
+    a = build_ansatz(QubitLayout.paper(3), layers=2)
     h = random_hamiltonian(7, rng, terms=6)
     th = rng.normal(size=(3, a.n_params))
     pr = make_engine(engine, opts).prepare(a, h)
@@ -207,7 +207,7 @@ def test_shot_estimates_within_statistics(engine: str, opts: dict[str, int]) -> 
 
 
 def test_shot_emulation_exact_on_eigenstates() -> None:
-    a = build_ansatz(QubitLayout(3), layers=1)
+    a = build_ansatz(QubitLayout.paper(3), layers=1)
     n = 7
     xs = SparsePauliOp.from_sparse_list([("X", [0], 0.5), ("XX", [2, 5], -1.5), ("", [], 0.25)],
                                         n)
@@ -227,7 +227,7 @@ def test_shot_emulation_exact_on_eigenstates() -> None:
 
 
 def test_random_energies_need_a_generator() -> None:
-    a = build_ansatz(QubitLayout(3), layers=1)
+    a = build_ansatz(QubitLayout.paper(3), layers=1)
     h = SparsePauliOp.from_sparse_list([("Z", [0], 1.0)], 7)
     for name, opts in (("statevector", {"shots": 10}), ("aer", {"shots": 10}),
                        ("aer", {"precision": 0.1})):
@@ -287,7 +287,7 @@ def test_noise_spec_errors(spec: str) -> None:
 
 def test_aer_noise_changes_results() -> None:
     rng = np.random.default_rng(8)
-    a = build_ansatz(QubitLayout(3), layers=2)
+    a = build_ansatz(QubitLayout.paper(3), layers=2)
     h = hqc_hamiltonian(7, rng)
     th = rng.normal(size=(2, a.n_params))
     exact = reference(a, h, th)
@@ -303,7 +303,7 @@ def test_aer_noise_changes_results() -> None:
 
 
 def test_aer_readout_error_flips_samples() -> None:
-    a = build_ansatz(QubitLayout(3), layers=1)
+    a = build_ansatz(QubitLayout.paper(3), layers=1)
     h = SparsePauliOp("I" * 7)
     t = basis_theta(a, ())
     clean = make_engine("aer").prepare(a, h).sample(t, 500, np.random.default_rng(0))
@@ -315,7 +315,7 @@ def test_aer_readout_error_flips_samples() -> None:
 
 
 def test_problem_validation() -> None:
-    a = build_ansatz(QubitLayout(3), layers=1)
+    a = build_ansatz(QubitLayout.paper(3), layers=1)
     for name in engine_names():
         eng = make_engine(name)
         with pytest.raises(ConfigError):

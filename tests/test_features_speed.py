@@ -223,16 +223,16 @@ def test_wedge_sums_equal_the_matrix_reference() -> None:
         dx, dy = dist * np.cos(bearing), dist * np.sin(bearing)
         dx[-3:], dy[-3:] = 0.0, 0.0  # cells at the pose count for every heading
         weight = rng.uniform(0.0, 1.0, n)
-        got = wedge_sums(dx, dy, headings, cam.fov, weight)
+        got = wedge_sums(dx, dy, headings, cam, weight)
         want = fov_gains_reference(dx, dy, headings, cam, weight)
         np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-9)
         ones = np.ones(n)  # integer weights: exact
-        assert np.array_equal(wedge_sums(dx, dy, headings, cam.fov, ones),
+        assert np.array_equal(wedge_sums(dx, dy, headings, cam, ones),
                               fov_gains_reference(dx, dy, headings, cam, ones))
     odd = (4.0, -3.5, math.pi)  # headings outside [-pi, pi) are wrapped
-    np.testing.assert_allclose(wedge_sums(dx, dy, odd, Camera().fov, weight),
+    np.testing.assert_allclose(wedge_sums(dx, dy, odd, Camera(), weight),
                                fov_gains_reference(dx, dy, odd, Camera(), weight), atol=1e-9)
-    assert wedge_sums(dx[:0], dy[:0], headings, Camera().fov, weight[:0]).tolist() == [0.0] * 16
+    assert wedge_sums(dx[:0], dy[:0], headings, Camera(), weight[:0]).tolist() == [0.0] * 16
 
 
 # -- 4. compiled visibility (sensor.sightline) against the vectorised NumPy reference ------

@@ -113,8 +113,8 @@ def test_wedge_sums_follow_the_wedge_rule_at_its_edges(
                 fov / 2.0 + 1e-12) + data.draw(st.sampled_from([0.0, 2 * math.pi]))
             headings += [edge + k * float(np.spacing(edge)) for k in range(-3, 4)]
     weight = np.arange(1.0, len(offsets) + 1.0)
-    counts = wedge_sums(dx, dy, headings, fov)
-    sums = wedge_sums(dx, dy, headings, fov, weight)
+    counts = wedge_sums(dx, dy, headings, Camera(fov=fov))
+    sums = wedge_sums(dx, dy, headings, Camera(fov=fov), weight)
     for k, th in enumerate(headings):
         inside = [_in_wedge(float(a), float(b), th, fov) for a, b in zip(dx, dy, strict=True)]
         assert counts[k] == sum(inside)
@@ -126,10 +126,10 @@ def test_wedge_sums_special_cases() -> None:
     dx = np.array([0.0, 1.0, -1.0])
     dy = np.array([0.0, 0.0, 0.0])
     # the cell at the camera is in every wedge; the others in the wedge facing them
-    assert wedge_sums(dx, dy, [0.0, math.pi, math.pi / 2], 1.0).tolist() == [2, 2, 1]
-    assert wedge_sums(dx, dy, [0.0, 3.0], 2.0 * math.pi).tolist() == [3, 3]
+    assert wedge_sums(dx, dy, [0.0, math.pi, math.pi / 2], Camera(fov=1.0)).tolist() == [2, 2, 1]
+    assert wedge_sums(dx, dy, [0.0, 3.0], Camera(fov=2.0 * math.pi)).tolist() == [3, 3]
     w = np.array([0.5, 2.0, 4.0])
-    assert wedge_sums(dx, dy, [0.0, math.pi], 1.0, w).tolist() == [2.5, 4.5]
-    empty = wedge_sums(dx[:0], dy[:0], [0.0, 1.0], 1.0)
+    assert wedge_sums(dx, dy, [0.0, math.pi], Camera(fov=1.0), w).tolist() == [2.5, 4.5]
+    empty = wedge_sums(dx[:0], dy[:0], [0.0, 1.0], Camera(fov=1.0))
     assert empty.dtype == np.int64 and empty.tolist() == [0, 0]
-    assert wedge_sums(dx[:0], dy[:0], [0.0], 1.0, w[:0]).dtype == np.float64
+    assert wedge_sums(dx[:0], dy[:0], [0.0], Camera(fov=1.0), w[:0]).dtype == np.float64

@@ -138,7 +138,7 @@ def test_couplings_all_and_none() -> None:
 
 def direction_energies(f: Features, w: HamiltonianWeights, zz_mode: str) -> np.ndarray:
     """Energy of each direction value 0..3 (E, N, W, S) under H_dir, from its matrix."""
-    op = h_dir(f, weights=w, layout=QubitLayout(q_p=3), zz_mode=zz_mode)
+    op = h_dir(f, weights=w, layout=QubitLayout.paper(3), zz_mode=zz_mode)
     diag = np.real(np.diag(op.to_matrix()))
     # value 2*q0 + q1 -> basis index q0 + 2*q1 (other qubits 0)
     return np.array([diag[(v >> 1) + 2 * (v & 1)] for v in range(4)])
@@ -203,7 +203,7 @@ def test_errors_and_roundtrip() -> None:
 
 
 def test_other_qp_layout_sizes() -> None:
-    lay = QubitLayout(q_p=5)
+    lay = QubitLayout.paper(5)
     f = feats(b=(1, -1, 1, -1, 1))
     h = build_hamiltonian(f, layout=lay)
     assert h.num_qubits == lay.n_qubits == 13

@@ -419,7 +419,7 @@ def test_count_limits_are_raised_knowingly() -> None:
     (("--planner", "random", "--max-views", "100000"),
      "--max-views: 100000 is above the limit of 10000 (Limits.max_views)"),
     (("--planner", "random", "--stall-views", "100000"), "--stall-views: 100000 is above"),
-    (("--planner", "random", "--fov", "7"), "--fov: must be a positive number <= 6.28319"),
+    (("--planner", "random", "--fov", "7"), "--fov: must be a finite number in (0.0, 6.28"),
 ])
 def test_run_checks_everything_before_the_progress_bar(capsys, tmp_path: Path,  # type: ignore[no-untyped-def]
                                                        extra: tuple[str, ...], needle: str) -> None:
@@ -518,11 +518,11 @@ def test_malformed_records_are_named_and_rerun(capsys, tmp_path: Path, tiny) -> 
         "episode: expected a mapping, got null": lambda d: d.update(episode=None),
         "episode.views: expected a non-empty list of views, got str 'abc'":
             lambda d: d["episode"].update(views="abc"),
-        "episode.views[1].coverage: expected a finite number, got str 'abc'":
+        "episode.views[1].coverage: must be a finite number in [0.0, 1.0], got 'abc'":
             lambda d: d["episode"]["views"][1].update(coverage="abc"),
         "episode.terminated_by: expected a string, got null":
             lambda d: d["episode"].pop("terminated_by"),
-        "config.seed_index: expected an integer >= 0, got float 1.5":
+        "config.seed_index: must be an integer >= 0, got 1.5":
             lambda d: d["config"].update(seed_index=1.5),
         "config: does not hash to the run id": lambda d: d["config"].update(max_views=7),
     }

@@ -42,7 +42,7 @@ FAKE_TOKEN = "Zq3vN8xW2kLmP0aRtY7uI5oE1sD4fG6hJ9cB-_VbnMQe"  # 44 characters, li
 @pytest.fixture(scope="module")
 def small() -> Any:
     """A 7-qubit, one-layer ansatz (the smallest layout) and a Hamiltonian with X, Y, Z."""
-    ansatz = build_ansatz(QubitLayout(q_p=3), variant="FA", layers=1)
+    ansatz = build_ansatz(QubitLayout.paper(3), variant="FA", layers=1)
     rng = np.random.default_rng(3)
     labels = ["".join(rng.choice(list("IXYZ"), ansatz.n_qubits)) for _ in range(10)]
     labels += ["Z" * ansatz.n_qubits, "X" * ansatz.n_qubits, "I" * ansatz.n_qubits]
@@ -51,7 +51,7 @@ def small() -> Any:
 
 @pytest.fixture(scope="module")
 def paper() -> Any:
-    return build_ansatz(QubitLayout(q_p=4), variant="FA", layers=5)
+    return build_ansatz(QubitLayout.paper(4), variant="FA", layers=5)
 
 
 @pytest.mark.parametrize("backend", ["fake_torino", "fake_sherbrooke"])

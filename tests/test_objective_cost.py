@@ -109,15 +109,16 @@ def test_unused_codes_are_penalised_above_every_real_one() -> None:
     span = cost.high - cost.low
     np.testing.assert_allclose(unused, cost.high + span)
     np.testing.assert_allclose(silent, cost.high + 0.5 * span)
-    assert cost.rank(cost.argmin()) == 0 and cost.used[cost.argmin()]
-    u = cost.unit()
+    best = cost.diagonal.argmin
+    assert cost.diagonal.rank(best) == 0 and cost.used[best]
+    u = cost.diagonal.unit().values
     assert u.min() == 0.0 and u.max() == 1.0
-    assert int(np.argmin(u)) == cost.argmin()
+    assert int(np.argmin(u)) == best
     np.testing.assert_array_equal(np.argsort(u, kind="stable"), np.argsort(cost.j, kind="stable"))
 
 
 def test_code_layout_matches_the_qubit_groups() -> None:
-    layout = QubitLayout(q_p=4)
+    layout = QubitLayout.paper(4)
     pos, head = code_maps(6, 4)
     position_qubits = (*layout.dir, *layout.dist, *layout.adj)
     for k in range(1024):

@@ -20,12 +20,13 @@ from hqcnbv.planners.hqc import HQCOptions
 from hqcnbv.planners.hqc.objective import TIMING_KEYS
 from hqcnbv.planners.hqc.objective.candidates import CandidateRules, candidate_set
 from hqcnbv.planners.hqc.objective.cost import CostWeights, build_cost
-from hqcnbv.planners.hqc.objective.solve import read_out, solve_exact, solve_random_shots
+from hqcnbv.planners.hqc.objective.solve import solve_exact, solve_random_shots
 from hqcnbv.planners.hqc.objective.visibility import (
     shadow_bin,
     view_gains_at,
 )
 from hqcnbv.planners.paths import reachable_distances
+from hqcnbv.quantum.readout import read_out
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.testing import check_planner
 from hqcnbv.world import Pose, load_scene
@@ -104,14 +105,13 @@ def test_random_shots_keeps_the_lowest_j_among_its_uniform_draws() -> None:
 def test_readouts_majority_lowest_and_sign() -> None:
     cost = _small_cost()
     order = np.argsort(cost.j, kind="stable")
-    best, mid, worst = (cost.bitstring(int(order[i])) for i in (0, 500, 1023))
+    best, mid, worst = (cost.diagonal.bitstring(int(order[i])) for i in (0, 500, 1023))
     counts = {worst: 7, mid: 5, best: 1}
-    assert read_out(counts, cost, "majority") == (int(worst, 2), 7)
-    assert read_out(counts, cost, "lowest") == (int(order[0]), 1)
-    code, _ = read_out({best: 3}, cost, "sign")
-    assert code == int(best, 2)
+    assert read_out(counts, "majority", cost.diagonal) == (worst, 7)
+    assert read_out(counts, "lowest", cost.diagonal) == (cost.diagonal.bitstring(order[0]), 1)
+    assert read_out({best: 3}, "sign", cost.diagonal)[0] == best
     with pytest.raises(ConfigError):
-        read_out({}, cost, "lowest")
+        read_out({}, "lowest", cost.diagonal)
 
 
 def test_circuit_solver_records_its_decision_against_the_argmin() -> None:

@@ -106,7 +106,7 @@ def _compiled(args: argparse.Namespace, ansatz: Any) -> tuple[Any, list[str]]:
 def run(args: argparse.Namespace) -> int:
     """Draw the circuit; returns the exit code."""
     try:
-        layout = QubitLayout(args.qp)
+        layout = QubitLayout.paper(args.qp)
     except ConfigError as exc:
         raise ConfigError(exc.message, source="--qp") from None
     try:

@@ -19,6 +19,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import check_output_dir, remove_stale_temporaries
 from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.locks import folder_lock
+from hqcnbv.foundation.validation import check_positive
 from hqcnbv.foundation.yamlio import load_yaml_file, load_yaml_text
 from hqcnbv.loop import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, Episode, View, explore
 from hqcnbv.motion.model import MotionModel
@@ -188,7 +189,9 @@ def bag_options(args: argparse.Namespace, scene: str) -> tuple[str | None, float
         if getattr(args, flag) is not None and not is_bag(scene):
             raise ConfigError("applies only to a ROS 2 bag scene (.mcap, .db3 or a rosbag2 "
                               f"folder), not {scene!r}", source=f"--{flag}")
-    bag_time = None if args.time is None else _finite(args.time, "--time", non_negative=True)
+    with as_flag("--time"):
+        bag_time = check_positive(args.time, "time", allow_zero=True) if args.time is not None \
+            else None
     return args.topic, bag_time
 
 
@@ -205,19 +208,6 @@ def parse_start(text: str) -> Pose:
     if not all(math.isfinite(v) for v in vals):
         raise ConfigError(f"expected finite numbers, got {text!r}", source="--start")
     return Pose(*vals)
-
-
-def _finite(value: float, flag: str, *, positive: bool = False, non_negative: bool = False,
-            upper: float | None = None) -> float:
-    ok = math.isfinite(value) and (not positive or value > 0) and (
-        not non_negative or value >= 0) and (upper is None or value <= upper)
-    if not ok:
-        want = "a positive number" if positive else (
-            "a non-negative number" if non_negative else "a finite number")
-        if upper is not None:
-            want += f" <= {upper:g}"
-        raise ConfigError(f"must be {want}, got {value!r}", source=flag)
-    return float(value)
 
 
 def planner_options(args: argparse.Namespace) -> dict[str, Any]:
@@ -273,11 +263,11 @@ def validate(args: argparse.Namespace
         raise ConfigError(f"must be in (0, 1], got {args.coverage!r}", source="--coverage")
     if getattr(args, "seed", 0) < 0:
         raise ConfigError(f"must be a non-negative integer, got {args.seed}", source="--seed")
-    fov = _finite(args.fov, "--fov", positive=True, upper=2.0 * math.pi)
-    rng = _finite(args.range_, "--range", positive=True)
-    _finite(args.clearance, "--clearance", non_negative=True)
-    resolution = (None if args.resolution is None
-                  else _finite(args.resolution, "--resolution", positive=True))
+    with as_flag({"range": "--range", "fov": "--fov"}):
+        camera = Camera(fov=args.fov, range=args.range_)
+    with as_flag("--resolution"):
+        resolution = (None if args.resolution is None
+                      else check_positive(args.resolution, "resolution"))
     topic, bag_time = bag_options(args, args.scene)
     stall: int | None
     if str(args.stall_views).strip().lower() == "none":
@@ -295,8 +285,6 @@ def validate(args: argparse.Namespace
             check_count(stall, "stall_views", minimum=1, limit="max_views")
     start = parse_start(args.start) if args.start is not None else None
     out = check_output_dir(args.out, flag="--out")
-    with as_flag({"range": "--range", "fov": "--fov"}):
-        camera = Camera(fov=fov, range=rng)
     planner = (make_planner(args.planner, planner_options(args))
                if hasattr(args, "planner") else None)
     if getattr(getattr(planner, "options", None), "engine", None) == "ibm":

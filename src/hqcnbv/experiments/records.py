@@ -22,7 +22,6 @@ The check covers every field the report and the sweep read; other fields are fre
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +30,7 @@ from typing import Any
 from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.tasks import config_hash
 from hqcnbv.foundation.limits import show_number
+from hqcnbv.foundation.validation import check_int, check_real
 
 __all__ = ["RUN_SCHEMA", "RecordRead", "check_record", "read_record"]
 
@@ -76,25 +76,6 @@ def _mapping(value: Any, field: str) -> Mapping[str, Any]:
     return value
 
 
-def _number(value: Any, field: str, *, optional: bool = False, low: float | None = None,
-            high: float | None = None) -> None:
-    if value is None and optional:
-        return
-    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok:
-        raise _bad(field, "a finite number", value)
-    if (low is not None and value < low) or (high is not None and value > high):
-        raise ConfigError(f"expected a number in [{low}, {high}], got {show_number(value)}",
-                          field=field)
-
-
-def _integer(value: Any, field: str, *, optional: bool = False, minimum: int = 0) -> None:
-    if value is None and optional:
-        return
-    if not isinstance(value, int) or isinstance(value, bool) or value < minimum:
-        raise _bad(field, f"an integer >= {minimum}", value)
-
-
 def _text(value: Any, field: str) -> None:
     if not isinstance(value, str):
         raise _bad(field, "a string", value)
@@ -108,15 +89,15 @@ def _check_config(config: Mapping[str, Any], task_id: str) -> str:
     _text(config.get("planner"), "config.planner")
     _mapping(config.get("options"), "config.options")
     if kind == "episode":
-        _integer(config.get("seed_index"), "config.seed_index")
-        _integer(config.get("max_views"), "config.max_views", minimum=1)
+        check_int(config.get("seed_index"), "config.seed_index")
+        check_int(config.get("max_views"), "config.max_views", minimum=1)
         seed = _mapping(config.get("seed"), "config.seed")
-        _integer(seed.get("entropy"), "config.seed.entropy")
+        check_int(seed.get("entropy"), "config.seed.entropy")
         keys = seed.get("spawn_key")
         if not isinstance(keys, list):
             raise _bad("config.seed.spawn_key", "a list", keys)
         for i, k in enumerate(keys):
-            _integer(k, f"config.seed.spawn_key[{i}]")
+            check_int(k, f"config.seed.spawn_key[{i}]")
     if config_hash(config) != task_id:
         raise ConfigError(f"does not hash to the run id {task_id!r} (edited by hand?)",
                           field="config")
@@ -126,11 +107,11 @@ def _check_config(config: Mapping[str, Any], task_id: str) -> str:
 def _check_view(view: Any, field: str) -> None:
     v = _mapping(view, field)
     for name in _VIEW_NUMBERS:
-        _number(v.get(name), f"{field}.{name}")
-    _number(v.get("coverage"), f"{field}.coverage", low=0.0, high=1.0)
+        check_real(v.get(name), f"{field}.{name}")
+    check_real(v.get("coverage"), f"{field}.coverage", low=0.0, high=1.0)
     if not isinstance(v.get("fallback"), bool):
         raise _bad(f"{field}.fallback", "true or false", v.get("fallback"))
-    _integer(v.get("new_cells"), f"{field}.new_cells", optional=True)
+    check_int(v.get("new_cells"), f"{field}.new_cells", allow_none=True)
     d = v.get("diagnostics")
     if d is not None:
         d = _mapping(d, f"{field}.diagnostics")
@@ -139,9 +120,9 @@ def _check_view(view: Any, field: str) -> None:
             if not isinstance(trace, list):
                 raise _bad(f"{field}.diagnostics.cost_trace", "a list", trace)
             for i, c in enumerate(trace):
-                _number(c, f"{field}.diagnostics.cost_trace[{i}]", optional=True)
+                check_real(c, f"{field}.diagnostics.cost_trace[{i}]", allow_none=True)
         for name in ("final_energy", "ground_energy"):
-            _number(d.get(name), f"{field}.diagnostics.{name}", optional=True)
+            check_real(d.get(name), f"{field}.diagnostics.{name}", allow_none=True)
 
 
 def _check_episode(episode: Any) -> None:
@@ -167,9 +148,9 @@ def _check_bound(bound: Any) -> None:
         raise _bad("bound.levels", "a list", levels)
     for i, item in enumerate(levels):
         lv = _mapping(item, f"bound.levels[{i}]")
-        _number(lv.get("level"), f"bound.levels[{i}].level", low=0.0, high=1.0)
+        check_real(lv.get("level"), f"bound.levels[{i}].level", low=0.0, high=1.0)
         for name in ("best_views", "lower_bound"):
-            _integer(lv.get(name), f"bound.levels[{i}].{name}", optional=True)
+            check_int(lv.get(name), f"bound.levels[{i}].{name}", allow_none=True)
 
 
 def check_record(data: Any, task_id: str) -> dict[str, Any]:
@@ -193,7 +174,7 @@ def check_record(data: Any, task_id: str) -> dict[str, Any]:
     status = rec.get("status")
     if status not in ("ok", "failed"):
         raise _bad("status", "'ok' or 'failed'", status)
-    _number(rec.get("wall_time_s"), "wall_time_s", optional=True, low=0.0)
+    check_real(rec.get("wall_time_s"), "wall_time_s", allow_none=True, low=0.0)
     if rec.get("package_version") is not None:
         _text(rec.get("package_version"), "package_version")
     if status == "failed":

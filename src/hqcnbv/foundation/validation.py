@@ -18,19 +18,20 @@ __all__ = ["check_positive", "check_int", "check_real", "check_choice", "check_b
 
 
 def check_positive(value: float, name: str, *, allow_zero: bool = False,
-                   source: str | None = None, error: type[ConfigError] = ConfigError) -> None:
-    """Raise ``error`` naming ``name`` unless ``value`` is a positive finite number
+                   source: str | None = None, error: type[ConfigError] = ConfigError) -> float:
+    """``value`` as a float; ``error`` naming ``name`` unless it is a positive finite number
     (non-negative with ``allow_zero``)."""
-    check_real(value, name, low=0.0, low_open=not allow_zero, source=source, error=error)
+    return check_real(value, name, low=0.0, low_open=not allow_zero, source=source,
+                      error=error)
 
 
 def check_int(value: Any, name: str, *, minimum: int = 0, maximum: int | None = None,
               allow_none: bool = False, source: str | None = None,
-              error: type[ConfigError] = ConfigError) -> None:
-    """Raise ``error`` naming ``name`` unless ``value`` is an int in ``[minimum, maximum]``
+              error: type[ConfigError] = ConfigError) -> Any:
+    """``value``; ``error`` naming ``name`` unless it is an int in ``[minimum, maximum]``
     (or ``None`` with ``allow_none``)."""
     if value is None and allow_none:
-        return
+        return None
     ok = isinstance(value, int | np.integer) and not isinstance(value, bool) and value >= minimum
     if ok and maximum is not None and value > maximum:
         raise error(f"must be an integer in [{minimum}, {maximum}], got {value!r}",
@@ -39,12 +40,16 @@ def check_int(value: Any, name: str, *, minimum: int = 0, maximum: int | None = 
         tail = " or null" if allow_none else ""
         raise error(f"must be an integer >= {minimum}{tail}, got {value!r}", source=source,
                     field=name)
+    return value
 
 
 def check_real(value: Any, name: str, *, low: float = -math.inf, high: float = math.inf,
-               low_open: bool = False, high_open: bool = False, source: str | None = None,
-               error: type[ConfigError] = ConfigError) -> None:
-    """Raise ``error`` naming ``name`` unless ``value`` is a finite real in range."""
+               low_open: bool = False, high_open: bool = False, allow_none: bool = False,
+               source: str | None = None, error: type[ConfigError] = ConfigError) -> Any:
+    """``value`` as a float; ``error`` naming ``name`` unless it is a finite real in range
+    (or ``None`` with ``allow_none``, returned as it is)."""
+    if value is None and allow_none:
+        return None
     ok = (isinstance(value, int | float | np.floating | np.integer)
           and not isinstance(value, bool | np.bool_) and math.isfinite(value))
     if ok:
@@ -53,6 +58,7 @@ def check_real(value: Any, name: str, *, low: float = -math.inf, high: float = m
     if not ok:
         raise error(f"must be {_range_text(low, high, low_open, high_open)}, got {value!r}",
                     source=source, field=name)
+    return float(value)
 
 
 def _range_text(low: float, high: float, low_open: bool, high_open: bool) -> str:

@@ -9,14 +9,7 @@ Notes
 The gains of many headings at one position come from one visibility computation
 (:func:`heading_gains`): occlusion does not depend on the heading, so the cells a camera of
 field of view ``fov`` sees at heading ``theta`` are the cells a 360-degree camera sees that
-pass the camera's own wedge test (:func:`hqcnbv.sensor.camera.candidate_cells`):
-
-- a cell whose centre is at the camera (squared distance below 1e-18 [units^2]) is in every
-  wedge;
-- otherwise the cell is in the wedge iff ``|wrap(bearing - theta)| <= fov / 2 + 1e-12``
-  [rad], with ``bearing = atan2(dy, dx)`` from the camera to the cell centre and ``wrap``
-  into ``[-pi, pi)`` as ``(a + pi) % (2 pi) - pi``;
-- with ``fov >= 2 pi - 1e-12`` every cell is in every wedge.
+pass the camera's own wedge test (:meth:`hqcnbv.sensor.camera.Camera.in_fov`).
 
 :func:`wedge_sums` evaluates this rule for ``H`` headings and ``N`` cells in
 O((N + H) log N): the bearings are sorted once and each wedge is summed from a cumulative sum
@@ -95,7 +88,7 @@ def even_headings(n: int) -> NDArray[np.float64]:
 
 
 def wedge_sums(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
-               headings: Sequence[float] | NDArray[np.float64], fov: float,
+               headings: Sequence[float] | NDArray[np.float64], camera: Camera,
                weight: NDArray[np.floating[Any]] | None = None) -> NDArray[Any]:
     """Per heading, the number (or summed weight) of the given cells inside the camera wedge.
 
@@ -106,8 +99,8 @@ def wedge_sums(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
         visible and within range).
     headings : sequence of float, length H
         Camera headings [rad] (any real value).
-    fov : float
-        Field of view [rad].
+    camera : Camera
+        Its field of view and wedge rule (:meth:`~hqcnbv.sensor.camera.Camera.in_fov`).
     weight : ndarray of float, shape (N,), optional
         Weight of each cell; ``None`` counts cells.
 
@@ -130,8 +123,8 @@ def wedge_sums(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
     out_dtype = np.int64 if counting else np.float64
     if dx.size == 0:
         return np.zeros(n_h, dtype=out_dtype)
-    half = fov / 2.0 + 1e-12
-    if fov >= _TWO_PI - 1e-12 or half >= math.pi:  # the wedge is the whole circle
+    half = camera.fov / 2.0 + 1e-12
+    if camera.fov >= _TWO_PI - 1e-12 or half >= math.pi:  # the wedge is the whole circle
         return np.full(n_h, w.sum(), dtype=out_dtype)
     at_camera = dx * dx + dy * dy < 1e-18
     everywhere = w[at_camera].sum()
@@ -152,13 +145,13 @@ def wedge_sums(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
         cum = np.concatenate(([0.0], np.cumsum(ws)))
         total = (cum[i_hi] - cum[i_lo]).reshape(3, n_h).sum(axis=0) + everywhere
     total = np.asarray(total, dtype=out_dtype)
-    _settle_edges(total, b, ws, th, lo, hi, half)
+    _settle_edges(total, b, ws, th, lo, hi, camera)
     return total
 
 
 def _settle_edges(total: NDArray[Any], b: NDArray[np.float64], ws: NDArray[Any],
                   th: NDArray[np.float64], lo: NDArray[np.float64], hi: NDArray[np.float64],
-                  half: float) -> None:
+                  camera: Camera) -> None:
     """Correct ``total`` in place where a bearing within :data:`_EDGE` of a wedge edge was
     counted differently by the interval search than by the camera's wrap test."""
     n_h = th.size
@@ -176,9 +169,7 @@ def _settle_edges(total: NDArray[Any], b: NDArray[np.float64], ws: NDArray[Any],
         by_search = np.zeros(k.size, dtype=bool)
         for s in range(3):
             by_search |= (lo3[s, j] <= bk) & (bk <= hi3[s, j])
-        ang = bk - th[j]
-        ang = (ang + math.pi) % _TWO_PI - math.pi
-        by_camera = np.abs(ang) <= half
+        by_camera = camera.bearing_in_fov(bk, th[j])
         for i in np.flatnonzero(by_search != by_camera):
             total[j] += ws[k[i]] if by_camera[i] else -ws[k[i]]
 
@@ -225,5 +216,5 @@ def heading_gains(m: NDArray[np.int8], x: float, y: float,
                                  unknown=unknown)
     dx = (cols + 0.5) * resolution - x
     dy = (rows + 0.5) * resolution - y
-    return wedge_sums(dx, dy, headings, camera.fov,
+    return wedge_sums(dx, dy, headings, camera,
                       None if weight is None else weight[rows, cols])

@@ -41,7 +41,6 @@ from qiskit.circuit import ParameterVector, QuantumCircuit
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_circuit
 from hqcnbv.quantum.encoding import QubitLayout
-from hqcnbv.quantum.grouping import GroupedLayout
 
 __all__ = [
     "ANSATZ_VARIANTS",
@@ -112,7 +111,7 @@ class Ansatz:
         The same circuit as a compact gate list (see :class:`Block`).
     """
 
-    layout: QubitLayout | GroupedLayout
+    layout: QubitLayout
     variant: str
     layers: int
     order: str
@@ -137,20 +136,20 @@ class Ansatz:
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-serialisable description (not the circuit)."""
-        d = {"q_p": getattr(self.layout, "q_p", None), "variant": self.variant,
+        d: dict[str, Any] = {"q_p": self.layout.q_p, "variant": self.variant,
              "layers": self.layers, "order": self.order, "n_qubits": self.n_qubits,
              "n_params": self.n_params}
-        if not isinstance(self.layout, QubitLayout):  # a GroupedLayout: say its group sizes
+        if self.layout.q_p is None:  # not the paper's shape: say its group sizes
             d["group_sizes"] = dict(self.layout.sizes)
         return d
 
 
-def intra_pairs(layout: QubitLayout | GroupedLayout) -> tuple[tuple[int, int], ...]:
+def intra_pairs(layout: QubitLayout) -> tuple[tuple[int, int], ...]:
     """Intra-group linear chains: ``CNOT(i, i+1)`` inside each group, ascending."""
     return tuple((q, q + 1) for qs in layout.groups.values() for q in qs[:-1])
 
 
-def inter_pairs(layout: QubitLayout | GroupedLayout, layer: int) -> tuple[tuple[int, int], ...]:
+def inter_pairs(layout: QubitLayout, layer: int) -> tuple[tuple[int, int], ...]:
     """Inter-group CNOTs of layer ``layer`` (1-based) per the paper's equation."""
     s = layout.starts
     if layer % 2 == 0:
@@ -158,7 +157,7 @@ def inter_pairs(layout: QubitLayout | GroupedLayout, layer: int) -> tuple[tuple[
     return ((s["orient"], s["dir"]), (s["adj"], s["dist"]), (s["adj"], s["dir"]))
 
 
-def layer_pairs(layout: QubitLayout | GroupedLayout, variant: str,
+def layer_pairs(layout: QubitLayout, variant: str,
                 layer: int) -> tuple[tuple[int, int], ...]:
     """All CNOT pairs of a layer for a variant: intra chains first, then inter-group."""
     _check_variant(variant)
@@ -191,16 +190,15 @@ def emit_blocks(qc: QuantumCircuit, theta: ParameterVector, seq: list[Block],
                 gate(theta[k], q)
 
 
-def build_ansatz(layout: QubitLayout | GroupedLayout | None = None, *, variant: str = "FA",
+def build_ansatz(layout: QubitLayout | None = None, *, variant: str = "FA",
                  layers: int = 5,
                  order: str = "ry-ent-rx", barriers: bool = False) -> Ansatz:
     """Build the ansatz circuit and its compact description.
 
     Parameters
     ----------
-    layout : QubitLayout or GroupedLayout, optional
-        Default ``QubitLayout()`` (``q_p = 4``, 10 qubits); a
-        :class:`~hqcnbv.quantum.grouping.GroupedLayout` gives the groups any sizes.
+    layout : QubitLayout, optional
+        Default ``QubitLayout()`` (the paper's 10 qubits); any group sizes.
     variant : str
         ``"FA"`` (default), ``"NE"``, ``"IG"`` or ``"EG"``.
     layers : int

@@ -128,6 +128,14 @@ class DiagonalCost:
         """The exact Z-string expansion, :func:`walsh_pauli_op` of ``values``."""
         return walsh_pauli_op(self.values, atol=atol)
 
+    def unit(self) -> DiagonalCost:
+        """``J`` rescaled to ``[0, 1]``, ``(J - min J) / (max J - min J)`` (all 0 if flat):
+        the same order, argmin and CVaR tails on one scale."""
+        lo, hi = float(self.values.min()), float(self.values.max())
+        if hi <= lo:
+            return DiagonalCost(np.zeros_like(self.values))
+        return DiagonalCost(np.asarray((self.values - lo) / (hi - lo), dtype=np.float64))
+
     def with_values(self, values: ArrayLike) -> DiagonalCost:
         """A cost on the same qubits with new values (ConfigError on another size)."""
         new = DiagonalCost(np.asarray(values))

@@ -1,26 +1,10 @@
-"""Qubit layout of a viewpoint and the bit conventions (paper section 4.2.1).
+"""The qubit layout of a viewpoint code (paper section 4.2.1) and its bit conventions.
 
-The ``n = 2 + 2*(q_p - 2) + q_p`` qubits are split into four consecutive groups:
-
-==========  ===========================  ==========================================
-group       qubits (``q_p = 4``)         meaning
-==========  ===========================  ==========================================
-``dir``     0, 1                         main direction E / N / W / S
-``dist``    2 .. 2+q_p-3   (2, 3)        step length index
-``adj``     next q_p-2     (4, 5)        angular offset index (direction tuning)
-``orient``  last q_p       (6, 7, 8, 9)  absolute camera heading index
-==========  ===========================  ==========================================
-
-Bit conventions (pinned by tests):
-
-- A *bitstring* is Qiskit's: little-endian, qubit 0 is the **rightmost** character. An
-  *index* ``k`` of a probability vector has qubit ``i`` in bit ``i`` of ``k``.
-- Inside a group the **first** qubit of the group is the **most significant** bit of the
-  group's value. This matches the paper's significance weights ``2^-(i+1)`` (``i = 0`` is the
-  heaviest bit) in ``H_dist``, ``H_adj`` and ``H_orient``.
-
-What the group values mean as a move (the decode tables, DecodeParameters) belongs to the
-``hqc`` planner: :mod:`hqcnbv.planners.hqc.tables` and :mod:`hqcnbv.planners.hqc.decoding`.
+A layout is four consecutive groups ``dir``, ``dist``, ``adj``, ``orient`` of any sizes;
+:meth:`QubitLayout.paper` is the paper's (2, ``q_p - 2``, ``q_p - 2``, ``q_p``). A
+*bitstring* is Qiskit's (qubit 0 rightmost), an *index* ``k`` has qubit ``i`` in bit ``i``,
+and inside a group the first qubit is the most significant bit (the paper's ``2^-(i+1)``
+weights); the decode tables belong to :mod:`hqcnbv.planners.hqc.tables`.
 """
 
 from __future__ import annotations
@@ -30,9 +14,11 @@ from dataclasses import dataclass
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.validation import check_int
 
 __all__ = [
     "QubitLayout",
+    "grouped_layout",
     "GROUP_NAMES",
     "bits_of",
     "group_value",
@@ -45,56 +31,81 @@ __all__ = [
 GROUP_NAMES: tuple[str, str, str, str] = ("dir", "dist", "adj", "orient")
 
 
-
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class QubitLayout(OptionsMixin):
-    """Which qubit encodes what; everything derives from ``q_p``.
+    """Four consecutive qubit groups ``dir``, ``dist``, ``adj``, ``orient`` (each at least 1).
 
     Parameters
     ----------
-    q_p : int
-        Qubits per parameter (the paper's ``q_p``; 4 in the paper, giving 10 qubits). The
-        direction group always has 2 qubits, distance and adjustment ``q_p - 2`` each and the
-        orientation ``q_p``. Must be at least 3.
+    dir_size, dist_size, adj_size, orient_size : int
+        Qubits of each group, ``dir`` first; the default is the paper's 10-qubit layout,
+        :meth:`paper` ``(4)``.
+
+    Notes
+    -----
+    The paper's layout for ``q_p`` qubits per parameter has ``n = 2 + 2 (q_p - 2) + q_p``
+    qubits: ``dir`` 2 (main direction E / N / W / S), ``dist`` and ``adj`` ``q_p - 2`` each
+    (step length and angular offset index), ``orient`` ``q_p`` (camera heading index).
     """
 
-    q_p: int = 4
+    dir_size: int = 2
+    dist_size: int = 2
+    adj_size: int = 2
+    orient_size: int = 4
 
     def __post_init__(self) -> None:
-        if not isinstance(self.q_p, int) or isinstance(self.q_p, bool) or self.q_p < 3:
-            raise ConfigError(f"must be an integer >= 3, got {self.q_p!r}", field="q_p")
+        for name in ("dir_size", "dist_size", "adj_size", "orient_size"):
+            check_int(getattr(self, name), name, minimum=1)
+
+    @classmethod
+    def paper(cls, q_p: int = 4) -> QubitLayout:
+        """The paper's layout for ``q_p >= 3`` qubits per parameter (10 qubits for 4)."""
+        if not isinstance(q_p, int) or isinstance(q_p, bool) or q_p < 3:
+            raise ConfigError(f"must be an integer >= 3, got {q_p!r}", field="q_p")
+        return cls(dir_size=2, dist_size=q_p - 2, adj_size=q_p - 2, orient_size=q_p)
+
+    @property
+    def q_p(self) -> int | None:
+        """The paper's ``q_p`` of a :meth:`paper` layout, else ``None``."""
+        o = self.orient_size
+        paper = self.dir_size == 2 and self.dist_size == self.adj_size == o - 2
+        return o if paper else None
 
     @property
     def n_qubits(self) -> int:
-        """``n = 2 + 2*(q_p - 2) + q_p``."""
-        return 2 + 2 * (self.q_p - 2) + self.q_p
-
-    @property
-    def dir(self) -> tuple[int, ...]:
-        """Qubits of the main direction, ``(0, 1)``."""
-        return (0, 1)
-
-    @property
-    def dist(self) -> tuple[int, ...]:
-        """Qubits of the step length, ``2 .. 2 + q_p - 3``."""
-        return tuple(range(2, 2 + self.q_p - 2))
-
-    @property
-    def adj(self) -> tuple[int, ...]:
-        """Qubits of the angular offset (the ``q_p - 2`` after the distance group)."""
-        s = 2 + self.q_p - 2
-        return tuple(range(s, s + self.q_p - 2))
-
-    @property
-    def orient(self) -> tuple[int, ...]:
-        """Qubits of the camera heading (the last ``q_p``)."""
-        s = 2 + 2 * (self.q_p - 2)
-        return tuple(range(s, s + self.q_p))
+        """The sum of the group sizes."""
+        return self.dir_size + self.dist_size + self.adj_size + self.orient_size
 
     @property
     def groups(self) -> dict[str, tuple[int, ...]]:
         """``{"dir": ..., "dist": ..., "adj": ..., "orient": ...}`` in qubit order."""
-        return {"dir": self.dir, "dist": self.dist, "adj": self.adj, "orient": self.orient}
+        out: dict[str, tuple[int, ...]] = {}
+        q = 0
+        for name, size in zip(GROUP_NAMES, (self.dir_size, self.dist_size, self.adj_size,
+                                            self.orient_size), strict=True):
+            out[name] = tuple(range(q, q + size))
+            q += size
+        return out
+
+    @property
+    def dir(self) -> tuple[int, ...]:
+        """Qubits of the main direction."""
+        return self.groups["dir"]
+
+    @property
+    def dist(self) -> tuple[int, ...]:
+        """Qubits of the step length."""
+        return self.groups["dist"]
+
+    @property
+    def adj(self) -> tuple[int, ...]:
+        """Qubits of the angular offset."""
+        return self.groups["adj"]
+
+    @property
+    def orient(self) -> tuple[int, ...]:
+        """Qubits of the camera heading."""
+        return self.groups["orient"]
 
     @property
     def starts(self) -> dict[str, int]:
@@ -105,6 +116,20 @@ class QubitLayout(OptionsMixin):
     def sizes(self) -> dict[str, int]:
         """The paper's ``n_g``: number of qubits of each group."""
         return {name: len(qs) for name, qs in self.groups.items()}
+
+
+def grouped_layout(n_qubits: int) -> QubitLayout:
+    """A layout on ``n_qubits >= 4`` qubits shaped like the paper's 10-qubit one: ``dir`` 2
+    qubits, ``orient`` about ``(n + 2) / 3``, the rest split between ``dist`` and ``adj``
+    (``n = 10`` gives the paper's 2/2/2/4)."""
+    check_int(n_qubits, "n_qubits", minimum=4)
+    orient = max(1, min(n_qubits - 3, (n_qubits + 2) // 3))
+    rest = n_qubits - 2 - orient
+    if rest < 2:
+        raise ConfigError(f"cannot split {n_qubits} qubits into four groups",
+                          field="n_qubits")
+    return QubitLayout(dir_size=2, dist_size=(rest + 1) // 2, adj_size=rest // 2,
+                       orient_size=orient)
 
 
 def _check_bits(bits: Sequence[int], n: int | None = None) -> tuple[int, ...]:

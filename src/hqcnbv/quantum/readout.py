@@ -1,23 +1,11 @@
-"""Readout of the optimised state: shots, the paper's MajorityVote, and a sign readout.
-
-Algorithm 1 samples ``x ~ P(x) = |<x|U(theta*)|psi_0>|^2`` and takes the majority vote of the
-samples. :func:`majority_vote` returns the most frequent bitstring; ties are broken
-deterministically by the **lowest integer value** of the bitstring (qubit ``i`` = bit ``i``),
-so a readout never depends on dictionary order. :func:`sign_readout` is the alternative
-per-qubit readout: qubit ``i`` is 1 iff ``<Z_i> < 0`` (ties to 0). For a diagonal cost,
-:func:`lowest_cost` returns the sampled bitstring of lowest ``J`` (ties to the lowest index):
-the natural readout of CVaR, which is flat once the best state holds the tail mass, so the most
-frequent bitstring need not be the best one sampled. :func:`read_out` dispatches by name
-(:data:`READOUTS`). :func:`sample_counts` (the engines' multinomial sampler, re-exported) draws
-shots from an exact probability vector.
-"""
+"""Readout of the optimised state: a decision from its shots, by each mode of :data:`READOUTS`."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.validation import check_choice
@@ -28,6 +16,7 @@ __all__ = [
     "READOUTS",
     "majority_vote",
     "lowest_cost",
+    "lowest_index",
     "read_out",
     "sign_readout",
     "sample_counts",
@@ -55,36 +44,60 @@ def majority_vote(counts: Mapping[str, int]) -> tuple[str, int]:
     return best[0], int(best[1])
 
 
+def lowest_index(codes: ArrayLike, cost: DiagonalCost) -> int:
+    """The basis-state index of lowest ``J`` among ``codes`` (ties: the lowest index)."""
+    c = np.unique(np.asarray(codes, dtype=np.intp))
+    return int(c[int(np.argmin(cost.values[c]))])
+
+
 def lowest_cost(counts: Mapping[str, int], cost: DiagonalCost) -> tuple[str, int]:
     """The sampled bitstring of lowest ``J`` and its count; ties go to the lowest index.
+
+    Notes
+    -----
+    The natural readout of CVaR, which is flat once the best state holds the tail mass, so
+    the most frequent bitstring need not be the best one sampled.
 
     Examples
     --------
     >>> lowest_cost({"00": 9, "10": 1}, DiagonalCost([2.0, 3.0, 1.0, 0.0]))
     ('10', 1)
     """
-    if not counts:
-        raise ConfigError("no shots to read out", field="counts")
     if any(len(bs) != cost.n_qubits for bs in counts):
         raise ConfigError(f"bitstrings must have {cost.n_qubits} bits", field="counts")
-    best = min((bs for bs, c in counts.items() if c > 0),
-               key=lambda bs: (float(cost.values[int(bs, 2)]), int(bs, 2)), default=None)
-    if best is None:
+    codes = [int(bs, 2) for bs, c in counts.items() if c > 0]
+    if not codes:
         raise ConfigError("no shots to read out", field="counts")
+    best = cost.bitstring(lowest_index(codes, cost))
     return best, int(counts[best])
 
 
-READOUTS: tuple[str, ...] = ("majority", "lowest")
-"""Readouts of :func:`read_out`: the paper's majority vote and the lowest-``J`` sample."""
+READOUTS: tuple[str, ...] = ("majority", "lowest", "sign")
+"""Readouts of :func:`read_out`: the paper's majority vote, the lowest-``J`` sample and the
+signs of ``<Z_i>``."""
 
 
 def read_out(counts: Mapping[str, int], mode: str = "majority",
              cost: DiagonalCost | None = None) -> tuple[str, int]:
-    """:func:`majority_vote` (``"majority"``) or :func:`lowest_cost` (``"lowest"``, needs
-    ``cost``) of ``counts``."""
+    """The decided bitstring of shot counts and how many shots gave it.
+
+    Parameters
+    ----------
+    counts : mapping
+        Qiskit bitstring -> count.
+    mode : {"majority", "lowest", "sign"}
+        :func:`majority_vote`, :func:`lowest_cost` (needs ``cost``) or :func:`sign_readout`
+        (its bitstring's count may be 0).
+    cost : DiagonalCost, optional
+    """
     check_choice(mode, "readout", READOUTS)
+    if not counts:
+        raise ConfigError("no shots to read out", field="counts")
     if mode == "majority":
         return majority_vote(counts)
+    if mode == "sign":
+        bs = sign_readout(counts, None if cost is None else cost.n_qubits)
+        return bs, int(counts.get(bs, 0))
     if cost is None:
         raise ConfigError("the lowest-cost readout needs the diagonal cost", field="readout")
     return lowest_cost(counts, cost)

@@ -2,7 +2,7 @@
 register, with or without entanglers between the registers.
 
 Qubits: register ``r`` holds qubits ``offset_r .. offset_r + s_r - 1`` (``offset_0 = 0``,
-registers consecutive), each register a :class:`~hqcnbv.quantum.grouping.GroupedLayout`
+registers consecutive), each register a :class:`~hqcnbv.quantum.encoding.QubitLayout`
 (groups ``dir``, ``dist``, ``adj``, ``orient``) shifted by its offset.
 
 Per layer ``l = 1 .. L`` (the structure of :mod:`hqcnbv.quantum.ansatz`): ``R_y`` on every
@@ -34,7 +34,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_circuit
 from hqcnbv.foundation.validation import check_choice, check_int
 from hqcnbv.quantum.ansatz import Ansatz, Block, emit_blocks, inter_pairs, intra_pairs
-from hqcnbv.quantum.grouping import GroupedLayout
+from hqcnbv.quantum.encoding import QubitLayout
 
 __all__ = ["ENTANGLERS", "RegisterLayout", "code_layout", "register_pairs",
            "build_register_ansatz", "register_of"]
@@ -43,7 +43,7 @@ ENTANGLERS: tuple[str, ...] = ("inter", "intra", "none")
 """CNOT structure of a register ansatz (see the module notes)."""
 
 
-def code_layout(position_bits: int, heading_bits: int) -> GroupedLayout:
+def code_layout(position_bits: int, heading_bits: int) -> QubitLayout:
     """A register's groups for a (position, heading) code: the position bits split over
     ``dir``, ``dist``, ``adj`` (most significant first, ``dir`` the largest), ``orient`` the
     heading bits (the objective formulation's reading of the paper's groups)."""
@@ -51,21 +51,22 @@ def code_layout(position_bits: int, heading_bits: int) -> GroupedLayout:
     check_int(heading_bits, "heading_bits", minimum=1)
     a = position_bits // 3
     extra = position_bits - 3 * a
-    return GroupedLayout(a + (1 if extra > 0 else 0), a + (1 if extra > 1 else 0), a,
-                         heading_bits)
+    return QubitLayout(dir_size=a + (1 if extra > 0 else 0),
+                       dist_size=a + (1 if extra > 1 else 0), adj_size=a,
+                       orient_size=heading_bits)
 
 
 @dataclass(frozen=True)
 class RegisterLayout:
-    """``k`` registers, each a :class:`GroupedLayout`, on consecutive qubits.
+    """``k`` registers, each a :class:`QubitLayout`, on consecutive qubits.
 
     Attributes
     ----------
-    layouts : tuple of GroupedLayout
+    layouts : tuple of QubitLayout
         Register ``r``'s groups (local qubit numbers).
     """
 
-    layouts: tuple[GroupedLayout, ...]
+    layouts: tuple[QubitLayout, ...]
 
     def __post_init__(self) -> None:
         if not self.layouts:

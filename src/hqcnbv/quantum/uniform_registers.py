@@ -5,7 +5,7 @@ layout of a joint decision of ``k`` agents over ``2^b`` options each (for
 from __future__ import annotations
 
 from hqcnbv.foundation.validation import check_int
-from hqcnbv.quantum.grouping import GroupedLayout
+from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.registers import RegisterLayout
 
 __all__ = ["uniform_layout"]
@@ -17,5 +17,6 @@ def uniform_layout(n_registers: int, bits: int) -> RegisterLayout:
     first groups one qubit larger; ``bits >= 4``: every group needs a qubit)."""
     check_int(n_registers, "n_registers", minimum=1)
     check_int(bits, "bits", minimum=4)
-    sizes = [bits // 4 + (1 if g < bits % 4 else 0) for g in range(4)]
-    return RegisterLayout(tuple(GroupedLayout(*sizes) for _ in range(n_registers)))
+    d, t, a, o = (bits // 4 + (1 if g < bits % 4 else 0) for g in range(4))
+    lay = QubitLayout(dir_size=d, dist_size=t, adj_size=a, orient_size=o)
+    return RegisterLayout((lay,) * n_registers)

@@ -15,7 +15,7 @@ import math
 from dataclasses import KW_ONLY, InitVar, dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
@@ -65,6 +65,32 @@ class Camera(OptionsMixin):
             raise ConfigError(f"{self.range:g} [units] is above the limit of "
                               f"{lim.max_range:g} (Limits.max_range)", field="range")
 
+    def in_fov(self, dx: ArrayLike, dy: ArrayLike, headings: ArrayLike) -> NDArray[np.bool_]:
+        """``(H, N)``: whether the cell centre at offset ``(dx[j], dy[j])`` [units] from the
+        camera is inside the field of view at heading ``headings[h]`` [rad] (range not
+        checked).
+
+        Notes
+        -----
+        The camera's wedge rule: a centre at the camera (squared distance below 1e-18
+        [units^2]) is in every wedge; with ``fov >= 2 pi - 1e-12`` every centre is; otherwise
+        :meth:`bearing_in_fov` of ``atan2(dy, dx)``.
+        """
+        th = np.atleast_1d(np.asarray(headings, dtype=np.float64))
+        x = np.asarray(dx, dtype=np.float64)
+        y = np.asarray(dy, dtype=np.float64)
+        if self.fov >= _FULL:
+            return np.ones((th.size, x.size), dtype=bool)
+        at = x * x + y * y < 1e-18
+        return self.bearing_in_fov(np.arctan2(y, x)[None, :], th[:, None]) | at[None, :]
+
+    def bearing_in_fov(self, bearing: ArrayLike, heading: ArrayLike) -> NDArray[np.bool_]:
+        """Whether ``|wrap(bearing - heading)| <= fov / 2 + 1e-12`` [rad], with ``wrap`` into
+        ``[-pi, pi)`` as ``(a + pi) % (2 pi) - pi`` (broadcast)."""
+        ang = np.asarray(bearing, dtype=np.float64) - np.asarray(heading, dtype=np.float64)
+        ang = (ang + math.pi) % (2.0 * math.pi) - math.pi
+        return np.asarray(np.abs(ang) <= self.fov / 2.0 + 1e-12, dtype=np.bool_)
+
 
 def candidate_cells(
     shape: tuple[int, int], pose: Pose, camera: Camera, resolution: float
@@ -93,10 +119,8 @@ def candidate_cells(
     dxx, dyy = np.meshgrid(dx, dy)
     d2 = dxx * dxx + dyy * dyy
     mask = d2 <= r * r + _EPS
-    if camera.fov < 2.0 * math.pi - 1e-12:
-        ang = np.arctan2(dyy, dxx) - theta
-        ang = (ang + math.pi) % (2.0 * math.pi) - math.pi
-        mask &= (np.abs(ang) <= camera.fov / 2.0 + 1e-12) | (d2 < 1e-18)
+    if camera.fov < _FULL:
+        mask &= camera.in_fov(dxx.ravel(), dyy.ravel(), theta)[0].reshape(mask.shape)
     rr, cc = np.nonzero(mask)
     return (rr + r0).astype(np.intp), (cc + c0).astype(np.intp)
 

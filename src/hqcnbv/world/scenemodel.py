@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError, SceneError
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
-from hqcnbv.foundation.validation import check_real
+from hqcnbv.foundation.validation import check_positive, check_real
 from hqcnbv.world.geometry import Obstacle, obstacle_from_dict, rasterise
 from hqcnbv.world.pose import Pose
 
@@ -151,12 +151,6 @@ def check_grid_cells(n_cols: float, n_rows: float, *, what: str, limits: Limits 
                     field=field)
 
 
-def _number(v: Any, *, source: str | None, field: str, positive: bool = False) -> float:
-    check_real(v, field, low=0.0 if positive else -math.inf, low_open=positive, source=source,
-               error=SceneError)
-    return float(v)
-
-
 def _check_start(scene: Scene, *, source: str | None) -> None:
     x, y, _ = scene.start
     if not (0.0 <= x <= scene.width and 0.0 <= y <= scene.height):
@@ -203,10 +197,10 @@ def scene_from_dict(d: Any, *, source: str | None = None,
     size = d["size"]
     if not isinstance(size, list) or len(size) != 2:
         raise SceneError("expected [W, H]", source=source, field="size")
-    width = _number(size[0], source=source, field="size[0]", positive=True)
-    height = _number(size[1], source=source, field="size[1]", positive=True)
-    res = _number(d.get("resolution", DEFAULT_RESOLUTION), source=source, field="resolution",
-                  positive=True)
+    width = check_positive(size[0], "size[0]", source=source, error=SceneError)
+    height = check_positive(size[1], "size[1]", source=source, error=SceneError)
+    res = check_positive(d.get("resolution", DEFAULT_RESOLUTION), "resolution", source=source,
+                         error=SceneError)
     if res > min(width, height):
         raise SceneError("larger than the area", source=source, field="resolution")
     check_grid_cells(width / res, height / res, limits=limits, source=source,
@@ -214,7 +208,8 @@ def scene_from_dict(d: Any, *, source: str | None = None,
     start = d["start"]
     if not isinstance(start, list) or len(start) != 3:
         raise SceneError("expected [x, y, theta]", source=source, field="start")
-    pose = Pose(*(_number(v, source=source, field=f"start[{i}]") for i, v in enumerate(start)))
+    pose = Pose(*(check_real(v, f"start[{i}]", source=source, error=SceneError)
+                  for i, v in enumerate(start)))
     raw_obs = d.get("obstacles") or []
     if not isinstance(raw_obs, list):
         raise SceneError("expected a list", source=source, field="obstacles")

@@ -15,14 +15,14 @@ from hqcnbv.planners.hqc.features import FeatureOptions
 from hqcnbv.planners.hqc.hamiltonian import VARIANTS, HamiltonianStructure, HamiltonianWeights
 from hqcnbv.planners.hqc.lookahead.options import LookaheadOptions
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
-from hqcnbv.planners.hqc.objective.solve import READOUTS as OBJECTIVE_READOUTS
 from hqcnbv.planners.hqc.tables import DecodeTables
 from hqcnbv.quantum.ansatz import ANSATZ_VARIANTS
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines.base import ENGINES
+from hqcnbv.quantum.readout import READOUTS
 
 __all__ = ["HQCOptions", "DEFAULT_STEPS", "DEFAULT_OFFSETS", "RANKED_STEPS", "RANKED_OFFSETS",
-           "TUNED_ADAPTIVE_SPSA", "EXACT", "DECODE_MODES", "READOUTS", "FORMULATIONS",
+           "TUNED_ADAPTIVE_SPSA", "EXACT", "DECODE_MODES", "SURROGATE_READOUTS", "FORMULATIONS",
            "SURROGATE_DEFAULTS", "OBJECTIVE_DEFAULTS", "GRADIENT_OPTIMIZERS", "QAOA",
            "objective_default", "LOOKAHEAD_DEFAULTS", "LOOKAHEAD"]
 
@@ -53,7 +53,8 @@ EXACT = "exact"
 """The ``optimizer`` value that samples the exact ground state
 (:class:`hqcnbv.quantum.exact.ExactSolver`) instead of a variational state."""
 
-READOUTS: tuple[str, ...] = ("majority", "sign")
+SURROGATE_READOUTS: tuple[str, ...] = tuple(r for r in READOUTS if r != "lowest")
+"""The readouts of the surrogate formulation (its ``H`` is not a diagonal cost)."""
 DECODE_MODES: tuple[str, ...] = ("ranked", "tables")
 LOOKAHEAD = "lookahead"
 FORMULATIONS: tuple[str, ...] = ("surrogate", "objective", LOOKAHEAD)
@@ -239,7 +240,7 @@ class HQCOptions(OptionsMixin):
         check_choice(self.ansatz, "ansatz", (*ANSATZ_VARIANTS, QAOA) if objective
                      else ANSATZ_VARIANTS)
         check_choice(self.hamiltonian, "hamiltonian", VARIANTS)
-        check_choice(self.readout, "readout", OBJECTIVE_READOUTS if objective else READOUTS)
+        check_choice(self.readout, "readout", READOUTS if objective else SURROGATE_READOUTS)
         if objective and self.optimizer == EXACT:
             raise ConfigError("the objective formulation's exact control is objective.solver "
                               "'exact'", field="optimizer")
@@ -252,7 +253,7 @@ class HQCOptions(OptionsMixin):
         check_int(self.q_p, "q_p", minimum=1)
         check_count(self.layers, "layers", minimum=1, limit="max_circuit_size")
         if self.q_p >= 3:  # before anything of size 2**q_p; QubitLayout names a smaller q_p
-            check_circuit(QubitLayout(q_p=self.q_p).n_qubits, self.layers, qubits_name="q_p")
+            check_circuit(QubitLayout.paper(self.q_p).n_qubits, self.layers, qubits_name="q_p")
         check_positive(self.init_scale, "init_scale", allow_zero=True)
         for name in ("engine_options", "optimizer_options"):
             v = getattr(self, name)

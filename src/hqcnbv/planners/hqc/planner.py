@@ -43,7 +43,7 @@ from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines import make_engine
 from hqcnbv.quantum.exact import ExactOptions, ExactSolver, ground_energy
 from hqcnbv.quantum.optimizers import make_optimizer
-from hqcnbv.quantum.readout import majority_vote, sample_counts, sign_readout
+from hqcnbv.quantum.readout import read_out, sample_counts
 from hqcnbv.quantum.registers import RegisterLayout, build_register_ansatz, code_layout
 
 __all__ = ["HQCPlanner"]
@@ -63,7 +63,7 @@ class HQCPlanner:
     def __init__(self, options: HQCOptions | None = None):
         self.options = options or HQCOptions()
         o = self.options
-        self.layout = QubitLayout(q_p=o.q_p)
+        self.layout = QubitLayout.paper(o.q_p)
         self.tables = o.decode
         # check the tables fit the layout now (ConfigError naming the table)
         self.tables.step_table(self.layout)
@@ -180,11 +180,7 @@ class HQCPlanner:
                             diagnostics={"features": f.to_dict(), "reason": "no frontier"})
         h = self.hamiltonian(f)
         counts, probs, diag = self._solve(h)
-        if o.readout == "majority":
-            bitstring, count = majority_vote(counts)
-        else:
-            bitstring = sign_readout(counts, self.layout.n_qubits)
-            count = int(counts.get(bitstring, 0))
+        bitstring, count = read_out(counts, o.readout)
         dec = decode(bitstring, obs.pose, layout=self.layout, tables=self.tables)
         target = dec.target
         clipped = False

@@ -65,7 +65,7 @@ def best_view(m: NDArray[np.int8], at: Pose, camera: Camera, resolution: float,
     else:
         vr, vc = seen
         g = wedge_sums((vc + 0.5) * resolution - at.x, (vr + 0.5) * resolution - at.y,
-                       headings, camera.fov, weights[vr, vc])
+                       headings, camera, weights[vr, vc])
     best = int(np.argmax(g))
     return float(g[best]), float(headings[best])
 

@@ -64,25 +64,6 @@ def _lattice(scene: Scene, spacing: float, clearance: float) -> list[tuple[float
     return out
 
 
-def _wedge_masks(scene: Scene, x: float, y: float, rows: NDArray[np.intp],
-                 cols: NDArray[np.intp], thetas: NDArray[np.float64],
-                 camera: Camera) -> NDArray[np.bool_]:
-    """``(n_headings, n)`` field-of-view masks, with exactly the sensor's arithmetic."""
-    res = scene.resolution
-    dx = (cols + 0.5) * res - x
-    dy = (rows + 0.5) * res - y
-    if camera.fov >= 2.0 * math.pi - 1e-12:
-        return np.ones((thetas.size, rows.size), dtype=bool)
-    d2 = dx * dx + dy * dy
-    base = np.arctan2(dy, dx)
-    out = np.empty((thetas.size, rows.size), dtype=bool)
-    for k, th in enumerate(thetas):
-        ang = base - th
-        ang = (ang + math.pi) % (2.0 * math.pi) - math.pi
-        out[k] = (np.abs(ang) <= camera.fov / 2.0 + 1e-12) | (d2 < 1e-18)
-    return out
-
-
 def _free_visible(scene: Scene, pose: Pose, camera: Camera) -> NDArray[np.intp]:
     """Flat indices of the free ground-truth cells the sensor sees from ``pose``."""
     rows, cols = visible_cells(scene.occupancy, pose, camera, scene.resolution)
@@ -132,7 +113,7 @@ def candidate_views(scene: Scene, *, spacing: float = 0.5, headings: int = 16,
         free = ~occ[rows, cols]
         rows, cols = rows[free], cols[free]
         flat = (rows * n_cols + cols).astype(np.intp)
-        masks = _wedge_masks(scene, x, y, rows, cols, thetas, camera)
+        masks = camera.in_fov((cols + 0.5) * res - x, (rows + 0.5) * res - y, thetas)
         for k, th in enumerate(thetas):
             sel = np.sort(flat[masks[k]])
             indices.append(sel)

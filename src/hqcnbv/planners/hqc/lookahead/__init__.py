@@ -24,10 +24,9 @@ from hqcnbv.planners.hqc.lookahead.pair import (
     conditional_gains,
     pair_distances,
     view_matrix,
-    wedge_membership,
 )
 from hqcnbv.planners.hqc.lookahead.step import LookaheadStep
 
 __all__ = ["LookaheadOptions", "HORIZONS", "MAX_QUBITS", "PairCost", "build_pair_cost",
-           "conditional_gains", "pair_distances", "view_matrix", "wedge_membership",
+           "conditional_gains", "pair_distances", "view_matrix",
            "LookaheadStep"]

@@ -10,7 +10,7 @@ Notes
   ``gain_scale`` and ``path_scale``: exactly the objective formulation's terms
   (:mod:`hqcnbv.planners.hqc.objective.cost`).
 - ``E(x2 | x1) = |V(x2) \\ V(x1)| / gain_scale``, ``V(x)`` the unknown cells view ``x`` sees
-  through the current map (the camera's wedge rule of :mod:`hqcnbv.planners.gain` applied to
+  through the current map (:meth:`~hqcnbv.sensor.camera.Camera.in_fov` applied to
   the position's 360-degree visible unknown cells; empty for a tabu viewpoint). Over all views
   at once: ``|V(x2) \\ V(x1)| = |V(x2)| - (A A^T)[x1, x2]`` with ``A`` the views x cells
   boolean matrix, one matrix product (exact in float32: counts stay below ``2**24``). The
@@ -30,7 +30,6 @@ Notes
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -40,28 +39,14 @@ from numpy.typing import NDArray
 
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.hqc.objective.candidates import Position
-from hqcnbv.planners.hqc.objective.cost import CodeCost, CostWeights, code_maps, wedge_cells
+from hqcnbv.planners.hqc.objective.cost import CostWeights, code_maps, wedge_cells
 from hqcnbv.planners.paths import distances_between
+from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.sensor.camera import Camera
 
-__all__ = ["wedge_membership", "view_matrix", "conditional_gains", "pair_distances",
+__all__ = ["view_matrix", "conditional_gains", "pair_distances",
            "PairCost", "build_pair_cost"]
 
-_TWO_PI = 2.0 * math.pi
-
-
-def wedge_membership(dx: NDArray[np.float64], dy: NDArray[np.float64],
-                     headings: NDArray[np.float64], fov: float) -> NDArray[np.bool_]:
-    """``(H, N)``: cell ``j`` (offset ``dx, dy`` [units] from the camera) is in the wedge of
-    heading ``h``, by the camera's rule (:mod:`hqcnbv.planners.gain` notes; its row sums are
-    :func:`~hqcnbv.planners.gain.wedge_sums`)."""
-    th = np.asarray(headings, dtype=np.float64)
-    if fov >= _TWO_PI - 1e-12 or fov / 2.0 + 1e-12 >= math.pi:
-        return np.ones((th.size, dx.size), dtype=bool)
-    at = dx * dx + dy * dy < 1e-18
-    ang = np.arctan2(dy, dx)[None, :] - th[:, None]
-    ang = (ang + math.pi) % _TWO_PI - math.pi
-    return np.asarray((np.abs(ang) <= fov / 2.0 + 1e-12) | at[None, :], dtype=bool)
 
 
 def view_matrix(cells: Sequence[tuple[NDArray[np.intp], NDArray[np.intp]]],
@@ -79,7 +64,7 @@ def view_matrix(cells: Sequence[tuple[NDArray[np.intp], NDArray[np.intp]]],
             continue
         dx = np.asarray((cols + 0.5) * resolution - p.x, dtype=np.float64)
         dy = np.asarray((rows + 0.5) * resolution - p.y, dtype=np.float64)
-        member = wedge_membership(dx, dy, headings, camera.fov)
+        member = camera.in_fov(dx, dy, headings)
         member &= (p.gains > 0)[:, None]
         a[i * n_h:(i + 1) * n_h, np.searchsorted(union, keys[i])] = member
     return a
@@ -109,14 +94,13 @@ def pair_distances(m: NDArray[np.int8], positions: Sequence[Position],
 
 
 @dataclass(frozen=True, eq=False)
-class PairCost(CodeCost):
-    """``J`` and its terms on every pair code (a
-    :class:`~hqcnbv.planners.hqc.objective.cost.CodeCost` for the solvers, as the objective
-    formulation's ``CostTable``).
+class PairCost:
+    """``J`` and its terms on every pair code (as the objective formulation's ``CostTable``).
 
     Attributes
     ----------
-    j : ndarray, shape (2**(n1 + n2),)
+    diagonal : DiagonalCost
+        ``J`` per pair code, shape ``(2**(n1 + n2),)``.
     matrix : ndarray, shape (2**n1, 2**n2)
         ``J`` by local codes ``(c1, c2)``; ``j[c1 + (c2 << n1)] = matrix[c1, c2]``.
     gain, cond : ndarray of int64
@@ -134,7 +118,7 @@ class PairCost(CodeCost):
     weights : CostWeights
     """
 
-    j: NDArray[np.float64]
+    diagonal: DiagonalCost
     matrix: NDArray[np.float64]
     gain: NDArray[np.int64]
     cond: NDArray[np.int64]
@@ -151,6 +135,11 @@ class PairCost(CodeCost):
     gamma: float
     weights: CostWeights
 
+    @property
+    def j(self) -> NDArray[np.float64]:
+        """``J`` per pair code (read-only)."""
+        return self.diagonal.values
+
     def split(self, code: int) -> tuple[int, int]:
         """Local codes ``(c1, c2)`` of pair code ``code``."""
         mask = (1 << self.register_bits) - 1
@@ -165,8 +154,9 @@ class PairCost(CodeCost):
     def terms(self, code: int) -> dict[str, Any]:
         """The normalised terms and ``J`` of one pair code."""
         c1, c2 = self.split(code)
-        out: dict[str, Any] = {"code": int(code), "bitstring": self.bitstring(code),
-                               "J": float(self.j[int(code)]), "rank": self.rank(code)}
+        out: dict[str, Any] = {"code": int(code), "bitstring": self.diagonal.bitstring(code),
+                               "J": float(self.j[int(code)]),
+                               "rank": self.diagonal.rank(code)}
         for name, c in (("x1", c1), ("x2", c2)):
             out[name] = {"position": int(self.position[c]), "heading": int(self.heading[c]),
                          "used": self.used(c)}
@@ -242,7 +232,8 @@ def build_pair_cost(positions: Sequence[Position], views: NDArray[np.float32],
     step = weights.penalty * (high - low if high > low else 1.0)
     jm = np.where(good, jm, np.where(used, high + step, high + 2.0 * step))
     j = np.ascontiguousarray(jm.ravel(order="F"), dtype=np.float64)
-    return PairCost(j=j, matrix=jm, gain=gain, cond=cond, start=start, between=dist,
+    return PairCost(diagonal=DiagonalCost(j), matrix=jm, gain=gain, cond=cond, start=start,
+                    between=dist,
                     safety=safety, position=pos, heading=head, n_positions=n,
                     register_bits=position_bits + heading_bits, n_headings=n_h,
                     gain_scale=gain_scale,

@@ -128,20 +128,20 @@ class LookaheadStep(ObjectiveStep):
         cost = self.last_pair = self.pair_cost(obs, cands)
         t3 = time.perf_counter()
         sol, t_opt, t_read = self._solve(cost, rng)  # type: ignore[arg-type]
-        code, best = sol.code, cost.argmin()
+        code, best = sol.code, cost.diagonal.argmin
         t4 = time.perf_counter()
         c1, _ = cost.split(code)
         target, via, kind, length = self.target(
             obs, cands, int(self.source[cost.position[c1]]) if cost.used(c1) else None,
             int(cost.heading[c1]))
         t5 = time.perf_counter()
-        rank = cost.rank(code)
+        rank = cost.diagonal.rank(code)
         diag.update(
             decision={**cost.terms(code), "kind": kind, "path_length": length},
             argmin=cost.terms(best), rank=rank, decision_is_argmin=rank == 0,
             first_is_argmin=bool(cost.matrix[c1].min() <= cost.j[best]),
             J=float(cost.j[code]), J_argmin=float(cost.j[best]),
-            p_argmin=float(sol.p_argmin), n_qubits=cost.n_qubits,
+            p_argmin=float(sol.p_argmin), n_qubits=cost.diagonal.n_qubits,
             gain_scale=cost.gain_scale, path_scale=cost.path_scale, **solve_diagnostics(sol),
             cache={"hits": self.cache.hits, "updates": self.cache.updates,
                    "misses": self.cache.misses},

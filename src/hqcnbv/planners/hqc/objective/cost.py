@@ -47,9 +47,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.planners.hqc.objective.candidates import Position
+from hqcnbv.quantum.diagonal import DiagonalCost
+from hqcnbv.quantum.encoding import bits_of_index, group_value, index_of_bits
 from hqcnbv.sensor.camera import Camera
 
-__all__ = ["GAIN_NORMS", "code_maps", "code_of", "CostWeights", "CodeCost", "CostTable",
+__all__ = ["GAIN_NORMS", "code_maps", "code_of", "CostWeights", "CostTable",
            "build_cost", "wedge_cells"]
 
 GAIN_NORMS: tuple[str, ...] = ("max", "wedge")
@@ -58,28 +60,25 @@ GAIN_NORMS: tuple[str, ...] = ("max", "wedge")
 @lru_cache(maxsize=8)
 def code_maps(position_bits: int, heading_bits: int
               ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """Position and heading code of every basis-state index, ``(2**n,)`` each (read-only)."""
+    """Position and heading code of every basis-state index, ``(2**n,)`` each (read-only):
+    the :func:`~hqcnbv.quantum.encoding.group_value` of qubits ``0 .. position_bits - 1``
+    and of the rest."""
     n = position_bits + heading_bits
-    k = np.arange(1 << n, dtype=np.intp)
-    pos = np.zeros_like(k)
-    head = np.zeros_like(k)
-    for q in range(position_bits):
-        pos |= ((k >> q) & 1) << (position_bits - 1 - q)
-    for q in range(heading_bits):
-        head |= ((k >> (position_bits + q)) & 1) << (heading_bits - 1 - q)
+    pos_q, head_q = tuple(range(position_bits)), tuple(range(position_bits, n))
+    bits = [bits_of_index(k, n) for k in range(1 << n)]
+    pos = np.array([group_value(b, pos_q) for b in bits], dtype=np.intp)
+    head = np.array([group_value(b, head_q) for b in bits], dtype=np.intp)
     pos.setflags(write=False)
     head.setflags(write=False)
     return pos, head
 
 
 def code_of(position: int, heading: int, position_bits: int, heading_bits: int) -> int:
-    """Basis-state index of position code ``position`` and heading code ``heading``."""
-    k = 0
-    for q in range(position_bits):
-        k |= ((position >> (position_bits - 1 - q)) & 1) << q
-    for q in range(heading_bits):
-        k |= ((heading >> (heading_bits - 1 - q)) & 1) << (position_bits + q)
-    return k
+    """Basis-state index of position code ``position`` and heading code ``heading`` (the
+    inverse of :func:`code_maps`)."""
+    msb_first = (*bits_of_index(position, position_bits)[::-1],
+                 *bits_of_index(heading, heading_bits)[::-1])
+    return index_of_bits(msb_first)
 
 
 @dataclass(frozen=True)
@@ -94,44 +93,14 @@ class CostWeights:
     penalty: float
 
 
-class CodeCost:
-    """What a diagonal cost ``j`` over the basis states offers its solvers (mixed into
-    :class:`CostTable` and the lookahead's ``PairCost``)."""
-
-    j: NDArray[np.float64]
-
-    @property
-    def n_qubits(self) -> int:
-        return int(self.j.size).bit_length() - 1
-
-    def unit(self) -> NDArray[np.float64]:
-        """``J`` rescaled to ``[0, 1]``: ``(J - min J) / (max J - min J)`` (all 0 if flat)."""
-        lo, hi = float(self.j.min()), float(self.j.max())
-        if hi <= lo:
-            return np.zeros_like(self.j)
-        return np.asarray((self.j - lo) / (hi - lo), dtype=np.float64)
-
-    def argmin(self) -> int:
-        """Index of the lowest ``J`` (ties: the lowest index)."""
-        return int(np.argmin(self.j))
-
-    def rank(self, code: int) -> int:
-        """Number of codes with a strictly lower ``J`` (0: the code is an argmin)."""
-        return int(np.count_nonzero(self.j < self.j[int(code)]))
-
-    def bitstring(self, code: int) -> str:
-        """Qiskit bitstring (qubit 0 rightmost) of index ``code``."""
-        return format(int(code), f"0{self.n_qubits}b")
-
-
 @dataclass(frozen=True, eq=False)
-class CostTable(CodeCost):
+class CostTable:
     """``J`` and its terms on every code.
 
     Attributes
     ----------
-    j : ndarray of float, shape (2**n,)
-        The objective per basis-state index.
+    diagonal : DiagonalCost
+        ``J`` per basis-state index (its argmin, ranks and bitstrings serve the solvers).
     gain : ndarray of int64
         ``gains[h]`` of the code's position [cells] (0 for unused codes).
     path : ndarray of float
@@ -149,7 +118,7 @@ class CostTable(CodeCost):
     weights : CostWeights
     """
 
-    j: NDArray[np.float64]
+    diagonal: DiagonalCost
     gain: NDArray[np.int64]
     path: NDArray[np.float64]
     safety: NDArray[np.float64]
@@ -163,6 +132,11 @@ class CostTable(CodeCost):
     weights: CostWeights
 
     @property
+    def j(self) -> NDArray[np.float64]:
+        """``J`` per basis-state index (read-only)."""
+        return self.diagonal.values
+
+    @property
     def informative(self) -> NDArray[np.bool_]:
         """Codes with a positive gain."""
         return self.gain > 0
@@ -171,13 +145,14 @@ class CostTable(CodeCost):
         """The normalised terms and ``J`` of one code."""
         c = int(code)
         w = self.weights
-        return {"code": c, "bitstring": self.bitstring(c), "position": int(self.position[c]),
+        return {"code": c, "bitstring": self.diagonal.bitstring(c),
+                "position": int(self.position[c]),
                 "heading": int(self.heading[c]), "J": float(self.j[c]),
                 "E": float(self.gain[c]) / self.gain_scale,
                 "M": float(self.path[c]) / self.path_scale, "S": float(self.safety[c]),
                 "gain": int(self.gain[c]), "distance": float(self.path[c]),
                 "lambda_m": w.lambda_m, "lambda_s": w.lambda_s, "used": bool(self.used[c]),
-                "rank": self.rank(c)}
+                "rank": self.diagonal.rank(c)}
 
 
 def wedge_cells(camera: Camera, resolution: float) -> float:
@@ -227,7 +202,8 @@ def build_cost(positions: tuple[Position, ...], weights: CostWeights, *, positio
     low = float(j[good].min()) if good.any() else 0.0
     step = weights.penalty * (high - low if high > low else 1.0)
     j = np.where(good, j, np.where(used, high + step, high + 2.0 * step))
-    return CostTable(j=np.asarray(j, dtype=np.float64), gain=np.where(used, g, 0),
+    return CostTable(diagonal=DiagonalCost(np.asarray(j, dtype=np.float64)),
+                     gain=np.where(used, g, 0),
                      path=np.where(used, path[pos], 0.0),
                      safety=np.where(used, safety[pos], 0.0), used=used, position=pos,
                      heading=head, gain_scale=gain_scale, path_scale=path_scale, high=high,

@@ -265,7 +265,7 @@ class ObjectiveStep:
         cost = self.last_cost = self._cost(obs, cands)
         t3 = time.perf_counter()
         sol, t_opt, t_read = self._solve(cost, rng)
-        code, best = sol.code, cost.argmin()
+        code, best = sol.code, cost.diagonal.argmin
         t4 = time.perf_counter()
         target, via, kind, length = self.target(
             obs, cands, int(cost.position[code]) if cost.used[code] else None,
@@ -274,8 +274,8 @@ class ObjectiveStep:
         diag.update(
             decision={**cost.terms(code), "kind": kind, "path_length": length},
             argmin=cost.terms(best),
-            rank=cost.rank(code),
-            decision_is_argmin=cost.rank(code) == 0,
+            rank=cost.diagonal.rank(code),
+            decision_is_argmin=cost.diagonal.rank(code) == 0,
             p_argmin=float(sol.p_argmin),
             n_informative=int(np.count_nonzero(cost.informative)),
             n_used=int(np.count_nonzero(cost.used)),

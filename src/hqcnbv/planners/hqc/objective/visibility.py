@@ -149,7 +149,7 @@ def view_gains_at(m: NDArray[np.int8], x: float, y: float, headings: NDArray[np.
     rows, cols = unshadowed(rows, cols, x, y, resolution, shadow)
     dx = (cols + 0.5) * resolution - x
     dy = (rows + 0.5) * resolution - y
-    return np.asarray(wedge_sums(dx, dy, headings, camera.fov), dtype=np.int64)
+    return np.asarray(wedge_sums(dx, dy, headings, camera), dtype=np.int64)
 
 
 def unshadowed(rows: NDArray[np.intp], cols: NDArray[np.intp], x: float, y: float,

@@ -29,13 +29,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.planners.hqc.objective.cost import CostTable
-from hqcnbv.planners.hqc.objective.solve import Solution, read_out
+from hqcnbv.planners.hqc.objective.solve import Solution
 from hqcnbv.planners.hqc.options import QAOA
 from hqcnbv.quantum.ansatz import initial_parameters
-from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.objectives import CVaR, Expectation
 from hqcnbv.quantum.optimizers.base import evaluation_budget
 from hqcnbv.quantum.qaoa import build_qaoa, qaoa_initial_parameters
+from hqcnbv.quantum.readout import read_out
 
 __all__ = ["CircuitSolver", "objective_of", "engine_info"]
 
@@ -82,7 +82,7 @@ class CircuitSolver:
         optimizer = pl.optimizer
         oo = o.objective
         objective = objective_of(oo.cvar_alpha, oo.cvar_final_alpha, optimizer)
-        diagonal = DiagonalCost(cost.unit())
+        diagonal = cost.diagonal.unit()
         ansatz: Any
         if o.ansatz == QAOA:
             ansatz = build_qaoa(diagonal, o.layers)
@@ -102,10 +102,11 @@ class CircuitSolver:
         theta = res.x_array
         t0 = time.perf_counter()
         counts = prepared.sample(theta, o.shots, rng)
-        code, count = read_out(counts, cost, o.readout)
+        bitstring, count = read_out(counts, o.readout, cost.diagonal)
+        code = int(bitstring, 2)
         t_read = time.perf_counter() - t0
         probs = np.asarray(prepared.probabilities(theta), dtype=np.float64)
-        best = cost.argmin()
+        best = cost.diagonal.argmin
         ties = cost.j <= cost.j[best]
         diag: dict[str, Any] = {
             "engine": o.engine, "optimizer": o.optimizer, "objective": objective.to_dict(),
