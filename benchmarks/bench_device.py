@@ -60,17 +60,18 @@ def tuning_points(n_random: int, seed: int) -> tuple[Any, SparsePauliOp, np.ndar
     rng = np.random.default_rng(seed)
     points, h0 = [], None
     for step in range(2):
-        h = planner.hamiltonian(planner.features(obs))
+        h = planner.step.hamiltonian(planner.step.features(obs))
         h0 = h if h0 is None else h0
-        prepared = StatevectorEngine().prepare(planner.ansatz, h)
-        theta0 = initial_parameters(planner.ansatz, rng, scale=planner.options.init_scale)
+        prepared = StatevectorEngine().prepare(planner.circuit.ansatz, h)
+        theta0 = initial_parameters(planner.circuit.ansatz, rng, scale=planner.options.init_scale)
         if step == 0:
             points.append(theta0)
-        points.append(planner.optimizer.minimize(prepared.energies, theta0, rng=rng).x_array)
+        opt = planner.circuit.optimizer
+        points.append(opt.minimize(prepared.energies, theta0, rng=rng).x_array)
         obs = env.step(planner.plan(obs)).observation
-    points += [rng.normal(0.0, 1.0, planner.ansatz.n_params) for _ in range(n_random)]
+    points += [rng.normal(0.0, 1.0, planner.circuit.ansatz.n_params) for _ in range(n_random)]
     assert h0 is not None
-    return planner.ansatz, h0, np.array(points)
+    return planner.circuit.ansatz, h0, np.array(points)
 
 
 def compilation_table(ansatz: Any, backend: Any, seeds: int) -> None:

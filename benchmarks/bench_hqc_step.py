@@ -47,10 +47,11 @@ def main() -> int:
         planner.plan(obs)  # warm-up (imports, circuit build, engine set-up)
         results[engine] = median_ms(lambda p=planner: p.plan(obs), args.repeats)
         if engine == "statevector":
-            f = planner.features(obs)
-            h = planner.hamiltonian(f)
-            results["features"] = median_ms(lambda p=planner: p.features(obs), args.repeats)
-            results["quantum"] = median_ms(lambda p=planner, h=h: p._solve(h), args.repeats)
+            step = planner.step
+            f = step.features(obs)
+            h = step.hamiltonian(f)
+            results["features"] = median_ms(lambda s=step: s.features(obs), args.repeats)
+            results["quantum"] = median_ms(lambda s=step, h=h: s.solve(h), args.repeats)
             results["ground"] = median_ms(lambda h=h: ground_energy(h), 3)
     print("HQC planning step (S1 after the start view; 150 adaptive-SPSA iterations, "
           "1024 shots, FA, L=5, 10 qubits)")

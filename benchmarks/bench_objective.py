@@ -41,8 +41,8 @@ import numpy as np
 from hqcnbv.experiments.bootstrap import Interval, excludes_zero, paired_difference
 from hqcnbv.loop import Episode, ExplorationEnv
 from hqcnbv.planners import make_planner
-from hqcnbv.planners.hqc.objective import TIMING_KEYS
 from hqcnbv.planners.hqc.objective.solve import solve_random_shots
+from hqcnbv.planners.hqc.objective.step import TIMING_KEYS
 from hqcnbv.world import load_scene
 from hqcnbv.world.scenemodel import Scene
 
@@ -107,10 +107,10 @@ def objective_runs(scenes: list[str], seeds: int) -> dict[tuple[str, int], dict[
 
             def hook(p: Any, control: list[bool] = control, rng: Any = rng,
                      seen: list[Any] = seen) -> None:
-                cost = p.objective.last_cost
+                cost = p.step.last_cost
                 if cost is not None and cost is not seen[0]:  # a step that built J
                     seen[0] = cost
-                    sol = solve_random_shots(cost, p.options.shots, rng)
+                    sol = solve_random_shots(cost.diagonal, p.options.shots, rng)
                     control.append(cost.diagonal.rank(sol.code) == 0)
 
             t = time.perf_counter()

@@ -318,8 +318,8 @@ def test_candidates_match_the_motion_rules_and_the_reference_gains(scene: str,
                                                                    moves: int) -> None:
     obs = _observation(scene, moves)
     planner = make_planner("hqc", {"reference_ground": False})
-    f = planner.features(obs)  # type: ignore[attr-defined]
-    layout, tables = planner.layout, planner.tables  # type: ignore[attr-defined]
+    f = planner.step.features(obs)  # type: ignore[attr-defined]
+    layout, tables = planner.step.layout, planner.step.tables  # type: ignore[attr-defined]
     steps = tables.step_table(layout)
     offsets = tables.offset_table(layout)
     headings = tables.heading_table(layout)

@@ -518,7 +518,7 @@ def test_malformed_records_are_named_and_rerun(capsys, tmp_path: Path, tiny) -> 
         "episode: expected a mapping, got null": lambda d: d.update(episode=None),
         "episode.views: expected a non-empty list of views, got str 'abc'":
             lambda d: d["episode"].update(views="abc"),
-        "episode.views[1].coverage: must be a finite number in [0.0, 1.0], got 'abc'":
+        "episode.views[1].coverage: must be a finite number, got 'abc'":
             lambda d: d["episode"]["views"][1].update(coverage="abc"),
         "episode.terminated_by: expected a string, got null":
             lambda d: d["episode"].pop("terminated_by"),

@@ -33,7 +33,7 @@ def _observation(scene: str = "S1") -> Observation:
 def test_candidates_are_valid_moves_with_exact_gains() -> None:
     obs = _observation()
     planner = make_planner("hqc", {"optimizer": "exact"})
-    f = planner.features(obs)  # type: ignore[attr-defined]
+    f = planner.step.features(obs)  # type: ignore[attr-defined]
     assert len(f.candidates) == 64
     here = (obs.pose.x, obs.pose.y)
     for x, y, gain, heading in f.candidates[::5]:
@@ -49,9 +49,9 @@ def test_candidates_are_valid_moves_with_exact_gains() -> None:
 def test_cheapest_code_decodes_to_best_candidate_of_direction() -> None:
     obs = _observation()
     planner = make_planner("hqc", {"optimizer": "exact"})
-    f = planner.features(obs)  # type: ignore[attr-defined]
-    h = planner.hamiltonian(f)  # type: ignore[attr-defined]
-    order = planner.move_code_order(h)  # type: ignore[attr-defined]
+    f = planner.step.features(obs)  # type: ignore[attr-defined]
+    h = planner.step.hamiltonian(f)  # type: ignore[attr-defined]
+    order = planner.step.move_code_order(h)  # type: ignore[attr-defined]
     # alpha_dist, alpha_adj > 0 favour bit 1 (Z = -1): the all-ones code (a=3, s=3) is cheapest
     assert order[0] == 3 * 4 + 3
     assert sorted(order) == list(range(16))
@@ -60,9 +60,9 @@ def test_cheapest_code_decodes_to_best_candidate_of_direction() -> None:
         bits[0], bits[1] = direction >> 1, direction & 1  # (q0, q1) = value MSB first
         for q in (2, 3, 4, 5):
             bits[q] = 1
-        dec = decode(bitstring_of(bits), obs.pose, layout=planner.layout,  # type: ignore[attr-defined]
-                     tables=planner.tables)  # type: ignore[attr-defined]
-        target, info = ranked_move(dec, f.candidates, order, planner.layout)  # type: ignore[attr-defined]
+        dec = decode(bitstring_of(bits), obs.pose, layout=planner.step.layout,  # type: ignore[attr-defined]
+                     tables=planner.step.tables)  # type: ignore[attr-defined]
+        target, info = ranked_move(dec, f.candidates, order, planner.step.layout)  # type: ignore[attr-defined]
         block = f.candidates[direction * 16:(direction + 1) * 16]
         assert info["rank"] == 0
         assert info["gain"] == max(c[2] for c in block)
@@ -83,7 +83,7 @@ def test_exact_planner_moves_to_the_best_direction() -> None:
     planner = make_planner("hqc", {"optimizer": "exact"})
     planner.reset(obs.context, np.random.default_rng(0))
     prop = planner.plan(obs)
-    f = planner.features(obs)  # type: ignore[attr-defined]
+    f = planner.step.features(obs)  # type: ignore[attr-defined]
     e = [f.e_E, f.e_N, f.e_W, f.e_S]
     assert prop.diagnostics["decoded"]["direction"] == int(np.argmax(e))
     moved = math.hypot(prop.pose.x - obs.pose.x, prop.pose.y - obs.pose.y)

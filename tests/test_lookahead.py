@@ -122,11 +122,11 @@ def test_ranked_codes_are_the_one_view_planners_best_views() -> None:
     m, pose, ctx = _small_world()
     planner = make_planner("hqc", {**FAST, "objective": {"solver": "exact"}})
     planner.reset(ctx, np.random.default_rng(0))
-    step = planner.objective
+    step = planner.step
     obs = Observation(m, pose, 1, ctx)
     cands = step.candidates(obs)
     assert cands.headings.size == 16 and len(cands.positions) > 8  # the objective's counts
-    table = step._cost(obs, cands)
+    table = step.one_view_cost(obs, cands)
     cost = step.pair_cost(obs, cands)
     order = np.argsort(table.j, kind="stable")[:32]
     order = order[table.used[order]]
@@ -266,7 +266,7 @@ def test_the_lookahead_step_keeps_the_shadow_rule() -> None:
     here = Pose(16.125, 5.125, 0.0)  # in front of the door, looking through it
     planner = make_planner("hqc", {**FAST, "objective": {"solver": "exact"}})
     planner.reset(ctx, np.random.default_rng(0))
-    step = planner.objective
+    step = planner.step
     planner.plan(Observation(m, here, 2, ctx))
     assert step.n_shadowed == 0
     # the same map after a view from `here`: every cell it was predicted to see was missed

@@ -17,10 +17,10 @@ from hqcnbv.planners import Observation, PlanningContext, make_planner
 from hqcnbv.planners.frontiers import find_frontiers
 from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.hqc import HQCOptions
-from hqcnbv.planners.hqc.objective import TIMING_KEYS
 from hqcnbv.planners.hqc.objective.candidates import CandidateRules, candidate_set
 from hqcnbv.planners.hqc.objective.cost import CostWeights, build_cost
 from hqcnbv.planners.hqc.objective.solve import solve_exact, solve_random_shots
+from hqcnbv.planners.hqc.objective.step import TIMING_KEYS
 from hqcnbv.planners.hqc.objective.visibility import (
     shadow_bin,
     view_gains_at,
@@ -94,12 +94,12 @@ def _small_cost():  # type: ignore[no-untyped-def]
 
 def test_random_shots_keeps_the_lowest_j_among_its_uniform_draws() -> None:
     cost = _small_cost()
-    sol = solve_random_shots(cost, 50, np.random.default_rng(3))
+    sol = solve_random_shots(cost.diagonal, 50, np.random.default_rng(3))
     drawn = np.random.default_rng(3).integers(0, 1024, size=50)
     low = cost.j[drawn].min()
     assert sol.code == int(drawn[cost.j[drawn] == low].min())
     assert sol.p_argmin == 1 / 1024
-    assert solve_exact(cost).code == int(np.argmin(cost.j))
+    assert solve_exact(cost.diagonal).code == int(np.argmin(cost.j))
 
 
 def test_readouts_majority_lowest_and_sign() -> None:
@@ -224,7 +224,7 @@ def test_cells_a_view_failed_to_see_stop_counting_from_that_direction() -> None:
     here = Pose(16.125, 5.125, 0.0)  # in front of the door, looking through it
     planner = make_planner("hqc", _objective(solver="exact"))
     planner.reset(ctx, np.random.default_rng(0))
-    step = planner.objective
+    step = planner.step
     planner.plan(Observation(m, here, 2, ctx))
     assert step.n_shadowed == 0
     # the same map after a view from `here`: every cell it was predicted to see was missed

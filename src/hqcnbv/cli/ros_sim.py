@@ -35,17 +35,14 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``hqcnbv ros-sim`` until the episode ends; returns the exit code."""
-    scene, _, camera, stall, out = validate(args)
-    from hqcnbv.loop import ExplorationEnv
+    env, _, out = validate(args)
+    scene = env.scene
     from hqcnbv.ros import require_rclpy
 
     require_rclpy()
     from hqcnbv.ros.graph import ros_context, spin_until
     from hqcnbv.ros.sim import make_sim_node
 
-    env = ExplorationEnv(scene, camera=camera, clearance=args.clearance,
-                         coverage_target=args.coverage, max_views=args.max_views,
-                         stall_views=stall)
     with ros_context(args.ros_args):
         node = make_sim_node(env, frame=args.frame)
         try:

@@ -17,12 +17,11 @@ from hqcnbv.cli.console import escape, plain_console
 from hqcnbv.cli.flags import as_flag
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import check_output_dir, remove_stale_temporaries
-from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.locks import folder_lock
 from hqcnbv.foundation.validation import check_positive
 from hqcnbv.foundation.yamlio import load_yaml_file, load_yaml_text
-from hqcnbv.loop import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, Episode, View, explore
-from hqcnbv.motion.model import MotionModel
+from hqcnbv.loop import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, Episode, ExplorationEnv, View
+from hqcnbv.loop.explore import rollout
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import Planner
 from hqcnbv.sensor.camera import Camera
@@ -253,14 +252,9 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
     return opts
 
 
-def validate(args: argparse.Namespace
-             ) -> tuple[Scene, Planner | None, Camera, int | None, Path]:
-    """Check every input of ``run`` and build what it needs (``scene, planner, camera,
-    stall_views, out``; ``planner`` ``None`` without ``--planner``); nothing is written."""
-    with as_flag("--max-views"):
-        check_count(args.max_views, "max_views", minimum=1, limit="max_views")
-    if not (math.isfinite(args.coverage) and 0.0 < args.coverage <= 1.0):
-        raise ConfigError(f"must be in (0, 1], got {args.coverage!r}", source="--coverage")
+def validate(args: argparse.Namespace) -> tuple[ExplorationEnv, Planner | None, Path]:
+    """Check every input of ``run`` by building what it runs: the loop's environment, the
+    planner (``None`` without ``--planner``) and the output folder; nothing is written."""
     if getattr(args, "seed", 0) < 0:
         raise ConfigError(f"must be a non-negative integer, got {args.seed}", source="--seed")
     with as_flag({"range": "--range", "fov": "--fov"}):
@@ -269,31 +263,29 @@ def validate(args: argparse.Namespace
         resolution = (None if args.resolution is None
                       else check_positive(args.resolution, "resolution"))
     topic, bag_time = bag_options(args, args.scene)
-    stall: int | None
-    if str(args.stall_views).strip().lower() == "none":
-        stall = None
-    else:
+    stall: int | None = None
+    if str(args.stall_views).strip().lower() != "none":
         try:
             stall = int(args.stall_views)
         except ValueError:
             raise ConfigError(f"expected a positive integer or 'none', got "
                               f"{args.stall_views!r}", source="--stall-views") from None
-        if stall < 1:
-            raise ConfigError(f"expected a positive integer or 'none', got {stall}",
-                              source="--stall-views")
-        with as_flag("--stall-views"):
-            check_count(stall, "stall_views", minimum=1, limit="max_views")
     start = parse_start(args.start) if args.start is not None else None
     out = check_output_dir(args.out, flag="--out")
     planner = (make_planner(args.planner, planner_options(args))
                if hasattr(args, "planner") else None)
-    if getattr(getattr(planner, "options", None), "engine", None) == "ibm":
-        planner.engine.backend  # type: ignore[union-attr]  # noqa: B018 - opens the account now
     scene = load_scene(args.scene, resolution=resolution, start=start, topic=topic,
                        time=bag_time)
-    with as_flag("--clearance"):  # the loop builds it again; its limits are checked now
-        MotionModel(scene.width, scene.height, scene.resolution, args.clearance)
-    return scene, planner, camera, stall, out
+    with as_flag(_ENV_FLAGS):
+        env = ExplorationEnv(scene, camera=camera, clearance=args.clearance,
+                             coverage_target=args.coverage, max_views=args.max_views,
+                             stall_views=stall)
+    return env, planner, out
+
+
+_ENV_FLAGS = {"coverage": "--coverage", "max_views": "--max-views",
+              "stall_views": "--stall-views", "clearance": "--clearance"}
+"""The flag of every field the loop's environment checks."""
 
 
 def summary_rows(episode: Episode) -> list[tuple[str, str]]:
@@ -348,7 +340,8 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    scene, planner, camera, stall, out = validate(args)
+    env, planner, out = validate(args)
+    scene = env.scene
     assert planner is not None
     log.info("scene %s (%s), planner %s %s", scene.name, scene.description, planner.name,
              planner.options)
@@ -365,9 +358,7 @@ def run(args: argparse.Namespace) -> int:
         def callback(n: int, view: View) -> None:
             progress.update(task, completed=n, coverage=100.0 * view.coverage)
 
-        episode = explore(scene, planner, coverage_target=args.coverage,
-                          max_views=args.max_views, seed=args.seed, camera=camera,
-                          clearance=args.clearance, stall_views=stall, callback=callback)
+        episode = rollout(env, planner, seed=args.seed, callback=callback)
         progress.update(task, total=len(episode.views), completed=len(episode.views))
     written = write_outputs(scene, episode, out, gif=args.gif, html=args.html)
     print_summary(f"hqcnbv run: {scene.name} / {planner.name}", episode, written)

@@ -10,6 +10,7 @@ from typing import Any
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_circuit, check_count
 from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.registry import Registry
 from hqcnbv.foundation.validation import check_choice, check_int, check_positive
 from hqcnbv.planners.hqc.features import FeatureOptions
 from hqcnbv.planners.hqc.hamiltonian import VARIANTS, HamiltonianStructure, HamiltonianWeights
@@ -24,7 +25,7 @@ from hqcnbv.quantum.readout import READOUTS
 __all__ = ["HQCOptions", "DEFAULT_STEPS", "DEFAULT_OFFSETS", "RANKED_STEPS", "RANKED_OFFSETS",
            "TUNED_ADAPTIVE_SPSA", "EXACT", "DECODE_MODES", "SURROGATE_READOUTS", "FORMULATIONS",
            "SURROGATE_DEFAULTS", "OBJECTIVE_DEFAULTS", "GRADIENT_OPTIMIZERS", "QAOA",
-           "objective_default", "LOOKAHEAD_DEFAULTS", "LOOKAHEAD"]
+           "objective_default", "LOOKAHEAD_DEFAULTS", "LOOKAHEAD", "FORMULATION_STEPS"]
 
 DEFAULT_STEPS: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0)
 """Step length per distance value [units]: the all-ones value (which the positive
@@ -57,7 +58,16 @@ SURROGATE_READOUTS: tuple[str, ...] = tuple(r for r in READOUTS if r != "lowest"
 """The readouts of the surrogate formulation (its ``H`` is not a diagonal cost)."""
 DECODE_MODES: tuple[str, ...] = ("ranked", "tables")
 LOOKAHEAD = "lookahead"
-FORMULATIONS: tuple[str, ...] = ("surrogate", "objective", LOOKAHEAD)
+_STEPS: dict[str, str] = {
+    "surrogate": "hqcnbv.planners.hqc.surrogate:SurrogateStep",
+    "objective": "hqcnbv.planners.hqc.objective.step:ObjectiveStep",
+    LOOKAHEAD: "hqcnbv.planners.hqc.lookahead.step:LookaheadStep",
+}
+FORMULATION_STEPS = Registry("formulation", _STEPS)
+"""The planning step of every ``formulation`` (a
+:class:`~hqcnbv.planners.hqc.planner.Formulation`, resolved on first use)."""
+
+FORMULATIONS: tuple[str, ...] = tuple(_STEPS)
 """``surrogate``: the paper's section-4.2 Hamiltonian and decoding (the default);
 ``objective``: the paper's eq. 1 on path-planned candidates
 (:mod:`hqcnbv.planners.hqc.objective`); ``lookahead``: two views chosen jointly on two
@@ -270,17 +280,43 @@ class HQCOptions(OptionsMixin):
             object.__setattr__(self, "clip", True)
         elif not isinstance(self.clip, bool):
             raise ConfigError(f"expected true or false, got {self.clip!r}", field="clip")
-        try:  # the name and the options now, not at the first planning step
+        self._resolve_engine()
+        self._resolve_optimizer(objective)
+
+    def _resolve_engine(self) -> None:
+        """The engine's own options, made once (:attr:`engine_config`)."""
+        try:
             engine = ENGINES.get(self.engine)
         except ConfigError as exc:
             raise ConfigError(exc.message, field="engine") from None
-        if self.engine_options is not None:
-            try:
-                engine.Options.from_dict(self.engine_options, source=f"engine {self.engine}")
-            except ConfigError as exc:
-                raise ConfigError(f"engine {self.engine!r}: {exc.message}",
-                                  field=f"engine_options.{exc.field}" if exc.field
-                                  else "engine_options") from None
+        try:
+            config = engine.Options.from_dict(self.engine_options, source=f"engine {self.engine}")
+        except ConfigError as exc:
+            raise ConfigError(f"engine {self.engine!r}: {exc.message}",
+                              field=f"engine_options.{exc.field}" if exc.field
+                              else "engine_options") from None
+        object.__setattr__(self, "_engine_config", config)
+
+    def _resolve_optimizer(self, objective: bool) -> None:
+        """The optimizer's options with the formulation's defaults (:attr:`optimizer_config`)."""
+        if self.optimizer_options is not None:
+            config = dict(self.optimizer_options)
+        elif objective:
+            config = objective_default("optimizer_options", self.engine, self.optimizer)
+        else:
+            config = dict(TUNED_ADAPTIVE_SPSA if self.optimizer == "adaptive-spsa" else {})
+        object.__setattr__(self, "_optimizer_config", config)
+
+    @property
+    def engine_config(self) -> Any:
+        """The engine's ``Options`` object, built from ``engine_options`` once."""
+        return self._engine_config  # type: ignore[attr-defined]
+
+    @property
+    def optimizer_config(self) -> Mapping[str, Any]:
+        """The optimizer's options: ``optimizer_options``, else the formulation's defaults
+        (``iterations`` is added by the circuit)."""
+        return self._optimizer_config  # type: ignore[attr-defined]
 
     def _resolve_nested(self, *, ranked: bool) -> None:
         """Mappings to option records; unspecified feature and table keys keep the mode's

@@ -1,34 +1,16 @@
-"""One planning step of the ``lookahead`` formulation.
-
-Per step: the objective formulation's candidates (:meth:`ObjectiveStep.candidates`, tabu and
-visibility cache included) -> a register's codes (``codes="ranked"``: the best views by the
-one-view ``J``, at the objective formulation's candidate and heading counts; ``"grid"``: the
-best ``2**position_bits`` positions at ``2**heading_bits`` headings) -> the views' cell
-matrix and the paths between the codes' positions -> the pair cost
-(:mod:`.pair`) -> the solver (the register circuit, or a control, on ``J(x1, x2)``) -> ``x1``
-as a :class:`Proposal` (``x2`` is not executed: the next step plans again).
-
-Notes
------
-The objective formulation's rules across steps hold here too, by the same code
-(:meth:`ObjectiveStep.begin`): the tabu viewpoints, and the *shadow* (unknown cells the
-executed view was predicted to see and missed stop counting from that direction, see
-:mod:`hqcnbv.planners.hqc.objective.step`), both in the candidates' gains and in the views'
-cell matrix, so that ``E(x1)`` and ``E(x2 | x1)`` count the same cells as the candidates'
-gains. The decision is recorded against the exact argmin of the pair cost
-(``decision_is_argmin``: no pair code has a lower ``J``; ties count as the argmin), and
-``first_is_argmin`` whether the executed first view is that of a pair argmin.
-"""
+"""The ``lookahead`` formulation's planning step: the objective formulation's skeleton on
+the pair cost of two registers."""
 
 from __future__ import annotations
 
-import time
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from hqcnbv.planners.base import Observation, Proposal
+from hqcnbv.motion.model import Point
+from hqcnbv.planners.base import Observation, PlanningContext
+from hqcnbv.planners.hqc.circuit import Circuit
 from hqcnbv.planners.hqc.lookahead.pair import (
     PairCost,
     build_pair_cost,
@@ -36,31 +18,43 @@ from hqcnbv.planners.hqc.lookahead.pair import (
     view_matrix,
 )
 from hqcnbv.planners.hqc.objective.candidates import CandidateSet
-from hqcnbv.planners.hqc.objective.step import (
-    TIMING_KEYS,
-    ObjectiveStep,
-    VariationalSolver,
-    solve_diagnostics,
-)
+from hqcnbv.planners.hqc.objective.solve import Solution
+from hqcnbv.planners.hqc.objective.step import ObjectiveStep
 from hqcnbv.planners.hqc.objective.visibility import unshadowed
+from hqcnbv.planners.hqc.options import HQCOptions
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
-
-if TYPE_CHECKING:
-    from hqcnbv.planners.hqc.options import HQCOptions
+from hqcnbv.world.pose import Pose
 
 __all__ = ["LookaheadStep"]
 
 
 class LookaheadStep(ObjectiveStep):
-    """The lookahead formulation's planning step (state as :class:`ObjectiveStep`)."""
+    """The lookahead formulation's planning step (state as :class:`ObjectiveStep`).
 
-    def __init__(self, options: HQCOptions, circuit: VariationalSolver | None = None):
+    Notes
+    -----
+    Per step: the objective formulation's candidates (tabu and visibility cache included) ->
+    a register's codes (``codes="ranked"``: the best views by the one-view ``J``, at the
+    objective formulation's candidate and heading counts; ``"grid"``: the best
+    ``2**position_bits`` positions at ``2**heading_bits`` headings) -> the views' cell matrix
+    and the paths between the codes' positions -> the pair cost (:mod:`.pair`) -> the solver
+    on ``J(x1, x2)`` -> ``x1`` as a :class:`Proposal` (``x2`` is not executed: the next step
+    plans again). The tabu and the *shadow* rules hold by the same code
+    (:meth:`ObjectiveStep.begin`), in the candidates' gains and in the views' cell matrix, so
+    ``E(x1)`` and ``E(x2 | x1)`` count the same cells as the gains. ``decision_is_argmin``:
+    no pair code has a lower ``J`` (ties count); ``first_is_argmin``: the executed first view
+    is that of a pair argmin.
+    """
+
+    name = "lookahead"
+
+    def __init__(self, options: HQCOptions, circuit: Circuit | None = None):
         super().__init__(options, circuit)
         self.last_pair: PairCost | None = None
         self.source: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
 
-    def reset(self) -> None:
-        super().reset()
+    def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
+        super().reset(context, rng)
         self.last_pair = None
 
     @property
@@ -83,7 +77,7 @@ class LookaheadStep(ObjectiveStep):
         la = self.options.lookahead
         ctx = obs.context
         if self.ranked:  # the best views by the one-view J, code 0 the best
-            table = self._cost(obs, cands)
+            table = self.one_view_cost(obs, cands)
             order = np.argsort(table.j, kind="stable")[:1 << la.register_bits]
             order = order[table.used[order]]
             source, local = np.unique(table.position[order], return_inverse=True)
@@ -113,39 +107,26 @@ class LookaheadStep(ObjectiveStep):
                                camera=ctx.camera, resolution=ctx.resolution, codes=codes,
                                n_headings=cands.headings.size)
 
-    def plan(self, obs: Observation, rng: np.random.Generator) -> Proposal:
-        """Propose ``x1`` of the decided pair."""
-        t0 = time.perf_counter()
-        self.begin(obs)
-        cands = self.candidates(obs)
-        t1 = time.perf_counter()
+    def header(self, cands: CandidateSet) -> dict[str, Any]:
         la = self.options.lookahead
-        diag: dict[str, Any] = {**self.header(cands), "horizon": la.horizon,
-                                "entanglers": la.entanglers}
-        if not cands.positions:
-            return self.done(obs, diag, t1 - t0)
-        t2 = time.perf_counter()
+        return {**super().header(cands), "horizon": la.horizon, "entanglers": la.entanglers}
+
+    def build_cost(self, obs: Observation, cands: CandidateSet) -> PairCost:
         cost = self.last_pair = self.pair_cost(obs, cands)
-        t3 = time.perf_counter()
-        sol, t_opt, t_read = self._solve(cost, rng)  # type: ignore[arg-type]
+        return cost
+
+    def decide(self, obs: Observation, cands: CandidateSet, cost: PairCost, sol: Solution
+               ) -> tuple[Pose, tuple[Point, ...], dict[str, Any]]:
+        """``x1`` of the decided pair."""
         code, best = sol.code, cost.diagonal.argmin
-        t4 = time.perf_counter()
         c1, _ = cost.split(code)
         target, via, kind, length = self.target(
             obs, cands, int(self.source[cost.position[c1]]) if cost.used(c1) else None,
             int(cost.heading[c1]))
-        t5 = time.perf_counter()
         rank = cost.diagonal.rank(code)
-        diag.update(
-            decision={**cost.terms(code), "kind": kind, "path_length": length},
-            argmin=cost.terms(best), rank=rank, decision_is_argmin=rank == 0,
-            first_is_argmin=bool(cost.matrix[c1].min() <= cost.j[best]),
-            J=float(cost.j[code]), J_argmin=float(cost.j[best]),
-            p_argmin=float(sol.p_argmin), n_qubits=cost.diagonal.n_qubits,
-            gain_scale=cost.gain_scale, path_scale=cost.path_scale, **solve_diagnostics(sol),
-            cache={"hits": self.cache.hits, "updates": self.cache.updates,
-                   "misses": self.cache.misses},
-            timings=dict(zip(TIMING_KEYS, (t1 - t0, t5 - t4 + t2 - t1, t3 - t2, t_opt, t_read),
-                             strict=True)),
-        )
-        return Proposal(target, via=via, diagnostics=diag)
+        return target, via, {
+            "decision": {**cost.terms(code), "kind": kind, "path_length": length},
+            "argmin": cost.terms(best), "rank": rank, "decision_is_argmin": rank == 0,
+            "first_is_argmin": bool(cost.matrix[c1].min() <= cost.j[best]),
+            "J": float(cost.j[code]), "J_argmin": float(cost.j[best]),
+            "p_argmin": float(sol.p_argmin), "n_qubits": cost.diagonal.n_qubits}

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from hqcnbv.planners.hqc.objective.cost import CostTable
+from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.readout import lowest_index
 
 __all__ = ["Solution", "solve_exact", "solve_random_shots"]
@@ -37,15 +37,15 @@ class Solution:
     diagnostics: dict[str, Any] = field(default_factory=dict)
 
 
-def solve_exact(cost: CostTable) -> Solution:
+def solve_exact(cost: DiagonalCost) -> Solution:
     """The argmin of ``J`` (ties: the lowest index)."""
-    return Solution(cost.diagonal.argmin, 1.0, None, {"n_evaluations": 0})
+    return Solution(cost.argmin, 1.0, None, {"n_evaluations": 0})
 
 
-def solve_random_shots(cost: CostTable, shots: int, rng: np.random.Generator) -> Solution:
+def solve_random_shots(cost: DiagonalCost, shots: int, rng: np.random.Generator) -> Solution:
     """The lowest ``J`` among ``shots`` uniformly drawn codes (one ``rng.integers`` draw)."""
-    n = cost.j.size
+    n = cost.size
     codes = rng.integers(0, n, size=int(shots))
-    code = lowest_index(codes, cost.diagonal)
+    code = lowest_index(codes, cost)
     return Solution(code, 1.0 / n, None, {"n_evaluations": 0, "n_distinct":
                                           int(np.unique(codes).size)})

@@ -1,56 +1,35 @@
-"""One planning step of the ``objective`` formulation, and the state kept across steps.
-
-Per step: candidates from the map (:mod:`.candidates`) -> ``J`` on every code (:mod:`.cost`)
--> the solver (the circuit of :mod:`.vqe`, or a control of :mod:`.solve`) -> the decided
-code's position, executed path and heading as a :class:`Proposal`. The planner is done when
-no candidate has a positive gain.
-
-Kept across steps: the tabu viewpoints (a view that left the map unchanged), the unknown cells
-views predicted and did not see (below), the positions' visible unknown cells
-(:class:`~.visibility.VisibilityCache`, exact) and, with ``warm_start``, the previous step's
-optimal parameters.
-
-Notes
------
-*Shadowed cells.* The gain model is optimistic (unknown cells do not occlude), so a view can
-predict unknown cells that unknown occupied cells hide, and stay wrong: e.g. the inside of an
-obstacle seen past the corner of its known surface. After every view the step traces, on the
-map before it, the unknown cells the executed view was predicted to see; each one still
-unknown after it has a *miss* in the direction bin (``shadow_bins`` equal sectors) of the
-executed position as seen from the cell. A cell with ``shadow_after`` misses in a bin is no
-longer counted in the gain of any position in that bin; from other directions it still
-counts. ``shadow_after=None``: always counted. Without it a planner can spend its views on
-such cells until the loop's stall rule ends the run (this planner and ``greedy`` both did on
-the shipped ``tb3_sandbox`` map).
-"""
+"""The ``objective`` formulation's planning step, the plan skeleton it shares with
+``lookahead``, and the state kept across steps (tabu viewpoints, shadowed cells, the
+visibility cache, the warm start)."""
 
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.motion.model import Point, polyline_length
-from hqcnbv.planners.base import Observation, Proposal
+from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.gain import visible_unknown
+from hqcnbv.planners.hqc.circuit import Circuit
 from hqcnbv.planners.hqc.objective.candidates import (
     CandidateSet,
     candidate_set,
     plan_path,
 )
 from hqcnbv.planners.hqc.objective.cost import CostTable, CostWeights, build_cost
-from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS
+from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS, VQE
 from hqcnbv.planners.hqc.objective.solve import Solution, solve_exact, solve_random_shots
 from hqcnbv.planners.hqc.objective.visibility import VisibilityCache, shadow_bin
+from hqcnbv.planners.hqc.objective.vqe import CircuitSolver
+from hqcnbv.planners.hqc.options import HQCOptions
+from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.world.grid import UNKNOWN
 from hqcnbv.world.pose import Pose
 
-if TYPE_CHECKING:
-    from hqcnbv.planners.hqc.options import HQCOptions
-
-__all__ = ["VariationalSolver", "ObjectiveStep", "TIMING_KEYS", "solve_diagnostics"]
+__all__ = ["ObjectiveStep", "TIMING_KEYS", "solve_diagnostics"]
 
 TIMING_KEYS: tuple[str, ...] = ("features_time_s", "paths_time_s", "cost_time_s",
                                 "optimisation_time_s", "readout_time_s")
@@ -65,35 +44,38 @@ def solve_diagnostics(sol: Solution) -> dict[str, Any]:
     return {"solve": solve} if info is None else {"solve": solve, "engine_info": info}
 
 
-class VariationalSolver(Protocol):
-    """The circuit solver the planner hands the step (:class:`.vqe.CircuitSolver`)."""
-
-    def solve(self, cost: CostTable, theta0: NDArray[np.float64] | None,
-              rng: np.random.Generator) -> tuple[Solution, float]:
-        """Optimise and read out; returns the solution and the readout's share of the time
-        [s] (the rest is optimisation)."""
-        ...
-
-
 class ObjectiveStep:
-    """The objective formulation's planning step.
+    """The objective formulation's planning step (the candidate formulations' skeleton).
 
     Parameters
     ----------
     options : HQCOptions
         The planner's options (``formulation="objective"``).
-    circuit : VariationalSolver, optional
-        The circuit solver; needed only with ``objective.solver="vqe"``.
+    circuit : Circuit, optional
+        The planner's circuit; needed only with ``objective.solver="vqe"``.
 
     Attributes
     ----------
     last_cost : CostTable or None
         ``J`` of the last step that built one (benchmarks compare controls on it).
+
+    Notes
+    -----
+    :meth:`plan` is the skeleton: what the last view taught (:meth:`begin`) -> candidates
+    from the map -> the cost (:meth:`build_cost`, the hook a formulation overrides) -> the
+    solver (the circuit of :mod:`.vqe`, or a control of :mod:`.solve`) -> the decision as
+    the loop executes it (:meth:`decide`, the other hook) -> a :class:`Proposal` with the
+    shared diagnostics and timings. The planner is done when no candidate has a positive
+    gain.
     """
 
-    def __init__(self, options: HQCOptions, circuit: VariationalSolver | None = None):
+    name = "objective"
+
+    def __init__(self, options: HQCOptions, circuit: Circuit | None = None):
         self.options = options
-        self.circuit = circuit
+        self.solver = (CircuitSolver(circuit, options)
+                       if circuit is not None and options.objective.solver == VQE else None)
+        self._rng = np.random.default_rng(0)
         self._tabu: set[tuple[int, int, int]] = set()
         self._last: tuple[int, int, int] | None = None
         self._last_known = -1
@@ -108,8 +90,9 @@ class ObjectiveStep:
         """Viewpoints whose gain is 0 from now on: ``(row, col, heading code)``."""
         return frozenset(self._tabu)
 
-    def reset(self) -> None:
+    def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
         """Forget the tabu viewpoints, the cache and the warm start (a new episode)."""
+        self._rng = rng
         self.cache.clear()
         self.last_cost = None
         self._prev_map = None
@@ -148,7 +131,20 @@ class ObjectiveStep:
         return np.asarray(self._misses >= k, dtype=np.bool_)
 
     def _note_misses(self, obs: Observation) -> None:
-        """Count the misses of the view just taken (see the module notes)."""
+        """Count the misses of the view just taken.
+
+        Notes
+        -----
+        *Shadowed cells.* The gain model is optimistic (unknown cells do not occlude), so a
+        view can predict unknown cells that unknown occupied cells hide, and stay wrong: e.g.
+        the inside of an obstacle seen past the corner of its known surface. After every view
+        the step traces, on the map before it, the unknown cells the executed view was
+        predicted to see; each one still unknown after it has a *miss* in the direction bin
+        (``shadow_bins`` equal sectors) of the executed position as seen from the cell. A
+        cell with ``shadow_after`` misses in a bin is no longer counted in the gain of any
+        position in that bin; from other directions it still counts. ``shadow_after=None``:
+        always counted.
+        """
         o = self.options.objective
         m = np.asarray(obs.map)
         prev, self._prev_map = self._prev_map, np.array(m, copy=True)
@@ -182,9 +178,10 @@ class ObjectiveStep:
         cands = self.candidates(obs)
         if not cands.positions:
             return cands, None
-        return cands, self._cost(obs, cands)
+        return cands, self.one_view_cost(obs, cands)
 
-    def _cost(self, obs: Observation, cands: CandidateSet) -> CostTable:
+    def one_view_cost(self, obs: Observation, cands: CandidateSet) -> CostTable:
+        """``J`` of one view on every code of these candidates (:func:`.cost.build_cost`)."""
         return build_cost(cands.positions, self.weights(obs), position_bits=self.position_bits,
                           heading_bits=self.heading_bits, camera=obs.context.camera,
                           resolution=obs.context.resolution)
@@ -196,9 +193,9 @@ class ObjectiveStep:
         self._last = None
         self._last_known = known
 
-    def _solve(self, cost: CostTable, rng: np.random.Generator) -> tuple[Solution, float,
-                                                                           float]:
-        """The solution, the optimisation time and the readout time [s]."""
+    def _solve(self, cost: DiagonalCost) -> tuple[Solution, float, float]:
+        """The solution on ``cost``, the optimisation time and the readout time [s]."""
+        rng = self._rng
         solver = self.options.objective.solver
         t0 = time.perf_counter()
         if solver == EXACT_ARGMIN:
@@ -206,17 +203,17 @@ class ObjectiveStep:
         if solver == RANDOM_SHOTS:
             sol = solve_random_shots(cost, self.options.shots, rng)
             return sol, 0.0, time.perf_counter() - t0
-        if self.circuit is None:
-            raise RuntimeError("the vqe solver needs a circuit solver")
+        if self.solver is None:
+            raise RuntimeError("the vqe solver needs a circuit")
         theta0 = self._theta if self.options.objective.warm_start else None
-        sol, t_read = self.circuit.solve(cost, theta0, rng)
+        sol, t_read = self.solver.solve(cost, theta0, rng)
         if sol.theta is not None:
             self._theta = sol.theta
         return sol, time.perf_counter() - t0 - t_read, t_read
 
     def begin(self, obs: Observation) -> None:
         """What a step learns from the view just taken, before its candidates: the tabu rule
-        and the misses (module notes)."""
+        and the misses (:meth:`_note_misses`)."""
         self._update_tabu(np.asarray(obs.map))
         self._note_misses(obs)
 
@@ -252,8 +249,30 @@ class ObjectiveStep:
         return (Pose(p.x, p.y, theta), tuple(path[1:-1]), p.kind,
                 polyline_length(path) if len(path) > 1 else 0.0)
 
-    def plan(self, obs: Observation, rng: np.random.Generator) -> Proposal:
-        """Propose the next viewpoint (see the module notes)."""
+    def build_cost(self, obs: Observation, cands: CandidateSet) -> Any:
+        """The hook of the skeleton: this formulation's cost of the candidates (a table with
+        a ``diagonal``, ``gain_scale`` and ``path_scale``)."""
+        cost = self.last_cost = self.one_view_cost(obs, cands)
+        return cost
+
+    def decide(self, obs: Observation, cands: CandidateSet, cost: Any, sol: Solution
+               ) -> tuple[Pose, tuple[Point, ...], dict[str, Any]]:
+        """The hook of the skeleton: the target, the executed path's interior points and
+        the decision's diagnostics."""
+        code, best = sol.code, cost.diagonal.argmin
+        target, via, kind, length = self.target(
+            obs, cands, int(cost.position[code]) if cost.used[code] else None,
+            int(cost.heading[code]))
+        rank = cost.diagonal.rank(code)
+        return target, via, {
+            "decision": {**cost.terms(code), "kind": kind, "path_length": length},
+            "argmin": cost.terms(best), "rank": rank, "decision_is_argmin": rank == 0,
+            "p_argmin": float(sol.p_argmin),
+            "n_informative": int(np.count_nonzero(cost.informative)),
+            "n_used": int(np.count_nonzero(cost.used))}
+
+    def plan(self, obs: Observation) -> Proposal:
+        """Propose the next viewpoint (the skeleton of the class notes)."""
         t0 = time.perf_counter()
         self.begin(obs)
         cands = self.candidates(obs)
@@ -262,24 +281,14 @@ class ObjectiveStep:
         if not cands.positions:
             return self.done(obs, diag, t1 - t0)
         t2 = time.perf_counter()
-        cost = self.last_cost = self._cost(obs, cands)
+        cost = self.build_cost(obs, cands)
         t3 = time.perf_counter()
-        sol, t_opt, t_read = self._solve(cost, rng)
-        code, best = sol.code, cost.diagonal.argmin
+        sol, t_opt, t_read = self._solve(cost.diagonal)
         t4 = time.perf_counter()
-        target, via, kind, length = self.target(
-            obs, cands, int(cost.position[code]) if cost.used[code] else None,
-            int(cost.heading[code]))
+        target, via, decided = self.decide(obs, cands, cost, sol)
         t5 = time.perf_counter()
         diag.update(
-            decision={**cost.terms(code), "kind": kind, "path_length": length},
-            argmin=cost.terms(best),
-            rank=cost.diagonal.rank(code),
-            decision_is_argmin=cost.diagonal.rank(code) == 0,
-            p_argmin=float(sol.p_argmin),
-            n_informative=int(np.count_nonzero(cost.informative)),
-            n_used=int(np.count_nonzero(cost.used)),
-            gain_scale=cost.gain_scale, path_scale=cost.path_scale,
+            decided, gain_scale=cost.gain_scale, path_scale=cost.path_scale,
             **solve_diagnostics(sol),
             cache={"hits": self.cache.hits, "updates": self.cache.updates,
                    "misses": self.cache.misses},

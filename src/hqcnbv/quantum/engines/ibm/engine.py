@@ -64,11 +64,12 @@ class IBMEngine:
         self._mitigation: dict[tuple[Any, ...], NDArray[np.float64]] = {}
         self._fallback = np.random.default_rng(0)
         self.n_prepared = 0
+        self.backend  # noqa: B018 - a missing account is an error when the engine is made
 
     # -- the backend and the compiled circuit ---------------------------------------------
     @property
     def backend(self) -> Any:
-        """The ``BackendV2`` (loaded on first use)."""
+        """The ``BackendV2`` (loaded when the engine is made)."""
         if self._backend is None:
             o = self.options
             self._backend = load_backend(o.backend, account=o.account, instance=o.instance)
