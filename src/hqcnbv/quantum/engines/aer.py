@@ -172,16 +172,18 @@ class AerOptions(OptionsMixin):
         if self.seed is not None and (not isinstance(self.seed, int) or self.seed < 0):
             raise ConfigError(f"must be a non-negative integer or null, got {self.seed!r}",
                               field="seed")
-        if self.noise is not None:
-            parse_noise(self.noise)
+        object.__setattr__(self, "_noise_spec", NoiseSpec() if self.noise is None
+                           else parse_noise(self.noise))
         if self.method not in _METHODS:
             raise ConfigError(f"unknown method {self.method!r} (known: {', '.join(_METHODS)})",
                               field="method")
 
     @property
     def noise_spec(self) -> NoiseSpec:
-        """The parsed noise spec (all zero when ``noise`` is None)."""
-        return parse_noise(self.noise) if self.noise is not None else NoiseSpec()
+        """The noise spec, parsed once when the options are made (all zero when ``noise`` is
+        None)."""
+        spec: NoiseSpec = self._noise_spec  # type: ignore[attr-defined]
+        return spec
 
 
 def _measurement_circuit(circuit: QuantumCircuit, basis: str) -> QuantumCircuit:
