@@ -34,7 +34,7 @@ from collections import defaultdict
 from typing import Any
 
 from hqcnbv.experiments import build_tasks, default_suite, execute_task
-from hqcnbv.experiments.table import BOUND_PLANNER
+from hqcnbv.experiments.experiment_table import BOUND_PLANNER
 from hqcnbv.experiments.tasks import TaskSpec
 
 TARGET_S = 15 * 60.0

@@ -23,7 +23,7 @@ import time
 from collections import defaultdict
 
 from hqcnbv.experiments import build_tasks, default_suite, execute_task
-from hqcnbv.experiments.table import BOUND_PLANNER
+from hqcnbv.experiments.experiment_table import BOUND_PLANNER
 from hqcnbv.experiments.tasks import SUITE_BUDGET_S, TaskSpec, config_hash
 
 TARGET_S = SUITE_BUDGET_S

@@ -15,8 +15,8 @@ import argparse
 from pathlib import Path
 
 from hqcnbv.experiments.bootstrap import paired_difference
+from hqcnbv.experiments.experiment_table import EXPERIMENTS
 from hqcnbv.experiments.results import Results
-from hqcnbv.experiments.table import EXPERIMENTS
 
 LEVELS = (0.9, 0.95)
 

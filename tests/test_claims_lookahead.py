@@ -11,10 +11,10 @@ import pytest
 
 from hqcnbv.experiments import evaluate_claims
 from hqcnbv.experiments.claims import CLAIMS
+from hqcnbv.experiments.experiment_table import EXPERIMENTS, GREEDY, LOOKAHEAD_ID
 from hqcnbv.experiments.results import Results
 from hqcnbv.experiments.rows import CSV_COLUMNS
 from hqcnbv.experiments.store import rows_to_table
-from hqcnbv.experiments.table import EXPERIMENTS, GREEDY, LOOKAHEAD_ID
 
 E8 = next(e for e in EXPERIMENTS if e.id == LOOKAHEAD_ID)
 BY_NUMBER = {c.number: c for c in CLAIMS}

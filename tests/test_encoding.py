@@ -11,8 +11,13 @@ from qiskit import QuantumCircuit
 from qiskit.quantum_info import Statevector
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.planners.hqc.decode_tables import (
+    DIRECTION_ANGLES,
+    DIRECTIONS,
+    DecodeTables,
+    heading_bits,
+)
 from hqcnbv.planners.hqc.decoding import decode
-from hqcnbv.planners.hqc.tables import DIRECTION_ANGLES, DIRECTIONS, DecodeTables, heading_bits
 from hqcnbv.quantum.encoding import (
     QubitLayout,
     bits_of,

@@ -384,7 +384,7 @@ def test_local_cluster_equals_serial(tmp_path: Path) -> None:
 
 
 def test_stand_in_table_keeps_ids_and_labels() -> None:
-    from hqcnbv.experiments.table import default_experiments, stand_in_experiments
+    from hqcnbv.experiments.experiment_table import default_experiments, stand_in_experiments
 
     for e, s in zip(default_experiments(), stand_in_experiments(), strict=True):
         assert (e.id, e.kind, e.scenes) == (s.id, s.kind, s.scenes)
@@ -411,7 +411,7 @@ def _table_problems(experiments: tuple[Experiment, ...], claims: tuple) -> list[
 
 def test_claims_and_experiment_tables_are_consistent() -> None:
     from hqcnbv.experiments import CLAIMS, EXPERIMENTS
-    from hqcnbv.experiments.table import EXPERIMENT_IDS, FIGURE_NAMES
+    from hqcnbv.experiments.experiment_table import EXPERIMENT_IDS, FIGURE_NAMES
 
     assert _table_problems(EXPERIMENTS, CLAIMS) == []
     # the paper's eleven, then the objective formulation's targets (12-18, experiment E7),

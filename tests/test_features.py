@@ -11,6 +11,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.base import PlanningContext
 from hqcnbv.planners.geometry import traversable_mask
+from hqcnbv.planners.hqc.decode_tables import DecodeTables
 from hqcnbv.planners.hqc.features import (
     FeatureOptions,
     Features,
@@ -19,7 +20,6 @@ from hqcnbv.planners.hqc.features import (
     sector_masks,
 )
 from hqcnbv.planners.hqc.moves import reachable_point
-from hqcnbv.planners.hqc.tables import DecodeTables
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.grid import FREE, OCCUPIED, UNKNOWN

@@ -350,8 +350,8 @@ def test_candidates_match_the_motion_rules_and_the_reference_gains(scene: str,
 
 
 def test_candidate_steps_use_the_exact_reach() -> None:
+    from hqcnbv.planners.hqc.decode_tables import DecodeTables
     from hqcnbv.planners.hqc.features import FeatureOptions, compute_features
-    from hqcnbv.planners.hqc.tables import DecodeTables
     from hqcnbv.quantum.encoding import QubitLayout
 
     m = np.full((40, 40), FREE, dtype=np.int8)

@@ -25,7 +25,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 from hqcnbv.cli.main import main  # noqa: E402
 from hqcnbv.envs import (  # noqa: E402
     ENV_ID,
-    ExploreEnv,
+    ExplorationGymEnv,
     PlannerPolicy,
     action_to_pose,
     decode_map,
@@ -81,36 +81,36 @@ def test_check_env_passes_without_warnings() -> None:
 def test_registered_by_import_by_module_prefix_and_by_entry_point() -> None:
     assert ENV_ID in gym.registry
     env = gym.make(f"hqcnbv.envs:{ENV_ID}", scene="S1")
-    assert isinstance(env.unwrapped, ExploreEnv)
+    assert isinstance(env.unwrapped, ExplorationGymEnv)
     # Gymnasium 0.26-0.29 call the entry point inside the namespace named after it.
     (ep,) = [e for e in entry_points(group="gymnasium.envs") if e.name == "hqcnbv"]
     del gym.registry[ENV_ID]
     try:
         with gym.envs.registration.namespace(ep.name):
             ep.load()()
-        assert gym.registry[ENV_ID].entry_point == "hqcnbv.envs.env:ExploreEnv"
+        assert gym.registry[ENV_ID].entry_point == "hqcnbv.envs.env:ExplorationGymEnv"
     finally:
         register_envs()
 
 
 def test_bad_options_are_config_errors() -> None:
     with pytest.raises(ConfigError, match="max_views"):
-        ExploreEnv("S1", max_views=0)
+        ExplorationGymEnv("S1", max_views=0)
     with pytest.raises(ConfigError, match="unknown option"):
-        ExploreEnv("S1", colour="red")
+        ExplorationGymEnv("S1", colour="red")
     with pytest.raises(ConfigError, match="render_mode"):
-        ExploreEnv("S1", render_mode="ascii")
+        ExplorationGymEnv("S1", render_mode="ascii")
     with pytest.raises(ConfigError, match="fov"):
-        ExploreEnv("S1", fov=-1.0)
+        ExplorationGymEnv("S1", fov=-1.0)
     with pytest.raises(ConfigError, match="topic"):
-        ExploreEnv("S1", topic="/map")
+        ExplorationGymEnv("S1", topic="/map")
 
 
 # ----------------------------------------------------------------- spaces and codes
 
 
 def test_observation_is_the_loops_map_and_pose() -> None:
-    env = ExploreEnv("S3", max_views=4)
+    env = ExplorationGymEnv("S3", max_views=4)
     env.action_space.seed(1)
     obs, info = env.reset(seed=1)
     for k in range(3):
@@ -161,7 +161,7 @@ def test_observed_heading_is_kept_in_range_and_wrapped_outside() -> None:
 
 
 def test_reward_is_coverage_gain_minus_path_cost_and_adds_up() -> None:
-    env = ExploreEnv("S1", max_views=8, path_cost=0.01)
+    env = ExplorationGymEnv("S1", max_views=8, path_cost=0.01)
     obs, info = env.reset(seed=2)
     start_coverage = info["coverage"]
     steps = _run(env, seed=2)
@@ -175,17 +175,17 @@ def test_reward_is_coverage_gain_minus_path_cost_and_adds_up() -> None:
 
 
 def test_view_budget_truncates_and_coverage_terminates() -> None:
-    steps = _run(ExploreEnv("S2", max_views=3), seed=0)
+    steps = _run(ExplorationGymEnv("S2", max_views=3), seed=0)
     assert [(s[2], s[3]) for s in steps] == [(False, False), (False, True)]
     assert steps[-1][4]["terminated_by"] == "max_views" and steps[-1][4]["views"] == 3
-    steps = _run(ExploreEnv("S2", coverage_target=0.3), seed=0)
+    steps = _run(ExplorationGymEnv("S2", coverage_target=0.3), seed=0)
     assert steps[-1][2] and not steps[-1][3]
     assert steps[-1][4]["terminated_by"] == "coverage" and steps[-1][4]["is_success"]
     assert steps[-1][4]["coverage"] >= 0.3 > steps[0][4]["coverage"] - steps[0][1]
 
 
 def test_stepping_after_the_end_or_before_reset_is_an_error() -> None:
-    env = ExploreEnv("S2", max_views=2)
+    env = ExplorationGymEnv("S2", max_views=2)
     with pytest.raises(ConfigError, match="reset"):
         env.step(env.action_space.sample())
     _run(env)
@@ -195,13 +195,13 @@ def test_stepping_after_the_end_or_before_reset_is_an_error() -> None:
 
 def test_no_frontier_terminates_below_the_coverage_target() -> None:
     scene = _split()
-    env = ExploreEnv(scene, fov=2 * math.pi, range=30.0)
+    env = ExplorationGymEnv(scene, fov=2 * math.pi, range=30.0)
     obs, info = env.reset(seed=0)  # one view sees the whole left room: nothing else to see
     assert info["terminated_by"] == "no_frontier" and info["coverage"] == 0.5
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     assert (terminated, truncated, reward, info["views"], info["view"]) == (True, False, 0.0,
                                                                           1, None)
-    env = ExploreEnv(scene, fov=2 * math.pi, range=4.5)
+    env = ExplorationGymEnv(scene, fov=2 * math.pi, range=4.5)
     obs, info = env.reset(seed=0)
     assert info["terminated_by"] is None and info["coverage"] < 0.5
     obs, reward, terminated, truncated, info = env.step(
@@ -211,7 +211,7 @@ def test_no_frontier_terminates_below_the_coverage_target() -> None:
 
 
 def test_info_carries_the_recorded_view_and_the_fallback() -> None:
-    env = ExploreEnv("S2", max_views=5)
+    env = ExplorationGymEnv("S2", max_views=5)
     env.reset(seed=0)
     # S2's middle obstacle covers (10, 10): a straight move there is cut short.
     *_, info = env.step(pose_to_action(Pose(10.0, 10.0, 0.0), 20.0, 20.0))
@@ -226,7 +226,7 @@ def test_info_carries_the_recorded_view_and_the_fallback() -> None:
 
 
 def test_seeded_resets_repeat_and_unseeded_resets_continue() -> None:
-    def rollout(env: ExploreEnv, seeds: list[int | None]) -> list[list[float]]:
+    def rollout(env: ExplorationGymEnv, seeds: list[int | None]) -> list[list[float]]:
         out = []
         for s in seeds:
             env.reset(seed=s)
@@ -235,21 +235,21 @@ def test_seeded_resets_repeat_and_unseeded_resets_continue() -> None:
             out.append([float(env.planner_rng.random())])
         return out
 
-    a = rollout(ExploreEnv("S1", random_start=True), [5, None, None])
-    b = rollout(ExploreEnv("S1", random_start=True), [5, None, None])
-    c = rollout(ExploreEnv("S1", random_start=True), [6, None, None])
+    a = rollout(ExplorationGymEnv("S1", random_start=True), [5, None, None])
+    b = rollout(ExplorationGymEnv("S1", random_start=True), [5, None, None])
+    c = rollout(ExplorationGymEnv("S1", random_start=True), [6, None, None])
     assert a == b and a != c
     assert a[0] != a[2] != a[4]  # each unseeded reset starts elsewhere
 
 
 def test_planner_generator_is_explores() -> None:
-    env = ExploreEnv("S1")
+    env = ExplorationGymEnv("S1")
     env.reset(seed=11)
     assert env.planner_rng.random() == np.random.default_rng(np.random.SeedSequence(11)).random()
 
 
 def test_random_start_is_a_standable_cell_and_options_start_wins() -> None:
-    env = ExploreEnv("S3", random_start=True)
+    env = ExplorationGymEnv("S3", random_start=True)
     truth = np.where(env.scene.occupancy, OCCUPIED, FREE).astype(np.int8)
     ok = traversable_mask(truth, env.loop.motion)
     starts = set()
@@ -271,7 +271,7 @@ def test_random_start_is_a_standable_cell_and_options_start_wins() -> None:
 
 
 def test_rgb_array_frames_show_the_episode() -> None:
-    env = ExploreEnv("S2", max_views=4, render_mode="rgb_array")
+    env = ExplorationGymEnv("S2", max_views=4, render_mode="rgb_array")
     env.reset(seed=0)
     first = env.render()
     _run(env)
@@ -287,7 +287,7 @@ def test_rgb_array_frames_show_the_episode() -> None:
 def test_human_mode_without_a_display_warns_once_and_draws_nothing(
         caplog: pytest.LogCaptureFixture) -> None:
     with caplog.at_level(logging.WARNING, logger="hqcnbv.envs.render"):
-        env = ExploreEnv("S2", max_views=3, render_mode="human")
+        env = ExplorationGymEnv("S2", max_views=3, render_mode="human")
         _run(env)
         assert env.render() is None
     assert sum("cannot open a window" in r.message for r in caplog.records) == 1
@@ -342,7 +342,7 @@ def test_a_planner_through_the_env_gives_the_episode_of_hqcnbv_run(tmp_path: Pat
 
 
 def test_policy_action_targets_the_planners_pose() -> None:
-    env = ExploreEnv("S2", max_views=3)
+    env = ExplorationGymEnv("S2", max_views=3)
     obs, info = env.reset(seed=0)
     policy = PlannerPolicy("greedy")
     policy.reset(env)

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from qiskit.quantum_info import SparsePauliOp
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.planners.hqc.decode_tables import DIRECTIONS
 from hqcnbv.planners.hqc.decoding import decode
 from hqcnbv.planners.hqc.features import Features
 from hqcnbv.planners.hqc.hamiltonian import (
@@ -23,7 +24,6 @@ from hqcnbv.planners.hqc.hamiltonian import (
     hamiltonian_components,
     pauli_terms,
 )
-from hqcnbv.planners.hqc.tables import DIRECTIONS
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.exact import exact_ground_state
 
@@ -182,7 +182,7 @@ def test_ground_state_of_nc_decodes_to_intended_move() -> None:
 
     steps = (1.0, 2.0, 3.0, 4.0)
     offsets = (math.pi / 4, -math.pi / 8, math.pi / 8, 0.0)
-    from hqcnbv.planners.hqc.tables import DecodeTables
+    from hqcnbv.planners.hqc.decode_tables import DecodeTables
 
     d = decode(format(k, "010b"), Pose(0.0, 0.0, 0.0), layout=LAYOUT,
                tables=DecodeTables(steps=steps, offsets=offsets))

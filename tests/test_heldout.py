@@ -12,10 +12,7 @@ from hqcnbv.errors import ConfigError, HqcnbvError, SceneError
 from hqcnbv.experiments import build_report, build_tasks, quick_suite, resolve_scene, run_sweep
 from hqcnbv.experiments.compare import POOLED
 from hqcnbv.experiments.directory import save_suite, save_tasks
-from hqcnbv.experiments.readme import readme_block, readme_table_from
-from hqcnbv.experiments.scenes import generated_ref, map_dirs, parse_generated, scene_label
-from hqcnbv.experiments.splits import HELD_OUT_SEEDS, check_scene_ref
-from hqcnbv.experiments.table import (
+from hqcnbv.experiments.experiment_table import (
     EXPERIMENTS,
     GREEDY,
     HELD_OUT,
@@ -26,6 +23,9 @@ from hqcnbv.experiments.table import (
     arm_title,
     heldout_arms,
 )
+from hqcnbv.experiments.readme import readme_block, readme_table_from
+from hqcnbv.experiments.scenes import generated_ref, map_dirs, parse_generated, scene_label
+from hqcnbv.experiments.splits import HELD_OUT_SEEDS, check_scene_ref
 from hqcnbv.experiments.tasks import SuiteConfig
 from hqcnbv.world.generate import generate_scene
 

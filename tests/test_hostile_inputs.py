@@ -480,7 +480,7 @@ def _tiny_table() -> tuple:  # type: ignore[type-arg]
     """E1 and E2 on S1 only, every arm on the random planner: a few fast runs."""
     from dataclasses import replace
 
-    from hqcnbv.experiments import table as table_mod
+    from hqcnbv.experiments import experiment_table as table_mod
 
     return tuple(replace(e, scenes=e.scenes[:1])
                  for e in table_mod.stand_in_experiments("random")
@@ -740,9 +740,9 @@ def test_an_interrupt_lost_in_a_destructor_still_exits_130(capsys, tmp_path: Pat
 _SWEEP = """
 import sys
 from dataclasses import replace
-from hqcnbv.experiments import table, tasks
+from hqcnbv.experiments import experiment_table, tasks
 tasks.default_experiments = lambda: tuple(
-    replace(e, scenes=e.scenes[:1]) for e in table.stand_in_experiments("random")
+    replace(e, scenes=e.scenes[:1]) for e in experiment_table.stand_in_experiments("random")
     if e.id in ("E1", "E2"))
 from hqcnbv.cli.main import main
 sys.exit(main(["reproduce", *{tiny!r}, "--out", sys.argv[1], "--no-report"]))
@@ -984,11 +984,11 @@ def test_bags_own_message_definition_is_checked(capsys, tmp_path: Path, kwargs: 
 
 def test_bag_env_refuses_a_bad_definition(tmp_path: Path) -> None:
     pytest.importorskip("gymnasium")
-    from hqcnbv.envs import ExploreEnv
+    from hqcnbv.envs import ExplorationGymEnv
 
     bag = _grid_bag(tmp_path, info=False)
     with pytest.raises(MapError, match="has no field 'info.width'"):
-        ExploreEnv(bag)
+        ExplorationGymEnv(bag)
 
 
 def test_bag_time_past_the_end_reads_the_last_message(capsys, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
@@ -1405,9 +1405,9 @@ def test_env_actions_are_config_errors_naming_the_argument(action: object) -> No
     pytest.importorskip("gymnasium")
     import numpy as np
 
-    from hqcnbv.envs import ExploreEnv
+    from hqcnbv.envs import ExplorationGymEnv
 
-    env = ExploreEnv("S1")
+    env = ExplorationGymEnv("S1")
     env.reset(seed=0)
     with pytest.raises(ConfigError, match=VECTOR.format("action")):
         env.step(action)
@@ -1418,11 +1418,11 @@ def test_env_actions_are_config_errors_naming_the_argument(action: object) -> No
 
 def test_env_start_is_a_config_error_naming_the_argument() -> None:
     pytest.importorskip("gymnasium")
-    from hqcnbv.envs import ExploreEnv
+    from hqcnbv.envs import ExplorationGymEnv
 
     with pytest.raises(ConfigError, match=VECTOR.format("start") + ", got 'abc'"):
-        ExploreEnv("S1", start="abc")  # type: ignore[arg-type]
-    env = ExploreEnv("S1")
+        ExplorationGymEnv("S1", start="abc")  # type: ignore[arg-type]
+    env = ExplorationGymEnv("S1")
     with pytest.raises(ConfigError, match=VECTOR.format("reset: start")):
         env.reset(options={"start": "abc"})
 

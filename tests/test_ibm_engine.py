@@ -309,11 +309,11 @@ def test_run_backend_flag_means_the_ibm_engine() -> None:
 
 
 def test_noise_table_reads_the_decision_and_recheck_columns() -> None:
+    from hqcnbv.experiments.experiment_table import NOISE, NOISE_ARMS, Experiment
     from hqcnbv.experiments.noise import noise_lines
     from hqcnbv.experiments.results import Results
     from hqcnbv.experiments.rows import CSV_COLUMNS
     from hqcnbv.experiments.store import rows_to_table
-    from hqcnbv.experiments.table import NOISE, NOISE_ARMS, Experiment
 
     exp = Experiment(NOISE, "noise", "", ("S1",), NOISE_ARMS[1:2])
     rows = []

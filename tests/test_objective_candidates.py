@@ -11,7 +11,7 @@ import pytest
 from hqcnbv.loop import ExplorationEnv
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import make_planner
-from hqcnbv.planners.frontiers import find_frontiers
+from hqcnbv.planners.frontier_clusters import find_frontiers
 from hqcnbv.planners.gain import even_headings, heading_gains
 from hqcnbv.planners.hqc.objective.candidates import (
     CandidateRules,

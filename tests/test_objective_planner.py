@@ -14,7 +14,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.loop import ExplorationEnv, explore
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import Observation, PlanningContext, make_planner
-from hqcnbv.planners.frontiers import find_frontiers
+from hqcnbv.planners.frontier_clusters import find_frontiers
 from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.hqc import HQCOptions
 from hqcnbv.planners.hqc.objective.candidates import CandidateRules, candidate_set

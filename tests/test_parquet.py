@@ -21,7 +21,7 @@ from hqcnbv.cli import report as report_cli
 from hqcnbv.cli import reproduce as reproduce_cli
 from hqcnbv.errors import ConfigError
 from hqcnbv.experiments import Results, quick_suite
-from hqcnbv.experiments import table as table_mod
+from hqcnbv.experiments import experiment_table as table_mod
 from hqcnbv.experiments import tasks as tasks_mod
 from hqcnbv.experiments.readme import readme_table_from
 from hqcnbv.experiments.rows import CSV_COLUMNS, TABLE_COLUMNS

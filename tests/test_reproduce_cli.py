@@ -14,7 +14,7 @@ import pytest
 from hqcnbv.cli import report as report_cli
 from hqcnbv.cli import reproduce as reproduce_cli
 from hqcnbv.errors import HqcnbvError
-from hqcnbv.experiments import table as table_mod
+from hqcnbv.experiments import experiment_table as table_mod
 from hqcnbv.experiments import tasks as tasks_mod
 from hqcnbv.experiments.claims import VERDICTS
 from hqcnbv.planners.base import Proposal

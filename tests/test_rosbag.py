@@ -194,10 +194,10 @@ def test_run_on_a_bag_gives_the_episode_of_its_map_file(tmp_path: Path) -> None:
 
 def test_the_gym_env_accepts_a_bag(tmp_path: Path) -> None:
     pytest.importorskip("gymnasium")
-    from hqcnbv.envs import ExploreEnv
+    from hqcnbv.envs import ExplorationGymEnv
 
     bag = _timeline(tmp_path)
-    env = ExploreEnv(str(bag), time=1.0, resolution=1.0, clearance=0.2, max_views=2)
+    env = ExplorationGymEnv(str(bag), time=1.0, resolution=1.0, clearance=0.2, max_views=2)
     obs, info = env.reset(seed=0)
     assert obs["map"].shape == (4, 4) and tuple(obs["pose"][:2]) == (0.5, 1.5)
 

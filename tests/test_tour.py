@@ -97,7 +97,7 @@ def test_incremental_clusters_equal_full_labelling_on_random_reveals(seed: int,
 
 
 def test_clusters_cover_exactly_the_frontier_cells_and_are_split() -> None:
-    from hqcnbv.planners.frontiers import find_frontiers
+    from hqcnbv.planners.frontier_clusters import find_frontiers
 
     m = np.full((8, 60), UNKNOWN, dtype=np.int8)
     m[:, :30] = FREE  # one long straight frontier at column 29
@@ -213,7 +213,7 @@ def test_done_only_when_nothing_is_left() -> None:
 
 def test_episode_ends_done_only_with_no_positive_gain_frontier_left() -> None:
     from hqcnbv.loop.explore import replay
-    from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
+    from hqcnbv.planners.frontier_clusters import find_frontiers, frontier_approaches
     from hqcnbv.planners.gain import even_headings, heading_gains
     from hqcnbv.planners.paths import reachable_distances
     from hqcnbv.world.scenemodel import Scene

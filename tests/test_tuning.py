@@ -52,7 +52,7 @@ def test_seed_ranges_are_disjoint_for_every_kind() -> None:
 
 
 def test_the_held_out_experiment_draws_held_out_seeds() -> None:
-    from hqcnbv.experiments.table import heldout_scenes
+    from hqcnbv.experiments.experiment_table import heldout_scenes
 
     gen = [parse_generated(r) for r in heldout_scenes() if r.startswith("gen:")]
     assert len(gen) == 36  # 12 per kind

@@ -14,6 +14,7 @@ from hqcnbv.experiments import Results, RunSeries, evaluate_claims
 from hqcnbv.experiments import bootstrap as bs
 from hqcnbv.experiments.claims import Check, ClaimResult, exceeds, failed_checks, verdict
 from hqcnbv.experiments.compare import POOLED, compare, judge
+from hqcnbv.experiments.experiment_table import Arm, Experiment
 from hqcnbv.experiments.metrics import (
     common_level,
     common_path,
@@ -21,7 +22,6 @@ from hqcnbv.experiments.metrics import (
     efficiency_at,
     path_to,
 )
-from hqcnbv.experiments.table import Arm, Experiment
 
 
 def _run(rid: str, scene: str, members: list[tuple[str, str]], coverage: list[float],

@@ -1,6 +1,6 @@
 """Gymnasium environments over the exploration loop (the ``gym`` extra:
 ``pip install 'hqcnbv[gym]'``); importing this package registers ``hqcnbv/Explore-v0``
-(:class:`ExploreEnv`), and :class:`PlannerPolicy` lets any registered planner act on it.
+(:class:`ExplorationGymEnv`), and :class:`PlannerPolicy` lets any registered planner act on it.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from hqcnbv.envs.codes import (
     encode_map,
     pose_to_action,
 )
-from hqcnbv.envs.env import END_TERMINATING, END_TRUNCATING, ExploreEnv
+from hqcnbv.envs.env import END_TERMINATING, END_TRUNCATING, ExplorationGymEnv
 from hqcnbv.envs.options import RENDER_MODES, ExploreOptions
 from hqcnbv.envs.policy import PlannerPolicy
 from hqcnbv.envs.registration import ENV_ID, register_envs
@@ -35,7 +35,7 @@ __all__ = [
     "OCCUPIED_CODE",
     "RENDER_MODES",
     "UNKNOWN_CODE",
-    "ExploreEnv",
+    "ExplorationGymEnv",
     "ExploreOptions",
     "PlannerPolicy",
     "action_to_pose",

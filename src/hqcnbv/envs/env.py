@@ -30,7 +30,7 @@ from hqcnbv.world.grid import FREE, OCCUPIED
 from hqcnbv.world.pose import Pose
 from hqcnbv.world.scene import Scene, load_scene
 
-__all__ = ["ExploreEnv", "END_TERMINATING", "END_TRUNCATING"]
+__all__ = ["ExplorationGymEnv", "END_TERMINATING", "END_TRUNCATING"]
 
 END_TERMINATING: tuple[str, ...] = (*TERMINATING, "no_frontier")
 """End reasons that terminate an episode of the environment."""
@@ -41,7 +41,7 @@ ObsType = dict[str, NDArray[Any]]
 ActType = NDArray[np.floating[Any]] | Proposal
 
 
-class ExploreEnv(gym.Env[ObsType, ActType]):
+class ExplorationGymEnv(gym.Env[ObsType, ActType]):
     """Explore a scene view by view (the spaces and the rules are in Notes).
 
     Parameters
@@ -90,8 +90,8 @@ class ExploreEnv(gym.Env[ObsType, ActType]):
       ``stall_views`` views in a row observed nothing new. ``info["terminated_by"]`` names the
       reason.
     - An episode that ends with the start view (a budget of one view, the target reached or no
-      frontier at once) reports it at the first :meth:`ExploreEnv.step`, which then does not
-      move. Stepping after the end is an error until :meth:`ExploreEnv.reset`.
+      frontier at once) reports it at the first :meth:`ExplorationGymEnv.step`, which then does not
+      move. Stepping after the end is an error until :meth:`ExplorationGymEnv.reset`.
     - Seeding: ``reset(seed=s)`` seeds the planner generator exactly as ``explore(seed=s)``
       does (``np.random.SeedSequence(s)``), so a planner acting through the environment gives
       the episode of ``hqcnbv run --seed s``. The environment's own draws (``random_start``, and
@@ -103,7 +103,7 @@ class ExploreEnv(gym.Env[ObsType, ActType]):
 
     Examples
     --------
-    >>> env = ExploreEnv("S2", max_views=3)
+    >>> env = ExplorationGymEnv("S2", max_views=3)
     >>> obs, info = env.reset(seed=0)
     >>> obs["map"].shape, info["views"]
     ((80, 80), 1)
@@ -120,7 +120,7 @@ class ExploreEnv(gym.Env[ObsType, ActType]):
         if render_mode is not None:
             check_choice(render_mode, "render_mode", RENDER_MODES)
         self.render_mode = render_mode
-        self.options = ExploreOptions.from_dict(options, source="ExploreEnv")
+        self.options = ExploreOptions.from_dict(options, source="ExplorationGymEnv")
         self.scene = _scene(scene, resolution=resolution, start=start, topic=topic, time=time)
         self.loop = self._make_loop(self.scene)
         n_rows, n_cols = self.scene.shape

@@ -14,12 +14,13 @@ from hqcnbv.sensor.camera import Camera
 __all__ = ["ExploreOptions", "RENDER_MODES"]
 
 RENDER_MODES: tuple[str, ...] = ("rgb_array", "human")
-"""The render modes of :class:`~hqcnbv.envs.env.ExploreEnv`."""
+"""The render modes of :class:`~hqcnbv.envs.env.ExplorationGymEnv`."""
 
 
 @dataclass(frozen=True)
 class ExploreOptions(OptionsMixin):
-    """Settings of one :class:`~hqcnbv.envs.env.ExploreEnv`; the defaults are ``hqcnbv run``'s.
+    """Settings of one :class:`~hqcnbv.envs.env.ExplorationGymEnv`; the defaults are
+    ``hqcnbv run``'s.
 
     Parameters
     ----------

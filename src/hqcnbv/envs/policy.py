@@ -38,8 +38,8 @@ class PlannerPolicy:
 
     Examples
     --------
-    >>> from hqcnbv.envs.env import ExploreEnv
-    >>> env = ExploreEnv("S2", max_views=4)
+    >>> from hqcnbv.envs.env import ExplorationGymEnv
+    >>> env = ExplorationGymEnv("S2", max_views=4)
     >>> policy = PlannerPolicy("frontier")
     >>> obs, info = env.reset(seed=0)
     >>> policy.reset(env)

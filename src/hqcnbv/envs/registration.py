@@ -8,7 +8,7 @@ __all__ = ["ENV_ID", "ENTRY_POINT", "register_envs"]
 
 ENV_ID = "hqcnbv/Explore-v0"
 """The environment's Gymnasium id."""
-ENTRY_POINT = "hqcnbv.envs.env:ExploreEnv"
+ENTRY_POINT = "hqcnbv.envs.env:ExplorationGymEnv"
 """Where Gymnasium finds the environment's class (imported on ``make``)."""
 
 

@@ -16,6 +16,7 @@ from hqcnbv.experiments.claims import (
 )
 from hqcnbv.experiments.compare import Comparison, compare
 from hqcnbv.experiments.directory import load_suite, save_suite
+from hqcnbv.experiments.experiment_table import EXPERIMENTS, Arm, Experiment, default_experiments
 from hqcnbv.experiments.report import (
     ReportData,
     ReportFigures,
@@ -33,7 +34,6 @@ from hqcnbv.experiments.runner import (
     strip_timing,
 )
 from hqcnbv.experiments.scenes import resolve_scene
-from hqcnbv.experiments.table import EXPERIMENTS, Arm, Experiment, default_experiments
 from hqcnbv.experiments.tasks import (
     SuiteConfig,
     TaskSpec,

@@ -13,6 +13,7 @@ from hqcnbv.experiments.bootstrap import (
     mean_interval,
     paired_difference,
 )
+from hqcnbv.experiments.experiment_table import BOUND_PLANNER, Experiment
 from hqcnbv.experiments.metrics import (
     common_level,
     common_path,
@@ -21,7 +22,6 @@ from hqcnbv.experiments.metrics import (
     path_to,
 )
 from hqcnbv.experiments.results import Results, RunSeries
-from hqcnbv.experiments.table import BOUND_PLANNER, Experiment
 
 __all__ = [
     "POOLED",

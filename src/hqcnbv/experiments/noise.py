@@ -10,8 +10,8 @@ from typing import Any, cast
 import numpy as np
 
 from hqcnbv.experiments.bootstrap import mean_interval
+from hqcnbv.experiments.experiment_table import Experiment
 from hqcnbv.experiments.results import Results
-from hqcnbv.experiments.table import Experiment
 
 __all__ = ["NOISE_COLUMNS", "noise_lines", "step_values"]
 
@@ -66,12 +66,12 @@ def noise_lines(results: Results, exp: Experiment) -> list[str]:
 
     Notes
     -----
-    Experiment ``N`` (:mod:`hqcnbv.experiments.table`) runs HQC-NBV through the ``ibm`` engine's
-    fast path: ideal (the compiled circuit without noise), two fake devices of different
-    families, one device's noise scaled x0.5 and x2, and that device with readout mitigation,
-    then the objective formulation ideal, on both devices and with x2 noise. Its coverage against
-    views is the usual comparison table; this table adds, per scene and arm and read from the
-    results table:
+    Experiment ``N`` (:mod:`hqcnbv.experiments.experiment_table`) runs HQC-NBV through the
+    ``ibm`` engine's fast path: ideal (the compiled circuit without noise), two fake devices of
+    different families, one device's noise scaled x0.5 and x2, and that device with readout
+    mitigation, then the objective formulation ideal, on both devices and with x2 noise. Its
+    coverage against views is the usual comparison table; this table adds, per scene and arm and
+    read from the results table:
 
     - the rate at which a step's decision (the bitstring read out) equals the noiseless classical
       minimum of that step's cost (column ``decision_is_argmin``), the mean over runs of each

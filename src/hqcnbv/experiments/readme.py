@@ -13,7 +13,7 @@ from typing import Any
 from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.bootstrap import Interval
 from hqcnbv.experiments.compare import METRICS, POOLED, Metric, judge
-from hqcnbv.experiments.table import HELD_OUT, HQC_NBV, arm_title
+from hqcnbv.experiments.experiment_table import HELD_OUT, HQC_NBV, arm_title
 from hqcnbv.foundation.readers import read_json_file
 
 __all__ = ["BEGIN", "END", "PAPER_COMPARISON", "summary_lines", "readme_table",

@@ -15,6 +15,7 @@ import numpy as np
 from hqcnbv.experiments import bootstrap
 from hqcnbv.experiments.claims import RULES, ClaimResult
 from hqcnbv.experiments.compare import METRICS
+from hqcnbv.experiments.experiment_table import NOISE
 from hqcnbv.experiments.noise import noise_lines
 from hqcnbv.experiments.readme import summary_lines
 from hqcnbv.experiments.render_compare import bound_lines, comparison_lines, difference_lines
@@ -22,7 +23,6 @@ from hqcnbv.experiments.reportdata import ReportData, ReportFigures
 from hqcnbv.experiments.results import Results, RunSeries
 from hqcnbv.experiments.scenes import scene_label
 from hqcnbv.experiments.stats import stat
-from hqcnbv.experiments.table import NOISE
 from hqcnbv.experiments.tasks import SUITE_BUDGET_S
 
 __all__ = ["TABLE_RULES", "render_report", "verdict_text", "session_lines"]

@@ -10,9 +10,9 @@ import math
 
 from hqcnbv.experiments.bootstrap import Interval
 from hqcnbv.experiments.compare import METRICS, POOLED, ArmRow, Comparison, Metric, judge
+from hqcnbv.experiments.experiment_table import BOUND_PLANNER, Experiment, arm_title
 from hqcnbv.experiments.results import Results
 from hqcnbv.experiments.scenes import scene_label
-from hqcnbv.experiments.table import BOUND_PLANNER, Experiment, arm_title
 from hqcnbv.experiments.tasks import SuiteConfig
 
 __all__ = ["cell", "diff_cell", "comparison_lines", "difference_lines", "bound_lines",

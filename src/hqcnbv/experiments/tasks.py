@@ -1,6 +1,6 @@
 """The suite and its tasks: which runs a reproduction makes (a *task* is one run, scene x planner
-x options x seed, of the experiments of :mod:`hqcnbv.experiments.table`), and how they are
-seeded.
+x options x seed, of the experiments of :mod:`hqcnbv.experiments.experiment_table`), and how
+they are seeded.
 """
 
 from __future__ import annotations
@@ -14,8 +14,13 @@ from typing import Any
 import numpy as np
 
 from hqcnbv.errors import ConfigError, HqcnbvError
-from hqcnbv.experiments import table
-from hqcnbv.experiments.table import BOUND_PLANNER, Experiment, default_experiments
+from hqcnbv.experiments.experiment_table import (
+    BOUND_PLANNER,
+    HELD_OUT,
+    NOISE,
+    Experiment,
+    default_experiments,
+)
 from hqcnbv.foundation.io import jsonable
 from hqcnbv.foundation.validation import check_int, check_real
 
@@ -199,9 +204,9 @@ def quick_suite(*, seeds: int = 2, master_seed: int = 2025,
     for e in default_experiments():
         if e.kind == "timing":
             e = replace(e, seeds=1, max_views=3)
-        if e.id == table.HELD_OUT:
+        if e.id == HELD_OUT:
             e = replace(e, scenes=quick_heldout_scenes(e.scenes))
-        if e.id == table.NOISE:
+        if e.id == NOISE:
             # one device arm, one seed: the ibm engine end to end, with a faithful re-run
             e = replace(e, arms=tuple(a for a in e.arms if a.label == "Torino"), seeds=1)
         # the oracle's MILP takes tens of seconds per scene even on a coarse lattice: not CI

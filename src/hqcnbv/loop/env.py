@@ -23,7 +23,7 @@ from hqcnbv.loop.episode import Episode, View
 from hqcnbv.loop.world import World
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.base import Observation, Planner, PlanningContext, Proposal
-from hqcnbv.planners.frontiers import reachable_frontiers
+from hqcnbv.planners.frontier_clusters import reachable_frontiers
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.pose import Pose
 from hqcnbv.world.scene import Scene
@@ -155,10 +155,10 @@ class ExplorationEnv:
     order: ``"coverage"`` (the target is reached), ``"max_views"`` (the view budget is spent),
     ``"stalled"`` (``stall_views`` views in a row observed nothing new), and, when the planner
     proposed ``done``, ``"planner_done"`` if no reachable frontier is left
-    (:func:`hqcnbv.planners.frontiers.reachable_frontiers`) or ``"gave_up"`` if one is. Coverage
-    and ``planner_done`` *terminate* the episode (nothing is left to gain); the view budget, a
-    stall and giving up *truncate* it (a limit of the loop or of the planner, not of the scene).
-    The number of reachable frontiers when the episode ended is recorded
+    (:func:`hqcnbv.planners.frontier_clusters.reachable_frontiers`) or ``"gave_up"`` if one is.
+    Coverage and ``planner_done`` *terminate* the episode (nothing is left to gain); the view
+    budget, a stall and giving up *truncate* it (a limit of the loop or of the planner, not of
+    the scene). The number of reachable frontiers when the episode ended is recorded
     (``Episode.frontiers_left``).
 
     Examples

@@ -104,7 +104,7 @@ class Episode:
         Total wall time of the run [s].
     frontiers_left : int or None
         Reachable frontiers on the robot's map when the run ended
-        (:func:`hqcnbv.planners.frontiers.reachable_frontiers`); ``None`` if not recorded.
+        (:func:`hqcnbv.planners.frontier_clusters.reachable_frontiers`); ``None`` if not recorded.
     """
 
     scene: Mapping[str, Any]

@@ -12,7 +12,7 @@ from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_choice, check_positive
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
-from hqcnbv.planners.frontiers import Approach, find_frontiers, frontier_approaches
+from hqcnbv.planners.frontier_clusters import Approach, find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import even_headings, heading_gains
 from hqcnbv.planners.paths import reachable_distances, shortest_path
 from hqcnbv.sensor.camera import Camera
@@ -135,8 +135,9 @@ class FrontierPlanner:
     -----
     Every view:
 
-    1. Frontiers of the robot's map (:func:`hqcnbv.planners.frontiers.find_frontiers`), kept if
-       at least ``min_frontier_size`` long [units].
+    1. Frontiers of the robot's map
+       (:func:`hqcnbv.planners.frontier_clusters.find_frontiers`), kept if at least
+       ``min_frontier_size`` long [units].
     2. Shortest-path distances from the robot through known free space under the loop's
        clearance rule (:func:`hqcnbv.planners.paths.reachable_distances`).
     3. Each frontier's goal: of its cells, the one nearest its centroid that has a reachable

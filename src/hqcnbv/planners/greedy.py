@@ -11,7 +11,7 @@ from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_choice, check_positive
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
-from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
+from hqcnbv.planners.frontier_clusters import find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import even_headings, heading_gains
 from hqcnbv.planners.geometry import cell_index
 from hqcnbv.planners.paths import reachable_distances, shortest_path

@@ -13,18 +13,18 @@ from typing import Any
 import numpy as np
 
 from hqcnbv.experiments.compare import Comparison, compare
-from hqcnbv.experiments.metrics import efficiency_at, path_to
-from hqcnbv.experiments.reportdata import ReportData, ReportFigures
-from hqcnbv.experiments.results import Results, RunSeries
-from hqcnbv.experiments.scenes import resolve_scene, scene_label
-from hqcnbv.experiments.stats import SMOOTH_WINDOW
-from hqcnbv.experiments.table import (
+from hqcnbv.experiments.experiment_table import (
     BOUND_PLANNER,
     CONTROL_ARMS,
     FIGURE_NAMES,
     Experiment,
     arm_title,
 )
+from hqcnbv.experiments.metrics import efficiency_at, path_to
+from hqcnbv.experiments.reportdata import ReportData, ReportFigures
+from hqcnbv.experiments.results import Results, RunSeries
+from hqcnbv.experiments.scenes import resolve_scene, scene_label
+from hqcnbv.experiments.stats import SMOOTH_WINDOW
 from hqcnbv.experiments.tasks import SuiteConfig
 from hqcnbv.foundation.io import atomic_path
 from hqcnbv.loop.episode import Episode
@@ -241,7 +241,7 @@ def write_report_figures(data: ReportData) -> ReportFigures:
     -----
     This is the ``figures`` argument that ``hqcnbv report`` and ``hqcnbv reproduce`` pass to
     :func:`hqcnbv.experiments.report.build_report`. File names come from
-    :data:`hqcnbv.experiments.table.FIGURE_NAMES`.
+    :data:`hqcnbv.experiments.experiment_table.FIGURE_NAMES`.
     """
     out, suite, results = data.out_dir, data.suite, data.results
     figures: list[tuple[str, Path]] = []

@@ -4,7 +4,7 @@ A layout is four consecutive groups ``dir``, ``dist``, ``adj``, ``orient`` of an
 :meth:`QubitLayout.paper` is the paper's (2, ``q_p - 2``, ``q_p - 2``, ``q_p``). A
 *bitstring* is Qiskit's (qubit 0 rightmost), an *index* ``k`` has qubit ``i`` in bit ``i``,
 and inside a group the first qubit is the most significant bit (the paper's ``2^-(i+1)``
-weights); the decode tables belong to :mod:`hqcnbv.planners.hqc.tables`.
+weights); the decode tables belong to :mod:`hqcnbv.planners.hqc.decode_tables`.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ from hqcnbv.errors import HqcnbvError
 from hqcnbv.loop.env import seed_sequence
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners.base import Observation, Planner, PlanningContext
-from hqcnbv.planners.frontiers import find_frontiers
+from hqcnbv.planners.frontier_clusters import find_frontiers
 from hqcnbv.ros import NODE_NAME, require_rclpy, topics
 from hqcnbv.ros.convert import PlannerMap, planner_map, scene_pose, stamp_ns
 from hqcnbv.ros.params import NodeOptions

@@ -1,11 +1,13 @@
 """The 24 claims checked against the results: the paper's eleven quantitative claims (1-11) and
 the targets set beyond it for the objective formulation (12-18), the lookahead formulation
 (19-22) and the held-out scenes (23-24), with the verdict rule of
-:mod:`~hqcnbv.experiments.claims.rules` and the table of :mod:`~hqcnbv.experiments.claims.table`.
+:mod:`~hqcnbv.experiments.claims.rules` and the table of
+:mod:`~hqcnbv.experiments.claims.claim_table`.
 """
 
 from __future__ import annotations
 
+from hqcnbv.experiments.claims.claim_table import CLAIMS, evaluate_claims
 from hqcnbv.experiments.claims.rules import (
     COVERAGE_TOL_PP,
     PERCENT_TOL_PP,
@@ -22,7 +24,6 @@ from hqcnbv.experiments.claims.rules import (
     verdict,
     within,
 )
-from hqcnbv.experiments.claims.table import CLAIMS, evaluate_claims
 
 __all__ = [
     "COVERAGE_TOL_PP",

@@ -19,6 +19,12 @@ exact solver, readout) is :mod:`hqcnbv.quantum`.
 
 from __future__ import annotations
 
+from hqcnbv.planners.hqc.decode_tables import (
+    DIRECTION_ANGLES,
+    DIRECTIONS,
+    DecodeTables,
+    heading_bits,
+)
 from hqcnbv.planners.hqc.decoding import Decoded, decode
 from hqcnbv.planners.hqc.features import FeatureOptions, Features, compute_features
 from hqcnbv.planners.hqc.hamiltonian import (
@@ -36,7 +42,6 @@ from hqcnbv.planners.hqc.options import (
     HQCOptions,
 )
 from hqcnbv.planners.hqc.planner import HQCPlanner
-from hqcnbv.planners.hqc.tables import DIRECTION_ANGLES, DIRECTIONS, DecodeTables, heading_bits
 
 __all__ = [
     "HQCPlanner",

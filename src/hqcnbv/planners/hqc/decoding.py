@@ -2,7 +2,7 @@
 
 Two modes (``HQCOptions.decode_mode``):
 
-- ``"tables"``: the bits index the fixed tables of :mod:`hqcnbv.planners.hqc.tables`
+- ``"tables"``: the bits index the fixed tables of :mod:`hqcnbv.planners.hqc.decode_tables`
   (:func:`decode`), and the move is optionally clipped to where the robot can validly go in
   ``M`` (:func:`clip_move`).
 - ``"ranked"`` (the planner's default): the direction and orientation bits decode as with the
@@ -22,8 +22,8 @@ import numpy as np
 from numpy.typing import NDArray
 from qiskit.quantum_info import SparsePauliOp
 
+from hqcnbv.planners.hqc.decode_tables import DIRECTION_ANGLES, DIRECTIONS, DecodeTables
 from hqcnbv.planners.hqc.moves import Candidate, reachable_point
-from hqcnbv.planners.hqc.tables import DIRECTION_ANGLES, DIRECTIONS, DecodeTables
 from hqcnbv.quantum.encoding import QubitLayout, bits_of, group_value
 from hqcnbv.world.pose import Pose, wrap_angle
 

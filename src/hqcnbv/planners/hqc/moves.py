@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.planners.base import PlanningContext
-from hqcnbv.planners.hqc.tables import DIRECTION_ANGLES, DecodeTables
+from hqcnbv.planners.hqc.decode_tables import DIRECTION_ANGLES, DecodeTables
 from hqcnbv.planners.hqc.views import best_view
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN

@@ -12,11 +12,11 @@ from hqcnbv.foundation.limits import check_circuit, check_count
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.registry import Registry
 from hqcnbv.foundation.validation import check_choice, check_int, check_positive
+from hqcnbv.planners.hqc.decode_tables import DecodeTables
 from hqcnbv.planners.hqc.features import FeatureOptions
 from hqcnbv.planners.hqc.hamiltonian import VARIANTS, HamiltonianStructure, HamiltonianWeights
 from hqcnbv.planners.hqc.lookahead.options import LookaheadOptions
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
-from hqcnbv.planners.hqc.tables import DecodeTables
 from hqcnbv.quantum.ansatz import ANSATZ_VARIANTS
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines.base import ENGINES

@@ -1,6 +1,6 @@
 """Frontier clusters kept up to date view by view: only what a map change touches is redone.
 
-The clusters are the frontier components of :func:`hqcnbv.planners.frontiers.find_frontiers`
+The clusters are the frontier components of :func:`hqcnbv.planners.frontier_clusters.find_frontiers`
 (8-connected components of :func:`hqcnbv.planners.geometry.frontier_mask`, here of every
 size), each split along its principal axis until every cell lies within ``split_radius`` of
 its part's centroid (FUEL's cluster splitting: one viewpoint should see a whole cluster).

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
-from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
+from hqcnbv.planners.frontier_clusters import find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import heading_gains
 from hqcnbv.planners.paths import DistanceField, reachable_distances, shortest_path
 from hqcnbv.planners.tabu import ViewTabu

@@ -67,7 +67,7 @@ the probe position of the best cardinal sector (``e_mode="reachable"``) or at th
 (``"density"``); ``"mean_bearing"`` is the circular mean bearing of the unit vectors to ``U``,
 ``"centroid"`` the bearing of the centroid of ``U``. Its bits ``b_i = 2 * bit_i - 1`` in
 ``{-1, +1}`` come from the orientation bits of the nearest table heading
-(:func:`hqcnbv.planners.hqc.tables.heading_bits`); with this sign, the Z terms
+(:func:`hqcnbv.planners.hqc.decode_tables.heading_bits`); with this sign, the Z terms
 ``alpha_i Z_i`` with ``alpha_i`` proportional to ``b_i`` are minimised exactly by the
 target heading's bits (bit 1 <-> ``Z = -1``).
 

@@ -16,10 +16,10 @@ from numpy.typing import NDArray
 
 from hqcnbv.planners.base import PlanningContext
 from hqcnbv.planners.geometry import has_frontier
+from hqcnbv.planners.hqc.decode_tables import DecodeTables, heading_bits
 from hqcnbv.planners.hqc.features.modes import E_MODES, Scan, SectorScores
 from hqcnbv.planners.hqc.features.records import FeatureOptions, Features
 from hqcnbv.planners.hqc.features.sectors import CARDINALS, DIAGONALS
-from hqcnbv.planners.hqc.tables import DecodeTables, heading_bits
 from hqcnbv.planners.hqc.views import best_gain_heading
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.sensor.camera import Camera, candidate_cells, visible_cells

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.planners.base import PlanningContext
 from hqcnbv.planners.geometry import cell_index
+from hqcnbv.planners.hqc.decode_tables import DecodeTables
 from hqcnbv.planners.hqc.features.maps import frontier_distance
 from hqcnbv.planners.hqc.features.sectors import (
     CARDINALS,
@@ -26,7 +27,6 @@ from hqcnbv.planners.hqc.features.sectors import (
     sector_masks,
 )
 from hqcnbv.planners.hqc.moves import Candidate, candidate_moves, reachable_point
-from hqcnbv.planners.hqc.tables import DecodeTables
 from hqcnbv.planners.hqc.views import best_view, unknown_weights
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN

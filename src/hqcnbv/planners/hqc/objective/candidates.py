@@ -1,13 +1,14 @@
 """Candidate viewpoints of the ``objective`` formulation, from the robot's map only.
 
 Positions, each reached by a shortest path through known free space (the baselines' own
-:mod:`hqcnbv.planners.paths` and :mod:`hqcnbv.planners.frontiers`):
+:mod:`hqcnbv.planners.paths` and :mod:`hqcnbv.planners.frontier_clusters`):
 
 - ``"current"``: the robot's position (turn in place, no path);
-- ``"frontier"``: the approach point (:func:`~hqcnbv.planners.frontiers.frontier_approaches`)
-  of every frontier cluster at least ``min_frontier_size`` long; a cluster longer than
-  ``frontier_chunk`` is first cut into pieces of at most that extent (cells grouped by square
-  blocks of that side), so that a long frontier gives one approach per piece;
+- ``"frontier"``: the approach point
+  (:func:`~hqcnbv.planners.frontier_clusters.frontier_approaches`) of every frontier cluster at
+  least ``min_frontier_size`` long; a cluster longer than ``frontier_chunk`` is first cut into
+  pieces of at most that extent (cells grouped by square blocks of that side), so that a long
+  frontier gives one approach per piece;
 - ``"ring"``: for every radius ``r`` of ``ring_radii`` and every one of ``ring_bearings``
   evenly spaced bearings ``b``, the reachable cell whose centre is nearest the point
   ``here + r (cos b, sin b)``, if it lies within ``r sin(pi / ring_bearings) + resolution``
@@ -47,7 +48,7 @@ from scipy import ndimage
 
 from hqcnbv.motion.model import MotionModel, Point, polyline_length
 from hqcnbv.planners.base import PlanningContext
-from hqcnbv.planners.frontiers import Frontier, find_frontiers, frontier_approaches
+from hqcnbv.planners.frontier_clusters import Frontier, find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import even_headings
 from hqcnbv.planners.geometry import cell_index
 from hqcnbv.planners.hqc.objective.visibility import VisibilityCache, view_gains_at

@@ -9,7 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hqcnbv.motion import MotionModel
-from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
+from hqcnbv.planners.frontier_clusters import find_frontiers, frontier_approaches
 from hqcnbv.planners.geometry import frontier_mask
 from hqcnbv.planners.paths import reachable_distances
 from hqcnbv.world import FREE, OCCUPIED, UNKNOWN
@@ -102,7 +102,7 @@ def test_approach_does_not_snap_through_a_wall() -> None:
 
 def test_reachable_frontiers_counts_only_what_a_reachable_view_predicts() -> None:
     from hqcnbv.motion.model import MotionModel
-    from hqcnbv.planners.frontiers import reachable_frontiers
+    from hqcnbv.planners.frontier_clusters import reachable_frontiers
     from hqcnbv.sensor.camera import Camera
     from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 

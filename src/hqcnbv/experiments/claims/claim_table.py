@@ -8,8 +8,7 @@ from collections.abc import Sequence
 
 from hqcnbv.experiments.claims import checks, lookahead, objective
 from hqcnbv.experiments.claims.rules import ClaimData, ClaimResult, ClaimSpec
-from hqcnbv.experiments.results import Results
-from hqcnbv.experiments.table import (
+from hqcnbv.experiments.experiment_table import (
     CLASSICAL,
     EXPERIMENTS,
     FRONTIER,
@@ -24,6 +23,7 @@ from hqcnbv.experiments.table import (
     RH_NBV,
     TOUR,
 )
+from hqcnbv.experiments.results import Results
 
 __all__ = ["CLAIMS", "evaluate_claims", "subject_of"]
 
