@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import matplotlib
 import pytest
@@ -32,3 +33,24 @@ def temp_planner() -> Iterator[Callable[[type], None]]:
     yield add
     for name in added:
         PLANNERS.unregister(name)
+
+
+@pytest.fixture(scope="session")
+def quick_sweep(tmp_path_factory: pytest.TempPathFactory, worker_id: str) -> Path:
+    """The folder of one real ``hqcnbv reproduce --quick`` sweep (2 processes), run once per
+    test session: the first xdist worker to ask runs it under a folder lock, the others wait
+    and read it. Tests that change it work on a copy."""
+    from hqcnbv.cli.main import main
+    from hqcnbv.foundation.locks import folder_lock
+
+    root = tmp_path_factory.getbasetemp()
+    if worker_id != "master":
+        root = root.parent  # shared by the session's workers
+    out = root / "quick_sweep"
+    with folder_lock(root / "quick_sweep.lock", wait=True):
+        if not (root / "quick_sweep.done").exists():
+            assert main(["reproduce", "--quick", "--out", str(out), "--workers", "2",
+                         "--no-progress"]) == 0
+            (root / "quick_sweep.done").touch()
+    return out
+

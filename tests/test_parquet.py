@@ -10,7 +10,6 @@ import json
 import math
 import shutil
 import sys
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -21,8 +20,6 @@ from hqcnbv.cli import report as report_cli
 from hqcnbv.cli import reproduce as reproduce_cli
 from hqcnbv.errors import ConfigError
 from hqcnbv.experiments import Results, quick_suite
-from hqcnbv.experiments import experiment_table as table_mod
-from hqcnbv.experiments import tasks as tasks_mod
 from hqcnbv.experiments.readme import readme_table_from
 from hqcnbv.experiments.rows import CSV_COLUMNS, TABLE_COLUMNS
 from hqcnbv.experiments.store import (
@@ -32,7 +29,6 @@ from hqcnbv.experiments.store import (
     table_to_rows,
     write_parquet,
 )
-from hqcnbv.planners.random import RandomPlanner
 
 
 def _rows() -> list[dict[str, Any]]:
@@ -135,10 +131,6 @@ def test_to_dataframe_is_the_stored_table(tmp_path: Path, monkeypatch) -> None:
 
 # ---------------------------------------------------------------- the --quick sweep
 
-class _Walker(RandomPlanner):
-    name = "test-walker"
-
-
 def _cli(*argv: str) -> int:
     parser = argparse.ArgumentParser(prog="hqcnbv")
     sub = parser.add_subparsers()
@@ -148,19 +140,12 @@ def _cli(*argv: str) -> int:
     return int(args.func(args))
 
 
-def test_report_rebuilt_from_the_parquet_equals_the_report(tmp_path: Path, monkeypatch,
-                                                          temp_planner, capsys) -> None:
-    """The --quick sweep on a stand-in planner, its experiments of every kind of figure:
-    convergence (E3), coverage with metrics (E5), samples (E6) and the held-out slice (H)."""
-    temp_planner(_Walker)
-    # three arms per experiment (and greedy) are enough for a round trip, and keep it fast
-    stand_in = tuple(
-        replace(e, arms=(*e.arms[:3], *(a for a in e.arms[3:] if a.label == table_mod.GREEDY)))
-        for e in table_mod.stand_in_experiments("test-walker", table_mod.default_experiments()))
-    monkeypatch.setattr(tasks_mod, "default_experiments", lambda: stand_in)
-    out = tmp_path / "sweep"
-    assert _cli("reproduce", "--quick", "--only", "E3,E5,E6,H", "--out", str(out),
-                "--workers", "1", "--no-progress") == 0
+@pytest.mark.slow
+def test_report_rebuilt_from_the_parquet_equals_the_report(quick_sweep: Path, tmp_path: Path,  # type: ignore[no-untyped-def]
+                                                          capsys) -> None:
+    """The --quick sweep's report rebuilt from its parquet alone, byte for byte, with the
+    figures of every kind (convergence, coverage with metrics, samples, held-out)."""
+    out = quick_sweep
     # compressed: smaller than the CSV though it also holds the suite, tasks and episodes
     assert (out / "results.parquet").stat().st_size < (out / "results.csv").stat().st_size
     # the report needs nothing but the parquet: move it away from runs/

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -17,23 +18,7 @@ from hqcnbv.errors import HqcnbvError
 from hqcnbv.experiments import experiment_table as table_mod
 from hqcnbv.experiments import tasks as tasks_mod
 from hqcnbv.experiments.claims import VERDICTS
-from hqcnbv.planners.base import Proposal
 from hqcnbv.planners.random import RandomPlanner
-
-
-class _TracePlanner(RandomPlanner):
-    """``random`` plus synthetic optimiser diagnostics (cost trace, final and ground energy)."""
-
-    name = "test-traces"
-
-    def plan(self, obs):  # type: ignore[no-untyped-def]
-        p = super().plan(obs)
-        n, e0 = 30, -5.0
-        rate = 0.05 * self.options.max_step
-        trace = e0 + 4.0 * np.exp(-rate * np.arange(n)) + 0.05 * self._rng.standard_normal(n)
-        diag = {**p.diagnostics, "cost_trace": trace.tolist(), "final_energy": float(trace[-1]),
-                "ground_energy": e0, "evaluations": 2 * n}
-        return Proposal(p.pose, p.via, p.done, diag)
 
 
 def _cli(*argv: str) -> int:
@@ -43,14 +28,6 @@ def _cli(*argv: str) -> int:
     report_cli.register(sub)
     args = parser.parse_args(list(argv))
     return int(args.func(args))
-
-
-@pytest.fixture
-def stand_in(monkeypatch: pytest.MonkeyPatch, temp_planner) -> None:
-    """The default table with every arm on the test-traces planner (in-process only)."""
-    temp_planner(_TracePlanner)
-    table = table_mod.stand_in_experiments("test-traces", table_mod.default_experiments())
-    monkeypatch.setattr(tasks_mod, "default_experiments", lambda: table)
 
 
 def _rows(path: Path) -> list[dict[str, str]]:
@@ -69,20 +46,12 @@ def _per_run(rows: list[dict[str, str]], member: str, scene: str) -> dict[str, l
     return out
 
 
-def test_quick_sweep_end_to_end(tmp_path: Path, stand_in: None, capsys) -> None:
-    _check_quick_sweep(tmp_path / "q", capsys, workers="1")
-
-
 @pytest.mark.slow
-def test_quick_sweep_end_to_end_with_the_real_planners(tmp_path: Path, capsys) -> None:
-    # the real --quick configuration: hqc (every ansatz and Hamiltonian), rhnbv, frontier,
-    # greedy, the exact control and the engine timing, on a 2-process pool
-    _check_quick_sweep(tmp_path / "real", capsys, workers="2")
-
-
-def _check_quick_sweep(out: Path, capsys: Any, *, workers: str) -> None:
-    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", workers,
-                "--no-progress") == 0
+def test_quick_sweep_end_to_end_with_the_real_planners(quick_sweep: Path) -> None:
+    """The real --quick configuration (hqc with every ansatz and Hamiltonian, rhnbv, frontier,
+    greedy, the exact control and the engine timing, on a 2-process pool): its figures, its
+    report and the report's numbers recomputed from results.csv alone."""
+    out = quick_sweep
     for name in ("fig2_entanglement.png", "fig3_coherence.png", "fig4_convergence.png",
                  "fig4_scaling.png", "fig6_comparison.png", "fig7_metrics.png",
                  "fig5_samples_S1.png", "fig5_samples_S2.png", "fig5_samples_S3.png"):
@@ -132,14 +101,21 @@ def _check_quick_sweep(out: Path, capsys: Any, *, workers: str) -> None:
     assert claims[3]["values"]["S2"]["final_gap"]["CH"]["mean"] == pytest.approx(np.mean(gaps))
     assert claims[3]["verdict"] != "no data"
 
-    # the report step alone rebuilds the same numbers; a rerun recomputes nothing
+
+@pytest.mark.slow
+def test_quick_sweep_report_step_and_rerun(quick_sweep: Path, tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """On a copy of the quick sweep: the report step alone rebuilds the same numbers, and a
+    rerun recomputes nothing."""
+    out = tmp_path / "q"
+    shutil.copytree(quick_sweep, out)
+    claims = json.loads((out / "claims.json").read_text())["claims"]
     before = (out / "results.csv").read_text()
     assert _cli("report", str(out)) == 0
     assert (out / "results.csv").read_text() == before
     assert json.loads((out / "claims.json").read_text())["claims"] == claims
     capsys.readouterr()
     mtimes = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
-    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", workers,
+    assert _cli("reproduce", "--quick", "--out", str(out), "--workers", "2",
                 "--no-progress", "--no-report") == 0
     assert "0 run" in capsys.readouterr().out
     assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()} == mtimes
