@@ -412,11 +412,11 @@ def test_count_limits_are_raised_knowingly() -> None:
 
 @pytest.mark.parametrize("extra,needle", [
     (("--planner", "hqc", "--engine", "bogus"),
-     "planner hqc: engine: unknown engine 'bogus' (known: aer,"),
+     "hqcnbv: --engine: unknown engine 'bogus' (known: aer,"),
     (("--planner", "hqc", "--noise", "p1=0.1"),
-     "planner hqc: engine_options.noise: engine 'statevector': unknown option(s) noise"),
+     "hqcnbv: --noise: engine 'statevector': unknown option(s) noise"),
     (("--planner", "hqc", "--engine", "aer", "--noise", "garbage"),
-     "planner hqc: engine_options.noise: engine 'aer': expected key=value, got 'garbage'"),
+     "hqcnbv: --noise: engine 'aer': expected key=value, got 'garbage'"),
     (("--planner", "hqc", "--optimizer", "bogus"), "unknown optimizer 'bogus'"),
     (("--planner", "random", "--max-views", "100000"),
      "--max-views: 100000 is above the limit of 10000 (Limits.max_views)"),

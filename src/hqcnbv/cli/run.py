@@ -270,8 +270,10 @@ def validate(args: argparse.Namespace) -> tuple[ExplorationEnv, Planner | None, 
                               f"{args.stall_views!r}", source="--stall-views") from None
     start = parse_start(args.start) if args.start is not None else None
     out = check_output_dir(args.out, flag="--out")
-    planner = (make_planner(args.planner, planner_options(args))
-               if hasattr(args, "planner") else None)
+    planner = None
+    if hasattr(args, "planner"):
+        with as_flag(_flag_fields(args)):
+            planner = make_planner(args.planner, planner_options(args))
     scene = load_scene(args.scene, resolution=resolution, start=start, topic=topic,
                        time=bag_time)
     with as_flag(_ENV_FLAGS):
@@ -279,6 +281,18 @@ def validate(args: argparse.Namespace) -> tuple[ExplorationEnv, Planner | None, 
                              coverage_target=args.coverage, max_views=args.max_views,
                              stall_views=stall)
     return env, planner, out
+
+
+def _flag_fields(args: argparse.Namespace) -> dict[str, str]:
+    """The planner option fields the given HQC flags set, each to its flag (a nested option
+    also by its own name, as its options class reports it)."""
+    fields: dict[str, str] = {}
+    for flag, key in HQC_FLAGS.items():
+        if getattr(args, flag[2:], None) is not None:
+            fields[key] = flag
+            if key.startswith("lookahead."):
+                fields[key.partition(".")[2]] = flag
+    return fields
 
 
 _ENV_FLAGS = {"coverage": "--coverage", "max_views": "--max-views",
