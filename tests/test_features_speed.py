@@ -223,16 +223,16 @@ def test_wedge_sums_equal_the_matrix_reference() -> None:
         dx, dy = dist * np.cos(bearing), dist * np.sin(bearing)
         dx[-3:], dy[-3:] = 0.0, 0.0  # cells at the pose count for every heading
         weight = rng.uniform(0.0, 1.0, n)
-        got = wedge_sums(dx, dy, headings, cam.fov, weight)
+        got = wedge_sums(dx, dy, headings, cam, weight)
         want = fov_gains_reference(dx, dy, headings, cam, weight)
         np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-9)
         ones = np.ones(n)  # integer weights: exact
-        assert np.array_equal(wedge_sums(dx, dy, headings, cam.fov, ones),
+        assert np.array_equal(wedge_sums(dx, dy, headings, cam, ones),
                               fov_gains_reference(dx, dy, headings, cam, ones))
     odd = (4.0, -3.5, math.pi)  # headings outside [-pi, pi) are wrapped
-    np.testing.assert_allclose(wedge_sums(dx, dy, odd, Camera().fov, weight),
+    np.testing.assert_allclose(wedge_sums(dx, dy, odd, Camera(), weight),
                                fov_gains_reference(dx, dy, odd, Camera(), weight), atol=1e-9)
-    assert wedge_sums(dx[:0], dy[:0], headings, Camera().fov, weight[:0]).tolist() == [0.0] * 16
+    assert wedge_sums(dx[:0], dy[:0], headings, Camera(), weight[:0]).tolist() == [0.0] * 16
 
 
 # -- 4. compiled visibility (sensor.sightline) against the vectorised NumPy reference ------
@@ -318,8 +318,8 @@ def test_candidates_match_the_motion_rules_and_the_reference_gains(scene: str,
                                                                    moves: int) -> None:
     obs = _observation(scene, moves)
     planner = make_planner("hqc", {"reference_ground": False})
-    f = planner.features(obs)  # type: ignore[attr-defined]
-    layout, tables = planner.layout, planner.tables  # type: ignore[attr-defined]
+    f = planner.step.features(obs)  # type: ignore[attr-defined]
+    layout, tables = planner.step.layout, planner.step.tables  # type: ignore[attr-defined]
     steps = tables.step_table(layout)
     offsets = tables.offset_table(layout)
     headings = tables.heading_table(layout)
@@ -350,8 +350,8 @@ def test_candidates_match_the_motion_rules_and_the_reference_gains(scene: str,
 
 
 def test_candidate_steps_use_the_exact_reach() -> None:
+    from hqcnbv.planners.hqc.decode_tables import DecodeTables
     from hqcnbv.planners.hqc.features import FeatureOptions, compute_features
-    from hqcnbv.planners.hqc.tables import DecodeTables
     from hqcnbv.quantum.encoding import QubitLayout
 
     m = np.full((40, 40), FREE, dtype=np.int8)

@@ -105,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
     drawer needs) gives the text drawing instead.
     """
     try:
-        layout = QubitLayout(args.qp)
+        layout = QubitLayout.paper(args.qp)
     except ConfigError as exc:
         raise ConfigError(exc.message, source="--qp") from None
     try:

@@ -15,11 +15,11 @@ from hqcnbv.cli.console import escape, plain_console
 from hqcnbv.cli.flags import as_flag
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import check_output_dir, remove_stale_temporaries
-from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.locks import folder_lock
+from hqcnbv.foundation.validation import check_positive
 from hqcnbv.foundation.yamlio import load_yaml_file, load_yaml_text
-from hqcnbv.loop import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, Episode, View, explore
-from hqcnbv.motion.model import MotionModel
+from hqcnbv.loop import DEFAULT_MAX_VIEWS, DEFAULT_STALL_VIEWS, Episode, ExplorationEnv, View
+from hqcnbv.loop.explore import rollout
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import Planner
 from hqcnbv.sensor.camera import Camera
@@ -186,7 +186,9 @@ def bag_options(args: argparse.Namespace, scene: str) -> tuple[str | None, float
         if getattr(args, flag) is not None and not is_bag(scene):
             raise ConfigError("applies only to a ROS 2 bag scene (.mcap, .db3 or a rosbag2 "
                               f"folder), not {scene!r}", source=f"--{flag}")
-    bag_time = None if args.time is None else _finite(args.time, "--time", non_negative=True)
+    with as_flag("--time"):
+        bag_time = check_positive(args.time, "time", allow_zero=True) if args.time is not None \
+            else None
     return args.topic, bag_time
 
 
@@ -203,19 +205,6 @@ def parse_start(text: str) -> Pose:
     if not all(math.isfinite(v) for v in vals):
         raise ConfigError(f"expected finite numbers, got {text!r}", source="--start")
     return Pose(*vals)
-
-
-def _finite(value: float, flag: str, *, positive: bool = False, non_negative: bool = False,
-            upper: float | None = None) -> float:
-    ok = math.isfinite(value) and (not positive or value > 0) and (
-        not non_negative or value >= 0) and (upper is None or value <= upper)
-    if not ok:
-        want = "a positive number" if positive else (
-            "a non-negative number" if non_negative else "a finite number")
-        if upper is not None:
-            want += f" <= {upper:g}"
-        raise ConfigError(f"must be {want}, got {value!r}", source=flag)
-    return float(value)
 
 
 def planner_options(args: argparse.Namespace) -> dict[str, Any]:
@@ -261,49 +250,54 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
     return opts
 
 
-def validate(args: argparse.Namespace
-             ) -> tuple[Scene, Planner | None, Camera, int | None, Path]:
-    """Check every input of ``run`` and build what it needs (``scene, planner, camera,
-    stall_views, out``; ``planner`` ``None`` without ``--planner``); nothing is written."""
-    with as_flag("--max-views"):
-        check_count(args.max_views, "max_views", minimum=1, limit="max_views")
-    if not (math.isfinite(args.coverage) and 0.0 < args.coverage <= 1.0):
-        raise ConfigError(f"must be in (0, 1], got {args.coverage!r}", source="--coverage")
+def validate(args: argparse.Namespace) -> tuple[ExplorationEnv, Planner | None, Path]:
+    """Check every input of ``run`` by building what it runs: the loop's environment, the
+    planner (``None`` without ``--planner``) and the output folder; nothing is written."""
     if getattr(args, "seed", 0) < 0:
         raise ConfigError(f"must be a non-negative integer, got {args.seed}", source="--seed")
-    fov = _finite(args.fov, "--fov", positive=True, upper=2.0 * math.pi)
-    rng = _finite(args.range_, "--range", positive=True)
-    _finite(args.clearance, "--clearance", non_negative=True)
-    resolution = (None if args.resolution is None
-                  else _finite(args.resolution, "--resolution", positive=True))
+    with as_flag({"range": "--range", "fov": "--fov"}):
+        camera = Camera(fov=args.fov, range=args.range_)
+    with as_flag("--resolution"):
+        resolution = (None if args.resolution is None
+                      else check_positive(args.resolution, "resolution"))
     topic, bag_time = bag_options(args, args.scene)
-    stall: int | None
-    if str(args.stall_views).strip().lower() == "none":
-        stall = None
-    else:
+    stall: int | None = None
+    if str(args.stall_views).strip().lower() != "none":
         try:
             stall = int(args.stall_views)
         except ValueError:
             raise ConfigError(f"expected a positive integer or 'none', got "
                               f"{args.stall_views!r}", source="--stall-views") from None
-        if stall < 1:
-            raise ConfigError(f"expected a positive integer or 'none', got {stall}",
-                              source="--stall-views")
-        with as_flag("--stall-views"):
-            check_count(stall, "stall_views", minimum=1, limit="max_views")
     start = parse_start(args.start) if args.start is not None else None
     out = check_output_dir(args.out, flag="--out")
-    with as_flag({"range": "--range", "fov": "--fov"}):
-        camera = Camera(fov=fov, range=rng)
-    planner = (make_planner(args.planner, planner_options(args))
-               if hasattr(args, "planner") else None)
-    if getattr(getattr(planner, "options", None), "engine", None) == "ibm":
-        planner.engine.backend  # type: ignore[union-attr]  # noqa: B018 - opens the account now
+    planner = None
+    if hasattr(args, "planner"):
+        with as_flag(_flag_fields(args)):
+            planner = make_planner(args.planner, planner_options(args))
     scene = load_scene(args.scene, resolution=resolution, start=start, topic=topic,
                        time=bag_time)
-    with as_flag("--clearance"):  # the loop builds it again; its limits are checked now
-        MotionModel(scene.width, scene.height, scene.resolution, args.clearance)
-    return scene, planner, camera, stall, out
+    with as_flag(_ENV_FLAGS):
+        env = ExplorationEnv(scene, camera=camera, clearance=args.clearance,
+                             coverage_target=args.coverage, max_views=args.max_views,
+                             stall_views=stall)
+    return env, planner, out
+
+
+def _flag_fields(args: argparse.Namespace) -> dict[str, str]:
+    """The planner option fields the given HQC flags set, each to its flag (a nested option
+    also by its own name, as its options class reports it)."""
+    fields: dict[str, str] = {}
+    for flag, key in HQC_FLAGS.items():
+        if getattr(args, flag[2:], None) is not None:
+            fields[key] = flag
+            if key.startswith("lookahead."):
+                fields[key.partition(".")[2]] = flag
+    return fields
+
+
+_ENV_FLAGS = {"coverage": "--coverage", "max_views": "--max-views",
+              "stall_views": "--stall-views", "clearance": "--clearance"}
+"""The flag of every field the loop's environment checks."""
 
 
 def summary_rows(episode: Episode) -> list[tuple[str, str]]:
@@ -358,7 +352,8 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    scene, planner, camera, stall, out = validate(args)
+    env, planner, out = validate(args)
+    scene = env.scene
     assert planner is not None
     log.info("scene %s (%s), planner %s %s", scene.name, scene.description, planner.name,
              planner.options)
@@ -375,9 +370,7 @@ def run(args: argparse.Namespace) -> int:
         def callback(n: int, view: View) -> None:
             progress.update(task, completed=n, coverage=100.0 * view.coverage)
 
-        episode = explore(scene, planner, coverage_target=args.coverage,
-                          max_views=args.max_views, seed=args.seed, camera=camera,
-                          clearance=args.clearance, stall_views=stall, callback=callback)
+        episode = rollout(env, planner, seed=args.seed, callback=callback)
         progress.update(task, total=len(episode.views), completed=len(episode.views))
     written = write_outputs(scene, episode, out, gif=args.gif, html=args.html)
     print_summary(f"hqcnbv run: {scene.name} / {planner.name}", episode, written)
