@@ -269,7 +269,7 @@ def test_execute_task_matches_explore_and_records_seed() -> None:
     rec = execute_task(t.id, t.config)
     assert rec["status"] == "ok" and rec["id"] == t.id
     assert rec["config"]["seed"] == {"entropy": 2025, "spawn_key": [0]}
-    from hqcnbv.experiments.starts import random_start
+    from hqcnbv.loop.starts import random_start
 
     assert t.config["start"] == "random"
     scene = load_scene("S2", resolution=0.5)

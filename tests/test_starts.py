@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from hqcnbv.experiments.runner import execute_task
-from hqcnbv.experiments.starts import random_start
 from hqcnbv.experiments.tasks import build_tasks, default_suite
+from hqcnbv.loop.starts import random_start
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.sensor.ceiling import reachable_from_start
 from hqcnbv.world import load_scene

@@ -56,8 +56,8 @@ def load_record(path: str | Path) -> dict[str, Any] | None:
 
 def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
     from hqcnbv.experiments.scenes import resolve_scene
-    from hqcnbv.experiments.starts import random_start
     from hqcnbv.loop import explore
+    from hqcnbv.loop.starts import random_start
     from hqcnbv.planners import make_planner
 
     scene = resolve_scene(config["scene"], config.get("resolution"))

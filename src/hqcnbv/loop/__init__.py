@@ -1,4 +1,5 @@
-"""The exploration loop (Algorithm 1) as a step API and a rollout, and the episode record."""
+"""The exploration loop (Algorithm 1) as a step API and a rollout, the team loop of ``K`` robots
+on one map, and the episode record."""
 
 from __future__ import annotations
 
@@ -12,6 +13,8 @@ from hqcnbv.loop.env import (
 )
 from hqcnbv.loop.episode import COVERAGE_MILESTONES, Episode, View
 from hqcnbv.loop.explore import explore, replay, rollout
+from hqcnbv.loop.team import TeamExplorationEnv
+from hqcnbv.loop.teamrun import explore_team, rollout_team
 from hqcnbv.loop.world import World
 
 __all__ = [
@@ -23,9 +26,12 @@ __all__ = [
     "Episode",
     "ExplorationEnv",
     "StepResult",
+    "TeamExplorationEnv",
     "View",
     "World",
     "explore",
+    "explore_team",
     "replay",
     "rollout",
+    "rollout_team",
 ]

@@ -148,6 +148,9 @@ class ExplorationEnv:
         End after this many views (the start view counts).
     stall_views : int, optional
         End after this many consecutive views that observe nothing new (``None``: never).
+    robots : int
+        ``K > 1`` builds the team loop, :class:`hqcnbv.loop.team.TeamExplorationEnv` (its
+        further parameter ``starts``; centralised planning, perfect communication).
 
     Attributes
     ----------
@@ -176,6 +179,22 @@ class ExplorationEnv:
     3
     """
 
+    _team_loop: type[ExplorationEnv] | None = None
+
+    def __init_subclass__(cls, *, team: bool = False, **kwargs: Any) -> None:
+        # The team loop names itself here, so that this layer-mate needs no import of it.
+        super().__init_subclass__(**kwargs)
+        if team:
+            ExplorationEnv._team_loop = cls
+
+    def __new__(cls, *args: Any, robots: int = 1, **kwargs: Any) -> ExplorationEnv:
+        if cls is ExplorationEnv and robots != 1:
+            if ExplorationEnv._team_loop is None:
+                raise ConfigError("the team loop (hqcnbv.loop.team) is not loaded",
+                                  field="robots")
+            return object.__new__(ExplorationEnv._team_loop)
+        return object.__new__(cls)
+
     def __init__(
         self,
         scene: Scene,
@@ -185,7 +204,11 @@ class ExplorationEnv:
         coverage_target: float = 0.95,
         max_views: int = DEFAULT_MAX_VIEWS,
         stall_views: int | None = DEFAULT_STALL_VIEWS,
+        robots: int = 1,
     ):
+        if robots != 1:  # a subclass other than the team loop
+            raise ConfigError("a team of robots needs the team loop (ExplorationEnv(..., "
+                              "robots=K))", field="robots")
         check_real(coverage_target, "coverage", low=0.0, high=1.0, low_open=True)
         check_count(max_views, "max_views", minimum=1, limit="max_views")
         if stall_views is not None:

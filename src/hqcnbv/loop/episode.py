@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from hqcnbv.foundation.io import jsonable, write_json_atomic
+from hqcnbv.loop.teamrecord import TeamRecord, team_metrics
 
 __all__ = ["View", "Episode", "COVERAGE_MILESTONES"]
 
@@ -106,6 +107,9 @@ class Episode:
     frontiers_left : int or None
         Reachable frontiers on the robot's map when the run ended
         (:func:`hqcnbv.planners.frontiers.reachable_frontiers`); ``None`` if not recorded.
+    team : TeamRecord, optional
+        A team episode's tracks and rounds (:mod:`hqcnbv.loop.teamrecord`); ``None`` for one
+        robot, whose record has no ``team`` block.
     """
 
     scene: Mapping[str, Any]
@@ -119,6 +123,7 @@ class Episode:
     package_version: str
     wall_time_s: float = 0.0
     frontiers_left: int | None = None
+    team: TeamRecord | None = None
 
     @property
     def final_coverage(self) -> float:
@@ -148,7 +153,7 @@ class Episode:
         return self.views[min(n_views, len(self.views)) - 1].coverage
 
     def to_dict(self) -> dict[str, Any]:
-        return jsonable({
+        d: dict[str, Any] = jsonable({
             "scene": dict(self.scene),
             "planner": dict(self.planner),
             "seed": self.seed,
@@ -166,6 +171,10 @@ class Episode:
             "wall_time_s": self.wall_time_s,
             "frontiers_left": self.frontiers_left,
         })
+        if self.team is not None:
+            d["team"] = jsonable({**self.team.to_dict(), "metrics": team_metrics(
+                self.team, [v.step_length for v in self.views])})
+        return d
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Episode:
@@ -176,6 +185,7 @@ class Episode:
             terminated_by=d["terminated_by"], settings=d.get("settings", {}),
             package_version=d["package_version"], wall_time_s=d.get("wall_time_s", 0.0),
             frontiers_left=d.get("frontiers_left"),
+            team=TeamRecord.from_dict(d["team"]) if d.get("team") is not None else None,
         )
 
     def save(self, path: str | Path) -> None:

@@ -41,17 +41,20 @@ class World:
         self.map: NDArray[np.int8] = new_map(scene.shape)
         self.observed: NDArray[np.bool_] = np.zeros(scene.shape, dtype=bool)
 
-    def view(self, pose: Pose) -> int:
+    def view(self, pose: Pose, *, seen: NDArray[np.bool_] | None = None) -> int:
         """Observe from ``pose`` and know the robot's own footprint; return new observed cells.
 
-        The footprint (:meth:`MotionModel.footprint`: what the standing rule checks at the
-        position) becomes known in ``M`` because the robot stands there; it does not count
-        towards coverage.
+        ``seen``, if given, is a mask of the map's shape where this view's observed cells are
+        set (one robot's own observed cells in a team). The footprint
+        (:meth:`MotionModel.footprint`: what the standing rule checks at the position) becomes
+        known in ``M`` because the robot stands there; it does not count towards coverage.
         """
         rows, cols = observe(self.scene.occupancy, self.map, pose, self.camera,
                              self.scene.resolution)
         before = int(np.count_nonzero(self.observed))
         self.observed[rows, cols] = True
+        if seen is not None:
+            seen[rows, cols] = True
         fr, fc = self.motion.footprint((pose.x, pose.y))
         unknown = self.map[fr, fc] == -1
         fr, fc = fr[unknown], fc[unknown]

@@ -140,8 +140,14 @@ PLANNERS = Registry("planner", {
     "greedy": "hqcnbv.planners.greedy:GreedyPlanner",
     "hqc": "hqcnbv.planners.hqc:HQCPlanner",
     "tour": "hqcnbv.planners.tour:TourPlanner",
+    "independent": "hqcnbv.planners.team.independent:IndependentPlanner",
+    "coordinated": "hqcnbv.planners.team.joint:CoordinatedPlanner",
+    "joint-exact": "hqcnbv.planners.team.joint:JointExactPlanner",
+    "joint-anneal": "hqcnbv.planners.team.joint:JointAnnealPlanner",
 }, group="hqcnbv.planners")
-"""Every planner by name; other packages add theirs through the ``hqcnbv.planners`` entry points."""
+"""Every planner by name; other packages add theirs through the ``hqcnbv.planners`` entry points.
+The team planners (``independent``, ``coordinated``, ``joint-exact``, ``joint-anneal``) also
+plan a team of one (:mod:`hqcnbv.planners.teamplan`)."""
 
 planner_names = PLANNERS.names
 planner_class = PLANNERS.get

@@ -18,7 +18,7 @@ perfect communication is assumed (one map).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,7 +34,7 @@ from hqcnbv.planners.team.terms import team_cost_of_views
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
-__all__ = ["TeamProblem", "build_team_cost", "common_scale"]
+__all__ = ["TeamProblem", "build_team_cost", "common_scale", "robot_candidates"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,9 +58,22 @@ class TeamProblem:
     separation: float
 
 
+def robot_candidates(m: NDArray[np.int8], pose: Pose, context: PlanningContext,
+                     options: ObjectiveOptions | None = None, *, position_bits: int = 4,
+                     heading_bits: int = 2,
+                     tabu: Collection[tuple[int, int, int]] = ()) -> CandidateSet:
+    """One robot's candidates on the shared map (possibly none), as :func:`build_team_cost`
+    takes them."""
+    o = options or ObjectiveOptions()
+    return candidate_set(m, (pose.x, pose.y), context, o.rules, n_keep=1 << position_bits,
+                         n_headings=1 << heading_bits, tabu=tabu)
+
+
 def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: PlanningContext,
                     options: ObjectiveOptions | None = None, *, position_bits: int = 4,
-                    heading_bits: int = 2) -> TeamProblem | None:
+                    heading_bits: int = 2, tabu: Collection[tuple[int, int, int]] = (),
+                    blockers: Sequence[Pose] = (),
+                    candidates: Sequence[CandidateSet] | None = None) -> TeamProblem | None:
     """The round's :class:`TeamProblem` (module notes); ``None`` when some robot has no
     candidate with a positive gain.
 
@@ -75,6 +88,13 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
         Candidate rules and cost weights (default: the objective formulation's).
     position_bits, heading_bits : int
         Each robot's code: ``b = position_bits + heading_bits`` qubits.
+    tabu : collection of (row, col, heading)
+        Viewpoints no robot proposes (their gains are 0, as the objective formulation's tabu).
+    blockers : sequence of Pose
+        Positions of robots outside the problem (they stay): they block goals as the
+        planned robots' current poses do.
+    candidates : sequence of CandidateSet, optional
+        The robots' candidates if already built (:func:`robot_candidates`, same options).
     """
     o = options or ObjectiveOptions()
     cam, res = context.camera, context.resolution
@@ -82,9 +102,10 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
                           cam.range if o.path_scale is None else o.path_scale,
                           o.safe_distance, o.penalty)
     cands, tables = [], []
-    for pose in poses:
-        cs = candidate_set(m, (pose.x, pose.y), context, o.rules, n_keep=1 << position_bits,
-                           n_headings=1 << heading_bits)
+    for r, pose in enumerate(poses):
+        cs = (candidates[r] if candidates is not None else robot_candidates(
+            m, pose, context, o, position_bits=position_bits, heading_bits=heading_bits,
+            tabu=tabu))
         if not cs.positions:
             return None
         cands.append(cs)
@@ -113,8 +134,9 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
     scale = max(t.gain_scale for t in tables)
     u = np.stack([common_scale(t, scale, o.penalty) for t in tables])
     here = np.array([(p.x, p.y) for p in poses], dtype=np.float64)
+    others = np.array([(p.x, p.y) for p in blockers], dtype=np.float64).reshape(-1, 2)
     cost = team_cost_of_views(u, cells, goals, here, n_cells=m.size, gain_scale=scale,
-                              separation=separation, used=used, gains=gains)
+                              separation=separation, used=used, gains=gains, blockers=others)
     return TeamProblem(cost, tuple(cands), tuple(tables), separation)
 
 

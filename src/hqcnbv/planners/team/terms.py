@@ -51,7 +51,8 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
                        goals: NDArray[np.float64], poses: NDArray[np.float64], *,
                        n_cells: int, gain_scale: float, separation: float,
                        used: NDArray[np.bool_], gains: NDArray[np.int64],
-                       conflict: float | None = None) -> TeamCost:
+                       conflict: float | None = None,
+                       blockers: NDArray[np.float64] | None = None) -> TeamCost:
     """The :class:`TeamCost` of per-robot unary costs and views (module notes).
 
     Parameters
@@ -76,6 +77,8 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
         ``|V|`` per code [cells].
     conflict : float, optional
         Cost of a conflict; default :func:`default_conflict`.
+    blockers : ndarray, shape (M, 2), optional
+        ``(x, y)`` of robots outside the cost [units]; they block goals as ``poses`` do.
     """
     k = u.shape[0]
     u = np.array(u, dtype=np.float64)
@@ -87,6 +90,9 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
             if i != j:
                 near = np.hypot(*(goals[j] - poses[i]).T) < separation
                 u[j] += pen * (near & used[j])
+        for bx, by in (() if blockers is None else blockers):
+            near = np.hypot(goals[j][:, 0] - bx, goals[j][:, 1] - by) < separation
+            u[j] += pen * (near & used[j])
     ws, overlaps = [], []
     for i in range(k):
         for j in range(i + 1, k):
