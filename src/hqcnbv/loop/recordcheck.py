@@ -19,6 +19,7 @@ from hqcnbv.foundation.validation import (
     check_vector,
 )
 from hqcnbv.loop.episode import Episode, View
+from hqcnbv.loop.teamrecord import TeamRecord
 
 __all__ = ["check_episode_record", "episode_from_record"]
 
@@ -112,6 +113,26 @@ def check_episode_record(data: Any, *, source: str, field: str | None = None) ->
                           source=source, field=f"{pre}views")
     for i, v in enumerate(views):
         _check_view(v, source, f"{pre}views[{i}].")
+    if data.get("team") is not None:
+        _check_team(data["team"], len(views), source, f"{pre}team")
+
+
+def _check_team(team: Any, n_views: int, src: str, where: str) -> None:
+    """A team block (:mod:`hqcnbv.loop.teamrecord`): its schema, and every view index in
+    range."""
+    check_mapping(team, where, source=src)
+    record = TeamRecord.from_dict(team, source=src)
+    if not (len(record.tracks) == len(record.starts) == record.n_robots >= 1):
+        raise ConfigError(f"{record.n_robots} robots but {len(record.tracks)} tracks and "
+                          f"{len(record.starts)} starts", source=src, field=f"{where}.tracks")
+    for i, track in enumerate(record.tracks):
+        if not all(0 <= t < n_views for t in track):
+            raise ConfigError(f"track {i} names a view outside 0..{n_views - 1}", source=src,
+                              field=f"{where}.tracks[{i}]")
+    for i, r in enumerate(record.rounds):
+        if len(r.views) != record.n_robots or not all(-1 <= t < n_views for t in r.views):
+            raise ConfigError(f"round {i} does not name one view (or -1) per robot",
+                              source=src, field=f"{where}.rounds[{i}].views")
 
 
 def episode_from_record(data: Any, *, source: str, field: str | None = None) -> Episode:
