@@ -188,3 +188,33 @@ def test_a_team_episode_round_trips_and_is_checked_when_read(tmp_path: Path) -> 
         episode_from_record(bad, source="mem")
     single = explore(_s4(), make_planner("greedy"), max_views=2, seed=0).to_dict()
     assert episode_from_record(single, source="mem").team is None
+
+
+# -- the command line --------------------------------------------------------------------------
+def test_hqcnbv_run_with_robots_writes_the_team_episode(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from hqcnbv.cli.main import main
+
+    args = ["run", "--scene", "S4", "--resolution", "0.5", "--planner", "coordinated",
+            "--robots", "2", "--max-views", "4", "--starts", "10,20,0;12,20,1.5"]
+    assert main([*args, "--out", str(tmp_path / "a")]) == 0
+    stdout = capsys.readouterr().out
+    ep = Episode.load(tmp_path / "a" / "episode.json")
+    assert ep.team is not None and ep.team.start_rule == "given"
+    assert ep.team.starts == ((10.0, 20.0, 0.0), (12.0, 20.0, 1.5))
+    assert len(ep.team.rounds) == 4 and len(ep.views) == 8
+    m = ep.to_dict()["team"]["metrics"]
+    for row in ("robots", "rounds", "makespan to 90 %", "makespan to 95 %", "total path",
+                "overlap rate", "coverage spread"):
+        assert row in stdout
+    assert f"{m['makespan']:.3f} units" in stdout
+    same = explore_team(load_scene("S4", resolution=0.5), make_planner("coordinated"),
+                        robots=2, max_views=4, seed=0,
+                        starts=[Pose(10.0, 20.0, 0.0), Pose(12.0, 20.0, 1.5)])
+    assert _views(same) == _views(ep)
+    # a single-robot planner, starts too close, a malformed start: one line, nothing written
+    for bad, flag in ((["--planner", "greedy"], "--planner"),
+                      (["--starts", "10,20,0;10.1,20,0"], "--starts"),
+                      (["--starts", "10,20"], "--starts")):
+        assert main([*args, *bad, "--out", str(tmp_path / "b")]) == 2
+        assert f"hqcnbv: {flag}:" in capsys.readouterr().err
+        assert not (tmp_path / "b").exists()

@@ -1,13 +1,16 @@
-"""Errors of library calls, re-raised as the errors of the command-line flags behind them."""
+"""Errors of library calls, re-raised as the errors of the command-line flags behind them; the
+parsing of a pose flag."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.world.pose import Pose
 
-__all__ = ["as_flag"]
+__all__ = ["as_flag", "parse_start"]
 
 
 @contextmanager
@@ -42,3 +45,19 @@ def as_flag(flag: str | Mapping[str, str] | Callable[[ConfigError], str]) -> Ite
         if name is None:
             raise
         raise type(exc)(exc.message, source=name) from None
+
+
+def parse_start(text: str, *, source: str = "--start") -> Pose:
+    """Parse ``"x,y,theta"`` into a :class:`Pose` (finite numbers) or raise ``ConfigError``
+    naming the flag ``source``."""
+    parts = [s.strip() for s in text.split(",")]
+    if len(parts) != 3:
+        raise ConfigError(f"expected x,y,theta (three numbers), got {text!r}", source=source)
+    try:
+        vals = [float(s) for s in parts]
+    except ValueError:
+        raise ConfigError(f"expected x,y,theta (three numbers), got {text!r}",
+                          source=source) from None
+    if not all(math.isfinite(v) for v in vals):
+        raise ConfigError(f"expected finite numbers, got {text!r}", source=source)
+    return Pose(*vals)

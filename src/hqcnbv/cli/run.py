@@ -14,7 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from hqcnbv.cli.console import escape, plain_console
-from hqcnbv.cli.flags import as_flag
+from hqcnbv.cli.flags import as_flag, parse_start
+from hqcnbv.cli.team import add_team_flags, check_team, is_team_run, run_team, team_summary_rows
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import check_output_dir, remove_stale_temporaries
 from hqcnbv.foundation.limits import check_count
@@ -25,7 +26,6 @@ from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import Planner
 from hqcnbv.sensor.camera import Camera
-from hqcnbv.world.pose import Pose
 from hqcnbv.world.rosbag import is_bag
 from hqcnbv.world.scene import Scene, builtin_scenes, load_scene
 
@@ -80,6 +80,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--html", action="store_true", help="also write DIR/episode.html: the "
                    "episode viewer, one self-contained file (see `hqcnbv view`)")
     add_planner_flags(p)
+    add_team_flags(p)
     p.set_defaults(func=run)
 
 
@@ -116,8 +117,8 @@ def add_planner_flags(p: argparse.ArgumentParser) -> None:
     (read by :func:`planner_options`)."""
     p.add_argument("--planner", default="hqc", metavar="NAME",
                    help="planner name: hqc (the paper's HQC-NBV), rhnbv, frontier, greedy or "
-                        "random (a baseline); an unknown name is an error that lists every "
-                        "registered planner")
+                        "random (a baseline), or a team planner (with --robots); an unknown "
+                        "name is an error that lists every registered planner")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the planner's random generator (same seed, same episode)")
     p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
@@ -190,21 +191,6 @@ def bag_options(args: argparse.Namespace, scene: str) -> tuple[str | None, float
                               f"folder), not {scene!r}", source=f"--{flag}")
     bag_time = None if args.time is None else _finite(args.time, "--time", non_negative=True)
     return args.topic, bag_time
-
-
-def parse_start(text: str) -> Pose:
-    """Parse ``"x,y,theta"`` into a :class:`Pose` (finite numbers) or raise ``ConfigError``."""
-    parts = [s.strip() for s in text.split(",")]
-    if len(parts) != 3:
-        raise ConfigError(f"expected x,y,theta (three numbers), got {text!r}", source="--start")
-    try:
-        vals = [float(s) for s in parts]
-    except ValueError:
-        raise ConfigError(f"expected x,y,theta (three numbers), got {text!r}",
-                          source="--start") from None
-    if not all(math.isfinite(v) for v in vals):
-        raise ConfigError(f"expected finite numbers, got {text!r}", source="--start")
-    return Pose(*vals)
 
 
 def _finite(value: float, flag: str, *, positive: bool = False, non_negative: bool = False,
@@ -328,6 +314,7 @@ def summary_rows(episode: Episode) -> list[tuple[str, str]]:
         ("fallbacks", str(sum(v.fallback for v in episode.views))),
         ("terminated by", episode.terminated_by),
         ("time", f"{episode.wall_time_s:.2f} s"),
+        *team_summary_rows(episode),
     ]
 
 
@@ -362,6 +349,12 @@ def run(args: argparse.Namespace) -> int:
 
     scene, planner, camera, stall, out = validate(args)
     assert planner is not None
+    if is_team_run(args):
+        episode = run_team(args, scene, planner, camera, stall, check_team(args, scene, planner))
+        written = write_outputs(scene, episode, out, gif=args.gif, html=args.html)
+        print_summary(f"hqcnbv run: {scene.name} / {planner.name} x{args.robots}", episode,
+                      written)
+        return 0
     log.info("scene %s (%s), planner %s %s", scene.name, scene.description, planner.name,
              planner.options)
     err = Console(stderr=True)
