@@ -218,3 +218,17 @@ def test_hqcnbv_run_with_robots_writes_the_team_episode(tmp_path: Path, capsys) 
         assert main([*args, *bad, "--out", str(tmp_path / "b")]) == 2
         assert f"hqcnbv: {flag}:" in capsys.readouterr().err
         assert not (tmp_path / "b").exists()
+
+
+def test_episode_png_draws_every_robot_in_its_own_colour() -> None:
+    from hqcnbv.plotting import plot_episode
+    from hqcnbv.plotting._base import TEAM_COLOURS
+
+    scene = _s4()
+    ep = explore_team(scene, make_planner("coordinated"), robots=3, max_views=3, seed=0)
+    ax = plot_episode(scene, ep)[0].axes
+    assert ax is not None
+    starts = [ln for ln in ax.get_lines() if ln.get_marker() == "s"]
+    assert [ln.get_color() for ln in starts] == list(TEAM_COLOURS[:3])
+    assert [(ln.get_xdata()[0], ln.get_ydata()[0]) for ln in starts] == [
+        (s[0], s[1]) for s in ep.team.starts]  # type: ignore[union-attr]

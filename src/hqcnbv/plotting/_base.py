@@ -12,12 +12,15 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
 
 __all__ = ["new_axes", "save_figure", "atomic_path", "default_mode", "OBSTACLE", "FOV",
-           "OBSERVED", "PATH"]
+           "OBSERVED", "PATH", "TEAM_COLOURS"]
 
 OBSTACLE = "#d62728"  # red, as in the paper's Fig. 5
 FOV = "#1f77b4"  # blue wedges
 OBSERVED = "#2ca02c"  # green dots
 PATH = "#222222"
+#: A team's robots, in order (none is the obstacles' red, the wedges' blue or the cells' green).
+TEAM_COLOURS: tuple[str, ...] = ("#222222", "#ff7f0e", "#9467bd", "#17becf", "#8c564b",
+                                 "#e377c2", "#bcbd22", "#7f7f7f")
 
 
 def new_axes(ax: Axes | None = None, *, figsize: tuple[float, float] = (6.0, 6.0)) -> Axes:

@@ -1,5 +1,5 @@
 """Drawing an episode as in the paper's Fig. 5: red obstacles, blue FOV wedges, green observed
-cells, and the executed path.
+cells, and the executed path (a team's: each robot's in its own colour, its start a square).
 
 The observed cells are recomputed by replaying the views (:func:`hqcnbv.loop.replay`); the
 sensor is deterministic, so they are exactly what the run observed.
@@ -19,7 +19,7 @@ from hqcnbv.foundation.validation import check_int
 from hqcnbv.loop.episode import Episode
 from hqcnbv.loop.explore import replay
 from hqcnbv.loop.world import World
-from hqcnbv.plotting._base import FOV, OBSERVED, PATH, new_axes
+from hqcnbv.plotting._base import FOV, OBSERVED, PATH, TEAM_COLOURS, new_axes
 from hqcnbv.plotting.scene import (
     draw_border,
     draw_obstacles,
@@ -63,6 +63,13 @@ def _upto(episode: Episode, upto: int | None) -> int:
     return int(upto)
 
 
+def _tracks(episode: Episode, upto: int) -> list[list[int]]:
+    """The views of each robot among the first ``upto`` (one track for one robot)."""
+    if episode.team is None:
+        return [list(range(upto))]
+    return [[i for i in t if i < upto] for t in episode.team.tracks if t and t[0] < upto]
+
+
 def draw_episode(ax: Axes, scene: Scene, episode: Episode, upto: int, world: World) -> list[Artist]:
     """Draw the first ``upto`` views of ``episode`` given the replayed ``world`` after them."""
     from matplotlib.patches import Wedge
@@ -94,23 +101,24 @@ def draw_episode(ax: Axes, scene: Scene, episode: Episode, upto: int, world: Wor
                       edgecolor=FOV, linewidth=1.0 if last else 0.4, zorder=3)
         wedge.set_clip_on(True)
         artists.append(ax.add_patch(wedge))
-    # Executed path and viewpoints.
-    xs: list[float] = []
-    ys: list[float] = []
-    for v in views:
-        for px, py in v.path:
-            xs.append(px)
-            ys.append(py)
-    if len(xs) > 1:
-        (line,) = ax.plot(xs, ys, color=PATH, linewidth=1.2, zorder=4)
-        artists.append(line)
-    (pts,) = ax.plot([v.x for v in views], [v.y for v in views], linestyle="none",
-                     marker="o", markersize=3.5, color=FOV, markeredgecolor="white",
-                     markeredgewidth=0.5, zorder=6)
-    artists.append(pts)
-    (start,) = ax.plot([views[0].x], [views[0].y], linestyle="none", marker="s",
-                       markersize=5, color="black", zorder=6)
-    artists.append(start)
+    # Executed path and viewpoints, per robot of a team in the robot's own colour.
+    for r, track in enumerate(_tracks(episode, upto)):
+        tv = [views[i] for i in track]
+        path_colour, point_colour = (PATH, FOV) if episode.team is None else (
+            (TEAM_COLOURS[r % len(TEAM_COLOURS)],) * 2)
+        xs = [px for v in tv for px, _ in v.path]
+        ys = [py for v in tv for _, py in v.path]
+        if len(xs) > 1:
+            (line,) = ax.plot(xs, ys, color=path_colour, linewidth=1.2, zorder=4)
+            artists.append(line)
+        (pts,) = ax.plot([v.x for v in tv], [v.y for v in tv], linestyle="none",
+                         marker="o", markersize=3.5, color=point_colour,
+                         markeredgecolor="white", markeredgewidth=0.5, zorder=6)
+        artists.append(pts)
+        (start,) = ax.plot([tv[0].x], [tv[0].y], linestyle="none", marker="s", markersize=5,
+                           color="black" if episode.team is None else path_colour,
+                           markeredgecolor="black", zorder=6)
+        artists.append(start)
     artists += draw_border(ax, scene)
     set_scene_limits(ax, scene)
     name = episode.planner.get("name", "?")
