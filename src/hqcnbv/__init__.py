@@ -13,13 +13,14 @@ from typing import TYPE_CHECKING, Any
 from hqcnbv.foundation.version import __version__
 
 if TYPE_CHECKING:
-    from hqcnbv.loop import Episode, ExplorationEnv, explore
+    from hqcnbv.loop import Episode, ExplorationEnv, explore, explore_team
     from hqcnbv.planners import PLANNERS, make_planner
     from hqcnbv.world.scene import load_scene
 
 #: Public name -> the module that defines it.
 EXPORTS: dict[str, str] = {
     "explore": "hqcnbv.loop",
+    "explore_team": "hqcnbv.loop",
     "Episode": "hqcnbv.loop",
     "ExplorationEnv": "hqcnbv.loop",
     "load_scene": "hqcnbv.world.scene",
@@ -27,8 +28,8 @@ EXPORTS: dict[str, str] = {
     "PLANNERS": "hqcnbv.planners",
 }
 
-__all__ = ["__version__", "explore", "Episode", "ExplorationEnv", "load_scene", "make_planner",
-           "PLANNERS"]
+__all__ = ["__version__", "explore", "explore_team", "Episode", "ExplorationEnv", "load_scene",
+           "make_planner", "PLANNERS"]
 
 
 def __getattr__(name: str) -> Any:
