@@ -232,3 +232,20 @@ def test_episode_png_draws_every_robot_in_its_own_colour() -> None:
     assert [ln.get_color() for ln in starts] == list(TEAM_COLOURS[:3])
     assert [(ln.get_xdata()[0], ln.get_ydata()[0]) for ln in starts] == [
         (s[0], s[1]) for s in ep.team.starts]  # type: ignore[union-attr]
+
+
+def test_the_circuit_team_planner_runs_the_loop_with_its_controls() -> None:
+    from hqcnbv.planners import planner_names
+    from hqcnbv.planners.team.hqcteam import TeamCircuitOptions, TeamCircuitPlanner
+
+    assert "team-hqc" not in planner_names()  # reached directly until hqc's team formulation
+    planner = TeamCircuitPlanner(TeamCircuitOptions(iterations=10, shots=256))
+    ep = explore_team(_s4(), planner, robots=2, max_views=3, seed=0)
+    assert ep.team is not None and len(ep.team.rounds) == 3
+    for rnd in ep.team.rounds[1:]:
+        d = rnd.diagnostics
+        assert d["solver"] == "cvar-vqe" and d["n_qubits"] == 10 and d["reference"] == "exact"
+        assert d["cost"] >= d["reference_cost"] - 1e-12 and d["gap"] >= 0.0
+        ctrl = d["solver_diagnostics"]
+        assert ctrl["random_equal_samples"]["samples"] == 256
+        assert ctrl["random_equal_cost_evaluations"]["samples"] == ctrl["cost_evaluations"]
