@@ -249,3 +249,15 @@ def test_the_circuit_team_planner_runs_the_loop_with_its_controls() -> None:
         ctrl = d["solver_diagnostics"]
         assert ctrl["random_equal_samples"]["samples"] == 256
         assert ctrl["random_equal_cost_evaluations"]["samples"] == ctrl["cost_evaluations"]
+
+
+def test_the_viewer_payload_names_each_views_robot() -> None:
+    from hqcnbv.plotting.viewer import viewer_payload
+
+    scene = _s4()
+    ep = explore_team(scene, make_planner("coordinated"), robots=2, max_views=3, seed=0)
+    team = viewer_payload(scene, ep)["team"]
+    assert team["n_robots"] == 2 and team["robot"] == [0, 1, 0, 1, 0, 1]
+    assert team["start"] == [True, True, False, False, False, False]
+    single = explore(scene, make_planner("greedy"), max_views=2, seed=0)
+    assert viewer_payload(scene, single)["team"] is None

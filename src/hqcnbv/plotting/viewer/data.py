@@ -27,6 +27,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.io import jsonable
 from hqcnbv.loop.episode import Episode, View
 from hqcnbv.loop.explore import replay
+from hqcnbv.plotting._base import TEAM_COLOURS
 from hqcnbv.plotting.episode import check_episode_scene
 from hqcnbv.plotting.viewer.codec import encode_runs
 from hqcnbv.sensor.camera import Camera
@@ -115,6 +116,22 @@ def _view_record(v: View) -> dict[str, Any]:
     })
 
 
+def _team_record(episode: Episode) -> dict[str, Any] | None:
+    """A team's robot of every view, its start views and the robots' colours; ``None`` for
+    one robot."""
+    team = episode.team
+    if team is None:
+        return None
+    robot, start = [0] * len(episode.views), [False] * len(episode.views)
+    for r, track in enumerate(team.tracks):
+        for i in track:
+            robot[i] = r
+        if track:
+            start[track[0]] = True
+    return {"n_robots": team.n_robots, "robot": robot, "start": start,
+            "colours": list(TEAM_COLOURS)}
+
+
 def _coverage_warnings(episode: Episode, replayed: Sequence[float]) -> list[str]:
     bad = [i + 1 for i, (v, c) in enumerate(zip(episode.views, replayed, strict=True))
            if not math.isclose(v.coverage, c, rel_tol=0.0, abs_tol=_COVERAGE_TOL)]
@@ -150,8 +167,9 @@ def viewer_payload(scene: Scene, episode: Episode, *, title: str | None = None,
     dict
         ``format``, ``title``, ``scene``, ``camera``, ``episode`` (summary), ``grids`` (the run-
         length coded :class:`CellHistory` and ground truth), ``views`` (every view with its
-        path, planned pose and diagnostics), ``replayed_coverage``, ``highlight`` and
-        ``warnings``.
+        path, planned pose and diagnostics), ``team`` (a team's robot of every view, its
+        start views and colours; ``None`` for one robot), ``replayed_coverage``,
+        ``highlight`` and ``warnings``.
 
     Raises
     ------
@@ -189,6 +207,7 @@ def viewer_payload(scene: Scene, episode: Episode, *, title: str | None = None,
             "final": encode_runs(hist.final),
         },
         "views": [_view_record(v) for v in episode.views],
+        "team": _team_record(episode),
         "replayed_coverage": hist.coverage.tolist(),
         "highlight": list(HIGHLIGHT_KEYS),
         "warnings": _coverage_warnings(episode, hist.coverage.tolist()),

@@ -152,6 +152,11 @@ function drawPlanned(v, strong) {
   ctx.lineWidth = 2;
   ctx.stroke();
 }
+// A team's robot draws its path and viewpoints in its own colour; each start is a square.
+function robotColour(i, single) {
+  return D.team ? D.team.colours[D.team.robot[i] % D.team.colours.length] : single;
+}
+function isStart(i) { return D.team ? D.team.start[i] : i === 0; }
 function draw() {
   resize();
   var k = cur, sw = W * view.scale, sh = H * view.scale;
@@ -170,7 +175,8 @@ function draw() {
   wedge(V[k - 1], "rgba(31,119,180,0.22)", "rgba(31,119,180,0.95)", 1.4);
   if (opt.path.checked) {
     for (var j = 0; j < k; j++) {
-      polyline(V[j].path, j === k - 1 ? "#0b3d91" : "#222222", j === k - 1 ? 2.6 : 1.2);
+      polyline(V[j].path, robotColour(j, j === k - 1 ? "#0b3d91" : "#222222"),
+               j === k - 1 ? 2.6 : 1.2);
     }
   }
   ctx.restore();
@@ -191,9 +197,9 @@ function drawViewpoints(k) {
   for (var i = 0; i < k; i++) {
     var v = V[i], p = toScreen(v.x, v.y), last = i === k - 1;
     ctx.beginPath();
-    if (i === 0) ctx.rect(p[0] - 4, p[1] - 4, 8, 8);
+    if (isStart(i)) ctx.rect(p[0] - 4, p[1] - 4, 8, 8);
     else ctx.arc(p[0], p[1], last ? 5.5 : 3.8, 0, 2 * Math.PI);
-    ctx.fillStyle = i === 0 ? "#000000" : "#1f77b4";
+    ctx.fillStyle = robotColour(i, i === 0 ? "#000000" : "#1f77b4");
     ctx.fill();
     ctx.lineWidth = v.fallback ? 2 : 1;
     ctx.strokeStyle = v.fallback ? "#ff7f0e" : "#ffffff";
