@@ -131,7 +131,7 @@ class Experiment:
         View budget for every scene (default: the suite's per-scene budget).
     start : {"random", "fixed"}
         ``"random"``: each (scene, seed) starts from its own pose
-        (:func:`hqcnbv.experiments.starts.random_start`), the same for every arm;
+        (:func:`hqcnbv.loop.starts.random_start`), the same for every arm;
         ``"fixed"``: every run starts from the scene's start pose (the paper's E1-E6).
     """
 

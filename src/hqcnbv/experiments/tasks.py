@@ -321,7 +321,7 @@ def build_tasks(suite: SuiteConfig) -> list[TaskSpec]:
     of its full configuration.
 
     An episode task of an experiment with random starts carries ``"start": "random"``: its start
-    pose is drawn from its seed and its scene (:func:`hqcnbv.experiments.starts.random_start`), so
+    pose is drawn from its seed and its scene (:func:`hqcnbv.loop.starts.random_start`), so
     every arm of the same seed starts from the same pose. Tasks of the paper's E1-E6 carry no
     ``start`` (the scene's own start) and keep their configuration hashes.
     """
