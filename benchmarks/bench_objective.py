@@ -4,7 +4,7 @@ Parts (``--parts``, all by default):
 
 - ``decision``: the share of planning steps whose decision equals the argmin of ``J``, on the
   statevector engine with the default budget, per run (scene x seed) on T1-T3 and S1-S4, and
-  the ``random-shots`` control's share *on the same steps* (each step's ``J``, as many uniform
+  the ``random-shots`` control's share *on the same steps* (each step's ``J``, as many uniform used
   codes as the circuit gets shots, the lowest kept; its own generator): the paired difference
   over runs with its 95 % bootstrap interval (target: at least 0.90, and the interval above 0).
 - ``coverage``: coverage after the paper's budgets (S1@16, S2@11, S3@13, S4@56) and path
@@ -110,7 +110,8 @@ def objective_runs(scenes: list[str], seeds: int) -> dict[tuple[str, int], dict[
                 cost = p.step.last_cost
                 if cost is not None and cost is not seen[0]:  # a step that built J
                     seen[0] = cost
-                    sol = solve_random_shots(cost.diagonal, p.options.shots, rng)
+                    sol = solve_random_shots(cost.diagonal, p.options.shots, rng,
+                                             codes=cost.used_codes())
                     control.append(cost.diagonal.rank(sol.code) == 0)
 
             t = time.perf_counter()

@@ -148,6 +148,12 @@ class PairCost:
     def used(self, local: int) -> bool:
         return int(self.position[local]) < self.n_positions
 
+    def used_codes(self) -> NDArray[np.intp]:
+        """Pair codes whose two registers both name a kept position (the random controls
+        draw over these)."""
+        ok = self.position < self.n_positions
+        return np.flatnonzero((ok[:, None] & ok[None, :]).ravel(order="F"))
+
     def view(self, local: int) -> int:
         return int(self.position[local]) * self.n_headings + int(self.heading[local])
 

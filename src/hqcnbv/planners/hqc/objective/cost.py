@@ -136,6 +136,10 @@ class CostTable:
         """``J`` per basis-state index (read-only)."""
         return self.diagonal.values
 
+    def used_codes(self) -> NDArray[np.intp]:
+        """The codes that name a kept candidate (the random controls draw over these)."""
+        return np.flatnonzero(self.used)
+
     @property
     def informative(self) -> NDArray[np.bool_]:
         """Codes with a positive gain."""

@@ -14,6 +14,7 @@ from hqcnbv.foundation.validation import (
     check_real,
 )
 from hqcnbv.planners.hqc.objective.candidates import CandidateRules
+from hqcnbv.planners.hqc.objective.controls import DRAWS_PER_EVALUATION_TIME
 from hqcnbv.planners.hqc.objective.cost import GAIN_NORMS
 
 __all__ = ["ObjectiveOptions", "SOLVERS", "VQE", "EXACT_ARGMIN", "RANDOM_SHOTS"]
@@ -24,7 +25,7 @@ RANDOM_SHOTS = "random-shots"
 SOLVERS: tuple[str, ...] = (VQE, EXACT_ARGMIN, RANDOM_SHOTS)
 """``vqe``: the circuit (ansatz or QAOA, the planner's engine and optimizer); the controls on
 the same ``J``: ``exact`` (argmin by enumeration, a classical planner) and ``random-shots``
-(as many uniformly random codes as the circuit gets shots, the lowest ``J`` kept)."""
+(as many uniformly random used codes as the circuit gets shots, the lowest ``J`` kept)."""
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,11 @@ class ObjectiveOptions(OptionsMixin):
         to this over the iterations); ``None``: constant alpha.
     warm_start : bool
         Start each step's optimisation from the previous step's optimal parameters.
+    draws_per_evaluation_time : int
+        Uniform draws and ``J`` lookups that cost as much time as one circuit evaluation: the
+        in-step random control at equal time draws the circuit's evaluations times this many
+        codes (:func:`~hqcnbv.planners.hqc.objective.controls.control_record`; measured by
+        ``benchmarks/bench_controls.py``). It sets a diagnostic only, never a decision.
     """
 
     solver: str = VQE
@@ -101,6 +107,7 @@ class ObjectiveOptions(OptionsMixin):
     cvar_alpha: float | None = 0.05
     cvar_final_alpha: float | None = None
     warm_start: bool = False
+    draws_per_evaluation_time: int = DRAWS_PER_EVALUATION_TIME
 
     def __post_init__(self) -> None:
         check_choice(self.solver, "solver", SOLVERS)
@@ -124,6 +131,7 @@ class ObjectiveOptions(OptionsMixin):
         check_int(self.shadow_after, "shadow_after", minimum=1, allow_none=True)
         check_int(self.shadow_bins, "shadow_bins", minimum=1)
         check_bool(self.warm_start, "warm_start")
+        check_int(self.draws_per_evaluation_time, "draws_per_evaluation_time", minimum=1)
         for name in ("cvar_alpha", "cvar_final_alpha"):
             v = getattr(self, name)
             if v is not None:

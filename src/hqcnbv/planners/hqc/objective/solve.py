@@ -24,7 +24,7 @@ class Solution:
         The decided basis-state index.
     p_argmin : float
         Probability of the argmin of ``J`` in the solver's final distribution (1 for
-        ``exact``, ``2**-n`` for ``random-shots``'s uniform draw).
+        ``exact``, one over the used codes for ``random-shots``'s uniform draw).
     theta : ndarray, optional
         The optimal parameters (variational solvers).
     diagnostics : dict
@@ -42,10 +42,12 @@ def solve_exact(cost: DiagonalCost) -> Solution:
     return Solution(cost.argmin, 1.0, None, {"n_evaluations": 0})
 
 
-def solve_random_shots(cost: DiagonalCost, shots: int, rng: np.random.Generator) -> Solution:
-    """The lowest ``J`` among ``shots`` uniformly drawn codes (one ``rng.integers`` draw)."""
-    n = cost.size
-    codes = rng.integers(0, n, size=int(shots))
-    code = lowest_index(codes, cost)
-    return Solution(code, 1.0 / n, None, {"n_evaluations": 0, "n_distinct":
-                                          int(np.unique(codes).size)})
+def solve_random_shots(cost: DiagonalCost, shots: int, rng: np.random.Generator, *,
+                       codes: NDArray[np.intp] | None = None) -> Solution:
+    """The lowest ``J`` among ``shots`` codes drawn uniformly from ``codes`` (the used codes;
+    ``None``: every code), one ``rng.integers`` draw."""
+    pool = np.arange(cost.size) if codes is None or len(codes) == 0 else np.asarray(codes)
+    drawn = pool[rng.integers(0, pool.size, size=int(shots))]
+    code = lowest_index(drawn, cost)
+    return Solution(code, 1.0 / pool.size, None, {"n_evaluations": 0, "n_pool": int(pool.size),
+                                                  "n_distinct": int(np.unique(drawn).size)})

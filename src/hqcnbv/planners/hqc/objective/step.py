@@ -19,6 +19,7 @@ from hqcnbv.planners.hqc.objective.candidates import (
     candidate_set,
     plan_path,
 )
+from hqcnbv.planners.hqc.objective.controls import step_controls
 from hqcnbv.planners.hqc.objective.cost import CostTable, CostWeights, build_cost
 from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS, VQE
 from hqcnbv.planners.hqc.objective.solve import Solution, solve_exact, solve_random_shots
@@ -26,6 +27,7 @@ from hqcnbv.planners.hqc.objective.visibility import VisibilityCache, shadow_bin
 from hqcnbv.planners.hqc.objective.vqe import CircuitSolver
 from hqcnbv.planners.hqc.options import HQCOptions
 from hqcnbv.quantum.diagonal import DiagonalCost
+from hqcnbv.quantum.optimizers.base import evaluation_budget
 from hqcnbv.world.grid import UNKNOWN
 from hqcnbv.world.pose import Pose
 
@@ -75,6 +77,9 @@ class ObjectiveStep:
         self.options = options
         self.solver = (CircuitSolver(circuit, options)
                        if circuit is not None and options.objective.solver == VQE else None)
+        # the circuit's evaluations per step, for the controls' budgets of the arms that run
+        # no circuit
+        self._budget = (evaluation_budget(circuit.optimizer) or 0) if circuit is not None else 0
         self._rng = np.random.default_rng(0)
         self._tabu: set[tuple[int, int, int]] = set()
         self._last: tuple[int, int, int] | None = None
@@ -193,15 +198,17 @@ class ObjectiveStep:
         self._last = None
         self._last_known = known
 
-    def _solve(self, cost: DiagonalCost) -> tuple[Solution, float, float]:
-        """The solution on ``cost``, the optimisation time and the readout time [s]."""
+    def _solve(self, cost: DiagonalCost, used: NDArray[np.intp]
+               ) -> tuple[Solution, float, float]:
+        """The solution on ``cost`` (``used``: the codes that name kept candidates), the
+        optimisation time and the readout time [s]."""
         rng = self._rng
         solver = self.options.objective.solver
         t0 = time.perf_counter()
         if solver == EXACT_ARGMIN:
             return solve_exact(cost), time.perf_counter() - t0, 0.0
         if solver == RANDOM_SHOTS:
-            sol = solve_random_shots(cost, self.options.shots, rng)
+            sol = solve_random_shots(cost, self.options.shots, rng, codes=used)
             return sol, 0.0, time.perf_counter() - t0
         if self.solver is None:
             raise RuntimeError("the vqe solver needs a circuit")
@@ -271,6 +278,17 @@ class ObjectiveStep:
             "n_informative": int(np.count_nonzero(cost.informative)),
             "n_used": int(np.count_nonzero(cost.used))}
 
+    def controls(self, j: NDArray[np.float64], used: NDArray[np.intp], sol: Solution,
+                 view: int) -> dict[str, Any]:
+        """The random controls at three budgets beside the decision
+        (:func:`~hqcnbv.planners.hqc.objective.controls.step_controls`): the circuit's
+        evaluations of this step, or its budget for the arms that run none."""
+        n_eval = int(sol.diagnostics.get("n_evaluations") or 0) or self._budget
+        return step_controls(j, used, sol.code, evaluations=n_eval, shots=self.options.shots,
+                             draws_per_evaluation_time=(
+                                 self.options.objective.draws_per_evaluation_time),
+                             rng=self._rng, view=view)
+
     def plan(self, obs: Observation) -> Proposal:
         """Propose the next viewpoint (the skeleton of the class notes)."""
         t0 = time.perf_counter()
@@ -283,13 +301,14 @@ class ObjectiveStep:
         t2 = time.perf_counter()
         cost = self.build_cost(obs, cands)
         t3 = time.perf_counter()
-        sol, t_opt, t_read = self._solve(cost.diagonal)
+        used = cost.used_codes()
+        sol, t_opt, t_read = self._solve(cost.diagonal, used)
         t4 = time.perf_counter()
         target, via, decided = self.decide(obs, cands, cost, sol)
         t5 = time.perf_counter()
         diag.update(
             decided, gain_scale=cost.gain_scale, path_scale=cost.path_scale,
-            **solve_diagnostics(sol),
+            **solve_diagnostics(sol), controls=self.controls(cost.j, used, sol, obs.view),
             cache={"hits": self.cache.hits, "updates": self.cache.updates,
                    "misses": self.cache.misses},
             timings=dict(zip(TIMING_KEYS, (t1 - t0, t5 - t4 + t2 - t1, t3 - t2, t_opt, t_read),
