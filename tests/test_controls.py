@@ -64,7 +64,8 @@ def test_controls_are_recorded_and_leave_the_decisions_unchanged(
     for d in steps:
         c = d["controls"]
         assert c["n_evaluations"] == d["solve"]["n_evaluations"] > 0
-        assert c["draws"]["evaluations"] == c["n_evaluations"] * 32768
+        assert c["draws"]["evaluations"] == c["n_evaluations"] * 1024  # the default shots
+        assert c["draws"]["time"] == c["n_evaluations"] * 32768
         assert 0.0 <= c["samples"]["p_hit"] <= c["evaluations"]["p_hit"] <= 1.0
     # the controls draw from their own generator: another count changes the record only
     assert [(v.x, v.y, v.theta) for v in a.views] == [(v.x, v.y, v.theta) for v in b.views]
