@@ -171,6 +171,20 @@ def test_common_level_path_and_area_reference_values() -> None:
     assert coverage_auc(b, 7.0) is None and coverage_auc(b, 0.0) is None
 
 
+def test_coverage_area_over_the_view_budget_holds_the_final_coverage() -> None:
+    # 0.2, 0.5, then 0.5 held for views 3 and 4 of a budget of 4
+    assert _run("a", "S", [], [0.2, 0.5], max_views=4).coverage_area() == pytest.approx(
+        (0.2 + 0.5 + 0.5 + 0.5) / 4)
+    # a run that reaches the level late scores lower than one that reaches it early, where
+    # views to a censored level would tie them at the budget
+    late = _run("l", "S", [], [0.1, 0.1, 0.1, 0.8], max_views=4)
+    early = _run("e", "S", [], [0.7, 0.8, 0.8, 0.8], max_views=4)
+    assert late.views_to_censored(0.9) == early.views_to_censored(0.9) == 4
+    assert early.coverage_area() > late.coverage_area()
+    assert _run("f", "S", [], [0.3, 0.4, 0.6], max_views=3).coverage_area() == pytest.approx(
+        (0.3 + 0.4 + 0.6) / 3)
+
+
 def test_comparison_rows_are_per_scene_and_pooled_with_pairwise_levels() -> None:
     exp = Experiment("X", "t", "", ("A", "B"), (Arm("ref", "x"), Arm("other", "x"),
                                                 Arm("staller", "x")))

@@ -104,6 +104,8 @@ METRICS: tuple[Metric, ...] = (
            lambda r, c: _at(c.level, efficiency_at)(r)),
     Metric("auc", "mean coverage over the common path [%]", 1, 100.0, 1,
            lambda r, c: _at(c.path, coverage_auc)(r)),
+    Metric("aucv", "mean coverage over the view budget [%]", 1, 100.0, 1,
+           lambda r, c: r.coverage_area()),
 )
 
 

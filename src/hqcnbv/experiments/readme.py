@@ -26,7 +26,7 @@ PAPER_COMPARISON = "E5"
 _PAPER_SCENES = {"S1", "S2", "S3", "S4"}
 _METRIC = {m.key: m for m in METRICS}
 _PAPER_COLS = ("views90", "cov20", "path")
-_HELD_COLS = ("views90", "cov40", "path")
+_HELD_COLS = ("views90", "aucv", "cov40", "path")
 _WORD = {"better": "better", "worse": "worse", "no difference": "="}
 #: Columns given as the paired difference to the reference (read at the pair's common level).
 _AS_DIFF = frozenset({"path"})
@@ -96,7 +96,8 @@ def summary_lines(data: Mapping[str, Any]) -> list[str]:
     left out, then the other claims' subjects. Columns: the verdicts of the claims about the arm;
     pooled over S1-S4 (E5, or the first other comparison on exactly S1-S4 holding the arm) views
     to 90 %, coverage at 20 views and
-    path to the common level; pooled over the held-out scenes views to 90 %, coverage at 40 views
+    path to the common level; pooled over the held-out scenes views to 90 %, the mean coverage
+    over the view budget (uncensored, beside the censored views to 90 %), coverage at 40 views
     and path to the common level. A cell gives the mean and, in parentheses, whether the arm is
     better or worse than the comparison's reference (the paired 95 % interval excludes 0) or
     not distinguishable from it (=).

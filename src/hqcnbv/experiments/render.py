@@ -38,8 +38,11 @@ TABLE_RULES: tuple[str, ...] = (
     "**better** or **worse** than the reference when the interval of the difference excludes "
     "0, else there is no difference.",
     "Columns: " + "; ".join(m.title for m in METRICS) + ". Views to a level count runs that "
-    "never reach it at their budget (reached/runs in parentheses); coverage at n views is the "
-    "final coverage of runs that stopped earlier. The common level and path of a scene are "
+    "never reach it at their budget (reached/runs in parentheses), so where few runs reach the "
+    "level the column mostly measures the budget; the mean coverage over the view budget (the "
+    "area under coverage against views, divided by the budget) has no censored value and is "
+    "given beside it. Coverage at n views, and the area, hold the final coverage of runs that "
+    "stopped earlier. The common level and path of a scene are "
     "computed over every run of every arm of that experiment on that scene; a paired "
     "difference reads its two arms at the level and path common to the two of them.",
     "Arms marked (ours) are planners of this package that the paper does not have; arms "

@@ -74,6 +74,24 @@ class RunSeries:
         """Coverage after views ``1..n_views``, padded with the final coverage."""
         return np.asarray([self.coverage_at(k) for k in range(1, n_views + 1)], dtype=float)
 
+    def coverage_area(self) -> float:
+        """Mean coverage [0, 1] over views ``1..max_views`` (the area under coverage against
+        views over the budget, divided by it).
+
+        Notes
+        -----
+        A run that ends before its budget (done, stalled, gave up) holds its final coverage to
+        the budget, as :meth:`coverage_at` does. Unlike views to a level it has no censored
+        value: every run contributes the whole of its curve, whether it reaches the level or
+        not, and a run that is faster early scores higher at equal final coverage.
+        """
+        budget = max(int(self.max_views), 1)
+        if not self.n_views:
+            return 0.0
+        cov = np.asarray(self.coverage[:budget], dtype=float)
+        held = float(cov[-1]) * (budget - cov.size)
+        return (float(cov.sum()) + held) / budget
+
     def views_to(self, level: float) -> int | None:
         """Views needed to reach ``level``; ``None`` if the run never does."""
         hit = np.flatnonzero(self.coverage >= level - 1e-12)
