@@ -13,10 +13,14 @@ from hqcnbv.experiments.bootstrap import mean_interval
 from hqcnbv.experiments.results import Results
 from hqcnbv.experiments.table import Experiment
 
-__all__ = ["NOISE_COLUMNS", "noise_lines", "step_values"]
+__all__ = ["NOISE_COLUMNS", "STEP_COLUMNS", "noise_lines", "step_values"]
 
 #: The results-table columns this table reads.
 NOISE_COLUMNS: tuple[str, ...] = ("decision_is_argmin", "device_same_majority", "device_tvd")
+#: The per-step columns :func:`step_values` reads (the in-step controls' columns may be missing
+#: from a table written before them).
+STEP_COLUMNS: tuple[str, ...] = (*NOISE_COLUMNS, "control_p_samples", "control_p_evaluations",
+                                 "control_p_time")
 
 
 #: The table :func:`step_values` last read and its values (the claims ask for every run's
@@ -25,8 +29,9 @@ _LAST: list[Any] = [None, {}]
 
 
 def step_values(results: Results) -> dict[str, dict[str, list[float]]]:
-    """Per run id, the non-missing values of :data:`NOISE_COLUMNS` over its views (do not
-    mutate: the values of the last table read are kept and handed out again)."""
+    """Per run id, the non-missing values of :data:`STEP_COLUMNS` over its views (a column the
+    table lacks: none; do not mutate: the values of the last table read are kept and handed
+    out again)."""
     table = results.table
     if table is None or any(c not in table.column_names for c in NOISE_COLUMNS):
         return {}
@@ -37,11 +42,11 @@ def step_values(results: Results) -> dict[str, dict[str, list[float]]]:
 
 def _step_values(table: Any) -> dict[str, dict[str, list[float]]]:
     ids = table.column("run_id").to_pylist()
-    cols = {c: table.column(c).to_pylist() for c in NOISE_COLUMNS}
+    cols = {c: table.column(c).to_pylist() for c in STEP_COLUMNS if c in table.column_names}
     out: dict[str, dict[str, list[float]]] = {}
     for i, rid in enumerate(ids):
-        per = out.setdefault(str(rid), {c: [] for c in NOISE_COLUMNS})
-        for c in NOISE_COLUMNS:
+        per = out.setdefault(str(rid), {c: [] for c in STEP_COLUMNS})
+        for c in cols:
             v = _value(cols[c][i])
             if v is not None:
                 per[c].append(v)
@@ -92,7 +97,7 @@ def noise_lines(results: Results, exp: Experiment) -> list[str]:
             if not runs:
                 lines.append(f"| {scene} | {arm.label} | 0 | no data | | | |")
                 continue
-            vals = [steps.get(r.run_id, {c: [] for c in NOISE_COLUMNS}) for r in runs]
+            vals = [steps.get(r.run_id, {c: [] for c in STEP_COLUMNS}) for r in runs]
             rates = [float(np.mean(v["decision_is_argmin"])) for v in vals
                      if v["decision_is_argmin"]]
             n_steps = sum(len(v["decision_is_argmin"]) for v in vals)

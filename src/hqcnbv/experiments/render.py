@@ -15,6 +15,7 @@ import numpy as np
 from hqcnbv.experiments import bootstrap
 from hqcnbv.experiments.claims import RULES, ClaimResult
 from hqcnbv.experiments.compare import METRICS
+from hqcnbv.experiments.controls import control_lines
 from hqcnbv.experiments.noise import noise_lines
 from hqcnbv.experiments.readme import summary_lines
 from hqcnbv.experiments.render_compare import bound_lines, comparison_lines, difference_lines
@@ -205,6 +206,8 @@ def _experiments(data: ReportData, figures: ReportFigures) -> list[str]:
                 L += difference_lines(comp) + [""]
             bounds = bound_lines(data.results, exp, data.suite)
             L += bounds + ([""] if bounds else [])
+        controls = control_lines(data.results, exp)
+        L += controls + ([""] if controls else [])
         if exp.id == NOISE:
             L += noise_lines(data.results, exp) + [""]
     return L

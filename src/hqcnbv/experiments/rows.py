@@ -37,18 +37,21 @@ CSV_COLUMNS: tuple[str, ...] = (
     "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol", "iterations",
     "evaluations", "lower_bound", "error", "wall_time_s", "package_version",
     "decision_is_argmin", "device_same_majority", "device_tvd", "frontiers_left",
+    "control_p_samples", "control_p_evaluations", "control_p_time",
 )
 #: The columns of ``results.parquet`` and :meth:`Results.to_dataframe`.
 TABLE_COLUMNS: tuple[str, ...] = (*CSV_COLUMNS, "gap_curve")
 #: Columns a table written before they existed may lack (read back as empty).
-OPTIONAL_COLUMNS: tuple[str, ...] = ("frontiers_left",)
+OPTIONAL_COLUMNS: tuple[str, ...] = ("frontiers_left", "control_p_samples",
+                                     "control_p_evaluations", "control_p_time")
 
 _INT = ("seed_index", "max_views", "n_views", "view", "new_cells", "lower_bound",
         "frontiers_left")
 _BOOL = ("fallback", "decision_is_argmin", "device_same_majority")
 _FLOAT = ("level", "x", "y", "theta", "coverage", "path_length", "step_length", "plan_time_s",
           "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol",
-          "iterations", "evaluations", "wall_time_s", "device_tvd")
+          "iterations", "evaluations", "wall_time_s", "device_tvd", "control_p_samples",
+          "control_p_evaluations", "control_p_time")
 #: The type of every column: ``"str"``, ``"int"``, ``"float"``, ``"bool"`` or ``"floats"``
 #: (a list of floats); empty text is a missing value.
 COLUMN_KINDS: Mapping[str, str] = {
@@ -112,11 +115,15 @@ def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, A
     memberships, seed_index, max_views, n_views, terminated_by, view, level, x, y, theta,
     coverage, path_length, step_length, new_cells, fallback, plan_time_s, final_energy,
     ground_energy, cost_start, final_gap, iters_to_tol, iterations, evaluations, lower_bound,
-    error, wall_time_s, package_version, decision_is_argmin, device_same_majority, device_tvd``.
+    error, wall_time_s, package_version, decision_is_argmin, device_same_majority, device_tvd,
+    frontiers_left, control_p_samples, control_p_evaluations, control_p_time``.
     ``decision_is_argmin`` says whether a step's decision is the noiseless classical minimum of
-    its cost (``hqc`` steps); ``device_same_majority`` and ``device_tvd`` are a device step's
-    faithful re-run (the ``ibm`` engine's ``faithful_check``: the same majority vote, and the
-    total-variation distance of the fast and faithful distributions). ``memberships`` lists the
+    its cost (``hqc`` steps); ``control_p_*`` is the probability that the best of uniformly
+    random used codes is a minimum of the same step's ``J`` at the three budgets of the
+    objective formulation's in-step controls (equal samples, equal evaluations, equal time);
+    ``device_same_majority`` and ``device_tvd`` are a device step's faithful re-run (the
+    ``ibm`` engine's ``faithful_check``: the same majority vote, and the total-variation
+    distance of the fast and faithful distributions). ``memberships`` lists the
     ``experiment:arm`` pairs using the run, separated by spaces; ``wall_time_s`` [s] and
     ``package_version`` are the run's (repeated on each of its rows). ``results.parquet`` adds
     ``gap_curve`` (:data:`TABLE_COLUMNS`): on a run's first view, the per-run mean of the
@@ -182,13 +189,17 @@ def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, A
 
 
 def _decision_columns(d: Mapping[str, Any]) -> dict[str, str]:
-    """Whether the decision is the noiseless argmin, and a device step's faithful re-run."""
+    """Whether the decision is the noiseless argmin, the random controls' probability of it
+    at three budgets, and a device step's faithful re-run."""
     check = (d.get("engine_info") or {}).get("faithful_check") or {}
     argmin = d.get("decision_is_argmin")
     same = check.get("same_majority")
+    controls = d.get("controls") or {}
     return {"decision_is_argmin": _fmt(None if argmin is None else bool(argmin)),
             "device_same_majority": _fmt(None if same is None else bool(same)),
-            "device_tvd": _fmt(_float(check.get("tvd")))}
+            "device_tvd": _fmt(_float(check.get("tvd"))),
+            **{f"control_p_{b}": _fmt(_float((controls.get(b) or {}).get("p_hit")))
+               for b in ("samples", "evaluations", "time")}}
 
 
 def _float(v: Any) -> float | None:
