@@ -42,11 +42,19 @@ def jsonable(obj: Any) -> Any:
 
     Non-finite floats become ``None`` so that the record is strict JSON.
     """
+    kind = type(obj)
+    if obj is None or kind is str or kind is int or kind is bool:  # the bulk of a record
+        return obj
+    if kind is float:
+        return obj if math.isfinite(obj) else None
     if isinstance(obj, Mapping):
         return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
         return [jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
+        # integer, boolean and finite float arrays convert to plain values in one call
+        if obj.dtype.kind in "iub" or (obj.dtype.kind == "f" and bool(np.isfinite(obj).all())):
+            return obj.tolist()
         return jsonable(obj.tolist())
     if isinstance(obj, np.bool_ | bool):
         return bool(obj)
