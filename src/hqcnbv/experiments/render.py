@@ -15,6 +15,7 @@ import numpy as np
 from hqcnbv.experiments import bootstrap
 from hqcnbv.experiments.claims import RULES, ClaimResult
 from hqcnbv.experiments.compare import METRICS
+from hqcnbv.experiments.controls import control_lines
 from hqcnbv.experiments.experiment_table import NOISE
 from hqcnbv.experiments.noise import noise_lines
 from hqcnbv.experiments.readme import summary_lines
@@ -38,8 +39,11 @@ TABLE_RULES: tuple[str, ...] = (
     "**better** or **worse** than the reference when the interval of the difference excludes "
     "0, else there is no difference.",
     "Columns: " + "; ".join(m.title for m in METRICS) + ". Views to a level count runs that "
-    "never reach it at their budget (reached/runs in parentheses); coverage at n views is the "
-    "final coverage of runs that stopped earlier. The common level and path of a scene are "
+    "never reach it at their budget (reached/runs in parentheses), so where few runs reach the "
+    "level the column mostly measures the budget; the mean coverage over the view budget (the "
+    "area under coverage against views, divided by the budget) has no censored value and is "
+    "given beside it. Coverage at n views, and the area, hold the final coverage of runs that "
+    "stopped earlier. The common level and path of a scene are "
     "computed over every run of every arm of that experiment on that scene; a paired "
     "difference reads its two arms at the level and path common to the two of them.",
     "Arms marked (ours) are planners of this package that the paper does not have; arms "
@@ -202,6 +206,8 @@ def _experiments(data: ReportData, figures: ReportFigures) -> list[str]:
                 L += difference_lines(comp) + [""]
             bounds = bound_lines(data.results, exp, data.suite)
             L += bounds + ([""] if bounds else [])
+        controls = control_lines(data.results, exp)
+        L += controls + ([""] if controls else [])
         if exp.id == NOISE:
             L += noise_lines(data.results, exp) + [""]
     return L
