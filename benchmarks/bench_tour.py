@@ -4,10 +4,10 @@
 Usage: python benchmarks/bench_tour.py [--part time|views|both] [--views 60]
 
 ``time``: one tour episode per scene (S4, depot, tb3_sandbox; ``--views`` views at most),
-the median planning step and its parts as the planner records them (frontier update, tour,
-refinement), the incremental frontier update against a full recompute of the same structure
-on the same maps, and greedy's median step on the same scene (all measured in this run, the
-ratios printed).
+the median planning step (wall clock and CPU time) and its parts as the planner records them
+(frontier update, tour, refinement), the incremental frontier update against a full
+recompute of the same structure on the same maps, and greedy's median step on
+the same scene (all measured in this run, the ratios printed).
 
 ``views``: on the tuning split only (T1-T3 and generated scenes from the tuning seed range),
 views to 95 % coverage of ``tour`` (deterministic: one run) and ``greedy`` (seeds 0-2), and
@@ -18,6 +18,7 @@ figures come from ``hqcnbv reproduce``, not from here.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 from pathlib import Path
@@ -40,40 +41,59 @@ def _ms(xs: list[float]) -> float:
     return 1e3 * statistics.median(xs) if xs else float("nan")
 
 
-def bench_time(max_views: int) -> None:
-    """Step times and the incremental-versus-full ratio."""
-    print(f"{'scene':12} {'steps':>5} {'step':>7} {'update':>7} {'tour':>7} {'refine':>7} "
-          f"{'full':>7} {'full/inc':>8} {'recomp':>6} {'clust':>5} {'greedy':>7} {'x greedy':>8}"
-          "   [ms, medians]")
-    for ref in TIME_SCENES:
-        scene = resolve_scene(ref)
-        env = ExplorationEnv(scene, max_views=max_views)
-        planner = make_planner("tour")
-        obs, _ = env.reset(seed=0)
-        planner.reset(env.context, env.planner_rng)
-        step, upd, tour, ref_t, full, recomp, clust = [], [], [], [], [], [], []
-        opts = planner.options if isinstance(planner.options, TourOptions) else TourOptions()
-        while not env.done:
-            t0 = time.perf_counter()
-            prop = planner.plan(obs)
-            step.append(time.perf_counter() - t0)
-            d = prop.diagnostics
-            upd.append(float(d["frontier_time_s"]))
-            tour.append(float(d.get("tour_time_s", 0.0)))
-            ref_t.append(float(d.get("refine_time_s", 0.0)))
-            recomp.append(int(d["n_recomputed"]))
-            clust.append(int(d["n_clusters"]))
+def _step_times(scene: object, name: str, max_views: int, *, full: bool
+                ) -> dict[str, list[float]]:
+    """One episode of planner ``name`` (seed 0): wall and CPU time of every planning step, the
+    tour's parts, and (``full``) a full recompute of the frontier structure on every map."""
+    env = ExplorationEnv(scene, max_views=max_views)  # type: ignore[arg-type]
+    planner = make_planner(name)
+    obs, _ = env.reset(seed=0)
+    planner.reset(env.context, env.planner_rng)
+    out: dict[str, list[float]] = {k: [] for k in ("wall", "cpu", "update", "tour", "refine",
+                                                   "full", "recomp", "clust")}
+    opts = planner.options if isinstance(planner.options, TourOptions) else TourOptions()
+    while not env.done:
+        t0, c0 = time.perf_counter(), time.process_time()
+        prop = planner.plan(obs)
+        out["wall"].append(time.perf_counter() - t0)
+        out["cpu"].append(time.process_time() - c0)
+        d = prop.diagnostics
+        if name == "tour":
+            out["update"].append(float(d["frontier_time_s"]))
+            out["tour"].append(float(d.get("tour_time_s", 0.0)))
+            out["refine"].append(float(d.get("refine_time_s", 0.0)))
+            out["recomp"].append(int(d["n_recomputed"]))
+            out["clust"].append(int(d["n_clusters"]))
+        if full:
             t1 = time.perf_counter()
             full_info(obs.map, env.context, opts)
-            full.append(time.perf_counter() - t1)
-            obs = env.step(prop).observation
+            out["full"].append(time.perf_counter() - t1)
+        obs = env.step(prop).observation
+    return out
+
+
+def bench_time(max_views: int) -> None:
+    """Step times, the incremental-versus-full ratio and greedy's step on the same scene.
+
+    Wall-clock medians depend on the machine's load (printed); CPU medians
+    (``time.process_time``, the process's own CPU time) much less so. The full recompute of
+    the frontier structure and greedy's step are measured in the same run as references.
+    """
+    print(f"load average (1, 5, 15 min): {os.getloadavg()}")
+    print(f"{'scene':12} {'steps':>5} {'wall':>7} {'cpu':>7} {'update':>7} {'tour':>7} "
+          f"{'refine':>7} {'full':>7} {'full/inc':>8} {'recomp':>6} "
+          f"{'clust':>5} {'greedy':>7} {'g cpu':>7} {'cpu/g':>6}   [ms, medians]")
+    for ref in TIME_SCENES:
+        scene = resolve_scene(ref)
+        t = _step_times(scene, "tour", max_views, full=True)
+        g = _step_times(scene, "greedy", max_views, full=False)
         name = Path(ref).stem
-        greedy = explore(scene, make_planner("greedy"), max_views=max_views, seed=0)
-        g_ms = _ms([v.plan_time_s for v in greedy.views[1:]])
-        print(f"{name:12} {len(step):>5} {_ms(step):>7.1f} {_ms(upd):>7.1f} {_ms(tour):>7.1f} "
-              f"{_ms(ref_t):>7.1f} {_ms(full):>7.1f} {_ms(full) / max(_ms(upd), 1e-9):>8.2f} "
-              f"{statistics.median(recomp):>6.0f} {statistics.median(clust):>5.0f} "
-              f"{g_ms:>7.1f} {_ms(step) / g_ms:>8.2f}", flush=True)
+        print(f"{name:12} {len(t['wall']):>5} {_ms(t['wall']):>7.1f} {_ms(t['cpu']):>7.1f} "
+              f"{_ms(t['update']):>7.1f} {_ms(t['tour']):>7.1f} {_ms(t['refine']):>7.1f} "
+              f"{_ms(t['full']):>7.1f} {_ms(t['full']) / max(_ms(t['update']), 1e-9):>8.2f} "
+              f"{statistics.median(t['recomp']):>6.0f} {statistics.median(t['clust']):>5.0f} "
+              f"{_ms(g['wall'][1:]):>7.1f} {_ms(g['cpu'][1:]):>7.1f} "
+              f"{_ms(t['cpu']) / _ms(g['cpu'][1:]):>6.2f}", flush=True)
 
 
 def _views_to(ep: object, level: float) -> int | None:

@@ -52,7 +52,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from hqcnbv.errors import PlanningError
 from hqcnbv.motion.model import MotionModel, Point
-from hqcnbv.planners.gridgraph import cell_graph, start_row
+from hqcnbv.planners.gridgraph import CellGraph, cell_graph, start_row
 
 __all__ = [
     "START",
@@ -118,16 +118,18 @@ class DistanceField:
 
 
 def distances_between(m: NDArray[np.int8], starts: Sequence[Point | Sequence[float]],
-                      motion: MotionModel) -> NDArray[np.float64]:
+                      motion: MotionModel, *, graph: CellGraph | None = None
+                      ) -> NDArray[np.float64]:
     """``out[k]``: :func:`reachable_distances` from ``starts[k]``, distances only [units],
-    shape ``(len(starts), n_rows, n_cols)`` (``inf`` where unreachable), from one graph.
+    shape ``(len(starts), n_rows, n_cols)`` (``inf`` where unreachable), from one graph
+    (``graph``: ``cell_graph(m, motion)`` if already built).
 
     Notes
     -----
     The same graph and the same start edges as :func:`reachable_distances`, one Dijkstra run
     per start: the distances are equal to its, bit for bit.
     """
-    g = cell_graph(m, motion)
+    g = cell_graph(m, motion) if graph is None else graph
     rows = [start_row(m, g, (float(p[0]), float(p[1])), motion) for p in starts]
     out = np.full((len(rows), *g.trav.shape), np.inf)
     if not rows:
@@ -141,7 +143,8 @@ def distances_between(m: NDArray[np.int8], starts: Sequence[Point | Sequence[flo
 
 
 def reachable_distances(m: NDArray[np.int8], start: Point | Sequence[float],
-                        motion: MotionModel) -> DistanceField:
+                        motion: MotionModel, *, graph: CellGraph | None = None
+                        ) -> DistanceField:
     """Shortest-path distances [units] from ``start`` to every cell through traversable cells.
 
     Parameters
@@ -153,6 +156,8 @@ def reachable_distances(m: NDArray[np.int8], start: Point | Sequence[float],
         first two fields are used).
     motion : MotionModel
         The loop's motion rules.
+    graph : CellGraph, optional
+        ``cell_graph(m, motion)`` if already built (it is the same for every start).
 
     Returns
     -------
@@ -160,7 +165,7 @@ def reachable_distances(m: NDArray[np.int8], start: Point | Sequence[float],
     """
     sx, sy = float(start[0]), float(start[1])
     res = motion.resolution
-    g = cell_graph(m, motion)
+    g = cell_graph(m, motion) if graph is None else graph
     trav, n = g.trav, g.n
     robot = n
     s_flat, nodes, cost = start_row(m, g, (sx, sy), motion)

@@ -24,9 +24,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.motion.model import MotionModel
+from hqcnbv.planners.gridgraph import CellGraph
 from hqcnbv.planners.paths import distances_between
 
-__all__ = ["turn", "FieldCache", "tour_matrix"]
+__all__ = ["turn", "turns", "FieldCache", "tour_matrix"]
 
 Cell = tuple[int, int]
 
@@ -34,6 +35,11 @@ Cell = tuple[int, int]
 def turn(a: float, b: float) -> float:
     """``|wrap(b - a)|`` in ``[0, pi]`` [rad]."""
     return abs((b - a + math.pi) % (2.0 * math.pi) - math.pi)
+
+
+def turns(a: float | NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`turn` elementwise, broadcast [rad]."""
+    return np.abs((np.asarray(b) - a + math.pi) % (2.0 * math.pi) - math.pi)
 
 
 class FieldCache:
@@ -57,8 +63,10 @@ class FieldCache:
             del self._fields[cell]
             del self._owner[cell]
 
-    def ensure(self, m: NDArray[np.int8], cells: Sequence[Cell], owners: Sequence[int]) -> None:
-        """Compute, in one batch on map ``m``, the fields of the cells not kept yet."""
+    def ensure(self, m: NDArray[np.int8], cells: Sequence[Cell], owners: Sequence[int], *,
+               graph: CellGraph | None = None) -> None:
+        """Compute, in one batch on map ``m`` (``graph``: its grid graph if already built),
+        the fields of the cells not kept yet."""
         missing: list[tuple[Cell, int]] = []
         seen: set[Cell] = set()
         for cell, owner in zip(cells, owners, strict=True):
@@ -69,11 +77,23 @@ class FieldCache:
             return
         res = self.motion.resolution
         starts = [((c + 0.5) * res, (r + 0.5) * res) for (r, c), _ in missing]
-        fields = distances_between(m, starts, self.motion)
+        fields = distances_between(m, starts, self.motion, graph=graph)
         for k, (cell, owner) in enumerate(missing):
             self._fields[cell] = fields[k]
             self._owner[cell] = owner
         self.n_computed += len(missing)
+
+    def between(self, cells: Sequence[Cell], rows: NDArray[np.intp], cols: NDArray[np.intp]
+                ) -> NDArray[np.float64]:
+        """:meth:`distance` for every pair of ``cells`` (``rows``, ``cols``: the same cells as
+        arrays), shape ``(n, n)`` [units], ``inf`` where neither field is kept."""
+        n = len(cells)
+        d = np.full((n, n), np.inf)
+        for i, cell in enumerate(cells):
+            f = self._fields.get(cell)
+            if f is not None:
+                d[i] = f[rows, cols]
+        return np.minimum(d, d.T)
 
     def distance(self, a: Cell, b: Cell) -> float:
         """``min(D_a[b], D_b[a])`` over the kept fields [units] (``inf`` if neither knows)."""
@@ -114,14 +134,15 @@ def tour_matrix(robot: Sequence[float], robot_theta: float, cells: Sequence[Cell
     """
     n = len(cells)
     c = np.zeros((n + 1, n + 1))
-    for j in range(n):
-        c[0, j + 1] = robot[j] + turn_weight * turn(robot_theta, thetas[j])
-    for i in range(n):
-        for j in range(n):
-            if i == j:
-                continue
-            d = cache.distance(cells[i], cells[j])
-            if not math.isfinite(d):
-                d = robot[i] + robot[j]
-            c[i + 1, j + 1] = d + turn_weight * turn(thetas[i], thetas[j])
+    if n == 0:
+        return c
+    rob = np.asarray(robot, dtype=np.float64)
+    th = np.asarray(thetas, dtype=np.float64)
+    rr = np.array([p[0] for p in cells], dtype=np.intp)
+    cc = np.array([p[1] for p in cells], dtype=np.intp)
+    d = cache.between(cells, rr, cc)
+    d = np.where(np.isfinite(d), d, rob[:, None] + rob[None, :])
+    c[0, 1:] = rob + turn_weight * turns(robot_theta, th)
+    c[1:, 1:] = d + turn_weight * turns(th[:, None], th[None, :])
+    np.fill_diagonal(c[1:, 1:], 0.0)
     return c

@@ -123,14 +123,17 @@ class FrontierInfo:
 
     def _forget_gains(self, m: NDArray[np.int8], changed: NDArray[np.intp] | None) -> None:
         """Drop the kept gains of positions with a changed cell within the camera's range
-        (plus two cells): only those can have changed."""
+        plus a cell: a ray to a cell centre within range crosses only cells whose centre is
+        within range plus half a cell diagonal, so only those can have changed (one cell more
+        with ``wall_prior``, whose blocking cells extend the known occupied ones by a cell)."""
         if changed is None or not self._memo:
             self._memo.clear()
             return
         mask = np.ones(m.shape, dtype=bool)
         mask[changed[:, 0], changed[:, 1]] = False
         near = ndimage.distance_transform_edt(mask) * self.context.resolution
-        reach = self.context.camera.range + 2.0 * self.context.resolution
+        cells = 2.0 if self.options.wall_prior else 1.0
+        reach = self.context.camera.range + cells * self.context.resolution
         for cell in [k for k in self._memo if near[k] <= reach]:
             del self._memo[cell]
 

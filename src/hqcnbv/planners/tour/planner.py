@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
 from hqcnbv.planners.gain import heading_gains
+from hqcnbv.planners.gridgraph import CellGraph, cell_graph
 from hqcnbv.planners.paths import DistanceField, reachable_distances, shortest_path
 from hqcnbv.planners.tabu import ViewTabu
 from hqcnbv.planners.tour.atsp import solve_open_atsp
@@ -73,6 +74,7 @@ class TourPlanner:
         self._info: FrontierInfo | None = None
         self._cache: FieldCache | None = None
         self._tabu = ViewTabu(enabled=self.options.tabu)
+        self._tabu_cells: dict[tuple[int, int], list[int]] = {}  # the tabu list by cell
 
     def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
         # the planner draws no random numbers: every choice is a deterministic optimum
@@ -95,8 +97,12 @@ class TourPlanner:
         stats = self._info.update(m)
         self._cache.drop_owner({*stats.removed, _FALLBACK_OWNER})
         self._tabu.update(m)
+        self._tabu_cells = {}
+        for r, c, k in self._tabu.listed():
+            self._tabu_cells.setdefault((r, c), []).append(k)
         t1 = time.perf_counter()
-        field = reachable_distances(m, (obs.pose.x, obs.pose.y), motion)
+        graph = cell_graph(m, motion)
+        field = reachable_distances(m, (obs.pose.x, obs.pose.y), motion, graph=graph)
         targets = self._targets(m, field)
         diag: dict[str, object] = {
             "n_clusters": stats.n_clusters, "n_recomputed": stats.n_recomputed,
@@ -107,9 +113,9 @@ class TourPlanner:
             diag["reason"] = "no reachable frontier has a viewpoint with positive gain"
             diag["tour_time_s"] = time.perf_counter() - t1
             return Proposal(obs.pose, done=True, diagnostics=diag)
-        order, tour_diag = self._tour(m, field, obs.pose.theta, targets)
+        order, tour_diag = self._tour(m, graph, field, obs.pose.theta, targets)
         t2 = time.perf_counter()
-        chosen, refine_cost = self._refine(m, field, obs.pose.theta, targets, order)
+        chosen, refine_cost = self._refine(m, graph, field, obs.pose.theta, targets, order)
         path = shortest_path(m, field, chosen.cell[0], chosen.cell[1], motion)
         t3 = time.perf_counter()
         self._tabu.proposed((*chosen.cell, chosen.heading))
@@ -131,12 +137,12 @@ class TourPlanner:
         if vps.n == 0:
             return []
         gains = vps.gains
-        if self._tabu:
+        if self._tabu_cells:
             gains = gains.copy()
-            for i, (r, c) in enumerate(zip(vps.rows.tolist(), vps.cols.tolist(), strict=True)):
-                for k in range(gains.shape[1]):
-                    if (r, c, k) in self._tabu:
-                        gains[i, k] = 0
+            for i, cell in enumerate(zip(vps.rows.tolist(), vps.cols.tolist(), strict=True)):
+                ks = self._tabu_cells.get(cell)
+                if ks:
+                    gains[i, ks] = 0
         best_k = np.argmax(gains, axis=1)
         best = gains[np.arange(vps.n), best_k]
         keep = np.flatnonzero(field.reachable[vps.rows, vps.cols] & (best >= min_gain))
@@ -192,21 +198,21 @@ class TourPlanner:
                 out.append(Candidate(a.goal, k, float(th[k]), int(g[k])))
         return out
 
-    def _tour(self, m: NDArray[np.int8], field: DistanceField, theta: float,
+    def _tour(self, m: NDArray[np.int8], graph: CellGraph, field: DistanceField, theta: float,
               targets: _Targets) -> tuple[list[int], dict[str, object]]:
         """Step 3: the order of the target clusters (indices into ``targets``)."""
         assert self._cache is not None
         o = self.options
         reps = [c[0] for c in targets.candidates]
         cells = [r.cell for r in reps]
-        self._cache.ensure(m, cells, targets.owners)
+        self._cache.ensure(m, cells, targets.owners, graph=graph)
         robot = [float(field.distance[c]) for c in cells]
         cost = tour_matrix(robot, theta, cells, [r.theta for r in reps], self._cache,
                            turn_weight=o.turn_weight)
         sol = solve_open_atsp(cost, exact_max=o.exact_max, solution_limit=o.solution_limit)
         return [k - 1 for k in sol.order], {"tour_solver": sol.solver, "tour_cost": sol.cost}
 
-    def _refine(self, m: NDArray[np.int8], field: DistanceField, theta: float,
+    def _refine(self, m: NDArray[np.int8], graph: CellGraph, field: DistanceField, theta: float,
                 targets: _Targets, order: list[int]) -> tuple[Candidate, float]:
         """Step 4: the viewpoint to go to, and the refined path's cost."""
         assert self._cache is not None
@@ -217,7 +223,7 @@ class TourPlanner:
         # every edge between two layers needs the field of one end: those of all but the last
         sources = [(c.cell, targets.owners[k]) for k in order[:depth - 1]
                    for c in targets.candidates[k]]
-        self._cache.ensure(m, [s[0] for s in sources], [s[1] for s in sources])
+        self._cache.ensure(m, [s[0] for s in sources], [s[1] for s in sources], graph=graph)
         cache = self._cache
 
         def between(a: Candidate, b: Candidate) -> float:

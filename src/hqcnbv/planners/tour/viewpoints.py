@@ -36,12 +36,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.motion.model import MotionModel
-from hqcnbv.planners.gain import heading_gains
+from hqcnbv.planners.tour.gains import position_gains
 from hqcnbv.sensor.camera import Camera
 
 __all__ = ["Viewpoints", "sample_cells", "cluster_viewpoints", "unknown_side",
@@ -84,25 +85,32 @@ def sample_cells(centroid: tuple[float, float], radii: tuple[float, ...], n_angl
     Ring ``r > 0`` has ``n_angles`` points at bearings ``2 pi k / n_angles``; ``r = 0`` is the
     centroid itself.
     """
-    pts: list[tuple[float, float]] = []
+    ox, oy = _ring_offsets(tuple(float(r) for r in radii), int(n_angles))
+    r_ = np.floor((centroid[1] + oy) / resolution).astype(np.intp)
+    c_ = np.floor((centroid[0] + ox) / resolution).astype(np.intp)
+    inside = (r_ >= 0) & (r_ < shape[0]) & (c_ >= 0) & (c_ < shape[1])
+    r_, c_ = r_[inside], c_[inside]
+    _, first = np.unique(r_ * shape[1] + c_, return_index=True)
+    first.sort()
+    return r_[first], c_[first]
+
+
+@lru_cache(maxsize=16)
+def _ring_offsets(radii: tuple[float, ...], n_angles: int
+                  ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(dx, dy)`` [units] of the ring samples of :func:`sample_cells`, in sampling order."""
+    dx: list[float] = []
+    dy: list[float] = []
     for r in radii:
         if r <= 0.0:
-            pts.append(centroid)
+            dx.append(0.0)
+            dy.append(0.0)
             continue
         for k in range(n_angles):
             a = 2.0 * math.pi * k / n_angles
-            pts.append((centroid[0] + r * math.cos(a), centroid[1] + r * math.sin(a)))
-    seen: set[tuple[int, int]] = set()
-    rows: list[int] = []
-    cols: list[int] = []
-    for x, y in pts:
-        r_, c_ = int(math.floor(y / resolution)), int(math.floor(x / resolution))
-        if not (0 <= r_ < shape[0] and 0 <= c_ < shape[1]) or (r_, c_) in seen:
-            continue
-        seen.add((r_, c_))
-        rows.append(r_)
-        cols.append(c_)
-    return np.array(rows, dtype=np.intp), np.array(cols, dtype=np.intp)
+            dx.append(r * math.cos(a))
+            dy.append(r * math.sin(a))
+    return np.array(dx), np.array(dy)
 
 
 def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
@@ -142,20 +150,25 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
     rows, cols = sample_cells(centroid, radii, n_angles, resolution, m.shape[:2])
     keep = trav[rows, cols]
     rows, cols = rows[keep], cols[keep]
+    known: dict[tuple[int, int], NDArray[np.int64]] = {} if memo is None else memo
+    todo = [(r, c) for r, c in zip(rows.tolist(), cols.tolist(), strict=True)
+            if (r, c) not in known]
+    if todo:
+        tr = np.array([t[0] for t in todo], dtype=np.float64)
+        tc = np.array([t[1] for t in todo], dtype=np.float64)
+        fresh = position_gains(blocking, cells, (tc + 0.5) * resolution, (tr + 0.5) * resolution,
+                               np.asarray(headings, dtype=np.float64), camera, resolution)
+        for k, cell in enumerate(todo):
+            known[cell] = fresh[k]
     out_r: list[int] = []
     out_c: list[int] = []
     gains: list[NDArray[np.int64]] = []
     for r, c in zip(rows.tolist(), cols.tolist(), strict=True):
-        g = None if memo is None else memo.get((r, c))
-        if g is None:
-            g = heading_gains(m, (c + 0.5) * resolution, (r + 0.5) * resolution, headings,
-                              camera, resolution, blocking=blocking, unknown=cells)
-            if memo is not None:
-                memo[(r, c)] = g
+        g = known[(r, c)]
         if g.max(initial=0) > 0:
             out_r.append(r)
             out_c.append(c)
-            gains.append(np.asarray(g, dtype=np.int64))
+            gains.append(g)
     n_h = int(np.asarray(headings).size)
     return Viewpoints(np.array(out_r, dtype=np.intp), np.array(out_c, dtype=np.intp),
                       np.array(gains, dtype=np.int64).reshape(len(gains), n_h))
