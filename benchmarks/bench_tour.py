@@ -18,10 +18,14 @@ figures come from ``hqcnbv reproduce``, not from here.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import time
 from pathlib import Path
+from typing import Any
+
+import yaml
 
 from hqcnbv.experiments.scenes import resolve_scene
 from hqcnbv.experiments.splits import tuning_scene_refs
@@ -44,7 +48,8 @@ def _ms(xs: list[float]) -> float:
 def _step_times(scene: object, name: str, max_views: int, *, full: bool
                 ) -> dict[str, list[float]]:
     """One episode of planner ``name`` (seed 0): wall and CPU time of every planning step, the
-    tour's parts, and (``full``) a full recompute of the frontier structure on every map."""
+    tour's parts (CPU), and (``full``) the CPU time of a full recompute of the frontier
+    structure on every map."""
     env = ExplorationEnv(scene, max_views=max_views)  # type: ignore[arg-type]
     planner = make_planner(name)
     obs, _ = env.reset(seed=0)
@@ -59,15 +64,15 @@ def _step_times(scene: object, name: str, max_views: int, *, full: bool
         out["cpu"].append(time.process_time() - c0)
         d = prop.diagnostics
         if name == "tour":
-            out["update"].append(float(d["frontier_time_s"]))
-            out["tour"].append(float(d.get("tour_time_s", 0.0)))
-            out["refine"].append(float(d.get("refine_time_s", 0.0)))
+            out["update"].append(float(d["frontier_cpu_time_s"]))
+            out["tour"].append(float(d.get("tour_cpu_time_s", 0.0)))
+            out["refine"].append(float(d.get("refine_cpu_time_s", 0.0)))
             out["recomp"].append(int(d["n_recomputed"]))
             out["clust"].append(int(d["n_clusters"]))
         if full:
-            t1 = time.perf_counter()
-            full_info(obs.map, env.context, opts)
-            out["full"].append(time.perf_counter() - t1)
+            c1 = time.process_time()
+            full_info(obs.map, env.context, opts, getattr(planner, "unseen", None))
+            out["full"].append(time.process_time() - c1)
         obs = env.step(prop).observation
     return out
 
@@ -75,14 +80,16 @@ def _step_times(scene: object, name: str, max_views: int, *, full: bool
 def bench_time(max_views: int) -> None:
     """Step times, the incremental-versus-full ratio and greedy's step on the same scene.
 
-    Wall-clock medians depend on the machine's load (printed); CPU medians
-    (``time.process_time``, the process's own CPU time) much less so. The full recompute of
-    the frontier structure and greedy's step are measured in the same run as references.
+    Wall-clock medians depend on the machine's load (printed before and after); CPU medians
+    (``time.process_time``, the process's own CPU time) much less so, and the parts and the
+    full recompute are CPU times. The full recompute of the frontier structure and greedy's
+    step are measured in the same run as references. The first step of each episode (numba
+    kernels loaded or compiled) is left out of greedy's median; the tour's median keeps it.
     """
     print(f"load average (1, 5, 15 min): {os.getloadavg()}")
     print(f"{'scene':12} {'steps':>5} {'wall':>7} {'cpu':>7} {'update':>7} {'tour':>7} "
           f"{'refine':>7} {'full':>7} {'full/inc':>8} {'recomp':>6} "
-          f"{'clust':>5} {'greedy':>7} {'g cpu':>7} {'cpu/g':>6}   [ms, medians]")
+          f"{'clust':>5} {'greedy':>7} {'g cpu':>7} {'cpu/g':>6}   [ms, medians; parts: CPU]")
     for ref in TIME_SCENES:
         scene = resolve_scene(ref)
         t = _step_times(scene, "tour", max_views, full=True)
@@ -94,6 +101,7 @@ def bench_time(max_views: int) -> None:
               f"{statistics.median(t['recomp']):>6.0f} {statistics.median(t['clust']):>5.0f} "
               f"{_ms(g['wall'][1:]):>7.1f} {_ms(g['cpu'][1:]):>7.1f} "
               f"{_ms(t['cpu']) / _ms(g['cpu'][1:]):>6.2f}", flush=True)
+    print(f"load average (1, 5, 15 min): {os.getloadavg()}")
 
 
 def _views_to(ep: object, level: float) -> int | None:
@@ -101,32 +109,62 @@ def _views_to(ep: object, level: float) -> int | None:
     return next((i + 1 for i, c in enumerate(cov) if c >= level - 1e-12), None)
 
 
-def bench_views(max_views: int, per_kind: int) -> None:
-    """Views to 95 % on the tuning split: tour, greedy (3 seeds), the oracle cover."""
-    print(f"{'scene':14} {'oracle':>6} {'tour':>5} {'greedy s0-2':>14} {'tour/oracle':>11} "
-          f"{'greedy/oracle':>13} {'tour path':>9} {'greedy path':>11}")
-    ratios_t, ratios_g = [], []
-    for ref in tuning_scene_refs(per_kind):
+def _kind(ref: str) -> str:
+    """``T`` for T1-T3, else the generated kind (``gen:KIND:SEED``)."""
+    return "T" if ref.endswith(".yaml") else ref.split(":")[1]
+
+
+def _references(ref: str, max_views: int, cache: Path | None) -> dict[str, Any]:
+    """The oracle cover at 95 % and greedy's runs (seeds 0-2) on ``ref``, read from (and
+    written to) ``cache`` when given: they do not depend on the tour's options."""
+    key = f"{ref}|{max_views}"
+    store: dict[str, Any] = json.loads(cache.read_text()) if cache and cache.exists() else {}
+    if key not in store:
         scene = resolve_scene(ref)
         ob = oracle_bound(scene, levels=(0.95,), time_limit=20.0).levels[0].best_views
-        ep = explore(scene, make_planner("tour"), max_views=max_views, seed=0)
-        vt = _views_to(ep, 0.95)
         greedy = [explore(scene, make_planner("greedy"), max_views=max_views, seed=s)
                   for s in range(3)]
-        vg = [_views_to(e, 0.95) for e in greedy]
-        miss = max_views + 1  # a run that never reaches 95 % counts as one more than the budget
+        store[key] = {"oracle": ob, "views": [_views_to(e, 0.95) for e in greedy],
+                      "path": [e.views[-1].path_length for e in greedy]}
+        if cache:
+            cache.write_text(json.dumps(store, indent=1, sort_keys=True))
+    return dict(store[key])
+
+
+def bench_views(max_views: int, per_kind: int, options: dict[str, Any],
+                cache: Path | None) -> None:
+    """Views to 95 % on the tuning split: tour, greedy (3 seeds), the oracle cover; the mean
+    ratio to the oracle per kind and over all."""
+    print(f"tour options: {options or 'defaults'}")
+    print(f"{'scene':14} {'oracle':>6} {'tour':>5} {'greedy s0-2':>14} {'tour/oracle':>11} "
+          f"{'greedy/oracle':>13} {'tour path':>9} {'greedy path':>11}")
+    miss = max_views + 1  # a run that never reaches 95 % counts as one more than the budget
+    ratios: dict[str, list[tuple[float, float]]] = {}
+    total_t, total_g = 0, 0.0
+    for ref in tuning_scene_refs(per_kind):
+        ref_data = _references(ref, max_views, cache)
+        ob, vg = ref_data["oracle"], ref_data["views"]
+        ep = explore(resolve_scene(ref), make_planner("tour", options), max_views=max_views,
+                     seed=0)
+        vt = _views_to(ep, 0.95)
         mt = vt or miss
         mg = statistics.mean(v or miss for v in vg)
+        total_t, total_g = total_t + mt, total_g + mg
         if ob:
-            ratios_t.append(mt / ob)
-            ratios_g.append(mg / ob)
-        pg = statistics.mean(e.views[-1].path_length for e in greedy)
+            ratios.setdefault(_kind(ref), []).append((mt / ob, mg / ob))
         label = Path(ref).stem if ref.endswith(".yaml") else ref
+        end = "" if vt else f" (ends {100 * ep.views[-1].coverage:.1f} %)"
         print(f"{label:14} {ob!s:>6} {vt!s:>5} {'/'.join(map(str, vg)):>14} "
               f"{mt / ob if ob else float('nan'):>11.2f} {mg / ob if ob else float('nan'):>13.2f} "
-              f"{ep.views[-1].path_length:>9.1f} {pg:>11.1f}", flush=True)
-    print(f"mean ratio to the oracle cover: tour {statistics.mean(ratios_t):.2f}, greedy "
-          f"{statistics.mean(ratios_g):.2f} (misses count as {max_views + 1} views)")
+              f"{ep.views[-1].path_length:>9.1f} {statistics.mean(ref_data['path']):>11.1f}"
+              f"{end}", flush=True)
+    every = [r for rs in ratios.values() for r in rs]
+    for kind, rs in [*ratios.items(), ("all", every)]:
+        print(f"mean ratio to the oracle cover, {kind:7}: tour "
+              f"{statistics.mean(r[0] for r in rs):.2f}, greedy "
+              f"{statistics.mean(r[1] for r in rs):.2f}")
+    print(f"sum of views to 95 % (misses count {miss}): tour {total_t}, greedy (seed mean) "
+          f"{total_g:.1f}")
 
 
 def main() -> None:
@@ -135,11 +173,16 @@ def main() -> None:
     ap.add_argument("--views", type=int, default=60, help="views per episode at most")
     ap.add_argument("--per-kind", type=int, default=2,
                     help="generated tuning scenes per kind (seeds 0..N-1)")
+    ap.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                    help="a tour option for the views part (VALUE as YAML); repeatable")
+    ap.add_argument("--cache", type=Path, default=None,
+                    help="JSON file keeping the oracle's and greedy's results between runs")
     args = ap.parse_args()
+    options = {k: yaml.safe_load(v) for k, v in (o.split("=", 1) for o in args.option)}
     if args.part in ("time", "both"):
         bench_time(args.views)
     if args.part in ("views", "both"):
-        bench_views(args.views, args.per_kind)
+        bench_views(args.views, args.per_kind, options, args.cache)
 
 
 if __name__ == "__main__":

@@ -75,6 +75,62 @@ def test_incremental_structure_equals_full_recompute_along_an_episode(gain: str,
     assert n_kept > 0  # the episode did keep clusters across views
 
 
+def test_incremental_structure_equals_full_recompute_with_unseen_cells() -> None:
+    # the planner's own walk, whose unseen cells (drop_unseen) stop counting as they appear
+    scene = resolve_scene(str(TUNING / "T3.yaml"))
+    env = ExplorationEnv(scene, max_views=10, stall_views=None)
+    obs, _ = env.reset(seed=0)
+    walker = TourPlanner()
+    walker.reset(env.context, env.planner_rng)
+    info = FrontierInfo(env.context, walker.options)
+    n_unseen = 0
+    while not env.done:
+        prop = walker.plan(obs)
+        unseen = walker.unseen
+        n_unseen = max(n_unseen, int(np.count_nonzero(unseen)))
+        info.update(obs.map, unseen)
+        inc = [(c, v) for _, c, v in info.entries()]
+        assert _same(inc, full_info(obs.map, env.context, walker.options, unseen))
+        obs = env.step(prop).observation
+    assert n_unseen > 0
+
+
+@pytest.mark.parametrize("wall_prior", [False, True])
+def test_gain_memo_equals_fresh_traces_along_an_episode(wall_prior: bool) -> None:
+    from hqcnbv.planners.gain import even_headings
+    from hqcnbv.planners.geometry import dilate8, traversable_mask
+    from hqcnbv.planners.tour.gainmemo import GainMemo
+    from hqcnbv.planners.tour.gains import position_gains
+
+    scene = resolve_scene(str(TUNING / "T1.yaml"))
+    env = ExplorationEnv(scene, max_views=12, stall_views=None)
+    obs, _ = env.reset(seed=0)
+    walker = make_planner("greedy")
+    walker.reset(env.context, env.planner_rng)
+    ctx, th = env.context, even_headings(16)
+    memo = GainMemo(ctx.camera, ctx.resolution, th)
+    rng = np.random.default_rng(0)
+    n_refreshed = 0
+    while not env.done:
+        m = obs.map
+        blocking, unknown = m == OCCUPIED, m == UNKNOWN
+        if wall_prior:
+            blocking = blocking | (unknown & dilate8(blocking))
+        memo.update(blocking, unknown)
+        n_refreshed += len(memo._stale)
+        trav = np.argwhere(traversable_mask(m, ctx.motion))
+        kept = list(memo._gains)
+        cells = [tuple(map(int, trav[i])) for i in rng.choice(len(trav), 20, replace=False)]
+        cells += [kept[i] for i in rng.permutation(len(kept))[:len(kept) // 2]]
+        got = np.array(memo.gains(cells))
+        xs = np.array([(c + 0.5) * RES for _, c in cells])
+        ys = np.array([(r + 0.5) * RES for r, _ in cells])
+        assert np.array_equal(got, position_gains(blocking, unknown, xs, ys, th, ctx.camera,
+                                                  RES))
+        obs = env.step(walker.plan(obs)).observation
+    assert n_refreshed > 0 or wall_prior  # kept positions were brought up to date
+
+
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 10_000), n_steps=st.integers(1, 6))
 def test_incremental_clusters_equal_full_labelling_on_random_reveals(seed: int,
@@ -260,7 +316,8 @@ def test_same_seed_same_episode_with_the_routing_solver() -> None:
 
 
 @pytest.mark.parametrize("bad", [{"gain_threshold": 0}, {"exact_max": 17}, {"gain": "x"},
-                                 {"sample_radii": []}, {"turn_weight": -1.0}])
+                                 {"sample_radii": []}, {"turn_weight": -1.0},
+                                 {"relative_threshold": 1.5}])
 def test_bad_options_are_refused(bad: dict) -> None:
     with pytest.raises(ConfigError):
         TourOptions.from_dict(bad)

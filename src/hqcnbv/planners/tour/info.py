@@ -9,9 +9,10 @@ kept clusters with a changed cell within
 :func:`~hqcnbv.planners.tour.viewpoints.dependence_radius` of their centroid (the sampling
 radius, or the cluster's extent, plus a margin); other clusters'
 candidates cannot have changed. With ``gain="view"`` the gains of a position do not depend on
-the cluster, so they are kept per position (and shared between clusters) until a cell within
-the camera's range of it changes. The structure therefore equals one built from scratch on the
-same map (:func:`full_info`), which the tests check along real episodes.
+the cluster, so they are kept per position, shared between clusters, and brought up to each
+new map from the cells the position saw (:class:`~hqcnbv.planners.tour.gainmemo.GainMemo`).
+The structure therefore equals one built from scratch on the same map (:func:`full_info`),
+which the tests check along real episodes.
 """
 
 from __future__ import annotations
@@ -20,17 +21,18 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 
 from hqcnbv.planners.base import PlanningContext
 from hqcnbv.planners.gain import even_headings
 from hqcnbv.planners.geometry import dilate8, traversable_mask
 from hqcnbv.planners.tour.clusters import Cluster, ClusterSet
+from hqcnbv.planners.tour.gainmemo import GainMemo
 from hqcnbv.planners.tour.options import TourOptions
 from hqcnbv.planners.tour.viewpoints import (
     Viewpoints,
     cluster_viewpoints,
     dependence_radius,
+    sample_cells,
     unknown_side,
 )
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
@@ -82,21 +84,37 @@ class FrontierInfo:
         self._clusters = ClusterSet(context.resolution, options.split_radius)
         self._views: dict[int, Viewpoints] = {}
         self._map: NDArray[np.int8] | None = None
-        # gain="view": gains per position, kept while the map within range is unchanged
-        self._memo: dict[tuple[int, int], NDArray[np.int64]] = {}
+        self._uncounted: NDArray[np.bool_] = np.zeros((0, 0), dtype=bool)
+        # gain="view": gains per position, kept across clusters and maps
+        self._memo = GainMemo(context.camera, context.resolution, self.headings)
 
     def entries(self) -> list[tuple[int, Cluster, Viewpoints]]:
         """Every cluster with its id and candidates, in canonical order."""
         return [(cid, c, self._views[cid]) for cid, c in self._clusters.ordered()]
 
-    def update(self, m: NDArray[np.int8]) -> UpdateStats:
-        """Bring the structure up to date with map ``m`` (see the module notes)."""
+    def update(self, m: NDArray[np.int8],
+               uncounted: NDArray[np.bool_] | None = None) -> UpdateStats:
+        """Bring the structure up to date with map ``m`` (see the module notes).
+
+        Parameters
+        ----------
+        m : ndarray of int8
+            The robot's map.
+        uncounted : ndarray of bool, optional
+            Unknown cells that do not count in the gain (the planner's unseen cells); a
+            change of it counts as a change of the map.
+        """
         first = self._map is None or self._map.shape != m.shape
-        changed = None if first else np.argwhere(m != self._map)
+        skip = np.zeros(m.shape, dtype=bool) if uncounted is None else np.asarray(uncounted)
+        changed = (None if first else
+                   np.argwhere((m != self._map) | (skip != self._uncounted)))
         self._map = np.array(m, copy=True)
+        self._uncounted = np.array(skip, copy=True)
         if changed is not None and changed.shape[0] == 0:
             return UpdateStats(len(self._views))
-        self._forget_gains(m, changed)
+        blocking, counted = self._gain_cells(m)
+        if self.options.gain == "view":
+            self._memo.update(blocking, counted)
         added, removed = self._clusters.update(m)
         for cid in removed:
             self._views.pop(cid, None)
@@ -118,48 +136,46 @@ class FrontierInfo:
                     todo.append(cid)
                     refreshed.append(cid)
         if todo:
-            self._compute(m, todo)
+            self._compute(m, todo, blocking, counted)
         return UpdateStats(len(self._views), tuple(added), tuple(removed), tuple(refreshed))
 
-    def _forget_gains(self, m: NDArray[np.int8], changed: NDArray[np.intp] | None) -> None:
-        """Drop the kept gains of positions with a changed cell within the camera's range
-        plus a cell: a ray to a cell centre within range crosses only cells whose centre is
-        within range plus half a cell diagonal, so only those can have changed (one cell more
-        with ``wall_prior``, whose blocking cells extend the known occupied ones by a cell)."""
-        if changed is None or not self._memo:
-            self._memo.clear()
-            return
-        mask = np.ones(m.shape, dtype=bool)
-        mask[changed[:, 0], changed[:, 1]] = False
-        near = ndimage.distance_transform_edt(mask) * self.context.resolution
-        cells = 2.0 if self.options.wall_prior else 1.0
-        reach = self.context.camera.range + cells * self.context.resolution
-        for cell in [k for k in self._memo if near[k] <= reach]:
-            del self._memo[cell]
-
-    def _compute(self, m: NDArray[np.int8], ids: list[int]) -> None:
-        ctx, o = self.context, self.options
-        trav = traversable_mask(m, ctx.motion)
+    def _gain_cells(self, m: NDArray[np.int8]) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """The gain model's blocking cells and the cells that count, on map ``m``."""
         blocking, unknown = m == OCCUPIED, m == UNKNOWN
-        if o.wall_prior:
+        if self.options.wall_prior:
             # an unknown cell beside a known occupied one is taken to stop rays: walls seen at
             # a grazing angle leave their continuation unobserved, and the gain model would
             # otherwise see through it into the wall, from every pose along it
             blocking = blocking | (unknown & dilate8(blocking))
+        return blocking, unknown & ~self._uncounted
+
+    def _compute(self, m: NDArray[np.int8], ids: list[int], blocking: NDArray[np.bool_],
+                 counted: NDArray[np.bool_]) -> None:
+        ctx, o = self.context, self.options
+        trav = traversable_mask(m, ctx.motion)
+        if o.gain == "view":  # every position at once: one batch of traces for the step
+            cells: list[tuple[int, int]] = []
+            for cid in ids:
+                rows, cols = sample_cells(self._clusters.clusters[cid].centroid, o.sample_radii,
+                                          o.sample_angles, ctx.resolution, m.shape[:2])
+                keep = trav[rows, cols]
+                cells.extend(zip(rows[keep].tolist(), cols[keep].tolist(), strict=True))
+            self._memo.gains(cells)
         for cid in ids:
             c = self._clusters.clusters[cid]
             self._views[cid] = cluster_viewpoints(
                 m, trav, c.centroid, radii=o.sample_radii, n_angles=o.sample_angles,
                 headings=self.headings, camera=ctx.camera, resolution=ctx.resolution,
                 blocking=blocking,
-                cells=unknown if o.gain == "view" else unknown_side(unknown, c.rows, c.cols),
+                cells=counted if o.gain == "view" else unknown_side(counted, c.rows, c.cols),
                 memo=self._memo if o.gain == "view" else None)
 
 
-def full_info(m: NDArray[np.int8], context: PlanningContext,
-              options: TourOptions) -> list[tuple[Cluster, Viewpoints]]:
-    """The structure of ``m`` built from scratch (the reference for the incremental one):
-    every cluster with its candidates, in canonical order."""
+def full_info(m: NDArray[np.int8], context: PlanningContext, options: TourOptions,
+              uncounted: NDArray[np.bool_] | None = None) -> list[tuple[Cluster, Viewpoints]]:
+    """The structure of ``m`` (with these ``uncounted`` cells) built from scratch (the
+    reference for the incremental one): every cluster with its candidates, in canonical
+    order."""
     fresh = FrontierInfo(context, options)
-    fresh.update(m)
+    fresh.update(m, uncounted)
     return [(c, v) for _, c, v in fresh.entries()]

@@ -29,6 +29,11 @@ class TourOptions(OptionsMixin):
         with no viewpoint at or above it are visited only when no cluster has one (a
         viewpoint with any positive gain then qualifies), so the threshold orders the work
         and never ends an episode early.
+    relative_threshold : float
+        With no cluster above ``gain_threshold``, the targets are the clusters with a
+        viewpoint of at least ``relative_threshold`` times the best predicted gain of any
+        (and at least one cell): the tail of an episode visits the largest remaining pockets
+        first instead of every pocket in travel order (0: every positive gain).
     n_viewpoints : int
         Viewpoints kept per cluster, the best by predicted gain at distinct positions; the
         local refinement chooses among them.
@@ -69,6 +74,11 @@ class TourOptions(OptionsMixin):
         (it still counts itself when reached): the continuation of a wall seen at a grazing
         angle stays unobserved, and rays through it would count the wall's inside, from every
         pose along it, however often it is looked at.
+    drop_unseen : bool
+        An unknown cell that a view was predicted to see but left unknown stops counting in
+        the gain (it lies behind an occluder the map does not know, typically inside a wall;
+        see :meth:`hqcnbv.planners.tour.TourPlanner._note_unseen`). Such cells still pass
+        rays and stay unknown; they only no longer attract views.
     tabu : bool
         Never propose again a viewpoint (cell, heading) whose view left the map unchanged
         (the gain model is optimistic, so such a viewpoint could otherwise be proposed
@@ -77,6 +87,7 @@ class TourOptions(OptionsMixin):
 
     gain: str = "view"
     gain_threshold: int = 150
+    relative_threshold: float = 0.5
     n_viewpoints: int = 3
     refine_depth: int = 3
     exact_max: int = 10
@@ -90,11 +101,16 @@ class TourOptions(OptionsMixin):
     n_headings: int = 16
     snap_distance: float | None = None
     wall_prior: bool = False
+    drop_unseen: bool = True
     tabu: bool = True
 
     def __post_init__(self) -> None:
         check_choice(self.gain, "gain", ("side", "view"))
         check_count(self.gain_threshold, "gain_threshold", minimum=1)
+        check_positive(self.relative_threshold, "relative_threshold", allow_zero=True)
+        if self.relative_threshold > 1.0:
+            raise ConfigError("at most 1 (a fraction of the best gain)",
+                              field="relative_threshold")
         check_count(self.n_viewpoints, "n_viewpoints", minimum=1)
         check_count(self.refine_depth, "refine_depth", minimum=1)
         check_count(self.exact_max, "exact_max", minimum=1)

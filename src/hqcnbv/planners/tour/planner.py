@@ -3,14 +3,17 @@
 Every view:
 
 1. *Frontier information* (:class:`~hqcnbv.planners.tour.info.FrontierInfo`): the frontier
-   clusters and their viewpoint candidates, redone only where the last view changed the map.
+   clusters and their viewpoint candidates, redone only where the last view changed the map;
+   with ``drop_unseen``, the unknown cells the last view should have seen but did not stop
+   counting in the gain first (:meth:`TourPlanner._note_unseen`).
 2. *Targets*: per cluster, its reachable candidates (shortest paths from the robot,
    :func:`hqcnbv.planners.paths.reachable_distances`), each at its best heading not on the
    tabu list, with a predicted gain of at least ``gain_threshold`` cells, the best
    ``n_viewpoints`` at distinct positions; clusters shorter than ``min_frontier_size`` do
-   not count. If no cluster has one, every cluster's candidates with a positive gain count;
-   if still none, the reachable approach goal of every frontier (as the ``frontier``
-   planner's) at its best heading with a positive gain.
+   not count. If no cluster has one, the candidates of at least ``relative_threshold``
+   times the best gain of any (and at least one cell) count; if still none, the reachable
+   approach goal of every frontier (as the ``frontier`` planner's) at its best heading with
+   a positive gain, every unknown cell counting.
 3. *Global tour*: the open asymmetric TSP from the robot through the best target of every
    cluster, with path plus turn costs (:mod:`~hqcnbv.planners.tour.costs`), solved exactly
    up to ``exact_max`` clusters and by OR-Tools' guided local search beyond
@@ -34,7 +37,8 @@ from numpy.typing import NDArray
 
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.frontiers import find_frontiers, frontier_approaches
-from hqcnbv.planners.gain import heading_gains
+from hqcnbv.planners.gain import heading_gains, visible_unknown
+from hqcnbv.planners.geometry import dilate8
 from hqcnbv.planners.gridgraph import CellGraph, cell_graph
 from hqcnbv.planners.paths import DistanceField, reachable_distances, shortest_path
 from hqcnbv.planners.tabu import ViewTabu
@@ -75,6 +79,8 @@ class TourPlanner:
         self._cache: FieldCache | None = None
         self._tabu = ViewTabu(enabled=self.options.tabu)
         self._tabu_cells: dict[tuple[int, int], list[int]] = {}  # the tabu list by cell
+        self._viewed = False  # whether a view was taken since the last reset
+        self._unseen: NDArray[np.bool_] = np.zeros((0, 0), dtype=bool)
 
     def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
         # the planner draws no random numbers: every choice is a deterministic optimum
@@ -82,6 +88,38 @@ class TourPlanner:
         self._info = FrontierInfo(context, self.options)
         self._cache = FieldCache(context.motion)
         self._tabu.clear()
+        self._viewed = False
+        self._unseen = np.zeros((0, 0), dtype=bool)
+
+    @property
+    def unseen(self) -> NDArray[np.bool_]:
+        """Unknown cells that no longer count in the gain (see :meth:`_note_unseen`)."""
+        return self._unseen.copy()
+
+    def _note_unseen(self, m: NDArray[np.int8], pose: Pose) -> None:
+        """Mark the unknown cells that the gain model, on map ``m``, predicts visible from
+        ``pose``, where the last view was just taken (option ``drop_unseen``).
+
+        Notes
+        -----
+        The view at ``pose`` saw every cell of the ground truth's visible set, and ``m`` holds
+        what it saw, so a cell the model still predicts visible there yet left unknown lies
+        behind an occluder the map does not know: the model lets unknown cells pass rays,
+        and the ray slipped through it, typically between the corners of the known face of a
+        wall seen at a grazing angle, into the wall. Cells behind a wall the view did reveal
+        are occluded on ``m`` and are not marked. A marked cell would be predicted visible
+        again from every pose along the wall, and every view aimed at it wasted.
+        """
+        ctx = self._context
+        if self._unseen.shape != m.shape:
+            self._unseen = np.zeros(m.shape, dtype=bool)
+        if not self.options.drop_unseen or ctx is None or not self._viewed:
+            return
+        blocking = m == OCCUPIED
+        if self.options.wall_prior:
+            blocking = blocking | ((m == UNKNOWN) & dilate8(blocking))
+        rows, cols = visible_unknown(m, pose, ctx.camera, ctx.resolution, blocking=blocking)
+        self._unseen[rows, cols] = True
 
     @property
     def tabu(self) -> frozenset[tuple[int, int, int]]:
@@ -93,31 +131,35 @@ class TourPlanner:
             self.reset(obs.context, np.random.default_rng(0))
         assert self._info is not None and self._cache is not None
         m, motion = obs.map, obs.context.motion
-        t0 = time.perf_counter()
-        stats = self._info.update(m)
+        t0, c0 = time.perf_counter(), time.process_time()
+        self._note_unseen(m, obs.pose)
+        self._viewed = True
+        stats = self._info.update(m, self._unseen)
         self._cache.drop_owner({*stats.removed, _FALLBACK_OWNER})
         self._tabu.update(m)
         self._tabu_cells = {}
         for r, c, k in self._tabu.listed():
             self._tabu_cells.setdefault((r, c), []).append(k)
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         graph = cell_graph(m, motion)
         field = reachable_distances(m, (obs.pose.x, obs.pose.y), motion, graph=graph)
         targets = self._targets(m, field)
         diag: dict[str, object] = {
             "n_clusters": stats.n_clusters, "n_recomputed": stats.n_recomputed,
             "n_targets": len(targets.candidates), "stage": targets.stage,
-            "n_tabu": len(self._tabu), "frontier_time_s": t1 - t0,
+            "n_tabu": len(self._tabu), "n_unseen": int(np.count_nonzero(self._unseen)),
+            "frontier_time_s": t1 - t0, "frontier_cpu_time_s": c1 - c0,
         }
         if not targets.candidates:
             diag["reason"] = "no reachable frontier has a viewpoint with positive gain"
             diag["tour_time_s"] = time.perf_counter() - t1
+            diag["tour_cpu_time_s"] = time.process_time() - c1
             return Proposal(obs.pose, done=True, diagnostics=diag)
         order, tour_diag = self._tour(m, graph, field, obs.pose.theta, targets)
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
         chosen, refine_cost = self._refine(m, graph, field, obs.pose.theta, targets, order)
         path = shortest_path(m, field, chosen.cell[0], chosen.cell[1], motion)
-        t3 = time.perf_counter()
+        t3, c3 = time.perf_counter(), time.process_time()
         self._tabu.proposed((*chosen.cell, chosen.heading))
         res = obs.context.resolution
         x, y = (chosen.cell[1] + 0.5) * res, (chosen.cell[0] + 0.5) * res
@@ -127,6 +169,7 @@ class TourPlanner:
             "path_distance": float(field.distance[chosen.cell]),
             "n_fields": self._cache.n_computed,
             "tour_time_s": t2 - t1, "refine_time_s": t3 - t2,
+            "tour_cpu_time_s": c2 - c1, "refine_cpu_time_s": c3 - c2,
         })
         return Proposal(Pose(x, y, chosen.theta), via=tuple(path[1:-1]), diagnostics=diag)
 
@@ -155,19 +198,21 @@ class TourPlanner:
         """Step 2 of the module notes."""
         assert self._info is not None
         o = self.options
-        entries = self._info.entries()
-        for stage, min_gain, min_len in (("threshold", o.gain_threshold, o.min_frontier_size),
-                                         ("positive", 1, 0.0)):
-            owners, cands = [], []
-            for cid, cluster, vps in entries:
-                if cluster.length < min_len - 1e-9:
-                    continue
-                found = self._candidates(vps, field, min_gain)
-                if found:
-                    owners.append(cid)
-                    cands.append(found)
-            if cands:
-                return _Targets(owners, cands, stage)
+        found = [(cid, cluster, self._candidates(vps, field, 1))
+                 for cid, cluster, vps in self._info.entries()]
+        found = [f for f in found if f[2]]
+        if found:
+            above = [(cid, [c for c in cands if c.gain >= o.gain_threshold])
+                     for cid, cluster, cands in found
+                     if cluster.length >= o.min_frontier_size - 1e-9]
+            above = [a for a in above if a[1]]
+            if above:
+                return _Targets([a[0] for a in above], [a[1] for a in above], "threshold")
+            top = max(cands[0].gain for _, _, cands in found)
+            floor = max(1, math.ceil(o.relative_threshold * top - 1e-9))
+            kept = [(cid, [c for c in cands if c.gain >= floor]) for cid, _, cands in found]
+            kept = [k for k in kept if k[1]]
+            return _Targets([k[0] for k in kept], [k[1] for k in kept], "positive")
         approach = self._approach_targets(m, field)
         return _Targets([_FALLBACK_OWNER] * len(approach), [[c] for c in approach], "approach")
 
@@ -179,6 +224,8 @@ class TourPlanner:
         assert ctx is not None
         res, motion = ctx.resolution, ctx.motion
         snap = (motion.radius + 2.0 * res) if o.snap_distance is None else o.snap_distance
+        # every unknown cell counts here, the unseen ones too: the planner is done only when
+        # no reachable frontier has a positive gain in the plain model
         blocking, unknown = m == OCCUPIED, m == UNKNOWN
         th = self._info.headings
         out: list[Candidate] = []

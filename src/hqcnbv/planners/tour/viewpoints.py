@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.motion.model import MotionModel
+from hqcnbv.planners.tour.gainmemo import GainMemo
 from hqcnbv.planners.tour.gains import position_gains
 from hqcnbv.sensor.camera import Camera
 
@@ -118,8 +119,7 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
                        n_angles: int, headings: NDArray[np.float64], camera: Camera,
                        resolution: float, blocking: NDArray[np.bool_],
                        cells: NDArray[np.bool_],
-                       memo: dict[tuple[int, int], NDArray[np.int64]] | None = None
-                       ) -> Viewpoints:
+                       memo: GainMemo | None = None) -> Viewpoints:
     """The candidate viewpoints of the cluster with this centroid (see the module notes).
 
     Parameters
@@ -143,23 +143,22 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
     cells : ndarray of bool
         The cells that count: the unknown cells (``gain="view"``) or the cluster's unknown
         side (:func:`unknown_side`).
-    memo : dict, optional
-        Gains per position already known on this map (for ``gain="view"``, where they do not
-        depend on the cluster); filled with those computed here.
+    memo : GainMemo, optional
+        Gains per position kept across clusters and maps (for ``gain="view"``, where they
+        do not depend on the cluster); brought up to this map's ``blocking`` and ``cells``
+        by its owner, it replaces the trace here.
     """
     rows, cols = sample_cells(centroid, radii, n_angles, resolution, m.shape[:2])
     keep = trav[rows, cols]
     rows, cols = rows[keep], cols[keep]
-    known: dict[tuple[int, int], NDArray[np.int64]] = {} if memo is None else memo
-    todo = [(r, c) for r, c in zip(rows.tolist(), cols.tolist(), strict=True)
-            if (r, c) not in known]
-    if todo:
-        tr = np.array([t[0] for t in todo], dtype=np.float64)
-        tc = np.array([t[1] for t in todo], dtype=np.float64)
-        fresh = position_gains(blocking, cells, (tc + 0.5) * resolution, (tr + 0.5) * resolution,
-                               np.asarray(headings, dtype=np.float64), camera, resolution)
-        for k, cell in enumerate(todo):
-            known[cell] = fresh[k]
+    cells_rc = list(zip(rows.tolist(), cols.tolist(), strict=True))
+    if memo is not None:
+        known = dict(zip(cells_rc, memo.gains(cells_rc), strict=True))
+    else:
+        fresh = position_gains(blocking, cells, (cols + 0.5) * resolution,
+                               (rows + 0.5) * resolution, np.asarray(headings, dtype=np.float64),
+                               camera, resolution)
+        known = dict(zip(cells_rc, fresh, strict=True))
     out_r: list[int] = []
     out_c: list[int] = []
     gains: list[NDArray[np.int64]] = []
