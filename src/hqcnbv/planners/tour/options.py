@@ -93,7 +93,7 @@ class TourOptions(OptionsMixin):
     exact_max: int = 10
     solution_limit: int = 10
     turn_weight: float = 0.5
-    gain_weight: float = 0.03
+    gain_weight: float = 0.1
     min_frontier_size: float = 0.75
     split_radius: float = 3.0
     sample_radii: tuple[float, ...] = (0.0, 2.0, 4.0)
