@@ -20,7 +20,7 @@ range plus half a cell diagonal), and lines of sight are re-traced only for posi
 new blocking cell that near. The result equals a fresh trace on the new map (tested).
 Otherwise (a cell stops blocking, as with the wall prior when an unknown cell beside a wall is
 observed free, or a cell starts counting), the positions near a change are dropped and traced
-afresh when next asked for.
+afresh when next asked for, as is a position not asked for in 20 updates (bounded memory).
 """
 
 from __future__ import annotations
@@ -97,6 +97,7 @@ def _wedges(rows: NDArray[np.intp], cols: NDArray[np.intp], counts: NDArray[np.i
 
 
 _BINS = 1024  # bearing bins of the shadow test
+_IDLE = 20  # updates after which a position not asked for is forgotten
 
 
 @jit()
@@ -200,6 +201,7 @@ class GainMemo:
         self._stale: dict[Cell, int] = {}
         self._snaps: dict[int, NDArray[np.bool_]] = {}
         self._version = 0
+        self._asked: dict[Cell, int] = {}  # the version of the map a position was last asked on
         self._blocking: NDArray[np.bool_] | None = None
         self._among: NDArray[np.bool_] | None = None
 
@@ -211,6 +213,7 @@ class GainMemo:
         self._gains.clear()
         self._seen.clear()
         self._stale.clear()
+        self._asked.clear()
 
     def _centres(self, cells: list[Cell]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         res = self.resolution
@@ -231,6 +234,8 @@ class GainMemo:
             self._snaps = {self._version: self._blocking}
             return
         assert old_b is not None and old_a is not None
+        for cell in [c for c, v in self._asked.items() if self._version - v > _IDLE]:
+            self._forget(cell)  # bounded memory; traced afresh if ever asked for again
         changed = (old_b != self._blocking) | (old_a != self._among)
         if changed.any():
             reach = self.camera.range + self.resolution
@@ -241,15 +246,19 @@ class GainMemo:
             near = [cells[k] for k in np.flatnonzero(dist <= reach).tolist()]
             if bool((old_b & ~self._blocking).any() or (self._among & ~old_a).any()):
                 for cell in near:  # not monotone: traced afresh when asked for
-                    del self._gains[cell]
-                    del self._seen[cell]
-                    self._stale.pop(cell, None)
+                    self._forget(cell)
             else:
                 for cell in near:  # its data hold on the previous map
                     self._stale.setdefault(cell, self._version - 1)
         kept = set(self._stale.values())
         self._snaps = {v: b for v, b in self._snaps.items() if v in kept}
         self._snaps[self._version] = self._blocking
+
+    def _forget(self, cell: Cell) -> None:
+        del self._gains[cell]
+        del self._seen[cell]
+        del self._asked[cell]
+        self._stale.pop(cell, None)
 
     def _refresh(self, cells: list[Cell]) -> None:
         """Restrict the visible sets of these stale positions to the current map, grouped
@@ -305,4 +314,6 @@ class GainMemo:
             rows, cols, counts = _visible(self._blocking, self._among, xs, ys,
                                           float(self.camera.range), self.resolution)
             self._store(todo, rows, cols, counts, xs, ys)
+        for c in unique:
+            self._asked[c] = self._version
         return [self._gains[c] for c in cells]
