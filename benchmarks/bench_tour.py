@@ -1,18 +1,21 @@
 """The ``tour`` planner: step time on S4 and the shipped maps, and views to 95 % against
 ``greedy`` and the oracle cover on the tuning split.
 
-Usage: python benchmarks/bench_tour.py [--part time|views|both] [--views 60]
+Usage: python benchmarks/bench_tour.py [--part time|views|both] [--views 60] [--per-kind 2]
+[--option KEY=VALUE ...] [--cache FILE.json]
 
 ``time``: one tour episode per scene (S4, depot, tb3_sandbox; ``--views`` views at most),
 the median planning step (wall clock and CPU time) and its parts as the planner records them
-(frontier update, tour, refinement), the incremental frontier update against a full
-recompute of the same structure on the same maps, and greedy's median step on
-the same scene (all measured in this run, the ratios printed).
+(frontier update, tour, refinement; CPU time), the incremental frontier update against a full
+recompute of the same structure on the same maps, and greedy's median step on the same scene
+(all measured in this run, the ratios printed), with the machine's load before and after.
 
-``views``: on the tuning split only (T1-T3 and generated scenes from the tuning seed range),
-views to 95 % coverage of ``tour`` (deterministic: one run) and ``greedy`` (seeds 0-2), and
-the oracle's best cover at 95 % (``hqcnbv bound``; it reads the ground truth). Held-out
-figures come from ``hqcnbv reproduce``, not from here.
+``views``: on the tuning split only (T1-T3 and ``--per-kind`` generated scenes per kind from
+the tuning seed range), views to 95 % coverage of ``tour`` (deterministic: one run; options
+from ``--option``) and ``greedy`` (seeds 0-2), and the oracle's best cover at 95 % (``hqcnbv
+bound``; it reads the ground truth), with the mean ratio to the oracle per kind. ``--cache``
+keeps the oracle's and greedy's results between runs (they do not depend on the tour's
+options). Held-out figures come from ``hqcnbv reproduce``, not from here.
 """
 
 from __future__ import annotations
