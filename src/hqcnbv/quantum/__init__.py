@@ -1,9 +1,7 @@
-"""Generic variational-circuit machinery: qubit layout and bits, ansatz, engines, optimizers,
-the exact ground-state solver and readout.
-
-What turns a map into a Hamiltonian and a measurement into a view (features, the five-component
-Hamiltonian, the decode tables) belongs to the ``hqc`` planner, :mod:`hqcnbv.planners.hqc`;
-this package imports nothing above itself.
+"""Generic variational-circuit machinery: qubit layout and bits, ansatz, engines, optimizers, the
+exact ground-state solver and readout. What turns a map into a Hamiltonian and a measurement
+into a view (features, the five-component Hamiltonian, the decode tables) belongs to the
+``hqc`` planner, :mod:`hqcnbv.planners.hqc`; this package imports nothing above itself.
 """
 
 from __future__ import annotations

@@ -1,32 +1,5 @@
-"""The parameter-centric variational ansatz (paper section 4.2.2) and its ablation variants.
-
-Circuit, for layers numbered ``l = 1 .. L`` as in the paper (so the first layer is **odd**):
-
-1. ``H`` on every qubit: ``|+>^n``.
-2. For each layer ``l``:
-
-   a. ``R_y(theta)`` on every qubit (the paper's ``U_rot``, grouped by parameter group);
-   b. intra-group linear CNOT chains (variants FA, IG): for each group in the order
-      dir, dist, adj, orient, ``CNOT(i, i+1)`` for ``i = l_g .. l_g + n_g - 2``, applied in
-      ascending ``i`` (the usual "linear" chain; the paper's product does not fix the order);
-   c. inter-group CNOTs (variants FA, EG), exactly the paper's equation with
-      ``CNOT(a, b)`` = control ``a``, target ``b``:
-
-      - ``l % 2 == 0``: ``CNOT(l_dir, l_adj)``, ``CNOT(l_dist, l_adj)``, ``CNOT(l_dir, l_orient)``
-      - ``l % 2 != 0``: ``CNOT(l_orient, l_dir)``, ``CNOT(l_adj, l_dist)``, ``CNOT(l_adj, l_dir)``
-
-      (within each case no qubit is both a control and a target, so the three commute);
-   d. ``R_x(theta)`` on every qubit.
-
-   NE has no CNOT at all. The paper writes ``U_l = U_rot . U_ent . U_rx`` but says in the
-   text that R_x is "the final component in each layer"; the default ``order="ry-ent-rx"``
-   follows the text (the R_y block acts first). ``order="rx-ent-ry"`` reads the product as an
-   operator product (R_x acts first) for comparison.
-
-Parameter order (``P = 2 n L``, 100 for the paper's 10 qubits and 5 layers): layer by layer,
-first the ``n`` R_y angles (qubit 0 .. n-1), then the ``n`` R_x angles; i.e. R_y of qubit
-``q`` in layer ``l`` is ``theta[(l-1)*2n + q]`` and its R_x is ``theta[(l-1)*2n + n + q]``,
-whatever the ``order``.
+"""The parameter-centric variational ansatz (paper section 4.2.2) and its ablation variants; the
+circuit and the parameter order are in :func:`build_ansatz`'s Notes.
 """
 
 from __future__ import annotations
@@ -211,6 +184,38 @@ def build_ansatz(layout: QubitLayout | None = None, *, variant: str = "FA",
     Returns
     -------
     Ansatz
+
+    Notes
+    -----
+    Circuit, for layers numbered ``l = 1 .. L`` as in the paper (so the first layer is **odd**):
+
+    1. ``H`` on every qubit: ``|+>^n``.
+    2. For each layer ``l``:
+
+       a. ``R_y(theta)`` on every qubit (the paper's ``U_rot``, grouped by parameter group);
+       b. intra-group linear CNOT chains (variants FA, IG): for each group in the order
+          dir, dist, adj, orient, ``CNOT(i, i+1)`` for ``i = l_g .. l_g + n_g - 2``, applied in
+          ascending ``i`` (the usual "linear" chain; the paper's product does not fix the order);
+       c. inter-group CNOTs (variants FA, EG), exactly the paper's equation with
+          ``CNOT(a, b)`` = control ``a``, target ``b``:
+
+          - ``l % 2 == 0``: ``CNOT(l_dir, l_adj)``, ``CNOT(l_dist, l_adj)``,
+            ``CNOT(l_dir, l_orient)``
+          - ``l % 2 != 0``: ``CNOT(l_orient, l_dir)``, ``CNOT(l_adj, l_dist)``,
+            ``CNOT(l_adj, l_dir)``
+
+          (within each case no qubit is both a control and a target, so the three commute);
+       d. ``R_x(theta)`` on every qubit.
+
+       NE has no CNOT at all. The paper writes ``U_l = U_rot . U_ent . U_rx`` but says in the
+       text that R_x is "the final component in each layer"; the default ``order="ry-ent-rx"``
+       follows the text (the R_y block acts first). ``order="rx-ent-ry"`` reads the product as an
+       operator product (R_x acts first) for comparison.
+
+    Parameter order (``P = 2 n L``, 100 for the paper's 10 qubits and 5 layers): layer by layer,
+    first the ``n`` R_y angles (qubit 0 .. n-1), then the ``n`` R_x angles; i.e. R_y of qubit
+    ``q`` in layer ``l`` is ``theta[(l-1)*2n + q]`` and its R_x is ``theta[(l-1)*2n + n + q]``,
+    whatever the ``order``.
     """
     layout = layout or QubitLayout()
     _check_variant(variant)

@@ -1,22 +1,5 @@
-r"""Diagonal cost Hamiltonians: ``H_J = sum_x J(x) |x><x|`` and its exact Pauli-Z expansion.
-
-A :class:`DiagonalCost` holds the cost ``J`` of every basis state of ``n`` qubits, indexed as
-every probability vector of the package (Qiskit's little-endian order: index ``k`` has qubit
-``i`` in bit ``i``). The engines accept it directly (the statevector engine weights its exact
-probabilities by ``J``; the sampling engines look sampled bitstrings up in ``J``), so the Pauli
-form is only needed where an operator is (Qiskit's estimators, drawing, tests).
-
-Notes
------
-Walsh–Hadamard expansion. Every real diagonal operator is a sum of Z-strings,
-
-.. math:: H_J = \sum_{z=0}^{2^n-1} c_z Z^z, \qquad Z^z = \prod_{i: z_i = 1} Z_i,
-
-with ``<k|Z^z|k> = (-1)^{|z & k|}``, so ``J(k) = sum_z c_z (-1)^{|z & k|}``: ``J`` is the
-Walsh–Hadamard transform of ``c``, and since the transform matrix ``W`` satisfies
-``W W = 2^n I``, ``c = W J / 2^n``. The fast transform computes it in ``n 2^n`` additions
-(:func:`walsh_coefficients`). Up to ``2^n`` terms are non-zero; only exact zeros (or, with
-``atol``, coefficients of magnitude at most ``atol``) are dropped.
+"""Diagonal cost Hamiltonians: ``H_J = sum_x J(x) |x><x|`` and its exact Pauli-Z expansion (the
+Walsh–Hadamard transform of :func:`walsh_coefficients`).
 """
 
 from __future__ import annotations
@@ -72,6 +55,14 @@ class DiagonalCost:
     order : ndarray of int64, shape (2**n,)
         Basis states by increasing ``J`` (stable: ties by increasing index). CVaR and the
         lowest-cost readout use it.
+
+    Notes
+    -----
+    The cost ``J`` of every basis state of ``n`` qubits is indexed as every probability vector of
+    the package (Qiskit's little-endian order: index ``k`` has qubit ``i`` in bit ``i``). The
+    engines accept it directly (the statevector engine weights its exact probabilities by ``J``;
+    the sampling engines look sampled bitstrings up in ``J``), so the Pauli form is only needed
+    where an operator is (Qiskit's estimators, drawing, tests).
 
     Examples
     --------
@@ -159,7 +150,7 @@ class DiagonalCost:
 
 
 def walsh_coefficients(values: ArrayLike) -> NDArray[np.float64]:
-    """Coefficients ``c_z`` of ``H_J = sum_z c_z Z^z`` (fast Walsh–Hadamard transform).
+    r"""Coefficients ``c_z`` of ``H_J = sum_z c_z Z^z`` (fast Walsh–Hadamard transform).
 
     Parameters
     ----------
@@ -171,6 +162,18 @@ def walsh_coefficients(values: ArrayLike) -> NDArray[np.float64]:
     ndarray of float, shape (2**n,)
         ``c[z]``: the coefficient of the Z-string on the qubits set in ``z``
         (``c[0]`` is the mean of ``J``).
+
+    Notes
+    -----
+    Walsh–Hadamard expansion. Every real diagonal operator is a sum of Z-strings,
+
+    .. math:: H_J = \sum_{z=0}^{2^n-1} c_z Z^z, \qquad Z^z = \prod_{i: z_i = 1} Z_i,
+
+    with ``<k|Z^z|k> = (-1)^{|z & k|}``, so ``J(k) = sum_z c_z (-1)^{|z & k|}``: ``J`` is the
+    Walsh–Hadamard transform of ``c``, and since the transform matrix ``W`` satisfies
+    ``W W = 2^n I``, ``c = W J / 2^n``. The fast transform computes it in ``n 2^n`` additions.
+    Up to ``2^n`` terms are non-zero; only exact zeros (or, with ``atol``, coefficients of
+    magnitude at most ``atol``) are dropped.
     """
     c = _check_values(values).copy()
     size = c.shape[0]

@@ -1,10 +1,6 @@
-"""The qubit layout of a viewpoint code (paper section 4.2.1) and its bit conventions.
-
-A layout is four consecutive groups ``dir``, ``dist``, ``adj``, ``orient`` of any sizes;
-:meth:`QubitLayout.paper` is the paper's (2, ``q_p - 2``, ``q_p - 2``, ``q_p``). A
-*bitstring* is Qiskit's (qubit 0 rightmost), an *index* ``k`` has qubit ``i`` in bit ``i``,
-and inside a group the first qubit is the most significant bit (the paper's ``2^-(i+1)``
-weights); the decode tables belong to :mod:`hqcnbv.planners.hqc.decode_tables`.
+"""The qubit layout of a viewpoint code (paper section 4.2.1) and its bit conventions (in
+:class:`QubitLayout`'s Notes); the decode tables belong to
+:mod:`hqcnbv.planners.hqc.decode_tables`.
 """
 
 from __future__ import annotations
@@ -46,6 +42,12 @@ class QubitLayout(OptionsMixin):
     The paper's layout for ``q_p`` qubits per parameter has ``n = 2 + 2 (q_p - 2) + q_p``
     qubits: ``dir`` 2 (main direction E / N / W / S), ``dist`` and ``adj`` ``q_p - 2`` each
     (step length and angular offset index), ``orient`` ``q_p`` (camera heading index).
+
+    A layout is four consecutive groups ``dir``, ``dist``, ``adj``, ``orient`` of any sizes;
+    :meth:`QubitLayout.paper` is the paper's (2, ``q_p - 2``, ``q_p - 2``, ``q_p``). A
+    *bitstring* is Qiskit's (qubit 0 rightmost), an *index* ``k`` has qubit ``i`` in bit ``i``,
+    and inside a group the first qubit is the most significant bit (the paper's ``2^-(i+1)``
+    weights).
     """
 
     dir_size: int = 2

@@ -1,30 +1,6 @@
-"""The exact ground-state solver: the Hamiltonian's ground state by diagonalisation.
-
-It sits beside the variational optimizers of :mod:`hqcnbv.quantum.optimizers` but is not one: an
-optimizer minimises a black-box energy function, while this solver needs the Hamiltonian itself
-(:meth:`ExactSolver.solve`, :func:`exact_ground_state`). It is the control of the experiments
-(a planner that samples the exact ground state instead of a variational state) and the reference
-energy of the diagnostics (:func:`ground_energy`).
-
-Method
-------
-``method="auto"`` (default): dense ``numpy.linalg.eigh`` for ``dim <= dense_max_dim`` (64, i.e.
-up to 6 qubits), otherwise ``scipy.sparse.linalg.eigsh(H, k=1, which="SA")`` on
-``h.to_matrix(sparse=True)`` with a fixed, deterministic start vector, falling back to dense
-``eigh`` if ARPACK fails or the residual ``||H v - E v||`` exceeds ``1e-6 (1 + |E|)``.
-``"dense"`` / ``"sparse"`` force one path (``"sparse"`` still falls back on failure).
-
-Vectors and degeneracy
-----------------------
-The returned eigenvector is normalised, in Qiskit's little-endian index order (``h.to_matrix()``
-order: qubit 0 is the least significant bit of the basis index), and its global phase is fixed so
-that its largest-magnitude component (the first one on ties within 1e-12) is real positive. If the
-ground space is degenerate the vector is *some* unit vector in it (deterministic for a given
-Hamiltonian and method, but not canonical). For a basis-independent answer use
-:func:`ground_space_probabilities`, which returns ``diag(Pi) / d``: the computational-basis
-probabilities averaged over an orthonormal basis of the ``d``-dimensional (near-)degenerate ground
-space (eigenvalues within ``tol`` of the lowest), i.e. the measurement distribution of the
-uniform mixture of ground states; it does not depend on which basis the eigensolver returned.
+"""The exact ground-state solver: the Hamiltonian's ground state by diagonalisation, the control
+of the experiments (a planner that samples the exact ground state instead of a variational
+state) and the reference energy of the diagnostics (:func:`ground_energy`).
 """
 
 from __future__ import annotations
@@ -65,7 +41,7 @@ class ExactOptions(OptionsMixin):
     Parameters
     ----------
     method : {"auto", "dense", "sparse"}
-        Diagonalisation path (see the module docstring).
+        Diagonalisation path (:func:`lowest_eigenpairs`'s Notes).
     dense_max_dim : int
         ``auto`` uses dense ``eigh`` up to this Hilbert-space dimension.
     degeneracy_tol : float
@@ -136,6 +112,14 @@ def lowest_eigenpairs(h: SparsePauliOp, k: int = 1, *, method: str = "auto",
         Eigenvalues [energy units], ascending.
     vectors : ndarray of complex128, shape (2**n, k)
         Orthonormal eigenvectors, Qiskit index order (phases not fixed).
+
+    Notes
+    -----
+    ``method="auto"`` (default): dense ``numpy.linalg.eigh`` for ``dim <= dense_max_dim`` (64,
+    i.e. up to 6 qubits), otherwise ``scipy.sparse.linalg.eigsh(H, k=1, which="SA")`` on
+    ``h.to_matrix(sparse=True)`` with a fixed, deterministic start vector, falling back to dense
+    ``eigh`` if ARPACK fails or the residual ``||H v - E v||`` exceeds ``1e-6 (1 + |E|)``.
+    ``"dense"`` / ``"sparse"`` force one path (``"sparse"`` still falls back on failure).
     """
     check_choice(method, "method", _METHODS)
     dim = 2 ** h.num_qubits
@@ -192,7 +176,16 @@ def exact_ground_state(h: SparsePauliOp, *, method: str = "auto",
         Ground-state energy [energy units].
     state : ndarray of complex128, shape (2**n,)
         A unit ground-state vector in Qiskit index order, phase fixed (largest component real
-        positive). For a degenerate ground space: some vector in it (see module docstring).
+        positive). For a degenerate ground space: some vector in it (Notes).
+
+    Notes
+    -----
+    The returned eigenvector is normalised, in Qiskit's little-endian index order
+    (``h.to_matrix()`` order: qubit 0 is the least significant bit of the basis index), and its
+    global phase is fixed so that its largest-magnitude component (the first one on ties within
+    1e-12) is real positive. If the ground space is degenerate the vector is *some* unit vector in
+    it (deterministic for a given Hamiltonian and method, but not canonical); for a
+    basis-independent answer use :func:`ground_space_probabilities`.
 
     Examples
     --------
@@ -226,6 +219,13 @@ def ground_space_probabilities(h: SparsePauliOp, tol: float = 1e-8, *, method: s
     ndarray of float64, shape (2**n,)
         ``sum_j |v_j|^2 / d`` over an orthonormal basis ``v_1..v_d`` of the ground space (Qiskit
         index order); sums to 1 and does not depend on the basis chosen.
+
+    Notes
+    -----
+    Returns ``diag(Pi) / d``: the computational-basis probabilities averaged over an orthonormal
+    basis of the ``d``-dimensional (near-)degenerate ground space (eigenvalues within ``tol`` of
+    the lowest), i.e. the measurement distribution of the uniform mixture of ground states; it
+    does not depend on which basis the eigensolver returned.
     """
     check_real(tol, "tol", low=0.0)
     dim = 2 ** h.num_qubits
@@ -241,7 +241,14 @@ def ground_space_probabilities(h: SparsePauliOp, tol: float = 1e-8, *, method: s
 
 
 class ExactSolver:
-    """Exact diagonalisation of a Hamiltonian (the ``exact`` control of the ``hqc`` planner)."""
+    """Exact diagonalisation of a Hamiltonian (the ``exact`` control of the ``hqc`` planner).
+
+    Notes
+    -----
+    It sits beside the variational optimizers of :mod:`hqcnbv.quantum.optimizers` but is not one:
+    an optimizer minimises a black-box energy function, while this solver needs the Hamiltonian
+    itself (:meth:`solve`, :func:`exact_ground_state`).
+    """
 
     name = "exact"
     Options = ExactOptions
@@ -250,7 +257,8 @@ class ExactSolver:
         self.options = options or ExactOptions()
 
     def solve(self, h: SparsePauliOp) -> tuple[float, NDArray[np.complex128]]:
-        """Ground-state energy [energy units] and a unit ground state (see module docstring)."""
+        """Ground-state energy [energy units] and a unit ground state
+        (:func:`exact_ground_state`'s Notes)."""
         o = self.options
         return exact_ground_state(h, method=o.method, dense_max_dim=o.dense_max_dim)
 

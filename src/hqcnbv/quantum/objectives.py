@@ -1,47 +1,7 @@
-r"""Objectives of a diagonal cost: the expectation ``<J>`` (the paper's) and CVaR_alpha.
-
-Which scalar the optimizer minimises for a :class:`~hqcnbv.quantum.diagonal.DiagonalCost`.
-An engine's ``prepare(ansatz, cost, objective=...)`` takes one of these; the optimizer keeps
+"""Objectives of a diagonal cost: the expectation ``<J>`` (the paper's) and CVaR_alpha, the
+scalar the optimizer minimises for a :class:`~hqcnbv.quantum.diagonal.DiagonalCost`. An
+engine's ``prepare(ansatz, cost, objective=...)`` takes one of these; the optimizer keeps
 seeing a batched scalar function (``prepared.energies``), so every optimizer works with either.
-
-Notes
------
-CVaR (Barkoutsos et al., "Improving Variational Quantum Optimization using CVaR", Quantum 4,
-256 (2020)). For the outcome distribution ``p`` of a state and ``alpha`` in ``(0, 1]``, order
-the basis states by increasing ``J``: ``J_(1) <= J_(2) <= ...`` with probabilities ``p_(j)``
-and cumulative ``P_j = p_(1) + ... + p_(j)``. Then
-
-.. math:: \mathrm{CVaR}_\alpha = \frac{1}{\alpha} \sum_j t_j\, p_{(j)} J_{(j)}, \qquad
-          t_j p_{(j)} = \min\bigl(p_{(j)}, \max(0, \alpha - P_{j-1})\bigr),
-
-the mean of the lowest ``alpha``-fraction of the distribution; the state where ``P_j`` first
-reaches ``alpha`` (the boundary) counts with the fraction ``(alpha - P_{j-1}) / p_(j)`` of its
-probability. ``alpha = 1`` is ``<J>``; states tied in ``J`` give the same value in any order.
-From ``N`` shots the same formula is applied to the empirical distribution (counts / N), which
-is the paper's "mean of the lowest ceil(alpha N) samples" with the boundary sample weighted by
-its fractional part.
-
-CVaR's gradient (used by the adjoint optimizer) is the gradient of the expectation of a
-*reweighted* diagonal at the current tail set held fixed. With ``S`` the states wholly in the
-tail and ``b`` the boundary state, ``CVaR = (1/alpha) [sum_{k in S} p_k J_k + (alpha - sum_{k
-in S} p_k) J_b]``: the boundary state takes whatever mass the others leave, so
-
-.. math:: \mathrm{CVaR}_\alpha = \langle D \rangle + J_b, \qquad
-          D_k = \frac{J_k - J_b}{\alpha} [k \in S]
-
-(:func:`cvar_reweighted`). The tail set is piecewise constant in the parameters, so
-``grad <D>`` is the exact gradient wherever it does not change (almost everywhere). (Holding
-the boundary's *fraction* ``t_b`` fixed instead, ``D_k = t_k J_k / alpha``, gives a wrong
-gradient: the boundary's weight is ``alpha - P(S)``, not a fixed share of ``p_b``.)
-
-Alpha schedule. ``CVaR(alpha=a0, final_alpha=a1, horizon=N)`` moves alpha from ``a0`` to
-``a1`` over the first ``N`` evaluations of the prepared problem: a batch evaluated when the
-problem has counted ``e`` evaluations uses ``alpha(e)`` (linear: ``a0 + (a1 - a0) min(1,
-e/N)``; geometric: ``a0 (a1/a0)^min(1, e/N)``), the same alpha for the whole batch, so an SPSA
-difference is never taken across two alphas. The schedule is driven by the problem's own
-``n_evaluations``, so every optimizer drives it without knowing it exists, and counts stay
-exact. :func:`~hqcnbv.quantum.optimizers.base.evaluation_budget` gives the ``N`` that ends the
-schedule at an optimizer's last evaluation.
 """
 
 from __future__ import annotations
@@ -73,7 +33,7 @@ __all__ = [
 ]
 
 SCHEDULES: tuple[str, ...] = ("linear", "geometric")
-"""How a CVaR alpha schedule interpolates (see the module Notes)."""
+"""How a CVaR alpha schedule interpolates (:class:`CVaR`'s Notes)."""
 
 
 @runtime_checkable
@@ -109,7 +69,7 @@ class Expectation(OptionsMixin):
 
 @dataclass(frozen=True)
 class CVaR(OptionsMixin):
-    """CVaR_alpha: the mean of the lowest ``alpha``-fraction (see the module Notes).
+    r"""CVaR_alpha: the mean of the lowest ``alpha``-fraction (Notes).
 
     Parameters
     ----------
@@ -122,6 +82,32 @@ class CVaR(OptionsMixin):
         alpha stays ``final_alpha``.
     schedule : {"linear", "geometric"}
         Interpolation of the schedule.
+
+    Notes
+    -----
+    CVaR (Barkoutsos et al., "Improving Variational Quantum Optimization using CVaR", Quantum 4,
+    256 (2020)). For the outcome distribution ``p`` of a state and ``alpha`` in ``(0, 1]``, order
+    the basis states by increasing ``J``: ``J_(1) <= J_(2) <= ...`` with probabilities ``p_(j)``
+    and cumulative ``P_j = p_(1) + ... + p_(j)``. Then
+
+    .. math:: \mathrm{CVaR}_\alpha = \frac{1}{\alpha} \sum_j t_j\, p_{(j)} J_{(j)}, \qquad
+              t_j p_{(j)} = \min\bigl(p_{(j)}, \max(0, \alpha - P_{j-1})\bigr),
+
+    the mean of the lowest ``alpha``-fraction of the distribution; the state where ``P_j`` first
+    reaches ``alpha`` (the boundary) counts with the fraction ``(alpha - P_{j-1}) / p_(j)`` of its
+    probability. ``alpha = 1`` is ``<J>``; states tied in ``J`` give the same value in any order.
+    From ``N`` shots the same formula is applied to the empirical distribution (counts / N), which
+    is the paper's "mean of the lowest ceil(alpha N) samples" with the boundary sample weighted by
+    its fractional part. The gradient is :func:`cvar_reweighted`'s.
+
+    Alpha schedule. ``CVaR(alpha=a0, final_alpha=a1, horizon=N)`` moves alpha from ``a0`` to
+    ``a1`` over the first ``N`` evaluations of the prepared problem: a batch evaluated when the
+    problem has counted ``e`` evaluations uses ``alpha(e)`` (linear: ``a0 + (a1 - a0) min(1,
+    e/N)``; geometric: ``a0 (a1/a0)^min(1, e/N)``), the same alpha for the whole batch, so an SPSA
+    difference is never taken across two alphas. The schedule is driven by the problem's own
+    ``n_evaluations``, so every optimizer drives it without knowing it exists, and counts stay
+    exact. :func:`~hqcnbv.quantum.optimizers.base.evaluation_budget` gives the ``N`` that ends the
+    schedule at an optimizer's last evaluation.
     """
 
     alpha: float = 0.1
@@ -214,8 +200,23 @@ def tail_weights(probabilities: ArrayLike, cost: DiagonalCost,
 
 def cvar_reweighted(probabilities: ArrayLike, cost: DiagonalCost, alpha: float
                     ) -> tuple[NDArray[np.float64], float]:
-    """``(D, J_b)`` of the module Notes for one distribution ``(2**n,)``: ``<D> + J_b`` is
+    r"""``(D, J_b)`` of the Notes for one distribution ``(2**n,)``: ``<D> + J_b`` is
     CVaR_alpha and ``grad <D>`` its gradient at the tail set of ``probabilities`` held fixed.
+
+    Notes
+    -----
+    CVaR's gradient (used by the adjoint optimizer) is the gradient of the expectation of a
+    *reweighted* diagonal at the current tail set held fixed. With ``S`` the states wholly in the
+    tail and ``b`` the boundary state, ``CVaR = (1/alpha) [sum_{k in S} p_k J_k + (alpha - sum_{k
+    in S} p_k) J_b]``: the boundary state takes whatever mass the others leave, so
+
+    .. math:: \mathrm{CVaR}_\alpha = \langle D \rangle + J_b, \qquad
+              D_k = \frac{J_k - J_b}{\alpha} [k \in S].
+
+    The tail set is piecewise constant in the parameters, so ``grad <D>`` is the exact gradient
+    wherever it does not change (almost everywhere). (Holding the boundary's *fraction* ``t_b``
+    fixed instead, ``D_k = t_k J_k / alpha``, gives a wrong gradient: the boundary's weight is
+    ``alpha - P(S)``, not a fixed share of ``p_b``.)
     """
     check_real(alpha, "alpha", low=0.0, high=1.0, low_open=True)
     p = np.clip(np.asarray(probabilities, dtype=np.float64), 0.0, None)
@@ -260,7 +261,7 @@ def empirical_distribution(outcomes: ArrayLike, size: int) -> NDArray[np.float64
 def cvar_of_outcomes(outcomes: ArrayLike, cost: DiagonalCost, alpha: float
                      ) -> NDArray[np.float64] | float:
     """CVaR_alpha estimated from sampled outcome indices ``(shots,)`` or ``(B, shots)``:
-    the exact formula on the empirical distribution (the module Notes)."""
+    the exact formula on the empirical distribution (:class:`CVaR`'s Notes)."""
     check_real(alpha, "alpha", low=0.0, high=1.0, low_open=True)
     o = np.asarray(outcomes, dtype=np.int64)
     shots = o.shape[-1]

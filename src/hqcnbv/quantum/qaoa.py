@@ -1,25 +1,6 @@
-r"""The QAOA ansatz for a diagonal cost (Farhi, Goldstone and Gutmann, arXiv:1411.4028).
-
-.. math:: |\gamma, \beta\rangle = \prod_{l=1}^{p} e^{-i \beta_l \sum_q X_q}\,
-          e^{-i \gamma_l \tilde H_J}\; H^{\otimes n} |0\rangle,
-
-the standard alternative to a hardware-efficient ansatz for a diagonal cost
-``H_J = sum_x J(x)|x><x|``. Parameters ``theta = (gamma_1, beta_1, ..., gamma_p, beta_p)``
-(``P = 2p``). The cost layer uses ``tilde H_J = (H_J - mean J) / std J`` when ``normalise``
-(default), so that the angles mean the same for every cost scale (the mean only adds a global
-phase); the objective is still measured on ``J`` itself.
-
-How each engine runs it:
-
-- ``statevector``: the gate tape of :mod:`hqcnbv.quantum.engines._adjoint` applies the cost
-  layer as one elementwise phase ``exp(-i gamma tilde J)`` on the state vector (never as
-  Pauli rotations) and the mixer as ``R_x(2 beta)`` on every qubit; adjoint gradients work;
-- ``qiskit``/``aer``: :attr:`QAOAAnsatz.circuit`, whose cost layer is a
-  ``PauliEvolutionGate`` of the exact Walsh expansion of ``tilde J`` (commuting Z strings, so
-  the evolution is exact).
-
-A QAOA ansatz belongs to one cost: for a new ``J`` build a new one
-(:meth:`QAOAAnsatz.with_cost`, cheap).
+"""The QAOA ansatz for a diagonal cost (Farhi, Goldstone and Gutmann, arXiv:1411.4028), the
+standard alternative to a hardware-efficient ansatz for ``H_J = sum_x J(x)|x><x|``; the
+circuit and how each engine runs it are in :class:`QAOAAnsatz`'s Notes.
 """
 
 from __future__ import annotations
@@ -42,7 +23,7 @@ __all__ = ["QAOAAnsatz", "build_qaoa", "qaoa_initial_parameters"]
 
 @dataclass(frozen=True, eq=False)
 class QAOAAnsatz:
-    """A built QAOA ansatz (duck-compatible with :class:`~hqcnbv.quantum.ansatz.Ansatz` for
+    r"""A built QAOA ansatz (duck-compatible with :class:`~hqcnbv.quantum.ansatz.Ansatz` for
     the engines: ``n_qubits``, ``n_params``, ``circuit``, ``parameters``, ``blocks``).
 
     Attributes
@@ -52,7 +33,7 @@ class QAOAAnsatz:
     layers : int
         ``p``.
     phases : ndarray of float, shape (2**n,)
-        The cost layer's diagonal ``tilde J`` (see the module docstring).
+        The cost layer's diagonal ``tilde J`` (Notes).
     blocks : tuple of Block
         ``h``, then per layer a ``cost`` block (parameter ``2(l-1)``) and an ``rx`` block of
         scale 2 (parameter ``2l - 1`` on every qubit).
@@ -62,6 +43,27 @@ class QAOAAnsatz:
         ``2^n - 1`` Z strings per layer).
     parameters : ParameterVector
         ``theta`` of length ``2p``, the circuit's parameters in order.
+
+    Notes
+    -----
+    .. math:: |\gamma, \beta\rangle = \prod_{l=1}^{p} e^{-i \beta_l \sum_q X_q}\,
+              e^{-i \gamma_l \tilde H_J}\; H^{\otimes n} |0\rangle,
+
+    with parameters ``theta = (gamma_1, beta_1, ..., gamma_p, beta_p)`` (``P = 2p``). The cost
+    layer uses ``tilde H_J = (H_J - mean J) / std J`` when ``normalise`` (default), so that the
+    angles mean the same for every cost scale (the mean only adds a global phase); the objective
+    is still measured on ``J`` itself.
+
+    How each engine runs it:
+
+    - ``statevector``: the gate tape of :mod:`hqcnbv.quantum.engines._adjoint` applies the cost
+      layer as one elementwise phase ``exp(-i gamma tilde J)`` on the state vector (never as
+      Pauli rotations) and the mixer as ``R_x(2 beta)`` on every qubit; adjoint gradients work;
+    - ``qiskit``/``aer``: :attr:`circuit`, whose cost layer is a ``PauliEvolutionGate`` of the
+      exact Walsh expansion of ``tilde J`` (commuting Z strings, so the evolution is exact).
+
+    A QAOA ansatz belongs to one cost: for a new ``J`` build a new one (:meth:`with_cost`,
+    cheap).
     """
 
     cost: DiagonalCost

@@ -1,27 +1,6 @@
 """Variational circuits on ``k`` registers of sizes ``s_i``: the parameter-centric ansatz per
-register, with or without entanglers between the registers.
-
-Qubits: register ``r`` holds qubits ``offset_r .. offset_r + s_r - 1`` (``offset_0 = 0``,
-registers consecutive), each register a :class:`~hqcnbv.quantum.encoding.QubitLayout`
-(groups ``dir``, ``dist``, ``adj``, ``orient``) shifted by its offset.
-
-Per layer ``l = 1 .. L`` (the structure of :mod:`hqcnbv.quantum.ansatz`): ``R_y`` on every
-qubit; the CNOTs; ``R_x`` on every qubit, after ``H`` on every qubit. The CNOTs of a layer, by
-:data:`ENTANGLERS`:
-
-- ``"inter"``: in every register, the paper's FA entanglers (intra-group chains, then the
-  inter-group CNOTs of :func:`~hqcnbv.quantum.ansatz.inter_pairs` of layer ``l``); then, for
-  every pair of consecutive registers ``r, r + 1`` and every group ``g`` in order,
-  ``CNOT(l_g^r, l_g^{r+1})`` in odd layers and ``CNOT(l_g^{r+1}, l_g^r)`` in even ones
-  (``l_g^r`` the first qubit of group ``g`` of register ``r``): the registers exchange
-  information in both directions every two layers, group with like group;
-- ``"intra"``: the per-register FA entanglers only (no gate joins two registers: the state
-  is a product over the registers);
-- ``"none"``: no CNOT (the NE variant on every register: a product over the qubits).
-
-Parameter order: as in :mod:`hqcnbv.quantum.ansatz` (``P = 2 n L``; per layer the ``n``
-``R_y`` angles, qubit 0 first, then the ``n`` ``R_x`` angles), over all ``n = sum s_i``
-qubits, so a register ansatz runs on every engine (and the compiled kernel) as it is.
+register, with or without entanglers between the registers (the circuit in
+:func:`build_register_ansatz`'s Notes).
 """
 
 from __future__ import annotations
@@ -40,7 +19,7 @@ __all__ = ["ENTANGLERS", "RegisterLayout", "code_layout", "register_pairs",
            "build_register_ansatz", "register_of"]
 
 ENTANGLERS: tuple[str, ...] = ("inter", "intra", "none")
-"""CNOT structure of a register ansatz (see the module notes)."""
+"""CNOT structure of a register ansatz (:func:`build_register_ansatz`'s Notes)."""
 
 
 def code_layout(position_bits: int, heading_bits: int) -> QubitLayout:
@@ -64,6 +43,12 @@ class RegisterLayout:
     ----------
     layouts : tuple of QubitLayout
         Register ``r``'s groups (local qubit numbers).
+
+    Notes
+    -----
+    Register ``r`` holds qubits ``offset_r .. offset_r + s_r - 1`` (``offset_0 = 0``, registers
+    consecutive), each register a :class:`~hqcnbv.quantum.encoding.QubitLayout` (groups ``dir``,
+    ``dist``, ``adj``, ``orient``) shifted by its offset.
     """
 
     layouts: tuple[QubitLayout, ...]
@@ -140,8 +125,29 @@ def register_pairs(layout: RegisterLayout, entanglers: str,
 
 def build_register_ansatz(layout: RegisterLayout, *, entanglers: str = "inter",
                           layers: int = 2) -> Ansatz:
-    """The register ansatz of the module notes (an :class:`Ansatz`, ``variant`` =
-    ``"R-" + entanglers``, ``order="ry-ent-rx"``)."""
+    """The register ansatz of the Notes (an :class:`Ansatz`, ``variant`` =
+    ``"R-" + entanglers``, ``order="ry-ent-rx"``).
+
+    Notes
+    -----
+    Per layer ``l = 1 .. L`` (the structure of :mod:`hqcnbv.quantum.ansatz`): ``R_y`` on every
+    qubit; the CNOTs; ``R_x`` on every qubit, after ``H`` on every qubit. The CNOTs of a layer
+    (:func:`register_pairs`), by :data:`ENTANGLERS`:
+
+    - ``"inter"``: in every register, the paper's FA entanglers (intra-group chains, then the
+      inter-group CNOTs of :func:`~hqcnbv.quantum.ansatz.inter_pairs` of layer ``l``); then, for
+      every pair of consecutive registers ``r, r + 1`` and every group ``g`` in order,
+      ``CNOT(l_g^r, l_g^{r+1})`` in odd layers and ``CNOT(l_g^{r+1}, l_g^r)`` in even ones
+      (``l_g^r`` the first qubit of group ``g`` of register ``r``): the registers exchange
+      information in both directions every two layers, group with like group;
+    - ``"intra"``: the per-register FA entanglers only (no gate joins two registers: the state
+      is a product over the registers);
+    - ``"none"``: no CNOT (the NE variant on every register: a product over the qubits).
+
+    Parameter order: as in :mod:`hqcnbv.quantum.ansatz` (``P = 2 n L``; per layer the ``n``
+    ``R_y`` angles, qubit 0 first, then the ``n`` ``R_x`` angles), over all ``n = sum s_i``
+    qubits, so a register ansatz runs on every engine (and the compiled kernel) as it is.
+    """
     check_choice(entanglers, "entanglers", ENTANGLERS)
     check_int(layers, "layers", minimum=1)
     n = layout.n_qubits

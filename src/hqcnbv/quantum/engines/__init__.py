@@ -1,7 +1,6 @@
-"""Engines: how the ansatz's energies, probabilities and samples are computed.
-
-``statevector`` (default, fast batched NumPy simulator), ``qiskit`` (Qiskit's exact
-primitives, the reference) and ``aer`` (Qiskit Aer primitives, optionally noisy).
+"""Engines: how the ansatz's energies, probabilities and samples are computed: ``statevector``
+(default, fast batched NumPy simulator), ``qiskit`` (Qiskit's exact primitives, the reference)
+and ``aer`` (Qiskit Aer primitives, optionally noisy).
 """
 
 from __future__ import annotations

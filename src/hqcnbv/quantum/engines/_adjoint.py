@@ -1,25 +1,5 @@
-r"""Exact gradients by adjoint differentiation on the statevector simulator.
-
-For ``|psi(theta)> = U_T ... U_1 |0>`` and a Hermitian observable ``O``, with ``phi_t`` the
-state after gate ``t`` and ``lambda_t = U_{t+1}^dagger ... U_T^dagger O |psi>``,
-
-.. math:: \partial_\theta \langle\psi|O|\psi\rangle
-          = \sum_{t:\ \theta \in U_t} 2\,\mathrm{Re}\,\langle\lambda_t|(\partial U_t)\,
-            \phi_{t-1}\rangle.
-
-Every parametrised gate here is ``exp(-i s theta G / 2)`` with ``G`` a Pauli (``R_y``: ``Y``,
-``R_x``: ``X``) or ``exp(-i s theta D)`` with ``D`` diagonal (the QAOA cost layer), so
-``(partial U_t) phi_{t-1} = -i (s/2) G phi_t`` (resp. ``-i s D phi_t``) and the term is
-``s Re <lambda_t| -i G |phi_t>`` (resp. ``2 s sum_k D_k Im(conj(lambda_k) phi_k)``).
-One backward sweep (Jones and Gacon, arXiv:2009.02823) walks the gates from last to first,
-takes each term from the pair ``(phi_t, lambda_t)`` and un-applies the gate to both: one
-forward pass, ``O|psi>`` and one fused backward pass over the gate list, whatever the number
-of parameters (parameter shift needs ``2 P`` circuit runs).
-
-The gate list (the *tape*, :func:`tape_of`) is the ansatz's :attr:`Ansatz.blocks` expanded to
-one gate per qubit, with consecutive CNOT blocks merged into one basis-state permutation. It is
-also a simulator of its own (:func:`tape_states`), used for ansatzes the
-:class:`~hqcnbv.quantum.engines._program.Program` kernel does not cover (QAOA's cost layer).
+"""Exact gradients by adjoint differentiation on the statevector simulator (the rule in
+:func:`adjoint_gradient`'s Notes), and the gate tape it walks, a simulator of its own.
 """
 
 from __future__ import annotations
@@ -73,6 +53,13 @@ def tape_of(ansatz: Any, phases: NDArray[np.float64] | None = None) -> Tape:
     ``cost``: ``exp(-i scale theta phases)``).
 
     Blocks may carry a ``scale`` attribute (the angle is ``scale * theta``; default 1).
+
+    Notes
+    -----
+    The tape is the ansatz's :attr:`Ansatz.blocks` expanded to one gate per qubit, with
+    consecutive CNOT blocks merged into one basis-state permutation. It is also a simulator of its
+    own (:func:`tape_states`), used for ansatzes the
+    :class:`~hqcnbv.quantum.engines._program.Program` kernel does not cover (QAOA's cost layer).
     """
     n = int(ansatz.n_qubits)
     n_params = int(ansatz.n_params)
@@ -253,7 +240,7 @@ def _backward(theta: NDArray[np.float64], ops: NDArray[np.int64], scales: NDArra
               inverse: NDArray[np.int64], phases: NDArray[np.float64],
               phi: NDArray[np.float64], lam: NDArray[np.float64],
               grad: NDArray[np.float64]) -> None:
-    """The backward sweep of the module docstring on ``phi = (re, im)`` and ``lam``
+    """The backward sweep of :func:`adjoint_gradient`'s Notes on ``phi = (re, im)`` and ``lam``
     (both consumed)."""
     work = np.empty_like(phi)
     grad[:] = 0.0
@@ -294,8 +281,27 @@ def backward(tape: Tape, theta: NDArray[np.float64], psi: NDArray[np.complex128]
 def adjoint_gradient(tape: Tape, theta: NDArray[np.float64], diagonal: NDArray[np.float64],
                      psi: NDArray[np.complex128] | None = None
                      ) -> tuple[float, NDArray[np.float64]]:
-    """``(<psi|D|psi>, gradient)`` for a diagonal observable ``D`` (``psi``: the state at
-    ``theta`` if already computed)."""
+    r"""``(<psi|D|psi>, gradient)`` for a diagonal observable ``D`` (``psi``: the state at
+    ``theta`` if already computed).
+
+    Notes
+    -----
+    For ``|psi(theta)> = U_T ... U_1 |0>`` and a Hermitian observable ``O``, with ``phi_t`` the
+    state after gate ``t`` and ``lambda_t = U_{t+1}^dagger ... U_T^dagger O |psi>``,
+
+    .. math:: \partial_\theta \langle\psi|O|\psi\rangle
+              = \sum_{t:\ \theta \in U_t} 2\,\mathrm{Re}\,\langle\lambda_t|(\partial U_t)\,
+                \phi_{t-1}\rangle.
+
+    Every parametrised gate here is ``exp(-i s theta G / 2)`` with ``G`` a Pauli (``R_y``: ``Y``,
+    ``R_x``: ``X``) or ``exp(-i s theta D)`` with ``D`` diagonal (the QAOA cost layer), so
+    ``(partial U_t) phi_{t-1} = -i (s/2) G phi_t`` (resp. ``-i s D phi_t``) and the term is
+    ``s Re <lambda_t| -i G |phi_t>`` (resp. ``2 s sum_k D_k Im(conj(lambda_k) phi_k)``).
+    One backward sweep (Jones and Gacon, arXiv:2009.02823) walks the gates from last to first,
+    takes each term from the pair ``(phi_t, lambda_t)`` and un-applies the gate to both: one
+    forward pass, ``O|psi>`` and one fused backward pass over the gate list, whatever the number
+    of parameters (parameter shift needs ``2 P`` circuit runs).
+    """
     if psi is None:
         psi = tape_states(tape, theta)[0]
     o_psi = diagonal * psi

@@ -1,29 +1,8 @@
-"""Compiled (numba) kernels of the ``statevector`` engine: one parameter set at a time, the
-whole circuit and the energy in one call, no Python in the loop.
-
-Why a hand-written kernel: at the optimiser's batch sizes (SPSA evaluates 3 parameter sets per
-iteration) the NumPy path of :mod:`hqcnbv.quantum.engines.statevector` spends most of its time
-in the ~60 array operations per call rather than in arithmetic (measured in
-``benchmarks/bench_engines.py``, which prints both paths side by side).
-
-Representation (shared with the NumPy path; see :class:`hqcnbv.quantum.engines._program.Program`):
-
-- ``kinds[s, j, q]`` / ``index[s, j, q]``: gate ``j`` of single-qubit segment ``s`` on qubit
-  ``q`` is the identity (0), ``H`` (1), ``R_y(theta[index])`` (2) or ``R_x(theta[index])``
-  (3); the gates of a segment act in ``j`` order.
-- ``steps[t] = (kind, arg)``: segment ``arg`` (kind 0) or gather permutation ``perms[arg]``
-  (kind 1, ``psi'[k] = psi[perm[k]]``). The first step is a segment acting on ``|0...0>``.
-- The state is held as separate real and imaginary arrays, in one of two memory layouts (the
-  natural index, or the index rotated by ``low = n // 2`` bits; see :func:`_apply_layer`), so
-  that every butterfly runs over contiguous runs of at least ``2^low`` amplitudes, which the
-  compiler vectorises; the layout switch is a transposition, and each CNOT permutation
-  gathers from either layout into the natural one.
-- Energy: ``E = c_0 + sum_g sum_k |(R_g psi)[k]|^2 w_g[k]`` over qubit-wise commuting groups
-  ``g``; ``R_g`` is one ``2x2`` matrix per qubit (``rot[g, q]``; ``has_rot[g] = 0`` for the
-  all-Z group, which needs no rotation).
-
-Compiled code is cached as :mod:`hqcnbv.foundation.jit` says (a user directory, never the
-package).
+"""Compiled (numba) kernels of the ``statevector`` engine: one parameter set at a time, the whole
+circuit and the energy in one call, no Python in the loop (at the optimiser's batch sizes the
+NumPy path spends most of its time in array operations rather than arithmetic). The program
+representation is in :func:`_run`'s Notes; compiled code is cached as
+:mod:`hqcnbv.foundation.jit` says (a user directory, never the package).
 """
 
 from __future__ import annotations
@@ -258,6 +237,22 @@ def _run(theta: NDArray[np.float64], kinds: NDArray[np.int8], index: NDArray[np.
     1 = B). Fills ``mats`` with every segment's matrices.
 
     ``perms[p, layout]`` is permutation ``p`` as a gather from that layout into ``A``.
+
+    Notes
+    -----
+    Representation (shared with the NumPy path; see
+    :class:`hqcnbv.quantum.engines._program.Program`):
+
+    - ``kinds[s, j, q]`` / ``index[s, j, q]``: gate ``j`` of single-qubit segment ``s`` on qubit
+      ``q`` is the identity (0), ``H`` (1), ``R_y(theta[index])`` (2) or ``R_x(theta[index])``
+      (3); the gates of a segment act in ``j`` order.
+    - ``steps[t] = (kind, arg)``: segment ``arg`` (kind 0) or gather permutation ``perms[arg]``
+      (kind 1, ``psi'[k] = psi[perm[k]]``). The first step is a segment acting on ``|0...0>``.
+    - The state is held as separate real and imaginary arrays, in one of two memory layouts (the
+      natural index, or the index rotated by ``low = n // 2`` bits; see :func:`_apply_layer`), so
+      that every butterfly runs over contiguous runs of at least ``2^low`` amplitudes, which the
+      compiler vectorises; the layout switch is a transposition, and each CNOT permutation
+      gathers from either layout into the natural one.
     """
     _segment_matrices(theta, kinds, index, mats)
     cur, layout = 0, 0
@@ -288,6 +283,13 @@ def energies(thetas: NDArray[np.float64], kinds: NDArray[np.int8], index: NDArra
     ``R_x`` and group ``g`` measures ``q`` in the X basis) the ``R_x`` is left out:
     ``H R_x(phi) = R_z(phi) H`` and the final diagonal ``R_z`` phases change no
     probability.
+
+    Notes
+    -----
+    Energy: ``E = c_0 + sum_g sum_k |(R_g psi)[k]|^2 w_g[k]`` over qubit-wise commuting groups
+    ``g``; ``R_g`` is one ``2x2`` matrix per qubit (``rot[g, q]``; ``has_rot[g] = 0`` for the
+    all-Z group, which needs no rotation). The hand-written kernel exists because SPSA evaluates 3
+    parameter sets per iteration, where the NumPy path's ~60 array operations per call dominate.
     """
     size = to_b.shape[0]
     n = rot.shape[1]

@@ -1,14 +1,7 @@
-"""Compiled (numba) kernels of the ``statevector`` engine for a diagonal cost.
-
-The circuit run is :func:`hqcnbv.quantum.engines._kernel._run` (same program arrays, same two
-memory layouts); these entry points differ in what they take from the final state:
-
-- :func:`probabilities`: ``|psi_k|^2`` of a batch in natural index order;
-- :func:`cvar`: CVaR_alpha of a batch, walking the basis states in increasing cost and
-  stopping once the tail mass ``alpha`` is reached (the boundary state counts with its
-  fractional weight; see :mod:`hqcnbv.quantum.objectives`).
-
-The expectation ``<J>`` needs no kernel of its own: it is the fused circuit-and-energy run of
+"""Compiled (numba) kernels of the ``statevector`` engine for a diagonal cost: the circuit run of
+:func:`hqcnbv.quantum.engines._kernel._run` (same program arrays, same two memory layouts),
+with entry points that differ in what they take from the final state. The expectation ``<J>``
+needs no kernel of its own: it is the fused circuit-and-energy run of
 :func:`hqcnbv.quantum.engines._kernel.energies` with one all-Z group weighted by ``J``.
 """
 
@@ -67,6 +60,11 @@ def cvar(thetas: NDArray[np.float64], kinds: NDArray[np.int8], index: NDArray[np
 
     ``positions[layout, j]`` is the memory position, in that layout, of the basis state of
     ``j``-th lowest cost; ``sorted_values[j]`` its cost.
+
+    Notes
+    -----
+    Walks the basis states in increasing cost and stops once the tail mass ``alpha`` is reached
+    (the boundary state counts with its fractional weight; see :mod:`hqcnbv.quantum.objectives`).
     """
     size = to_b.shape[0]
     n = index.shape[2]

@@ -1,22 +1,7 @@
-"""The compiled gate list of an ansatz and the batched NumPy simulator path.
-
-:class:`Program` turns :attr:`Ansatz.blocks` into the arrays both implementations of the
-``statevector`` engine run: the flat gate codes of the compiled kernel
-(:mod:`hqcnbv.quantum.engines._kernel`) and the per-segment matrices of the NumPy path.
-
-How the NumPy path works (``n`` qubits, state index ``k`` with qubit ``i`` in bit ``i``):
-
-- The gate list (:attr:`Ansatz.blocks`) is cut into *segments* of single-qubit gates and
-  *permutations*. Consecutive single-qubit blocks (``H``, the ``R_x`` of one layer and the
-  ``R_y`` of the next) merge into one ``2x2`` matrix per qubit; consecutive CNOTs merge into
-  one precomputed index permutation (a CNOT block maps basis states to basis states).
-- The first segment acts on ``|0...0>``, so it produces a product state directly.
-- Every other segment is applied as three batched matrix products: with the state viewed as
-  ``(B, 2^hi, 2^mid, 2^lo)`` (qubits split into three chunks, ``(lo, mid, hi) = (4, 3, 3)``
-  for 10 qubits, low qubits last), each chunk's Kronecker product of per-qubit matrices
-  (``K_lo = M_{lo-1} x ... x M_0`` etc.) multiplies its axis. Three chunks instead of two
-  halve the multiply-adds (``16 + 8 + 8`` instead of ``32 + 32`` per amplitude) and the
-  Kronecker products are 5x smaller; measured faster on this workload.
+"""The compiled gate list of an ansatz (:class:`Program`: the arrays both implementations of the
+``statevector`` engine run, the flat gate codes of :mod:`hqcnbv.quantum.engines._kernel` and
+the per-segment matrices) and the batched NumPy simulator path (in :func:`apply_chunks`'s
+Notes).
 """
 
 from __future__ import annotations
@@ -241,6 +226,22 @@ def apply_chunks(psi: NDArray[np.complex128], k_lo_t: NDArray[np.complex128],
 
     The state is viewed as ``(B, 2^hi, 2^mid, 2^lo)`` (index ``k = (h*2^mid + m)*2^lo + l``);
     the ``K`` have a leading batch axis ``B`` or none (the same matrices for every state).
+
+    Notes
+    -----
+    How the NumPy path works (``n`` qubits, state index ``k`` with qubit ``i`` in bit ``i``):
+
+    - The gate list (:attr:`Ansatz.blocks`) is cut into *segments* of single-qubit gates and
+      *permutations*. Consecutive single-qubit blocks (``H``, the ``R_x`` of one layer and the
+      ``R_y`` of the next) merge into one ``2x2`` matrix per qubit; consecutive CNOTs merge into
+      one precomputed index permutation (a CNOT block maps basis states to basis states).
+    - The first segment acts on ``|0...0>``, so it produces a product state directly.
+    - Every other segment is applied as three batched matrix products: with the state viewed as
+      ``(B, 2^hi, 2^mid, 2^lo)`` (qubits split into three chunks, ``(lo, mid, hi) = (4, 3, 3)``
+      for 10 qubits, low qubits last), each chunk's Kronecker product of per-qubit matrices
+      (``K_lo = M_{lo-1} x ... x M_0`` etc.) multiplies its axis. Three chunks instead of two
+      halve the multiply-adds (``16 + 8 + 8`` instead of ``32 + 32`` per amplitude) and the
+      Kronecker products are 5x smaller; measured faster on this workload.
     """
     lo, mid, hi = chunks
     b = psi.shape[0]

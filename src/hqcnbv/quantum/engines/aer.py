@@ -1,26 +1,6 @@
-"""The Aer engine: ``qiskit_aer.primitives.EstimatorV2`` / ``SamplerV2`` (what the paper ran).
-
-Energies:
-
-- default (``precision = 0``, ``shots = None``): Aer's ``EstimatorV2`` computes exact
-  expectation values (``save_expectation_value``), all parameter sets in one PUB;
-- ``precision > 0``: Aer's own finite-precision model, a Gaussian ``N(<H>, precision^2)``
-  draw on each energy (not true shot noise; Aer's EstimatorV2 has no shots);
-- ``shots = N``: hardware-style estimation, as the ``statevector`` engine's emulation: the
-  terms are split into qubit-wise commuting groups, each group's circuit (ansatz, basis
-  change, measurement) is run with ``SamplerV2`` for ``N`` shots per parameter set (one PUB
-  per group holding the whole batch), and each term is the mean of its ``+-1`` parity.
-
-Noise (option ``noise``, e.g. ``"p1=0.001,p2=0.01,readout=0.02"``): depolarising error
-``p1`` after every one-qubit gate (``h``, ``rx``, ``ry``, ``sdg``), ``p2`` after every CNOT,
-and a symmetric readout bit-flip ``readout``. Readout errors act on measurements only, so they
-change ``sample`` and ``shots`` energies but not the Estimator's expectation values or
-``probabilities``. With noise and ``method = "automatic"`` the density-matrix method is used
-(exact noisy expectations, no trajectory sampling).
-
-Random draws (Gaussian precision, shots, ``sample``) are seeded from numpy generators: each
-Aer call gets a fresh ``seed_simulator`` drawn from the engine's generator (the ``seed``
-option, else the ``rng`` given to ``prepare``); ``sample`` draws it from its ``rng``.
+"""The Aer engine: ``qiskit_aer.primitives.EstimatorV2`` / ``SamplerV2`` (what the paper ran),
+exact, at a finite precision or with shots, optionally noisy; the energy modes, the noise and
+the seeding are in :class:`AerOptions`'s Notes.
 """
 
 from __future__ import annotations
@@ -134,7 +114,7 @@ def noise_model(spec: NoiseSpec) -> Any:
 
 @dataclass(frozen=True)
 class AerOptions(OptionsMixin):
-    """Options of the ``aer`` engine (see the module docstring).
+    """Options of the ``aer`` engine (Notes).
 
     Parameters
     ----------
@@ -153,6 +133,30 @@ class AerOptions(OptionsMixin):
     method : str
         Aer simulation method: ``"automatic"`` (density matrix when noisy), ``"statevector"``
         or ``"density_matrix"``.
+
+    Notes
+    -----
+    Energies:
+
+    - default (``precision = 0``, ``shots = None``): Aer's ``EstimatorV2`` computes exact
+      expectation values (``save_expectation_value``), all parameter sets in one PUB;
+    - ``precision > 0``: Aer's own finite-precision model, a Gaussian ``N(<H>, precision^2)``
+      draw on each energy (not true shot noise; Aer's EstimatorV2 has no shots);
+    - ``shots = N``: hardware-style estimation, as the ``statevector`` engine's emulation: the
+      terms are split into qubit-wise commuting groups, each group's circuit (ansatz, basis
+      change, measurement) is run with ``SamplerV2`` for ``N`` shots per parameter set (one PUB
+      per group holding the whole batch), and each term is the mean of its ``+-1`` parity.
+
+    Noise (option ``noise``, e.g. ``"p1=0.001,p2=0.01,readout=0.02"``): depolarising error
+    ``p1`` after every one-qubit gate (``h``, ``rx``, ``ry``, ``sdg``), ``p2`` after every CNOT,
+    and a symmetric readout bit-flip ``readout``. Readout errors act on measurements only, so they
+    change ``sample`` and ``shots`` energies but not the Estimator's expectation values or
+    ``probabilities``. With noise and ``method = "automatic"`` the density-matrix method is used
+    (exact noisy expectations, no trajectory sampling).
+
+    Random draws (Gaussian precision, shots, ``sample``) are seeded from numpy generators: each
+    Aer call gets a fresh ``seed_simulator`` drawn from the engine's generator (the ``seed``
+    option, else the ``rng`` given to ``prepare``); ``sample`` draws it from its ``rng``.
     """
 
     precision: float = 0.0

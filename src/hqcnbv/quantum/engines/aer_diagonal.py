@@ -1,18 +1,6 @@
-"""The ``aer`` engine on a diagonal cost: sampled bitstrings looked up in ``J``.
-
-:class:`DiagonalAerProblem` is what ``AerEngine.prepare(ansatz, cost)`` returns for a
-:class:`~hqcnbv.quantum.diagonal.DiagonalCost` (or for CVaR on a Z-only operator):
-
-- ``shots = N``: ``SamplerV2`` runs the measured ansatz for ``N`` shots per parameter set
-  (one PUB holding the whole batch; gate and readout noise included) and the objective is that
-  of the empirical distribution (the mean of ``J`` over the shots, or its CVaR);
-- ``shots = None``: Aer's exact outcome probabilities (``save_probabilities``; gate noise
-  included, readout noise not, as in :meth:`AerProblem.probabilities`) weighted by ``J``, one
-  simulator run per batch (the circuit transpiled once, the batch bound by Aer); with
-  ``precision > 0`` a Gaussian ``N(0, precision^2)`` drawn from the engine's generator is
-  added to each value (as Aer's Estimator does).
-
-No Pauli term is estimated: the ``2^n``-term Walsh expansion of ``J`` never reaches Aer.
+"""The ``aer`` engine on a diagonal cost: sampled bitstrings (or Aer's exact outcome
+probabilities) looked up in ``J``; no Pauli term is estimated, so the ``2^n``-term Walsh
+expansion of ``J`` never reaches Aer.
 """
 
 from __future__ import annotations
@@ -46,7 +34,7 @@ def outcome_indices(bitarray: Any) -> NDArray[np.int64]:
 
 
 class DiagonalAerProblem(DiagonalBookkeeping):
-    """An ansatz and a diagonal cost bound to Aer (see the module docstring).
+    """An ansatz and a diagonal cost bound to Aer (Notes).
 
     Parameters
     ----------
@@ -55,6 +43,20 @@ class DiagonalAerProblem(DiagonalBookkeeping):
         circuit, ``probabilities`` and ``sample`` are shared.
     cost : DiagonalCost
     objective : Objective
+
+    Notes
+    -----
+    What ``AerEngine.prepare(ansatz, cost)`` returns for a
+    :class:`~hqcnbv.quantum.diagonal.DiagonalCost` (or for CVaR on a Z-only operator):
+
+    - ``shots = N``: ``SamplerV2`` runs the measured ansatz for ``N`` shots per parameter set
+      (one PUB holding the whole batch; gate and readout noise included) and the objective is that
+      of the empirical distribution (the mean of ``J`` over the shots, or its CVaR);
+    - ``shots = None``: Aer's exact outcome probabilities (``save_probabilities``; gate noise
+      included, readout noise not, as in :meth:`AerProblem.probabilities`) weighted by ``J``, one
+      simulator run per batch (the circuit transpiled once, the batch bound by Aer); with
+      ``precision > 0`` a Gaussian ``N(0, precision^2)`` drawn from the engine's generator is
+      added to each value (as Aer's Estimator does).
     """
 
     def __init__(self, base: Any, cost: DiagonalCost, objective: Objective) -> None:

@@ -1,18 +1,7 @@
-"""The engine interface: how energies, probabilities and samples of an ansatz are computed.
-
-An :class:`Engine` is a named, option-carrying factory; :meth:`Engine.prepare` binds it to one
-ansatz and one Hamiltonian and returns a :class:`PreparedProblem` that the optimiser calls.
-
-Conventions shared by every engine:
-
-- ``energies(thetas)`` takes a batch ``(B, P)`` and returns ``(B,)`` real energies
-  ``<psi(theta)|H|psi(theta)>``; ``n_evaluations`` counts the parameter sets it evaluated.
-- ``probabilities(theta)`` returns the ``2**n`` outcome probabilities, index ``k`` having
-  qubit ``i`` in bit ``i`` of ``k`` (Qiskit's little-endian order).
-- ``sample(theta, shots, rng)`` returns Qiskit bitstring counts (qubit 0 rightmost).
-- All randomness comes from an explicit ``np.random.Generator``: ``sample`` takes one; engines
-  whose *energies* are random (finite shots, noise trajectories) take a ``seed`` option or the
-  ``rng`` passed to ``prepare``.
+"""The engine interface: how energies, probabilities and samples of an ansatz are computed. An
+:class:`Engine` is a named, option-carrying factory; :meth:`Engine.prepare` binds it to one
+ansatz and one Hamiltonian and returns a :class:`PreparedProblem` (whose Notes hold the
+conventions every engine shares) that the optimiser calls.
 """
 
 from __future__ import annotations
@@ -57,6 +46,19 @@ class PreparedProblem(Protocol):
     n_evaluations : int
         Parameter sets evaluated so far by :meth:`energies` (not by ``probabilities`` or
         ``sample``).
+
+    Notes
+    -----
+    Conventions shared by every engine:
+
+    - ``energies(thetas)`` takes a batch ``(B, P)`` and returns ``(B,)`` real energies
+      ``<psi(theta)|H|psi(theta)>``; ``n_evaluations`` counts the parameter sets it evaluated.
+    - ``probabilities(theta)`` returns the ``2**n`` outcome probabilities, index ``k`` having
+      qubit ``i`` in bit ``i`` of ``k`` (Qiskit's little-endian order).
+    - ``sample(theta, shots, rng)`` returns Qiskit bitstring counts (qubit 0 rightmost).
+    - All randomness comes from an explicit ``np.random.Generator``: ``sample`` takes one; engines
+      whose *energies* are random (finite shots, noise trajectories) take a ``seed`` option or the
+      ``rng`` passed to ``prepare``.
     """
 
     n_evaluations: int

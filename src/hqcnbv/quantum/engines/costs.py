@@ -1,14 +1,5 @@
-"""What an engine is asked to minimise: a Pauli Hamiltonian or a diagonal cost, and the
-objective over it.
-
-Every engine's ``prepare(ansatz, cost, *, rng=None, objective=None)`` accepts
-
-- a ``SparsePauliOp`` with the expectation objective (``objective=None`` or
-  ``"expectation"``): the engine's Pauli path, unchanged;
-- a :class:`~hqcnbv.quantum.diagonal.DiagonalCost`, with either objective: the diagonal path
-  (exact probabilities weighted by ``J``, or sampled bitstrings looked up in ``J``);
-- a Z-only ``SparsePauliOp`` with CVaR: converted to its diagonal (CVaR is defined for a
-  diagonal observable only; an operator with X or Y terms is a ConfigError).
+"""What an engine is asked to minimise: a Pauli Hamiltonian or a diagonal cost, and the objective
+over it (which combinations every engine's ``prepare`` accepts: :func:`resolve_cost`'s Notes).
 """
 
 from __future__ import annotations
@@ -43,7 +34,19 @@ def resolve_cost(ansatz: Ansatz, cost: Any, objective: Any, *, force_diagonal: b
     """``(diagonal, objective)``: the diagonal cost to use (None: the Pauli path) and the
     objective instance; ConfigError on a mismatch of qubits or a non-diagonal CVaR.
     ``force_diagonal``: a Z-only operator is always converted (an engine path that has no
-    Pauli form)."""
+    Pauli form).
+
+    Notes
+    -----
+    Every engine's ``prepare(ansatz, cost, *, rng=None, objective=None)`` accepts
+
+    - a ``SparsePauliOp`` with the expectation objective (``objective=None`` or
+      ``"expectation"``): the engine's Pauli path, unchanged;
+    - a :class:`~hqcnbv.quantum.diagonal.DiagonalCost`, with either objective: the diagonal path
+      (exact probabilities weighted by ``J``, or sampled bitstrings looked up in ``J``);
+    - a Z-only ``SparsePauliOp`` with CVaR: converted to its diagonal (CVaR is defined for a
+      diagonal observable only; an operator with X or Y terms is a ConfigError).
+    """
     obj = make_objective(objective)
     n = getattr(ansatz, "n_qubits", None)
     if isinstance(cost, DiagonalCost):

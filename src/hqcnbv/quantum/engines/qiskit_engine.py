@@ -1,16 +1,5 @@
-"""The reference engine: Qiskit's own exact primitives (``StatevectorEstimator``).
-
-Slow but independent of our simulator: energies come from one
-``StatevectorEstimator`` PUB holding the whole batch of parameter sets, probabilities from
-``qiskit.quantum_info.Statevector``. ``sample`` draws from those exact probabilities with
-:func:`~hqcnbv.quantum.engines.base.sample_counts`, so it gives exactly the statevector
-engine's readout for the same generator state.
-
-On a :class:`~hqcnbv.quantum.diagonal.DiagonalCost` (or CVaR on a Z-only operator) the
-objective is taken from ``Statevector`` probabilities weighted by ``J``; with the ``shots``
-option, from ``shots`` outcomes per parameter set drawn from them (one multinomial draw from
-the ``seed`` option or the ``rng`` given to ``prepare``) and looked up in ``J``. ``shots``
-applies to diagonal costs only (the Pauli path stays the exact reference).
+"""The reference engine: Qiskit's own exact primitives (``StatevectorEstimator``), slow but
+independent of our simulator.
 """
 
 from __future__ import annotations
@@ -108,7 +97,15 @@ class QiskitProblem(_ExactReadout):
 
 
 class DiagonalQiskitProblem(_ExactReadout, DiagonalBookkeeping):
-    """An ansatz and a diagonal cost on ``Statevector`` (see the module docstring)."""
+    """An ansatz and a diagonal cost on ``Statevector`` (Notes).
+
+    Notes
+    -----
+    The objective is taken from ``Statevector`` probabilities weighted by ``J``; with the
+    ``shots`` option, from ``shots`` outcomes per parameter set drawn from them (one multinomial
+    draw from the ``seed`` option or the ``rng`` given to ``prepare``) and looked up in ``J``.
+    ``shots`` applies to diagonal costs only (the Pauli path stays the exact reference).
+    """
 
     def __init__(self, ansatz: Ansatz, cost: DiagonalCost, objective: Objective,
                  options: QiskitOptions, rng: np.random.Generator | None) -> None:
@@ -153,7 +150,15 @@ class DiagonalQiskitProblem(_ExactReadout, DiagonalBookkeeping):
 
 
 class QiskitEngine:
-    """Qiskit ``StatevectorEstimator`` / ``Statevector``: the exact reference."""
+    """Qiskit ``StatevectorEstimator`` / ``Statevector``: the exact reference.
+
+    Notes
+    -----
+    Energies come from one ``StatevectorEstimator`` PUB holding the whole batch of parameter
+    sets, probabilities from ``qiskit.quantum_info.Statevector``. ``sample`` draws from those
+    exact probabilities with :func:`~hqcnbv.quantum.engines.base.sample_counts`, so it gives
+    exactly the statevector engine's readout for the same generator state.
+    """
 
     name = "qiskit"
     Options = QiskitOptions

@@ -1,28 +1,8 @@
-"""A fast exact simulator of the HQC ansatz family, batched over parameter vectors.
-
-Two implementations of the same program (option ``kernel``): the compiled kernel of
-:mod:`hqcnbv.quantum.engines._kernel` (default; one parameter set at a time, the whole circuit
-and the energy in one call) and the batched NumPy path of
-:mod:`hqcnbv.quantum.engines._program`, kept as the reference the benchmarks compare with.
-Both agree with Qiskit to 1e-10 (tested).
-
-Energies are evaluated on the Pauli terms directly, two exact ways (option ``energy``, for
-either kernel): ``"masks"`` groups terms by X-mask ``m`` with a precomputed weight
-``w_m(k) = sum_j c_j i^{|x_j & z_j|} (-1)^{|z_j & k|}``, so
-``E = sum_m sum_k conj(psi[k ^ m]) w_m(k) psi[k]``; ``"groups"`` rotates the state once per
-qubit-wise commuting group (``H`` for X, ``H S^dagger`` for Y) and takes
-``E = c_0 + sum_g sum_k |(R_g psi)[k]|^2 v_g(k)`` with ``v_g(k) = sum_j c_j (-1)^{|s_j & k|}``.
-The HQC Hamiltonian (Z, ZZ, X, XX terms) has two groups, so ``"auto"`` picks groups. The
-compiled kernel evaluates the groups form inside its circuit run (one state per parameter set,
-never a batch of states); every other combination materialises the states, at most
-``max_batch`` at a time.
-
-Optional finite-shot emulation (``shots``): the terms are split into qubit-wise commuting
-groups (for the HQC Hamiltonian: one all-Z group and one all-X group), and for each group and
-parameter set ``shots`` outcomes are drawn (one multinomial draw) in the rotated basis (``H``
-for X, ``S^dagger`` then ``H`` for Y), as hardware would; each term is estimated by the mean of its
-``+-1`` eigenvalue. Identity terms are exact. The draws come from the ``seed`` option or the
-``rng`` passed to :meth:`StatevectorEngine.prepare`.
+"""A fast exact simulator of the HQC ansatz family, batched over parameter vectors, in two
+implementations of the same program (option ``kernel``): the compiled kernel of
+:mod:`hqcnbv.quantum.engines._kernel` (default) and the batched NumPy path of
+:mod:`hqcnbv.quantum.engines._program`, the reference; both agree with Qiskit to 1e-10
+(tested).
 """
 
 from __future__ import annotations
@@ -70,7 +50,7 @@ KERNELS: tuple[str, ...] = ("numba", "numpy")
 """Implementations of the simulator: the compiled kernel (default) and the NumPy path."""
 
 ENERGY_FORMS: tuple[str, ...] = ("auto", "groups", "masks")
-"""The ``energy`` option's values (see the module docstring)."""
+"""The ``energy`` option's values (:class:`StatevectorProblem`'s Notes)."""
 
 
 @dataclass(frozen=True)
@@ -130,7 +110,28 @@ def simulate(ansatz: Ansatz, thetas: NDArray[np.float64], *,
 
 
 class StatevectorProblem:
-    """A prepared ansatz + Hamiltonian for the fast simulator (see the module docstring)."""
+    """A prepared ansatz + Hamiltonian for the fast simulator (Notes).
+
+    Notes
+    -----
+    Energies are evaluated on the Pauli terms directly, two exact ways (option ``energy``, for
+    either kernel): ``"masks"`` groups terms by X-mask ``m`` with a precomputed weight
+    ``w_m(k) = sum_j c_j i^{|x_j & z_j|} (-1)^{|z_j & k|}``, so
+    ``E = sum_m sum_k conj(psi[k ^ m]) w_m(k) psi[k]``; ``"groups"`` rotates the state once per
+    qubit-wise commuting group (``H`` for X, ``H S^dagger`` for Y) and takes
+    ``E = c_0 + sum_g sum_k |(R_g psi)[k]|^2 v_g(k)`` with ``v_g(k) = sum_j c_j (-1)^{|s_j & k|}``.
+    The HQC Hamiltonian (Z, ZZ, X, XX terms) has two groups, so ``"auto"`` picks groups. The
+    compiled kernel evaluates the groups form inside its circuit run (one state per parameter set,
+    never a batch of states); every other combination materialises the states, at most
+    ``max_batch`` at a time.
+
+    Optional finite-shot emulation (``shots``): the terms are split into qubit-wise commuting
+    groups (for the HQC Hamiltonian: one all-Z group and one all-X group), and for each group and
+    parameter set ``shots`` outcomes are drawn (one multinomial draw) in the rotated basis (``H``
+    for X, ``S^dagger`` then ``H`` for Y), as hardware would; each term is estimated by the mean
+    of its ``+-1`` eigenvalue. Identity terms are exact. The draws come from the ``seed`` option
+    or the ``rng`` passed to :meth:`StatevectorEngine.prepare`.
+    """
 
     def __init__(self, ansatz: Ansatz, hamiltonian: SparsePauliOp, options: StatevectorOptions,
                  rng: np.random.Generator | None, *, program: Program | None = None) -> None:

@@ -1,23 +1,5 @@
-"""The ``statevector`` engine on a diagonal cost: exact probabilities weighted by ``J``.
-
-:class:`DiagonalStatevectorProblem` is what ``StatevectorEngine.prepare(ansatz, cost)``
-returns for a :class:`~hqcnbv.quantum.diagonal.DiagonalCost` (or for CVaR on a Z-only
-operator). Per parameter set, exactly:
-
-- expectation: ``<J> = sum_k |psi_k|^2 J_k``, the compiled kernel's fused circuit-and-energy
-  run with one all-Z group weighted by ``J`` (no Pauli terms at all);
-- CVaR_alpha: the compiled :func:`~hqcnbv.quantum.engines._kernel_diag.cvar` kernel (the
-  basis states walked in increasing ``J`` until the tail mass ``alpha`` is reached);
-- with the ``shots`` option: ``shots`` outcomes drawn per parameter set from the exact
-  probabilities (one multinomial draw) and looked up in ``J`` (the mean, or the CVaR of the
-  empirical distribution).
-
-The NumPy kernel option computes the probabilities with the NumPy path and applies the same
-formulas; so does an ansatz the compiled program does not cover (QAOA, whose cost layer is one
-elementwise phase on the gate tape of :mod:`hqcnbv.quantum.engines._adjoint`).
-:meth:`DiagonalStatevectorProblem.with_cost` re-binds the compiled program to a new cost
-(same ansatz) without recompiling anything; :meth:`value_and_gradient` gives exact adjoint
-gradients (:mod:`hqcnbv.quantum.engines._adjoint`).
+"""The ``statevector`` engine on a diagonal cost: exact probabilities weighted by ``J`` (or CVaR
+of them, or shots drawn from them), with exact adjoint gradients.
 """
 
 from __future__ import annotations
@@ -42,7 +24,7 @@ __all__ = ["DiagonalStatevectorProblem"]
 
 
 class DiagonalStatevectorProblem(DiagonalBookkeeping):
-    """An ansatz and a diagonal cost bound to the fast simulator (see the module docstring).
+    """An ansatz and a diagonal cost bound to the fast simulator (Notes).
 
     Parameters
     ----------
@@ -54,6 +36,27 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         Feeds the shot emulation (needed with ``options.shots``).
     program : Program, optional
         The ansatz's compiled program (compiled here if not given).
+
+    Notes
+    -----
+    What ``StatevectorEngine.prepare(ansatz, cost)`` returns for a
+    :class:`~hqcnbv.quantum.diagonal.DiagonalCost` (or for CVaR on a Z-only operator). Per
+    parameter set, exactly:
+
+    - expectation: ``<J> = sum_k |psi_k|^2 J_k``, the compiled kernel's fused circuit-and-energy
+      run with one all-Z group weighted by ``J`` (no Pauli terms at all);
+    - CVaR_alpha: the compiled :func:`~hqcnbv.quantum.engines._kernel_diag.cvar` kernel (the
+      basis states walked in increasing ``J`` until the tail mass ``alpha`` is reached);
+    - with the ``shots`` option: ``shots`` outcomes drawn per parameter set from the exact
+      probabilities (one multinomial draw) and looked up in ``J`` (the mean, or the CVaR of the
+      empirical distribution).
+
+    The NumPy kernel option computes the probabilities with the NumPy path and applies the same
+    formulas; so does an ansatz the compiled program does not cover (QAOA, whose cost layer is one
+    elementwise phase on the gate tape of :mod:`hqcnbv.quantum.engines._adjoint`).
+    :meth:`with_cost` re-binds the compiled program to a new cost (same ansatz) without
+    recompiling anything; :meth:`value_and_gradient` gives exact adjoint gradients
+    (:mod:`hqcnbv.quantum.engines._adjoint`).
     """
 
     def __init__(self, ansatz: Ansatz, cost: DiagonalCost, objective: Objective, options: object,

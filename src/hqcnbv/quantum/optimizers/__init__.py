@@ -1,16 +1,7 @@
-"""Variational optimizers of HQC-NBV (paper section 4.2.3, Algorithm 1).
-
-Registered names: ``adaptive-spsa`` (the paper's), ``spsa`` (plain Spall SPSA), ``cobyla`` and
-``powell`` (scipy baselines). The exact ground-state control is a solver beside them,
-:mod:`hqcnbv.quantum.exact`.
-
-Examples
---------
->>> import numpy as np
->>> opt = make_optimizer("spsa", {"iterations": 20})
->>> res = opt.minimize(lambda t: np.sum(t**2, axis=1), np.ones(2), rng=np.random.default_rng(0))
->>> res.n_evaluations == 3 * 20 + 2 * 25 + 1
-True
+"""Variational optimizers of HQC-NBV (paper section 4.2.3, Algorithm 1): ``adaptive-spsa`` (the
+paper's), ``spsa`` (plain Spall SPSA), ``cobyla`` and ``powell`` (scipy baselines), and the
+gradient optimizers of :mod:`.gradient`. The exact ground-state control is a solver beside
+them, :mod:`hqcnbv.quantum.exact`.
 """
 
 from __future__ import annotations

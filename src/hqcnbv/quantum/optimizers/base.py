@@ -1,12 +1,6 @@
-"""The optimizer interface: the result record, the protocol, the counted objective and the registry.
-
-An optimizer minimises an energy ``E(theta)`` given as a *batched* function: ``fun`` takes a
-``(B, P)`` array of ``B`` parameter vectors and returns the ``(B,)`` energies. Optimizers batch
-what can be batched (SPSA evaluates ``[theta_k, theta_k + c_k delta, theta_k - c_k delta]`` in
-one call), and count every parameter vector passed to ``fun`` exactly
-(:attr:`OptimizeResult.n_evaluations`).
-
-Budgets are counts (iterations, evaluations), never wall-clock time.
+"""The optimizer interface: the result record, the protocol, the counted objective and the
+registry; an optimizer minimises an energy given as a *batched* function and counts every
+parameter vector it evaluates exactly (:class:`CountedObjective`'s Notes).
 """
 
 from __future__ import annotations
@@ -130,6 +124,15 @@ class CountedObjective:
         ``P``.
     max_evaluations : int, optional
         Raise :class:`BudgetExhausted` instead of exceeding this many evaluations.
+
+    Notes
+    -----
+    An optimizer minimises an energy ``E(theta)`` given as a *batched* function: ``fun`` takes a
+    ``(B, P)`` array of ``B`` parameter vectors and returns the ``(B,)`` energies. Optimizers batch
+    what can be batched (SPSA evaluates ``[theta_k, theta_k + c_k delta, theta_k - c_k delta]`` in
+    one call), and count every parameter vector passed to ``fun`` exactly
+    (:attr:`OptimizeResult.n_evaluations`). Budgets are counts (iterations, evaluations), never
+    wall-clock time.
     """
 
     def __init__(self, fun: BatchObjective, n_params: int, *,

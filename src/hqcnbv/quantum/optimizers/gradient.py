@@ -1,32 +1,6 @@
-r"""Gradient-based optimizers: Adam and L-BFGS-B on exact adjoint gradients, Adam on
-parameter-shift gradients.
-
-Registered names:
-
-- ``adam-adjoint`` (simulator only): Adam (Kingma and Ba 2015) on the exact gradient of the
-  prepared problem's ``value_and_gradient`` (adjoint differentiation on the ``statevector``
-  engine). ``iterations`` gradient calls, then one evaluation of the last iterate.
-- ``lbfgs-adjoint`` (simulator only): scipy's L-BFGS-B with the same gradients, at most
-  ``iterations`` gradient calls (its line search may use several per iteration). Use it with
-  a constant objective: an alpha schedule changes the function under the line search.
-- ``adam-shift`` (every engine): Adam on parameter-shift gradients,
-  ``g_i = (E(theta + s e_i) - E(theta - s e_i)) / (2 sin s)`` with ``s = pi/2``, exact for the
-  ansatzes whose every parameter is the angle of exactly one ``R_x``/``R_y`` gate (the FA
-  family; not QAOA, whose angles are shared). The ``2 P`` shifted points and ``theta`` are one
-  batch of ``2 P + 1`` evaluations.
-
-Counting (exact): a gradient call of the adjoint optimizers counts as **one** evaluation (it
-returns the objective's value) and one gradient (``OptimizeResult.n_gradients``); at 10
-qubits one adjoint gradient costs about 8 evaluations' time whatever ``P`` (measured by
-``benchmarks/bench_diagonal.py``). ``adam-adjoint`` makes ``iterations + 1`` evaluations,
-``adam-shift`` ``iterations (2 P + 1) + 1``.
-
-Where does the gradient come from? ``minimize(fun, ...)`` takes ``fun`` = a prepared problem
-(prepared problems are callable) or its bound ``energies`` method; the adjoint optimizers use
-its ``value_and_gradient(theta)``, and a ConfigError says so when there is none.
-
-Adam: ``m <- b1 m + (1 - b1) g``, ``v <- b2 v + (1 - b2) g^2``,
-``theta <- theta - lr (m / (1 - b1^t)) / (sqrt(v / (1 - b2^t)) + eps)``.
+"""Gradient-based optimizers: Adam and L-BFGS-B on exact adjoint gradients (``adam-adjoint``,
+``lbfgs-adjoint``, simulator only) and Adam on parameter-shift gradients (``adam-shift``,
+every engine), each with an exact evaluation count.
 """
 
 from __future__ import annotations
@@ -58,7 +32,14 @@ ValueAndGradient = Callable[[NDArray[np.float64]], tuple[float, NDArray[np.float
 
 
 def gradient_source(fun: Any, name: str) -> ValueAndGradient:
-    """``fun``'s (or its bound object's) ``value_and_gradient``; ConfigError if none."""
+    """``fun``'s (or its bound object's) ``value_and_gradient``; ConfigError if none.
+
+    Notes
+    -----
+    ``minimize(fun, ...)`` takes ``fun`` = a prepared problem (prepared problems are callable) or
+    its bound ``energies`` method; the adjoint optimizers use its ``value_and_gradient(theta)``,
+    and a ConfigError says so when there is none.
+    """
     for obj in (fun, getattr(fun, "__self__", None)):
         vg = getattr(obj, "value_and_gradient", None)
         if callable(vg):
@@ -97,6 +78,11 @@ class AdamOptions(OptionsMixin):
     return_point : {"last", "best"}
         The last iterate (default) or the iterate of lowest evaluated objective (with an
         alpha schedule those values were taken at different alphas).
+
+    Notes
+    -----
+    Adam (Kingma and Ba 2015): ``m <- b1 m + (1 - b1) g``, ``v <- b2 v + (1 - b2) g^2``,
+    ``theta <- theta - lr (m / (1 - b1^t)) / (sqrt(v / (1 - b2^t)) + eps)``.
     """
 
     iterations: int = 60
@@ -141,7 +127,17 @@ def _adam(name: str, vg: ValueAndGradient, x: NDArray[np.float64], o: AdamOption
 
 
 class AdamAdjoint:
-    """Adam on exact adjoint gradients (simulator only; see the module docstring)."""
+    """Adam on exact adjoint gradients (simulator only).
+
+    Notes
+    -----
+    Adam on the exact gradient of the prepared problem's ``value_and_gradient`` (adjoint
+    differentiation on the ``statevector`` engine): ``iterations`` gradient calls, then one
+    evaluation of the last iterate. A gradient call counts as **one** evaluation (it returns the
+    objective's value) and one gradient (``OptimizeResult.n_gradients``), so ``adam-adjoint``
+    makes ``iterations + 1`` evaluations; at 10 qubits one adjoint gradient costs about 8
+    evaluations' time whatever ``P``.
+    """
 
     name = "adam-adjoint"
     Options = AdamOptions
@@ -172,7 +168,16 @@ class AdamAdjoint:
 
 
 class AdamShift:
-    """Adam on parameter-shift gradients (every engine; see the module docstring)."""
+    """Adam on parameter-shift gradients (every engine).
+
+    Notes
+    -----
+    Parameter-shift gradients ``g_i = (E(theta + s e_i) - E(theta - s e_i)) / (2 sin s)`` with
+    ``s = pi/2``, exact for the ansatzes whose every parameter is the angle of exactly one
+    ``R_x``/``R_y`` gate (the FA family; not QAOA, whose angles are shared). The ``2 P`` shifted
+    points and ``theta`` are one batch of ``2 P + 1`` evaluations, so ``adam-shift`` makes
+    ``iterations (2 P + 1) + 1``.
+    """
 
     name = "adam-shift"
     Options = AdamOptions
@@ -217,7 +222,15 @@ class LbfgsOptions(OptionsMixin):
 
 
 class LbfgsAdjoint:
-    """scipy L-BFGS-B on exact adjoint gradients (simulator only)."""
+    """scipy L-BFGS-B on exact adjoint gradients (simulator only).
+
+    Notes
+    -----
+    scipy's L-BFGS-B with the adjoint gradients of ``adam-adjoint`` (each gradient call one
+    evaluation), at most ``iterations`` gradient calls (its line search may use several per
+    iteration). Use it with a constant objective: an alpha schedule changes the function under the
+    line search.
+    """
 
     name = "lbfgs-adjoint"
     Options = LbfgsOptions

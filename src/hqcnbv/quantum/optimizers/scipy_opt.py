@@ -1,30 +1,5 @@
-"""``cobyla`` and ``powell``: scipy.optimize.minimize baselines with an exact evaluation budget.
-
-Neither method batches: every call passes one parameter vector (a ``(1, P)`` batch) to the
-objective. The budget is ``max_evaluations`` objective evaluations, by default
-``3 * iterations + 1`` (the evaluations plain SPSA spends on ``iterations`` iterations without
-its calibration), so that ``{"iterations": N}`` means a comparable budget for every optimizer.
-The budget is enforced by the counting wrapper itself (scipy's own ``maxiter``/``maxfev`` are
-also set, but Powell may overrun them inside a line search): when it is spent, the search stops
-and the best point evaluated so far is returned. Hence, exactly,
-``n_evaluations = min(evaluations scipy asked for, max_evaluations)``, and no extra final
-evaluation is made (``x`` is always a point that was evaluated; ``fun`` is its energy).
-
-* ``x``: the best evaluated point (what scipy returns; not the last iterate).
-* ``cost_trace``: the running best energy after each evaluation (length ``n_evaluations``).
-* ``n_iterations``: number of scipy callback calls (scipy's iterations).
-* ``learning_rates``: empty.
-
-Options
--------
-==================  ==========  ==================================================================
-option              default     meaning
-==================  ==========  ==================================================================
-``iterations``      150         budget in SPSA iterations, used when max_evaluations is None
-``max_evaluations`` None        evaluation budget; None = ``3 * iterations + 1``
-``rhobeg``          1.0         COBYLA only: initial trust-region radius [rad] (scipy's default)
-``tol``             None        scipy's ``tol`` (None = scipy's default)
-==================  ==========  ==================================================================
+"""``cobyla`` and ``powell``: scipy.optimize.minimize baselines with an exact evaluation budget
+(:class:`ScipyOptions`'s Notes), one parameter vector per call.
 """
 
 from __future__ import annotations
@@ -65,6 +40,26 @@ class ScipyOptions(OptionsMixin):
         COBYLA's initial trust-region radius [rad] (ignored by Powell).
     tol : float or None
         scipy's termination tolerance.
+
+    Notes
+    -----
+    Neither method batches: every call passes one parameter vector (a ``(1, P)`` batch) to the
+    objective. The budget is ``max_evaluations`` objective evaluations, by default
+    ``3 * iterations + 1`` (the evaluations plain SPSA spends on ``iterations`` iterations without
+    its calibration), so that ``{"iterations": N}`` means a comparable budget for every optimizer.
+    The budget is enforced by the counting wrapper itself (scipy's own ``maxiter``/``maxfev`` are
+    also set, but Powell may overrun them inside a line search): when it is spent, the search
+    stops and the best point evaluated so far is returned. Hence, exactly,
+    ``n_evaluations = min(evaluations scipy asked for, max_evaluations)``, and no extra final
+    evaluation is made (``x`` is always a point that was evaluated; ``fun`` is its energy).
+
+    * ``x``: the best evaluated point (what scipy returns; not the last iterate).
+    * ``cost_trace``: the running best energy after each evaluation (length ``n_evaluations``).
+    * ``n_iterations``: number of scipy callback calls (scipy's iterations).
+    * ``learning_rates``: empty.
+
+    Defaults: ``iterations = 150``; ``rhobeg = 1.0`` [rad] is scipy's default; ``tol = None`` is
+    scipy's default tolerance.
     """
 
     iterations: int = 150

@@ -1,132 +1,8 @@
-r"""SPSA and the paper's adaptive SPSA (section 4.2.3, Algorithm 1).
-
-Longer than 400 lines: this docstring is the specification of the loop both optimizers share
-(about 160 lines: the update, the exact evaluation count, the returned point, the adaptive
-learning-rate rule), kept beside the one loop that implements it.
-
-Both optimizers run the loop of Algorithm 1 with ``N = iterations`` (``N_iter``)::
-
-    for k = 0 .. N-1:
-        evaluate, in ONE batch, [theta_k, theta_k + c_k d_1, theta_k - c_k d_1, ...,
-                                 theta_k + c_k d_r, theta_k - c_k d_r]
-        c_k <- E(theta_k)                                   (the cost trace)
-        g_k <- mean_j (E(theta_k + c_k d_j) - E(theta_k - c_k d_j)) / (2 c_k) * d_j
-        eta_k <- learning rate (``spsa``: the gain sequence; ``adaptive-spsa``: the rule below)
-        theta_{k+1} <- theta_k - eta_k g_k
-    theta* <- theta_N, evaluated once more (c_N)
-
-``d_j`` are Bernoulli +-1 perturbation vectors drawn from the given ``rng`` (for +-1 entries
-``1/d_ji = d_ji``), ``r = resamplings`` (default 1) and the perturbation size is Spall's
-``c_k = c / (k+1)^gamma``.
-
-Evaluation count (exact, tested)
---------------------------------
-With ``K = calibration_steps`` (calibration runs only when ``a`` is None)::
-
-    n_evaluations = 2 K  +  N (1 + 2 r)  +  1
-
-i.e. ``3 N + 2 K + 1`` with the defaults (``r = 1``): ``3*150 + 2*25 + 1 = 501``. The ``+1`` is
-the final evaluation of ``theta_N``; it is always made (also with ``return_point="best"``, where
-it is needed to compare ``theta_N`` with the earlier iterates). The result's ``fun`` is always an
-evaluated energy, never an estimate.
-
-Returned point
---------------
-``return_point="last"`` (default, = the paper): ``x = theta_N``. ``return_point="best"``: the
-iterate ``theta_k`` (``k = 0..N``) of lowest evaluated ``c_k`` (first one on ties); perturbed
-points are not candidates.
-
-Calibration of ``a`` (both optimizers)
---------------------------------------
-qiskit-algorithms' ``SPSA.calibrate`` rule (after Spall 1998, "Implementation of the
-simultaneous perturbation algorithm for stochastic optimization", section III-B): ``K`` Bernoulli
-directions ``d_i`` are drawn and ``[theta_0 + c d_i, theta_0 - c d_i]`` for all ``i`` are
-evaluated in ONE batch (``2 K`` evaluations); ``G = mean_i |E(+) - E(-)| / (2 c)`` is the mean
-magnitude of a gradient-estimate component, and ``a = target_magnitude / G``, so the first step
-is ``a_0 |g_0i| ~ target_magnitude / (A + 1)^alpha`` per component (0.118 rad with the defaults,
-``A = 15``). ``target_magnitude`` defaults to ``2 pi / 10`` [rad], qiskit-algorithms' default.
-(Spall's own guideline, ``a_0 G = target``, i.e. a first step ``(A+1)^alpha`` = 5.3 times
-larger, converged clearly worse on our 4-qubit test problems; see the report.) If ``G`` is 0 or
-not finite (a flat landscape), ``a = target_magnitude`` is used (a logged warning). A
-user-given ``a`` skips the calibration (no evaluations spent).
-
-``spsa`` (plain SPSA, Spall) options
-------------------------------------
-========================  ==========  ============================================================
-option                    default     meaning
-========================  ==========  ============================================================
-``iterations``            150         ``N_iter``
-``a``                     None        gain numerator; None = calibrate (above)
-``c``                     0.2         perturbation numerator [rad] (qiskit-algorithms' default)
-``alpha``                 0.602       gain decay exponent, ``a_k = a / (A + k + 1)^alpha``
-``gamma``                 0.101       perturbation decay exponent, ``c_k = c / (k + 1)^gamma``
-``stability_constant``    None        ``A``; None = ``0.1 * iterations`` (Spall: ~10% of N)
-``calibration_steps``     25          ``K`` (qiskit-algorithms' default)
-``target_magnitude``      2 pi / 10   first-step magnitude per component [rad]
-``resamplings``           1           ``r``, gradient samples averaged per iteration
-``return_point``          "last"      "last" (paper) or "best"
-========================  ==========  ============================================================
-
-``adaptive-spsa`` (the paper's adaptive learning rate)
-------------------------------------------------------
-The paper (eq. after "adaptive learning rate mechanism") gives only
-
-    eta_{t+1} = eta_t + mu m_t + (1 - mu) Delta eta_t
-
-with momentum coefficient ``mu``, momentum term ``m_t`` and an adjustment ``Delta eta_t``
-"based on recent optimization progress" with "stagnation detection", and Algorithm 1 computes
-``eta_i <- AdaptiveLearningRate(c_0, ..., c_i)``. Our definitions:
-
-* ``eta_0 = a / (A + 1)^alpha``: the same calibration and gain as the first SPSA step.
-* ``m_t = eta_t u_t`` with ``u_t = (eta_t - eta_{t-1}) / eta_{t-1}`` (``m_0 = 0``): the
-  previous *relative* change of the learning rate, applied at the current scale. Writing
-  ``Delta eta_t = delta_t eta_t``, the rule is heavy-ball momentum on the relative change,
-  ``eta_{t+1} = eta_t (1 + mu u_t + (1 - mu) delta_t)``, ``u_{t+1} = mu u_t + (1 - mu) delta_t``
-  (before clipping), so ``eta`` stays positive and a single adjustment changes it by about the
-  factor ``1 + delta`` in total, spread over the following iterations with ratio ``mu``. (The
-  literal additive reading ``m_t = eta_t - eta_{t-1}`` lets momentum from a decrease drive
-  ``eta`` into its floor within a few iterations after ``eta`` has already fallen; it converged
-  clearly worse in our tests.)
-* ``Delta eta_t`` is computed from ``c_0 .. c_{t+1}`` (so that ``eta_{t+1}`` depends on
-  ``c_0..c_{t+1}`` as in Algorithm 1). Let ``s = max(c_0..c_{t+1}) - min(c_0..c_{t+1})`` (the
-  span of costs seen so far: the rule is invariant to shifting and scaling the energy),
-  ``tau = rtol * s + atol`` and ``ref = mean(c_{t+1-w} .. c_t)`` over the last
-  ``w = progress_window`` costs. Then, with ``d = ref - c_{t+1}`` (positive = progress)::
-
-      d >  tau  ->  Delta = +kappa_up   * eta_t     ("up": steady progress)
-      d < -tau  ->  Delta = -kappa_down * eta_t     ("down": the cost got worse)
-      otherwise ->  Delta = 0                       ("hold")
-
-* Stagnation detection: a counter counts iterations since the best cost improved by more than
-  ``tau`` (``c_{t+1} < min(c_0..c_t) - tau`` resets it). When it reaches
-  ``W = stagnation_window`` and the step was not "down", the iteration is a "stagnation" event:
-  ``Delta = +kappa_stagnation * eta_t`` (a boost to leave the plateau) and the counter restarts.
-* ``eta_{t+1}`` is clipped to ``[eta_min_ratio * eta_0, eta_max_ratio * eta_0]`` and
-  ``m_{t+1}`` is the clipped change.
-* ``decay`` (default False): if True the step actually used is
-  ``eta_t * ((A + 1) / (A + t + 1))^alpha`` (the SPSA gain decay on top of the adaptive rate);
-  the paper's ``theta_{t+1} = theta_t - eta_t g_t`` has no such factor, so it is off by default.
-  ``learning_rates`` records the step size actually used.
-* The gradient estimate and the perturbation schedule ``c_k`` are SPSA's (above).
-
-========================  ==========  ============================================================
-option (in addition)      default     meaning
-========================  ==========  ============================================================
-``momentum``              0.5         ``mu`` in [0, 1)
-``progress_window``       3           ``w``, costs averaged for the progress reference
-``rtol``                  1e-3        progress tolerance relative to the cost span ``s``
-``atol``                  1e-12       absolute progress tolerance [energy units]
-``kappa_up``              0.1         relative increase on progress
-``kappa_down``            0.5         relative decrease when the cost got worse (in [0, 1])
-``stagnation_window``     10          ``W`` [iterations]
-``kappa_stagnation``      0.5         relative increase on stagnation
-``eta_min_ratio``         0.01        lower clip, relative to ``eta_0``
-``eta_max_ratio``         10.0        upper clip, relative to ``eta_0``
-``decay``                 False       multiply by the SPSA gain decay (see above)
-========================  ==========  ============================================================
-
-The result's ``message`` counts the events, e.g. ``"adaptive-spsa: 150 iterations; events up=80
-down=40 hold=25 stagnation=4"``.
+"""SPSA and the paper's adaptive SPSA (section 4.2.3, Algorithm 1). Longer than 400 lines: the
+specification of the loop both optimizers share (the update and the returned point in
+:class:`SPSA`'s Notes, the evaluation count in :func:`spsa_evaluation_count`'s, the gain
+calibration in :func:`calibrate_gain`'s, the adaptive rule in :class:`AdaptiveLearningRate`'s)
+is kept beside the one loop that implements it.
 """
 
 from __future__ import annotations
@@ -168,7 +44,7 @@ _RETURN_POINTS = ("last", "best")
 
 @dataclass(frozen=True)
 class SPSAOptions(OptionsMixin):
-    """Options of plain SPSA (see the module docstring for the formulas).
+    """Options of plain SPSA (the formulas are in :class:`SPSA`'s Notes).
 
     Parameters
     ----------
@@ -190,6 +66,12 @@ class SPSAOptions(OptionsMixin):
         Gradient estimates averaged per iteration.
     return_point : {"last", "best"}
         Return the last iterate (paper) or the best evaluated iterate.
+
+    Notes
+    -----
+    Defaults: ``c = 0.2`` [rad] and ``calibration_steps = 25`` are qiskit-algorithms' defaults,
+    ``A = 0.1 * iterations`` Spall's guideline (about 10 % of ``N``), ``target_magnitude =
+    2 pi / 10`` [rad] qiskit-algorithms' default; ``alpha = 0.602``, ``gamma = 0.101`` Spall's.
     """
 
     iterations: int = 150
@@ -292,6 +174,47 @@ class AdaptiveLearningRate:
     options : AdaptiveSPSAOptions
         The rule's constants.
 
+    Notes
+    -----
+    The paper (eq. after "adaptive learning rate mechanism") gives only
+
+        eta_{t+1} = eta_t + mu m_t + (1 - mu) Delta eta_t
+
+    with momentum coefficient ``mu``, momentum term ``m_t`` and an adjustment ``Delta eta_t``
+    "based on recent optimization progress" with "stagnation detection", and Algorithm 1 computes
+    ``eta_i <- AdaptiveLearningRate(c_0, ..., c_i)``. Our definitions:
+
+    * ``eta_0 = a / (A + 1)^alpha``: the same calibration and gain as the first SPSA step.
+    * ``m_t = eta_t u_t`` with ``u_t = (eta_t - eta_{t-1}) / eta_{t-1}`` (``m_0 = 0``): the
+      previous *relative* change of the learning rate, applied at the current scale. Writing
+      ``Delta eta_t = delta_t eta_t``, the rule is heavy-ball momentum on the relative change,
+      ``eta_{t+1} = eta_t (1 + mu u_t + (1 - mu) delta_t)``, ``u_{t+1} = mu u_t + (1 - mu) delta_t``
+      (before clipping), so ``eta`` stays positive and a single adjustment changes it by about the
+      factor ``1 + delta`` in total, spread over the following iterations with ratio ``mu``. (The
+      literal additive reading ``m_t = eta_t - eta_{t-1}`` lets momentum from a decrease drive
+      ``eta`` into its floor within a few iterations after ``eta`` has already fallen; it converged
+      clearly worse in our tests.)
+    * ``Delta eta_t`` is computed from ``c_0 .. c_{t+1}`` (so that ``eta_{t+1}`` depends on
+      ``c_0..c_{t+1}`` as in Algorithm 1). Let ``s = max(c_0..c_{t+1}) - min(c_0..c_{t+1})`` (the
+      span of costs seen so far: the rule is invariant to shifting and scaling the energy),
+      ``tau = rtol * s + atol`` and ``ref = mean(c_{t+1-w} .. c_t)`` over the last
+      ``w = progress_window`` costs. Then, with ``d = ref - c_{t+1}`` (positive = progress)::
+
+          d >  tau  ->  Delta = +kappa_up   * eta_t     ("up": steady progress)
+          d < -tau  ->  Delta = -kappa_down * eta_t     ("down": the cost got worse)
+          otherwise ->  Delta = 0                       ("hold")
+
+    * Stagnation detection: a counter counts iterations since the best cost improved by more than
+      ``tau`` (``c_{t+1} < min(c_0..c_t) - tau`` resets it). When it reaches
+      ``W = stagnation_window`` and the step was not "down", the iteration is a "stagnation" event:
+      ``Delta = +kappa_stagnation * eta_t`` (a boost to leave the plateau) and the counter restarts.
+    * ``eta_{t+1}`` is clipped to ``[eta_min_ratio * eta_0, eta_max_ratio * eta_0]`` and
+      ``m_{t+1}`` is the clipped change.
+
+    Constants (:class:`AdaptiveSPSAOptions` defaults): ``mu = 0.5``, ``w = 3``, ``rtol = 1e-3``,
+    ``atol = 1e-12``, ``kappa_up = 0.1``, ``kappa_down = 0.5``, ``W = 10``,
+    ``kappa_stagnation = 0.5``, clip ratios ``0.01`` and ``10.0``.
+
     Examples
     --------
     >>> rule = AdaptiveLearningRate(1.0, AdaptiveSPSAOptions())
@@ -317,8 +240,8 @@ class AdaptiveLearningRate:
     def update(self, cost: float) -> float:
         """Record the next cost ``c_i`` and return ``eta_i``.
 
-        The first call returns ``eta_0``; each later call applies the rule of the module
-        docstring and appends the event ("up", "down", "hold" or "stagnation") to ``events``.
+        The first call returns ``eta_0``; each later call applies the rule of the class Notes
+        and appends the event ("up", "down", "hold" or "stagnation") to ``events``.
         """
         o = self.options
         cost = float(cost)
@@ -374,6 +297,19 @@ def calibrate_gain(obj: BatchObjective, x0: NDArray[np.float64], rng: np.random.
     -------
     float
         ``a`` (the first step size is ``a / (A+1)^alpha``).
+
+    Notes
+    -----
+    qiskit-algorithms' ``SPSA.calibrate`` rule (after Spall 1998, "Implementation of the
+    simultaneous perturbation algorithm for stochastic optimization", section III-B): ``K``
+    Bernoulli directions ``d_i`` are drawn and ``[theta_0 + c d_i, theta_0 - c d_i]`` for all
+    ``i`` are evaluated in ONE batch (``2 K`` evaluations); ``G`` is the mean magnitude of a
+    gradient-estimate component, and ``a = target_magnitude / G``, so the first step is
+    ``a_0 |g_0i| ~ target_magnitude / (A + 1)^alpha`` per component (0.118 rad with the defaults,
+    ``A = 15``). (Spall's own guideline, ``a_0 G = target``, i.e. a first step ``(A+1)^alpha`` =
+    5.3 times larger, converged clearly worse on our 4-qubit test problems.) If ``G`` is 0 or not
+    finite (a flat landscape), ``a = target_magnitude`` is used (a logged warning). A user-given
+    ``a`` skips the calibration (no evaluations spent); it runs only when ``a`` is None.
     """
     p = x0.shape[0]
     d = bernoulli_perturbations(rng, steps, p)
@@ -393,6 +329,26 @@ def spsa_evaluation_count(options: SPSAOptions) -> int:
     """Exact number of objective evaluations one ``minimize`` call makes.
 
     ``2 K [a is None] + N (1 + 2 r) + 1``.
+
+    Notes
+    -----
+    With ``K = calibration_steps`` (counted only when ``a`` is None)::
+
+        n_evaluations = 2 K  +  N (1 + 2 r)  +  1
+
+    i.e. ``3 N + 2 K + 1`` with the defaults (``r = 1``): ``3*150 + 2*25 + 1 = 501`` (tested
+    exactly). The ``+1`` is the final evaluation of ``theta_N``; it is always made (also with
+    ``return_point="best"``, where it is needed to compare ``theta_N`` with the earlier iterates).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hqcnbv.quantum.optimizers import make_optimizer
+    >>> opt = make_optimizer("spsa", {"iterations": 20})
+    >>> res = opt.minimize(lambda t: np.sum(t**2, axis=1), np.ones(2),
+    ...                    rng=np.random.default_rng(0))
+    >>> res.n_evaluations == 3 * 20 + 2 * 25 + 1
+    True
     """
     k = options.calibration_steps if options.a is None else 0
     return 2 * k + options.iterations * (1 + 2 * options.resamplings) + 1
@@ -460,7 +416,33 @@ def _run(name: str, fun: BatchObjective, x0: NDArray[np.float64], rng: np.random
 
 
 class SPSA:
-    """Plain SPSA (Spall) with calibrated gain; see the module docstring."""
+    """Plain SPSA (Spall) with calibrated gain.
+
+    Notes
+    -----
+    Both optimizers run the loop of Algorithm 1 with ``N = iterations`` (``N_iter``)::
+
+        for k = 0 .. N-1:
+            evaluate, in ONE batch, [theta_k, theta_k + c_k d_1, theta_k - c_k d_1, ...,
+                                     theta_k + c_k d_r, theta_k - c_k d_r]
+            c_k <- E(theta_k)                                   (the cost trace)
+            g_k <- mean_j (E(theta_k + c_k d_j) - E(theta_k - c_k d_j)) / (2 c_k) * d_j
+            eta_k <- learning rate (``spsa``: the gain sequence; ``adaptive-spsa``:
+                     :class:`AdaptiveLearningRate`)
+            theta_{k+1} <- theta_k - eta_k g_k
+        theta* <- theta_N, evaluated once more (c_N)
+
+    ``d_j`` are Bernoulli +-1 perturbation vectors drawn from the given ``rng`` (for +-1 entries
+    ``1/d_ji = d_ji``), ``r = resamplings`` (default 1) and the perturbation size is Spall's
+    ``c_k = c / (k+1)^gamma``; the gain sequence is ``a_k = a / (A + k + 1)^alpha``, ``a`` from
+    :func:`calibrate_gain` unless given. The exact evaluation count is
+    :func:`spsa_evaluation_count`'s.
+
+    Returned point: ``return_point="last"`` (default, = the paper): ``x = theta_N``.
+    ``return_point="best"``: the iterate ``theta_k`` (``k = 0..N``) of lowest evaluated ``c_k``
+    (first one on ties); perturbed points are not candidates. The result's ``fun`` is always an
+    evaluated energy, never an estimate.
+    """
 
     name = "spsa"
     Options = SPSAOptions
@@ -480,7 +462,22 @@ class SPSA:
 
 
 class AdaptiveSPSA:
-    """The paper's adaptive SPSA (section 4.2.3); see the module docstring for the rule."""
+    """The paper's adaptive SPSA (section 4.2.3).
+
+    Notes
+    -----
+    The loop, the perturbations and the gradient estimate are :class:`SPSA`'s; only the learning
+    rate differs: ``eta_k`` is :class:`AdaptiveLearningRate`'s rule fed ``c_0 .. c_k``, started at
+    ``eta_0 = a / (A + 1)^alpha`` (the same calibration and gain as the first SPSA step).
+
+    ``decay`` (default False): if True the step actually used is
+    ``eta_t * ((A + 1) / (A + t + 1))^alpha`` (the SPSA gain decay on top of the adaptive rate);
+    the paper's ``theta_{t+1} = theta_t - eta_t g_t`` has no such factor, so it is off by default.
+    ``learning_rates`` records the step size actually used.
+
+    The result's ``message`` counts the events, e.g. ``"adaptive-spsa: 150 iterations; events up=80
+    down=40 hold=25 stagnation=4"``.
+    """
 
     name = "adaptive-spsa"
     Options = AdaptiveSPSAOptions

@@ -1,9 +1,6 @@
-"""The ``ibm`` engine: the ansatz on IBM backends, fake and real, with their noise.
-
-The circuit is compiled once for the backend (:mod:`.compiler`) and evaluated on one of three
-paths: ``fast`` (a named approximation, :mod:`.fast`), ``faithful`` (Aer with the device's
-noise model, :mod:`.faithful`) or ``runtime`` (``qiskit_ibm_runtime``'s primitives, real
-hardware or local testing mode, :mod:`.runtime`); readout errors can be mitigated
+"""The ``ibm`` engine: the ansatz on IBM backends, fake and real, with their noise, compiled once
+(:mod:`.compiler`) and evaluated on the ``fast`` (:mod:`.fast`), ``faithful``
+(:mod:`.faithful`) or ``runtime`` (:mod:`.runtime`) path, readout errors optionally mitigated
 (:mod:`.assignment`). Needs the optional extra ``ibm`` (``pip install 'hqcnbv[ibm]'``); the
 options import without it, so a planner's options are checked even where it is missing.
 """

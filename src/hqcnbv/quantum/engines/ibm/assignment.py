@@ -1,19 +1,5 @@
-r"""Readout: the per-qubit assignment matrices, the confusion they cause, and its inverse.
-
-Readout errors are modelled per measured qubit (no cross-talk), as Aer's device noise model
-does: qubit ``i`` prepared in ``t`` reads ``m`` with probability ``A_i[m, t]``. A distribution
-over ``n`` bits (index ``k``: qubit ``i`` in bit ``i``) is confused by the tensor product
-``A_{n-1} x ... x A_0`` (:func:`apply_assignment`, one ``2 x 2`` product per qubit axis).
-
-Local readout-error mitigation applies the inverse tensor product to a measured distribution
-(:func:`mitigate`). The result is a *quasi-probability* vector (it sums to 1 but may have
-negative entries): the energies use it as it is (linear, unbiased), while samples and
-diagonal objectives use its closest probability vector in the 2-norm
-(:func:`nearest_probability`; Smolin, Gambetta and Smith, PRL 108, 070502 (2012)).
-
-The matrices come from the backend's calibration (:func:`calibrated_matrices`: the readout
-errors of its target, exactly what Aer's noise model applies) or are measured
-(:func:`measured_matrices`: shots of all-0 and all-1 on the measured qubits).
+"""Readout: the per-qubit assignment matrices (calibrated or measured), the confusion they cause
+(:func:`apply_assignment`) and its inverse (:func:`mitigate`, :func:`nearest_probability`).
 """
 
 from __future__ import annotations
@@ -62,7 +48,18 @@ def measured_matrices(zeros: NDArray[np.float64], ones: NDArray[np.float64]
 
 
 def apply_assignment(p: NDArray[np.float64], mats: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``(A_{n-1} x ... x A_0) p`` for distributions ``(..., 2^n)``."""
+    """``(A_{n-1} x ... x A_0) p`` for distributions ``(..., 2^n)``.
+
+    Notes
+    -----
+    Readout errors are modelled per measured qubit (no cross-talk), as Aer's device noise model
+    does: qubit ``i`` prepared in ``t`` reads ``m`` with probability ``A_i[m, t]``. A distribution
+    over ``n`` bits (index ``k``: qubit ``i`` in bit ``i``) is confused by the tensor product
+    ``A_{n-1} x ... x A_0`` (one ``2 x 2`` product per qubit axis). The matrices come from the
+    backend's calibration (:func:`calibrated_matrices`: the readout errors of its target, exactly
+    what Aer's noise model applies) or are measured (:func:`measured_matrices`: shots of all-0 and
+    all-1 on the measured qubits).
+    """
     p = np.asarray(p, dtype=np.float64)
     n = mats.shape[0]
     if p.shape[-1] != 1 << n:
@@ -79,7 +76,16 @@ def apply_assignment(p: NDArray[np.float64], mats: NDArray[np.float64]) -> NDArr
 
 def mitigate(p: NDArray[np.float64], mats: NDArray[np.float64]) -> NDArray[np.float64]:
     """The quasi-probabilities ``(A_{n-1}^{-1} x ... x A_0^{-1}) p`` (local readout-error
-    mitigation); ConfigError if an assignment matrix is singular."""
+    mitigation); ConfigError if an assignment matrix is singular.
+
+    Notes
+    -----
+    Local readout-error mitigation applies the inverse tensor product to a measured distribution.
+    The result is a *quasi-probability* vector (it sums to 1 but may have negative entries): the
+    energies use it as it is (linear, unbiased), while samples and diagonal objectives use its
+    closest probability vector in the 2-norm (:func:`nearest_probability`; Smolin, Gambetta and
+    Smith, PRL 108, 070502 (2012)).
+    """
     dets = mats[:, 0, 0] * mats[:, 1, 1] - mats[:, 0, 1] * mats[:, 1, 0]
     if np.any(np.abs(dets) < 1e-9):
         bad = int(np.argmin(np.abs(dets)))

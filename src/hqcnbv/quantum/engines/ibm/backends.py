@@ -1,15 +1,6 @@
-"""IBM backends for the ``ibm`` engine: fake and real, their record, and their scaled noise.
-
-A fake backend (``fake_torino``, ``fake_sherbrooke``, ...) is a snapshot of a device's
-calibration shipped with ``qiskit_ibm_runtime.fake_provider``; a real one is reached through a
-saved ``QiskitRuntimeService`` account. Both are ``BackendV2``: a ``Target`` with native gates,
-connectivity, gate errors and durations, readout errors and qubit T1/T2.
-
-Noise scaling (``noise_scale = s``): every calibrated gate and readout error is multiplied by
-``s`` (clipped to the largest physical value), every T1 and T2 divided by ``s``. The scaled
-target feeds ``qiskit_aer.noise.NoiseModel.from_backend`` (the faithful path) and the fast
-path's fidelity estimate alike, so both paths scale the same calibration. Built noise models
-are cached per process (``NoiseModel.from_backend`` takes seconds on a 133-qubit device).
+"""IBM backends for the ``ibm`` engine: fake (a snapshot of a device's calibration shipped with
+``qiskit_ibm_runtime.fake_provider``) and real (through a saved ``QiskitRuntimeService``
+account), both a ``BackendV2`` with a ``Target``; their record, and their scaled noise.
 """
 
 from __future__ import annotations
@@ -146,6 +137,13 @@ def scaled_target(backend: Any, scale: float, qubits: Sequence[int] | None = Non
 
     ``scale == 1`` without ``qubits`` returns the backend's own target (no copy). Cached per
     process.
+
+    Notes
+    -----
+    Noise scaling (``noise_scale = s``): every calibrated gate and readout error is multiplied by
+    ``s`` (clipped to the largest physical value), every T1 and T2 divided by ``s``. The scaled
+    target feeds ``qiskit_aer.noise.NoiseModel.from_backend`` (the faithful path) and the fast
+    path's fidelity estimate alike, so both paths scale the same calibration.
     """
     if scale == 1.0 and qubits is None:
         return backend.target
@@ -204,7 +202,13 @@ def noise_model(backend: Any, scale: float = 1.0, qubits: Sequence[int] | None =
                 ) -> Any:
     """``NoiseModel.from_backend`` of the backend with its noise scaled (None when ``scale``
     is 0), on ``qubits`` only if given (a circuit's qubits: the same noise on them, built in a
-    fraction of the time on a 100+-qubit device). Cached per process."""
+    fraction of the time on a 100+-qubit device). Cached per process.
+
+    Notes
+    -----
+    Built noise models are cached per process (``NoiseModel.from_backend`` takes seconds on a
+    133-qubit device).
+    """
     if scale == 0.0:
         return None
     key = (str(backend.name), str(getattr(backend, "backend_version", "")), float(scale),

@@ -1,24 +1,6 @@
-"""The ansatz on a device: transpiled once, laid out, with its measurement circuits.
-
-:func:`compile_ansatz` runs Qiskit's preset pass manager (``generate_preset_pass_manager``)
-on the parameterised, unmeasured ansatz and keeps the ISA circuit with its parameters, so each
-evaluation only binds numbers. :class:`CompiledAnsatz` holds the circuit, the layout (where
-each logical qubit starts and ends after routing), depth and gate counts, and the calibrated
-error of every compiled gate (the fast path's fidelity estimate).
-
-A measurement group's circuit (:meth:`CompiledAnsatz.measurement_circuit`) appends the basis
-change on the final physical qubits in native gates, ``H ~ rz(pi/2) sx rz(pi/2)`` and
-``H S^dagger ~ sx rz(pi/2)`` (equal up to a global phase), and measures physical qubit
-``final_layout[i]`` into classical bit ``i``, so outcomes are indexed by logical qubit (qubit
-``i`` in bit ``i``) whatever the routing did. Observables are mapped with
-``SparsePauliOp.apply_layout`` (:func:`laid_out_observable`).
-
-Notes
------
-The noiseless check (:func:`compiled_energy`): the compiled circuit, restricted to the
-physical qubits it touches, is simulated with Qiskit's ``Statevector`` and the laid-out
-observable restricted to the same qubits is measured on it; it equals the logical circuit's
-energy to rounding (tested to 1e-9).
+"""The ansatz on a device: transpiled once (:func:`compile_ansatz`), laid out, with its
+measurement circuits (:class:`CompiledAnsatz`), and the noiseless check that the compiled
+circuit gives the logical energy (:func:`compiled_energy`).
 """
 
 from __future__ import annotations
@@ -52,7 +34,7 @@ def structure_key(circuit: QuantumCircuit) -> tuple[Any, ...]:
 
 @dataclass(frozen=True, eq=False)
 class CompiledAnsatz:
-    """An ansatz transpiled for one backend (see the module docstring).
+    """An ansatz transpiled for one backend (Notes).
 
     Attributes
     ----------
@@ -74,6 +56,17 @@ class CompiledAnsatz:
         Physical qubits of every compiled gate (same order as ``gate_errors``).
     backend, optimization_level, seed_transpiler : str, int, int
         How it was compiled.
+
+    Notes
+    -----
+    Holds the circuit, the layout (where each logical qubit starts and ends after routing), depth
+    and gate counts, and the calibrated error of every compiled gate (the fast path's fidelity
+    estimate). A measurement group's circuit (:meth:`measurement_circuit`) appends the basis
+    change on the final physical qubits in native gates, ``H ~ rz(pi/2) sx rz(pi/2)`` and
+    ``H S^dagger ~ sx rz(pi/2)`` (equal up to a global phase), and measures physical qubit
+    ``final_layout[i]`` into classical bit ``i``, so outcomes are indexed by logical qubit (qubit
+    ``i`` in bit ``i``) whatever the routing did. Observables are mapped with
+    ``SparsePauliOp.apply_layout`` (:func:`laid_out_observable`).
     """
 
     circuit: QuantumCircuit
@@ -185,13 +178,19 @@ def unsupported_operations(circuit: QuantumCircuit, target: Any) -> list[tuple[s
 
 def compile_ansatz(ansatz: Ansatz, backend: Any, *, optimization_level: int = 2,
                    seed_transpiler: int = 0) -> CompiledAnsatz:
-    """Transpile ``ansatz`` for ``backend`` (preset pass manager; see the module docstring).
+    """Transpile ``ansatz`` for ``backend`` (preset pass manager; Notes).
 
     Raises
     ------
     ConfigError
         If the backend has fewer qubits than the ansatz, or the basis change gates
         (``rz``, ``sx``) are not native on a measured qubit.
+
+    Notes
+    -----
+    Runs Qiskit's preset pass manager (``generate_preset_pass_manager``) on the parameterised,
+    unmeasured ansatz and keeps the ISA circuit with its parameters, so each evaluation only binds
+    numbers.
     """
     from qiskit.transpiler import generate_preset_pass_manager
 
@@ -283,7 +282,14 @@ def _restrict(op: SparsePauliOp, qubits: tuple[int, ...]) -> SparsePauliOp:
 def compiled_energy(compiled: CompiledAnsatz, hamiltonian: SparsePauliOp,
                     theta: NDArray[np.float64]) -> float:
     """Noiseless ``<H>`` of the compiled, laid-out circuit (Qiskit ``Statevector`` on the
-    touched qubits); the reference of the 1e-9 equality with the logical energy."""
+    touched qubits); the reference of the 1e-9 equality with the logical energy.
+
+    Notes
+    -----
+    The compiled circuit, restricted to the physical qubits it touches, is simulated with Qiskit's
+    ``Statevector`` and the laid-out observable restricted to the same qubits is measured on it;
+    it equals the logical circuit's energy to rounding (tested to 1e-9).
+    """
     from qiskit.quantum_info import Statevector
 
     qubits = tuple(sorted(set(active_qubits(compiled.circuit)) | set(compiled.final_layout)))

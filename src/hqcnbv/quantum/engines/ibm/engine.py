@@ -1,24 +1,5 @@
-"""The ``ibm`` engine: the ansatz compiled for an IBM backend and evaluated on one of three paths.
-
-``IBMEngine(IBMOptions(backend="fake_torino", path="fast"))``. The engine is built once per
-planner; it compiles each ansatz structure once (:func:`~.compiler.compile_best`, cached by
-:func:`~.compiler.structure_key`), builds each path's device once per compiled ansatz, and
-every ``prepare`` (one per planning step) binds a new cost to them, so a step only binds
-parameters and runs.
-
-Which path for what:
-
-- ``fast`` (default): exploration runs and sweeps under a device's noise (about as fast as the
-  noiseless simulator); an approximation, named in every record (``esp-depolarizing`` or
-  ``local-depolarizing``), whose distance from the faithful path is measured and reported;
-- ``faithful``: Aer with the device's full noise model; seconds per evaluation, so a few steps
-  or a check of the fast path (``faithful_check``), not a sweep;
-- ``runtime``: the real device through the saved account (or a fake one in local testing
-  mode); every job id is recorded.
-
-Randomness: the ``seed`` option, else the ``rng`` given to ``prepare``, else the engine's own
-generator seeded with 0 at construction (so a planner that passes no generator still gives
-the same episode for the same seed).
+"""The ``ibm`` engine: the ansatz compiled for an IBM backend and evaluated on one of three paths
+(:class:`IBMEngine`'s Notes say which path for what).
 """
 
 from __future__ import annotations
@@ -51,7 +32,30 @@ _CHECK_SEED = 14_000
 
 
 class IBMEngine:
-    """An IBM backend, fake or real, as an engine (see the module docstring)."""
+    """An IBM backend, fake or real, as an engine (Notes).
+
+    Notes
+    -----
+    ``IBMEngine(IBMOptions(backend="fake_torino", path="fast"))``. The engine is built once per
+    planner; it compiles each ansatz structure once (:func:`~.compiler.compile_best`, cached by
+    :func:`~.compiler.structure_key`), builds each path's device once per compiled ansatz, and
+    every ``prepare`` (one per planning step) binds a new cost to them, so a step only binds
+    parameters and runs.
+
+    Which path for what:
+
+    - ``fast`` (default): exploration runs and sweeps under a device's noise (about as fast as the
+      noiseless simulator); an approximation, named in every record (``esp-depolarizing`` or
+      ``local-depolarizing``), whose distance from the faithful path is measured and reported;
+    - ``faithful``: Aer with the device's full noise model; seconds per evaluation, so a few steps
+      or a check of the fast path (``faithful_check``), not a sweep;
+    - ``runtime``: the real device through the saved account (or a fake one in local testing
+      mode); every job id is recorded.
+
+    Randomness: the ``seed`` option, else the ``rng`` given to ``prepare``, else the engine's own
+    generator seeded with 0 at construction (so a planner that passes no generator still gives
+    the same episode for the same seed).
+    """
 
     name = "ibm"
     Options = IBMOptions

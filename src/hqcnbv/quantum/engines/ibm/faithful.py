@@ -1,19 +1,6 @@
-"""The faithful path: Aer with the device's noise model, on the compiled circuits.
-
-The noise model is ``qiskit_aer.noise.NoiseModel.from_backend`` of the backend (its noise
-scaled, :mod:`.backends`): per native gate a depolarising error and thermal relaxation from its
-calibrated error, duration and the qubits' T1/T2, and per measured qubit its readout error.
-It is what ``AerSimulator.from_backend(backend)`` builds, built on the compiled circuit's
-qubits only (the same errors on them, built in a fraction of the time on a 100+-qubit
-device).
-
-One Aer call evaluates a whole batch: each measurement circuit is compiled once and run with
-``parameter_binds`` holding every parameter set of the batch (no Python-side binding). Aer
-truncates the 100+-qubit ISA circuit to the qubits it touches. With the default
-``method="density_matrix"`` the noisy state is exact, so the shots cost nothing extra (measured
-faster than Aer's automatic choice, trajectories, on these circuits: see
-``benchmarks/bench_device.py``). Exact distributions (:meth:`FaithfulDevice.exact`) come from
-``save_probabilities`` on the density matrix with the readout confusion applied.
+"""The faithful path: Aer with the device's noise model (what ``AerSimulator.from_backend``
+builds, on the compiled circuit's qubits only), on the compiled circuits, a whole batch per
+Aer call.
 """
 
 from __future__ import annotations
@@ -36,7 +23,17 @@ __all__ = ["FaithfulDevice", "simulator"]
 def simulator(backend: Any, scale: float, method: str,
               qubits: Sequence[int] | None = None) -> Any:
     """An ``AerSimulator`` with the backend's noise model scaled by ``scale`` (on ``qubits``
-    only, if given)."""
+    only, if given).
+
+    Notes
+    -----
+    The noise model is ``qiskit_aer.noise.NoiseModel.from_backend`` of the backend (its noise
+    scaled, :mod:`.backends`): per native gate a depolarising error and thermal relaxation from its
+    calibrated error, duration and the qubits' T1/T2, and per measured qubit its readout error.
+    It is what ``AerSimulator.from_backend(backend)`` builds, built on the compiled circuit's
+    qubits only (the same errors on them, built in a fraction of the time on a 100+-qubit
+    device).
+    """
     from qiskit_aer import AerSimulator
 
     model = noise_model(backend, scale, qubits)
@@ -47,7 +44,7 @@ def simulator(backend: Any, scale: float, method: str,
 
 
 class FaithfulDevice:
-    """Aer with the device's noise model on one compiled ansatz (see the module docstring).
+    """Aer with the device's noise model on one compiled ansatz (Notes).
 
     Parameters
     ----------
@@ -59,6 +56,16 @@ class FaithfulDevice:
     scale : float
     method : str
         Aer simulation method.
+
+    Notes
+    -----
+    One Aer call evaluates a whole batch: each measurement circuit is compiled once and run with
+    ``parameter_binds`` holding every parameter set of the batch (no Python-side binding). Aer
+    truncates the 100+-qubit ISA circuit to the qubits it touches. With the default
+    ``method="density_matrix"`` the noisy state is exact, so the shots cost nothing extra
+    (measured faster than Aer's automatic choice, trajectories, on these circuits). Exact
+    distributions (:meth:`exact`) come from ``save_probabilities`` on the density matrix with the
+    readout confusion applied.
     """
 
     name = "faithful"

@@ -1,39 +1,6 @@
-r"""The fast path: two named approximations of the device's noise.
-
-For a parameter set ``theta`` and a measurement basis, the measured distribution is modelled
-from the noiseless distribution ``p_ideal(theta)`` of the logical circuit in that basis (the
-compiled circuit equals it to rounding; the fast statevector kernel computes it) and the
-backend's calibration:
-
-- ``esp-depolarizing`` (``fast_model="global"``, the issue's example): a global depolarising
-  channel weighted by the circuit's *estimated success probability*,
-
-  .. math:: \tilde p = A \bigl( F\, p_{\mathrm{ideal}} + (1 - F)\, u \bigr), \qquad
-            F = \prod_g (1 - e_g),
-
-  with ``e_g`` the calibrated error of compiled gate ``g`` on its qubits (times
-  ``noise_scale``; ``rz`` is virtual and error-free) and ``u`` the uniform distribution;
-- ``local-depolarizing`` (``fast_model="local"``, the default): one depolarising channel per
-  measured qubit just before the measurement, ``p~ = A (D_{n-1} x ... x D_0) p_ideal`` with
-  ``D_i = [[(1+f_i)/2, (1-f_i)/2], [(1-f_i)/2, (1+f_i)/2]]``, where ``f_i`` is the product of
-  the Pauli fidelities ``1 - e_g d_g / (d_g - 1)`` (``d_g = 2^k`` for a ``k``-qubit gate) of
-  the gates on the physical qubit that ends up holding logical qubit ``i``.
-
-``A`` is the device's per-qubit readout confusion on the measured qubits (:mod:`.assignment`).
-With shots, ``shots`` outcomes are drawn from ``p~`` (one multinomial draw per parameter set and
-basis). Everything is a few vector operations on ``2^n`` entries, so an evaluation costs about as
-much as the noiseless one.
-
-Notes
------
-How far either model is from the faithful path is measured by ``benchmarks/bench_device.py``
-(total-variation distance of the distributions and energy error on fixed parameter points, on
-two devices; the figures are in ``docs/paper-mapping.md``). The global model damps every
-non-identity Pauli expectation by the same ``F``, where the device damps a few-qubit term less
-than a circuit-wide product; the local model damps each qubit by the errors of its own gates
-only, ignoring that an early error spreads through later entangling gates (and attributes a
-routed qubit's gates to its final physical qubit). Neither models amplitude damping (a bias
-towards 0) or coherent errors.
+"""The fast path: two named approximations of the device's noise (``local-depolarizing``, the
+default, and ``esp-depolarizing``), a few vector operations on the noiseless distribution, so
+an evaluation costs about as much as the noiseless one.
 """
 
 from __future__ import annotations
@@ -71,7 +38,7 @@ def estimated_fidelity(gate_errors: NDArray[np.float64], scale: float = 1.0) -> 
 
 def qubit_fidelities(compiled: CompiledAnsatz, scale: float = 1.0) -> NDArray[np.float64]:
     """``f_i``: the product of the Pauli fidelities of the gates on the final physical qubit of
-    logical qubit ``i`` (see the module docstring)."""
+    logical qubit ``i`` (:class:`FastDevice`'s Notes)."""
     f: dict[int, float] = {}
     for e, qubits in zip(compiled.gate_errors, compiled.gate_qubits, strict=True):
         d = 2 ** len(qubits)
@@ -82,7 +49,7 @@ def qubit_fidelities(compiled: CompiledAnsatz, scale: float = 1.0) -> NDArray[np
 
 
 class FastDevice:
-    """The ``esp-depolarizing`` model of one compiled ansatz (see the module docstring).
+    r"""The fast path's noise model of one compiled ansatz (Notes).
 
     Parameters
     ----------
@@ -93,7 +60,39 @@ class FastDevice:
     scale : float
         Noise scale applied to the calibrated gate errors.
     model : {"local", "global"}
-        Which approximation (see the module docstring).
+        Which approximation (Notes).
+
+    Notes
+    -----
+    For a parameter set ``theta`` and a measurement basis, the measured distribution is modelled
+    from the noiseless distribution ``p_ideal(theta)`` of the logical circuit in that basis (the
+    compiled circuit equals it to rounding; the fast statevector kernel computes it) and the
+    backend's calibration:
+
+    - ``esp-depolarizing`` (``fast_model="global"``): a global depolarising channel weighted by
+      the circuit's *estimated success probability*,
+
+      .. math:: \tilde p = A \bigl( F\, p_{\mathrm{ideal}} + (1 - F)\, u \bigr), \qquad
+                F = \prod_g (1 - e_g),
+
+      with ``e_g`` the calibrated error of compiled gate ``g`` on its qubits (times
+      ``noise_scale``; ``rz`` is virtual and error-free) and ``u`` the uniform distribution;
+    - ``local-depolarizing`` (``fast_model="local"``, the default): one depolarising channel per
+      measured qubit just before the measurement, ``p~ = A (D_{n-1} x ... x D_0) p_ideal`` with
+      ``D_i = [[(1+f_i)/2, (1-f_i)/2], [(1-f_i)/2, (1+f_i)/2]]``, where ``f_i`` is the product of
+      the Pauli fidelities ``1 - e_g d_g / (d_g - 1)`` (``d_g = 2^k`` for a ``k``-qubit gate) of
+      the gates on the physical qubit that ends up holding logical qubit ``i``.
+
+    ``A`` is the device's per-qubit readout confusion on the measured qubits (:mod:`.assignment`).
+    With shots, ``shots`` outcomes are drawn from ``p~`` (one multinomial draw per parameter set
+    and basis).
+
+    The global model damps every non-identity Pauli expectation by the same ``F``, where the
+    device damps a few-qubit term less than a circuit-wide product; the local model damps each
+    qubit by the errors of its own gates only, ignoring that an early error spreads through later
+    entangling gates (and attributes a routed qubit's gates to its final physical qubit). Neither
+    models amplitude damping (a bias towards 0) or coherent errors. Their distances from the
+    faithful path are in ``docs/paper-mapping.md``.
     """
 
     name = "fast"

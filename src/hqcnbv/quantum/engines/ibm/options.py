@@ -1,9 +1,6 @@
-"""The options of the ``ibm`` device engine.
-
-Which backend, how the circuit is compiled for it, which execution path evaluates it, how its
-noise is scaled and whether readout errors are mitigated. Credentials are never options: a
-real backend is reached through an account saved with ``QiskitRuntimeService.save_account``
-(named by ``account``), so no option, diagnostic or record ever holds a token.
+"""The options of the ``ibm`` device engine: which backend, how the circuit is compiled for it,
+which execution path evaluates it, how its noise is scaled and whether readout errors are
+mitigated. Credentials are never options (:class:`IBMOptions`'s Notes).
 """
 
 from __future__ import annotations
@@ -78,7 +75,7 @@ class IBMOptions(OptionsMixin):
     optimization_level : int
         Preset pass manager level, 0-3 (default 3: on fake Torino, Sherbrooke and Brisbane it
         gave the highest estimated success probability at no more two-qubit gates than level
-        2; ``benchmarks/bench_device.py`` prints the table).
+        2; the figures are in ``docs/paper-mapping.md``).
     seed_transpiler : int
         Seed of the transpiler's stochastic passes (layout, routing): same seed, same circuit.
         At most ``2**32 - 65`` (the transpiler takes 32-bit seeds; a 64-bit one overflows),
@@ -114,8 +111,7 @@ class IBMOptions(OptionsMixin):
         ``local-depolarizing``: each measured qubit depolarised by its own gates' errors) or
         ``"global"`` (``esp-depolarizing``: the uniform mixture by the estimated success
         probability). Local was the closer to the faithful path in total-variation distance
-        on both fake devices (``benchmarks/bench_device.py``, on parameter points of the
-        tuning scene T1).
+        on both fake devices (figures in ``docs/paper-mapping.md``).
     method : {"density_matrix", "automatic", "statevector"}
         Aer's method on the faithful path (density matrix: exact noisy state, shots are free).
     faithful_check : int
@@ -135,6 +131,12 @@ class IBMOptions(OptionsMixin):
         ``{"resilience_level": 1}`` or ``{"resilience": {"measure_mitigation": true}}``).
         With ``estimator_options`` set, the runtime path's energies use ``EstimatorV2`` on the
         laid-out observable; otherwise ``SamplerV2`` on the measurement groups.
+
+    Notes
+    -----
+    A real backend is reached through an account saved with
+    ``QiskitRuntimeService.save_account`` (named by ``account``), so no option, diagnostic or
+    record ever holds a token.
     """
 
     backend: str = "fake_torino"

@@ -1,26 +1,6 @@
-"""An ansatz and a cost bound to a device path: energies, samples, probabilities, diagnostics.
-
-Both formulations of the planner run here:
-
-- a Pauli Hamiltonian (the paper's surrogate): the terms are split into qubit-wise commuting
-  groups (:func:`~hqcnbv.quantum.engines.base.measurement_groups`); each group's circuit is run
-  with ``shots`` shots per parameter set and each term is the mean of its ``+-1`` parity,
-  ``E = c_0 + sum_g sum_k f_g(k) v_g(k)`` with the group's (mitigated) frequencies ``f_g``;
-  on the runtime path with ``estimator_options`` one ``EstimatorV2`` job computes them on the
-  laid-out observable instead;
-- a :class:`~hqcnbv.quantum.diagonal.DiagonalCost` (the objective and lookahead formulations):
-  the computational-basis outcomes are looked up in ``J`` (the mean, or the CVaR of the
-  empirical distribution, :mod:`hqcnbv.quantum.engines.costs`).
-
-With readout mitigation the frequencies are replaced by their mitigated quasi-probabilities
-(the Pauli energies use them as they are; the diagonal objectives and the samples use the
-closest probability vector, :mod:`.assignment`). A mitigated ``sample`` returns that vector
-rounded to ``shots`` counts, so the majority vote reads the mitigated distribution.
-
-Every problem reports :meth:`info` (backend, path, layout, depth, two-qubit gates, shots,
-fidelity estimate, job ids; the planner puts it in each step's diagnostics), and the
-first ``faithful_check`` problems of a fast-path engine also re-run their final sample on the
-faithful path (:class:`FaithfulCheck`) and record the agreement.
+"""An ansatz and a cost bound to a device path: energies, samples, probabilities, diagnostics,
+for a Pauli Hamiltonian (:class:`DeviceProblem`) and a diagonal cost
+(:class:`DiagonalDeviceProblem`).
 """
 
 from __future__ import annotations
@@ -67,7 +47,20 @@ class FaithfulCheck:
 
 
 class _Base:
-    """What both problem kinds share (see the module docstring)."""
+    """What both problem kinds share (Notes).
+
+    Notes
+    -----
+    With readout mitigation the frequencies are replaced by their mitigated quasi-probabilities
+    (the Pauli energies use them as they are; the diagonal objectives and the samples use the
+    closest probability vector, :mod:`.assignment`). A mitigated ``sample`` returns that vector
+    rounded to ``shots`` counts, so the majority vote reads the mitigated distribution.
+
+    Every problem reports :meth:`info` (backend, path, layout, depth, two-qubit gates, shots,
+    fidelity estimate, job ids; the planner puts it in each step's diagnostics), and the
+    first ``faithful_check`` problems of a fast-path engine also re-run their final sample on the
+    faithful path (:class:`FaithfulCheck`) and record the agreement.
+    """
 
     def __init__(self, ansatz: Ansatz, compiled: CompiledAnsatz, device: Device, *,
                  shots: int | None, mitigation: NDArray[np.float64] | None,
@@ -164,8 +157,8 @@ class _Base:
 
     # -- diagnostics ----------------------------------------------------------------------
     def info(self) -> dict[str, Any]:
-        """Backend, path, compiled-circuit figures, shots, job ids (see the module
-        docstring)."""
+        """Backend, path, compiled-circuit figures, shots, job ids (the class
+        Notes)."""
         out = dict(self._record)
         out.update(self.compiled.info())
         out.update(self.device.info())
@@ -178,7 +171,17 @@ class _Base:
 
 
 class DeviceProblem(_Base):
-    """A Pauli Hamiltonian on a device path (the surrogate formulation)."""
+    """A Pauli Hamiltonian on a device path (the surrogate formulation).
+
+    Notes
+    -----
+    The paper's surrogate: the terms are split into qubit-wise commuting groups
+    (:func:`~hqcnbv.quantum.engines.base.measurement_groups`); each group's circuit is run with
+    ``shots`` shots per parameter set and each term is the mean of its ``+-1`` parity,
+    ``E = c_0 + sum_g sum_k f_g(k) v_g(k)`` with the group's (mitigated) frequencies ``f_g``;
+    on the runtime path with ``estimator_options`` one ``EstimatorV2`` job computes them on the
+    laid-out observable instead.
+    """
 
     def __init__(self, ansatz: Ansatz, hamiltonian: SparsePauliOp, compiled: CompiledAnsatz,
                  device: Device, *, estimator: bool = False, **kw: Any) -> None:
@@ -229,6 +232,12 @@ class DiagonalDeviceProblem(_Base):
 
     Carries the cost, the objective, its alpha schedule and the evaluation counts of
     :class:`~hqcnbv.quantum.engines.costs.DiagonalBookkeeping`.
+
+    Notes
+    -----
+    The objective and lookahead formulations: the computational-basis outcomes are looked up in
+    ``J`` (the mean, or the CVaR of the empirical distribution,
+    :mod:`hqcnbv.quantum.engines.costs`).
     """
 
     def __init__(self, ansatz: Ansatz, cost: Any, objective: Any, compiled: CompiledAnsatz,

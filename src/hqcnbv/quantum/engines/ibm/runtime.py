@@ -1,18 +1,6 @@
-"""The runtime path: ``qiskit_ibm_runtime``'s ``SamplerV2`` / ``EstimatorV2`` on a backend.
-
-On a real backend the jobs go to IBM Quantum through the saved account; on a fake backend the
-same primitives run in the runtime's local testing mode (Aer with the fake's noise). Every job
-id is kept (:attr:`RuntimeDevice.job_ids`) and lands in the step's diagnostics.
-
-- Distributions (measurement groups, bitstring lookup, samples): one ``SamplerV2`` job per
-  call holding one PUB per measurement circuit, each with the whole batch of parameter sets.
-- Energies with ``estimator_options`` (the runtime's resilience options, passed through: for
-  example ``{"resilience_level": 1}``): one ``EstimatorV2`` job on the ISA circuit and the
-  laid-out observable (``SparsePauliOp.apply_layout``), the runtime grouping and mitigating as
-  it is told.
-
-``runtime_mode`` ``"batch"`` or ``"session"`` opens one ``Batch`` / ``Session`` on first use;
-:meth:`RuntimeDevice.close` closes it (the engine's ``close``).
+"""The runtime path: ``qiskit_ibm_runtime``'s ``SamplerV2`` / ``EstimatorV2`` on a backend, real
+(IBM Quantum through the saved account) or fake (the runtime's local testing mode, Aer with
+the fake's noise); every job id is kept.
 """
 
 from __future__ import annotations
@@ -49,7 +37,7 @@ def _v2_primitives() -> Iterator[None]:
 
 
 class RuntimeDevice:
-    """The runtime primitives on one compiled ansatz (see the module docstring).
+    """The runtime primitives on one compiled ansatz (Notes).
 
     Parameters
     ----------
@@ -58,6 +46,20 @@ class RuntimeDevice:
     mode : {"job", "batch", "session"}
     sampler_options, estimator_options : mapping, optional
         Passed through to the primitives.
+
+    Notes
+    -----
+    Every job id is kept (:attr:`job_ids`) and lands in the step's diagnostics.
+
+    - Distributions (measurement groups, bitstring lookup, samples): one ``SamplerV2`` job per
+      call holding one PUB per measurement circuit, each with the whole batch of parameter sets.
+    - Energies with ``estimator_options`` (the runtime's resilience options, passed through: for
+      example ``{"resilience_level": 1}``): one ``EstimatorV2`` job on the ISA circuit and the
+      laid-out observable (``SparsePauliOp.apply_layout``), the runtime grouping and mitigating as
+      it is told.
+
+    ``runtime_mode`` ``"batch"`` or ``"session"`` opens one ``Batch`` / ``Session`` on first use;
+    :meth:`close` closes it (the engine's ``close``).
     """
 
     name = "runtime"
