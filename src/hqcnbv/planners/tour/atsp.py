@@ -1,15 +1,5 @@
-"""The open asymmetric travelling-salesman problem of the global tour, exact and heuristic.
-
-Node 0 is the robot; nodes ``1..n`` are the clusters' viewpoints. A tour starts at node 0,
-visits every other node once and ends anywhere (an *open* tour): the usual closed ATSP with
-every return edge ``i -> 0`` free, as FUEL poses it.
-
-- :func:`held_karp`: the exact optimum by the Held-Karp dynamic programme (``n 2^n``
-  states), for few clusters.
-- :func:`routing_tour`: OR-Tools' routing solver, cheapest-arc first solution improved by
-  guided local search, with a budget of a number of solutions (a count, so the result does
-  not depend on the machine's speed).
-- :func:`solve_open_atsp`: the first up to ``exact_max`` clusters, the second beyond.
+"""The open asymmetric travelling-salesman problem of the global tour, exact (:func:`held_karp`)
+and heuristic (:func:`routing_tour`); :func:`solve_open_atsp` picks one.
 """
 
 from __future__ import annotations
@@ -185,7 +175,18 @@ def _nearest_neighbour(c: NDArray[np.float64]) -> list[int]:
 def solve_open_atsp(cost: NDArray[np.float64], *, exact_max: int,
                     solution_limit: int) -> TourSolution:
     """:func:`held_karp` for at most ``exact_max`` nodes besides the robot, else
-    :func:`routing_tour`."""
+    :func:`routing_tour`.
+
+    Notes
+    -----
+    Node 0 is the robot; nodes ``1..n`` are the clusters' viewpoints. A tour starts at node 0,
+    visits every other node once and ends anywhere (an *open* tour): the usual closed ATSP with
+    every return edge ``i -> 0`` free, as FUEL poses it. :func:`held_karp` is the exact optimum by
+    the Held-Karp dynamic programme (``n 2^n`` states), for few clusters; :func:`routing_tour` is
+    OR-Tools' routing solver, cheapest-arc first solution improved by guided local search, with a
+    budget of a number of solutions (a count, so the result does not depend on the machine's
+    speed).
+    """
     n = int(np.asarray(cost).shape[0]) - 1
     if n <= exact_max:
         return held_karp(cost)

@@ -1,21 +1,6 @@
-"""Frontier clusters kept up to date view by view: only what a map change touches is redone.
-
-The clusters are the frontier components of :func:`hqcnbv.planners.frontier_clusters.find_frontiers`
-(8-connected components of :func:`hqcnbv.planners.geometry.frontier_mask`, here of every
-size), each split along its principal axis until every cell lies within ``split_radius`` of
-its part's centroid (FUEL's cluster splitting: one viewpoint should see a whole cluster).
-
-Notes
------
-*Incremental update.* The frontier mask of a cell depends on the cell and its
-4-neighbours, so a map change can only change the mask on the changed cells and their
-4-neighbours. A component of the old mask is still a component of the new mask if no cell
-of it, nor any 8-neighbour of one, changed mask: its cells are still frontier cells, and a
-new frontier cell joined to it would be such a neighbour. :meth:`ClusterSet.update` drops
-the other components and labels the remaining frontier cells (the new ones and what is left
-of the dropped components), which all lie in the bounding box of the dropped components and
-the mask change, inside that box only. The result equals labelling the whole new mask
-(:func:`full_clusters`), cluster for cluster.
+"""Frontier clusters kept up to date view by view: only what a map change touches is redone
+(:meth:`ClusterSet.update`), and the result equals labelling the whole new map
+(:func:`full_clusters`).
 """
 
 from __future__ import annotations
@@ -141,6 +126,14 @@ class ClusterSet:
     ----------
     clusters : dict of int to Cluster
         The clusters by id (ids are never reused within an episode).
+
+    Notes
+    -----
+    The clusters are the frontier components of
+    :func:`hqcnbv.planners.frontier_clusters.find_frontiers` (8-connected components of
+    :func:`hqcnbv.planners.geometry.frontier_mask`, here of every size), each split along its
+    principal axis until every cell lies within ``split_radius`` of its part's centroid (FUEL's
+    cluster splitting: one viewpoint should see a whole cluster; :func:`split_cells`).
     """
 
     def __init__(self, resolution: float, split_radius: float):
@@ -164,6 +157,18 @@ class ClusterSet:
         -------
         added, removed : list of int
             Ids of the clusters made and dropped by this update.
+
+        Notes
+        -----
+        *Incremental update.* The frontier mask of a cell depends on the cell and its
+        4-neighbours, so a map change can only change the mask on the changed cells and their
+        4-neighbours. A component of the old mask is still a component of the new mask if no cell
+        of it, nor any 8-neighbour of one, changed mask: its cells are still frontier cells, and a
+        new frontier cell joined to it would be such a neighbour. The update drops the other
+        components and labels the remaining frontier cells (the new ones and what is left of the
+        dropped components), which all lie in the bounding box of the dropped components and the
+        mask change, inside that box only. The result equals labelling the whole new mask
+        (:func:`full_clusters`), cluster for cluster.
         """
         mask = frontier_mask(m)
         if self._mask is None or self._mask.shape != mask.shape:

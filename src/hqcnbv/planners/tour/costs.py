@@ -1,18 +1,6 @@
 """Edge costs of the tour and of the refinement: path length on the shared grid graph plus a
-turn cost, from distance fields kept per viewpoint.
-
-Notes
------
-*Path part.* ``d(a, b)`` is the shortest-path distance on the grid graph of
-:mod:`hqcnbv.planners.paths` between two viewpoint cells. Each viewpoint has a distance field
-(one Dijkstra run, :func:`hqcnbv.planners.paths.distances_between`); the graph is undirected
-and a viewpoint stands on a cell centre, so ``D_a[b] = D_b[a]`` on one map, and an edge uses
-the smaller of the two. Fields are kept (:class:`FieldCache`) while their cluster exists, as
-FUEL keeps its connection costs: known free space only grows, so a kept field gives a valid
-path length, possibly longer than the shortest on the current map.
-
-*Turn part.* ``turn_weight * |wrap(theta_b - theta_a)|`` [units of path per rad], FUEL's yaw
-term with the turn rate folded into the weight.
+turn cost (:func:`tour_matrix`'s Notes), from distance fields kept per viewpoint
+(:class:`FieldCache`).
 """
 
 from __future__ import annotations
@@ -49,6 +37,13 @@ class FieldCache:
     ----------
     motion : MotionModel
         The loop's motion rules (the grid graph's clearance).
+
+    Notes
+    -----
+    Each viewpoint has a distance field (one Dijkstra run,
+    :func:`hqcnbv.planners.paths.distances_between`). Fields are kept while their cluster exists,
+    as FUEL keeps its connection costs: known free space only grows, so a kept field gives a valid
+    path length, possibly longer than the shortest on the current map.
     """
 
     def __init__(self, motion: MotionModel):
@@ -131,6 +126,16 @@ def tour_matrix(robot: Sequence[float], robot_theta: float, cells: Sequence[Cell
         ``c[0, j]`` from the robot, ``c[i, j]`` between viewpoints, ``c[i, 0] = 0``; a pair no
         kept field connects (it cannot happen when every field was computed on a map where
         both were reachable) costs the detour through the robot.
+
+    Notes
+    -----
+    *Path part.* ``d(a, b)`` is the shortest-path distance on the grid graph of
+    :mod:`hqcnbv.planners.paths` between two viewpoint cells, from the fields of
+    :class:`FieldCache`; the graph is undirected and a viewpoint stands on a cell centre, so
+    ``D_a[b] = D_b[a]`` on one map, and an edge uses the smaller of the two.
+
+    *Turn part.* ``turn_weight * |wrap(theta_b - theta_a)|`` [units of path per rad], FUEL's yaw
+    term with the turn rate folded into the weight.
     """
     n = len(cells)
     c = np.zeros((n + 1, n + 1))

@@ -1,26 +1,7 @@
-"""View gains per position kept across maps, updated from each position's visible cells.
-
-Why: with ``gain="view"`` the frontier information structure needs the gains of some tens
-of sampled positions per step, most of them sampled before, and a view changes the map within
-the camera's range of most of them. Tracing such a position afresh costs a line of sight to
-every counted cell in range; re-checking the cells it saw costs far less, and most of those
-have just been observed and stop counting (``benchmarks/bench_tour.py`` prints the update).
-
-Notes
------
-A position's gain per heading is the wedge count (:func:`hqcnbv.planners.tour.gains.
-position_gains`) of its *visible set*: the counted cells within range with a clear line of
-sight, where only blocking cells stop rays. If from one map to the next the blocking cells
-only grow and the counted cells only shrink (a map that only learns, with the default gain
-model), a clear line of sight stays clear only if it was clear, so the new visible set is the
-old one restricted to the cells still counted and still clear:
-``V' = V & counted' & clear(blocking')``. Only positions with a changed cell within the
-camera's range plus a cell are touched (a ray to a cell within range crosses only cells within
-range plus half a cell diagonal), and lines of sight are re-traced only for positions with a
-new blocking cell that near. The result equals a fresh trace on the new map (tested).
-Otherwise (a cell stops blocking, as with the wall prior when an unknown cell beside a wall is
-observed free, or a cell starts counting), the positions near a change are dropped and traced
-afresh when next asked for, as is a position not asked for in 20 updates (bounded memory).
+"""View gains per position kept across maps, updated from each position's visible cells: with
+``gain="view"`` the frontier information structure needs the gains of some tens of positions
+per step, most sampled before, and re-checking the cells a position saw costs far less than
+tracing it afresh (most of them have just been observed and stop counting).
 """
 
 from __future__ import annotations
@@ -221,9 +202,26 @@ class GainMemo:
                 np.array([(r + 0.5) * res for r, _ in cells], dtype=np.float64))
 
     def update(self, blocking: NDArray[np.bool_], among: NDArray[np.bool_]) -> None:
-        """Move to the map whose blocking and counted cells these are (see the module
-        notes): positions near a change are marked stale, and brought up to date when next
-        asked for."""
+        """Move to the map whose blocking and counted cells these are: positions near a change
+        are marked stale, and brought up to date when next asked for.
+
+        Notes
+        -----
+        A position's gain per heading is the wedge count
+        (:func:`hqcnbv.planners.tour.gains.position_gains`) of its *visible set*: the counted cells
+        within range with a clear line of sight, where only blocking cells stop rays. If from one
+        map to the next the blocking cells only grow and the counted cells only shrink (a map that
+        only learns, with the default gain model), a clear line of sight stays clear only if it was
+        clear, so the new visible set is the old one restricted to the cells still counted and still
+        clear: ``V' = V & counted' & clear(blocking')``. Only positions with a changed cell within
+        the camera's range plus a cell are touched (a ray to a cell within range crosses only cells
+        within range plus half a cell diagonal), and lines of sight are re-traced only for positions
+        with a new blocking cell that near. The result equals a fresh trace on the new map (tested).
+        Otherwise (a cell stops blocking, as with the wall prior when an unknown cell beside a wall
+        is observed free, or a cell starts counting), the positions near a change are dropped and
+        traced afresh when next asked for, as is a position not asked for in 20 updates (bounded
+        memory).
+        """
         old_b, old_a = self._blocking, self._among
         self._blocking = np.array(blocking, dtype=bool, copy=True)
         self._among = np.array(among, dtype=bool, copy=True)

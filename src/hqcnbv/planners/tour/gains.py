@@ -1,21 +1,6 @@
-"""Compiled view gains of many positions at once, every heading of each from one trace.
-
-Why compiled: the frontier information structure predicts the gains of some tens of sampled
-positions per step. :func:`hqcnbv.planners.gain.heading_gains` traces each position in
-compiled code but splits the visible cells into wedges with some twenty small NumPy
-operations, whose overhead is about as large as the trace (``benchmarks/bench_tour.py``
-prints the update time); here the wedge test runs in the same compiled loop.
-
-Notes
------
-The same rule as :func:`~hqcnbv.planners.gain.heading_gains` (tested equal, heading for
-heading): the cells of ``among`` within the camera's range of the position
-(:func:`hqcnbv.sensor.sightline.disc_cells`) with a clear line of sight
-(:func:`hqcnbv.sensor.sightline.clear_mask`), each counted for every heading whose wedge holds
-it by the camera's own test: a cell centre at the camera (squared distance below 1e-18
-[units^2]) is in every wedge, otherwise the cell is in the wedge at ``theta`` iff
-``|wrap(atan2(dy, dx) - theta)| <= fov / 2 + 1e-12``; with ``fov >= 2 pi - 1e-12`` every
-visible cell is in every wedge.
+"""Compiled view gains of many positions at once, every heading of each from one trace: the
+wedge test of :func:`hqcnbv.planners.gain.heading_gains`, whose some twenty small NumPy
+operations per position cost about as much as the trace, runs here in the same compiled loop.
 """
 
 from __future__ import annotations
@@ -66,7 +51,7 @@ def position_gains(blocking: NDArray[np.bool_], among: NDArray[np.bool_],
                    xs: NDArray[np.float64], ys: NDArray[np.float64],
                    headings: NDArray[np.float64], camera: Camera,
                    resolution: float) -> NDArray[np.int64]:
-    """Visible cells of ``among`` per position and heading (see the module notes).
+    """Visible cells of ``among`` per position and heading (Notes).
 
     Parameters
     ----------
@@ -88,6 +73,17 @@ def position_gains(blocking: NDArray[np.bool_], among: NDArray[np.bool_],
     ndarray of int64, shape (n, H)
         Equal to ``heading_gains(m, xs[p], ys[p], headings, camera, resolution,
         blocking=blocking, unknown=among)`` for every ``p``.
+
+    Notes
+    -----
+    The same rule as :func:`~hqcnbv.planners.gain.heading_gains` (tested equal, heading for
+    heading): the cells of ``among`` within the camera's range of the position
+    (:func:`hqcnbv.sensor.sightline.disc_cells`) with a clear line of sight
+    (:func:`hqcnbv.sensor.sightline.clear_mask`), each counted for every heading whose wedge holds
+    it by the camera's own test: a cell centre at the camera (squared distance below 1e-18
+    [units^2]) is in every wedge, otherwise the cell is in the wedge at ``theta`` iff
+    ``|wrap(atan2(dy, dx) - theta)| <= fov / 2 + 1e-12``; with ``fov >= 2 pi - 1e-12`` every
+    visible cell is in every wedge.
     """
     whole = bool(camera.fov >= _TWO_PI - 1e-12)
     half = camera.fov / 2.0 + 1e-12

@@ -1,18 +1,6 @@
 """The frontier information structure: clusters and their viewpoint candidates, updated
-incrementally (FUEL's "frontier information structure", in 2D).
-
-Notes
------
-After a view, :meth:`FrontierInfo.update` redoes the clusters the map change touched
-(:class:`hqcnbv.planners.tour.clusters.ClusterSet`) and the candidates of new clusters and of
-kept clusters with a changed cell within
-:func:`~hqcnbv.planners.tour.viewpoints.dependence_radius` of their centroid (the sampling
-radius, or the cluster's extent, plus a margin); other clusters'
-candidates cannot have changed. With ``gain="view"`` the gains of a position do not depend on
-the cluster, so they are kept per position, shared between clusters, and brought up to each
-new map from the cells the position saw (:class:`~hqcnbv.planners.tour.gainmemo.GainMemo`).
-The structure therefore equals one built from scratch on the same map (:func:`full_info`),
-which the tests check along real episodes.
+incrementally (FUEL's "frontier information structure", in 2D); it equals one built from
+scratch on the same map (:func:`full_info`).
 """
 
 from __future__ import annotations
@@ -94,7 +82,7 @@ class FrontierInfo:
 
     def update(self, m: NDArray[np.int8],
                uncounted: NDArray[np.bool_] | None = None) -> UpdateStats:
-        """Bring the structure up to date with map ``m`` (see the module notes).
+        """Bring the structure up to date with map ``m`` (Notes).
 
         Parameters
         ----------
@@ -103,6 +91,19 @@ class FrontierInfo:
         uncounted : ndarray of bool, optional
             Unknown cells that do not count in the gain (the planner's unseen cells); a
             change of it counts as a change of the map.
+
+        Notes
+        -----
+        After a view, the update redoes the clusters the map change touched
+        (:class:`hqcnbv.planners.tour.clusters.ClusterSet`) and the candidates of new clusters and
+        of kept clusters with a changed cell within
+        :func:`~hqcnbv.planners.tour.viewpoints.dependence_radius` of their centroid (the sampling
+        radius, or the cluster's extent, plus a margin); other clusters' candidates cannot have
+        changed. With ``gain="view"`` the gains of a position do not depend on the cluster, so they
+        are kept per position, shared between clusters, and brought up to each new map from the
+        cells the position saw (:class:`~hqcnbv.planners.tour.gainmemo.GainMemo`). The structure
+        therefore equals one built from scratch on the same map (:func:`full_info`), which the tests
+        check along real episodes.
         """
         first = self._map is None or self._map.shape != m.shape
         skip = np.zeros(m.shape, dtype=bool) if uncounted is None else np.asarray(uncounted)

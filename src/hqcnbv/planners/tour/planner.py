@@ -1,29 +1,5 @@
-"""The ``tour`` planner: a 2D FUEL hierarchy (Zhou et al., RA-L 2021) on the package's pieces.
-
-Every view:
-
-1. *Frontier information* (:class:`~hqcnbv.planners.tour.info.FrontierInfo`): the frontier
-   clusters and their viewpoint candidates, redone only where the last view changed the map;
-   with ``drop_unseen``, the unknown cells the last view should have seen but did not stop
-   counting in the gain first (:meth:`TourPlanner._note_unseen`).
-2. *Targets*: per cluster, its reachable candidates (shortest paths from the robot,
-   :func:`hqcnbv.planners.paths.reachable_distances`), each at its best heading not on the
-   tabu list, with a predicted gain of at least ``gain_threshold`` cells, the best
-   ``n_viewpoints`` at distinct positions; clusters shorter than ``min_frontier_size`` do
-   not count. If no cluster has one, the candidates of at least ``relative_threshold``
-   times the best gain of any (and at least one cell) count; if still none, the reachable
-   approach goal of every frontier (as the ``frontier`` planner's) at its best heading with
-   a positive gain, every unknown cell counting.
-3. *Global tour*: the open asymmetric TSP from the robot through the best target of every
-   cluster, with path plus turn costs (:mod:`~hqcnbv.planners.tour.costs`), solved exactly
-   up to ``exact_max`` clusters and by OR-Tools' guided local search beyond
-   (:mod:`~hqcnbv.planners.tour.atsp`).
-4. *Local refinement* (:mod:`~hqcnbv.planners.tour.refine`): the viewpoints of the tour's
-   first ``refine_depth`` clusters chosen jointly; the robot goes to the first along the
-   smoothed shortest path.
-
-The planner is ``done`` only when step 2 finds nothing: no reachable frontier has a
-viewpoint with positive predicted gain left.
+"""The ``tour`` planner: a 2D FUEL hierarchy (Zhou et al., RA-L 2021) on the package's pieces;
+the four stages of a view are in :class:`TourPlanner`'s Notes.
 """
 
 from __future__ import annotations
@@ -67,7 +43,35 @@ class _Targets:
 
 
 class TourPlanner:
-    """Global coverage tour through the frontier clusters, refined locally (FUEL in 2D)."""
+    """Global coverage tour through the frontier clusters, refined locally (FUEL in 2D).
+
+    Notes
+    -----
+    Every view:
+
+    1. *Frontier information* (:class:`~hqcnbv.planners.tour.info.FrontierInfo`): the frontier
+       clusters and their viewpoint candidates, redone only where the last view changed the map;
+       with ``drop_unseen``, the unknown cells the last view should have seen but did not stop
+       counting in the gain first (:meth:`_note_unseen`).
+    2. *Targets*: per cluster, its reachable candidates (shortest paths from the robot,
+       :func:`hqcnbv.planners.paths.reachable_distances`), each at its best heading not on the
+       tabu list, with a predicted gain of at least ``gain_threshold`` cells, the best
+       ``n_viewpoints`` at distinct positions; clusters shorter than ``min_frontier_size`` do
+       not count. If no cluster has one, the candidates of at least ``relative_threshold``
+       times the best gain of any (and at least one cell) count; if still none, the reachable
+       approach goal of every frontier (as the ``frontier`` planner's) at its best heading with
+       a positive gain, every unknown cell counting.
+    3. *Global tour*: the open asymmetric TSP from the robot through the best target of every
+       cluster, with path plus turn costs (:mod:`~hqcnbv.planners.tour.costs`), solved exactly
+       up to ``exact_max`` clusters and by OR-Tools' guided local search beyond
+       (:mod:`~hqcnbv.planners.tour.atsp`).
+    4. *Local refinement* (:mod:`~hqcnbv.planners.tour.refine`): the viewpoints of the tour's
+       first ``refine_depth`` clusters chosen jointly; the robot goes to the first along the
+       smoothed shortest path.
+
+    The planner is ``done`` only when step 2 finds nothing: no reachable frontier has a
+    viewpoint with positive predicted gain left.
+    """
 
     name = "tour"
     Options = TourOptions
@@ -195,7 +199,7 @@ class TourPlanner:
                           float(th[best_k[i]]), int(best[i])) for i in keep]
 
     def _targets(self, m: NDArray[np.int8], field: DistanceField) -> _Targets:
-        """Step 2 of the module notes."""
+        """Step 2 of :class:`TourPlanner`'s Notes."""
         assert self._info is not None
         o = self.options
         found = [(cid, cluster, self._candidates(vps, field, 1))

@@ -1,17 +1,5 @@
-"""Local refinement: one viewpoint per cluster at the head of the tour, chosen jointly.
-
-As FUEL's local stage, the candidates of the first clusters of the global tour form a
-layered graph (layer ``l``: the candidates of the ``l``-th cluster), closed by the tour's next
-viewpoint when there is one; the cheapest path through it, from the robot, chooses one
-viewpoint per layer, and the first is executed.
-
-Notes
------
-Edge ``a -> b`` costs ``d(a, b) + turn_weight * |wrap(theta_b - theta_a)| - gain_weight *
-gain_b`` (``gain_b`` 0 for the closing viewpoint), with ``d`` the path length of
-:mod:`hqcnbv.planners.tour.costs` (from the robot: its own distance field). The graph is a
-DAG, so the shortest path is a dynamic programme over the layers, exact; ties go to the
-earlier candidate.
+"""Local refinement: one viewpoint per cluster at the head of the tour, chosen jointly as FUEL's
+local stage does, by the cheapest path through a layered graph of their candidates.
 """
 
 from __future__ import annotations
@@ -66,7 +54,7 @@ def refine(layers: Sequence[Sequence[Candidate]], closing: Candidate | None, *,
     between : callable
         Path distance between two candidates [units].
     turn_weight, gain_weight : float
-        See the module notes.
+        Edge weights (Notes).
 
     Returns
     -------
@@ -74,6 +62,19 @@ def refine(layers: Sequence[Sequence[Candidate]], closing: Candidate | None, *,
         The chosen candidate's index in each layer.
     cost : float
         The path's cost [units].
+
+    Notes
+    -----
+    The candidates of the first clusters of the global tour form a layered graph (layer ``l``: the
+    candidates of the ``l``-th cluster), closed by the tour's next viewpoint when there is one; the
+    cheapest path through it, from the robot, chooses one viewpoint per layer, and the first is
+    executed.
+
+    Edge ``a -> b`` costs ``d(a, b) + turn_weight * |wrap(theta_b - theta_a)| - gain_weight *
+    gain_b`` (``gain_b`` 0 for the closing viewpoint), with ``d`` the path length of
+    :mod:`hqcnbv.planners.tour.costs` (from the robot: its own distance field). The graph is a
+    DAG, so the shortest path is a dynamic programme over the layers, exact; ties go to the
+    earlier candidate.
     """
     cost = [from_robot(c) + turn_weight * turn(robot_theta, c.theta) - gain_weight * c.gain
             for c in layers[0]]

@@ -1,35 +1,7 @@
-"""Viewpoint candidates of a frontier cluster, by predicted gain.
-
-As FUEL samples viewpoints in cylindrical coordinates around a cluster's centre, positions
-are sampled on rings around the cluster's centroid (``sample_radii`` [units], ``sample_angles``
-per ring of positive radius, snapped to cell centres, duplicates dropped). A position is kept
-if the robot may stand there (:func:`hqcnbv.planners.geometry.traversable_mask`) and some
-heading, of ``n_headings`` evenly spaced ones, has a positive gain; its gains per heading are
-kept. The gain (option ``gain``) counts, with known occupied cells occluding and unknown ones
-not (:func:`hqcnbv.planners.gain.heading_gains`):
-
-- ``"view"`` (default): every unknown cell the view would see, the package's view gain (as
-  the ``greedy`` planner scores views);
-- ``"side"``: only the cluster's *unknown side*, the unknown 4-neighbours of its cells
-  (:func:`unknown_side`), in the manner of FUEL, whose gain is the number of the cluster's
-  cells covered.
-
-Notes
------
-*The two gains.* ``"view"`` predicts coverage better in open space, but also counts the
-unknown inside thick walls and behind undiscovered ones, and costs a full trace per position.
-``"side"`` is local and cheap (a few cells traced) and counts what the view resolves of the
-cluster (a ray that reaches an unknown neighbour's centre observes it), but a view that
-resolves a wall-side frontier often adds no free cell. On the tuning split ``"view"`` needed
-fewer views (``docs/paper-mapping.md``).
-
-*Locality.* The candidates of a cluster depend only on its cells and on the map within
-:func:`dependence_radius` of its centroid: the positions lie within ``max(sample_radii)``
-(plus half a cell of snapping) of it, standing depends on the cells within the clearance
-radius of a position, and the traced cells lie within the camera's range of a position
-(``"view"``) or within ``extent`` (the furthest cell) plus a cell of the centroid
-(``"side"``). A map change further away cannot change them, which is what lets
-:class:`hqcnbv.planners.tour.info.FrontierInfo` redo only the clusters near a change.
+"""Viewpoint candidates of a frontier cluster, by predicted gain: positions sampled on rings
+around the cluster's centroid, as FUEL samples viewpoints in cylindrical coordinates around a
+cluster's centre (:func:`cluster_viewpoints`), and the radius beyond which a map change cannot
+change them (:func:`dependence_radius`).
 """
 
 from __future__ import annotations
@@ -120,7 +92,7 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
                        resolution: float, blocking: NDArray[np.bool_],
                        cells: NDArray[np.bool_],
                        memo: GainMemo | None = None) -> Viewpoints:
-    """The candidate viewpoints of the cluster with this centroid (see the module notes).
+    """The candidate viewpoints of the cluster with this centroid (Notes).
 
     Parameters
     ----------
@@ -147,6 +119,29 @@ def cluster_viewpoints(m: NDArray[np.int8], trav: NDArray[np.bool_],
         Gains per position kept across clusters and maps (for ``gain="view"``, where they
         do not depend on the cluster); brought up to this map's ``blocking`` and ``cells``
         by its owner, it replaces the trace here.
+
+    Notes
+    -----
+    Positions are sampled on rings around the cluster's centroid (``sample_radii`` [units],
+    ``sample_angles`` per ring of positive radius, snapped to cell centres, duplicates dropped). A
+    position is kept if the robot may stand there
+    (:func:`hqcnbv.planners.geometry.traversable_mask`) and some heading, of ``n_headings`` evenly
+    spaced ones, has a positive gain; its gains per heading are kept. The gain (option ``gain``)
+    counts, with known occupied cells occluding and unknown ones not
+    (:func:`hqcnbv.planners.gain.heading_gains`):
+
+    - ``"view"`` (default): every unknown cell the view would see, the package's view gain (as
+      the ``greedy`` planner scores views);
+    - ``"side"``: only the cluster's *unknown side*, the unknown 4-neighbours of its cells
+      (:func:`unknown_side`), in the manner of FUEL, whose gain is the number of the cluster's
+      cells covered.
+
+    *The two gains.* ``"view"`` predicts coverage better in open space, but also counts the
+    unknown inside thick walls and behind undiscovered ones, and costs a full trace per position.
+    ``"side"`` is local and cheap (a few cells traced) and counts what the view resolves of the
+    cluster (a ray that reaches an unknown neighbour's centre observes it), but a view that
+    resolves a wall-side frontier often adds no free cell. ``"view"`` is the default because it
+    needed fewer views (``docs/paper-mapping.md``).
     """
     rows, cols = sample_cells(centroid, radii, n_angles, resolution, m.shape[:2])
     keep = trav[rows, cols]
@@ -189,9 +184,20 @@ def unknown_side(unknown: NDArray[np.bool_], rows: NDArray[np.intp],
 def dependence_radius(radii: tuple[float, ...], extent: float, motion: MotionModel,
                       camera: Camera | None = None) -> float:
     """Distance from a centroid [units] beyond which a map change cannot change the
-    candidates of a cluster whose furthest cell is ``extent`` [units] from it (see the module
-    notes), with a margin of two cells; with ``camera``, for the gain that counts every
-    unknown cell within the camera's range (``gain="view"``)."""
+    candidates of a cluster whose furthest cell is ``extent`` [units] from it (Notes),
+    with a margin of two cells; with ``camera``, for the gain that counts every
+    unknown cell within the camera's range (``gain="view"``).
+
+    Notes
+    -----
+    *Locality.* The candidates of a cluster depend only on its cells and on the map within this
+    radius of its centroid: the positions lie within ``max(sample_radii)`` (plus half a cell of
+    snapping) of it, standing depends on the cells within the clearance radius of a position, and
+    the traced cells lie within the camera's range of a position (``"view"``) or within ``extent``
+    (the furthest cell) plus a cell of the centroid (``"side"``). A map change further away cannot
+    change them, which is what lets :class:`hqcnbv.planners.tour.info.FrontierInfo` redo only the
+    clusters near a change.
+    """
     res = motion.resolution
     reach = max(radii) + 0.5 * math.sqrt(2.0) * res
     if camera is not None:

@@ -22,8 +22,8 @@ APPROXIMATIONS: dict[str, str] = {"global": "esp-depolarizing", "local": "local-
 """The name under which each fast model is recorded."""
 
 REPORTED_TVD: dict[str, float] = {"global": 0.2838, "local": 0.2128}
-"""The largest total-variation distance from the faithful path that ``bench_device.py``
-measured for each model: over fake Torino and fake Sherbrooke, the five parameter points and
+"""The largest total-variation distance from the faithful path measured for each model
+(``docs/paper-mapping.md``): over fake Torino and fake Sherbrooke, the five parameter points and
 both measurement bases of a T1 step (exact distributions, no shot noise). Recorded in every
 fast-path step's diagnostics as ``reported_tvd``."""
 
