@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 from scipy import ndimage
 
 from hqcnbv.foundation.jit import jit
+from hqcnbv.planners.tour.gains import count_in_wedges
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.sensor.sightline import clear_mask, disc_cells
 
@@ -61,18 +62,8 @@ def _wedges(rows: NDArray[np.intp], cols: NDArray[np.intp], counts: NDArray[np.i
     for p in range(xs.size):
         x, y = xs[p], ys[p]
         for i in range(at, at + counts[p]):
-            dx = (cols[i] + 0.5) * resolution - x
-            dy = (rows[i] + 0.5) * resolution - y
-            if whole or dx * dx + dy * dy < 1e-18:
-                for j in range(n_h):
-                    out[p, j] += 1
-                continue
-            bearing = math.atan2(dy, dx)
-            for j in range(n_h):
-                a = bearing - headings[j]
-                a = (a + math.pi) % _TWO_PI - math.pi
-                if abs(a) <= half:
-                    out[p, j] += 1
+            count_in_wedges(out, p, (cols[i] + 0.5) * resolution - x,
+                            (rows[i] + 0.5) * resolution - y, headings, half, whole)
         at += counts[p]
     return out
 

@@ -14,9 +14,29 @@ from hqcnbv.foundation.jit import jit
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.sensor.sightline import clear_mask, disc_cells
 
-__all__ = ["position_gains"]
+__all__ = ["position_gains", "count_in_wedges"]
 
 _TWO_PI = 2.0 * math.pi
+
+
+@jit()
+def count_in_wedges(out: NDArray[np.int64], p: int, dx: float, dy: float,
+                    headings: NDArray[np.float64], half: float, whole: bool) -> None:
+    """Count one cell at offset ``(dx, dy)`` [units] from position ``p`` in ``out[p, j]`` for
+    every heading ``j`` whose wedge holds it: the camera's test (bearing within ``half`` [rad]
+    of the heading; the cell under the camera, and every cell of a whole-circle camera, in
+    every wedge)."""
+    n_h = headings.size
+    if whole or dx * dx + dy * dy < 1e-18:
+        for j in range(n_h):
+            out[p, j] += 1
+        return
+    bearing = math.atan2(dy, dx)
+    for j in range(n_h):
+        a = bearing - headings[j]
+        a = (a + math.pi) % _TWO_PI - math.pi
+        if abs(a) <= half:
+            out[p, j] += 1
 
 
 @jit()
@@ -32,18 +52,8 @@ def _gains(blocking: NDArray[np.bool_], among: NDArray[np.bool_], xs: NDArray[np
         for i in range(rows.size):
             if not ok[i]:
                 continue
-            dx = (cols[i] + 0.5) * resolution - x
-            dy = (rows[i] + 0.5) * resolution - y
-            if whole or dx * dx + dy * dy < 1e-18:
-                for j in range(n_h):
-                    out[p, j] += 1
-                continue
-            bearing = math.atan2(dy, dx)
-            for j in range(n_h):
-                a = bearing - headings[j]
-                a = (a + math.pi) % _TWO_PI - math.pi
-                if abs(a) <= half:
-                    out[p, j] += 1
+            count_in_wedges(out, p, (cols[i] + 0.5) * resolution - x,
+                            (rows[i] + 0.5) * resolution - y, headings, half, whole)
     return out
 
 
