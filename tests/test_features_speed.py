@@ -325,7 +325,7 @@ def test_candidates_match_the_motion_rules_and_the_reference_gains(scene: str,
     headings = tables.heading_table(layout)
     assert len(f.candidates) == 4 * len(offsets) * len(steps)
     m, pose, ctx = obs.map, obs.pose, obs.context
-    margin = planner.options.features.margin  # type: ignore[attr-defined]
+    margin = planner.options.surrogate.features.margin  # type: ignore[attr-defined]
     blocking, unknown = m == OCCUPIED, m == UNKNOWN
     cut_short = 0
     for i, (x, y, gain, heading) in enumerate(f.candidates):

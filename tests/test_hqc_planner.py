@@ -13,7 +13,7 @@ from hqcnbv.loop.explore import explore
 from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.base import Observation, PlanningContext
-from hqcnbv.planners.hqc import HQCOptions, HQCPlanner
+from hqcnbv.planners.hqc import HQCOptions, HQCPlanner, SurrogateOptions
 from hqcnbv.quantum.readout import majority_vote, sample_counts, sign_readout, z_expectations
 from hqcnbv.sensor.camera import Camera
 from hqcnbv.world import load_scene
@@ -52,9 +52,11 @@ def test_sample_counts_reproducible() -> None:
 def test_options_roundtrip_and_nested_mappings() -> None:
     o = HQCOptions.from_dict({"weights": {"l_dir": 2.0}, "features": {"margin": 0.5},
                               "decode": {"steps": [1, 2, 3, 5]}, "iterations": 7})
-    assert o.weights.l_dir == 2.0 and o.features.margin == 0.5
-    assert o.decode.steps == (1, 2, 3, 5)
-    assert o.decode.offsets == HQCOptions().decode.offsets  # not given: the planner default
+    s = o.surrogate
+    assert s is not None and s.weights.l_dir == 2.0 and s.features.margin == 0.5
+    assert s.decode.steps == (1, 2, 3, 5)
+    assert s.decode.offsets == SurrogateOptions().decode.offsets  # not given: the default
+    assert o.objective is None and o.lookahead is None
     again = HQCOptions.from_dict(json.loads(json.dumps(o.to_dict())))
     assert again == o
     for bad in ({"ansatz": "XX"}, {"hamiltonian": "Q"}, {"readout": "vote"},
@@ -67,11 +69,11 @@ def test_options_roundtrip_and_nested_mappings() -> None:
 
 
 def test_clip_is_a_tables_mode_option() -> None:
-    assert HQCOptions().clip is None  # ranked: the candidates are reachable points already
-    assert HQCOptions(decode_mode="tables").clip is True
-    assert HQCOptions(decode_mode="tables", clip=False).clip is False
+    assert SurrogateOptions().clip is None  # ranked: the candidates are reachable points already
+    assert SurrogateOptions(decode_mode="tables").clip is True
+    assert SurrogateOptions(decode_mode="tables", clip=False).clip is False
     with pytest.raises(ConfigError) as err:
-        HQCOptions(clip=True)
+        HQCOptions.from_dict({"clip": True})
     assert err.value.field == "clip" and "tables" in err.value.message
 
 

@@ -72,10 +72,10 @@ def test_cheapest_code_decodes_to_best_candidate_of_direction() -> None:
 
 def test_ranked_needs_candidate_features() -> None:
     with pytest.raises(ConfigError) as info:
-        HQCOptions(features={"e_mode": "reachable"})
+        HQCOptions.from_dict({"features": {"e_mode": "reachable"}})
     assert info.value.field == "decode_mode"
-    opts = HQCOptions(decode_mode="tables", features={"e_mode": "reachable"})
-    assert opts.decode.steps == (1.0, 2.0, 3.0, 4.0)
+    opts = HQCOptions.from_dict({"decode_mode": "tables", "features": {"e_mode": "reachable"}})
+    assert opts.surrogate is not None and opts.surrogate.decode.steps == (1.0, 2.0, 3.0, 4.0)
 
 
 def test_exact_planner_moves_to_the_best_direction() -> None:

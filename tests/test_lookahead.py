@@ -297,7 +297,9 @@ def test_device_engine_info_in_every_step(formulation: str, tmp_path: Path,
     from tests.test_ibm_engine import FAKE_TOKEN, _strings
 
     monkeypatch.setenv("QISKIT_IBM_TOKEN", FAKE_TOKEN)
-    options = {**FAST, "formulation": formulation, "engine": "ibm", "iterations": 3,
+    # the objective formulation takes no lookahead record
+    own = {k: v for k, v in FAST.items() if k != "lookahead" or formulation == "lookahead"}
+    options = {**own, "formulation": formulation, "engine": "ibm", "iterations": 3,
                "engine_options": {"backend": "fake_torino", "shots": 64,
                                   "transpile_trials": 1}}
     episode = explore(load_scene("S1"), make_planner("hqc", options), max_views=3, seed=0)

@@ -16,7 +16,7 @@ from hqcnbv.motion.model import MotionModel
 from hqcnbv.planners import Observation, PlanningContext, make_planner
 from hqcnbv.planners.frontier_clusters import find_frontiers
 from hqcnbv.planners.gain import visible_unknown
-from hqcnbv.planners.hqc import HQCOptions
+from hqcnbv.planners.hqc import HQCOptions, SurrogateOptions
 from hqcnbv.planners.hqc.objective.candidates import CandidateRules, candidate_set
 from hqcnbv.planners.hqc.objective.cost import CostWeights, build_cost
 from hqcnbv.planners.hqc.objective.solve import solve_exact, solve_random_shots
@@ -64,6 +64,50 @@ def test_the_switch_keeps_the_surrogate_default_and_resolves_the_objectives() ->
         HQCOptions(**_objective(solver="greedy"))
     with pytest.raises(ConfigError, match="cvar_final_alpha"):
         HQCOptions(**_objective(cvar_alpha=None, cvar_final_alpha=0.1))
+
+
+def test_each_formulation_holds_and_writes_only_its_own_records() -> None:
+    surrogate_keys = {"hamiltonian", "weights", "structure", "features", "decode",
+                      "decode_mode", "clip", "reference_ground"}
+    s, o = HQCOptions(), HQCOptions(formulation="objective")
+    la = HQCOptions(formulation="lookahead")
+    assert s.surrogate is not None and s.objective is None and s.lookahead is None
+    assert o.surrogate is None and o.objective is not None and o.lookahead is None
+    assert la.surrogate is None and la.objective is not None and la.lookahead is not None
+    assert surrogate_keys <= set(s.to_dict()) and not {"objective", "lookahead"} & set(
+        s.to_dict())
+    assert not surrogate_keys & set(o.to_dict()) and "lookahead" not in o.to_dict()
+    assert not surrogate_keys & set(la.to_dict()) and {"objective", "lookahead"} <= set(
+        la.to_dict())
+    # a key of another formulation that changes nothing is dropped; any other is refused
+    assert HQCOptions.from_dict({"formulation": "objective", "hamiltonian": "CH"}) == o
+    assert HQCOptions.from_dict({"formulation": "objective", "lookahead": {"horizon": 2}}) == o
+    for bad, name in (({"formulation": "objective", "hamiltonian": "NC"}, "hamiltonian"),
+                      ({"formulation": "lookahead", "features": {"margin": 2.0}}, "features"),
+                      ({"objective": {"solver": "exact"}}, "objective.solver"),
+                      ({"formulation": "objective", "lookahead": {"horizon": 3}},
+                       "lookahead.horizon"),
+                      ({"formulation": "objective", "lookahead": 3}, "lookahead"),
+                      ({"surrogate": {}}, "surrogate")):
+        with pytest.raises(ConfigError) as err:
+            HQCOptions.from_dict(bad)
+        assert err.value.field == name, bad
+    with pytest.raises(ConfigError, match="surrogate formulation") as err:
+        HQCOptions(formulation="objective", surrogate=SurrogateOptions())
+    assert err.value.field == "surrogate"
+
+
+def test_every_shipped_hqc_arm_makes_its_planner() -> None:
+    from hqcnbv.experiments.experiment_table import default_experiments
+    from hqcnbv.experiments.tasks import default_suite
+
+    defaults = dict(default_suite().planner_defaults.get("hqc", {}))
+    arms = {repr(sorted(a.options.items())): a for e in default_experiments() for a in e.arms
+            if a.planner == "hqc"}
+    for arm in arms.values():
+        opts = HQCOptions.from_dict({**defaults, **arm.options}, source=arm.label)
+        if opts.formulation != "surrogate":
+            assert opts.surrogate is None, arm.label
 
 
 def _episode(options: dict[str, object], scene: str = "S2", views: int = 5, seed: int = 0):  # type: ignore[no-untyped-def]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from hqcnbv.planners.hqc.options import EXACT, LOOKAHEAD, QAOA, HQCOptions
+from hqcnbv.planners.hqc.options import EXACT, LOOKAHEAD, QAOA, HQCOptions, record_of
 from hqcnbv.quantum.ansatz import Ansatz, build_ansatz
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines import make_engine
@@ -44,7 +44,7 @@ def _ansatz(o: HQCOptions) -> Ansatz | None:
     if o.ansatz == QAOA:
         return None
     if o.formulation == LOOKAHEAD:
-        la = o.lookahead
+        la = record_of(o.lookahead, "lookahead")
         reg = code_layout(la.position_bits, la.heading_bits)
         return build_register_ansatz(RegisterLayout((reg,) * la.horizon),
                                      entanglers=la.entanglers, layers=o.layers)

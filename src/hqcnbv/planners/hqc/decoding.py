@@ -1,6 +1,6 @@
 """DecodeParameters(q, v_t, M) of the ``hqc`` planner: from the measured bitstring to a view.
 
-Two modes (``HQCOptions.decode_mode``):
+Two modes (``SurrogateOptions.decode_mode``):
 
 - ``"tables"``: the bits index the fixed tables of :mod:`hqcnbv.planners.hqc.decode_tables`
   (:func:`decode`), and the move is optionally clipped to where the robot can validly go in

@@ -1,50 +1,29 @@
-"""The options of the ``hqc`` planner and the tuned defaults they resolve to."""
+"""The options of the ``hqc`` planner: the common circuit options, the selected formulation's
+own records, and the tuned defaults they resolve to."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass, fields
+from typing import Any, TypeVar
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_circuit, check_count
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.registry import Registry
 from hqcnbv.foundation.validation import check_choice, check_int, check_positive
-from hqcnbv.planners.hqc.decode_tables import DecodeTables
-from hqcnbv.planners.hqc.features import FeatureOptions
-from hqcnbv.planners.hqc.hamiltonian import VARIANTS, HamiltonianStructure, HamiltonianWeights
 from hqcnbv.planners.hqc.lookahead.options import LookaheadOptions
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
+from hqcnbv.planners.hqc.surrogate_options import SurrogateOptions, nested_record
 from hqcnbv.quantum.ansatz import ANSATZ_VARIANTS
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines.base import ENGINES
 from hqcnbv.quantum.readout import READOUTS
 
-__all__ = ["HQCOptions", "DEFAULT_STEPS", "DEFAULT_OFFSETS", "RANKED_STEPS", "RANKED_OFFSETS",
-           "TUNED_ADAPTIVE_SPSA", "EXACT", "DECODE_MODES", "SURROGATE_READOUTS", "FORMULATIONS",
+__all__ = ["HQCOptions", "TUNED_ADAPTIVE_SPSA", "EXACT", "SURROGATE_READOUTS", "FORMULATIONS",
            "SURROGATE_DEFAULTS", "OBJECTIVE_DEFAULTS", "GRADIENT_OPTIMIZERS", "QAOA",
-           "objective_default", "LOOKAHEAD_DEFAULTS", "LOOKAHEAD", "FORMULATION_STEPS"]
-
-DEFAULT_STEPS: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0)
-"""Step length per distance value [units]: the all-ones value (which the positive
-``alpha_dist`` favours, since ``Z = -1`` on bit 1) is the longest step, so far from obstacles
-the ground state moves furthest."""
-
-DEFAULT_OFFSETS: tuple[float, ...] = (math.pi / 4, -math.pi / 8, math.pi / 8, 0.0)
-"""Angular offset per adjustment value [rad]: the all-ones value (favoured by the positive
-``alpha_adj``, more strongly the less is explored) is no adjustment, the next favoured values
-are +-pi/8, the least favoured pi/4; over the four main directions the 16 move directions
-are every ``pi/8``."""
-
-RANKED_STEPS: tuple[float, ...] = (3.0, 6.0, 9.0, 12.0)
-"""Step lengths [units] of the map-ranked decoding (tuned on the tuning scenes, not S1-S4)."""
-
-RANKED_OFFSETS: tuple[float, ...] = (-3 * math.pi / 16, -math.pi / 16, math.pi / 16,
-                                     3 * math.pi / 16)
-"""Offsets [rad] of the map-ranked decoding: 4 directions x 4 offsets = 16 evenly spaced
-move bearings, each main direction covering its own quadrant."""
+           "objective_default", "LOOKAHEAD_DEFAULTS", "LOOKAHEAD", "FORMULATION_STEPS",
+           "FORMULATION_RECORDS", "record_of"]
 
 TUNED_ADAPTIVE_SPSA: dict[str, Any] = {"decay": True, "target_magnitude": 0.3}
 """Adaptive-SPSA options used when ``optimizer_options`` is not given (tuned on the tuning
@@ -56,7 +35,6 @@ EXACT = "exact"
 
 SURROGATE_READOUTS: tuple[str, ...] = tuple(r for r in READOUTS if r != "lowest")
 """The readouts of the surrogate formulation (its ``H`` is not a diagonal cost)."""
-DECODE_MODES: tuple[str, ...] = ("ranked", "tables")
 LOOKAHEAD = "lookahead"
 _STEPS: dict[str, str] = {
     "surrogate": "hqcnbv.planners.hqc.surrogate:SurrogateStep",
@@ -116,80 +94,92 @@ def objective_default(name: str, engine: str, optimizer: str | None = None) -> A
     return d
 
 
-def _nested(value: Any, cls: Any, name: str) -> Any:
+FORMULATION_RECORDS: dict[str, tuple[str, ...]] = {
+    "surrogate": ("surrogate",),
+    "objective": ("objective",),
+    LOOKAHEAD: ("objective", "lookahead"),
+}
+"""The option records each ``formulation`` takes (fields of :class:`HQCOptions`); a
+formulation not listed takes none."""
+
+_RECORD_TYPES: dict[str, Any] = {"surrogate": SurrogateOptions, "objective": ObjectiveOptions,
+                                 "lookahead": LookaheadOptions}
+_SURROGATE_KEYS: tuple[str, ...] = tuple(f.name for f in fields(SurrogateOptions))
+_R = TypeVar("_R")
+
+
+def record_of(record: _R | None, name: str) -> _R:
+    """A formulation's options record (``HQCOptions.surrogate``, ``.objective`` or
+    ``.lookahead``), or a :class:`ConfigError` naming it when the formulation has none."""
+    if record is None:
+        raise ConfigError("this formulation takes no such options", field=name)
+    return record
+
+
+def _not_taken(name: str, formulation: str) -> str:
+    """The message refusing record ``name`` under ``formulation``."""
+    owners = [f for f, recs in FORMULATION_RECORDS.items() if name in recs]
+    which = (f"the {owners[0]} formulation" if len(owners) == 1
+             else f"the {', '.join(owners[:-1])} and {owners[-1]} formulations")
+    return f"an option of {which}, not of formulation {formulation!r}"
+
+
+def _check_unused(name: str, value: Any, formulation: str) -> None:
+    """Refuse a key of a record ``formulation`` does not take, unless it leaves that record at
+    its defaults (it changes nothing; e.g. ``hamiltonian: CH`` beside ``formulation:
+    objective``)."""
+    cls = _RECORD_TYPES[name]
+    flat = name == "surrogate"
+    items: Any = value.items() if isinstance(value, Mapping) else None
     if isinstance(value, cls):
-        return value
-    if value is None or isinstance(value, Mapping):
-        return cls.from_dict(value, source=name)
-    raise ConfigError(f"expected a mapping, got {type(value).__name__}", field=name)
+        items = () if value == cls() else None
+    if items is None:
+        raise ConfigError(_not_taken(name, formulation), field=name)
+    for key, v in items:
+        where = key if flat else f"{name}.{key}"
+        try:
+            same = cls.from_dict({key: v}, source=name) == cls()
+        except ConfigError:
+            same = False
+        if not same:
+            raise ConfigError(_not_taken(name, formulation), field=where)
 
 
 @dataclass(frozen=True)
 class HQCOptions(OptionsMixin):
-    """Options of the ``hqc`` planner (the CLI maps its flags onto these names).
+    """Options of the ``hqc`` planner (the CLI maps its flags onto these names): the options
+    every formulation shares, and the records of the selected ``formulation`` only.
 
     Parameters
     ----------
     formulation : {"surrogate", "objective", "lookahead"}
-        ``"surrogate"`` (default): the paper's section-4.2 Hamiltonian, features and decoding;
-        ``"objective"``: eq. 1 as a diagonal cost on path-planned candidates, with the
-        options ``objective`` (the section-4.2 options ``hamiltonian``, ``weights``,
-        ``structure``, ``features``, ``decode`` and ``decode_mode`` then do not apply).
-    objective : ObjectiveOptions
-        Candidates, weights of ``J`` and the solver of the objective formulation (and of the
-        lookahead formulation).
-    lookahead : LookaheadOptions
-        Horizon, register code sizes, ``gamma`` and the register entanglers of the
-        ``"lookahead"`` formulation (which takes ``ansatz`` "FA" or "QAOA" only; the
-        entanglement ablation is ``lookahead.entanglers``).
+        See :data:`FORMULATIONS`; it selects the records (:data:`FORMULATION_RECORDS`).
     ansatz : {"FA", "NE", "IG", "EG", "QAOA"}
         Ansatz variant (paper section 6.1); with the objective formulation also ``"QAOA"``
-        (:mod:`hqcnbv.quantum.qaoa`, ``layers`` = ``p``).
-    hamiltonian : {"CH", "NC", "SQX"}
-        Hamiltonian variant.
+        (:mod:`hqcnbv.quantum.qaoa`, ``layers`` = ``p``); the lookahead formulation takes
+        "FA" or "QAOA" only (its entanglement ablation is ``lookahead.entanglers``).
     engine : {"statevector", "qiskit", "aer"}
         Energy/sampling engine (any name of ``hqcnbv.quantum.engines.ENGINES``).
     optimizer : {"adaptive-spsa", "spsa", "cobyla", "powell", "exact"}
-        A variational optimizer of ``hqcnbv.quantum.optimizers.OPTIMIZERS``, or ``"exact"``:
-        no optimisation, the shots are drawn from the exact ground state of ``H``
-        (:class:`hqcnbv.quantum.exact.ExactSolver`, the experiments' control).
+        A variational optimizer of ``hqcnbv.quantum.optimizers.OPTIMIZERS``, or ``"exact"``
+        (surrogate only): no optimisation, the shots are drawn from the exact ground state of
+        ``H`` (:class:`hqcnbv.quantum.exact.ExactSolver`, the experiments' control).
         Unset: the formulation's default (:data:`SURROGATE_DEFAULTS`,
-        :data:`OBJECTIVE_DEFAULTS`).
-        The objective formulation's controls are ``objective.solver``, not ``"exact"``.
+        :data:`OBJECTIVE_DEFAULTS`). The objective formulation's controls are
+        ``objective.solver``, not ``"exact"``.
     iterations : int
         ``N_iter``, the optimizer's iteration budget (unset: the formulation's default).
     shots : int
-        Measurement shots for the majority vote.
+        Measurement shots.
     layers : int
         Ansatz depth ``L`` (unset: 5; 2 with the lookahead formulation).
     q_p : int
-        Qubits per parameter (10 qubits for 4).
+        Qubits per parameter (10 qubits for 4): the surrogate's layout, and the objective
+        formulation's code sizes (``2 + 2 (q_p - 2)`` position bits, ``q_p`` heading bits).
     readout : {"majority", "sign", "lowest"}
         MajorityVote of the shots, or the signs of ``<Z_i>`` from the shots; with the
         objective formulation also ``"lowest"``, the lowest-``J`` code among the shots
         (unset: the formulation's default).
-    weights : HamiltonianWeights
-        Every lambda and gamma.
-    structure : HamiltonianStructure
-        Structural Hamiltonian choices (``zz_mode`` ...).
-    features : FeatureOptions
-        Feature definitions.
-    decode : DecodeTables
-        Step lengths, offsets and headings (defaults :data:`RANKED_STEPS` and
-        :data:`RANKED_OFFSETS` in ranked mode, :data:`DEFAULT_STEPS` and
-        :data:`DEFAULT_OFFSETS` in tables mode; 16 headings).
-    decode_mode : {"ranked", "tables"}
-        DecodeParameters(q, v_t, M) (:mod:`hqcnbv.planners.hqc.decoding`). ``"tables"``: the
-        bits index fixed tables (step, offset, heading), the move optionally clipped
-        (``clip``). ``"ranked"`` (default): the direction and orientation bits decode as with
-        tables; the distance and adjustment bits index the decodable moves of the chosen
-        direction *ranked by their view gain in M*. Needs ``features.e_mode="candidates"``.
-    clip : bool, optional
-        ``decode_mode="tables"`` only (the ranked candidates are reachable points already, so
-        a value with ``"ranked"`` is an error): shorten a decoded move that would leave
-        known-free space to the point the robot can validly reach along it, backed off by
-        ``features.margin`` (``None``: on in tables mode; the loop's fallback would otherwise
-        stop the robot flush against unexplored space).
     init_scale : float
         Standard deviation of ``theta_0`` [rad].
     engine_options, optimizer_options : mapping, optional
@@ -198,15 +188,31 @@ class HQCOptions(OptionsMixin):
         (``iterations`` comes from ``iterations``). ``optimizer_options=None`` with
         ``adaptive-spsa`` uses :data:`TUNED_ADAPTIVE_SPSA`; with the objective formulation
         and ``adam-adjoint``, learning rate 0.2 (:data:`OBJECTIVE_DEFAULTS`).
-    reference_ground : bool
-        Record the exact ground energy of ``H`` in the diagnostics.
+    surrogate : SurrogateOptions, optional
+        The surrogate formulation's Hamiltonian, features and decoding (its keys
+        ``hamiltonian``, ``weights``, ``structure``, ``features``, ``decode``,
+        ``decode_mode``, ``clip``, ``reference_ground`` are top-level keys of
+        :meth:`from_dict` and :meth:`to_dict`).
+    objective : ObjectiveOptions, optional
+        Candidates, weights of ``J`` and the solver of the objective and lookahead
+        formulations (key ``objective``).
+    lookahead : LookaheadOptions, optional
+        Horizon, register code sizes, ``gamma`` and the register entanglers of the lookahead
+        formulation (key ``lookahead``).
+
+    Notes
+    -----
+    The records the formulation takes are made (from a mapping or ``None``: the defaults);
+    the others are ``None``. :meth:`to_dict` writes the common keys and the formulation's
+    keys only. Passing a record the formulation does not take is a :class:`ConfigError`
+    naming it; in :meth:`from_dict` (the YAML and CLI keys) a key of another formulation is
+    accepted, and dropped, only when it leaves that formulation's record at its defaults
+    (``hamiltonian: CH`` with ``formulation: objective`` changes nothing); any other value is
+    a :class:`ConfigError` naming the key (``hamiltonian``, ``lookahead.horizon``).
     """
 
     formulation: str = "surrogate"
-    objective: ObjectiveOptions = field(default_factory=ObjectiveOptions)
-    lookahead: LookaheadOptions = field(default_factory=LookaheadOptions)
     ansatz: str = "FA"
-    hamiltonian: str = "CH"
     engine: str = "statevector"
     optimizer: str = None  # type: ignore[assignment]  # resolved by formulation
     iterations: int = None  # type: ignore[assignment]  # resolved by formulation
@@ -214,16 +220,12 @@ class HQCOptions(OptionsMixin):
     layers: int = None  # type: ignore[assignment]  # resolved by formulation
     q_p: int = 4
     readout: str = None  # type: ignore[assignment]  # resolved by formulation
-    weights: HamiltonianWeights = field(default_factory=HamiltonianWeights)
-    structure: HamiltonianStructure = field(default_factory=HamiltonianStructure)
-    features: FeatureOptions = None  # type: ignore[assignment]  # resolved by decode_mode
-    decode: DecodeTables = None  # type: ignore[assignment]  # resolved by decode_mode
-    decode_mode: str = "ranked"
-    clip: bool | None = None
     init_scale: float = 0.1
     engine_options: Mapping[str, Any] | None = None
     optimizer_options: Mapping[str, Any] | None = None
-    reference_ground: bool = True
+    surrogate: SurrogateOptions | None = None
+    objective: ObjectiveOptions | None = None
+    lookahead: LookaheadOptions | None = None
 
     def __post_init__(self) -> None:
         check_choice(self.formulation, "formulation", FORMULATIONS)
@@ -237,19 +239,19 @@ class HQCOptions(OptionsMixin):
                 object.__setattr__(self, name, objective_default(name, self.engine,
                                                                  self.optimizer)
                                    if objective else SURROGATE_DEFAULTS[name])
-        check_choice(self.decode_mode, "decode_mode", DECODE_MODES)
-        self._resolve_nested(ranked=self.decode_mode == "ranked")
-        object.__setattr__(self, "objective",
-                           _nested(self.objective, ObjectiveOptions, "objective"))
-        object.__setattr__(self, "lookahead",
-                           _nested(self.lookahead, LookaheadOptions, "lookahead"))
+        takes = FORMULATION_RECORDS.get(self.formulation, ())
+        for name, cls in _RECORD_TYPES.items():
+            value = getattr(self, name)
+            if name in takes:
+                object.__setattr__(self, name, nested_record(value, cls, name))
+            elif value is not None:
+                raise ConfigError(_not_taken(name, self.formulation), field=name)
         if lookahead and self.ansatz not in ("FA", QAOA):
             raise ConfigError("the lookahead formulation takes ansatz 'FA' or 'QAOA'; its "
                               "entanglement variants are lookahead.entanglers ('inter', "
                               "'intra', 'none')", field="ansatz")
         check_choice(self.ansatz, "ansatz", (*ANSATZ_VARIANTS, QAOA) if objective
                      else ANSATZ_VARIANTS)
-        check_choice(self.hamiltonian, "hamiltonian", VARIANTS)
         check_choice(self.readout, "readout", READOUTS if objective else SURROGATE_READOUTS)
         if objective and self.optimizer == EXACT:
             raise ConfigError("the objective formulation's exact control is objective.solver "
@@ -269,17 +271,6 @@ class HQCOptions(OptionsMixin):
             v = getattr(self, name)
             if v is not None and not isinstance(v, Mapping):
                 raise ConfigError("expected a mapping", field=name)
-        if self.decode_mode == "ranked":
-            if self.features.e_mode != "candidates":
-                raise ConfigError("decode_mode 'ranked' needs features.e_mode 'candidates'",
-                                  field="decode_mode")
-            if self.clip is not None:
-                raise ConfigError("applies only with decode_mode 'tables' (ranked candidates "
-                                  "are reachable points already)", field="clip")
-        elif self.clip is None:
-            object.__setattr__(self, "clip", True)
-        elif not isinstance(self.clip, bool):
-            raise ConfigError(f"expected true or false, got {self.clip!r}", field="clip")
         self._resolve_engine()
         self._resolve_optimizer(objective)
 
@@ -318,27 +309,40 @@ class HQCOptions(OptionsMixin):
         (``iterations`` is added by the circuit)."""
         return self._optimizer_config  # type: ignore[attr-defined]
 
-    def _resolve_nested(self, *, ranked: bool) -> None:
-        """Mappings to option records; unspecified feature and table keys keep the mode's
-        defaults."""
-        object.__setattr__(self, "weights", _nested(self.weights, HamiltonianWeights, "weights"))
-        object.__setattr__(self, "structure",
-                           _nested(self.structure, HamiltonianStructure, "structure"))
-        feats: Any = self.features
-        if feats is None or isinstance(feats, Mapping):
-            base_f = {"e_mode": "candidates", "unknown_decay": None} if ranked else {}
-            feats = {**base_f, **dict(feats or {})}
-        object.__setattr__(self, "features", _nested(feats, FeatureOptions, "features"))
-        dec: Any = self.decode
-        if dec is None or isinstance(dec, Mapping):
-            base = ({"steps": RANKED_STEPS, "offsets": RANKED_OFFSETS} if ranked
-                    else {"steps": DEFAULT_STEPS, "offsets": DEFAULT_OFFSETS})
-            dec = {**base, **dict(dec or {})}
-        object.__setattr__(self, "decode", _nested(dec, DecodeTables, "decode"))
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any] | None, *, source: str = "options") -> Any:
+        """The options of the flat YAML/CLI keys: the common ones, the surrogate's at the top
+        level, ``objective`` and ``lookahead`` as mappings (see the class notes for a key of
+        another formulation)."""
+        d = dict(d or {})
+        known = [f.name for f in fields(cls) if f.name != "surrogate"]
+        known[known.index("objective"):known.index("objective")] = _SURROGATE_KEYS
+        unknown = sorted(set(d) - set(known))
+        if unknown:
+            raise ConfigError(f"unknown option(s) {', '.join(unknown)} "
+                              f"(known: {', '.join(known)})", source=source, field=unknown[0])
+        surrogate = {k: d.pop(k) for k in _SURROGATE_KEYS if k in d}
+        if surrogate:
+            d["surrogate"] = surrogate
+        formulation = d.get("formulation", "surrogate")
+        try:
+            check_choice(formulation, "formulation", FORMULATIONS)
+            takes = FORMULATION_RECORDS.get(formulation, ())
+            for name in _RECORD_TYPES:
+                if name in d and name not in takes:
+                    _check_unused(name, d.pop(name), formulation)
+        except ConfigError as exc:
+            raise ConfigError(exc.message, source=source, field=exc.field) from None
+        return super().from_dict(d, source=source)
 
     def to_dict(self) -> dict[str, Any]:
+        """The common keys and the formulation's own (the surrogate's at the top level)."""
         d = super().to_dict()
         for name in ("engine_options", "optimizer_options"):
             v = getattr(self, name)
             d[name] = dict(v) if v is not None else None
+        for name in _RECORD_TYPES:
+            if d.get(name) is None:
+                d.pop(name, None)
+        d.update(d.pop("surrogate", {}))
         return d

@@ -14,7 +14,7 @@ from hqcnbv.planners.hqc.circuit import Circuit, engine_info
 from hqcnbv.planners.hqc.decoding import clip_move, decode, move_code_order, ranked_move
 from hqcnbv.planners.hqc.features import Features, compute_features
 from hqcnbv.planners.hqc.hamiltonian import build_hamiltonian, pauli_terms
-from hqcnbv.planners.hqc.options import HQCOptions
+from hqcnbv.planners.hqc.options import HQCOptions, record_of
 from hqcnbv.quantum.ansatz import initial_parameters
 from hqcnbv.quantum.diagonal import diagonal_of
 from hqcnbv.quantum.encoding import QubitLayout
@@ -30,6 +30,8 @@ class SurrogateStep:
     Parameters
     ----------
     options : HQCOptions
+        The planner's options; the formulation's own are its ``surrogate`` record
+        (:attr:`spec`).
     circuit : Circuit
         The planner's circuit (its paper-layout ansatz, or the exact control).
 
@@ -49,9 +51,10 @@ class SurrogateStep:
 
     def __init__(self, options: HQCOptions, circuit: Circuit):
         self.options = options
+        self.spec = record_of(options.surrogate, "surrogate")
         self.circuit = circuit
         self.layout = QubitLayout.paper(options.q_p)
-        self.tables = options.decode
+        self.tables = self.spec.decode
         # check the tables fit the layout now (ConfigError naming the table)
         self.tables.step_table(self.layout)
         self.tables.offset_table(self.layout)
@@ -64,12 +67,12 @@ class SurrogateStep:
     def features(self, obs: Observation) -> Features:
         """The map features of this observation."""
         return compute_features(np.asarray(obs.map), obs.pose, obs.context,
-                                options=self.options.features, layout=self.layout,
+                                options=self.spec.features, layout=self.layout,
                                 tables=self.tables)
 
     def hamiltonian(self, f: Features) -> SparsePauliOp:
         """The cost Hamiltonian for features ``f``."""
-        o = self.options
+        o = self.spec
         return build_hamiltonian(f, variant=o.hamiltonian, weights=o.weights,
                                  layout=self.layout, structure=o.structure)
 
@@ -118,12 +121,12 @@ class SurrogateStep:
         target = dec.target
         clipped = False
         ranked: dict[str, Any] = {}
-        if o.decode_mode == "ranked":
+        if self.spec.decode_mode == "ranked":
             target, ranked = ranked_move(dec, f.candidates, self.move_code_order(h),
                                          self.layout)
-        elif o.clip:
+        elif self.spec.clip:
             target, clipped = clip_move(obs.map, obs.pose, target, obs.context.motion,
-                                        margin=o.features.margin)
+                                        margin=self.spec.features.margin)
         diag.update(
             hamiltonian=pauli_terms(h),
             features=f.to_dict(),
@@ -141,6 +144,6 @@ class SurrogateStep:
         zdiag = diagonal_of(h, require_diagonal=False)
         diag["decision_is_argmin"] = bool(zdiag[int(bitstring, 2)] <= zdiag.min() + 1e-12 * max(
             1.0, float(np.abs(zdiag).max())))
-        if o.reference_ground:
+        if self.spec.reference_ground:
             diag["ground_energy"] = float(ground_energy(h))
         return Proposal(target, diagnostics=diag)

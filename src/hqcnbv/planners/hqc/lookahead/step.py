@@ -21,7 +21,7 @@ from hqcnbv.planners.hqc.objective.candidates import CandidateSet
 from hqcnbv.planners.hqc.objective.solve import Solution
 from hqcnbv.planners.hqc.objective.step import ObjectiveStep
 from hqcnbv.planners.hqc.objective.visibility import unshadowed
-from hqcnbv.planners.hqc.options import HQCOptions
+from hqcnbv.planners.hqc.options import HQCOptions, record_of
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
@@ -49,6 +49,7 @@ class LookaheadStep(ObjectiveStep):
     name = "lookahead"
 
     def __init__(self, options: HQCOptions, circuit: Circuit | None = None):
+        self.lookahead = record_of(options.lookahead, "lookahead")
         super().__init__(options, circuit)
         self.last_pair: PairCost | None = None
         self.source: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
@@ -59,22 +60,22 @@ class LookaheadStep(ObjectiveStep):
 
     @property
     def ranked(self) -> bool:
-        return self.options.lookahead.codes == "ranked"
+        return self.lookahead.codes == "ranked"
 
     @property
     def position_bits(self) -> int:
         """Bits of the candidate positions (the objective formulation's when ranked)."""
-        return super().position_bits if self.ranked else self.options.lookahead.position_bits
+        return super().position_bits if self.ranked else self.lookahead.position_bits
 
     @property
     def heading_bits(self) -> int:
         """Bits of the candidate headings (the objective formulation's when ranked)."""
-        return super().heading_bits if self.ranked else self.options.lookahead.heading_bits
+        return super().heading_bits if self.ranked else self.lookahead.heading_bits
 
     def pair_cost(self, obs: Observation, cands: CandidateSet) -> PairCost:
         """``J(x1, x2)`` on every pair code of these candidates (``source`` maps its
         positions back to the candidates')."""
-        la = self.options.lookahead
+        la = self.lookahead
         ctx = obs.context
         if self.ranked:  # the best views by the one-view J, code 0 the best
             table = self.one_view_cost(obs, cands)
@@ -108,7 +109,7 @@ class LookaheadStep(ObjectiveStep):
                                n_headings=cands.headings.size)
 
     def header(self, cands: CandidateSet) -> dict[str, Any]:
-        la = self.options.lookahead
+        la = self.lookahead
         return {**super().header(cands), "horizon": la.horizon, "entanglers": la.entanglers}
 
     def build_cost(self, obs: Observation, cands: CandidateSet) -> PairCost:

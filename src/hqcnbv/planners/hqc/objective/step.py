@@ -25,7 +25,7 @@ from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS, VQ
 from hqcnbv.planners.hqc.objective.solve import Solution, solve_exact, solve_random_shots
 from hqcnbv.planners.hqc.objective.visibility import VisibilityCache, shadow_bin
 from hqcnbv.planners.hqc.objective.vqe import CircuitSolver
-from hqcnbv.planners.hqc.options import HQCOptions
+from hqcnbv.planners.hqc.options import HQCOptions, record_of
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.optimizers.base import evaluation_budget
 from hqcnbv.world.grid import UNKNOWN
@@ -52,7 +52,8 @@ class ObjectiveStep:
     Parameters
     ----------
     options : HQCOptions
-        The planner's options (``formulation="objective"``).
+        The planner's options (``formulation="objective"``); the formulation's own are its
+        ``objective`` record (:attr:`spec`).
     circuit : Circuit, optional
         The planner's circuit; needed only with ``objective.solver="vqe"``.
 
@@ -75,8 +76,9 @@ class ObjectiveStep:
 
     def __init__(self, options: HQCOptions, circuit: Circuit | None = None):
         self.options = options
+        self.spec = record_of(options.objective, "objective")
         self.solver = (CircuitSolver(circuit, options)
-                       if circuit is not None and options.objective.solver == VQE else None)
+                       if circuit is not None and self.spec.solver == VQE else None)
         # the circuit's evaluations per step, for the controls' budgets of the arms that run
         # no circuit
         self._budget = (evaluation_budget(circuit.optimizer) or 0) if circuit is not None else 0
@@ -117,7 +119,7 @@ class ObjectiveStep:
 
     def weights(self, obs: Observation) -> CostWeights:
         """The cost weights, ``path_scale`` resolved to the camera range when unset."""
-        o = self.options.objective
+        o = self.spec
         return CostWeights(o.lambda_m, o.lambda_s, o.gain_norm,
                            obs.context.camera.range if o.path_scale is None else o.path_scale,
                            o.safe_distance, o.penalty)
@@ -130,7 +132,7 @@ class ObjectiveStep:
 
     def shadow(self) -> NDArray[np.bool_] | None:
         """``(shadow_bins, n_rows, n_cols)``: the cells not counted from each direction."""
-        k = self.options.objective.shadow_after
+        k = self.spec.shadow_after
         if self._misses is None or k is None:
             return None
         return np.asarray(self._misses >= k, dtype=np.bool_)
@@ -150,7 +152,7 @@ class ObjectiveStep:
         position in that bin; from other directions it still counts. ``shadow_after=None``:
         always counted.
         """
-        o = self.options.objective
+        o = self.spec
         m = np.asarray(obs.map)
         prev, self._prev_map = self._prev_map, np.array(m, copy=True)
         if o.shadow_after is None:
@@ -170,7 +172,7 @@ class ObjectiveStep:
 
     def candidates(self, obs: Observation) -> CandidateSet:
         """The ranked candidate positions with their gains (no paths yet)."""
-        o = self.options.objective
+        o = self.spec
         m = np.asarray(obs.map)
         return candidate_set(m, (obs.pose.x, obs.pose.y), obs.context,
                              o.rules, n_keep=1 << self.position_bits,
@@ -193,7 +195,7 @@ class ObjectiveStep:
 
     def _update_tabu(self, m: NDArray[np.int8]) -> None:
         known = int(np.count_nonzero(m != UNKNOWN))
-        if self.options.objective.tabu and self._last is not None and known <= self._last_known:
+        if self.spec.tabu and self._last is not None and known <= self._last_known:
             self._tabu.add(self._last)
         self._last = None
         self._last_known = known
@@ -203,7 +205,7 @@ class ObjectiveStep:
         """The solution on ``cost`` (``used``: the codes that name kept candidates), the
         optimisation time and the readout time [s]."""
         rng = self._rng
-        solver = self.options.objective.solver
+        solver = self.spec.solver
         t0 = time.perf_counter()
         if solver == EXACT_ARGMIN:
             return solve_exact(cost), time.perf_counter() - t0, 0.0
@@ -212,7 +214,7 @@ class ObjectiveStep:
             return sol, 0.0, time.perf_counter() - t0
         if self.solver is None:
             raise RuntimeError("the vqe solver needs a circuit")
-        theta0 = self._theta if self.options.objective.warm_start else None
+        theta0 = self._theta if self.spec.warm_start else None
         sol, t_read = self.solver.solve(cost, theta0, rng)
         if sol.theta is not None:
             self._theta = sol.theta
@@ -227,7 +229,7 @@ class ObjectiveStep:
     def header(self, cands: CandidateSet) -> dict[str, Any]:
         """The diagnostics every step of this formulation starts with."""
         return {
-            "formulation": self.options.formulation, "solver": self.options.objective.solver,
+            "formulation": self.options.formulation, "solver": self.spec.solver,
             "n_found": dict(cands.n_found), "n_scored": cands.n_scored,
             "n_frontiers": cands.n_frontiers,
             "n_reachable_frontiers": cands.n_reachable_frontiers, "n_tabu": len(self._tabu),
@@ -286,7 +288,7 @@ class ObjectiveStep:
         n_eval = int(sol.diagnostics.get("n_evaluations") or 0) or self._budget
         return step_controls(j, used, sol.code, evaluations=n_eval, shots=self.options.shots,
                              draws_per_evaluation_time=(
-                                 self.options.objective.draws_per_evaluation_time),
+                                 self.spec.draws_per_evaluation_time),
                              rng=self._rng, view=view)
 
     def plan(self, obs: Observation) -> Proposal:

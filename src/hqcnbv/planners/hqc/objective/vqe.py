@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.planners.hqc.circuit import Circuit, engine_info
 from hqcnbv.planners.hqc.objective.solve import Solution
-from hqcnbv.planners.hqc.options import QAOA, HQCOptions
+from hqcnbv.planners.hqc.options import QAOA, HQCOptions, record_of
 from hqcnbv.quantum.ansatz import initial_parameters
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.objectives import CVaR, Expectation
@@ -59,6 +59,7 @@ class CircuitSolver:
     def __init__(self, circuit: Circuit, options: HQCOptions):
         self.circuit = circuit
         self.options = options
+        self.spec = record_of(options.objective, "objective")
 
     def solve(self, cost: DiagonalCost, theta0: NDArray[np.float64] | None,
               rng: np.random.Generator) -> tuple[Solution, float]:
@@ -66,7 +67,7 @@ class CircuitSolver:
         the readout's time [s]."""
         o = self.options
         optimizer = self.circuit.optimizer
-        oo = o.objective
+        oo = self.spec
         objective = objective_of(oo.cvar_alpha, oo.cvar_final_alpha, optimizer)
         diagonal = cost.unit()
         ansatz: Any
