@@ -8,7 +8,7 @@ from typing import Any
 
 from hqcnbv.errors import ConfigError
 
-__all__ = ["OptionsMixin"]
+__all__ = ["OptionsMixin", "as_record"]
 
 
 class OptionsMixin:
@@ -52,3 +52,14 @@ class OptionsMixin:
             raise ConfigError(exc.message, source=source, field=exc.field) from None
         except (TypeError, ValueError) as exc:
             raise ConfigError(str(exc), source=source) from None
+
+
+def as_record(value: Any, cls: Any, name: str) -> Any:
+    """``value`` as an options record of ``cls`` (an :class:`OptionsMixin` dataclass): the
+    record itself, or made from a mapping (``None``: the defaults); anything else is a
+    :class:`ConfigError` naming ``name``."""
+    if isinstance(value, cls):
+        return value
+    if value is None or isinstance(value, Mapping):
+        return cls.from_dict(value, source=name)
+    raise ConfigError(f"expected a mapping, got {type(value).__name__}", field=name)

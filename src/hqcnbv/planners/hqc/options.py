@@ -9,12 +9,12 @@ from typing import Any, TypeVar
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_circuit, check_count
-from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.options import OptionsMixin, as_record
 from hqcnbv.foundation.registry import Registry
 from hqcnbv.foundation.validation import check_choice, check_int, check_positive
 from hqcnbv.planners.hqc.lookahead.options import LookaheadOptions
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
-from hqcnbv.planners.hqc.surrogate_options import SurrogateOptions, nested_record
+from hqcnbv.planners.hqc.surrogate_options import SurrogateOptions
 from hqcnbv.quantum.ansatz import ANSATZ_VARIANTS
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines.base import ENGINES
@@ -243,7 +243,7 @@ class HQCOptions(OptionsMixin):
         for name, cls in _RECORD_TYPES.items():
             value = getattr(self, name)
             if name in takes:
-                object.__setattr__(self, name, nested_record(value, cls, name))
+                object.__setattr__(self, name, as_record(value, cls, name))
             elif value is not None:
                 raise ConfigError(_not_taken(name, self.formulation), field=name)
         if lookahead and self.ansatz not in ("FA", QAOA):

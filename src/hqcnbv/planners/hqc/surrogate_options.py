@@ -9,14 +9,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.foundation.options import OptionsMixin
+from hqcnbv.foundation.options import OptionsMixin, as_record
 from hqcnbv.foundation.validation import check_bool, check_choice
 from hqcnbv.planners.hqc.decode_tables import DecodeTables
 from hqcnbv.planners.hqc.features import FeatureOptions
 from hqcnbv.planners.hqc.hamiltonian import VARIANTS, HamiltonianStructure, HamiltonianWeights
 
 __all__ = ["SurrogateOptions", "DEFAULT_STEPS", "DEFAULT_OFFSETS", "RANKED_STEPS",
-           "RANKED_OFFSETS", "DECODE_MODES", "nested_record"]
+           "RANKED_OFFSETS", "DECODE_MODES"]
 
 DEFAULT_STEPS: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0)
 """Step length per distance value [units]: the all-ones value (which the positive
@@ -38,16 +38,6 @@ RANKED_OFFSETS: tuple[float, ...] = (-3 * math.pi / 16, -math.pi / 16, math.pi /
 move bearings, each main direction covering its own quadrant."""
 
 DECODE_MODES: tuple[str, ...] = ("ranked", "tables")
-
-
-def nested_record(value: Any, cls: Any, name: str) -> Any:
-    """``value`` as an options record of ``cls``: the record itself, or made from a mapping
-    (``None``: the defaults); anything else is a :class:`ConfigError` naming ``name``."""
-    if isinstance(value, cls):
-        return value
-    if value is None or isinstance(value, Mapping):
-        return cls.from_dict(value, source=name)
-    raise ConfigError(f"expected a mapping, got {type(value).__name__}", field=name)
 
 
 @dataclass(frozen=True)
@@ -103,20 +93,20 @@ class SurrogateOptions(OptionsMixin):
         check_choice(self.decode_mode, "decode_mode", DECODE_MODES)
         ranked = self.decode_mode == "ranked"
         object.__setattr__(self, "weights",
-                           nested_record(self.weights, HamiltonianWeights, "weights"))
+                           as_record(self.weights, HamiltonianWeights, "weights"))
         object.__setattr__(self, "structure",
-                           nested_record(self.structure, HamiltonianStructure, "structure"))
+                           as_record(self.structure, HamiltonianStructure, "structure"))
         feats: Any = self.features
         if feats is None or isinstance(feats, Mapping):
             base_f = {"e_mode": "candidates", "unknown_decay": None} if ranked else {}
             feats = {**base_f, **dict(feats or {})}
-        object.__setattr__(self, "features", nested_record(feats, FeatureOptions, "features"))
+        object.__setattr__(self, "features", as_record(feats, FeatureOptions, "features"))
         dec: Any = self.decode
         if dec is None or isinstance(dec, Mapping):
             base = ({"steps": RANKED_STEPS, "offsets": RANKED_OFFSETS} if ranked
                     else {"steps": DEFAULT_STEPS, "offsets": DEFAULT_OFFSETS})
             dec = {**base, **dict(dec or {})}
-        object.__setattr__(self, "decode", nested_record(dec, DecodeTables, "decode"))
+        object.__setattr__(self, "decode", as_record(dec, DecodeTables, "decode"))
         if ranked:
             if self.features.e_mode != "candidates":
                 raise ConfigError("decode_mode 'ranked' needs features.e_mode 'candidates'",
