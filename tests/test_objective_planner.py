@@ -79,10 +79,12 @@ def test_each_formulation_holds_and_writes_only_its_own_records() -> None:
     assert not surrogate_keys & set(o.to_dict()) and "lookahead" not in o.to_dict()
     assert not surrogate_keys & set(la.to_dict()) and {"objective", "lookahead"} <= set(
         la.to_dict())
-    # a key of another formulation that changes nothing is dropped; any other is refused
-    assert HQCOptions.from_dict({"formulation": "objective", "hamiltonian": "CH"}) == o
-    assert HQCOptions.from_dict({"formulation": "objective", "lookahead": {"horizon": 2}}) == o
+    # a key of another formulation is refused, even at its default; an empty record is not
+    assert HQCOptions.from_dict({"formulation": "objective", "lookahead": {}}) == o
     for bad, name in (({"formulation": "objective", "hamiltonian": "NC"}, "hamiltonian"),
+                      ({"formulation": "objective", "hamiltonian": "CH"}, "hamiltonian"),
+                      ({"formulation": "objective", "lookahead": {"horizon": 2}},
+                       "lookahead.horizon"),
                       ({"formulation": "lookahead", "features": {"margin": 2.0}}, "features"),
                       ({"objective": {"solver": "exact"}}, "objective.solver"),
                       ({"formulation": "objective", "lookahead": {"horizon": 3}},

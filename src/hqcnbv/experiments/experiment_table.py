@@ -246,8 +246,8 @@ def heldout_arms(experiments: Sequence[Experiment]) -> tuple[Arm, ...]:
 
 def _device(backend: str = NOISE_DEVICES[0], obj: bool = False, **engine: Any) -> dict[str, Any]:
     """Options of a device arm: HQC-NBV on the ``ibm`` engine's fast path."""
-    return _hqc(engine="ibm", engine_options={"backend": backend, **engine},
-                **({"formulation": "objective"} if obj else {}))
+    opts: dict[str, Any] = {"engine": "ibm", "engine_options": {"backend": backend, **engine}}
+    return {"ansatz": "FA", **opts, "formulation": "objective"} if obj else _hqc(**opts)
 
 
 #: The device-noise arms: ideal (no noise, the same shot estimation), both devices (the first

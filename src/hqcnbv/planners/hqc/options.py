@@ -125,24 +125,13 @@ def _not_taken(name: str, formulation: str) -> str:
 
 
 def _check_unused(name: str, value: Any, formulation: str) -> None:
-    """Refuse a key of a record ``formulation`` does not take, unless it leaves that record at
-    its defaults (it changes nothing; e.g. ``hamiltonian: CH`` beside ``formulation:
-    objective``)."""
-    cls = _RECORD_TYPES[name]
-    flat = name == "surrogate"
-    items: Any = value.items() if isinstance(value, Mapping) else None
-    if isinstance(value, cls):
-        items = () if value == cls() else None
-    if items is None:
-        raise ConfigError(_not_taken(name, formulation), field=name)
-    for key, v in items:
-        where = key if flat else f"{name}.{key}"
-        try:
-            same = cls.from_dict({key: v}, source=name) == cls()
-        except ConfigError:
-            same = False
-        if not same:
-            raise ConfigError(_not_taken(name, formulation), field=where)
+    """Refuse a key of a record ``formulation`` does not take (an empty record sets nothing
+    and is dropped)."""
+    if value is None or (isinstance(value, Mapping) and not value):
+        return
+    key = next(iter(value)) if isinstance(value, Mapping) else None
+    where = name if key is None else (str(key) if name == "surrogate" else f"{name}.{key}")
+    raise ConfigError(_not_taken(name, formulation), field=where)
 
 
 @dataclass(frozen=True)
@@ -205,10 +194,10 @@ class HQCOptions(OptionsMixin):
     The records the formulation takes are made (from a mapping or ``None``: the defaults);
     the others are ``None``. :meth:`to_dict` writes the common keys and the formulation's
     keys only. Passing a record the formulation does not take is a :class:`ConfigError`
-    naming it; in :meth:`from_dict` (the YAML and CLI keys) a key of another formulation is
-    accepted, and dropped, only when it leaves that formulation's record at its defaults
-    (``hamiltonian: CH`` with ``formulation: objective`` changes nothing); any other value is
-    a :class:`ConfigError` naming the key (``hamiltonian``, ``lookahead.horizon``).
+    naming it; in :meth:`from_dict` (the YAML and CLI keys) a key of another formulation is a
+    :class:`ConfigError` naming the key (``hamiltonian``, ``lookahead.horizon``), even at its
+    default value: it would do nothing. An empty record (``lookahead: {}``) sets nothing and
+    is dropped.
     """
 
     formulation: str = "surrogate"
