@@ -238,7 +238,7 @@ def test_the_circuit_team_planner_runs_the_loop_with_its_controls() -> None:
     from hqcnbv.planners import planner_names
     from hqcnbv.planners.team.hqcteam import TeamCircuitOptions, TeamCircuitPlanner
 
-    assert "team-hqc" not in planner_names()  # reached directly until hqc's team formulation
+    assert "team-hqc" not in planner_names()  # hqc reaches it as formulation "team"
     planner = TeamCircuitPlanner(TeamCircuitOptions(iterations=10, shots=256))
     ep = explore_team(_s4(), planner, robots=2, max_views=3, seed=0)
     assert ep.team is not None and len(ep.team.rounds) == 3

@@ -126,14 +126,16 @@ def add_planner_flags(p: argparse.ArgumentParser) -> None:
     hqc = p.add_argument_group("HQC planner (only with --planner hqc; each sets the planner "
                                "option of the same name, only if given; --noise sets "
                                "engine_options.noise)")
-    hqc.add_argument("--formulation", choices=("surrogate", "objective", "lookahead"),
+    hqc.add_argument("--formulation", choices=("surrogate", "objective", "lookahead", "team"),
                      default=None,
                      help="surrogate: the paper's section-4.2 Hamiltonian (the default); "
                           "objective: eq. 1, J = -E + lambda_m M + lambda_s S, as a diagonal "
                           "cost over path-planned candidates (planner option objective: "
                           "solver, weights, CVaR, warm start); lookahead: two views chosen "
                           "jointly on two registers, only the first executed (planner "
-                          "option lookahead: register sizes, gamma, entanglers)")
+                          "option lookahead: register sizes, gamma, entanglers); team: a "
+                          "team planner, K robots' views jointly on K registers (with "
+                          "--robots; planner option team: register sizes, entanglers)")
     hqc.add_argument("--horizon", type=int, default=None, metavar="N",
                      help="views planned jointly by --formulation lookahead (only 2)")
     hqc.add_argument("--ansatz", choices=("FA", "NE", "IG", "EG", "QAOA"), default=None,

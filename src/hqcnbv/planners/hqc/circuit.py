@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from hqcnbv.planners.hqc.options import EXACT, LOOKAHEAD, QAOA, HQCOptions
+from hqcnbv.planners.hqc.teamoptions import TEAM
 from hqcnbv.quantum.ansatz import Ansatz, build_ansatz
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines import make_engine
@@ -23,7 +24,8 @@ class Circuit:
     Attributes
     ----------
     ansatz : Ansatz or None
-        The variational circuit; ``None`` for QAOA, whose circuit belongs to each step's cost.
+        The variational circuit; ``None`` for QAOA, whose circuit belongs to each step's cost,
+        and for the team formulation, whose registers are the team's robots.
     engine : Engine
         Energies, probabilities and samples (built once from ``engine_options``).
     optimizer : Optimizer or ExactSolver
@@ -41,7 +43,7 @@ class Circuit:
 
 
 def _ansatz(o: HQCOptions) -> Ansatz | None:
-    if o.ansatz == QAOA:
+    if o.ansatz == QAOA or o.formulation == TEAM:
         return None
     if o.formulation == LOOKAHEAD:
         la = o.lookahead

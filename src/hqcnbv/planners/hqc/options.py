@@ -17,6 +17,7 @@ from hqcnbv.planners.hqc.features import FeatureOptions
 from hqcnbv.planners.hqc.hamiltonian import VARIANTS, HamiltonianStructure, HamiltonianWeights
 from hqcnbv.planners.hqc.lookahead.options import LookaheadOptions
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
+from hqcnbv.planners.hqc.teamoptions import TEAM, TEAM_DEFAULTS, TeamFormulationOptions
 from hqcnbv.quantum.ansatz import ANSATZ_VARIANTS
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines.base import ENGINES
@@ -62,6 +63,7 @@ _STEPS: dict[str, str] = {
     "surrogate": "hqcnbv.planners.hqc.surrogate:SurrogateStep",
     "objective": "hqcnbv.planners.hqc.objective.step:ObjectiveStep",
     LOOKAHEAD: "hqcnbv.planners.hqc.lookahead.step:LookaheadStep",
+    TEAM: "hqcnbv.planners.team.hqcteam:TeamStep",
 }
 FORMULATION_STEPS = Registry("formulation", _STEPS)
 """The planning step of every ``formulation`` (a
@@ -71,7 +73,9 @@ FORMULATIONS: tuple[str, ...] = tuple(_STEPS)
 """``surrogate``: the paper's section-4.2 Hamiltonian and decoding (the default);
 ``objective``: the paper's eq. 1 on path-planned candidates
 (:mod:`hqcnbv.planners.hqc.objective`); ``lookahead``: two views chosen jointly on two
-registers (:mod:`hqcnbv.planners.hqc.lookahead`, beyond the paper)."""
+registers (:mod:`hqcnbv.planners.hqc.lookahead`, beyond the paper); ``team``: ``K`` robots'
+next views chosen jointly on ``K`` registers (:class:`hqcnbv.planners.team.hqcteam.TeamStep`,
+a team planner; beyond the paper)."""
 
 LOOKAHEAD_DEFAULTS: dict[str, Any] = {"layers": 2}
 """What the lookahead formulation resolves ``layers`` to when not given (the step-time
@@ -130,11 +134,13 @@ class HQCOptions(OptionsMixin):
 
     Parameters
     ----------
-    formulation : {"surrogate", "objective", "lookahead"}
+    formulation : {"surrogate", "objective", "lookahead", "team"}
         ``"surrogate"`` (default): the paper's section-4.2 Hamiltonian, features and decoding;
         ``"objective"``: eq. 1 as a diagonal cost on path-planned candidates, with the
         options ``objective`` (the section-4.2 options ``hamiltonian``, ``weights``,
-        ``structure``, ``features``, ``decode`` and ``decode_mode`` then do not apply).
+        ``structure``, ``features``, ``decode`` and ``decode_mode`` then do not apply);
+        ``"team"``: a team planner, the team cost of ``K`` robots on ``K`` registers
+        (options ``team``; ``objective`` gives its candidates, ``cvar_alpha`` and solver).
     objective : ObjectiveOptions
         Candidates, weights of ``J`` and the solver of the objective formulation (and of the
         lookahead formulation).
@@ -142,6 +148,11 @@ class HQCOptions(OptionsMixin):
         Horizon, register code sizes, ``gamma`` and the register entanglers of the
         ``"lookahead"`` formulation (which takes ``ansatz`` "FA" or "QAOA" only; the
         entanglement ablation is ``lookahead.entanglers``).
+    team : TeamFormulationOptions
+        Register sizes, entanglers, reference and controls of the ``"team"`` formulation
+        (which takes ``ansatz`` "FA", the register ansatz, or "QAOA"; readout ``"lowest"``;
+        the statevector engine). In :meth:`to_dict` only with that formulation, so that the
+        other formulations' resolved options (and the run hashes over them) do not name it.
     ansatz : {"FA", "NE", "IG", "EG", "QAOA"}
         Ansatz variant (paper section 6.1); with the objective formulation also ``"QAOA"``
         (:mod:`hqcnbv.quantum.qaoa`, ``layers`` = ``p``).
@@ -205,6 +216,7 @@ class HQCOptions(OptionsMixin):
     formulation: str = "surrogate"
     objective: ObjectiveOptions = field(default_factory=ObjectiveOptions)
     lookahead: LookaheadOptions = field(default_factory=LookaheadOptions)
+    team: TeamFormulationOptions = field(default_factory=TeamFormulationOptions)
     ansatz: str = "FA"
     hamiltonian: str = "CH"
     engine: str = "statevector"
@@ -228,10 +240,11 @@ class HQCOptions(OptionsMixin):
     def __post_init__(self) -> None:
         check_choice(self.formulation, "formulation", FORMULATIONS)
         lookahead = self.formulation == LOOKAHEAD
-        objective = self.formulation == "objective" or lookahead
+        team = self.formulation == TEAM
+        objective = self.formulation == "objective" or lookahead or team
         if self.layers is None:
             object.__setattr__(self, "layers", LOOKAHEAD_DEFAULTS["layers"] if lookahead
-                               else 5)
+                               else TEAM_DEFAULTS["layers"] if team else 5)
         for name in ("optimizer", "iterations", "readout"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, objective_default(name, self.engine,
@@ -243,6 +256,9 @@ class HQCOptions(OptionsMixin):
                            _nested(self.objective, ObjectiveOptions, "objective"))
         object.__setattr__(self, "lookahead",
                            _nested(self.lookahead, LookaheadOptions, "lookahead"))
+        object.__setattr__(self, "team", _nested(self.team, TeamFormulationOptions, "team"))
+        if team:
+            self._check_team()
         if lookahead and self.ansatz not in ("FA", QAOA):
             raise ConfigError("the lookahead formulation takes ansatz 'FA' or 'QAOA'; its "
                               "entanglement variants are lookahead.entanglers ('inter', "
@@ -282,6 +298,19 @@ class HQCOptions(OptionsMixin):
             raise ConfigError(f"expected true or false, got {self.clip!r}", field="clip")
         self._resolve_engine()
         self._resolve_optimizer(objective)
+
+    def _check_team(self) -> None:
+        """The team formulation's limits (see ``team``)."""
+        if self.ansatz not in ("FA", QAOA):
+            raise ConfigError("the team formulation takes ansatz 'FA' (the register ansatz) or "
+                              "'QAOA'; its entanglement variants are team.entanglers ('inter', "
+                              "'intra', 'none')", field="ansatz")
+        if self.readout != "lowest":
+            raise ConfigError("the team formulation reads out the lowest-J assignment among "
+                              "its shots (readout 'lowest')", field="readout")
+        if self.engine != "statevector":
+            raise ConfigError("the team formulation runs on the statevector engine (its joint "
+                              "table is one diagonal phase pass)", field="engine")
 
     def _resolve_engine(self) -> None:
         """The engine's own options, made once (:attr:`engine_config`)."""
@@ -338,6 +367,8 @@ class HQCOptions(OptionsMixin):
 
     def to_dict(self) -> dict[str, Any]:
         d = super().to_dict()
+        if self.formulation != TEAM:
+            del d["team"]
         for name in ("engine_options", "optimizer_options"):
             v = getattr(self, name)
             d[name] = dict(v) if v is not None else None

@@ -128,7 +128,8 @@ def circuit_problem(cost: TeamCost, options: CircuitOptions, rng: np.random.Gene
 
 
 def solve_circuit(cost: TeamCost, rng: np.random.Generator, *,
-                  options: CircuitOptions | None = None, engine: Any = None) -> TeamSolution:
+                  options: CircuitOptions | None = None, engine: Any = None,
+                  optimizer: Any = None) -> TeamSolution:
     """Optimise the circuit on ``J`` and decide by the lowest ``J`` among its shots.
 
     Parameters
@@ -139,13 +140,17 @@ def solve_circuit(cost: TeamCost, rng: np.random.Generator, *,
     options : CircuitOptions, optional
     engine : Engine, optional
         Default: the statevector engine.
+    optimizer : Optimizer, optional
+        Default: ``options.optimizer`` with ``options.iterations`` (and, for Adam,
+        ``options.learning_rate``).
     """
     o = options or CircuitOptions()
     _, prepared, start, unit = circuit_problem(cost, o, rng, engine)
-    opts: dict[str, Any] = {"iterations": o.iterations}
-    if o.optimizer.startswith("adam"):
-        opts["learning_rate"] = o.learning_rate
-    optimizer = make_optimizer(o.optimizer, opts)
+    if optimizer is None:
+        opts: dict[str, Any] = {"iterations": o.iterations}
+        if o.optimizer.startswith("adam"):
+            opts["learning_rate"] = o.learning_rate
+        optimizer = make_optimizer(o.optimizer, opts)
     res = optimizer.minimize(prepared, start, rng=rng)
     theta = res.x_array
     probs = np.asarray(prepared.probabilities(theta), dtype=np.float64)

@@ -1,30 +1,33 @@
 """The circuit team planner: the team cost's joint table as the diagonal of ``K`` registers,
-optimised by CVaR-VQE or QAOA (:mod:`hqcnbv.planners.team.circuit`). Its class name is
-``team-hqc``; it is not in the planner table (the ``hqc`` planner's team formulation will
-reach it), so it is built directly: ``TeamCircuitPlanner(TeamCircuitOptions(...))``.
-
-Besides the round's reference (:mod:`hqcnbv.planners.team.planner`), every round records the
-controls on the same cost: the lowest ``J`` of uniformly random assignments drawn as many
-times as the circuit has shots (equal samples), and as many times as its cost-evaluation
-count ``(energy evaluations + 1) shots`` (equal cost evaluations), each from its own
-generator so that the controls never change the decision.
-"""
+optimised by CVaR-VQE or QAOA (:mod:`hqcnbv.planners.team.circuit`), and the ``hqc``
+planner's ``team`` formulation built on it (:class:`TeamStep`, reached as
+``make_planner("hqc", {"formulation": "team"})``); the planner class alone
+(``TeamCircuitPlanner``, name ``team-hqc``) is not in the planner table."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from hqcnbv.foundation.validation import check_bool, check_choice
+from hqcnbv.planners.base import Observation, PlanningContext, Proposal
+from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS, SOLVERS, VQE
 from hqcnbv.planners.team.circuit import CircuitOptions, solve_circuit
 from hqcnbv.planners.team.cost import MAX_TABLE_QUBITS, TeamCost
+from hqcnbv.planners.team.exact import solve_exact
 from hqcnbv.planners.team.planner import JointOptions, JointPlanner
 from hqcnbv.planners.team.result import TeamSolution, relative_gap
 from hqcnbv.planners.team.sampling import solve_random
+from hqcnbv.planners.teamplan import TeamObservation, TeamPlan
 
-__all__ = ["TeamCircuitOptions", "TeamCircuitPlanner"]
+if TYPE_CHECKING:
+    from hqcnbv.planners.hqc.circuit import Circuit
+    from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
+    from hqcnbv.planners.hqc.options import HQCOptions
+
+__all__ = ["TeamCircuitOptions", "TeamCircuitPlanner", "TeamStep", "team_circuit_options"]
 
 _ENGINES = ("statevector",)
 
@@ -33,14 +36,19 @@ _ENGINES = ("statevector",)
 class TeamCircuitOptions(JointOptions):
     """Options of the circuit team planner: the round's (:class:`JointOptions`), the
     circuit's (:class:`~hqcnbv.planners.team.circuit.CircuitOptions`, same names), the
-    engine and the controls.
+    engine, the solver and the controls.
 
     Parameters
     ----------
     engine : {"statevector"}
         The circuit engine (the joint table is a diagonal: one phase pass per cost layer).
+    solver : {"vqe", "exact", "random-shots"}
+        ``"vqe"``: the circuit; the controls as the decision: ``"exact"`` the brute-force
+        argmin (``K b <= 24``), ``"random-shots"`` the lowest ``J`` of ``shots`` uniform
+        assignments (the objective formulation's names).
     controls : bool
-        Record the random controls of the module notes every round.
+        With the circuit, record the random controls (:meth:`TeamCircuitPlanner.solve`)
+        every round.
     """
 
     ansatz: str = "registers"
@@ -53,12 +61,14 @@ class TeamCircuitOptions(JointOptions):
     shots: int = 1024
     init_scale: float = 0.1
     engine: str = "statevector"
+    solver: str = VQE
     controls: bool = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
         self.circuit  # noqa: B018 - checks the circuit's options
         check_choice(self.engine, "engine", _ENGINES)
+        check_choice(self.solver, "solver", SOLVERS)
         check_bool(self.controls, "controls")
 
     @property
@@ -70,30 +80,53 @@ class TeamCircuitOptions(JointOptions):
 
 
 class TeamCircuitPlanner(JointPlanner):
-    """The circuit team planner (module notes).
+    """The circuit team planner.
 
     Parameters
     ----------
     options : TeamCircuitOptions, optional
     engine : Engine, optional
         A prepared engine instance (default: built from ``options.engine``).
+    optimizer : Optimizer, optional
+        An optimizer instance (default: built from ``options.optimizer`` every round).
+    objective : ObjectiveOptions, optional
+        Candidate rules and the weights of every robot's ``u_i`` (default: the objective
+        formulation's).
     """
 
     name: ClassVar[str] = "team-hqc"
     Options: ClassVar[type[JointOptions]] = TeamCircuitOptions
 
-    def __init__(self, options: TeamCircuitOptions | None = None, *, engine: Any = None):
-        super().__init__(options)
+    def __init__(self, options: TeamCircuitOptions | None = None, *, engine: Any = None,
+                 optimizer: Any = None, objective: ObjectiveOptions | None = None):
+        super().__init__(options, objective=objective)
         self.engine = engine
+        self.optimizer = optimizer
 
     def reset_team(self, context: Any, rng: np.random.Generator, n_robots: int) -> None:
         super().reset_team(context, rng, n_robots)
         self._control_rng = rng.spawn(1)[0]
 
     def solve(self, cost: TeamCost, rng: np.random.Generator) -> TeamSolution:
+        """The round's assignment by ``options.solver``.
+
+        Notes
+        -----
+        With the circuit and ``controls``, every round records (``diagnostics``) the
+        controls on the same cost: the lowest ``J`` of uniformly random assignments drawn as
+        many times as the circuit has shots (equal samples), and as many times as its
+        cost-evaluation count ``(energy evaluations + 1) shots`` (equal cost evaluations),
+        each from the planner's own control generator (spawned at reset), so that the
+        controls never change the decision.
+        """
         o = self.options
         assert isinstance(o, TeamCircuitOptions)
-        sol = solve_circuit(cost, rng, options=o.circuit, engine=self.engine)
+        if o.solver == EXACT_ARGMIN:
+            return solve_exact(cost)
+        if o.solver == RANDOM_SHOTS:
+            return solve_random(cost, o.shots, rng)
+        sol = solve_circuit(cost, rng, options=o.circuit, engine=self.engine,
+                            optimizer=self.optimizer)
         if not o.controls:
             return sol
         diag = dict(sol.diagnostics)
@@ -104,3 +137,61 @@ class TeamCircuitPlanner(JointPlanner):
                                        "vs_circuit": relative_gap(ctrl.cost, sol.cost)}
         return TeamSolution(sol.solver, sol.assignment, sol.cost, sol.n_evaluations,
                             sol.bound, sol.gap, sol.optimal, diag)
+
+
+def team_circuit_options(o: HQCOptions) -> TeamCircuitOptions:
+    """The circuit team planner's options of ``hqc`` options ``o`` (``formulation="team"``).
+
+    Notes
+    -----
+    ``ansatz`` "FA" is the register ansatz with ``team.entanglers``, "QAOA" is QAOA with
+    ``p = layers``; ``optimizer``, ``iterations``, ``shots``, ``init_scale`` and ``engine``
+    are the planner's; ``cvar_alpha`` and ``solver`` are ``objective``'s; the Adam learning
+    rate is ``optimizer_options["learning_rate"]`` (recorded only: the optimizer is the
+    planner's circuit's); the rest is ``team``'s.
+    """
+    t = o.team
+    lr = float(o.optimizer_config.get("learning_rate", CircuitOptions.learning_rate))
+    return TeamCircuitOptions(
+        position_bits=t.position_bits, heading_bits=t.heading_bits,
+        reference_qubits=t.reference_qubits, tabu=t.tabu,
+        ansatz="qaoa" if o.ansatz == "QAOA" else "registers", layers=o.layers,
+        entanglers=t.entanglers, optimizer=o.optimizer, iterations=o.iterations,
+        learning_rate=lr, cvar_alpha=o.objective.cvar_alpha, shots=o.shots,
+        init_scale=o.init_scale, engine=o.engine, solver=o.objective.solver,
+        controls=t.controls)
+
+
+class TeamStep:
+    """The ``hqc`` planner's ``team`` formulation: a :class:`TeamCircuitPlanner` on the
+    planner's circuit (its engine and optimizer), with the team planner protocol
+    (:mod:`hqcnbv.planners.teamplan`) beside the step's.
+
+    Parameters
+    ----------
+    options : HQCOptions
+        With ``formulation="team"`` (:func:`team_circuit_options`).
+    circuit : Circuit
+        The planner's circuit; its ansatz is ``None`` (each round's ansatz has ``K``
+        registers).
+    """
+
+    name = "team"
+
+    def __init__(self, options: HQCOptions, circuit: Circuit) -> None:
+        self.planner = TeamCircuitPlanner(team_circuit_options(options), engine=circuit.engine,
+                                          optimizer=circuit.optimizer,
+                                          objective=options.objective)
+
+    def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
+        self.planner.reset(context, rng)
+
+    def plan(self, obs: Observation) -> Proposal:
+        return self.planner.plan(obs)
+
+    def reset_team(self, context: PlanningContext, rng: np.random.Generator,
+                   n_robots: int) -> None:
+        self.planner.reset_team(context, rng, n_robots)
+
+    def plan_team(self, obs: TeamObservation) -> TeamPlan:
+        return self.planner.plan_team(obs)

@@ -37,6 +37,7 @@ from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_bool, check_int
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.hqc.objective.candidates import CandidateSet, plan_path
+from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
 from hqcnbv.planners.team.anneal import solve_anneal
 from hqcnbv.planners.team.build import TeamProblem, build_team_cost, robot_candidates
 from hqcnbv.planners.team.cost import TeamCost
@@ -97,13 +98,22 @@ class JointPlanner:
     """A team planner deciding the round jointly on the team cost (module notes).
 
     Subclasses set ``name``, ``Options`` and :meth:`solve`.
+
+    Parameters
+    ----------
+    options : JointOptions, optional
+    objective : ObjectiveOptions, optional
+        Candidate rules and the weights of every robot's ``u_i`` (default: the objective
+        formulation's).
     """
 
     name: ClassVar[str] = ""
     Options: ClassVar[type[JointOptions]] = JointOptions
 
-    def __init__(self, options: JointOptions | None = None):
+    def __init__(self, options: JointOptions | None = None, *,
+                 objective: ObjectiveOptions | None = None):
         self.options = options or self.Options()
+        self.objective = objective
         self._context: PlanningContext | None = None
         self._rng = np.random.default_rng(0)
         self._ref_rng = np.random.default_rng(0)
@@ -140,7 +150,8 @@ class JointPlanner:
         t0 = time.perf_counter()
         m = np.asarray(obs.map)
         self._update_tabu(m)
-        cands = [robot_candidates(m, p, obs.context, position_bits=o.position_bits,
+        cands = [robot_candidates(m, p, obs.context, self.objective,
+                                  position_bits=o.position_bits,
                                   heading_bits=o.heading_bits, tabu=self._tabu)
                  for p in obs.poses]
         active = [i for i, c in enumerate(cands) if c.positions]
@@ -150,7 +161,8 @@ class JointPlanner:
                              "n_tabu": len(self._tabu)})
         idle = [obs.poses[i] for i in range(obs.n_robots) if i not in active]
         problem = build_team_cost(m, [obs.poses[i] for i in active], obs.context,
-                                  position_bits=o.position_bits, heading_bits=o.heading_bits,
+                                  self.objective, position_bits=o.position_bits,
+                                  heading_bits=o.heading_bits,
                                   blockers=idle, candidates=[cands[i] for i in active])
         assert problem is not None
         self.last_problem = problem
