@@ -152,3 +152,31 @@ def test_build_from_map() -> None:
         assert cost.u[i][~good].min() > cost.u[i][good & far].max()
     # two goals closer than two clearances conflict
     assert prob.separation == pytest.approx(2 * ctx.motion.radius)
+
+
+def test_pairmax_travel_is_twice_the_longest_move_for_two_robots() -> None:
+    res = 0.25
+    m = np.full((40, 40), UNKNOWN, dtype=np.int8)
+    m[:, :22] = 0
+    m[14:20, 8:12] = OCCUPIED
+    ctx = PlanningContext(10.0, 10.0, res, Camera(fov=2 * math.pi / 3, range=4.0),
+                          MotionModel(10.0, 10.0, res))
+    poses = [Pose(2.125, 6.125, 0.0), Pose(3.125, 2.125, 0.0)]
+    plain = build_team_cost(m, poses, ctx, position_bits=3, heading_bits=2)
+    pm = build_team_cost(m, poses, ctx, position_bits=3, heading_bits=2, travel="pairmax")
+    assert plain is not None and pm is not None
+    t = [np.where(tb.gain > 0, tb.weights.lambda_m * tb.path / tb.path_scale, 0.0)
+         for tb in plain.tables]
+    good = [tb.gain > 0 for tb in plain.tables]
+    np.testing.assert_array_equal(pm.cost.u, plain.cost.u)
+    checked = 0
+    for a, b in itertools.product(range(32), repeat=2):
+        if not (good[0][a] and good[1][b]) or plain.cost.w[0][a, b] > 1.0:
+            continue  # padding or a clearance conflict (its penalty differs)
+        # own travel terms plus the spread: t_0 + t_1 + |t_0 - t_1| = 2 max(t_0, t_1)
+        extra = float(pm.cost.evaluate((a, b)) - plain.cost.evaluate((a, b)))
+        assert extra == pytest.approx(2 * max(t[0][a], t[1][b]) - t[0][a] - t[1][b], abs=1e-12)
+        checked += 1
+    assert checked > 100
+    with pytest.raises(ValueError, match="travel"):
+        build_team_cost(m, poses, ctx, position_bits=3, heading_bits=2, travel="mean")

@@ -39,6 +39,8 @@ class TeamFormulationOptions(OptionsMixin):
         Keep the team's tabu list of viewpoints that revealed nothing.
     controls : bool
         Record every round's random controls at equal samples and at equal cost evaluations.
+    travel : {"sum", "pairmax"}
+        How the team cost counts travel (the joint planners' option of that name).
     """
 
     position_bits: int = 3
@@ -47,6 +49,7 @@ class TeamFormulationOptions(OptionsMixin):
     reference_qubits: int = 20
     tabu: bool = True
     controls: bool = True
+    travel: str = "sum"
 
     def __post_init__(self) -> None:
         check_int(self.position_bits, "position_bits", minimum=1, maximum=8)
@@ -55,3 +58,4 @@ class TeamFormulationOptions(OptionsMixin):
         check_int(self.reference_qubits, "reference_qubits", minimum=0, maximum=24)
         check_bool(self.tabu, "tabu")
         check_bool(self.controls, "controls")
+        check_choice(self.travel, "travel", ("sum", "pairmax"))

@@ -34,7 +34,12 @@ from hqcnbv.planners.team.terms import team_cost_of_views
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
-__all__ = ["TeamProblem", "build_team_cost", "common_scale", "robot_candidates"]
+__all__ = ["TeamProblem", "build_team_cost", "common_scale", "robot_candidates", "TRAVEL",
+           "travel_spread"]
+
+TRAVEL: tuple[str, ...] = ("sum", "pairmax")
+"""How the team cost counts the robots' travel (:func:`travel_spread`): ``"sum"`` (every
+robot's own eq.-1 travel term, the default) or ``"pairmax"`` (makespan-aware)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,7 +78,8 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
                     options: ObjectiveOptions | None = None, *, position_bits: int = 4,
                     heading_bits: int = 2, tabu: Collection[tuple[int, int, int]] = (),
                     blockers: Sequence[Pose] = (),
-                    candidates: Sequence[CandidateSet] | None = None) -> TeamProblem | None:
+                    candidates: Sequence[CandidateSet] | None = None,
+                    travel: str = "sum") -> TeamProblem | None:
     """The round's :class:`TeamProblem` (module notes); ``None`` when some robot has no
     candidate with a positive gain.
 
@@ -95,6 +101,8 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
         planned robots' current poses do.
     candidates : sequence of CandidateSet, optional
         The robots' candidates if already built (:func:`robot_candidates`, same options).
+    travel : {"sum", "pairmax"}
+        ``"pairmax"`` adds :func:`travel_spread` to the pair terms.
     """
     o = options or ObjectiveOptions()
     cam, res = context.camera, context.resolution
@@ -135,9 +143,49 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
     u = np.stack([common_scale(t, scale, o.penalty) for t in tables])
     here = np.array([(p.x, p.y) for p in poses], dtype=np.float64)
     others = np.array([(p.x, p.y) for p in blockers], dtype=np.float64).reshape(-1, 2)
+    spread = None
+    if travel == "pairmax" and k > 1:
+        t = np.stack([np.where(tb.gain > 0, tb.weights.lambda_m * tb.path / tb.path_scale, 0.0)
+                      for tb in tables])
+        spread = travel_spread(t, gains > 0)
+    elif travel not in TRAVEL:
+        raise ValueError(f"unknown travel {travel!r}")
     cost = team_cost_of_views(u, cells, goals, here, n_cells=m.size, gain_scale=scale,
-                              separation=separation, used=used, gains=gains, blockers=others)
+                              separation=separation, used=used, gains=gains, blockers=others,
+                              extra=spread)
     return TeamProblem(cost, tuple(cands), tuple(tables), separation)
+
+
+def travel_spread(t: NDArray[np.float64], good: NDArray[np.bool_]
+                  ) -> list[NDArray[np.float64]]:
+    """The makespan-aware pair terms ``|t_i(a) - t_j(b)| / (K - 1)``, pairs ``i < j`` in
+    lexicographic order.
+
+    Parameters
+    ----------
+    t : ndarray, shape (K, 2^b)
+        Every code's own travel term ``lambda_m M / path_scale`` [cost units] (0 for codes
+        without gain).
+    good : ndarray of bool, shape (K, 2^b)
+        Codes with a positive gain (the others get no spread term: their ``u`` puts them last).
+
+    Notes
+    -----
+    With ``max(a, b) = (a + b) / 2 + |a - b| / 2``, the robots' own travel terms plus these
+    pair terms are ``2 / (K - 1) sum_{i<j} max(t_i, t_j)``: for ``K = 2`` twice the round's
+    longest move (the round's time, at the weight the sum gives two equal moves), for
+    ``K > 2`` a rank-weighted sum that weights the ``r``-th shortest move by ``2 (r - 1) /
+    (K - 1)`` (the longest by 2, the shortest by 0). A move shorter than another robot's is
+    then free up to that length, as it is in the round's time. The sum counts every robot's
+    move alike; the makespan counts only the longest.
+    """
+    k = t.shape[0]
+    out = []
+    for i in range(k):
+        for j in range(i + 1, k):
+            d = np.abs(t[i][:, None] - t[j][None, :]) / (k - 1)
+            out.append(np.where(good[i][:, None] & good[j][None, :], d, 0.0))
+    return out
 
 
 def common_scale(table: CostTable, scale: float, penalty: float) -> NDArray[np.float64]:

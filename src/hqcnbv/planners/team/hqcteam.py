@@ -154,7 +154,7 @@ def team_circuit_options(o: HQCOptions) -> TeamCircuitOptions:
     lr = float(o.optimizer_config.get("learning_rate", CircuitOptions.learning_rate))
     return TeamCircuitOptions(
         position_bits=t.position_bits, heading_bits=t.heading_bits,
-        reference_qubits=t.reference_qubits, tabu=t.tabu,
+        reference_qubits=t.reference_qubits, tabu=t.tabu, travel=t.travel,
         ansatz="qaoa" if o.ansatz == "QAOA" else "registers", layers=o.layers,
         entanglers=t.entanglers, optimizer=o.optimizer, iterations=o.iterations,
         learning_rate=lr, cvar_alpha=o.objective.cvar_alpha, shots=o.shots,

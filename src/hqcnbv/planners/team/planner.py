@@ -34,12 +34,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_bool, check_int
+from hqcnbv.foundation.validation import check_bool, check_choice, check_int
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.hqc.objective.candidates import CandidateSet, plan_path
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
 from hqcnbv.planners.team.anneal import solve_anneal
-from hqcnbv.planners.team.build import TeamProblem, build_team_cost, robot_candidates
+from hqcnbv.planners.team.build import TRAVEL, TeamProblem, build_team_cost, robot_candidates
 from hqcnbv.planners.team.cost import TeamCost
 from hqcnbv.planners.team.exact import solve_exact
 from hqcnbv.planners.team.result import TeamSolution, relative_gap
@@ -64,18 +64,25 @@ class JointOptions(OptionsMixin):
         the best known).
     tabu : bool
         Keep the team's tabu list of viewpoints (module notes).
+    travel : {"sum", "pairmax"}
+        How ``J`` counts the robots' travel: ``"sum"`` (default) every robot's own eq.-1
+        term; ``"pairmax"`` also the makespan-aware pair terms of
+        :func:`~hqcnbv.planners.team.build.travel_spread` (``J``'s travel is then twice the
+        longest move at ``K = 2``).
     """
 
     position_bits: int = 3
     heading_bits: int = 2
     reference_qubits: int = 20
     tabu: bool = True
+    travel: str = "sum"
 
     def __post_init__(self) -> None:
         check_int(self.position_bits, "position_bits", minimum=1, maximum=8)
         check_int(self.heading_bits, "heading_bits", minimum=0, maximum=4)
         check_int(self.reference_qubits, "reference_qubits", minimum=0, maximum=24)
         check_bool(self.tabu, "tabu")
+        check_choice(self.travel, "travel", TRAVEL)
 
 
 def round_reference(cost: TeamCost, chosen: TeamSolution, rng: np.random.Generator, *,
@@ -163,7 +170,8 @@ class JointPlanner:
         problem = build_team_cost(m, [obs.poses[i] for i in active], obs.context,
                                   self.objective, position_bits=o.position_bits,
                                   heading_bits=o.heading_bits,
-                                  blockers=idle, candidates=[cands[i] for i in active])
+                                  blockers=idle, candidates=[cands[i] for i in active],
+                                  travel=o.travel)
         assert problem is not None
         self.last_problem = problem
         t1 = time.perf_counter()

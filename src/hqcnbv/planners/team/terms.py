@@ -52,7 +52,8 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
                        n_cells: int, gain_scale: float, separation: float,
                        used: NDArray[np.bool_], gains: NDArray[np.int64],
                        conflict: float | None = None,
-                       blockers: NDArray[np.float64] | None = None) -> TeamCost:
+                       blockers: NDArray[np.float64] | None = None,
+                       extra: Sequence[NDArray[np.float64]] | None = None) -> TeamCost:
     """The :class:`TeamCost` of per-robot unary costs and views (module notes).
 
     Parameters
@@ -79,10 +80,15 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
         Cost of a conflict; default :func:`default_conflict`.
     blockers : ndarray, shape (M, 2), optional
         ``(x, y)`` of robots outside the cost [units]; they block goals as ``poses`` do.
+    extra : sequence of ndarray, shape (2^b, 2^b), optional
+        More pair terms [cost units], pairs ``i < j`` in lexicographic order, added to
+        ``w`` (the default conflict then also exceeds their largest values' sum).
     """
     k = u.shape[0]
     u = np.array(u, dtype=np.float64)
     pen = default_conflict(u, used) if conflict is None else float(conflict)
+    if conflict is None and extra is not None:
+        pen += sum(float(e.max(initial=0.0)) for e in extra)
     masks = view_masks(cells, n_cells)
     # the others' current poses block a goal
     for j in range(k):
@@ -99,7 +105,8 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
             ov = np.asarray((masks[i] @ masks[j].T).toarray(), dtype=np.int64)
             d = np.linalg.norm(goals[i][:, None, :] - goals[j][None, :, :], axis=-1)
             clash = (d < separation) & used[i][:, None] & used[j][None, :]
-            ws.append(ov / gain_scale + pen * clash)
+            w = ov / gain_scale + pen * clash
+            ws.append(w if extra is None else w + extra[len(ws)])
             overlaps.append(ov)
     cell_sets = tuple(tuple(np.asarray(c, dtype=np.int64) for c in views) for views in cells)
     return TeamCost(u, tuple(ws), used=used, gains=np.asarray(gains, dtype=np.int64),

@@ -1,0 +1,129 @@
+"""Team makespan diagnosis on the tuning scenes (T1-T3, random starts): is the team cost's
+travel term (every robot's move summed, while a round takes its longest move) why
+``independent`` reaches 95 % coverage sooner than the joint planners?
+
+Prints, per arm and team size, the medians over (scene, seed) of the makespan to 95 %, the
+rounds to 95 %, the mean round time (longest move) and mean move of the rounds up to 95 %, and
+the total path; then each arm's paired difference to ``independent`` in makespan to 95 %
+(median and mean of the per-(scene, seed) differences, with a paired bootstrap interval over
+the (scene, seed) pairs). Tuning split only: never S1-S4, the shipped maps or held-out scenes.
+
+    PYTHONPATH=src python benchmarks/tune_team.py [--seeds 8] [--robots 2 4] [--out FILE.jsonl]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hqcnbv.loop import explore_team
+from hqcnbv.planners import make_planner
+from hqcnbv.world import load_scene
+
+SCENES = ("T1", "T2", "T3")
+OBJECTIVE_EXACT = {"formulation": "objective", "objective": {"solver": "exact"}}
+ARMS: dict[str, tuple[str, dict[str, Any]]] = {
+    "independent": ("independent", {}),
+    "independent-objective": ("independent", {"planner": "hqc", "options": OBJECTIVE_EXACT}),
+    "coordinated": ("coordinated", {}),
+    "coordinated-pairmax": ("coordinated", {"travel": "pairmax"}),
+    "joint-exact": ("joint-exact", {}),
+    "joint-exact-pairmax": ("joint-exact", {"travel": "pairmax"}),
+}
+LEVEL = 0.95
+
+
+def measure(scene: Any, planner: str, options: dict[str, Any], k: int, seed: int,
+            max_rounds: int) -> dict[str, Any]:
+    """One team episode's makespan figures (random starts of master seed ``seed``)."""
+    t0 = time.perf_counter()
+    ep = explore_team(scene, make_planner(planner, options), robots=k, starts="random",
+                      max_views=max_rounds, seed=seed)
+    assert ep.team is not None
+    rounds = ep.team.rounds
+    upto = next((i for i, r in enumerate(rounds) if r.coverage >= LEVEL), len(rounds) - 1)
+    moves = [ep.views[v].step_length for r in rounds[1:upto + 1] for v in r.views if v >= 0]
+    return {"makespan95": ep.team.makespan_to(LEVEL), "rounds95": upto,
+            "round_time": float(np.mean([r.time for r in rounds[1:upto + 1]])) if upto else 0.0,
+            "move": float(np.mean(moves)) if moves else 0.0,
+            "total_path": float(ep.total_path_length), "coverage": float(ep.final_coverage),
+            "wall_s": time.perf_counter() - t0}
+
+
+def paired(a: list[float], b: list[float], *, n_boot: int = 10000,
+           seed: int = 0) -> tuple[float, float, tuple[float, float]]:
+    """Median and mean of ``a - b`` and the 95 % percentile bootstrap interval of the mean
+    (resampling the pairs)."""
+    d = np.asarray(a) - np.asarray(b)
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, d.size, size=(n_boot, d.size))
+    means = d[idx].mean(axis=1)
+    lo, hi = np.percentile(means, [2.5, 97.5])
+    return float(np.median(d)), float(d.mean()), (float(lo), float(hi))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--robots", type=int, nargs="+", default=[2, 4])
+    ap.add_argument("--arms", nargs="+", default=list(ARMS))
+    ap.add_argument("--max-rounds", type=int, default=80)
+    ap.add_argument("--out", type=Path, default=None)
+    args = ap.parse_args()
+    scenes = {n: load_scene(f"benchmarks/tuning_scenes/{n}.yaml") for n in SCENES}
+    rows: list[dict[str, Any]] = []
+    for k in args.robots:
+        for arm in args.arms:
+            planner, options = ARMS[arm]
+            for name, scene in scenes.items():
+                for seed in range(args.seeds):
+                    r = {"arm": arm, "robots": k, "scene": name, "seed": seed,
+                         **measure(scene, planner, options, k, seed, args.max_rounds)}
+                    rows.append(r)
+                    if args.out:
+                        with args.out.open("a") as f:
+                            f.write(json.dumps(r) + "\n")
+    report(rows)
+
+
+def report(rows: list[dict[str, Any]]) -> None:
+    """Print the medians and the paired differences to ``independent``."""
+    keys = ("makespan95", "rounds95", "round_time", "move", "total_path")
+    for k in sorted({r["robots"] for r in rows}):
+        print(f"\nK = {k}: medians over (scene, seed)")
+        print(f"{'arm':24s} {'n':>3s} {'reached':>7s} " + " ".join(f"{c:>11s}" for c in keys)
+              + f" {'wall s':>7s}")
+        arms = list(dict.fromkeys(r["arm"] for r in rows if r["robots"] == k))
+        by = {a: {(r["scene"], r["seed"]): r for r in rows if r["robots"] == k
+                  and r["arm"] == a} for a in arms}
+        for a in arms:
+            rs = list(by[a].values())
+            ok = [r for r in rs if r["makespan95"] is not None]
+            med = [np.median([r[c] for r in ok]) if ok else float("nan") for c in keys]
+            print(f"{a:24s} {len(rs):3d} {len(ok):7d} " + " ".join(f"{v:11.2f}" for v in med)
+                  + f" {np.median([r['wall_s'] for r in rs]):7.2f}")
+        if "independent" not in by:
+            continue
+        print(f"K = {k}: makespan to 95 % minus independent's, paired over (scene, seed) "
+              "reached by both")
+        for a in arms:
+            if a == "independent":
+                continue
+            common = [p for p in by[a] if p in by["independent"]
+                      and by[a][p]["makespan95"] is not None
+                      and by["independent"][p]["makespan95"] is not None]
+            if not common:
+                continue
+            med, mean, (lo, hi) = paired([by[a][p]["makespan95"] for p in common],
+                                         [by["independent"][p]["makespan95"] for p in common])
+            print(f"  {a:24s} n={len(common):2d} median {med:+8.2f}  mean {mean:+8.2f}  "
+                  f"95 % [{lo:+.2f}, {hi:+.2f}]")
+
+
+if __name__ == "__main__":
+    main()
