@@ -1,13 +1,6 @@
-"""The team part of ``hqcnbv run``: ``--robots K`` and ``--starts``, a team episode of a team
-planner, and the Explore-Bench rows of its summary.
-
-A run is a team run when ``--robots`` is not 1 or ``--starts`` is given; a team of one with
-neither is the single-robot run, so its episode is today's. Starts come from the scene
-(``--starts scene``, the default: robot 0 on the scene's start, or on ``--start``, the others
-on the nearest reachable cells two clearances apart), from a list ``"x,y,theta;x,y,theta"``,
-or are drawn at random (``--starts random``: the sweeps' random-start rule with the master
-seed ``--seed``, seed index 0).
-"""
+"""The team part of ``hqcnbv run``: ``--robots K`` and ``--starts``
+(:func:`add_team_flags`), a team episode of a team planner (:func:`run_team`), and the
+Explore-Bench rows of its summary (:func:`team_summary_rows`)."""
 
 from __future__ import annotations
 
@@ -46,12 +39,25 @@ def add_team_flags(p: argparse.ArgumentParser) -> None:
 
 
 def is_team_run(args: argparse.Namespace) -> bool:
-    """``--robots`` is not 1 or ``--starts`` is given."""
+    """``--robots`` is not 1 or ``--starts`` is given.
+
+    Notes
+    -----
+    A team of one with neither is the single-robot run, so its episode is today's.
+    """
     return int(args.robots) != 1 or args.starts is not None
 
 
 def parse_starts(text: str) -> str | tuple[Pose, ...]:
-    """A start rule of :data:`~hqcnbv.loop.team.START_RULES` or ``"x,y,theta;..."`` poses."""
+    """A start rule of :data:`~hqcnbv.loop.team.START_RULES` or ``"x,y,theta;..."`` poses.
+
+    Notes
+    -----
+    Starts come from the scene (``scene``, the default: robot 0 on the scene's start, or on
+    ``--start``, the others on the nearest reachable cells two clearances apart), from a list
+    ``"x,y,theta;x,y,theta"``, or are drawn at random (``random``: the sweeps' random-start
+    rule with the master seed ``--seed``, seed index 0).
+    """
     rule = text.strip().lower()
     if rule in START_RULES:
         return rule

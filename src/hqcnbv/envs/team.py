@@ -1,28 +1,6 @@
-"""A team of ``K`` robots as a PettingZoo ``ParallelEnv`` over the team loop
-(:class:`hqcnbv.loop.team.TeamExplorationEnv`); needs ``pettingzoo``.
-
-Notes
------
-- Agents ``robot_0 .. robot_{K-1}``, all acting every round (synchronous rounds: one
-  :meth:`TeamParallelEnv.step` is one round of the team loop, its blocking of close goals
-  included).
-- Observation of each agent: ``{"map": uint8 (n_rows, n_cols), "pose": float64 (3,),
-  "poses": float64 (K, 3)}``: the shared map in the codes of :mod:`hqcnbv.envs.codes`, the
-  agent's own pose and every robot's, robot 0 first.
-- Action of each agent: ``Box(-1, 1, (3,), float32)``, the normalised target pose of
-  :func:`~hqcnbv.envs.codes.action_to_pose` (straight move, the loop's fallback), or a
-  :class:`~hqcnbv.planners.base.Proposal`. A live agent without an action stays where it is
-  and takes its view there.
-- Reward of each agent: the team's coverage gain of the round minus ``path_cost`` times its
-  own executed move (a cooperative reward).
-- The episode ends as the team loop's does (its end reasons, rounds counted as views); then
-  every agent is terminated (:data:`~hqcnbv.loop.env.TERMINATING`) or truncated, and
-  :attr:`TeamParallelEnv.agents` is empty.
-- ``reset(seed=s)`` seeds the loop as ``explore_team(seed=s)`` does; without a seed, the
-  next seed is drawn from the environment's own generator. Reset options: ``"starts"``
-  (``"scene"``, ``"random"`` or ``K`` poses); other keys are ignored, as PettingZoo's API
-  test passes one.
-"""
+"""A team of ``K`` robots as a PettingZoo ``ParallelEnv`` over the team
+loop (:class:`TeamParallelEnv` over :class:`hqcnbv.loop.team.TeamExplorationEnv`); needs
+``pettingzoo``."""
 
 from __future__ import annotations
 
@@ -50,7 +28,7 @@ AgentObs = dict[str, NDArray[Any]]
 
 
 class TeamParallelEnv(ParallelEnv):  # type: ignore[misc]
-    """``K`` robots exploring one scene, one PettingZoo step per round (module notes).
+    """``K`` robots exploring one scene, one PettingZoo step per round.
 
     Parameters
     ----------
@@ -67,6 +45,27 @@ class TeamParallelEnv(ParallelEnv):  # type: ignore[misc]
     camera : Camera, optional
     clearance, coverage_target, max_views, stall_views
         As :class:`~hqcnbv.loop.team.TeamExplorationEnv` (``max_views`` counts rounds).
+
+    Notes
+    -----
+    - Agents ``robot_0 .. robot_{K-1}``, all acting every round (synchronous rounds: one
+      :meth:`step` is one round of the team loop, its blocking of close goals included).
+    - Observation of each agent: ``{"map": uint8 (n_rows, n_cols), "pose": float64 (3,),
+      "poses": float64 (K, 3)}``: the shared map in the codes of :mod:`hqcnbv.envs.codes`,
+      the agent's own pose and every robot's, robot 0 first.
+    - Action of each agent: ``Box(-1, 1, (3,), float32)``, the normalised target pose of
+      :func:`~hqcnbv.envs.codes.action_to_pose` (straight move, the loop's fallback), or a
+      :class:`~hqcnbv.planners.base.Proposal`. A live agent without an action stays where
+      it is and takes its view there.
+    - Reward of each agent: the team's coverage gain of the round minus ``path_cost`` times
+      its own executed move (a cooperative reward).
+    - The episode ends as the team loop's does (its end reasons, rounds counted as views);
+      then every agent is terminated (:data:`~hqcnbv.loop.env.TERMINATING`) or truncated,
+      and :attr:`agents` is empty.
+    - ``reset(seed=s)`` seeds the loop as ``explore_team(seed=s)`` does; without a seed, the
+      next seed is drawn from the environment's own generator. Reset options: ``"starts"``
+      (``"scene"``, ``"random"`` or ``K`` poses); other keys are ignored, as PettingZoo's
+      API test passes one.
     """
 
     metadata = {"name": "hqcnbv_team_v0", "render_modes": []}
@@ -113,7 +112,7 @@ class TeamParallelEnv(ParallelEnv):  # type: ignore[misc]
 
     def reset(self, seed: int | None = None, options: Mapping[str, Any] | None = None
               ) -> tuple[dict[str, AgentObs], dict[str, dict[str, Any]]]:
-        """Start an episode: every robot observes at its start (module notes)."""
+        """Start an episode: every robot observes at its start (class notes)."""
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         loop_seed = seed if seed is not None else int(self._rng.integers(0, 2**63))
@@ -130,7 +129,7 @@ class TeamParallelEnv(ParallelEnv):  # type: ignore[misc]
     def step(self, actions: Mapping[str, Any]) -> tuple[
             dict[str, AgentObs], dict[str, float], dict[str, bool], dict[str, bool],
             dict[str, dict[str, Any]]]:
-        """One round: every live agent's action (module notes)."""
+        """One round: every live agent's action (class notes)."""
         loop = self.loop
         live = list(self.agents)
         if not live:

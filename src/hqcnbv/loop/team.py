@@ -1,27 +1,6 @@
-"""The team loop: ``K`` robots on one shared map, in synchronous rounds.
-
-Assumptions: planning is centralised and communication perfect (one map, every robot's pose
-known to the one team planner); each robot has its own camera (all alike) and motion.
-
-A round (:meth:`TeamExplorationEnv.step`): the team planner proposes one view per robot; each
-robot's polyline is validated on the round's map with the fallback
-(:meth:`~hqcnbv.motion.model.MotionModel.execute`); then, in robot order, a goal closer than
-``separation`` (two clearances) to another robot's current position or to an earlier robot's
-executed goal of the round is *blocked*: that robot stays and turns in place. Then every
-robot observes from its goal, robot 0 first (a cell seen by two robots of a round is new to
-the first). The round's time is its longest executed move at unit speed; the makespan is the
-sum of the round times. A robot whose proposal is ``done`` stays and takes no view.
-
-Limitation: the robots' paths are not checked against each other (two robots may cross or
-pass through each other's positions during a move); only the goals are kept apart.
-
-The episode ends as the single-robot loop's does (:mod:`hqcnbv.loop.env`), counted in rounds:
-``max_views`` bounds the rounds, the start round included (each robot takes at most
-``max_views`` views); ``stall_views`` consecutive rounds that observe nothing new stall it;
-the planner is done when every robot's proposal is ``done``, and ``planner_done`` /
-``gave_up`` by the reachable frontiers left from the robots' positions (the most from any
-one robot).
-"""
+"""The team loop: ``K`` robots on one shared map in synchronous rounds
+(:class:`TeamExplorationEnv`), under centralised planning and perfect communication, and the
+team's start rules (:func:`team_starts`)."""
 
 from __future__ import annotations
 
@@ -109,7 +88,7 @@ def team_starts(scene: Scene, n_robots: int, starts: str | Sequence[Pose], *,
 
 
 class TeamExplorationEnv(ExplorationEnv, team=True):
-    """``K`` robots exploring one scene in synchronous rounds (see the module notes).
+    """``K`` robots exploring one scene in synchronous rounds.
 
     Built by ``ExplorationEnv(scene, robots=K, ...)`` for ``K > 1`` (or directly).
 
@@ -123,6 +102,22 @@ class TeamExplorationEnv(ExplorationEnv, team=True):
     camera, clearance, coverage_target, max_views, stall_views
         As :class:`~hqcnbv.loop.env.ExplorationEnv`; ``max_views`` and ``stall_views``
         count rounds.
+
+    Notes
+    -----
+    Assumptions: planning is centralised and communication perfect (one map, every robot's
+    pose known to the one team planner); each robot has its own camera (all alike) and
+    motion. A round is :meth:`step`.
+
+    Limitation: the robots' paths are not checked against each other (two robots may cross
+    or pass through each other's positions during a move); only the goals are kept apart.
+
+    The episode ends as the single-robot loop's does (:mod:`hqcnbv.loop.env`), counted in
+    rounds: ``max_views`` bounds the rounds, the start round included (each robot takes at
+    most ``max_views`` views); ``stall_views`` consecutive rounds that observe nothing new
+    stall it; the planner is done when every robot's proposal is ``done``, and
+    ``planner_done`` / ``gave_up`` by the reachable frontiers left from the robots'
+    positions (the most from any one robot).
     """
 
     def __init__(self, scene: Scene, *, robots: int = 2,
@@ -182,7 +177,7 @@ class TeamExplorationEnv(ExplorationEnv, team=True):
 
     def step(self, plan: TeamPlan | Sequence[Proposal] | Proposal, *,  # type: ignore[override]
              plan_time_s: float = 0.0) -> StepResult:
-        """Execute one round (module notes).
+        """Execute one round.
 
         Parameters
         ----------
@@ -197,6 +192,17 @@ class TeamExplorationEnv(ExplorationEnv, team=True):
         StepResult
             ``observation`` is a :class:`TeamObservation`; ``view`` the round's last view,
             ``new_cells``, ``step_length`` and ``coverage_gain`` the round's.
+
+        Notes
+        -----
+        The team planner proposes one view per robot; each robot's polyline is validated on the
+        round's map with the fallback (:meth:`~hqcnbv.motion.model.MotionModel.execute`); then,
+        in robot order, a goal closer than ``separation`` (two clearances) to another robot's
+        current position or to an earlier robot's executed goal of the round is *blocked*: that
+        robot stays and turns in place. Then every robot observes from its goal, robot 0 first
+        (a cell seen by two robots of a round is new to the first). The round's time is its
+        longest executed move at unit speed; the makespan is the sum of the round times. A robot
+        whose proposal is ``done`` stays and takes no view.
         """
         world = self._running_world()
         if isinstance(plan, Proposal):

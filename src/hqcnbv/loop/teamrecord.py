@@ -1,28 +1,6 @@
-"""The team part of an episode record: per-robot tracks, the rounds, and the Explore-Bench
-metrics (Xu et al., ICRA 2022) computed from them.
-
-Notes
------
-A team episode's :attr:`~hqcnbv.loop.episode.Episode.views` are every robot's views in the
-order they were taken: the ``K`` start views (round 0), then round by round, robot 0 first;
-a view's ``coverage`` is the team's after it, and its ``path_length`` the team's cumulative
-path (so ``Episode.total_path_length`` is the total path over all robots). The record adds
-which view is whose (:attr:`TeamRecord.tracks`) and the rounds (:class:`Round`).
-
-Metrics (:func:`team_metrics`):
-
-- ``makespan``: the sum of the rounds' times, a round's time being its longest move at unit
-  speed [units of path = units of time];
-- ``makespan_to``: the makespan at the end of the first round whose team coverage reaches
-  0.9 / 0.95 (``None`` if never);
-- ``total_path``: the executed path over all robots [units]; ``robot_path`` per robot;
-- ``overlap_rate``: ``sum_i c_i - c`` with ``c_i`` robot ``i``'s own coverage (the free cells
-  its own camera observed over all free cells) and ``c`` the team's: 0 when no cell was seen
-  by two robots, up to ``K - 1``;
-- ``coverage_spread``: the population standard deviation of the final ``c_i``.
-
-``TEAM_SCHEMA`` versions the block; a record without it is a single-robot episode.
-"""
+"""The team part of an episode record: per-robot tracks, the rounds
+(:class:`TeamRecord`, :class:`Round`), and the Explore-Bench metrics (Xu et al., ICRA 2022)
+computed from them (:func:`team_metrics`)."""
 
 from __future__ import annotations
 
@@ -94,7 +72,7 @@ class Round:
 
 @dataclass(frozen=True)
 class TeamRecord:
-    """Who took which view, and the rounds (see the module notes).
+    """Who took which view, and the rounds.
 
     Attributes
     ----------
@@ -108,6 +86,15 @@ class TeamRecord:
     rounds : tuple of Round
         Round 0 is the start views (time 0).
     schema : int
+
+    Notes
+    -----
+    A team episode's :attr:`~hqcnbv.loop.episode.Episode.views` are every robot's views in
+    the order they were taken: the ``K`` start views (round 0), then round by round, robot 0
+    first; a view's ``coverage`` is the team's after it, and its ``path_length`` the team's
+    cumulative path (so ``Episode.total_path_length`` is the total path over all robots).
+    The record adds which view is whose (:attr:`tracks`) and the rounds (:class:`Round`).
+    ``TEAM_SCHEMA`` versions the block; a record without it is a single-robot episode.
     """
 
     n_robots: int
@@ -152,13 +139,25 @@ class TeamRecord:
 
 
 def team_metrics(record: TeamRecord, step_lengths: Sequence[float]) -> dict[str, Any]:
-    """The Explore-Bench metrics of the module notes.
+    """The Explore-Bench metrics of a team episode.
 
     Parameters
     ----------
     record : TeamRecord
     step_lengths : sequence of float
         Every view's ``step_length`` [units], in the episode's order.
+
+    Notes
+    -----
+    - ``makespan``: the sum of the rounds' times, a round's time being its longest move at
+      unit speed [units of path = units of time];
+    - ``makespan_to``: the makespan at the end of the first round whose team coverage
+      reaches 0.9 / 0.95 (``None`` if never);
+    - ``total_path``: the executed path over all robots [units]; ``robot_path`` per robot;
+    - ``overlap_rate``: ``sum_i c_i - c`` with ``c_i`` robot ``i``'s own coverage (the free
+      cells its own camera observed over all free cells) and ``c`` the team's: 0 when no
+      cell was seen by two robots, up to ``K - 1``;
+    - ``coverage_spread``: the population standard deviation of the final ``c_i``.
     """
     robot_path = [float(sum(step_lengths[i] for i in t)) for t in record.tracks]
     last = record.rounds[-1] if record.rounds else None

@@ -1,10 +1,6 @@
-"""The team planner interface: what a team of ``K`` robots' planner sees and returns.
-
-Centralised planning with perfect communication is assumed: one planner sees the one shared
-map and every robot's pose, and answers with one proposal per robot for the round. A team
-planner is also a :class:`~hqcnbv.planners.base.Planner` (a team of one), so it sits in the
-one planner table and passes the single-robot conformance checker.
-"""
+"""The team planner interface: what a team of ``K`` robots' planner sees
+(:class:`TeamObservation`) and returns (:class:`TeamPlan`), and the protocol
+(:class:`TeamPlanner`)."""
 
 from __future__ import annotations
 
@@ -76,7 +72,15 @@ class TeamPlan:
 
 @runtime_checkable
 class TeamPlanner(Planner, Protocol):
-    """A planner of ``K`` robots' next views on one shared map."""
+    """A planner of ``K`` robots' next views on one shared map.
+
+    Notes
+    -----
+    Centralised planning with perfect communication is assumed: one planner sees the one
+    shared map and every robot's pose, and answers with one proposal per robot for the
+    round. A team planner is also a :class:`~hqcnbv.planners.base.Planner` (a team of one),
+    so it sits in the one planner table and passes the single-robot conformance checker.
+    """
 
     def reset_team(self, context: PlanningContext, rng: np.random.Generator,
                    n_robots: int) -> None:

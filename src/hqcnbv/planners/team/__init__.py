@@ -1,11 +1,7 @@
-"""Team exploration's decision core: the joint cost of ``K`` robots' next views and its
-solvers (classical and circuit), on synthetic instances or built from a shared map.
-
-- :mod:`.cost`: :class:`TeamCost`, ``J(x) = sum_i u_i(x_i) + sum_{i<j} w_ij(x_i, x_j)``;
-- :mod:`.terms`, :mod:`.build`, :mod:`.synthetic`: where ``u`` and ``w`` come from;
-- :mod:`.exact`, :mod:`.cpsat`, :mod:`.anneal`, :mod:`.burgard`, :mod:`.sampling`: classical
-  solvers; :mod:`.circuit`: CVaR-VQE and QAOA; all return a :class:`TeamSolution`.
-"""
+"""Team exploration's decision core: the joint cost of ``K`` robots' next
+views (:mod:`.cost`; ``u`` and ``w`` from :mod:`.terms`, :mod:`.build` or :mod:`.synthetic`)
+and its solvers, classical (:mod:`.exact`, :mod:`.cpsat`, :mod:`.anneal`, :mod:`.burgard`,
+:mod:`.sampling`) and circuit (:mod:`.circuit`), each returning a :class:`TeamSolution`."""
 
 from __future__ import annotations
 

@@ -1,21 +1,5 @@
-r"""Simulated annealing over assignments, one robot's view changed at a time.
-
-Hand-written: scipy's annealers are for continuous variables, and the packaged discrete ones
-either flip bits of a binary (QUBO/Ising) model, where a one-hot encoding of the views needs
-penalty terms (bit-flip annealing on such a QUBO did worse than random sampling on these
-instances), or draw from Python's global ``random`` with wall-clock schedules (``simanneal``),
-against the package's rule of explicit generators and count budgets.
-
-Notes
------
-A move picks a robot ``i`` uniformly and a new code uniformly among its other used codes; its
-change of ``J`` is local, ``Delta = u_i(a') - u_i(a) + sum_{j != i} (w_ij(a', x_j) -
-w_ij(a, x_j))``, and it is accepted with probability ``min(1, exp(-Delta / T))``. ``T``
-falls geometrically from ``t_start`` to ``t_end`` times the spread of the used ``u`` over
-``steps`` moves. Each restart begins at an assignment drawn uniformly over the used codes.
-Counting: one evaluation per restart's start and one per proposed move, so
-``n_evaluations = restarts (steps + 1)``.
-"""
+r"""Simulated annealing over assignments, one robot's view changed at a
+time (:func:`solve_anneal`)."""
 
 from __future__ import annotations
 
@@ -61,7 +45,25 @@ class AnnealOptions(OptionsMixin):
 
 def solve_anneal(cost: TeamCost, rng: np.random.Generator, *,
                  options: AnnealOptions | None = None) -> TeamSolution:
-    """The best assignment annealing finds (module notes)."""
+    """The best assignment annealing finds.
+
+    Notes
+    -----
+    A move picks a robot ``i`` uniformly and a new code uniformly among its other used codes;
+    its change of ``J`` is local, ``Delta = u_i(a') - u_i(a) + sum_{j != i} (w_ij(a', x_j) -
+    w_ij(a, x_j))``, and it is accepted with probability ``min(1, exp(-Delta / T))``. ``T``
+    falls geometrically from ``t_start`` to ``t_end`` times the spread of the used ``u``
+    over ``steps`` moves. Each restart begins at an assignment drawn uniformly over the used
+    codes. Counting: one evaluation per restart's start and one per proposed move, so
+    ``n_evaluations = restarts (steps + 1)``.
+
+    Hand-written: scipy's annealers are for continuous variables, and the packaged discrete
+    ones either flip bits of a binary (QUBO/Ising) model, where a one-hot encoding of the
+    views needs penalty terms (bit-flip annealing on such a QUBO did worse than random
+    sampling on these instances), or draw from Python's global ``random`` with wall-clock
+    schedules (``simanneal``), against the package's rule of explicit generators and count
+    budgets.
+    """
     o = options or AnnealOptions()
     k = cost.n_robots
     # w_ij as seen from robot i: table[i][j][a_i, a_j]

@@ -1,20 +1,6 @@
-"""The team cost of one round from what the planners see: the shared map, the ``K`` poses and
-the objective formulation's candidate machinery.
-
-Notes
------
-Robot ``i``'s codes are exactly the objective formulation's (``position_bits +
-heading_bits`` qubits, :mod:`hqcnbv.planners.hqc.objective.cost`): its candidates
-(:func:`~hqcnbv.planners.hqc.objective.candidates.candidate_set` from its own pose on the
-shared map) and its eq.-1 cost ``u_i = J_i`` with the same padding of uninformative and unused
-codes. A view's cells are the unknown cells its camera sees at the code's heading
-(:func:`~hqcnbv.planners.gain.visible_unknown`, the cells its gain counts, before the
-objective's tabu and shadow discounts); the pair terms use them over the same ``gain_scale`` as
-``E`` (:mod:`hqcnbv.planners.team.terms`), with ``separation`` = two clearance radii of the
-motion model. With ``gain_norm="max"`` every robot's ``E`` is put over the team's largest gain
-(one unit for all robots and the overlaps; :func:`common_scale`). Centralised planning with
-perfect communication is assumed (one map).
-"""
+"""The team cost of one round from what the planners see: the shared
+map, the ``K`` poses and the objective formulation's candidate machinery
+(:func:`build_team_cost`), with the makespan-aware travel terms (:func:`travel_spread`)."""
 
 from __future__ import annotations
 
@@ -80,7 +66,7 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
                     blockers: Sequence[Pose] = (),
                     candidates: Sequence[CandidateSet] | None = None,
                     travel: str = "sum") -> TeamProblem | None:
-    """The round's :class:`TeamProblem` (module notes); ``None`` when some robot has no
+    """The round's :class:`TeamProblem`; ``None`` when some robot has no
     candidate with a positive gain.
 
     Parameters
@@ -103,6 +89,21 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
         The robots' candidates if already built (:func:`robot_candidates`, same options).
     travel : {"sum", "pairmax"}
         ``"pairmax"`` adds :func:`travel_spread` to the pair terms.
+
+    Notes
+    -----
+    Robot ``i``'s codes are exactly the objective formulation's (``position_bits +
+    heading_bits`` qubits, :mod:`hqcnbv.planners.hqc.objective.cost`): its candidates
+    (:func:`~hqcnbv.planners.hqc.objective.candidates.candidate_set` from its own pose on the
+    shared map) and its eq.-1 cost ``u_i = J_i`` with the same padding of uninformative and
+    unused codes. A view's cells are the unknown cells its camera sees at the code's heading
+    (:func:`~hqcnbv.planners.gain.visible_unknown`, the cells its gain counts, before the
+    objective's tabu and shadow discounts); the pair terms use them over the same
+    ``gain_scale`` as ``E`` (:func:`~hqcnbv.planners.team.terms.team_cost_of_views`), with
+    ``separation`` = two clearance radii of the motion model. With ``gain_norm="max"`` every
+    robot's ``E`` is put over the team's largest gain (one unit for all robots and the
+    overlaps; :func:`common_scale`). Centralised planning with perfect communication is
+    assumed (one map).
     """
     o = options or ObjectiveOptions()
     cam, res = context.camera, context.resolution
@@ -145,9 +146,9 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
     others = np.array([(p.x, p.y) for p in blockers], dtype=np.float64).reshape(-1, 2)
     spread = None
     if travel == "pairmax" and k > 1:
-        t = np.stack([np.where(tb.gain > 0, tb.weights.lambda_m * tb.path / tb.path_scale, 0.0)
-                      for tb in tables])
-        spread = travel_spread(t, gains > 0)
+        own = np.stack([np.where(tb.gain > 0, tb.weights.lambda_m * tb.path / tb.path_scale,
+                                 0.0) for tb in tables])
+        spread = travel_spread(own, gains > 0)
     elif travel not in TRAVEL:
         raise ValueError(f"unknown travel {travel!r}")
     cost = team_cost_of_views(u, cells, goals, here, n_cells=m.size, gain_scale=scale,

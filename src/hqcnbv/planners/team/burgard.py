@@ -1,17 +1,5 @@
-"""Coordinated sequential assignment (Burgard, Moors, Stachniss and Schneider, IEEE T-RO
-21(3), 2005), on the team cost.
-
-Notes
------
-Burgard et al. repeatedly pick, over every unassigned robot and target, the pair of highest
-utility minus travel cost, then discount the utility of the targets near the chosen one by
-the probability that they are seen from it. On the team cost, a robot's utility minus cost is
-``-u_i(c)`` and the discount of view ``c`` by the views already assigned is ``sum_{j
-assigned} w_ij(c, x_j)`` (the cells the others will see, and the clearance conflicts). So each
-of the ``K`` steps assigns ``argmin_{i unassigned, c used} u_i(c) + sum_{j assigned}
-w_ij(c, x_j)`` (ties: lowest robot, then lowest code). Counting: one evaluation per
-(robot, code) scored: at each step, the used codes of every unassigned robot.
-"""
+"""Coordinated sequential assignment (Burgard, Moors, Stachniss and
+Schneider, IEEE T-RO 21(3), 2005) on the team cost (:func:`solve_burgard`)."""
 
 from __future__ import annotations
 
@@ -24,7 +12,20 @@ __all__ = ["solve_burgard"]
 
 
 def solve_burgard(cost: TeamCost) -> TeamSolution:
-    """The sequential assignment of the module notes."""
+    """Burgard et al.'s sequential assignment on ``cost``.
+
+    Notes
+    -----
+    Burgard et al. repeatedly pick, over every unassigned robot and target, the pair of
+    highest utility minus travel cost, then discount the utility of the targets near the
+    chosen one by the probability that they are seen from it. On the team cost, a robot's
+    utility minus cost is ``-u_i(c)`` and the discount of view ``c`` by the views already
+    assigned is ``sum_{j assigned} w_ij(c, x_j)`` (the cells the others will see, and the
+    clearance conflicts). So each of the ``K`` steps assigns ``argmin_{i unassigned, c used}
+    u_i(c) + sum_{j assigned} w_ij(c, x_j)`` (ties: lowest robot, then lowest code).
+    Counting: one evaluation per (robot, code) scored: at each step, the used codes of every
+    unassigned robot.
+    """
     k = cost.n_robots
     marginal = np.array(cost.u, dtype=np.float64)
     marginal[~np.asarray(cost.used)] = np.inf

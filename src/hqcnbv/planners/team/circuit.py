@@ -1,28 +1,6 @@
-r"""Circuit solvers of the team cost: ``K`` registers of ``b`` qubits, ``J`` as a diagonal.
-
-The joint table ``J`` (:meth:`~hqcnbv.planners.team.cost.TeamCost.diagonal`, register ``i`` on
-qubits ``i b .. i b + b - 1``) rescaled to ``[0, 1]`` (same order, argmin and CVaR tails) is
-the circuit's :class:`~hqcnbv.quantum.diagonal.DiagonalCost`; it is never expanded into Pauli
-terms on the statevector engine. Two circuits (option ``ansatz``):
-
-- ``"registers"``: CVaR-VQE on the paper-style register ansatz with entanglers between the
-  registers (:func:`~hqcnbv.quantum.registers.build_register_ansatz`, ``entanglers``,
-  ``layers``), started from small random angles;
-- ``"qaoa"``: QAOA with ``p = layers`` (:mod:`hqcnbv.quantum.qaoa`; on the statevector engine
-  each cost layer is one elementwise phase pass over the state), started on its linear ramp.
-
-Both are optimised by the package's optimizers on the engine's prepared problem (exact adjoint
-gradients on the statevector engine), then ``shots`` outcomes are drawn and the lowest-``J``
-assignment among them is the decision.
-
-Notes
------
-Counting: ``n_evaluations`` is the number of assignments whose ``J`` the readout looks up
-(``shots``). On hardware each energy evaluation would itself be estimated from ``shots``
-outcomes, so ``diagnostics["cost_evaluations"] = (n_energy_evaluations + 1) shots`` is the
-circuit's cost-evaluation count at equal footing with the classical solvers (the control
-"random at equal cost evaluations" draws that many).
-"""
+r"""Circuit solvers of the team cost: ``K`` registers of ``b`` qubits,
+``J`` as a diagonal, optimised by CVaR-VQE on the register ansatz or by QAOA
+(:func:`solve_circuit`)."""
 
 from __future__ import annotations
 
@@ -56,7 +34,7 @@ class CircuitOptions(OptionsMixin):
     Parameters
     ----------
     ansatz : {"registers", "qaoa"}
-        See the module docstring.
+        See :func:`solve_circuit`.
     layers : int
         Ansatz layers, or QAOA's ``p``.
     entanglers : {"inter", "intra", "none"}
@@ -143,6 +121,31 @@ def solve_circuit(cost: TeamCost, rng: np.random.Generator, *,
     optimizer : Optimizer, optional
         Default: ``options.optimizer`` with ``options.iterations`` (and, for Adam,
         ``options.learning_rate``).
+
+    Notes
+    -----
+    The joint table ``J`` (:meth:`~hqcnbv.planners.team.cost.TeamCost.diagonal`, register
+    ``i`` on qubits ``i b .. i b + b - 1``) rescaled to ``[0, 1]`` (same order, argmin and
+    CVaR tails) is the circuit's :class:`~hqcnbv.quantum.diagonal.DiagonalCost`; it is never
+    expanded into Pauli terms on the statevector engine (:func:`circuit_problem`). Two
+    circuits (option ``ansatz``):
+
+    - ``"registers"``: CVaR-VQE on the paper-style register ansatz with entanglers between
+      the registers (:func:`~hqcnbv.quantum.registers.build_register_ansatz`,
+      ``entanglers``, ``layers``), started from small random angles;
+    - ``"qaoa"``: QAOA with ``p = layers`` (:mod:`hqcnbv.quantum.qaoa`; on the statevector
+      engine each cost layer is one elementwise phase pass over the state), started on its
+      linear ramp.
+
+    Both are optimised by the package's optimizers on the engine's prepared problem (exact
+    adjoint gradients on the statevector engine), then ``shots`` outcomes are drawn and the
+    lowest-``J`` assignment among them is the decision.
+
+    Counting: ``n_evaluations`` is the number of assignments whose ``J`` the readout looks up
+    (``shots``). On hardware each energy evaluation would itself be estimated from ``shots``
+    outcomes, so ``diagnostics["cost_evaluations"] = (n_energy_evaluations + 1) shots`` is
+    the circuit's cost-evaluation count at equal footing with the classical solvers (the
+    control "random at equal cost evaluations" draws that many).
     """
     o = options or CircuitOptions()
     _, prepared, start, unit = circuit_problem(cost, o, rng, engine)

@@ -1,25 +1,5 @@
-r"""The team cost of one round: ``J(x_1..x_K) = sum_i u_i(x_i) + sum_{i<j} w_ij(x_i, x_j)``.
-
-An assignment ``x = (x_1, .., x_K)`` gives every robot ``i`` one code ``x_i`` of its ``b``-bit
-candidate list (``2^b`` codes; the unused ones padded with a large ``u``). ``u_i`` is robot
-``i``'s eq.-1 cost, ``w_ij`` the pair term (cells both views would see, plus a proximity
-penalty); how they are built from a map is :mod:`hqcnbv.planners.team.build`, so that the
-solvers can be run on synthetic instances (:mod:`hqcnbv.planners.team.synthetic`).
-
-Notes
------
-Register order of the joint diagonal (:meth:`TeamCost.diagonal`): ``K`` registers of ``b``
-qubits, register ``i`` on qubits ``i b .. i b + b - 1``, so the basis-state index of ``x`` is
-``k = sum_i x_i 2^(i b)`` (robot 0 in the lowest bits, Qiskit's little-endian order inside
-each register: qubit ``i b + q`` is bit ``q`` of ``x_i``). The table is built robot by robot
-by broadcasting, ``2^(K b)`` float64 values, refused above ``max_qubits`` (default 24:
-128 MiB).
-
-The pairwise sum counts a cell seen by three views twice where the union counts it once:
-:meth:`TeamCost.union_gain` is the true number of distinct cells the ``K`` views see (needs the
-views' cell sets), :meth:`TeamCost.pairwise_gain` the estimate ``sum_i g_i - sum_{i<j}
-|V_i & V_j|`` that ``J`` is built on.
-"""
+r"""The team cost of one round, ``J(x_1..x_K) = sum_i u_i(x_i) +
+sum_{i<j} w_ij(x_i, x_j)`` (:class:`TeamCost`), and the basis-state index of an assignment."""
 
 from __future__ import annotations
 
@@ -56,7 +36,7 @@ def index_assignment(index: ArrayLike, n_robots: int, bits: int) -> NDArray[np.i
 
 @dataclass(frozen=True, eq=False)
 class TeamCost:
-    """The pairwise team cost of one round (see the module notes).
+    """The pairwise team cost of one round.
 
     Parameters
     ----------
@@ -77,6 +57,20 @@ class TeamCost:
     ----------
     n_robots, bits : int
         ``K`` and ``b``.
+
+    Notes
+    -----
+    An assignment ``x = (x_1, .., x_K)`` gives every robot ``i`` one code ``x_i`` of its
+    ``b``-bit candidate list (``2^b`` codes; the unused ones padded with a large ``u``).
+    ``u_i`` is robot ``i``'s eq.-1 cost, ``w_ij`` the pair term (cells both views would see,
+    plus a proximity penalty); how they are built from a map is
+    :mod:`hqcnbv.planners.team.build`, so that the solvers can be run on synthetic instances
+    (:mod:`hqcnbv.planners.team.synthetic`).
+
+    The pairwise sum counts a cell seen by three views twice where the union counts it once:
+    :meth:`union_gain` is the true number of distinct cells the ``K`` views see (needs the
+    views' cell sets), :meth:`pairwise_gain` the estimate ``sum_i g_i - sum_{i<j} |V_i &
+    V_j|`` that ``J`` is built on.
     """
 
     u: NDArray[np.float64]
@@ -161,7 +155,17 @@ class TeamCost:
 
     def diagonal(self, *, max_qubits: int = MAX_TABLE_QUBITS) -> DiagonalCost:
         """``J`` of every assignment as a :class:`DiagonalCost` on ``K b`` qubits, in the
-        register order of the module notes (ConfigError above ``max_qubits``)."""
+        register order below (ConfigError above ``max_qubits``).
+
+        Notes
+        -----
+        Register order: ``K`` registers of ``b`` qubits, register ``i`` on qubits ``i b .. i b +
+        b - 1``, so the basis-state index of ``x`` is ``k = sum_i x_i 2^(i b)`` (robot 0 in the
+        lowest bits, Qiskit's little-endian order inside each register: qubit ``i b + q`` is bit
+        ``q`` of ``x_i``; :func:`assignment_index`). The table is built robot by robot by
+        broadcasting, ``2^(K b)`` float64 values, refused above ``max_qubits`` (default 24:
+        128 MiB).
+        """
         return DiagonalCost(self.table(max_qubits=max_qubits))
 
     def table(self, *, max_qubits: int = MAX_TABLE_QUBITS) -> NDArray[np.float64]:

@@ -1,17 +1,5 @@
-r"""The team cost as a CP-SAT model (OR-Tools), for instances too large to enumerate.
-
-Notes
------
-One Boolean ``z_ic`` per robot ``i`` and used code ``c`` with ``sum_c z_ic = 1``; one Boolean
-``y_iajb >= z_ia + z_jb - 1`` per pair and code pair with ``w_ij(a, b) > 0`` (every ``w`` is
-non-negative, so minimisation holds ``y`` at the product). The objective is
-``sum round(s u) z + sum round(s w) y`` with ``s = scale``; the returned cost is ``J`` of the
-solution evaluated exactly, and the bound is CP-SAT's objective bound over ``s`` minus the
-largest rounding error, ``(K + sum_pairs 1) / (2 s)``, so it is a lower bound on the true
-``min J``. Budgets are deterministic counts: one worker, ``max_deterministic_time`` (CP-SAT's
-deterministic work units, not seconds) and an optional conflict limit; the random seed is
-fixed, so a run is reproducible.
-"""
+r"""The team cost as a CP-SAT model (OR-Tools), for instances too large
+to enumerate (:func:`solve_cpsat`)."""
 
 from __future__ import annotations
 
@@ -59,8 +47,21 @@ class CpSatOptions(OptionsMixin):
 
 
 def solve_cpsat(cost: TeamCost, *, options: CpSatOptions | None = None) -> TeamSolution:
-    """Minimise ``J`` with CP-SAT (module notes); ``n_evaluations`` is 1 (the final
-    assignment's exact ``J``), the search's effort is in ``diagnostics``."""
+    """Minimise ``J`` with CP-SAT; ``n_evaluations`` is 1 (the final
+    assignment's exact ``J``), the search's effort is in ``diagnostics``.
+
+    Notes
+    -----
+    One Boolean ``z_ic`` per robot ``i`` and used code ``c`` with ``sum_c z_ic = 1``; one
+    Boolean ``y_iajb >= z_ia + z_jb - 1`` per pair and code pair with ``w_ij(a, b) > 0``
+    (every ``w`` is non-negative, so minimisation holds ``y`` at the product). The objective
+    is ``sum round(s u) z + sum round(s w) y`` with ``s = scale``; the returned cost is ``J``
+    of the solution evaluated exactly, and the bound is CP-SAT's objective bound over ``s``
+    minus the largest rounding error, ``(K + sum_pairs 1) / (2 s)``, so it is a lower bound
+    on the true ``min J``. Budgets are deterministic counts: one worker,
+    ``max_deterministic_time`` (CP-SAT's deterministic work units, not seconds) and an
+    optional conflict limit; the random seed is fixed, so a run is reproducible.
+    """
     from ortools.sat.python import cp_model
 
     o = options or CpSatOptions()

@@ -1,11 +1,5 @@
-"""Exact minimisation of the team cost by brute force, chunked and vectorised.
-
-Chunks fix the last robot's code: for each code ``c`` of robot ``K-1`` the other robots'
-table (``2^((K-1) b)`` values, robot ``K-1``'s pair terms folded into their ``u``) is built by
-broadcasting and its argmin taken, so memory stays at ``2^((K-1) b)`` values while every one
-of the ``2^(K b)`` assignments is evaluated. Ties go to the lowest basis-state index
-(:func:`~hqcnbv.planners.team.cost.assignment_index`), as :meth:`DiagonalCost.argmin` does.
-"""
+"""Exact minimisation of the team cost by brute force, chunked and
+vectorised (:func:`solve_exact`)."""
 
 from __future__ import annotations
 
@@ -34,6 +28,15 @@ def solve_exact(cost: TeamCost, *, max_qubits: int = MAX_EXACT_QUBITS) -> TeamSo
     -------
     TeamSolution
         ``n_evaluations = 2^(K b)``; ``bound`` = ``cost``, ``gap`` 0, ``optimal``.
+
+    Notes
+    -----
+    Chunks fix the last robot's code: for each code ``c`` of robot ``K-1`` the other robots'
+    table (``2^((K-1) b)`` values, robot ``K-1``'s pair terms folded into their ``u``) is
+    built by broadcasting and its argmin taken, so memory stays at ``2^((K-1) b)`` values
+    while every one of the ``2^(K b)`` assignments is evaluated. Ties go to the lowest
+    basis-state index (:func:`~hqcnbv.planners.team.cost.assignment_index`), as
+    :meth:`DiagonalCost.argmin` does.
     """
     if cost.n_qubits > max_qubits:
         raise ConfigError(f"{cost.n_qubits} qubits exceed the brute-force cap of {max_qubits}",

@@ -1,15 +1,6 @@
-"""``independent``: every robot runs its own single-robot planner on the shared map and
-ignores the others (the explore_lite-style baseline: m-explore does not coordinate robots).
-
-Robot ``i``'s planner (option ``planner``, ``greedy`` by default, with ``options``) sees the
-shared map and its own pose only. For a team of one it is that planner, reset with the
-episode's generator itself, so its episodes are that planner's; for ``K > 1`` robot ``i``'s
-generator is the ``i``-th child spawned from the episode's. Goals that clash are left to the
-loop, which blocks them (:mod:`hqcnbv.loop.team`). Each round records the chosen views' true
-union gain beside the pairwise estimate (sum of gains minus pairwise overlaps), from the
-unknown cells each view would see (:func:`~hqcnbv.planners.gain.visible_unknown`); there is
-no joint cost, as the robots' choices are not codes of a team cost.
-"""
+"""``independent``: every robot runs its own single-robot planner on the
+shared map and ignores the others (:class:`IndependentPlanner`, the explore_lite-style
+baseline: m-explore does not coordinate robots)."""
 
 from __future__ import annotations
 
@@ -58,7 +49,20 @@ class IndependentOptions(OptionsMixin):
 
 
 class IndependentPlanner:
-    """``independent`` (module notes)."""
+    """``independent``: one single-robot planner per robot.
+
+    Notes
+    -----
+    Robot ``i``'s planner (option ``planner``, ``greedy`` by default, with ``options``) sees
+    the shared map and its own pose only. For a team of one it is that planner, reset with
+    the episode's generator itself, so its episodes are that planner's; for ``K > 1`` robot
+    ``i``'s generator is the ``i``-th child spawned from the episode's. Goals that clash are
+    left to the loop, which blocks them (:class:`~hqcnbv.loop.team.TeamExplorationEnv`).
+    Each round records the chosen views' true union gain beside the pairwise estimate (sum
+    of gains minus pairwise overlaps), from the unknown cells each view would see
+    (:func:`~hqcnbv.planners.gain.visible_unknown`); there is no joint cost, as the robots'
+    choices are not codes of a team cost.
+    """
 
     name: ClassVar[str] = "independent"
     Options: ClassVar[type[IndependentOptions]] = IndependentOptions

@@ -1,9 +1,8 @@
-"""The classical team planners on the team cost: ``coordinated`` (Burgard et al. 2005),
-``joint-exact`` (brute force, CP-SAT above its cap) and ``joint-anneal``.
-
-Each is a :class:`~hqcnbv.planners.team.planner.JointPlanner`: the round (candidates, cost,
-reference, proposals, diagnostics) is the shared one, only the solver differs.
-"""
+"""The classical team planners on the team cost: ``coordinated``
+(Burgard et al. 2005), ``joint-exact`` (brute force, CP-SAT above its cap) and
+``joint-anneal``, each a :class:`~hqcnbv.planners.team.planner.JointPlanner` whose round
+(candidates, cost, reference, proposals, diagnostics) is the shared one; only the solver
+differs."""
 
 from __future__ import annotations
 

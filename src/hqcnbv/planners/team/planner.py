@@ -1,28 +1,6 @@
-"""The joint team planners' common round: candidates, the team cost, a solver's assignment,
-the reference optimum, the proposals and the round's diagnostics.
-
-Notes
------
-Each round, every robot's candidates come from its own pose on the shared map
-(:func:`~hqcnbv.planners.team.build.robot_candidates`, the objective formulation's rules);
-robots with no candidate of positive gain stay (their proposal is ``done``) and block goals
-as the others' poses do. The planned robots' :class:`~hqcnbv.planners.team.cost.TeamCost` is
-built (:func:`~hqcnbv.planners.team.build.build_team_cost`) and handed to the planner's
-solver (:meth:`JointPlanner.solve`). A robot's code names a position and a heading; it goes
-there by the objective formulation's executed path (the straight move when valid, else the
-smoothed shortest path), and an unused code (a solver may pick one) turns in place. The team
-is done when no robot has a candidate.
-
-Every round records (``diagnostics``) the chosen joint cost ``J``, the reference cost: the
-exact optimum (brute force, :func:`~hqcnbv.planners.team.exact.solve_exact`) while ``K b <=
-reference_qubits``, else the best known (the lower of the chosen cost and an annealing run on
-its own generator, so the reference never changes the decision), the gap to it, the times,
-and the chosen views' true union gain beside the pairwise estimate ``J`` is built on.
-
-A viewpoint ``(row, col, heading)`` goes on the team's tabu list (option ``tabu``) when none
-of the unknown cells its view was predicted to see became known in the round it was taken;
-no robot proposes it again (the gain model is optimistic: unknown cells do not occlude).
-"""
+"""The joint team planners' common round (:class:`JointPlanner`):
+candidates, the team cost, a solver's assignment, the reference optimum
+(:func:`round_reference`), the proposals and the round's diagnostics."""
 
 from __future__ import annotations
 
@@ -63,7 +41,7 @@ class JointOptions(OptionsMixin):
         Largest ``K b`` whose exact optimum is computed every round as the reference (above:
         the best known).
     tabu : bool
-        Keep the team's tabu list of viewpoints (module notes).
+        Keep the team's tabu list of viewpoints (:meth:`JointPlanner.plan_team`).
     travel : {"sum", "pairmax"}
         How ``J`` counts the robots' travel: ``"sum"`` (default) every robot's own eq.-1
         term; ``"pairmax"`` also the makespan-aware pair terms of
@@ -87,8 +65,16 @@ class JointOptions(OptionsMixin):
 
 def round_reference(cost: TeamCost, chosen: TeamSolution, rng: np.random.Generator, *,
                     max_qubits: int) -> dict[str, Any]:
-    """The reference of the module notes: ``{"reference": "exact" | "best-known",
-    "reference_cost", "gap", "reference_time_s"}``."""
+    """The round's reference: ``{"reference": "exact" | "best-known",
+    "reference_cost", "gap", "reference_time_s"}``.
+
+    Notes
+    -----
+    The exact optimum (brute force, :func:`~hqcnbv.planners.team.exact.solve_exact`) while
+    ``K b <= max_qubits``, else the best known: the lower of the chosen cost and an
+    annealing run on ``rng`` (the reference's own generator, so that the reference never
+    changes the decision).
+    """
     t0 = time.perf_counter()
     if chosen.optimal:
         kind, value = "exact", chosen.cost
@@ -102,7 +88,7 @@ def round_reference(cost: TeamCost, chosen: TeamSolution, rng: np.random.Generat
 
 
 class JointPlanner:
-    """A team planner deciding the round jointly on the team cost (module notes).
+    """A team planner deciding the round jointly on the team cost (:meth:`plan_team`).
 
     Subclasses set ``name``, ``Options`` and :meth:`solve`.
 
@@ -152,7 +138,30 @@ class JointPlanner:
         raise NotImplementedError
 
     def plan_team(self, obs: TeamObservation) -> TeamPlan:
-        """Every robot's next view (module notes)."""
+        """Every robot's next view.
+
+        Notes
+        -----
+        Every robot's candidates come from its own pose on the shared map
+        (:func:`~hqcnbv.planners.team.build.robot_candidates`, the objective formulation's
+        rules); robots with no candidate of positive gain stay (their proposal is ``done``) and
+        block goals as the others' poses do. The planned robots'
+        :class:`~hqcnbv.planners.team.cost.TeamCost` is built
+        (:func:`~hqcnbv.planners.team.build.build_team_cost`) and handed to the planner's solver
+        (:meth:`solve`). A robot's code names a position and a heading; it goes there by the
+        objective formulation's executed path (the straight move when valid, else the smoothed
+        shortest path), and an unused code (a solver may pick one) turns in place. The team is
+        done when no robot has a candidate.
+
+        Every round records (``diagnostics``) the chosen joint cost ``J``, the reference
+        (:func:`round_reference`), the gap to it, the times, and the chosen views' true union
+        gain beside the pairwise estimate ``J`` is built on.
+
+        A viewpoint ``(row, col, heading)`` goes on the team's tabu list (option ``tabu``) when
+        none of the unknown cells its view was predicted to see became known in the round it
+        was taken; no robot proposes it again (the gain model is optimistic: unknown cells do
+        not occlude).
+        """
         o = self.options
         t0 = time.perf_counter()
         m = np.asarray(obs.map)

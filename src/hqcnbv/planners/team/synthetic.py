@@ -1,15 +1,6 @@
-"""Synthetic team instances: ``K`` robots clustered on an open grid, each with ``2^b`` disc
-views (for the solvers' tests and benchmarks; no map, no planner).
-
-Notes
------
-Robot poses are drawn uniformly within ``cluster`` [cells] of the grid centre; each view's goal
-within ``reach`` [cells] of its robot, its cells a disc of ``radius`` [cells] around the goal
-with each cell kept with probability ``density`` (occlusion stand-in). ``u = -|V| / scale +
-lambda_m |goal - pose| / reach`` with ``scale`` the largest ``|V|`` of the instance; the pair
-terms are :func:`~hqcnbv.planners.team.terms.team_cost_of_views`. The defaults give about half
-of the cross-robot view pairs a shared cell (:func:`overlap_fraction`).
-"""
+"""Synthetic team instances: ``K`` robots clustered on an open grid, each
+with ``2^b`` disc views (:func:`synthetic_instance`, for the solvers' tests and benchmarks; no
+map, no planner)."""
 
 from __future__ import annotations
 
@@ -71,7 +62,18 @@ class SyntheticSpec(OptionsMixin):
 
 def synthetic_instance(spec: SyntheticSpec, rng: np.random.Generator | int | None = None
                        ) -> TeamCost:
-    """A :class:`TeamCost` of the module notes, drawn from ``rng``."""
+    """A synthetic :class:`TeamCost` of ``spec``, drawn from ``rng``.
+
+    Notes
+    -----
+    Robot poses are drawn uniformly within ``cluster`` [cells] of the grid centre; each view's
+    goal within ``reach`` [cells] of its robot, its cells a disc of ``radius`` [cells] around
+    the goal with each cell kept with probability ``density`` (occlusion stand-in). ``u =
+    -|V| / scale + lambda_m |goal - pose| / reach`` with ``scale`` the largest ``|V|`` of the
+    instance; the pair terms are :func:`~hqcnbv.planners.team.terms.team_cost_of_views`. The
+    defaults give about half of the cross-robot view pairs a shared cell
+    (:func:`overlap_fraction`).
+    """
     gen = np.random.default_rng(rng)
     k, n = spec.n_robots, 1 << spec.bits
     n_used = n if spec.n_used is None else spec.n_used

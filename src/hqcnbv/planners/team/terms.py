@@ -1,19 +1,6 @@
-"""The pair terms ``w_ij`` and the pose blocking of the team cost, from the views' cell sets
-and goal points (shared by the map builder and the synthetic instances).
-
-Notes
------
-For robots ``i < j`` and codes ``a, b``:
-
-``w_ij(a, b) = |V_ia & V_jb| / gain_scale + conflict * [ |g_ia - g_jb| < separation ]``
-
-with ``V`` a view's visible unknown cells, ``g`` its goal point [units] and ``separation``
-two clearances (two robot radii). A robot's current pose blocks the others' goals: ``u_j(b)``
-gains ``conflict`` where ``|g_jb - p_i| < separation`` for another robot's pose ``p_i``.
-``conflict`` defaults to ``1 + sum_i span_i`` (``span_i`` the spread of robot ``i``'s used
-``u``), so that a conflict costs more than any change of the robots' own terms can win.
-Padded (unused) codes never conflict: their ``u`` already puts them last.
-"""
+"""The pair terms ``w_ij`` and the pose blocking of the team cost, from
+the views' cell sets and goal points (:func:`team_cost_of_views`, shared by the map builder and
+the synthetic instances)."""
 
 from __future__ import annotations
 
@@ -42,7 +29,7 @@ def view_masks(cells: Sequence[Sequence[NDArray[np.int64]]], n_cells: int
 
 
 def default_conflict(u: NDArray[np.float64], used: NDArray[np.bool_]) -> float:
-    """``1 + sum_i span_i`` of the used codes' ``u`` (see the module notes)."""
+    """``1 + sum_i span_i`` of the used codes' ``u`` (see :func:`team_cost_of_views`)."""
     span = sum(float(np.ptp(u[i, used[i]])) for i in range(u.shape[0]))
     return 1.0 + span
 
@@ -54,7 +41,7 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
                        conflict: float | None = None,
                        blockers: NDArray[np.float64] | None = None,
                        extra: Sequence[NDArray[np.float64]] | None = None) -> TeamCost:
-    """The :class:`TeamCost` of per-robot unary costs and views (module notes).
+    """The :class:`TeamCost` of per-robot unary costs and views.
 
     Parameters
     ----------
@@ -83,6 +70,20 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
     extra : sequence of ndarray, shape (2^b, 2^b), optional
         More pair terms [cost units], pairs ``i < j`` in lexicographic order, added to
         ``w`` (the default conflict then also exceeds their largest values' sum).
+
+    Notes
+    -----
+    For robots ``i < j`` and codes ``a, b``:
+
+    ``w_ij(a, b) = |V_ia & V_jb| / gain_scale + conflict * [ |g_ia - g_jb| < separation ]``
+
+    with ``V`` a view's visible unknown cells, ``g`` its goal point [units] and
+    ``separation`` two clearances (two robot radii). A robot's current pose blocks the
+    others' goals: ``u_j(b)`` gains ``conflict`` where ``|g_jb - p_i| < separation`` for
+    another robot's pose ``p_i``. ``conflict`` defaults to ``1 + sum_i span_i`` (``span_i``
+    the spread of robot ``i``'s used ``u``), so that a conflict costs more than any change of
+    the robots' own terms can win. Padded (unused) codes never conflict: their ``u`` already
+    puts them last.
     """
     k = u.shape[0]
     u = np.array(u, dtype=np.float64)
@@ -99,7 +100,8 @@ def team_cost_of_views(u: NDArray[np.float64], cells: Sequence[Sequence[NDArray[
         for bx, by in (() if blockers is None else blockers):
             near = np.hypot(goals[j][:, 0] - bx, goals[j][:, 1] - by) < separation
             u[j] += pen * (near & used[j])
-    ws, overlaps = [], []
+    ws: list[NDArray[np.float64]] = []
+    overlaps = []
     for i in range(k):
         for j in range(i + 1, k):
             ov = np.asarray((masks[i] @ masks[j].T).toarray(), dtype=np.int64)
