@@ -12,6 +12,11 @@ readout samples, at its hardware-equivalent cost evaluations, and random and ann
 wall time (a count: throughput measured in this run times the circuit's time). The gap is
 ``(J - J*) / |J*|``. Times are wall-clock on a shared machine: read the ratios.
 
+Then the team round itself (``--rounds``): the ``hqc`` planner's team formulation (CVaR-VQE,
+30 Adam steps on exact adjoint gradients, 1024 shots) on S4 at ``K x b`` = 2 x 6 = 12 and
+4 x 5 = 20 qubits, the median per-round solve time and plan time (candidates, cost, circuit,
+controls and the exact reference) against the targets (12 qubits <= 0.2 s, 20 qubits <= 2 s).
+
     python benchmarks/bench_team.py                      # default, a few minutes
     python benchmarks/bench_team.py --circuit-max-qubits 24 --iterations 30 --seeds 3
 """
@@ -126,6 +131,30 @@ def energy24(repeats: int) -> None:
           f"{sv[1]:.10f} vs {aer[1]:.10f} (|diff| {abs(sv[1] - aer[1]):.1e})")
 
 
+def team_rounds(n_rounds: int) -> None:
+    """Median round times of the ``hqc`` team formulation on S4 at 12 and 20 qubits."""
+    from hqcnbv.loop import explore_team
+    from hqcnbv.planners import make_planner
+    from hqcnbv.world import load_scene
+
+    scene = load_scene("S4")
+    print(f"\nteam rounds of hqc formulation=team on S4 ({n_rounds} rounds after the start)")
+    for k, pb, hb, target in ((2, 4, 2, 0.2), (4, 3, 2, 2.0)):
+        planner = make_planner("hqc", {"formulation": "team", "team": {
+            "position_bits": pb, "heading_bits": hb}})
+        ep = explore_team(scene, planner, robots=k, max_views=n_rounds + 1, seed=0)
+        assert ep.team is not None
+        rounds = [r for r in ep.team.rounds[1:] if "timings" in r.diagnostics]
+        solve = statistics.median(r.diagnostics["timings"]["solve_time_s"] for r in rounds)
+        plan = statistics.median(r.plan_time_s for r in rounds)
+        ref = statistics.median(r.diagnostics["reference_time_s"] for r in rounds)
+        gaps = [r.diagnostics["gap"] for r in rounds]
+        print(f"  K x b = {k} x {pb + hb} = {k * (pb + hb)} qubits: {len(rounds)} rounds, median "
+              f"solve {solve:.3f} s, reference {ref:.3f} s, whole round {plan:.3f} s (target "
+              f"<= {target:g} s for the circuit round); gap to exact median "
+              f"{100 * statistics.median(gaps):.2f} %, max {100 * max(gaps):.2f} %")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=1, help="instances per size")
@@ -140,6 +169,8 @@ def main() -> None:
     ap.add_argument("--energy-repeats", type=int, default=1)
     ap.add_argument("--no-energy24", action="store_true")
     ap.add_argument("--only-energy24", action="store_true")
+    ap.add_argument("--rounds", type=int, default=0,
+                    help="also time this many team rounds of hqc formulation=team on S4")
     args = ap.parse_args()
     # the register circuits go up to 24 qubits here (the package's default cap is lower)
     with use_limits(dataclasses.replace(active_limits(), max_qubits=24)):
@@ -167,6 +198,8 @@ def run(args: argparse.Namespace) -> None:
                   f"{int(statistics.median(v[2] for v in vals)):>10}")
     if not args.no_energy24:
         energy24(args.energy_repeats)
+    if args.rounds:
+        team_rounds(args.rounds)
 
 
 if __name__ == "__main__":

@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from hqcnbv.experiments.scenes import parse_generated, resolve_scene
+from hqcnbv.experiments.splits import TUNING_SEEDS
 from hqcnbv.loop import explore_team
 from hqcnbv.planners import make_planner
 from hqcnbv.world import load_scene
@@ -38,6 +40,16 @@ ARMS: dict[str, tuple[str, dict[str, Any]]] = {
 LEVEL = 0.95
 
 
+def tuning_scene(ref: str) -> Any:
+    """T1-T3 or a generated scene of the tuning seed range; anything else is refused."""
+    if ref in SCENES:
+        return load_scene(f"benchmarks/tuning_scenes/{ref}.yaml")
+    if ref.startswith("gen:") and parse_generated(ref)[1] in TUNING_SEEDS:
+        return resolve_scene(ref, None)
+    raise SystemExit(f"{ref!r} is not a tuning scene (T1-T3 or gen:KIND:SEED with SEED in "
+                     f"{TUNING_SEEDS.start}..{TUNING_SEEDS.stop - 1})")
+
+
 def measure(scene: Any, planner: str, options: dict[str, Any], k: int, seed: int,
             max_rounds: int) -> dict[str, Any]:
     """One team episode's makespan figures (random starts of master seed ``seed``)."""
@@ -48,7 +60,8 @@ def measure(scene: Any, planner: str, options: dict[str, Any], k: int, seed: int
     rounds = ep.team.rounds
     upto = next((i for i, r in enumerate(rounds) if r.coverage >= LEVEL), len(rounds) - 1)
     moves = [ep.views[v].step_length for r in rounds[1:upto + 1] for v in r.views if v >= 0]
-    return {"makespan95": ep.team.makespan_to(LEVEL), "rounds95": upto,
+    return {"makespan95": ep.team.makespan_to(LEVEL), "makespan90": ep.team.makespan_to(0.9),
+            "rounds95": upto,
             "round_time": float(np.mean([r.time for r in rounds[1:upto + 1]])) if upto else 0.0,
             "move": float(np.mean(moves)) if moves else 0.0,
             "total_path": float(ep.total_path_length), "coverage": float(ep.final_coverage),
@@ -74,8 +87,10 @@ def main() -> None:
     ap.add_argument("--arms", nargs="+", default=list(ARMS))
     ap.add_argument("--max-rounds", type=int, default=80)
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--scenes", nargs="+", default=list(SCENES),
+                    help="T1-T3 or generated tuning-range references (gen:KIND:SEED[:WxH])")
     args = ap.parse_args()
-    scenes = {n: load_scene(f"benchmarks/tuning_scenes/{n}.yaml") for n in SCENES}
+    scenes = {n: tuning_scene(n) for n in args.scenes}
     rows: list[dict[str, Any]] = []
     for k in args.robots:
         for arm in args.arms:
@@ -88,12 +103,14 @@ def main() -> None:
                     if args.out:
                         with args.out.open("a") as f:
                             f.write(json.dumps(r) + "\n")
-    report(rows)
+    for metric in ("makespan90", "makespan95"):
+        report(rows, metric)
 
 
-def report(rows: list[dict[str, Any]]) -> None:
-    """Print the medians and the paired differences to ``independent``."""
-    keys = ("makespan95", "rounds95", "round_time", "move", "total_path")
+def report(rows: list[dict[str, Any]], metric: str = "makespan95") -> None:
+    """Print the medians and the paired differences to ``independent`` in ``metric``
+    (``makespan95`` or ``makespan90``)."""
+    keys = ("makespan90", "makespan95", "rounds95", "round_time", "move", "total_path")
     for k in sorted({r["robots"] for r in rows}):
         print(f"\nK = {k}: medians over (scene, seed)")
         print(f"{'arm':24s} {'n':>3s} {'reached':>7s} " + " ".join(f"{c:>11s}" for c in keys)
@@ -103,26 +120,39 @@ def report(rows: list[dict[str, Any]]) -> None:
                   and r["arm"] == a} for a in arms}
         for a in arms:
             rs = list(by[a].values())
-            ok = [r for r in rs if r["makespan95"] is not None]
-            med = [np.median([r[c] for r in ok]) if ok else float("nan") for c in keys]
+            ok = [r for r in rs if r[metric] is not None]
+            med = [np.median([r[c] for r in ok if r.get(c) is not None]) if ok else float("nan")
+                   for c in keys]
             print(f"{a:24s} {len(rs):3d} {len(ok):7d} " + " ".join(f"{v:11.2f}" for v in med)
                   + f" {np.median([r['wall_s'] for r in rs]):7.2f}")
         if "independent" not in by:
             continue
-        print(f"K = {k}: makespan to 95 % minus independent's, paired over (scene, seed) "
-              "reached by both")
+        print(f"K = {k}: {metric} minus independent's, paired over (scene, seed) reached by "
+              "both")
         for a in arms:
             if a == "independent":
                 continue
             common = [p for p in by[a] if p in by["independent"]
-                      and by[a][p]["makespan95"] is not None
-                      and by["independent"][p]["makespan95"] is not None]
+                      and by[a][p][metric] is not None
+                      and by["independent"][p][metric] is not None]
             if not common:
                 continue
-            med, mean, (lo, hi) = paired([by[a][p]["makespan95"] for p in common],
-                                         [by["independent"][p]["makespan95"] for p in common])
+            med, mean, (lo, hi) = paired([by[a][p][metric] for p in common],
+                                         [by["independent"][p][metric] for p in common])
             print(f"  {a:24s} n={len(common):2d} median {med:+8.2f}  mean {mean:+8.2f}  "
                   f"95 % [{lo:+.2f}, {hi:+.2f}]")
+        print(f"K = {k}: {metric} of travel pairmax minus travel sum, paired")
+        for a in arms:
+            base = a.removesuffix("-pairmax")
+            if a == base or base not in by:
+                continue
+            common = [p for p in by[a] if p in by[base] and by[a][p][metric] is not None
+                      and by[base][p][metric] is not None]
+            if common:
+                med, mean, (lo, hi) = paired([by[a][p][metric] for p in common],
+                                             [by[base][p][metric] for p in common])
+                print(f"  {a:24s} n={len(common):2d} median {med:+8.2f}  mean {mean:+8.2f}  "
+                      f"95 % [{lo:+.2f}, {hi:+.2f}]")
 
 
 if __name__ == "__main__":
