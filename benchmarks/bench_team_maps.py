@@ -26,7 +26,10 @@ PLANNERS: dict[str, tuple[str, dict[str, Any]]] = {
     "coordinated": ("coordinated", {}),
     "joint-exact": ("joint-exact", {}),
     "joint-anneal": ("joint-anneal", {}),
-    "hqc team": ("hqc", {"formulation": "team"}),
+    # 4 x (2 + 2) = 16 qubits, 10 Adam steps: the default 20 qubits take about 46 s a round
+    # (bench_team.py --rounds)
+    "hqc team 16q": ("hqc", {"formulation": "team", "iterations": 10,
+                             "team": {"position_bits": 2, "heading_bits": 2}}),
     "coordinated pairmax": ("coordinated", {"travel": "pairmax"}),
 }
 

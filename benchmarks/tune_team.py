@@ -36,6 +36,8 @@ ARMS: dict[str, tuple[str, dict[str, Any]]] = {
     "coordinated-pairmax": ("coordinated", {"travel": "pairmax"}),
     "joint-exact": ("joint-exact", {}),
     "joint-exact-pairmax": ("joint-exact", {"travel": "pairmax"}),
+    # travel weighed 3x (lambda_m 0.45 instead of 0.15) in every robot's u_i
+    "coordinated-lambda3": ("coordinated", {"lambda_m": 0.45}),
 }
 LEVEL = 0.95
 
@@ -54,8 +56,15 @@ def measure(scene: Any, planner: str, options: dict[str, Any], k: int, seed: int
             max_rounds: int) -> dict[str, Any]:
     """One team episode's makespan figures (random starts of master seed ``seed``)."""
     t0 = time.perf_counter()
-    ep = explore_team(scene, make_planner(planner, options), robots=k, starts="random",
-                      max_views=max_rounds, seed=seed)
+    if "lambda_m" in options:
+        from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
+        from hqcnbv.planners.team.joint import CoordinatedPlanner
+
+        team: Any = CoordinatedPlanner(objective=ObjectiveOptions(lambda_m=options["lambda_m"]))
+    else:
+        team = make_planner(planner, options)
+    ep = explore_team(scene, team, robots=k, starts="random", max_views=max_rounds,
+                      seed=seed)
     assert ep.team is not None
     rounds = ep.team.rounds
     upto = next((i for i, r in enumerate(rounds) if r.coverage >= LEVEL), len(rounds) - 1)
