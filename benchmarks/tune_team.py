@@ -92,6 +92,7 @@ def paired(a: list[float], b: list[float], *, n_boot: int = 10000,
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--robots", type=int, nargs="+", default=[2, 4])
     ap.add_argument("--arms", nargs="+", default=list(ARMS))
     ap.add_argument("--max-rounds", type=int, default=80)
@@ -105,13 +106,15 @@ def main() -> None:
         for arm in args.arms:
             planner, options = ARMS[arm]
             for name, scene in scenes.items():
-                for seed in range(args.seeds):
+                for seed in range(args.first_seed, args.first_seed + args.seeds):
                     r = {"arm": arm, "robots": k, "scene": name, "seed": seed,
                          **measure(scene, planner, options, k, seed, args.max_rounds)}
                     rows.append(r)
                     if args.out:
                         with args.out.open("a") as f:
                             f.write(json.dumps(r) + "\n")
+    if args.out:  # every row of the file, earlier runs included
+        rows = [json.loads(line) for line in args.out.read_text().splitlines()]
     for metric in ("makespan90", "makespan95"):
         report(rows, metric)
 
