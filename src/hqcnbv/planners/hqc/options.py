@@ -15,6 +15,7 @@ from hqcnbv.foundation.validation import check_choice, check_int, check_positive
 from hqcnbv.planners.hqc.lookahead.options import LookaheadOptions
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
 from hqcnbv.planners.hqc.surrogate_options import SurrogateOptions
+from hqcnbv.planners.hqc.teamoptions import TEAM, TEAM_DEFAULTS, TeamFormulationOptions
 from hqcnbv.quantum.ansatz import ANSATZ_VARIANTS
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines.base import ENGINES
@@ -40,6 +41,7 @@ _STEPS: dict[str, str] = {
     "surrogate": "hqcnbv.planners.hqc.surrogate:SurrogateStep",
     "objective": "hqcnbv.planners.hqc.objective.step:ObjectiveStep",
     LOOKAHEAD: "hqcnbv.planners.hqc.lookahead.step:LookaheadStep",
+    TEAM: "hqcnbv.planners.team.hqcteam:TeamStep",
 }
 FORMULATION_STEPS = Registry("formulation", _STEPS)
 """The planning step of every ``formulation`` (a
@@ -49,7 +51,9 @@ FORMULATIONS: tuple[str, ...] = tuple(_STEPS)
 """``surrogate``: the paper's section-4.2 Hamiltonian and decoding (the default);
 ``objective``: the paper's eq. 1 on path-planned candidates
 (:mod:`hqcnbv.planners.hqc.objective`); ``lookahead``: two views chosen jointly on two
-registers (:mod:`hqcnbv.planners.hqc.lookahead`, beyond the paper)."""
+registers (:mod:`hqcnbv.planners.hqc.lookahead`, beyond the paper); ``team``: ``K`` robots'
+next views chosen jointly on ``K`` registers (:class:`hqcnbv.planners.team.hqcteam.TeamStep`,
+a team planner; beyond the paper)."""
 
 LOOKAHEAD_DEFAULTS: dict[str, Any] = {"layers": 2}
 """What the lookahead formulation resolves ``layers`` to when not given (the step-time
@@ -98,12 +102,13 @@ FORMULATION_RECORDS: dict[str, tuple[str, ...]] = {
     "surrogate": ("surrogate",),
     "objective": ("objective",),
     LOOKAHEAD: ("objective", "lookahead"),
+    TEAM: ("objective", "team"),
 }
 """The option records each ``formulation`` takes (fields of :class:`HQCOptions`); a
 formulation not listed takes none."""
 
 _RECORD_TYPES: dict[str, Any] = {"surrogate": SurrogateOptions, "objective": ObjectiveOptions,
-                                 "lookahead": LookaheadOptions}
+                                 "lookahead": LookaheadOptions, "team": TeamFormulationOptions}
 _SURROGATE_KEYS: tuple[str, ...] = tuple(f.name for f in fields(SurrogateOptions))
 _R = TypeVar("_R")
 
@@ -141,7 +146,7 @@ class HQCOptions(OptionsMixin):
 
     Parameters
     ----------
-    formulation : {"surrogate", "objective", "lookahead"}
+    formulation : {"surrogate", "objective", "lookahead", "team"}
         See :data:`FORMULATIONS`; it selects the records (:data:`FORMULATION_RECORDS`).
     ansatz : {"FA", "NE", "IG", "EG", "QAOA"}
         Ansatz variant (paper section 6.1); with the objective formulation also ``"QAOA"``
@@ -188,6 +193,11 @@ class HQCOptions(OptionsMixin):
     lookahead : LookaheadOptions, optional
         Horizon, register code sizes, ``gamma`` and the register entanglers of the lookahead
         formulation (key ``lookahead``).
+    team : TeamFormulationOptions, optional
+        Register sizes, entanglers, reference and controls of the team formulation (key
+        ``team``; ``objective`` gives its candidates, ``cvar_alpha`` and solver). The team
+        formulation takes ansatz "FA" (the register ansatz) or "QAOA", readout ``"lowest"``
+        and the statevector engine.
 
     Notes
     -----
@@ -215,14 +225,16 @@ class HQCOptions(OptionsMixin):
     surrogate: SurrogateOptions | None = None
     objective: ObjectiveOptions | None = None
     lookahead: LookaheadOptions | None = None
+    team: TeamFormulationOptions | None = None
 
     def __post_init__(self) -> None:
         check_choice(self.formulation, "formulation", FORMULATIONS)
         lookahead = self.formulation == LOOKAHEAD
-        objective = self.formulation == "objective" or lookahead
+        team = self.formulation == TEAM
+        objective = self.formulation == "objective" or lookahead or team
         if self.layers is None:
             object.__setattr__(self, "layers", LOOKAHEAD_DEFAULTS["layers"] if lookahead
-                               else 5)
+                               else TEAM_DEFAULTS["layers"] if team else 5)
         for name in ("optimizer", "iterations", "readout"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, objective_default(name, self.engine,
@@ -235,6 +247,8 @@ class HQCOptions(OptionsMixin):
                 object.__setattr__(self, name, as_record(value, cls, name))
             elif value is not None:
                 raise ConfigError(_not_taken(name, self.formulation), field=name)
+        if team:
+            self._check_team()
         if lookahead and self.ansatz not in ("FA", QAOA):
             raise ConfigError("the lookahead formulation takes ansatz 'FA' or 'QAOA'; its "
                               "entanglement variants are lookahead.entanglers ('inter', "
@@ -262,6 +276,19 @@ class HQCOptions(OptionsMixin):
                 raise ConfigError("expected a mapping", field=name)
         self._resolve_engine()
         self._resolve_optimizer(objective)
+
+    def _check_team(self) -> None:
+        """The team formulation's limits (see ``team``)."""
+        if self.ansatz not in ("FA", QAOA):
+            raise ConfigError("the team formulation takes ansatz 'FA' (the register ansatz) or "
+                              "'QAOA'; its entanglement variants are team.entanglers ('inter', "
+                              "'intra', 'none')", field="ansatz")
+        if self.readout != "lowest":
+            raise ConfigError("the team formulation reads out the lowest-J assignment among "
+                              "its shots (readout 'lowest')", field="readout")
+        if self.engine != "statevector":
+            raise ConfigError("the team formulation runs on the statevector engine (its joint "
+                              "table is one diagonal phase pass)", field="engine")
 
     def _resolve_engine(self) -> None:
         """The engine's own options, made once (:attr:`engine_config`)."""

@@ -1,28 +1,6 @@
-"""The joint team planners' common round: candidates, the team cost, a solver's assignment,
-the reference optimum, the proposals and the round's diagnostics.
-
-Notes
------
-Each round, every robot's candidates come from its own pose on the shared map
-(:func:`~hqcnbv.planners.team.build.robot_candidates`, the objective formulation's rules);
-robots with no candidate of positive gain stay (their proposal is ``done``) and block goals
-as the others' poses do. The planned robots' :class:`~hqcnbv.planners.team.cost.TeamCost` is
-built (:func:`~hqcnbv.planners.team.build.build_team_cost`) and handed to the planner's
-solver (:meth:`JointPlanner.solve`). A robot's code names a position and a heading; it goes
-there by the objective formulation's executed path (the straight move when valid, else the
-smoothed shortest path), and an unused code (a solver may pick one) turns in place. The team
-is done when no robot has a candidate.
-
-Every round records (``diagnostics``) the chosen joint cost ``J``, the reference cost: the
-exact optimum (brute force, :func:`~hqcnbv.planners.team.exact.solve_exact`) while ``K b <=
-reference_qubits``, else the best known (the lower of the chosen cost and an annealing run on
-its own generator, so the reference never changes the decision), the gap to it, the times,
-and the chosen views' true union gain beside the pairwise estimate ``J`` is built on.
-
-A viewpoint ``(row, col, heading)`` goes on the team's tabu list (option ``tabu``) when none
-of the unknown cells its view was predicted to see became known in the round it was taken;
-no robot proposes it again (the gain model is optimistic: unknown cells do not occlude).
-"""
+"""The joint team planners' common round (:class:`JointPlanner`):
+candidates, the team cost, a solver's assignment, the reference optimum
+(:func:`round_reference`), the proposals and the round's diagnostics."""
 
 from __future__ import annotations
 
@@ -34,11 +12,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_bool, check_int
+from hqcnbv.foundation.validation import check_bool, check_choice, check_int
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.hqc.objective.candidates import CandidateSet, plan_path
+from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
 from hqcnbv.planners.team.anneal import solve_anneal
-from hqcnbv.planners.team.build import TeamProblem, build_team_cost, robot_candidates
+from hqcnbv.planners.team.build import TRAVEL, TeamProblem, build_team_cost, robot_candidates
 from hqcnbv.planners.team.cost import TeamCost
 from hqcnbv.planners.team.exact import solve_exact
 from hqcnbv.planners.team.result import TeamSolution, relative_gap
@@ -62,25 +41,40 @@ class JointOptions(OptionsMixin):
         Largest ``K b`` whose exact optimum is computed every round as the reference (above:
         the best known).
     tabu : bool
-        Keep the team's tabu list of viewpoints (module notes).
+        Keep the team's tabu list of viewpoints (:meth:`JointPlanner.plan_team`).
+    travel : {"sum", "pairmax"}
+        How ``J`` counts the robots' travel: ``"sum"`` (default) every robot's own eq.-1
+        term; ``"pairmax"`` also the makespan-aware pair terms of
+        :func:`~hqcnbv.planners.team.build.travel_spread` (``J``'s travel is then twice the
+        longest move at ``K = 2``).
     """
 
     position_bits: int = 3
     heading_bits: int = 2
     reference_qubits: int = 20
     tabu: bool = True
+    travel: str = "sum"
 
     def __post_init__(self) -> None:
         check_int(self.position_bits, "position_bits", minimum=1, maximum=8)
         check_int(self.heading_bits, "heading_bits", minimum=0, maximum=4)
         check_int(self.reference_qubits, "reference_qubits", minimum=0, maximum=24)
         check_bool(self.tabu, "tabu")
+        check_choice(self.travel, "travel", TRAVEL)
 
 
 def round_reference(cost: TeamCost, chosen: TeamSolution, rng: np.random.Generator, *,
                     max_qubits: int) -> dict[str, Any]:
-    """The reference of the module notes: ``{"reference": "exact" | "best-known",
-    "reference_cost", "gap", "reference_time_s"}``."""
+    """The round's reference: ``{"reference": "exact" | "best-known",
+    "reference_cost", "gap", "reference_time_s"}``.
+
+    Notes
+    -----
+    The exact optimum (brute force, :func:`~hqcnbv.planners.team.exact.solve_exact`) while
+    ``K b <= max_qubits``, else the best known: the lower of the chosen cost and an
+    annealing run on ``rng`` (the reference's own generator, so that the reference never
+    changes the decision).
+    """
     t0 = time.perf_counter()
     if chosen.optimal:
         kind, value = "exact", chosen.cost
@@ -94,16 +88,25 @@ def round_reference(cost: TeamCost, chosen: TeamSolution, rng: np.random.Generat
 
 
 class JointPlanner:
-    """A team planner deciding the round jointly on the team cost (module notes).
+    """A team planner deciding the round jointly on the team cost (:meth:`plan_team`).
 
     Subclasses set ``name``, ``Options`` and :meth:`solve`.
+
+    Parameters
+    ----------
+    options : JointOptions, optional
+    objective : ObjectiveOptions, optional
+        Candidate rules and the weights of every robot's ``u_i`` (default: the objective
+        formulation's).
     """
 
     name: ClassVar[str] = ""
     Options: ClassVar[type[JointOptions]] = JointOptions
 
-    def __init__(self, options: JointOptions | None = None):
+    def __init__(self, options: JointOptions | None = None, *,
+                 objective: ObjectiveOptions | None = None):
         self.options = options or self.Options()
+        self.objective = objective
         self._context: PlanningContext | None = None
         self._rng = np.random.default_rng(0)
         self._ref_rng = np.random.default_rng(0)
@@ -135,12 +138,36 @@ class JointPlanner:
         raise NotImplementedError
 
     def plan_team(self, obs: TeamObservation) -> TeamPlan:
-        """Every robot's next view (module notes)."""
+        """Every robot's next view.
+
+        Notes
+        -----
+        Every robot's candidates come from its own pose on the shared map
+        (:func:`~hqcnbv.planners.team.build.robot_candidates`, the objective formulation's
+        rules); robots with no candidate of positive gain stay (their proposal is ``done``) and
+        block goals as the others' poses do. The planned robots'
+        :class:`~hqcnbv.planners.team.cost.TeamCost` is built
+        (:func:`~hqcnbv.planners.team.build.build_team_cost`) and handed to the planner's solver
+        (:meth:`solve`). A robot's code names a position and a heading; it goes there by the
+        objective formulation's executed path (the straight move when valid, else the smoothed
+        shortest path), and an unused code (a solver may pick one) turns in place. The team is
+        done when no robot has a candidate.
+
+        Every round records (``diagnostics``) the chosen joint cost ``J``, the reference
+        (:func:`round_reference`), the gap to it, the times, and the chosen views' true union
+        gain beside the pairwise estimate ``J`` is built on.
+
+        A viewpoint ``(row, col, heading)`` goes on the team's tabu list (option ``tabu``) when
+        none of the unknown cells its view was predicted to see became known in the round it
+        was taken; no robot proposes it again (the gain model is optimistic: unknown cells do
+        not occlude).
+        """
         o = self.options
         t0 = time.perf_counter()
         m = np.asarray(obs.map)
         self._update_tabu(m)
-        cands = [robot_candidates(m, p, obs.context, position_bits=o.position_bits,
+        cands = [robot_candidates(m, p, obs.context, self.objective,
+                                  position_bits=o.position_bits,
                                   heading_bits=o.heading_bits, tabu=self._tabu)
                  for p in obs.poses]
         active = [i for i, c in enumerate(cands) if c.positions]
@@ -150,8 +177,10 @@ class JointPlanner:
                              "n_tabu": len(self._tabu)})
         idle = [obs.poses[i] for i in range(obs.n_robots) if i not in active]
         problem = build_team_cost(m, [obs.poses[i] for i in active], obs.context,
-                                  position_bits=o.position_bits, heading_bits=o.heading_bits,
-                                  blockers=idle, candidates=[cands[i] for i in active])
+                                  self.objective, position_bits=o.position_bits,
+                                  heading_bits=o.heading_bits,
+                                  blockers=idle, candidates=[cands[i] for i in active],
+                                  travel=o.travel)
         assert problem is not None
         self.last_problem = problem
         t1 = time.perf_counter()
