@@ -82,7 +82,7 @@ CLAIMS = (*CLAIMS,
               "90 % of steps (statevector engine, default budget)", OBJECTIVE_ID, (OBJ_CVAR,),
               _S1234, {"rate": 0.9}, objective.argmin_rate, subject=OBJ_CVAR),
     ClaimSpec(13, "", "Objective formulation: its decision = argmin rate beats the random-shots "
-              "control's (as many uniform codes as the circuit's shots, the lowest J kept)",
+              "control's (as many uniform used codes as the circuit's shots, the lowest J kept)",
               OBJECTIVE_ID, (OBJ_CVAR, OBJ_RANDOM), _S1234, {}, objective.argmin_rate_beats,
               subject=OBJ_CVAR),
     ClaimSpec(14, "", "Objective formulation: coverage after the paper's budgets (S1@16, S2@11, "
