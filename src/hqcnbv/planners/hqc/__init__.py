@@ -1,21 +1,12 @@
-"""The ``hqc`` planner (HQC-NBV) in one package.
-
-======================  ======================================================================
-module                  what it holds
-======================  ======================================================================
-``planner``             :class:`HQCPlanner`, Algorithm 1 per planning step
-``options``             :class:`HQCOptions`: the common options, one record per formulation
-``surrogate_options``   :class:`SurrogateOptions`, the surrogate formulation's record
-``features``            the map features behind every coefficient, one function per ``e_mode``
-``hamiltonian``         the paper's five-component Hamiltonian built from the features
-``tables``              the decode tables: what each qubit group's value means as a move
-``decoding``            DecodeParameters: tables and map-ranked decoding, clipping
-``moves``               the candidate moves and where the motion rules let them end
-``views``               the best camera heading at a position (view gains)
-======================  ======================================================================
-
-The generic variational-circuit machinery (qubit layout, ansatz, engines, optimizers, the
-exact solver, readout) is :mod:`hqcnbv.quantum`.
+"""The ``hqc`` planner (HQC-NBV) in one package: :class:`HQCPlanner` (:mod:`.planner`, Algorithm 1
+per planning step) with its options (:mod:`.options`, :mod:`.surrogate_options`,
+:mod:`.teamoptions`) and circuit (:mod:`.circuit`); the map features behind every coefficient
+(:mod:`.features`, one function per ``e_mode``), the five-component Hamiltonian
+(:mod:`.hamiltonian`), the decode tables (:mod:`.decode_tables`), decoding with map-ranking and
+clipping (:mod:`.decoding`), the candidate moves (:mod:`.moves`) and view gains (:mod:`.views`);
+the formulations are :mod:`.surrogate` and the subpackages ``objective`` and ``lookahead``. The
+generic variational-circuit machinery (qubit layout, ansatz, engines, optimizers, the exact
+solver, readout) is :mod:`hqcnbv.quantum`.
 """
 
 from __future__ import annotations

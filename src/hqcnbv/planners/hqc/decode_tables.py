@@ -1,15 +1,6 @@
-"""The decode tables of the ``hqc`` planner: what each qubit group's value means as a move.
-
-The move of a measured outcome is ``target = pose + step * (cos, sin)(direction_angle +
-offset)`` and the new camera heading is the absolute table heading of the orientation value
-(:func:`hqcnbv.planners.hqc.decoding.decode`); the group values follow the bit conventions of
-:mod:`hqcnbv.quantum.encoding`.
-
-The main direction is read from ``(q0, q1)`` as the value ``2*q0 + q1``: ``(0,0) = E``,
-``(0,1) = N``, ``(1,0) = W``, ``(1,1) = S``. Qubit 0 set means W or S and qubit 1 set means N
-or S. This follows the signs of the paper's ``H_dir``: with ``alpha_Z1 = lambda_dir *
-tanh(e_W + e_S - e_E - e_N)`` a positive coefficient (W/S more unexplored) lowers the energy of
-``Z_0 = -1``, i.e. of qubit 0 = 1; likewise ``alpha_Z2`` and qubit 1 for N/S.
+"""The decode tables of the ``hqc`` planner: what each qubit group's value means as a move
+(read by :func:`hqcnbv.planners.hqc.decoding.decode`); the group values follow the bit
+conventions of :mod:`hqcnbv.quantum.encoding`.
 """
 
 from __future__ import annotations

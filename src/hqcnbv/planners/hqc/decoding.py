@@ -1,15 +1,6 @@
-"""DecodeParameters(q, v_t, M) of the ``hqc`` planner: from the measured bitstring to a view.
-
-Two modes (``SurrogateOptions.decode_mode``):
-
-- ``"tables"``: the bits index the fixed tables of :mod:`hqcnbv.planners.hqc.decode_tables`
-  (:func:`decode`), and the move is optionally clipped to where the robot can validly go in
-  ``M`` (:func:`clip_move`).
-- ``"ranked"`` (the planner's default): the direction and orientation bits decode as with the
-  tables; the distance and adjustment bits index the decodable moves of the chosen direction
-  *ranked by their view gain in M* (:func:`ranked_move`) -- the code that ``H_dist + H_adj``
-  makes cheapest (:func:`move_code_order`) decodes to the best move, the next cheapest to the
-  second best, and so on. The candidates are already reachable points, so nothing is clipped.
+"""DecodeParameters(q, v_t, M) of the ``hqc`` planner: from the measured bitstring to a view,
+by the fixed decode tables (:func:`decode`, the move optionally clipped to where the robot can
+validly go in ``M`` by :func:`clip_move`) or map-ranked (:func:`ranked_move`, the default).
 """
 
 from __future__ import annotations
@@ -98,6 +89,16 @@ def decode(bitstring: str, pose: Pose, *, layout: QubitLayout | None = None,
     -------
     Decoded
         The decoded move; ``target`` may be invalid (the caller validates it).
+
+    Notes
+    -----
+    The move is ``target = pose + step * (cos, sin)(direction_angle + offset)`` and the new
+    camera heading is the absolute table heading of the orientation value. The main direction
+    is read from ``(q0, q1)`` as the value ``2*q0 + q1``: ``(0,0) = E``, ``(0,1) = N``,
+    ``(1,0) = W``, ``(1,1) = S``; qubit 0 set means W or S and qubit 1 set means N or S. This
+    follows the signs of the paper's ``H_dir``: with ``alpha_Z1 = lambda_dir *
+    tanh(e_W + e_S - e_E - e_N)`` a positive coefficient (W/S more unexplored) lowers the energy
+    of ``Z_0 = -1``, i.e. of qubit 0 = 1; likewise ``alpha_Z2`` and qubit 1 for N/S.
     """
     layout = layout or QubitLayout()
     tables = tables or DecodeTables()
@@ -147,6 +148,12 @@ def ranked_move(dec: Decoded, candidates: tuple[Candidate, ...], order: list[int
     """Map-ranked DecodeParameters: the measured move code's rank in ``order``
     (:func:`move_code_order`) picks the move of the same rank, by view gain (ties by index),
     among the decoded direction's candidates; the heading is the decoded one.
+
+    Notes
+    -----
+    The code that ``H_dist + H_adj`` makes cheapest decodes to the best move, the next
+    cheapest to the second best, and so on. The candidates are already reachable points, so
+    nothing is clipped.
 
     Returns
     -------

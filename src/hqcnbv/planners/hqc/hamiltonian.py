@@ -1,35 +1,7 @@
-"""The five-component HQC-NBV cost Hamiltonian (paper section 4.2.1).
-
-``H = H_dir + H_dist + H_adj + H_orient + H_coh``, each a :class:`SparsePauliOp` on the
-layout's ``n`` qubits, built from :class:`~hqcnbv.planners.hqc.features.Features` only.
-
-Sign convention: a qubit in ``|0>`` has ``Z = +1`` and one in ``|1>`` has ``Z = -1``, so a
-term ``alpha Z_i`` with ``alpha > 0`` favours bit 1 when the energy is minimised. Pauli labels
-are little-endian (qubit ``i`` is character ``n-1-i``); every term is built with
-:meth:`SparsePauliOp.from_sparse_list` from explicit qubit indices.
-
-Choices the paper leaves open (all options, defaults recorded in ``docs/paper-mapping.md``):
-
-* ``alpha_ZZ`` of ``H_dir``: the paper's ``tanh(e_SE + e_NE - e_SW - e_NW)`` does not match the
-  direction code's parity (``Z0 Z1 = +1`` for E and S, ``-1`` for N and W). ``zz_mode="parity"``
-  (default) uses ``tanh(e_N + e_W - e_E - e_S)``, the parity Walsh coefficient of the
-  direction scores. With ``lambda_diag == lambda_dir`` the four direction energies are then
-  ordered exactly as ``-e_E, -e_N, -e_W, -e_S``: every pairwise difference is
-  ``2 lambda (tanh a +- tanh b)`` whose sign equals that of ``a +- b`` because ``tanh`` is odd
-  and increasing, and ``a +- b`` is the exact difference. ``zz_mode="paper"`` keeps the
-  literal formula.
-* ``alpha_ZZcouple`` of ``H_orient`` (no formula in the paper):
-  ``-lambda_couple * rho * (1 - D) * b_i * b_j`` on adjacent orientation pairs, so that the
-  coupling reinforces the same target heading as the Z terms with the same confidence
-  ``rho (1 - D)`` (its minimum is at ``Z_i Z_j = b_i b_j``).
-* ``alpha_X_i`` of ``H_coh`` (no formula): ``lambda_coh_x * (1 - c)`` on every qubit, the same
-  unexplored-area scaling the paper gives ``alpha_XX``.
-* ``H_coh``'s pairs ``P``: direction-adjustment, distance-adjustment and
-  direction-orientation, each on the groups' first qubits (``l_dir, l_adj``, ``l_dist, l_adj``,
-  ``l_dir, l_orient``), the pairs the ansatz's inter-group CNOTs connect.
-* Variant ``NC`` keeps only Z-based terms: it drops ``H_coh`` *and* the orientation X terms
-  (the literal reading of "retaining only the problem-encoding Z-based terms");
-  ``nc_keeps_orient_x=True`` keeps the latter.
+"""The five-component HQC-NBV cost Hamiltonian ``H = H_dir + H_dist + H_adj + H_orient + H_coh``,
+each a :class:`SparsePauliOp` on the layout's ``n`` qubits, built from
+:class:`~hqcnbv.planners.hqc.features.Features` only; every choice the paper leaves open is an
+option (:class:`HamiltonianStructure`, :class:`HamiltonianWeights`).
 """
 
 from __future__ import annotations
@@ -132,6 +104,15 @@ class HamiltonianStructure(OptionsMixin):
         Orientation ZZ pairs: ``(i, i+1)``, every ``i < j``, or none.
     nc_keeps_orient_x : bool
         Whether variant ``NC`` keeps the orientation X terms.
+
+    Notes
+    -----
+    ``alpha_ZZcouple`` of ``H_orient`` (no formula in the paper) is
+    ``-lambda_couple * rho * (1 - D) * b_i * b_j``, so the coupling reinforces the same target
+    heading as the Z terms with the same confidence ``rho (1 - D)`` (its minimum is at
+    ``Z_i Z_j = b_i b_j``). Variant ``NC`` keeps only Z-based terms: it drops ``H_coh`` *and*
+    the orientation X terms (the literal reading of "retaining only the problem-encoding
+    Z-based terms").
     """
 
     zz_mode: str = "parity"
@@ -178,6 +159,15 @@ def direction_coefficients(f: Features, weights: HamiltonianWeights, *,
     ``alpha_Z1 = l_dir tanh(e_W + e_S - e_E - e_N)``, ``alpha_Z2 = l_dir tanh(e_N + e_S - e_E
     - e_W)``; ``alpha_ZZ = l_diag tanh(e_N + e_W - e_E - e_S)`` (``"parity"``) or
     ``l_diag tanh(e_SE + e_NE - e_SW - e_NW)`` (``"paper"``).
+
+    Notes
+    -----
+    The paper's ``alpha_ZZ`` does not match the direction code's parity (``Z0 Z1 = +1`` for E
+    and S, ``-1`` for N and W); ``"parity"`` is the parity Walsh coefficient of the direction
+    scores. With ``lambda_diag == lambda_dir`` the four direction energies are then ordered
+    exactly as ``-e_E, -e_N, -e_W, -e_S``: every pairwise difference is
+    ``2 lambda (tanh a +- tanh b)`` whose sign equals that of ``a +- b`` because ``tanh`` is odd
+    and increasing, and ``a +- b`` is the exact difference.
     """
     check_choice(zz_mode, "zz_mode", _ZZ_MODES)
     a1 = weights.l_dir * math.tanh(f.e_W + f.e_S - f.e_E - f.e_N)
@@ -224,7 +214,12 @@ def _orient_x_terms(f: Features, w: HamiltonianWeights, layout: Any) -> list[Ter
 
 
 def coh_pairs(layout: Any) -> list[tuple[int, int]]:
-    """The XX pairs ``P`` of ``H_coh``: (dir, adj), (dist, adj), (dir, orient) first qubits."""
+    """The XX pairs ``P`` of ``H_coh``: (dir, adj), (dist, adj), (dir, orient) first qubits.
+
+    Notes
+    -----
+    These are the pairs the ansatz's inter-group CNOTs connect.
+    """
     d, s, a, o = layout.dir[0], layout.dist[0], layout.adj[0], layout.orient[0]
     return [(d, a), (s, a), (d, o)]
 
@@ -272,7 +267,13 @@ def h_orient(f: Features, *, weights: HamiltonianWeights | None = None, layout: 
 
 def h_coh(f: Features, *, weights: HamiltonianWeights | None = None, layout: Any = None,
           include_xx: bool = True) -> SparsePauliOp:
-    """``H_coh = sum_i l_coh_x (1-c) X_i + sum_(i,j) in P l_coh (1-c) X_i X_j``."""
+    """``H_coh = sum_i l_coh_x (1-c) X_i + sum_(i,j) in P l_coh (1-c) X_i X_j``.
+
+    Notes
+    -----
+    The paper gives no formula for ``alpha_X_i``; ``l_coh_x (1 - c)`` applies to every qubit
+    the same unexplored-area scaling the paper gives ``alpha_XX``.
+    """
     layout = _layout(layout)
     w = weights or HamiltonianWeights()
     terms = _coh_x_terms(f, w, layout)
@@ -340,6 +341,13 @@ def build_hamiltonian(
 ) -> SparsePauliOp:
     """``H = H_dir + H_dist + H_adj + H_orient + H_coh`` for the variant (``CH``, ``NC``,
     ``SQX``), simplified (duplicate Paulis summed, zero terms dropped).
+
+    Notes
+    -----
+    A qubit in ``|0>`` has ``Z = +1`` and one in ``|1>`` has ``Z = -1``, so a term
+    ``alpha Z_i`` with ``alpha > 0`` favours bit 1 when the energy is minimised. Pauli labels
+    are little-endian (qubit ``i`` is character ``n-1-i``); every term is built with
+    :meth:`SparsePauliOp.from_sparse_list` from explicit qubit indices.
 
     Examples
     --------

@@ -1,10 +1,6 @@
-"""The candidate moves of the ``hqc`` planner: where each decodable move would take the robot.
-
-A move ``(direction, adjustment, distance)`` of the decode tables goes ``step`` units along
-``direction_angle + offset``; under the loop's motion rules it ends at the furthest valid
-point, backed off by a margin when cut short (:func:`reachable_point`). The map-ranked
-decoding and the ``"candidates"`` features score every such end position by its best view
-gain (:func:`candidate_moves`).
+"""The candidate moves of the ``hqc`` planner: where each decodable move of the decode tables
+ends under the loop's motion rules (:func:`reachable_point`), and its best view gain for the
+map-ranked decoding and the ``"candidates"`` features (:func:`candidate_moves`).
 """
 
 from __future__ import annotations

@@ -1,10 +1,5 @@
-"""View gains of the ``hqc`` features: the best camera heading at a position, from the map alone.
-
-A position's gain for a heading is the summed weight of the unknown cells its camera wedge
-would see, known-occupied cells blocking the rays and unknown cells not blocking (the
-optimistic model of :mod:`hqcnbv.planners.gain`, whose :func:`~hqcnbv.planners.gain.heading_gains`
-traces the visible unknown cells once with a 360-degree camera and sums them per heading).
-"""
+"""View gains of the ``hqc`` features: the best camera heading at a position, from the map alone
+(:func:`best_view`, :func:`best_gain_heading`)."""
 
 from __future__ import annotations
 
@@ -38,6 +33,11 @@ def best_view(m: NDArray[np.int8], at: Pose, camera: Camera, resolution: float,
               seen: tuple[NDArray[np.intp], NDArray[np.intp]] | None = None,
               ) -> tuple[float, float]:
     """The largest weighted view gain over ``headings`` at ``at`` and its heading [rad].
+
+    A heading's gain is the summed weight of the unknown cells its camera wedge would see,
+    known-occupied cells blocking the rays and unknown cells not (the optimistic model of
+    :mod:`hqcnbv.planners.gain`, tracing the visible unknown cells once with a 360-degree
+    camera and summing them per heading, :func:`~hqcnbv.planners.gain.heading_gains`).
 
     Parameters
     ----------

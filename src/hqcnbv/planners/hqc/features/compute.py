@@ -1,11 +1,5 @@
-"""``compute_features``: every Hamiltonian coefficient from the map and the pose, step by step.
-
-The steps: count the unknown cells around the robot (:func:`counted_unknown`), score the eight
-sectors with the ``e_mode``'s function (:data:`~.modes.E_MODES`), scale them
-(:func:`relative`), then the density ``rho``, the dispersion ``D``, the target angle and its
-bits, the obstacle distance and the coverage. The definitions are in
-:mod:`hqcnbv.planners.hqc.features`.
-"""
+"""``compute_features``: every Hamiltonian coefficient from the map and the pose, step by step
+(the definitions are in its Notes)."""
 
 from __future__ import annotations
 
@@ -59,6 +53,33 @@ def compute_features(
     Returns
     -------
     Features
+
+    Notes
+    -----
+    The steps: count the unknown cells around the robot (:func:`counted_unknown`), score the
+    eight sectors (:func:`~.sectors.sector_masks`) with the ``e_mode``'s function
+    (:data:`~.modes.E_MODES`, whose Notes define ``e_k``), scale them (:func:`relative`), then:
+
+    - *counted unknown cells* ``U``: the unknown cells whose centre lies within the feature
+      radius ``R`` of the robot and that a 360-degree view from its position sees,
+      known-occupied cells blocking and unknown cells not (the optimistic gain model of
+      :mod:`hqcnbv.planners.gain`), so unknown cells behind known walls do not count. If ``U``
+      is empty ``R`` doubles (up to the area diagonal) until it is not, so the features always
+      point at the nearest unexplored space there is;
+    - ``rho`` = ``|U|`` over all cells of the disc of radius ``R`` inside the area;
+    - ``D = 1 - |mean of the unit vectors from the robot to U|``: 0 when all unexplored space
+      lies in one bearing, 1 when it surrounds the robot evenly (0 when ``U`` is empty);
+    - target angle: by default the table heading of the largest view gain at the probe
+      position of the best cardinal sector (``"reachable"``) or at the pose (``"density"``).
+      Its bits ``b_i = 2 * bit_i - 1`` in ``{-1, +1}`` are the orientation bits of the nearest
+      table heading (:func:`~hqcnbv.planners.hqc.decode_tables.heading_bits`); with this sign
+      the Z terms ``alpha_i Z_i``, ``alpha_i`` proportional to ``b_i``, are minimised exactly by
+      the target heading's bits (bit 1 <-> ``Z = -1``);
+    - ``d_obs`` (:func:`nearest_obstacle`); the Hamiltonian uses ``min(d_obs / d_max, 1)``;
+    - ``c``: known cells over all cells (:func:`hqcnbv.world.grid.known_fraction`), the
+      coverage estimate the robot can compute;
+    - ``frontier`` (the planner is done without one): the rule every planner uses
+      (:func:`hqcnbv.planners.geometry.has_frontier`).
     """
     o = options or FeatureOptions()
     s = _scan(m, pose, context, o, layout if layout is not None else QubitLayout(),

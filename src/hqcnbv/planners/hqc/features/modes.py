@@ -1,10 +1,6 @@
-"""The sector scores ``e_k`` of the ``hqc`` features, one function per ``e_mode``.
-
-:data:`E_MODES` maps each mode to its function; every function takes the :class:`Scan` of one
-planning step and returns :class:`SectorScores` (the eight ``e_k`` before the relative
-scaling, what they measure, and what the target angle and the ranked decoding need). The
-definitions are in :mod:`hqcnbv.planners.hqc.features`.
-"""
+"""The sector scores ``e_k`` of the ``hqc`` features: :data:`E_MODES` maps each ``e_mode`` to
+a function from the :class:`Scan` of one planning step to :class:`SectorScores`, whose Notes
+define its ``e_k``."""
 
 from __future__ import annotations
 
@@ -121,7 +117,13 @@ class SectorScores:
 
 def density_scores(s: Scan) -> SectorScores:
     """``e_k``: counted unknown cells of sector ``k`` over a full quarter-disc of radius ``R``
-    (``normalise="sector_area"``) or over the sector's cells inside the area (``"in_area"``)."""
+    (``normalise="sector_area"``) or over the sector's cells inside the area (``"in_area"``).
+
+    Notes
+    -----
+    The paper's words. A full quarter-disc holds ``pi R^2 / 4 / res^2`` cells, so ``e_k`` is
+    in ``[0, 1]``; ``"in_area"`` makes it a true density.
+    """
     res = s.context.resolution
     masks = sector_masks(np.arctan2(s.dy, s.dx))
     counts = {k: float(np.count_nonzero(v)) for k, v in masks.items()}
@@ -138,7 +140,19 @@ def density_scores(s: Scan) -> SectorScores:
 
 def reachable_scores(s: Scan) -> SectorScores:
     """``e_k``: the best view gain at the position a probe move along sector ``k``'s centre
-    direction reaches (:func:`~hqcnbv.planners.hqc.moves.reachable_point`)."""
+    direction reaches (:func:`~hqcnbv.planners.hqc.moves.reachable_point`).
+
+    Notes
+    -----
+    The default ``e_mode``. The probe move (``probe_step``, default the longest decode step)
+    follows the loop's own motion rules on ``M``, backed off by ``margin`` when cut short. Each
+    visible unknown cell is weighted by ``exp(-max(depth - res, 0) / unknown_decay)``
+    (``depth``: its distance to the nearest known-free cell); the best gain over the table
+    headings is divided by the cell count of a full camera wedge. If no probe position sees
+    anything unknown, ``e_k`` is the decrease of the geodesic distance to the nearest frontier
+    per probe step instead, through the cells where the loop lets the robot stand
+    (:func:`~.maps.frontier_distance`, on the rules of :mod:`hqcnbv.planners.geometry`).
+    """
     o, pose, ctx = s.options, s.pose, s.context
     weights = unknown_weights(s.m, ctx.resolution, o.unknown_decay)
     blocking, unknown = s.m == OCCUPIED, s.m == UNKNOWN
@@ -159,7 +173,13 @@ def reachable_scores(s: Scan) -> SectorScores:
 def candidate_scores(s: Scan) -> SectorScores:
     """``e_k``: the best view gain among the decodable moves of cardinal direction ``k``, or,
     for a diagonal sector, among the moves whose bearing lies in it
-    (:func:`~hqcnbv.planners.hqc.moves.candidate_moves`)."""
+    (:func:`~hqcnbv.planners.hqc.moves.candidate_moves`).
+
+    Notes
+    -----
+    The map-ranked decoding's mode: the gain is that of :func:`reachable_scores`, and every
+    move's position and gain is recorded (``Features.candidates``).
+    """
     o, pose, ctx = s.options, s.pose, s.context
     # the counted cells are the 360-degree view from the pose when R is the range
     here = ((s.rows, s.cols) if o.weighting == "visible" and s.radius == ctx.camera.range

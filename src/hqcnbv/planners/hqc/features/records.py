@@ -20,7 +20,7 @@ _TARGETS = ("mean_bearing", "centroid", "best_gain")
 
 @dataclass(frozen=True)
 class FeatureOptions(OptionsMixin):
-    """How the map features are computed (see the module docstring for the definitions).
+    """How the map features are computed (definitions: :func:`~.compute.compute_features`).
 
     Parameters
     ----------

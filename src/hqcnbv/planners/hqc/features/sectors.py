@@ -23,6 +23,13 @@ def sector_masks(bearing: NDArray[np.float64]) -> dict[str, NDArray[np.bool_]]:
     """Sector membership of bearings [rad]: 90-degree cardinal sectors centred on the axes and
     90-degree diagonal sectors centred on the diagonals, all half-open ``[lo, hi)``.
 
+    Notes
+    -----
+    E covers bearings ``[-45, 45)`` degrees, N ``[45, 135)``, W ``[135, 225)``, S
+    ``[225, 315)``; NE ``[0, 90)``, NW ``[90, 180)``, SW ``[180, 270)``, SE ``[270, 360)``.
+    Every cell lies in exactly one cardinal and one diagonal sector; bearings are measured
+    from the robot's position to the cell centre.
+
     Examples
     --------
     >>> m = sector_masks(np.array([0.0, math.pi / 4]))

@@ -1,31 +1,7 @@
-"""The pair cost of the ``lookahead`` formulation on every code of two registers.
-
+"""The pair cost of the ``lookahead`` formulation on every code of two registers,
 ``J(x1, x2) = -E(x1) - gamma E(x2 | x1) + lambda_m (M(x1) + M(x1 -> x2))
-+ lambda_s (S(x1) + S(x2))``, with ``x_r`` a (position, heading) code of register ``r`` over
-the objective formulation's kept candidates (:mod:`hqcnbv.planners.hqc.objective`).
-
-Notes
------
-- ``E(x) = gain(x) / gain_scale`` and ``S``, ``M(x1) = distance(x1) / path_scale``,
-  ``gain_scale`` and ``path_scale``: exactly the objective formulation's terms
-  (:mod:`hqcnbv.planners.hqc.objective.cost`).
-- ``E(x2 | x1) = |V(x2) \\ V(x1)| / gain_scale``, ``V(x)`` the unknown cells view ``x`` sees
-  through the current map (:meth:`~hqcnbv.sensor.camera.Camera.in_fov` applied to
-  the position's 360-degree visible unknown cells; empty for a tabu viewpoint). Over all views
-  at once: ``|V(x2) \\ V(x1)| = |V(x2)| - (A A^T)[x1, x2]`` with ``A`` the views x cells
-  boolean matrix, one matrix product (exact in float32: counts stay below ``2**24``). The
-  second view is scored on the current map: what ``x1`` will reveal (and may then occlude)
-  is unknown at planning time, the same optimistic model as the gains.
-- ``M(x1 -> x2) = D[p1, p2] / path_scale``, ``D`` the shortest-path lengths through the
-  traversable cells from each kept position (:func:`~hqcnbv.planners.paths.distances_between`,
-  one field per kept position) to every other's cell (0 from a position to itself).
-- Penalties as in the objective formulation, over the pair codes: ``J_high``/``J_low`` the
-  extremes over the informative pairs (``gain(x1) > 0`` and ``x2`` reachable from ``x1``),
-  ``span = J_high - J_low`` (1 when 0); uninformative pairs get ``J_high + penalty span``,
-  pairs naming an unused position in either register ``J_high + 2 penalty span``.
-- Index ``k`` of the ``2**(n1 + n2)`` vector: register 1 on qubits ``0 .. n1 - 1``, register 2
-  on ``n1 ..``; within a register the objective formulation's code order
-  (:func:`~hqcnbv.planners.hqc.objective.cost.code_maps`).
++ lambda_s (S(x1) + S(x2))``, ``x_r`` a (position, heading) code of register ``r`` over the
+objective formulation's kept candidates (:func:`build_pair_cost`).
 """
 
 from __future__ import annotations
@@ -72,7 +48,13 @@ def view_matrix(cells: Sequence[tuple[NDArray[np.intp], NDArray[np.intp]]],
 
 def conditional_gains(a: NDArray[np.float32]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """``(gain, cond)``: ``gain[v] = |V(v)|``, ``cond[v1, v2] = |V(v2) \\ V(v1)|``, from one
-    product ``A A^T``."""
+    product ``A A^T``.
+
+    Notes
+    -----
+    ``|V(x2) \\ V(x1)| = |V(x2)| - (A A^T)[x1, x2]`` over all views at once, exact in float32
+    (counts stay below ``2**24``).
+    """
     overlap = np.rint(a @ a.T).astype(np.int64)
     gain = np.diag(overlap).copy()
     return gain, gain[None, :] - overlap
@@ -183,7 +165,7 @@ def build_pair_cost(positions: Sequence[Position], views: NDArray[np.float32],
                     resolution: float,
                     codes: tuple[NDArray[np.intp], NDArray[np.intp]] | None = None,
                     n_headings: int | None = None) -> PairCost:
-    """``J`` on all ``2**(2 (position_bits + heading_bits))`` pair codes (module notes).
+    """``J`` on all ``2**(2 (position_bits + heading_bits))`` pair codes.
 
     Parameters
     ----------
@@ -207,6 +189,26 @@ def build_pair_cost(positions: Sequence[Position], views: NDArray[np.float32],
         the grid of :func:`~hqcnbv.planners.hqc.objective.cost.code_maps`.
     n_headings : int, optional
         Headings per position in ``views`` (default ``2**heading_bits``).
+
+    Notes
+    -----
+    - ``E(x) = gain(x) / gain_scale`` and ``S``, ``M(x1) = distance(x1) / path_scale``,
+      ``gain_scale`` and ``path_scale``: exactly the objective formulation's terms
+      (:func:`~hqcnbv.planners.hqc.objective.cost.build_cost`).
+    - ``E(x2 | x1) = |V(x2) \\ V(x1)| / gain_scale`` (:func:`conditional_gains`), ``V(x)`` the
+      unknown cells view ``x`` sees through the current map
+      (:meth:`~hqcnbv.sensor.camera.Camera.in_fov` applied to the position's 360-degree visible
+      unknown cells; empty for a tabu viewpoint).
+      The second view is scored on the current map: what ``x1`` will reveal (and may then
+      occlude) is unknown at planning time, the same optimistic model as the gains.
+    - ``M(x1 -> x2) = D[p1, p2] / path_scale`` (:func:`pair_distances`).
+    - Penalties as in the objective formulation, over the pair codes: ``J_high``/``J_low`` the
+      extremes over the informative pairs (``gain(x1) > 0`` and ``x2`` reachable from ``x1``),
+      ``span = J_high - J_low`` (1 when 0); uninformative pairs get ``J_high + penalty span``,
+      pairs naming an unused position in either register ``J_high + 2 penalty span``.
+    - Index ``k`` of the ``2**(n1 + n2)`` vector: register 1 on qubits ``0 .. n1 - 1``,
+      register 2 on ``n1 ..``; within a register the objective formulation's code order
+      (:func:`~hqcnbv.planners.hqc.objective.cost.code_maps`).
     """
     n = len(positions)
     n_h = (1 << heading_bits) if n_headings is None else int(n_headings)

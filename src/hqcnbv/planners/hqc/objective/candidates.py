@@ -1,40 +1,6 @@
-"""Candidate viewpoints of the ``objective`` formulation, from the robot's map only.
-
-Positions, each reached by a shortest path through known free space (the baselines' own
-:mod:`hqcnbv.planners.paths` and :mod:`hqcnbv.planners.frontier_clusters`):
-
-- ``"current"``: the robot's position (turn in place, no path);
-- ``"frontier"``: the approach point
-  (:func:`~hqcnbv.planners.frontier_clusters.frontier_approaches`) of every frontier cluster at
-  least ``min_frontier_size`` long; a cluster longer than ``frontier_chunk`` is first cut into
-  pieces of at most that extent (cells grouped by square blocks of that side), so that a long
-  frontier gives one approach per piece;
-- ``"ring"``: for every radius ``r`` of ``ring_radii`` and every one of ``ring_bearings``
-  evenly spaced bearings ``b``, the reachable cell whose centre is nearest the point
-  ``here + r (cos b, sin b)``, if it lies within ``r sin(pi / ring_bearings) + resolution``
-  of that point and its path length is at most ``ring_detour * r``;
-- ``"lattice"``: the reachable cells on a fixed lattice of the map (every ``k`` cells in rows
-  and columns, ``k = round(lattice_spacing / resolution)``, starting at ``k // 2``) whose path
-  length is at most ``lattice_reach``. The lattice does not move with the robot, so its
-  positions recur from step to step (:class:`VisibilityCache`).
-
-Positions falling in one cell are merged (the first kind in the order above wins). Each
-position's view gains at the ``2**heading_bits`` evenly spaced headings come from one
-visibility computation, as :func:`hqcnbv.planners.gain.heading_gains` does it (the unknown
-cells a 360-degree camera sees by the sensor's exact traversal through the known map,
-unknown cells not occluding, split into the camera's wedges by
-:func:`~hqcnbv.planners.gain.wedge_sums`). Positions with no unknown cell within the camera's
-range skip it (all gains 0); cells that views from the same direction were predicted to see
-and did not are left out (``shadow``, :mod:`.step`). Positions whose best gain is 0 are
-dropped; the rest are ranked
-by best gain (ties: shorter path, then the order above) and the best ``2**position_bits``
-kept. The decided position's executed path is the straight move when valid, else the
-smoothed shortest path (:func:`~hqcnbv.planners.paths.shortest_path`); either passes the
-loop's :meth:`~hqcnbv.motion.model.MotionModel.path_is_valid`.
-
-The visible unknown cells of a position come through
-:class:`~hqcnbv.planners.hqc.objective.visibility.VisibilityCache` (exact across steps).
-"""
+"""Candidate viewpoints of the ``objective`` formulation, from the robot's map only: positions
+(:func:`find_positions`), their view gains (:func:`score_positions`), the best kept
+(:func:`keep_best`) and their executed paths (:func:`plan_path`)."""
 
 from __future__ import annotations
 
@@ -81,7 +47,7 @@ Cell = tuple[int, int]
 
 @dataclass(frozen=True)
 class CandidateRules:
-    """Which positions are candidates (see the module notes; lengths in [units]).
+    """Which positions are candidates (see :func:`find_positions`; lengths in [units]).
 
     Attributes
     ----------
@@ -216,7 +182,7 @@ def split_frontier(f: Frontier, chunk: float | None, resolution: float) -> list[
 
 def ring_cells(field: DistanceField, here: Point, radii: Sequence[float], n_bearings: int,
                *, detour: float) -> list[Cell]:
-    """The reachable cells of the ring positions (see the module notes), radius by radius,
+    """The reachable cells of the ring positions (see :func:`find_positions`), radius by radius,
     bearing by bearing (bearing ``2 pi j / n_bearings`` from +x); duplicates kept."""
     reach = field.reachable
     if not radii or n_bearings == 0 or not reach.any():
@@ -261,7 +227,7 @@ def clearances(m: NDArray[np.int8], resolution: float, width: float,
 
 def lattice_cells(field: DistanceField, spacing: float | None,
                   reach: float | None) -> list[Cell]:
-    """The reachable lattice cells (see the module notes), in row-major order."""
+    """The reachable lattice cells (see :func:`find_positions`), in row-major order."""
     if spacing is None:
         return []
     k = max(1, int(round(spacing / field.resolution)))
@@ -278,7 +244,29 @@ def find_positions(m: NDArray[np.int8], here: Point, field: DistanceField, rules
                    *, resolution: float, snap_distance: float
                    ) -> tuple[list[tuple[str, Point, Cell, float]], dict[str, int], int, int]:
     """Candidate positions before scoring: ``[(kind, (x, y), cell, distance), ...]`` merged by
-    cell, with the counts per kind found, the number of frontiers and of reachable ones."""
+    cell, with the counts per kind found, the number of frontiers and of reachable ones.
+
+    Notes
+    -----
+    Each position is reached by a shortest path through known free space (the baselines' own
+    :mod:`hqcnbv.planners.paths` and :mod:`hqcnbv.planners.frontier_clusters`):
+
+    - ``"current"``: the robot's position (turn in place, no path);
+    - ``"frontier"``: the approach point
+      (:func:`~hqcnbv.planners.frontier_clusters.frontier_approaches`) of every frontier
+      cluster at least ``min_frontier_size`` long; a cluster longer than ``frontier_chunk`` is
+      first cut into pieces (:func:`split_frontier`), one approach per piece;
+    - ``"ring"``: for every radius ``r`` of ``ring_radii`` and every one of ``ring_bearings``
+      evenly spaced bearings ``b``, the reachable cell whose centre is nearest the point
+      ``here + r (cos b, sin b)``, if it lies within ``r sin(pi / ring_bearings) + resolution``
+      of that point and its path length is at most ``ring_detour * r``;
+    - ``"lattice"``: the reachable cells on a fixed lattice of the map (every ``k`` cells in
+      rows and columns, ``k = round(lattice_spacing / resolution)``, starting at ``k // 2``)
+      whose path length is at most ``lattice_reach``. The lattice does not move with the
+      robot, so its positions recur from step to step (:class:`VisibilityCache`).
+
+    Positions falling in one cell are merged (the first kind in the order above wins).
+    """
     reach = field.reachable
     found: dict[str, int] = dict.fromkeys(KINDS, 0)
     out: list[tuple[str, Point, Cell, float]] = []
@@ -317,7 +305,16 @@ def score_positions(m: NDArray[np.int8], raw: list[tuple[str, Point, Cell, float
                     shadow: NDArray[np.bool_] | None = None) -> tuple[list[Position], int]:
     """:class:`Position` records with their view gains and clearances, and the number of
     positions whose visibility was needed (traced or taken from ``cache``); ``shadow``: see
-    :func:`view_gains_at`."""
+    :func:`view_gains_at`.
+
+    Notes
+    -----
+    Each position's gains come from one visibility computation (through
+    :class:`VisibilityCache`, exact across steps), as :func:`hqcnbv.planners.gain.heading_gains`
+    does it: the unknown cells a 360-degree camera sees through the known map, unknown cells
+    not occluding, split into the camera's wedges (:func:`~hqcnbv.planners.gain.wedge_sums`).
+    Positions with no unknown cell within the camera's range skip it (all gains 0).
+    """
     res, camera = context.resolution, context.camera
     blocking, unknown = m == OCCUPIED, m == UNKNOWN
     near = (np.asarray(ndimage.distance_transform_edt(~unknown), dtype=np.float64) * res
@@ -355,7 +352,9 @@ def keep_best(positions: list[Position], n_keep: int) -> tuple[Position, ...]:
 def plan_path(m: NDArray[np.int8], p: Position, field: DistanceField,
               motion: MotionModel) -> tuple[Point, ...]:
     """The executed polyline to ``p``: ``((x, y),)`` for the current position, the straight
-    move when valid, else the smoothed shortest path to its cell."""
+    move when valid, else the smoothed shortest path to its cell
+    (:func:`~hqcnbv.planners.paths.shortest_path`); either passes the loop's
+    :meth:`~hqcnbv.motion.model.MotionModel.path_is_valid`."""
     here = field.start
     if p.kind == "current":
         return (here,)
@@ -380,8 +379,9 @@ def candidate_set(m: NDArray[np.int8], here: Point, context: PlanningContext,
                   tabu: Collection[tuple[int, int, int]] = (),
                   cache: VisibilityCache | None = None,
                   shadow: NDArray[np.bool_] | None = None) -> CandidateSet:
-    """Every step of the module notes but the paths: field, positions, gains, ranking
-    (``shadow``: see :func:`view_gains_at`)."""
+    """Every step but the paths: field, positions (:func:`find_positions`), gains
+    (:func:`score_positions`), ranking (:func:`keep_best`) (``shadow``: see
+    :func:`view_gains_at`)."""
     motion = context.motion
     field = reachable_distances(m, here, motion)
     snap = (motion.radius + 2.0 * context.resolution if rules.snap_distance is None

@@ -1,39 +1,6 @@
-"""The paper's eq. 1 per code: ``J(x) = -E(x) + lambda_m M(x) + lambda_s S(x)``.
-
-A code ``x`` is a basis state of the ``position_bits + heading_bits`` qubits: qubits
-``0 .. position_bits - 1`` hold the position code, qubits ``position_bits ..`` the heading
-code, the first qubit of each group its most significant bit (the convention of
-:mod:`hqcnbv.quantum.encoding`; with the paper's 10 qubits the position bits are the ansatz
-groups dir, dist, adj and the heading bits the orient group). Index ``k`` of every vector
-here has qubit ``i`` in bit ``i`` of ``k`` (Qiskit's order).
-
-Notes
------
-For position ``p`` (:class:`~hqcnbv.planners.hqc.objective.candidates.Position`) and heading
-``h``:
-
-- ``E = gains[h] / gain_scale``: unknown cells seen through the known map, over
-  ``gain_scale`` = the largest gain of this step's codes (``gain_norm="max"``, so the best
-  view has ``E = 1``) or the cells of a full camera wedge, ``(fov / 2) range**2 / res**2``
-  (``gain_norm="wedge"``, an absolute scale);
-- ``M = distance / path_scale``: the shortest path's length through the traversable cells
-  (the baselines' :class:`~hqcnbv.planners.paths.DistanceField`, as ``greedy`` scores it)
-  over ``path_scale`` [units] (default: the camera range); the executed polyline is that
-  path string-pulled (:func:`~hqcnbv.planners.paths.shortest_path`), never longer;
-- ``S = max(0, 1 - clearance / safe_distance)``: 0 at least ``safe_distance`` [units] from
-  every known-occupied cell centre and from the area border, rising linearly to 1 on them.
-
-Codes whose view sees nothing (``gains[h] = 0``) get ``J_high + penalty * span`` and codes
-that name no position (fewer positions than ``2**position_bits``) ``J_high + 2 penalty *
-span``, with ``J_high`` and ``J_low`` the largest and smallest ``J`` of the informative codes
-and ``span = J_high - J_low`` (1 when it is 0): every informative code is below every
-uninformative one, every real code below every unused one, and the penalties scale with the
-informative codes' spread.
-
-The circuit minimises the same costs affinely rescaled to ``[0, 1]``,
-``(J - min J) / (max J - min J)`` (:meth:`CostTable.unit`): the order of the codes, the argmin
-and every CVaR tail are unchanged, and the optimizer sees one scale at every step whatever
-the map's gains are.
+"""The paper's eq. 1 per code, ``J(x) = -E(x) + lambda_m M(x) + lambda_s S(x)``, on every basis
+state of the ``position_bits + heading_bits`` qubits (:func:`build_cost`), with the code of
+every basis-state index (:func:`code_maps`).
 """
 
 from __future__ import annotations
@@ -62,7 +29,16 @@ def code_maps(position_bits: int, heading_bits: int
               ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """Position and heading code of every basis-state index, ``(2**n,)`` each (read-only):
     the :func:`~hqcnbv.quantum.encoding.group_value` of qubits ``0 .. position_bits - 1``
-    and of the rest."""
+    and of the rest.
+
+    Notes
+    -----
+    Qubits ``0 .. position_bits - 1`` hold the position code, qubits ``position_bits ..`` the
+    heading code, the first qubit of each group its most significant bit (the convention of
+    :mod:`hqcnbv.quantum.encoding`; with the paper's 10 qubits the position bits are the ansatz
+    groups dir, dist, adj and the heading bits the orient group). Index ``k`` of every vector
+    here has qubit ``i`` in bit ``i`` of ``k`` (Qiskit's order).
+    """
     n = position_bits + heading_bits
     pos_q, head_q = tuple(range(position_bits)), tuple(range(position_bits, n))
     bits = [bits_of_index(k, n) for k in range(1 << n)]
@@ -83,7 +59,7 @@ def code_of(position: int, heading: int, position_bits: int, heading_bits: int) 
 
 @dataclass(frozen=True)
 class CostWeights:
-    """The weights and normalisations of ``J`` (see the module notes)."""
+    """The weights and normalisations of ``J`` (see :func:`build_cost`)."""
 
     lambda_m: float
     lambda_s: float
@@ -166,7 +142,7 @@ def wedge_cells(camera: Camera, resolution: float) -> float:
 
 def build_cost(positions: tuple[Position, ...], weights: CostWeights, *, position_bits: int,
                heading_bits: int, camera: Camera, resolution: float) -> CostTable:
-    """``J`` on all ``2**(position_bits + heading_bits)`` codes (see the module notes).
+    """``J`` on all ``2**(position_bits + heading_bits)`` codes.
 
     Parameters
     ----------
@@ -178,6 +154,34 @@ def build_cost(positions: tuple[Position, ...], weights: CostWeights, *, positio
         For ``gain_norm="wedge"``.
     resolution : float
         Cell size [units/cell].
+
+    Notes
+    -----
+    For position ``p`` (:class:`~hqcnbv.planners.hqc.objective.candidates.Position`) and
+    heading ``h``:
+
+    - ``E = gains[h] / gain_scale``: unknown cells seen through the known map, over
+      ``gain_scale`` = the largest gain of this step's codes (``gain_norm="max"``, so the best
+      view has ``E = 1``) or the cells of a full camera wedge (``gain_norm="wedge"``, an
+      absolute scale, :func:`wedge_cells`);
+    - ``M = distance / path_scale``: the shortest path's length through the traversable cells
+      (the baselines' :class:`~hqcnbv.planners.paths.DistanceField`, as ``greedy`` scores it)
+      over ``path_scale`` [units] (default: the camera range); the executed polyline is that
+      path string-pulled (:func:`~hqcnbv.planners.paths.shortest_path`), never longer;
+    - ``S = max(0, 1 - clearance / safe_distance)``: 0 at least ``safe_distance`` [units] from
+      every known-occupied cell centre and from the area border, rising linearly to 1 on them.
+
+    Codes whose view sees nothing (``gains[h] = 0``) get ``J_high + penalty * span`` and codes
+    that name no position (fewer positions than ``2**position_bits``) ``J_high + 2 penalty *
+    span``, with ``J_high`` and ``J_low`` the largest and smallest ``J`` of the informative
+    codes and ``span = J_high - J_low`` (1 when it is 0): every informative code is below every
+    uninformative one, every real code below every unused one, and the penalties scale with
+    the informative codes' spread.
+
+    The circuit minimises the same costs affinely rescaled to ``[0, 1]``,
+    ``(J - min J) / (max J - min J)`` (:meth:`~hqcnbv.quantum.diagonal.DiagonalCost.unit`):
+    the order of the codes, the argmin and every CVaR tail are unchanged, and the optimizer
+    sees one scale at every step whatever the map's gains are.
     """
     n_pos = 1 << position_bits
     n_head = 1 << heading_bits

@@ -1,22 +1,6 @@
-"""Visible unknown cells of candidate positions: the exact cache across steps and the gains.
-
-:func:`view_gains_at` gives a position's gain at every heading as
-:func:`hqcnbv.planners.gain.heading_gains` does (one 360-degree trace of the unknown cells by
-the sensor's exact traversal through the known map, split into the camera's wedges), through
-a :class:`VisibilityCache` and with the cells a planner has learnt not to see from a direction
-left out (``shadow``, :func:`shadow_bin`).
-
-Notes
------
-:class:`VisibilityCache` reuses a position's 360-degree visible unknown cells across steps,
-exactly: known cells never change (a view only turns unknown cells known), so from one map
-to a later one the unknown cells only shrink and the occluders (known-occupied cells) only
-grow. A cell's line of sight depends only on the occluders its segment meets, all within
-``range + resolution`` of the position; while no cell within that distance has become
-occupied, the visible unknown cells now are the cached ones that are still unknown; when some
-has, only those cells can still be visible, so only they are traced again. A map that is not
-such a successor of the previous one (a known cell changed, another shape) clears the
-cache.
+"""Visible unknown cells of candidate positions: the exact cache across steps
+(:class:`VisibilityCache`) and the gains at every heading (:func:`view_gains_at`), with the cells
+a planner has learnt not to see from a direction left out (``shadow``, :func:`shadow_bin`).
 """
 
 from __future__ import annotations
@@ -37,13 +21,23 @@ __all__ = ["VisibilityCache", "shadow_bin", "view_gains_at", "unshadowed"]
 
 
 class VisibilityCache:
-    """Each position's 360-degree visible unknown cells, reused across steps while exact
-    (see the module notes).
+    """Each position's 360-degree visible unknown cells, reused across steps while exact.
 
     Parameters
     ----------
     max_entries : int
         Positions kept (the least recently used go first).
+
+    Notes
+    -----
+    Known cells never change (a view only turns unknown cells known), so from one map to a
+    later one the unknown cells only shrink and the occluders (known-occupied cells) only
+    grow. A cell's line of sight depends only on the occluders its segment meets, all within
+    ``range + resolution`` of the position; while no cell within that distance has become
+    occupied, the visible unknown cells now are the cached ones that are still unknown; when
+    some has, only those cells can still be visible, so only they are traced again. A map that
+    is not such a successor of the previous one (a known cell changed, another shape) clears
+    the cache.
     """
 
     def __init__(self, max_entries: int = 1024):
@@ -135,7 +129,9 @@ def view_gains_at(m: NDArray[np.int8], x: float, y: float, headings: NDArray[np.
                   unknown: NDArray[np.bool_], cache: VisibilityCache | None = None,
                   shadow: NDArray[np.bool_] | None = None) -> NDArray[np.int64]:
     """Unknown cells seen at each heading from ``(x, y)``, equal to
-    :func:`hqcnbv.planners.gain.heading_gains` (through ``cache`` when given).
+    :func:`hqcnbv.planners.gain.heading_gains` (one 360-degree trace of the unknown cells by
+    the sensor's exact traversal through the known map, split into the camera's wedges;
+    through ``cache`` when given).
 
     ``shadow``, shape ``(n_bins, n_rows, n_cols)``: a cell ``c`` with ``shadow[k, c]`` is not
     counted from a viewer in direction bin ``k`` of it (:func:`shadow_bin`)."""
