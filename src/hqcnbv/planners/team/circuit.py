@@ -22,14 +22,16 @@ from hqcnbv.quantum.qaoa import build_qaoa, qaoa_initial_parameters
 from hqcnbv.quantum.registers import ENTANGLERS, build_register_ansatz
 from hqcnbv.quantum.uniform_registers import uniform_layout
 
-__all__ = ["CIRCUITS", "CircuitOptions", "solve_circuit", "circuit_problem"]
+__all__ = ["CIRCUITS", "CircuitFields", "CircuitOptions", "solve_circuit", "circuit_problem"]
 
 CIRCUITS: tuple[str, ...] = ("registers", "qaoa")
 
 
 @dataclass(frozen=True)
-class CircuitOptions(OptionsMixin):
-    """What :func:`solve_circuit` builds and how it optimises.
+class CircuitFields:
+    """The circuit's own options, one definition for :class:`CircuitOptions` and the circuit
+    team planner's options (:class:`~hqcnbv.planners.team.hqcteam.TeamCircuitOptions`, which
+    carries them flat under the same names).
 
     Parameters
     ----------
@@ -51,8 +53,6 @@ class CircuitOptions(OptionsMixin):
         Readout outcomes.
     init_scale : float
         Spread of the register ansatz's starting angles [rad].
-    max_qubits : int
-        Largest ``K b`` whose table is built.
     """
 
     ansatz: str = "registers"
@@ -64,9 +64,9 @@ class CircuitOptions(OptionsMixin):
     cvar_alpha: float | None = 0.05
     shots: int = 1024
     init_scale: float = 0.1
-    max_qubits: int = MAX_TABLE_QUBITS
 
-    def __post_init__(self) -> None:
+    def check_circuit(self) -> None:
+        """ConfigError unless the circuit's options are valid."""
         check_choice(self.ansatz, "ansatz", CIRCUITS)
         check_choice(self.entanglers, "entanglers", ENTANGLERS)
         check_int(self.layers, "layers", minimum=1)
@@ -76,6 +76,23 @@ class CircuitOptions(OptionsMixin):
             check_real(self.cvar_alpha, "cvar_alpha", low=0.0, high=1.0, low_open=True)
         check_int(self.shots, "shots", minimum=1)
         check_positive(self.init_scale, "init_scale", allow_zero=True)
+
+
+@dataclass(frozen=True)
+class CircuitOptions(CircuitFields, OptionsMixin):
+    """What :func:`solve_circuit` builds and how it optimises: the fields of
+    :class:`CircuitFields` and the table's cap.
+
+    Parameters
+    ----------
+    max_qubits : int
+        Largest ``K b`` whose table is built.
+    """
+
+    max_qubits: int = MAX_TABLE_QUBITS
+
+    def __post_init__(self) -> None:
+        self.check_circuit()
         check_int(self.max_qubits, "max_qubits", minimum=1)
 
     @property

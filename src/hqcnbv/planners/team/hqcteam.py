@@ -6,7 +6,7 @@ planner's ``team`` formulation built on it (:class:`TeamStep`, reached as
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -15,8 +15,8 @@ from hqcnbv.foundation.validation import check_bool, check_choice
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS, SOLVERS, VQE
 from hqcnbv.planners.hqc.options import record_of
-from hqcnbv.planners.team.circuit import CircuitOptions, solve_circuit
-from hqcnbv.planners.team.cost import MAX_TABLE_QUBITS, TeamCost
+from hqcnbv.planners.team.circuit import CircuitFields, CircuitOptions, solve_circuit
+from hqcnbv.planners.team.cost import TeamCost
 from hqcnbv.planners.team.exact import solve_exact
 from hqcnbv.planners.team.planner import JointOptions, JointPlanner
 from hqcnbv.planners.team.result import TeamSolution, relative_gap
@@ -34,10 +34,10 @@ _ENGINES = ("statevector",)
 
 
 @dataclass(frozen=True)
-class TeamCircuitOptions(JointOptions):
+class TeamCircuitOptions(CircuitFields, JointOptions):
     """Options of the circuit team planner: the round's (:class:`JointOptions`), the
-    circuit's (:class:`~hqcnbv.planners.team.circuit.CircuitOptions`, same names), the
-    engine, the solver and the controls.
+    circuit's (:class:`~hqcnbv.planners.team.circuit.CircuitFields`, flat under the same
+    names), the engine, the solver and the controls.
 
     Parameters
     ----------
@@ -52,32 +52,21 @@ class TeamCircuitOptions(JointOptions):
         every round.
     """
 
-    ansatz: str = "registers"
-    layers: int = 2
-    entanglers: str = "inter"
-    optimizer: str = "adam-adjoint"
-    iterations: int = 30
-    learning_rate: float = 0.2
-    cvar_alpha: float | None = 0.05
-    shots: int = 1024
-    init_scale: float = 0.1
     engine: str = "statevector"
     solver: str = VQE
     controls: bool = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        self.circuit  # noqa: B018 - checks the circuit's options
+        self.check_circuit()
         check_choice(self.engine, "engine", _ENGINES)
         check_choice(self.solver, "solver", SOLVERS)
         check_bool(self.controls, "controls")
 
     @property
     def circuit(self) -> CircuitOptions:
-        """The circuit's options."""
-        return CircuitOptions(self.ansatz, self.layers, self.entanglers, self.optimizer,
-                              self.iterations, self.learning_rate, self.cvar_alpha,
-                              self.shots, self.init_scale, MAX_TABLE_QUBITS)
+        """The circuit's options (the table's cap at its default)."""
+        return CircuitOptions(**{f.name: getattr(self, f.name) for f in fields(CircuitFields)})
 
 
 class TeamCircuitPlanner(JointPlanner):
