@@ -11,17 +11,24 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.validation import check_bool, check_choice
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.hqc.objective.options import EXACT_ARGMIN, RANDOM_SHOTS, SOLVERS, VQE
 from hqcnbv.planners.hqc.options import record_of
-from hqcnbv.planners.team.circuit import CircuitFields, CircuitOptions, solve_circuit
+from hqcnbv.planners.team.circuit import (
+    ADJOINT_ONLY,
+    CircuitFields,
+    CircuitOptions,
+    solve_circuit,
+)
 from hqcnbv.planners.team.cost import TeamCost
 from hqcnbv.planners.team.exact import solve_exact
 from hqcnbv.planners.team.planner import JointOptions, JointPlanner
 from hqcnbv.planners.team.result import TeamSolution, relative_gap
 from hqcnbv.planners.team.sampling import solve_random
 from hqcnbv.planners.teamplan import TeamObservation, TeamPlan
+from hqcnbv.quantum.engines.aer_mps import AER_TRUNCATION_THRESHOLD, MPSEngine, MPSOptions
 
 if TYPE_CHECKING:
     from hqcnbv.planners.hqc.circuit import Circuit
@@ -30,7 +37,7 @@ if TYPE_CHECKING:
 
 __all__ = ["TeamCircuitOptions", "TeamCircuitPlanner", "TeamStep", "team_circuit_options"]
 
-_ENGINES = ("statevector",)
+_ENGINES = ("statevector", "aer-mps")
 
 
 @dataclass(frozen=True)
@@ -41,8 +48,16 @@ class TeamCircuitOptions(CircuitFields, JointOptions):
 
     Parameters
     ----------
-    engine : {"statevector"}
-        The circuit engine (the joint table is a diagonal: one phase pass per cost layer).
+    engine : {"statevector", "aer-mps"}
+        The circuit engine: ``"statevector"`` (the joint table is a diagonal: one phase pass
+        per cost layer; ``K b <= 24``), ``"aer-mps"`` (Aer's matrix_product_state method,
+        ``J`` of sampled assignments, no table: larger registers; a gradient-free
+        ``optimizer``; :func:`~hqcnbv.planners.team.circuit.solve_circuit`'s Notes).
+    mps_truncation_threshold : float
+        ``"aer-mps"``: Aer's ``matrix_product_state_truncation_threshold`` (its default
+        ``1e-16``).
+    mps_max_bond_dimension : int, optional
+        ``"aer-mps"``: Aer's ``matrix_product_state_max_bond_dimension`` (None: no cap).
     solver : {"vqe", "exact", "random-shots"}
         ``"vqe"``: the circuit; the controls as the decision: ``"exact"`` the brute-force
         argmin (``K b <= 24``), ``"random-shots"`` the lowest ``J`` of ``shots`` uniform
@@ -53,6 +68,8 @@ class TeamCircuitOptions(CircuitFields, JointOptions):
     """
 
     engine: str = "statevector"
+    mps_truncation_threshold: float = AER_TRUNCATION_THRESHOLD
+    mps_max_bond_dimension: int | None = None
     solver: str = VQE
     controls: bool = True
 
@@ -60,6 +77,18 @@ class TeamCircuitOptions(CircuitFields, JointOptions):
         super().__post_init__()
         self.check_circuit()
         check_choice(self.engine, "engine", _ENGINES)
+        self.mps_options()  # checks the MPS options
+        if self.engine == "aer-mps" and self.optimizer in ADJOINT_ONLY:
+            raise ConfigError(f"optimizer {self.optimizer!r} needs the statevector engine's "
+                              "adjoint gradients; engine 'aer-mps' samples its energies (use "
+                              "spsa, adaptive-spsa, cobyla or powell)", field="optimizer")
+        if self.engine != "aer-mps" and (
+                self.mps_max_bond_dimension is not None
+                or self.mps_truncation_threshold != AER_TRUNCATION_THRESHOLD):
+            raise ConfigError("the mps_* options apply to engine 'aer-mps' only",
+                              field="mps_max_bond_dimension"
+                              if self.mps_max_bond_dimension is not None
+                              else "mps_truncation_threshold")
         check_choice(self.solver, "solver", SOLVERS)
         check_bool(self.controls, "controls")
 
@@ -67,6 +96,17 @@ class TeamCircuitOptions(CircuitFields, JointOptions):
     def circuit(self) -> CircuitOptions:
         """The circuit's options (the table's cap at its default)."""
         return CircuitOptions(**{f.name: getattr(self, f.name) for f in fields(CircuitFields)})
+
+    def mps_options(self) -> MPSOptions:
+        """The ``aer-mps`` engine's options (``shots`` per energy evaluation)."""
+        try:
+            return MPSOptions(shots=self.shots, truncation_threshold=self.mps_truncation_threshold,
+                              max_bond_dimension=self.mps_max_bond_dimension)
+        except ConfigError as exc:
+            field = {"truncation_threshold": "mps_truncation_threshold",
+                     "max_bond_dimension": "mps_max_bond_dimension"}.get(str(exc.field),
+                                                                          exc.field)
+            raise ConfigError(exc.message, field=field) from None
 
 
 class TeamCircuitPlanner(JointPlanner):
@@ -76,7 +116,9 @@ class TeamCircuitPlanner(JointPlanner):
     ----------
     options : TeamCircuitOptions, optional
     engine : Engine, optional
-        A prepared engine instance (default: built from ``options.engine``).
+        A prepared engine instance (default: built from ``options.engine``: the statevector
+        engine, or an :class:`~hqcnbv.quantum.engines.aer_mps.MPSEngine` of
+        :meth:`TeamCircuitOptions.mps_options`).
     optimizer : Optimizer, optional
         An optimizer instance (default: built from ``options.optimizer`` every round).
     objective : ObjectiveOptions, optional
@@ -90,6 +132,10 @@ class TeamCircuitPlanner(JointPlanner):
     def __init__(self, options: TeamCircuitOptions | None = None, *, engine: Any = None,
                  optimizer: Any = None, objective: ObjectiveOptions | None = None):
         super().__init__(options, objective=objective)
+        o = self.options
+        assert isinstance(o, TeamCircuitOptions)
+        if engine is None and o.engine == "aer-mps":
+            engine = MPSEngine(o.mps_options())
         self.engine = engine
         self.optimizer = optimizer
 
