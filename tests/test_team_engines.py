@@ -203,3 +203,49 @@ def test_mps_options_are_checked() -> None:
     with pytest.raises(ConfigError, match="registers"):
         mps_problem(_instance(2, 7), CircuitOptions(ansatz="qaoa"), np.random.default_rng(0),
                     MPSEngine())
+
+
+def test_compiled_depths_on_fake_torino() -> None:
+    pytest.importorskip("qiskit_ibm_runtime")
+    from hqcnbv.planners.team.circuit import team_circuit_depths
+
+    cost = _instance(2, 4)
+    out = team_circuit_depths(cost, full_diagonal=True)
+    assert set(out) == {"registers", "qaoa", "qaoa-full-diagonal"}
+    for counts in out.values():
+        assert all(isinstance(v, int) and v > 0 for v in counts.values())
+        assert counts["gates"] > counts["two_qubit_gates"]
+    # K = 2: the one pair term is the whole diagonal
+    assert out["qaoa"] == out["qaoa-full-diagonal"]
+    # the register ansatz's CNOTs are at least its logical ones (routing only adds)
+    from hqcnbv.quantum.registers import build_register_ansatz
+    from hqcnbv.quantum.uniform_registers import uniform_layout
+
+    reg = build_register_ansatz(uniform_layout(2, 4), entanglers="inter", layers=2)
+    assert out["registers"]["two_qubit_gates"] >= reg.circuit.count_ops()["cx"]
+
+
+def test_qaoa_on_mps_is_refused_beyond_two_robots() -> None:
+    with pytest.raises(ConfigError, match="registers") as e:
+        mps_problem(_instance(3, 4), CircuitOptions(ansatz="qaoa"), np.random.default_rng(0),
+                    MPSEngine())
+    assert e.value.field == "ansatz"
+
+
+@pytest.mark.filterwarnings("ignore:.*MAXFUN")  # scipy: a 2-iteration budget is below its own
+def test_the_round_record_holds_the_truncation() -> None:
+    from hqcnbv.loop import explore_team
+    from hqcnbv.world import load_scene
+
+    planner = TeamCircuitPlanner(TeamCircuitOptions(
+        engine="aer-mps", optimizer="cobyla", iterations=2, shots=128,
+        mps_max_bond_dimension=4))
+    ep = explore_team(load_scene("S4", resolution=0.5), planner, robots=2, max_views=2, seed=0)
+    assert ep.team is not None and len(ep.team.rounds) == 2
+    d = ep.team.rounds[1].diagnostics
+    assert d["solver"] == "cvar-vqe" and d["n_qubits"] == 10 and d["reference"] == "exact"
+    assert d["cost"] >= d["reference_cost"] - 1e-12
+    mps = d["solver_diagnostics"]["mps"]
+    assert mps["max_bond_dimension"] == 4 and mps["shots"] == 128
+    assert 1 <= mps["largest_bond"] <= 4 and 0.0 < mps["fidelity_estimate"] <= 1.0
+    assert d["solver_diagnostics"]["n_energy_evaluations"] == 7  # cobyla: 3 x 2 + 1

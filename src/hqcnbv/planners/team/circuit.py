@@ -30,15 +30,19 @@ from hqcnbv.quantum.uniform_registers import uniform_layout
 
 __all__ = ["CIRCUITS", "CircuitFields", "CircuitOptions", "solve_circuit", "circuit_problem",
            "mps_problem", "TeamQAOA", "team_qaoa", "phase_terms", "team_moments",
-           "TeamOutcomeCost", "ADJOINT_ONLY", "MAX_MPS_PAIR_QUBITS"]
+           "TeamOutcomeCost", "ADJOINT_ONLY", "MAX_MPS_PAIR_QUBITS", "MAX_MPS_QAOA_ROBOTS",
+           "compiled_counts", "team_circuit_depths", "sum_terms_table"]
 
 CIRCUITS: tuple[str, ...] = ("registers", "qaoa")
 ADJOINT_ONLY: tuple[str, ...] = ("adam-adjoint", "lbfgs-adjoint")
 """Optimizers that need the statevector engine's exact adjoint gradients."""
 MAX_MPS_PAIR_QUBITS = 12
 """Largest pair term (``2 b`` qubits) QAOA's cost layer applies as one gate on Aer's MPS
-method: Aer applies it densely, in time growing about as ``4^(2 b)`` (``benchmarks/bench_team.py
---mps`` times it)."""
+method: Aer applies it densely, in time growing about as ``4^(2 b)``."""
+MAX_MPS_QAOA_ROBOTS = 2
+"""Most robots QAOA runs for on Aer's MPS method: beyond two, pair terms join registers that
+are apart on the MPS chain, and Aer swaps ``b``-qubit blocks across the chain at every cost
+layer (``benchmarks/bench_team.py --mps`` times one energy at 4 x 5 qubits)."""
 
 
 @dataclass(frozen=True)
@@ -305,11 +309,14 @@ def mps_problem(cost: TeamCost, options: CircuitFields, rng: np.random.Generator
     objective = Expectation() if options.cvar_alpha is None else CVaR(alpha=options.cvar_alpha)
     ansatz: Any
     if options.ansatz == "qaoa":
-        if cost.n_robots > 1 and 2 * cost.bits > MAX_MPS_PAIR_QUBITS:
-            raise ConfigError(f"QAOA on engine 'aer-mps' applies every pair term as one "
-                              f"{2 * cost.bits}-qubit diagonal gate; above "
-                              f"{MAX_MPS_PAIR_QUBITS} qubits (b > {MAX_MPS_PAIR_QUBITS // 2}) "
-                              "that is out of reach: use ansatz 'registers'", field="ansatz")
+        if cost.n_robots > MAX_MPS_QAOA_ROBOTS or 2 * cost.bits > MAX_MPS_PAIR_QUBITS:
+            raise ConfigError(f"QAOA on engine 'aer-mps' applies every robot pair's term as one "
+                              f"dense diagonal gate on 2 b qubits; with more than "
+                              f"{MAX_MPS_QAOA_ROBOTS} robots (registers apart on the MPS chain) "
+                              f"or 2 b > {MAX_MPS_PAIR_QUBITS} that is out of reach "
+                              "(benchmarks/bench_team.py --mps times it), so QAOA runs only "
+                              "where the statevector engine's table fits: use ansatz "
+                              "'registers' on aer-mps", field="ansatz")
         ansatz = team_qaoa(cost, options.layers)
         start = qaoa_initial_parameters(ansatz)  # type: ignore[arg-type]  # reads .layers
     else:
@@ -362,11 +369,14 @@ def solve_circuit(cost: TeamCost, rng: np.random.Generator, *,
     (:class:`TeamOutcomeCost`), rescaled by the bounds ``sum_t min f_t <= J <= sum_t max f_t``
     of :func:`phase_terms` instead of the table's minimum and maximum (the same order and
     tails; only the scale the optimizer sees differs); QAOA's cost layer is one diagonal gate
-    per term (:class:`TeamQAOA`). The optimizer must be gradient-free (SPSA, COBYLA, Powell:
-    the adjoint ones are refused); the readout is ``shots`` outcomes of a run with Aer's MPS
-    log, whose truncation (:class:`~hqcnbv.quantum.engines.aer_mps.MPSTruncation`) is
-    ``diagnostics["mps"]`` beside the engine's options; ``p_optimum`` is then None (it needs
-    the table).
+    per term (:class:`TeamQAOA`), which Aer applies densely: QAOA is refused there beyond
+    :data:`MAX_MPS_QAOA_ROBOTS` robots or :data:`MAX_MPS_PAIR_QUBITS` pair qubits, i.e. beyond
+    where the table fits (the register ansatz runs at any size). The optimizer must be
+    gradient-free (SPSA, COBYLA, Powell: the adjoint ones are refused); the readout is
+    ``shots`` outcomes of a run with Aer's MPS log, whose truncation
+    (:class:`~hqcnbv.quantum.engines.aer_mps.MPSTruncation`) is ``diagnostics["mps"]`` beside
+    the engine's options (the round's ``solver_diagnostics``); ``p_optimum`` is then None (it
+    needs the table).
 
     Counting: ``n_evaluations`` is the number of assignments whose ``J`` the readout looks up
     (``shots``). On hardware each energy evaluation would itself be estimated from ``shots``
@@ -416,3 +426,66 @@ def solve_circuit(cost: TeamCost, rng: np.random.Generator, *,
         "n_distinct_shots": int(distinct.size),
         "cost_evaluations": (n_energy + 1) * o.shots, "n_qubits": cost.n_qubits,
         **o.to_dict(), **extra})
+
+
+def compiled_counts(circuit: QuantumCircuit, backend: Any, *, optimization_level: int = 3,
+                    seed_transpiler: int = 0) -> dict[str, int]:
+    """``{"depth", "two_qubit_gates", "gates"}`` of ``circuit`` transpiled for ``backend`` by
+    Qiskit's preset pass manager (the ``ibm`` engine's compilation:
+    :func:`~hqcnbv.quantum.engines.ibm.compiler.compile_ansatz`, its default level and seed)."""
+    from qiskit.transpiler import generate_preset_pass_manager
+
+    pm = generate_preset_pass_manager(optimization_level=optimization_level, backend=backend,
+                                      seed_transpiler=seed_transpiler)
+    isa = pm.run(circuit)
+    ops = [inst for inst in isa.data if inst.operation.name not in ("barrier", "measure")]
+    return {"depth": int(isa.depth()), "two_qubit_gates": sum(len(i.qubits) == 2 for i in ops),
+            "gates": len(ops)}
+
+
+def team_circuit_depths(cost: TeamCost, *, backend: str = "fake_torino", layers: int = 2,
+                        qaoa_layers: int = 1, optimization_level: int = 3,
+                        seed_transpiler: int = 0, full_diagonal: bool = False
+                        ) -> dict[str, dict[str, int]]:
+    """The team circuits compiled for an IBM backend (:func:`compiled_counts`, by name:
+    ``"registers"``, ``"qaoa"`` and, with ``full_diagonal``, ``"qaoa-full-diagonal"``).
+
+    Notes
+    -----
+    ``"registers"``: the register ansatz with inter-register entanglers and ``layers`` layers
+    (its parameters unbound). ``"qaoa"``: QAOA with ``p = qaoa_layers`` at its linear-ramp
+    start, the cost layer as one diagonal gate per term of :func:`phase_terms` (``2 b``
+    qubits per robot pair), which the transpiler synthesises exactly. ``J`` is not quadratic
+    in the bits (a robot's ``u_i`` is a general function of its ``b`` bits, a pair's ``w_ij``
+    of ``2 b``), so no RZ/RZZ form exists; ``"qaoa-full-diagonal"`` is the same layer as one
+    diagonal gate on all ``K b`` qubits (the table), for comparison.
+    """
+    from hqcnbv.quantum.engines.ibm.backends import load_backend
+
+    dev = load_backend(backend)
+    kw = {"optimization_level": optimization_level, "seed_transpiler": seed_transpiler}
+    reg = build_register_ansatz(uniform_layout(cost.n_robots, cost.bits), entanglers="inter",
+                                layers=layers)
+    out = {"registers": compiled_counts(reg.circuit, dev, **kw)}
+    qaoa = team_qaoa(cost, qaoa_layers)
+    theta = qaoa_initial_parameters(qaoa)  # type: ignore[arg-type]  # reads .layers
+    out["qaoa"] = compiled_counts(qaoa.bind(theta), dev, **kw)
+    if full_diagonal:
+        whole = TeamQAOA(cost.n_robots, cost.bits, qaoa_layers,
+                         (((tuple(range(cost.n_robots))),
+                           sum_terms_table(cost, qaoa.terms)),))
+        out["qaoa-full-diagonal"] = compiled_counts(whole.bind(theta), dev, **kw)
+    return out
+
+
+def sum_terms_table(cost: TeamCost, terms: tuple[tuple[tuple[int, ...], NDArray[np.float64]],
+                                                    ...]) -> NDArray[np.float64]:
+    """The terms' sum over every assignment (the table of the phases; ``K b <= 24``)."""
+    if cost.n_qubits > MAX_TABLE_QUBITS:
+        raise ConfigError(f"{cost.n_qubits} qubits: no table above {MAX_TABLE_QUBITS}",
+                          field="n_qubits")
+    a = index_assignment(np.arange(1 << cost.n_qubits), cost.n_robots, cost.bits)
+    total = np.zeros(1 << cost.n_qubits)
+    for robots, f in terms:
+        total += f[sum(a[:, r] << (cost.bits * n) for n, r in enumerate(robots))]
+    return total

@@ -93,14 +93,13 @@ class MPSOptions(OptionsMixin):
     previous logged run of this module is parsed (:func:`parse_mps_log`; another library
     logging MPS runs in the same process would be counted too).
 
-    What the log covers (measured with Aer 0.18.4 against exact states): two-qubit gates and
-    the internal swaps that bring distant qubits together are logged, and there the estimate
-    ``prod(1 - discarded_value)`` tracks the true fidelity (register ansatz, 10 qubits, bond
-    cap 4: estimate 0.50, fidelity 0.55; cap 8: 0.86 against 0.89). A gate on more than two
-    qubits (QAOA's diagonal gates, :class:`~hqcnbv.planners.team.circuit.TeamQAOA`) is not
-    logged and was applied without truncation (fidelity 1 at a cap of 2 on 2 x 5 qubits), so
-    the bonds inside its span can exceed ``max_bond_dimension``, and the log then shows that
-    larger bond at the next swap.
+    What the log covers (Aer 0.18.4): two-qubit gates and the internal swaps that bring
+    distant qubits together, and there the estimate ``prod(1 - discarded_value)`` tracks the
+    true fidelity (``benchmarks/bench_team.py --only-mps`` compares them on 2 x 5 qubits). A
+    gate on more than two qubits (QAOA's diagonal gates,
+    :class:`~hqcnbv.planners.team.circuit.TeamQAOA`) is not logged and not held to
+    ``max_bond_dimension`` (the bonds inside its span can exceed it; the log then shows the
+    larger bond at the next swap), so for QAOA the reported truncation is a lower bound.
     """
 
     shots: int = 1024
