@@ -13,12 +13,20 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from hqcnbv.foundation.io import strip_timing
 from hqcnbv.loop import explore_team
+from hqcnbv.loop.team import TeamExplorationEnv
 from hqcnbv.planners import make_planner
+from hqcnbv.planners.gain import visible_unknown
+from hqcnbv.planners.hqc.objective.visibility import VisibilityCache
+from hqcnbv.planners.team.build import code_cells
+from hqcnbv.sensor.camera import Camera
 from hqcnbv.world import load_scene
+from hqcnbv.world.grid import OCCUPIED, UNKNOWN
+from hqcnbv.world.pose import Pose
 
 DATA = Path(__file__).resolve().parent / "data" / "team_round_identity.json"
 TUNING = Path(__file__).resolve().parents[1] / "benchmarks" / "tuning_scenes"
@@ -97,6 +105,42 @@ def test_the_team_episode_is_the_pinned_one(name: str, pinned: dict[str, Any]) -
     # the pin has rounds with real decisions, not only the start views
     assert len(pinned[name]["team"]["rounds"]) >= 3
     assert _diff(pinned[name], got, name) == []
+
+
+@pytest.mark.parametrize("fov", [None, 2.0, 2.0 * math.pi])
+def test_code_cells_are_every_code_s_own_trace(fov: float | None) -> None:
+    # one 360-degree trace per position, split by the wedge test, through the cache or not:
+    # the cells (and their order) of a fresh trace at every code's heading
+    env = TeamExplorationEnv(_scene("T2"), robots=2, max_views=8)
+    obs, _ = env.reset(seed=1)
+    planner = make_planner("coordinated", {"position_bits": 3, "heading_bits": 3})
+    planner.reset_team(env.context, env.planner_rng, env.n_robots)
+    cache = VisibilityCache()
+    n_compared = 0
+    while not env.done:
+        plan = planner.plan_team(obs)
+        m, problem = np.asarray(obs.map), planner.last_problem
+        cam = env.context.camera if fov is None else Camera(fov=fov, range=4.0)
+        res = env.context.resolution
+        blocking, unknown = m == OCCUPIED, m == UNKNOWN
+        cache.update(m, res)
+        for cs, table in zip(problem.candidates, problem.tables, strict=True):
+            got = code_cells(m, cs, table, cam, res, blocking=blocking, unknown=unknown)
+            cached = code_cells(m, cs, table, cam, res, blocking=blocking, unknown=unknown,
+                                cache=cache)
+            for c in range(table.used.size):
+                if not table.used[c] or table.gain[c] <= 0:
+                    assert got[c].size == 0 and cached[c].size == 0
+                    continue
+                p = cs.positions[int(table.position[c])]
+                rows, cols = visible_unknown(
+                    m, Pose(p.x, p.y, float(cs.headings[table.heading[c]])), cam, res)
+                want = rows * m.shape[1] + cols
+                np.testing.assert_array_equal(got[c], want)
+                np.testing.assert_array_equal(cached[c], want)
+                n_compared += 1
+        obs = env.step(plan).observation  # type: ignore[assignment]
+    assert n_compared > 100 and cache.hits > 0
 
 
 def test_the_comparison_sees_a_moved_value(pinned: dict[str, Any]) -> None:

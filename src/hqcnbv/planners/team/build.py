@@ -4,6 +4,7 @@ map, the ``K`` poses and the objective formulation's candidate machinery
 
 from __future__ import annotations
 
+import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
@@ -15,13 +16,15 @@ from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.hqc.objective.candidates import CandidateSet, candidate_set
 from hqcnbv.planners.hqc.objective.cost import CostTable, CostWeights, build_cost
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
+from hqcnbv.planners.hqc.objective.visibility import VisibilityCache
 from hqcnbv.planners.team.cost import TeamCost
 from hqcnbv.planners.team.terms import team_cost_of_views
+from hqcnbv.sensor.camera import Camera
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
 __all__ = ["TeamProblem", "build_team_cost", "common_scale", "robot_candidates", "TRAVEL",
-           "travel_spread"]
+           "travel_spread", "code_cells"]
 
 TRAVEL: tuple[str, ...] = ("sum", "pairmax")
 """How the team cost counts the robots' travel (:func:`travel_spread`): ``"sum"`` (every
@@ -52,12 +55,14 @@ class TeamProblem:
 def robot_candidates(m: NDArray[np.int8], pose: Pose, context: PlanningContext,
                      options: ObjectiveOptions | None = None, *, position_bits: int = 4,
                      heading_bits: int = 2,
-                     tabu: Collection[tuple[int, int, int]] = ()) -> CandidateSet:
+                     tabu: Collection[tuple[int, int, int]] = (),
+                     cache: VisibilityCache | None = None) -> CandidateSet:
     """One robot's candidates on the shared map (possibly none), as :func:`build_team_cost`
-    takes them."""
+    takes them; ``cache`` (the same results, :class:`VisibilityCache`) lets the robots of a
+    team and the rounds of an episode share their positions' traces."""
     o = options or ObjectiveOptions()
     return candidate_set(m, (pose.x, pose.y), context, o.rules, n_keep=1 << position_bits,
-                         n_headings=1 << heading_bits, tabu=tabu)
+                         n_headings=1 << heading_bits, tabu=tabu, cache=cache)
 
 
 def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: PlanningContext,
@@ -65,7 +70,8 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
                     heading_bits: int = 2, tabu: Collection[tuple[int, int, int]] = (),
                     blockers: Sequence[Pose] = (),
                     candidates: Sequence[CandidateSet] | None = None,
-                    travel: str = "sum") -> TeamProblem | None:
+                    travel: str = "sum",
+                    cache: VisibilityCache | None = None) -> TeamProblem | None:
     """The round's :class:`TeamProblem`; ``None`` when some robot has no
     candidate with a positive gain.
 
@@ -89,6 +95,9 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
         The robots' candidates if already built (:func:`robot_candidates`, same options).
     travel : {"sum", "pairmax"}
         ``"pairmax"`` adds :func:`travel_spread` to the pair terms.
+    cache : VisibilityCache, optional
+        Positions' 360-degree traces shared with the candidates (:func:`code_cells`; the
+        same cells with or without it).
 
     Notes
     -----
@@ -114,29 +123,25 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
     for r, pose in enumerate(poses):
         cs = (candidates[r] if candidates is not None else robot_candidates(
             m, pose, context, o, position_bits=position_bits, heading_bits=heading_bits,
-            tabu=tabu))
+            tabu=tabu, cache=cache))
         if not cs.positions:
             return None
         cands.append(cs)
         tables.append(build_cost(cs.positions, weights, position_bits=position_bits,
                                  heading_bits=heading_bits, camera=cam, resolution=res))
     blocking, unknown = m == OCCUPIED, m == UNKNOWN
-    n_cols = m.shape[1]
+    if cache is not None:
+        cache.update(m, res)
     k, n = len(poses), 1 << (position_bits + heading_bits)
     goals = np.zeros((k, n, 2))
     cells: list[list[NDArray[np.int64]]] = []
     for i, (cs, t) in enumerate(zip(cands, tables, strict=True)):
-        views = []
         for c in range(n):
-            if not t.used[c] or t.gain[c] <= 0:
-                views.append(np.zeros(0, dtype=np.int64))
-                continue
-            p = cs.positions[int(t.position[c])]
-            goals[i, c] = (p.x, p.y)
-            rows, cols = visible_unknown(m, Pose(p.x, p.y, float(cs.headings[t.heading[c]])),
-                                         cam, res, blocking=blocking, unknown=unknown)
-            views.append((rows * n_cols + cols).astype(np.int64))
-        cells.append(views)
+            if t.used[c] and t.gain[c] > 0:
+                p = cs.positions[int(t.position[c])]
+                goals[i, c] = (p.x, p.y)
+        cells.append(code_cells(m, cs, t, cam, res, blocking=blocking, unknown=unknown,
+                                cache=cache))
     used = np.stack([t.used for t in tables])
     gains = np.stack([t.gain for t in tables])
     separation = 2.0 * context.motion.radius
@@ -155,6 +160,50 @@ def build_team_cost(m: NDArray[np.int8], poses: Sequence[Pose], context: Plannin
                               separation=separation, used=used, gains=gains, blockers=others,
                               extra=spread)
     return TeamProblem(cost, tuple(cands), tuple(tables), separation)
+
+
+def code_cells(m: NDArray[np.int8], cs: CandidateSet, table: CostTable, camera: Camera,
+               resolution: float, *, blocking: NDArray[np.bool_], unknown: NDArray[np.bool_],
+               cache: VisibilityCache | None = None) -> list[NDArray[np.int64]]:
+    """Per code of ``table``, the flat indices of the unknown cells its view sees (empty for
+    unused codes and codes without gain).
+
+    Notes
+    -----
+    The cells of code ``c`` are ``visible_unknown(m, Pose(x, y, theta_c), camera, ...)``
+    (:func:`~hqcnbv.planners.gain.visible_unknown`) cell for cell and in the same order, found
+    with one trace per position instead of one per code: occlusion does not depend on the
+    heading, so the cells a camera sees at heading ``theta`` are those a 360-degree camera of
+    the same range sees (row-major, through ``cache`` when given, which returns the same
+    cells) that pass the camera's own wedge test :meth:`~hqcnbv.sensor.camera.Camera.in_fov`
+    on the same offsets ``(col + 0.5) res - x``, ``(row + 0.5) res - y`` that
+    :func:`~hqcnbv.sensor.camera.candidate_cells` tests (the range test of the two traces is
+    the same too).
+    """
+    n_cols = m.shape[1]
+    full = Camera(fov=2.0 * math.pi, range=camera.range)
+    traced: dict[int, tuple[NDArray[np.int64], NDArray[np.bool_]]] = {}
+    views: list[NDArray[np.int64]] = []
+    for c in range(table.used.size):
+        if not table.used[c] or table.gain[c] <= 0:
+            views.append(np.zeros(0, dtype=np.int64))
+            continue
+        q = int(table.position[c])
+        if q not in traced:
+            p = cs.positions[q]
+            if cache is not None:
+                rows, cols = cache.visible(m, p.x, p.y, camera, resolution, blocking=blocking,
+                                           unknown=unknown)
+            else:
+                rows, cols = visible_unknown(m, Pose(p.x, p.y, 0.0), full, resolution,
+                                             blocking=blocking, unknown=unknown)
+            # the wedge test of every heading at once: elementwise the single heading's
+            inside = camera.in_fov((cols + 0.5) * resolution - p.x,
+                                   (rows + 0.5) * resolution - p.y, cs.headings)
+            traced[q] = ((rows * n_cols + cols).astype(np.int64), inside)
+        flat, inside = traced[q]
+        views.append(flat[inside[int(table.heading[c])]])
+    return views
 
 
 def travel_spread(t: NDArray[np.float64], good: NDArray[np.bool_]

@@ -16,6 +16,7 @@ from hqcnbv.foundation.validation import check_bool, check_choice, check_int
 from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.hqc.objective.candidates import CandidateSet, plan_path
 from hqcnbv.planners.hqc.objective.options import ObjectiveOptions
+from hqcnbv.planners.hqc.objective.visibility import VisibilityCache
 from hqcnbv.planners.team.anneal import solve_anneal
 from hqcnbv.planners.team.build import TRAVEL, TeamProblem, build_team_cost, robot_candidates
 from hqcnbv.planners.team.cost import TeamCost
@@ -112,6 +113,7 @@ class JointPlanner:
         self._ref_rng = np.random.default_rng(0)
         self._tabu: set[tuple[int, int, int]] = set()
         self._pending: list[tuple[tuple[int, int, int], NDArray[np.int64]]] = []
+        self._cache = VisibilityCache()
         self.last_problem: TeamProblem | None = None
 
     # -- the planner protocols --------------------------------------------------------------
@@ -132,6 +134,7 @@ class JointPlanner:
         self._ref_rng = rng.spawn(1)[0]
         self._tabu = set()
         self._pending = []
+        self._cache.clear()
 
     def solve(self, cost: TeamCost, rng: np.random.Generator) -> TeamSolution:
         """The round's assignment."""
@@ -161,6 +164,11 @@ class JointPlanner:
         none of the unknown cells its view was predicted to see became known in the round it
         was taken; no robot proposes it again (the gain model is optimistic: unknown cells do
         not occlude).
+
+        The positions' 360-degree traces are shared by the robots of a round and kept across
+        the rounds of an episode (the objective formulation's exact
+        :class:`~hqcnbv.planners.hqc.objective.visibility.VisibilityCache`: the same gains and
+        cells as fresh traces).
         """
         o = self.options
         t0 = time.perf_counter()
@@ -168,7 +176,8 @@ class JointPlanner:
         self._update_tabu(m)
         cands = [robot_candidates(m, p, obs.context, self.objective,
                                   position_bits=o.position_bits,
-                                  heading_bits=o.heading_bits, tabu=self._tabu)
+                                  heading_bits=o.heading_bits, tabu=self._tabu,
+                                  cache=self._cache)
                  for p in obs.poses]
         active = [i for i, c in enumerate(cands) if c.positions]
         if not active:
@@ -180,7 +189,7 @@ class JointPlanner:
                                   self.objective, position_bits=o.position_bits,
                                   heading_bits=o.heading_bits,
                                   blockers=idle, candidates=[cands[i] for i in active],
-                                  travel=o.travel)
+                                  travel=o.travel, cache=self._cache)
         assert problem is not None
         self.last_problem = problem
         t1 = time.perf_counter()
