@@ -11,7 +11,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from hqcnbv.errors import ConfigError
-from hqcnbv.foundation.validation import check_choice
+from hqcnbv.foundation.validation import check_choice, check_int, check_real
 
 __all__ = [
     "Arm", "Experiment", "KINDS", "BOUND_PLANNER", "HQC_NBV", "RH_NBV", "FRONTIER", "GREEDY",
@@ -20,10 +20,13 @@ __all__ = [
     "NOISE_DEVICES", "NOISE_ARMS", "HELD_OUT_KINDS", "HELD_OUT_PER_KIND",
     "HELD_OUT_SEEDS_PER_SCENE", "REAL_MAPS", "heldout_scenes", "heldout_arms", "HELD_OUT_ARMS",
     "HELD_OUT_SKIPPED", "arm_title", "ANSATZE", "HAMILTONIANS", "ENGINES", "EXPERIMENTS",
-    "EXPERIMENT_IDS", "FIGURE_NAMES", "default_experiments", "stand_in_experiments"]
+    "EXPERIMENT_IDS", "FIGURE_NAMES", "default_experiments", "stand_in_experiments", "TEAM_ID",
+    "TEAM_ROBOTS", "TEAM_ROBOTS_CLASSICAL", "TEAM_PER_KIND", "TEAM_SEEDS", "TEAM_PLANNERS",
+    "TEAM_CLASSICAL", "INDEPENDENT", "INDEPENDENT_TOUR", "COORDINATED", "JOINT_EXACT",
+    "JOINT_ANNEAL", "HQC_TEAM", "HQC_TEAM_EXACT", "team_label", "team_arms"]
 
 #: Experiment kinds: coverage curves, optimiser convergence, sample panels, timing.
-KINDS: tuple[str, ...] = ("coverage", "convergence", "samples", "timing")
+KINDS: tuple[str, ...] = ("coverage", "convergence", "samples", "timing", "team")
 #: How an experiment's runs start: the paper's fixed start, or a random one per seed.
 STARTS: tuple[str, ...] = ("random", "fixed")
 
@@ -89,21 +92,27 @@ class Arm:
         Registered planner name, or ``"oracle"`` for the offline bound.
     options : Mapping
         Planner options (merged over the suite's per-planner defaults).
+    robots : int
+        Robots of a team arm (an experiment of kind ``"team"``); 1 for every other arm.
     """
 
     label: str
     planner: str
     options: Mapping[str, Any] = field(default_factory=dict)
+    robots: int = 1
 
     def __post_init__(self) -> None:
         _check_label(self.label, "arm.label")
+        check_int(self.robots, "arm.robots", minimum=1)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"label": self.label, "planner": self.planner, "options": dict(self.options)}
+        d = {"label": self.label, "planner": self.planner, "options": dict(self.options)}
+        return d if self.robots == 1 else {**d, "robots": self.robots}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Arm:
-        return cls(str(d["label"]), str(d["planner"]), dict(d.get("options") or {}))
+        return cls(str(d["label"]), str(d["planner"]), dict(d.get("options") or {}),
+                   int(d.get("robots", 1)))
 
 
 @dataclass(frozen=True)
@@ -133,6 +142,8 @@ class Experiment:
         ``"random"``: each (scene, seed) starts from its own pose
         (:func:`hqcnbv.loop.starts.random_start`), the same for every arm;
         ``"fixed"``: every run starts from the scene's start pose (the paper's E1-E6).
+    coverage_target : float, optional
+        The runs' coverage target (default: the suite's).
     """
 
     id: str
@@ -144,9 +155,13 @@ class Experiment:
     seeds: int | None = None
     max_views: int | None = None
     start: str = "random"
+    coverage_target: float | None = None
 
     def __post_init__(self) -> None:
         _check_label(self.id, "experiment.id")
+        if self.coverage_target is not None:
+            check_real(self.coverage_target, f"{self.id}.coverage_target", low=0.0, high=1.0,
+                       low_open=True)
         check_choice(self.kind, f"{self.id}.kind", KINDS)
         check_choice(self.start, f"{self.id}.start", STARTS)
         labels = [a.label for a in self.arms]
@@ -164,14 +179,16 @@ class Experiment:
         return {"id": self.id, "title": self.title, "figure": self.figure,
                 "scenes": list(self.scenes), "arms": [a.to_dict() for a in self.arms],
                 "kind": self.kind, "seeds": self.seeds, "max_views": self.max_views,
-                "start": self.start}
+                "start": self.start,
+                **({} if self.coverage_target is None
+                   else {"coverage_target": self.coverage_target})}
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Experiment:
         return cls(str(d["id"]), str(d.get("title", "")), str(d.get("figure", "")),
                    tuple(d["scenes"]), tuple(Arm.from_dict(a) for a in d["arms"]),
                    str(d.get("kind", "coverage")), d.get("seeds"), d.get("max_views"),
-                   str(d.get("start", "fixed")))
+                   str(d.get("start", "fixed")), d.get("coverage_target"))
 
 
 def _hqc(ansatz: str = "FA", hamiltonian: str = "CH", **options: Any) -> dict[str, Any]:
@@ -326,6 +343,70 @@ EXPERIMENTS = (*EXPERIMENTS, Experiment(
     HELD_OUT, "Held-out scenes: every planner on generated floors and real maps", "",
     heldout_scenes(), HELD_OUT_ARMS, seeds=HELD_OUT_SEEDS_PER_SCENE))
 
+#: Id of the team experiment (beyond the paper: K robots on one map, the joint next views).
+TEAM_ID = "TEAM"
+#: Team sizes of every team arm, and the larger ones of the classical team planners only.
+TEAM_ROBOTS: tuple[int, ...] = (1, 2, 4)
+TEAM_ROBOTS_CLASSICAL: tuple[int, ...] = (8,)
+#: Generated held-out scenes per kind in the team experiment (the first of H's), and its seeds.
+TEAM_PER_KIND = 4
+TEAM_SEEDS = 3
+#: Arm names of the team experiment (an arm's label is ``<name>-K<robots>``).
+INDEPENDENT, INDEPENDENT_TOUR, COORDINATED, JOINT_EXACT, JOINT_ANNEAL, HQC_TEAM, HQC_TEAM_EXACT = (
+    "Independent", "Independent-tour", "Coordinated", "Joint-exact", "Joint-anneal", "HQC-team",
+    "HQC-team-exact")
+# the circuit's registers: 2 + 2 qubits a robot (16 at K = 4) and 10 Adam steps; the default
+# 3 + 2 take about 46 s a round at K = 4 (benchmarks/bench_team.py), beyond the suite's budget
+_HQC_TEAM: dict[str, Any] = {"formulation": "team", "iterations": 10,
+                             "team": {"position_bits": 2, "heading_bits": 2}}
+#: Every team arm by name: planner and options; the circuit arms run only at TEAM_ROBOTS.
+TEAM_PLANNERS: Mapping[str, tuple[str, Mapping[str, Any]]] = {
+    INDEPENDENT: ("independent", {}),
+    INDEPENDENT_TOUR: ("independent", {"planner": "tour"}),
+    COORDINATED: ("coordinated", {}),
+    JOINT_EXACT: ("joint-exact", {}),
+    JOINT_ANNEAL: ("joint-anneal", {}),
+    HQC_TEAM: ("hqc", _HQC_TEAM),
+    HQC_TEAM_EXACT: ("hqc", {**_HQC_TEAM, "objective": {"solver": "exact"}}),
+}
+#: The team arms that also run at TEAM_ROBOTS_CLASSICAL (joint-exact's brute force ends at
+#: K b = 24, and its CP-SAT fallback is beyond the suite's budget at 8 robots).
+TEAM_CLASSICAL: tuple[str, ...] = (INDEPENDENT, INDEPENDENT_TOUR, COORDINATED, JOINT_ANNEAL)
+
+
+def team_label(name: str, robots: int) -> str:
+    """The label of team arm ``name`` with ``robots`` robots (``"Coordinated-K4"``)."""
+    return f"{name}-K{robots}"
+
+
+def team_arms() -> tuple[Arm, ...]:
+    """The team experiment's arms: every team planner at :data:`TEAM_ROBOTS`, the classical
+    ones (:data:`TEAM_CLASSICAL`) at :data:`TEAM_ROBOTS_CLASSICAL` as well."""
+    arms = [Arm(team_label(n, k), *TEAM_PLANNERS[n], robots=k)
+            for k in TEAM_ROBOTS for n in TEAM_PLANNERS]
+    arms += [Arm(team_label(n, k), *TEAM_PLANNERS[n], robots=k)
+             for k in TEAM_ROBOTS_CLASSICAL for n in TEAM_CLASSICAL]
+    return tuple(arms)
+
+
+def _first_per_kind(scenes: Sequence[str], per_kind: int) -> tuple[str, ...]:
+    """The first ``per_kind`` generated scenes of each kind, and every other scene."""
+    taken: dict[str, int] = {}
+    out = []
+    for ref in scenes:
+        kind = ref.split(":")[1] if ref.startswith("gen:") else ""
+        if kind and taken.get(kind, 0) >= per_kind:
+            continue
+        taken[kind] = taken.get(kind, 0) + 1
+        out.append(ref)
+    return tuple(out)
+
+
+EXPERIMENTS = (*EXPERIMENTS, Experiment(
+    TEAM_ID, "Team exploration: K robots on one map, their next views chosen jointly", "",
+    (*_first_per_kind(heldout_scenes(), TEAM_PER_KIND), "S4"), team_arms(), kind="team",
+    seeds=TEAM_SEEDS, coverage_target=0.95))
+
 #: The experiment identifiers of the table, in order.
 EXPERIMENT_IDS: tuple[str, ...] = tuple(e.id for e in EXPERIMENTS)
 
@@ -388,11 +469,21 @@ def stand_in_experiments(planner: str = "random",
     Ids, labels, kinds and scenes are kept, so the claims, figures and report are exercised
     end to end; arm ``i`` of an experiment gets ``{"max_step": 1.0 + 0.75 * (i % 4),
     "tries": 20 + i}`` (options of the ``random`` planner) so that arms differ. Oracle arms
-    are dropped.
+    are dropped; a team arm's robots run the stand-in independently.
     """
     out = []
     for e in experiments if experiments is not None else default_experiments():
-        arms = tuple(Arm(a.label, planner, {"max_step": 1.0 + 0.75 * (i % 4), "tries": 20 + i})
+        arms = tuple(_stand_in(a, planner, {"max_step": 1.0 + 0.75 * (i % 4), "tries": 20 + i},
+                               team=e.kind == "team")
                      for i, a in enumerate(a for a in e.arms if a.planner != BOUND_PLANNER))
         out.append(replace(e, arms=arms))
     return tuple(out)
+
+
+def _stand_in(arm: Arm, planner: str, options: Mapping[str, Any], *, team: bool) -> Arm:
+    """A stand-in for ``arm``: ``planner`` with ``options``; in a team experiment, every
+    robot runs it (the ``independent`` team planner)."""
+    if not team:
+        return Arm(arm.label, planner, options)
+    return Arm(arm.label, "independent", {"planner": planner, "options": dict(options)},
+               robots=arm.robots)

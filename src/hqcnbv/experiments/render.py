@@ -25,6 +25,7 @@ from hqcnbv.experiments.results import Results, RunSeries
 from hqcnbv.experiments.scenes import scene_label
 from hqcnbv.experiments.stats import stat
 from hqcnbv.experiments.tasks import SUITE_BUDGET_S
+from hqcnbv.experiments.team import team_lines
 
 __all__ = ["TABLE_RULES", "render_report", "verdict_text", "session_lines"]
 
@@ -210,6 +211,9 @@ def _experiments(data: ReportData, figures: ReportFigures) -> list[str]:
         L += controls + ([""] if controls else [])
         if exp.id == NOISE:
             L += noise_lines(data.results, exp) + [""]
+        if exp.kind == "team":
+            team = team_lines(data.results, exp)
+            L += team + ([""] if team else [])
     return L
 
 

@@ -35,7 +35,9 @@ class RunSeries:
 
     ``gap_curve`` is the run's mean smoothed normalised gap against iteration
     (:func:`~hqcnbv.experiments.stats.run_gap_curve`; ``None`` without optimiser traces or
-    when read from ``results.csv``), ``wall_time_s`` the run's wall time [s].
+    when read from ``results.csv``), ``wall_time_s`` the run's wall time [s]. A team run
+    (:func:`~hqcnbv.experiments.rows.team_rows`) is indexed by round and has ``robots``,
+    ``makespan`` and ``overlap``.
     """
 
     run_id: str
@@ -57,6 +59,17 @@ class RunSeries:
     wall_time_s: float = math.nan
     package_version: str = ""
     frontiers_left: int | None = None
+    robots: int = 1
+    makespan: NDArray[np.float64] | None = None
+    overlap: NDArray[np.float64] | None = None
+
+    def makespan_to(self, level: float) -> float | None:
+        """A team run's makespan at the first round reaching ``level`` (``None`` if it never
+        does, or for a single-robot run) [units of path at unit speed]."""
+        hit = np.flatnonzero(self.coverage >= level - 1e-12)
+        if self.makespan is None or not hit.size:
+            return None
+        return float(self.makespan[hit[0]])
 
     @property
     def n_views(self) -> int:
@@ -160,7 +173,9 @@ def _series(rid: str, rs: list[Mapping[str, Any]]) -> RunSeries:
         col("plan_time_s"), col("final_gap"), col("iters_to_tol"), col("iterations"),
         None if curve is None or curve == "" else np.asarray(curve, dtype=float),
         _num(first.get("wall_time_s", "")), str(first.get("package_version", "")),
-        _count(first.get("frontiers_left")))
+        _count(first.get("frontiers_left")), _count(first.get("robots")) or 1,
+        *((col("makespan"), col("overlap")) if first.get("robots") not in (None, "")
+          else (None, None)))
 
 
 def _count(value: Any) -> int | None:

@@ -25,6 +25,7 @@ __all__ = [
     "bound_views",
     "bound_lower",
     "results_rows",
+    "team_rows",
     "write_results_csv",
     "write_rows_csv",
     "sample_episodes",
@@ -37,21 +38,23 @@ CSV_COLUMNS: tuple[str, ...] = (
     "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol", "iterations",
     "evaluations", "lower_bound", "error", "wall_time_s", "package_version",
     "decision_is_argmin", "device_same_majority", "device_tvd", "frontiers_left",
-    "control_p_samples", "control_p_evaluations", "control_p_time",
+    "control_p_samples", "control_p_evaluations", "control_p_time", "robots", "makespan",
+    "overlap",
 )
 #: The columns of ``results.parquet`` and :meth:`Results.to_dataframe`.
 TABLE_COLUMNS: tuple[str, ...] = (*CSV_COLUMNS, "gap_curve")
 #: Columns a table written before they existed may lack (read back as empty).
 OPTIONAL_COLUMNS: tuple[str, ...] = ("frontiers_left", "control_p_samples",
-                                     "control_p_evaluations", "control_p_time")
+                                     "control_p_evaluations", "control_p_time", "robots",
+                                     "makespan", "overlap")
 
 _INT = ("seed_index", "max_views", "n_views", "view", "new_cells", "lower_bound",
-        "frontiers_left")
+        "frontiers_left", "robots")
 _BOOL = ("fallback", "decision_is_argmin", "device_same_majority")
 _FLOAT = ("level", "x", "y", "theta", "coverage", "path_length", "step_length", "plan_time_s",
           "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol",
           "iterations", "evaluations", "wall_time_s", "device_tvd", "control_p_samples",
-          "control_p_evaluations", "control_p_time")
+          "control_p_evaluations", "control_p_time", "makespan", "overlap")
 #: The type of every column: ``"str"``, ``"int"``, ``"float"``, ``"bool"`` or ``"floats"``
 #: (a list of floats); empty text is a missing value.
 COLUMN_KINDS: Mapping[str, str] = {
@@ -116,7 +119,9 @@ def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, A
     coverage, path_length, step_length, new_cells, fallback, plan_time_s, final_energy,
     ground_energy, cost_start, final_gap, iters_to_tol, iterations, evaluations, lower_bound,
     error, wall_time_s, package_version, decision_is_argmin, device_same_majority, device_tvd,
-    frontiers_left, control_p_samples, control_p_evaluations, control_p_time``.
+    frontiers_left, control_p_samples, control_p_evaluations, control_p_time, robots, makespan,
+    overlap``; a team run (its configuration has ``robots``) has one row per round instead
+    (:func:`team_rows`).
     ``decision_is_argmin`` says whether a step's decision is the noiseless classical minimum of
     its cost (``hqc`` steps); ``control_p_*`` is the probability that the best of uniformly
     random used codes is a minimum of the same step's ``J`` at the three budgets of the
@@ -162,6 +167,9 @@ def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, A
                              "lower_bound": _fmt(bound_lower(rec.get("bound"), float(level)))})
             continue
         ep = rec["episode"]
+        if "robots" in cfg:
+            rows.extend(team_rows(base, ep, int(cfg["robots"])))
+            continue
         views = ep["views"]
         curve = run_gap_curve(views)
         for i, v in enumerate(views, start=1):
@@ -185,6 +193,40 @@ def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, A
             })
             if i == 1 and curve is not None:
                 rows[-1]["gap_curve"] = curve
+    return rows
+
+
+def team_rows(base: Mapping[str, str], episode: Mapping[str, Any], robots: int
+              ) -> list[dict[str, Any]]:
+    """The rows of a team episode: one per round, the start round first (``view`` 1).
+
+    Notes
+    -----
+    A row's ``coverage`` is the team's after the round, ``path_length`` the executed path over
+    all robots so far [units], ``step_length`` the round's time (its longest move at unit
+    speed) and ``makespan`` the sum of the round times so far; ``overlap`` is the overlap rate
+    ``sum_i c_i - c`` after the round (:func:`hqcnbv.loop.teamrecord.team_metrics`),
+    ``new_cells`` the round's new cells over its views, ``plan_time_s`` the team planner's
+    time for the round [s]. ``n_views`` counts rounds; the pose columns are empty.
+    """
+    views = episode["views"]
+    rounds = (episode.get("team") or {}).get("rounds") or ()
+    head = {**dict.fromkeys(CSV_COLUMNS, ""), **base, "robots": str(robots),
+            "n_views": str(len(rounds)), "terminated_by": str(episode["terminated_by"]),
+            "frontiers_left": _fmt(episode.get("frontiers_left"))}
+    rows: list[dict[str, Any]] = []
+    path = 0.0
+    for i, r in enumerate(rounds, start=1):
+        taken = [views[j] for j in r["views"] if j >= 0]
+        if taken:
+            path = max(path, max(float(v["path_length"]) for v in taken))
+        rows.append({**head, "view": str(i), "coverage": _fmt(float(r["coverage"])),
+                     "path_length": _fmt(path), "step_length": _fmt(float(r["time"])),
+                     "makespan": _fmt(float(r["makespan"])),
+                     "overlap": _fmt(float(sum(r["robot_coverage"])) - float(r["coverage"])),
+                     "new_cells": str(sum(int(v.get("new_cells") or 0) for v in taken)),
+                     "fallback": _fmt(any(bool(v["fallback"]) for v in taken)),
+                     "plan_time_s": _fmt(float(r.get("plan_time_s") or 0.0))})
     return rows
 
 

@@ -48,21 +48,30 @@ def load_record(path: str | Path) -> dict[str, Any] | None:
 
 def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
     from hqcnbv.experiments.scenes import resolve_scene
-    from hqcnbv.loop import explore
-    from hqcnbv.loop.starts import random_start
+    from hqcnbv.loop import explore, explore_team
+    from hqcnbv.loop.starts import random_start, random_starts
     from hqcnbv.planners import make_planner
+    from hqcnbv.world.pose import Pose
 
     scene = resolve_scene(config["scene"], config.get("resolution"))
     planner = make_planner(config["planner"], dict(config["options"]))
     seed = np.random.SeedSequence(entropy=config["seed"]["entropy"],
                                   spawn_key=tuple(config["seed"]["spawn_key"]))
+    master, index = int(config["seed"]["entropy"]), int(config["seed_index"])
+    target, budget = float(config["coverage_target"]), int(config["max_views"])
+    stall = config.get("stall_views")
+    if "robots" in config:
+        robots = int(config["robots"])
+        starts: str | tuple[Pose, ...] = (
+            random_starts(scene, robots, master_seed=master, seed_index=index)
+            if config.get("start") == "random" else "scene")
+        return explore_team(scene, planner, robots=robots, starts=starts,
+                            coverage_target=target, max_views=budget, seed=seed,
+                            stall_views=stall).to_dict()
     if config.get("start") == "random":
-        scene = scene.with_start(random_start(scene, master_seed=int(config["seed"]["entropy"]),
-                                              seed_index=int(config["seed_index"])))
-    episode = explore(scene, planner, coverage_target=float(config["coverage_target"]),
-                      max_views=int(config["max_views"]), seed=seed,
-                      stall_views=config.get("stall_views"))
-    return episode.to_dict()
+        scene = scene.with_start(random_start(scene, master_seed=master, seed_index=index))
+    return explore(scene, planner, coverage_target=target, max_views=budget, seed=seed,
+                   stall_views=stall).to_dict()
 
 
 def _run_bound(config: Mapping[str, Any]) -> dict[str, Any]:

@@ -197,7 +197,8 @@ def quick_suite(*, seeds: int = 2, master_seed: int = 2025,
     Two seeds, 6 views (8 on S4), scenes at 0.5 units/cell, 10 optimiser iterations and 64
     shots for ``hqc``; timing with one seed and 3 views; the held-out experiment on one scene
     of each generated kind and one real map (:func:`quick_heldout_scenes`); the device-noise
-    experiment with its Torino arm only, one seed; no oracle bound
+    experiment with its Torino arm only, one seed; the team experiment on one scene with at
+    most two robots; no oracle bound
     (its MILP takes tens of seconds per scene even on a coarse lattice).
     """
     exps = []
@@ -206,6 +207,10 @@ def quick_suite(*, seeds: int = 2, master_seed: int = 2025,
             e = replace(e, seeds=1, max_views=3)
         if e.id == HELD_OUT:
             e = replace(e, scenes=quick_heldout_scenes(e.scenes))
+        if e.kind == "team":
+            # one scene, two robots at most: the team loop, rows, tables and claims end to end
+            e = replace(e, scenes=quick_heldout_scenes(e.scenes)[:1],
+                        arms=tuple(a for a in e.arms if a.robots <= 2))
         if e.id == NOISE:
             # one device arm, one seed: the ibm engine end to end, with a faithful re-run
             e = replace(e, arms=tuple(a for a in e.arms if a.label == "Torino"), seeds=1)
@@ -274,7 +279,7 @@ class TaskSpec:
     def cost(self) -> float:
         """Rough relative cost used to schedule expensive tasks first."""
         weight = 20.0 if self.planner == "hqc" else (5.0 if self.planner == BOUND_PLANNER else 1.0)
-        return weight * float(self.config.get("max_views", 10))
+        return weight * float(self.config.get("max_views", 10)) * int(self.config.get("robots", 1))
 
 
 def resolve_options(planner: str, options: Mapping[str, Any]) -> dict[str, Any]:
@@ -324,6 +329,11 @@ def build_tasks(suite: SuiteConfig) -> list[TaskSpec]:
     pose is drawn from its seed and its scene (:func:`hqcnbv.loop.starts.random_start`), so
     every arm of the same seed starts from the same pose. Tasks of the paper's E1-E6 carry no
     ``start`` (the scene's own start) and keep their configuration hashes.
+
+    A task of a team experiment carries ``robots`` (its arm's team size, 1 included): it runs
+    the team loop (:func:`hqcnbv.loop.explore_team`), its ``max_views`` counting rounds, and
+    its random starts are :func:`hqcnbv.loop.starts.random_starts` of its seed (robot 0's is
+    the single-robot start of the same seed).
     """
     by_id: dict[str, tuple[dict[str, Any], list[tuple[str, str]]]] = {}
     resolved: dict[str, dict[str, Any]] = {}
@@ -349,9 +359,13 @@ def build_tasks(suite: SuiteConfig) -> list[TaskSpec]:
                     base.update(kind="bound", levels=list(suite.oracle_levels))
                 else:
                     seeds = range(n_seeds)
-                    base.update(kind="episode", coverage_target=suite.coverage_target,
+                    target = (suite.coverage_target if exp.coverage_target is None
+                              else exp.coverage_target)
+                    base.update(kind="episode", coverage_target=target,
                                 max_views=suite.views_for(scene, exp),
                                 stall_views=suite.stall_views)
+                    if exp.kind == "team":
+                        base["robots"] = arm.robots
                 if arm.planner != BOUND_PLANNER and exp.start == "random":
                     base["start"] = "random"
                 for i in seeds:

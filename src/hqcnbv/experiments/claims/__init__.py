@@ -1,6 +1,6 @@
-"""The 24 claims checked against the results: the paper's eleven quantitative claims (1-11) and
+"""The 26 claims checked against the results: the paper's eleven quantitative claims (1-11) and
 the targets set beyond it for the objective formulation (12-18), the lookahead formulation
-(19-22) and the held-out scenes (23-24), with the verdict rule of
+(19-22), the held-out scenes (23-24) and team exploration (25-26), with the verdict rule of
 :mod:`~hqcnbv.experiments.claims.rules` and the table of
 :mod:`~hqcnbv.experiments.claims.claim_table`.
 """

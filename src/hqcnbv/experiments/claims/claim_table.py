@@ -1,26 +1,31 @@
 """The claims table: the paper's eleven quantitative claims (1-11) and the targets beyond the
-paper (12-24), what they read and how they are checked.
+paper (12-26), what they read and how they are checked.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from hqcnbv.experiments.claims import checks, lookahead, objective
+from hqcnbv.experiments.claims import checks, lookahead, objective, team
 from hqcnbv.experiments.claims.rules import ClaimData, ClaimResult, ClaimSpec
 from hqcnbv.experiments.experiment_table import (
     CLASSICAL,
+    COORDINATED,
     EXPERIMENTS,
     FRONTIER,
     GREEDY,
     HELD_OUT,
     HQC_NBV,
+    INDEPENDENT,
+    JOINT_ANNEAL,
+    JOINT_EXACT,
     LOOKAHEAD_ID,
     OBJ_CVAR,
     OBJ_EXACT,
     OBJ_RANDOM,
     OBJECTIVE_ID,
     RH_NBV,
+    TEAM_ID,
     TOUR,
 )
 from hqcnbv.experiments.results import Results
@@ -137,6 +142,20 @@ CLAIMS = (*CLAIMS,
               "above greedy's (pooled over scenes, cluster interval)", HELD_OUT,
               (LA_INTER, GREEDY), _H.scenes, {"views": 40}, objective.pooled_at_least,
               subject=LA_INTER),
+)
+
+_TEAM_SCENES = next(e for e in EXPERIMENTS if e.id == TEAM_ID).scenes
+#: The team claims (the team-exploration targets), on TEAM's runs.
+CLAIMS = (*CLAIMS,
+    ClaimSpec(25, "", "Team: coordinated (Burgard) reaches 95 % coverage in a shorter makespan "
+              "than independent robots at K = 2 and 4 (pooled over scenes, cluster interval)",
+              TEAM_ID, (COORDINATED, INDEPENDENT), _TEAM_SCENES,
+              {"robots": (2, 4), "level": 0.95}, team.shorter_makespan, subject=COORDINATED),
+    ClaimSpec(26, "", "Team: joint optimisation of the round (joint-exact; joint-anneal at K = "
+              "8) reaches 95 % coverage in a shorter makespan than coordinated (pooled over "
+              "scenes, cluster interval)", TEAM_ID, (JOINT_EXACT, COORDINATED), _TEAM_SCENES,
+              {"robots": (2, 4, 8), "level": 0.95, "first_at": {8: JOINT_ANNEAL}},
+              team.shorter_makespan, subject=JOINT_EXACT),
 )
 
 

@@ -207,7 +207,7 @@ class ClaimSpec:
     Attributes
     ----------
     number : int
-        The claim's number (1 ... 24; 1-11 are the paper's).
+        The claim's number (1 ... 26; 1-11 are the paper's).
     figure : str
         The paper's figure it is read from (e.g. ``"Fig. 2"``).
     paper : str
