@@ -71,6 +71,11 @@ def register(subparsers: Any) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-report", action="store_true",
                    help="only run the tasks (build the report later with `hqcnbv report DIR`)")
+    p.add_argument("--base", default=None, metavar="FILE",
+                   help="the results.parquet of an earlier sweep: its finished runs of this "
+                        "suite's tasks are taken from it, not run again (kept as "
+                        "DIR/base.parquet; a suite grown by an experiment runs only the new "
+                        "tasks)")
     p.add_argument("--wait-lock", action="store_true",
                    help="if another sweep is writing DIR, wait for it to finish (default: "
                         "exit 2 at once)")
@@ -162,6 +167,12 @@ def validate(args: argparse.Namespace) -> tuple[Path, Any, list[Any]]:
                           "(Limits.max_tasks)", source="--seeds")
     tasks = build_tasks(suite)
     check_tasks(tasks, args)
+    if args.base is not None:
+        from hqcnbv.experiments.store import read_parquet
+        from hqcnbv.foundation.readers import check_input_file
+
+        check_input_file(args.base, field="--base")
+        read_parquet(args.base)
     return out, suite, tasks
 
 
@@ -185,11 +196,15 @@ def run(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace, out: Path, suite: Any, tasks: list[Any]) -> int:
     from hqcnbv.cli.report import rebuild, warn_unreadable
     from hqcnbv.experiments.directory import append_session, save_suite, save_tasks
+    from hqcnbv.experiments.extend import adopt_base, load_base
     from hqcnbv.experiments.provenance import machine_info, source_revision
     from hqcnbv.experiments.runner import open_executor, run_sweep
 
     save_suite(out, suite)
     save_tasks(out, tasks)
+    if args.base is not None:
+        adopt_base(out, args.base)
+    done = load_base(out).done
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     if args.scheduler:
         backend = f"dask scheduler {args.scheduler}"
@@ -207,7 +222,7 @@ def _sweep(args: argparse.Namespace, out: Path, suite: Any, tasks: list[Any]) ->
         with open_executor(workers=workers, scheduler=args.scheduler,
                            dask_local=args.dask_local) as ex:
             summary = run_sweep(tasks, out, executor=ex, retry_failed=not args.no_retry_failed,
-                                max_tasks=args.max_tasks, progress=progress)
+                                max_tasks=args.max_tasks, progress=progress, done=done)
     except KeyboardInterrupt:
         session.update(wall_time_s=time.perf_counter() - t0, interrupted=True)
         append_session(out, session)

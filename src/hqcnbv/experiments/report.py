@@ -14,6 +14,7 @@ from typing import Any
 from hqcnbv.experiments.claims import RULES, ClaimResult, evaluate_claims
 from hqcnbv.experiments.compare import Comparison, compare
 from hqcnbv.experiments.directory import load_sessions, load_suite, load_tasks
+from hqcnbv.experiments.extend import load_base, merge_rows
 from hqcnbv.experiments.records import read_record
 from hqcnbv.experiments.render import render_report
 from hqcnbv.experiments.reportdata import ReportData, ReportFigures
@@ -113,18 +114,24 @@ def build_report(out_dir: str | Path, *, suite: SuiteConfig | None = None,
     figures are drawn by the plotting layer: the builders take the drawing function
     (:func:`hqcnbv.plotting.figures.write_report_figures`, which ``hqcnbv report`` and ``hqcnbv
     reproduce`` pass) and embed the figures it returns. The Markdown is written by
-    :mod:`hqcnbv.experiments.render`.
+    :mod:`hqcnbv.experiments.render`. A folder that extends an earlier sweep
+    (:mod:`hqcnbv.experiments.extend`) takes that sweep's rows, sessions and sample episodes
+    for the tasks it did not run itself.
     """
     out = Path(out_dir)
     suite = suite or load_suite(out)
     if tasks is None:
         tasks = load_tasks(out) or build_tasks(suite)
     records, problems = _load_records(out, tasks)
-    rows = results_rows(tasks, records)
+    base = load_base(out)
+    own: dict[str, list[dict[str, Any]]] = {}
+    for r in results_rows(tasks, records):
+        own.setdefault(r["run_id"], []).append(r)
+    rows = merge_rows(tasks, base, own)
     csv_path = out / "results.csv"
     write_rows_csv(csv_path, rows)
-    stored = Stored(suite, tuple(tasks), tuple(load_sessions(out)),
-                    sample_episodes(suite, tasks, records))
+    stored = Stored(suite, tuple(tasks), (*base.sessions, *load_sessions(out)),
+                    {**base.episodes, **sample_episodes(suite, tasks, records)})
     parquet = write_parquet(out / RESULTS_PARQUET, rows_to_table(rows), stored)
     # the report reads the table back, exactly as build_report_from_results does
     table_, stored = read_parquet(parquet)

@@ -8,7 +8,7 @@ import logging
 import multiprocessing
 import time
 import traceback
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -156,14 +156,17 @@ class SweepSummary:
                 "unreadable": list(self.unreadable)}
 
 
-def _pending(tasks: Sequence[TaskSpec], out_dir: Path, retry_failed: bool
-             ) -> tuple[list[TaskSpec], int, tuple[str, ...]]:
+def _pending(tasks: Sequence[TaskSpec], out_dir: Path, retry_failed: bool,
+             done: Collection[str] = ()) -> tuple[list[TaskSpec], int, tuple[str, ...]]:
     """The tasks to run, the tasks finished, and the unusable records (rerun)."""
     pending: list[TaskSpec] = []
     skipped = 0
     unreadable: list[str] = []
     for t in tasks:
         path = run_path(out_dir, t.id)
+        if t.id in done and not path.exists():
+            skipped += 1
+            continue
         got = read_record(path)
         rec = got.record
         if got.problem is not None:
@@ -282,6 +285,7 @@ def run_sweep(
     max_tasks: int | None = None,
     progress: bool = False,
     on_record: Callable[[dict[str, Any]], None] | None = None,
+    done: Collection[str] = (),
 ) -> SweepSummary:
     """Run every task not finished yet and write each record to ``DIR/runs/``.
 
@@ -301,6 +305,9 @@ def run_sweep(
         Show a progress bar with an ETA on stderr.
     on_record : callable, optional
         Called with every new record (in the submitting process).
+    done : collection of str
+        Ids of tasks finished elsewhere (the base of an extending sweep,
+        :mod:`hqcnbv.experiments.extend`): skipped unless ``DIR/runs/`` has their record.
 
     Returns
     -------
@@ -322,7 +329,7 @@ def run_sweep(
     out = Path(out_dir)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    pending, skipped, unreadable = _pending(tasks, out, retry_failed)
+    pending, skipped, unreadable = _pending(tasks, out, retry_failed, done)
     if max_tasks is not None:
         pending = pending[:max(0, max_tasks)]
     # expensive tasks first (better packing on a pool); stable, so deterministic
