@@ -188,3 +188,53 @@ def test_real_planners_timing_table(tmp_path: Path) -> None:
         else:
             assert len(r["episode"]["views"]) == 3
     assert "## Planning time per view" in (out / "REPORT.md").read_text()
+
+
+def _stand_in_table(monkeypatch, ids: tuple[str, ...]) -> None:  # type: ignore[no-untyped-def]
+    # E1 on S1, E5 on S2: the grown suite has tasks of its own
+    table = tuple(
+        table_mod.Experiment(e.id, e.title, e.figure, e.scenes[i:i + 1], e.arms[:2], e.kind, 1,
+                             3)
+        for i, e in enumerate(e for e in table_mod.stand_in_experiments() if e.id in ids))
+    monkeypatch.setattr(tasks_mod, "default_experiments", lambda: table)
+
+
+def test_base_extends_an_earlier_sweep_running_only_the_new_tasks(  # type: ignore[no-untyped-def]
+        tmp_path: Path, monkeypatch, capsys) -> None:
+    """A suite grown by an experiment, with --base the earlier results.parquet: the earlier
+    runs are taken, not rerun; the report has every run, and the earlier rows unchanged."""
+    from hqcnbv.experiments.store import read_parquet, table_to_rows
+
+    _stand_in_table(monkeypatch, ("E1",))
+    first = tmp_path / "a"
+    assert _cli("reproduce", "--quick", "--out", str(first), "--workers", "1",
+                "--no-progress") == 0
+    old_table, old = read_parquet(first / "results.parquet")
+    n_old = len(old.tasks)
+    _stand_in_table(monkeypatch, ("E1", "E5"))
+    grown = tmp_path / "b"
+    capsys.readouterr()
+    assert _cli("reproduce", "--quick", "--out", str(grown), "--workers", "1", "--no-progress",
+                "--base", str(first / "results.parquet")) == 0
+    out = capsys.readouterr().out
+    assert f"{n_old} already done" in out
+    runs = {p.stem for p in (grown / "runs").iterdir()}
+    assert runs and not runs & {t.id for t in old.tasks}
+    table, stored = read_parquet(grown / "results.parquet")
+    assert len(stored.tasks) > n_old and len(stored.sessions) == 2
+    rows = table_to_rows(table)
+    assert {r["run_id"] for r in rows} == {t.id for t in stored.tasks}
+    strip = [{k: v for k, v in r.items() if k != "memberships"} for r in table_to_rows(old_table)]
+    kept = [{k: v for k, v in r.items() if k != "memberships" and k in strip[0]}
+            for r in rows if r["run_id"] in {t.id for t in old.tasks}]
+    assert kept == strip
+    # the report step alone rebuilds the same table from the folder and its base
+    before = (grown / "results.csv").read_text()
+    assert _cli("report", str(grown)) == 0
+    assert (grown / "results.csv").read_text() == before
+    with pytest.raises(HqcnbvError, match="holds another base table"):
+        _cli("reproduce", "--quick", "--out", str(grown), "--workers", "1", "--no-progress",
+             "--base", str(grown / "results.parquet"))
+    with pytest.raises(HqcnbvError, match="no such file"):
+        _cli("reproduce", "--quick", "--out", str(tmp_path / "c"), "--workers", "1",
+             "--base", str(tmp_path / "missing.parquet"))
