@@ -335,10 +335,11 @@ EXPERIMENTS = (*EXPERIMENTS, Experiment(
 #: surrogate's exact control (E5 has it on S1-S4; the objective formulation's controls stay).
 HELD_OUT_SKIPPED: tuple[str, ...] = (OBJ_MEAN, HQC_EXACT)
 #: The held-out experiment's arms: :func:`heldout_arms` of the comparisons but
-#: :data:`HELD_OUT_SKIPPED`, then the lookahead formulation (its default, LA-inter).
+#: :data:`HELD_OUT_SKIPPED`, then the lookahead formulation (its default, LA-inter) and the
+#: oracle bound (the cover every planner's views are set against).
 HELD_OUT_ARMS: tuple[Arm, ...] = (
     *(a for a in heldout_arms(EXPERIMENTS) if a.label not in HELD_OUT_SKIPPED),
-    LOOKAHEAD_ARMS[0])
+    LOOKAHEAD_ARMS[0], _ORACLE)
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     HELD_OUT, "Held-out scenes: every planner on generated floors and real maps", "",
     heldout_scenes(), HELD_OUT_ARMS, seeds=HELD_OUT_SEEDS_PER_SCENE))
@@ -438,7 +439,8 @@ def default_experiments() -> tuple[Experiment, ...]:
     - T timing: planning time per view of HQC-NBV by engine (statevector, qiskit, aer).
     - H held-out (beyond the paper): every planner arm of E5 and E7 (but
       :data:`HELD_OUT_SKIPPED`) and E8's LA-inter on 36 generated scenes from the held-out
-      seed range (12 each of rooms, maze, clutter) and the two shipped real maps, 3 seeds each.
+      seed range (12 each of rooms, maze, clutter) and the two shipped real maps, 3 seeds each,
+      with the oracle bound.
     - N device noise (beyond the paper, which calls HQC-NBV NISQ-compatible but runs no
       device): HQC-NBV on the ``ibm`` engine's fast path, ideal / fake Torino (Heron) / fake
       Sherbrooke (Eagle) / Torino x0.5 and x2 noise / Torino with readout mitigation, and the

@@ -16,6 +16,7 @@ from hqcnbv.experiments import bootstrap
 from hqcnbv.experiments.claims import RULES, ClaimResult
 from hqcnbv.experiments.compare import METRICS
 from hqcnbv.experiments.controls import control_lines
+from hqcnbv.experiments.cover_ratio import cover_ratio_lines
 from hqcnbv.experiments.experiment_table import NOISE
 from hqcnbv.experiments.noise import noise_lines
 from hqcnbv.experiments.readme import summary_lines
@@ -207,6 +208,8 @@ def _experiments(data: ReportData, figures: ReportFigures) -> list[str]:
                 L += difference_lines(comp) + [""]
             bounds = bound_lines(data.results, exp, data.suite)
             L += bounds + ([""] if bounds else [])
+            ratios = cover_ratio_lines(data.results, exp)
+            L += ratios + ([""] if ratios else [])
         controls = control_lines(data.results, exp)
         L += controls + ([""] if controls else [])
         if exp.id == NOISE:
