@@ -36,9 +36,10 @@ def register(subparsers: Any) -> None:
         "reproduce", help="run every experiment of the paper's section 6 and write a report",
         description="Run the experiments of the paper's section 6 (E1-E6 and the timing "
                     "table T), the objective (E7) and lookahead (E8) formulations, the "
-                    "device noise experiment N and the held-out experiment H (every planner "
+                    "device noise experiment N, the held-out experiment H (every planner "
                     "on generated scenes of the held-out seed range and the shipped real "
-                    "maps) as independent tasks, write each finished run to DIR/runs/, then "
+                    "maps) and the team experiment TEAM (K robots on one map) as independent "
+                    "tasks, write each finished run to DIR/runs/, then "
                     "rebuild DIR/results.csv, DIR/results.parquet, the figures and "
                     "DIR/REPORT.md. "
                     "Rerunning skips finished runs and retries failed ones.")
@@ -48,7 +49,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--master-seed", type=int, default=2025,
                    help="entropy of every run's SeedSequence (default 2025)")
     p.add_argument("--only", default=None, metavar="E1,E5",
-                   help="comma-separated experiment ids to run (E1-E8, T, N, H; default all)")
+                   help="comma-separated experiment ids to run (E1-E8, T, N, H, TEAM; default "
+                        "all)")
     p.add_argument("--quick", action="store_true",
                    help="small CI configuration: 2 seeds, 6 views (8 on S4), coarse scenes, "
                         "10 optimiser iterations, a slice of the held-out scenes")
