@@ -68,7 +68,7 @@ def _claim(results: Results, number: int):  # noqa: ANN202
 
 
 def test_the_claims_read_e8_and_its_scenes() -> None:
-    assert [c.number for c in CLAIMS][-6:] == [19, 20, 21, 22, 23, 24]
+    assert [c.number for c in CLAIMS][-8:] == [19, 20, 21, 22, 23, 24, 25, 26]
     # the held-out claims read H on all its scenes
     for n in (23, 24):
         assert BY_NUMBER[n].experiment == "H" and len(BY_NUMBER[n].scenes) == 38

@@ -94,9 +94,11 @@ def test_default_suite_shares_runs_between_experiments() -> None:
                 ("E6", "HQC-NBV")} <= set(t.memberships)
     assert {t.config["max_views"] for t in tasks if t.scene == "S4"
             and t.config["kind"] == "episode"} == {80}
-    # one oracle bound per scene, seedless
+    # one oracle bound per scene, seedless: S1-S4 (E4, E5) and every held-out scene (H)
     bounds = [t for t in tasks if t.config["kind"] == "bound"]
-    assert sorted(t.scene for t in bounds) == ["S1", "S2", "S3", "S4"]
+    held_out = next(e for e in suite.experiments if e.id == "H").scenes
+    assert sorted(t.scene for t in bounds) == sorted(["S1", "S2", "S3", "S4", *held_out])
+    assert len(bounds) == 4 + 38
     # the timing table's own budget
     timing = [t for t in tasks if t.memberships[0][0] == "T"]
     assert {t.config["max_views"] for t in timing} == {6}
@@ -389,7 +391,12 @@ def test_stand_in_table_keeps_ids_and_labels() -> None:
     for e, s in zip(default_experiments(), stand_in_experiments(), strict=True):
         assert (e.id, e.kind, e.scenes) == (s.id, s.kind, s.scenes)
         assert [a.label for a in e.arms if a.planner != "oracle"] == [a.label for a in s.arms]
-        assert {a.planner for a in s.arms} <= {"random"}
+        if e.kind == "team":  # every robot runs the stand-in
+            assert {(a.planner, a.options["planner"]) for a in s.arms} == {("independent",
+                                                                             "random")}
+            assert [a.robots for a in e.arms] == [a.robots for a in s.arms]
+        else:
+            assert {a.planner for a in s.arms} <= {"random"}
 
 
 def _table_problems(experiments: tuple[Experiment, ...], claims: tuple) -> list[str]:
@@ -416,12 +423,12 @@ def test_claims_and_experiment_tables_are_consistent() -> None:
     assert _table_problems(EXPERIMENTS, CLAIMS) == []
     # the paper's eleven, then the objective formulation's targets (12-18, experiment E7),
     # then the lookahead formulation's (19-22, experiment E8), then the two held-out ones
-    # (23-24, experiment H)
-    assert [c.number for c in CLAIMS] == list(range(1, 25))
-    # the paper's experiments first; the held-out one (H, added with the held-out issue)
-    # comes last, after any experiment beyond the paper
+    # (23-24, experiment H), then the team experiment's (25-26, TEAM)
+    assert [c.number for c in CLAIMS] == list(range(1, 27))
+    # the paper's experiments first; the held-out one (H) after every single-robot experiment
+    # beyond the paper, then the team experiment
     assert EXPERIMENT_IDS[:7] == ("E1", "E2", "E3", "E4", "E5", "E6", "T")
-    assert EXPERIMENT_IDS[-1] == "H"
+    assert EXPERIMENT_IDS[-2:] == ("H", "TEAM")
     assert {k.removesuffix("-metrics") for k in FIGURE_NAMES} <= set(EXPERIMENT_IDS)
     # the check itself finds a claim reading a missing experiment, arm or scene, and a
     # duplicate id

@@ -57,7 +57,7 @@ def test_heldout_arms_are_every_planner_arm_of_the_comparisons() -> None:
     online = [a for a in e5.arms if a.planner != "oracle" and a.label not in HELD_OUT_SKIPPED]
     assert list(h.arms[:len(online)]) == online  # E5's arms first, greedy in
     assert GREEDY in [a.label for a in h.arms] and arm_title(GREEDY) == "Greedy (ours)"
-    assert all(a.planner != "oracle" for a in h.arms)
+    assert [a.label for a in h.arms if a.planner == "oracle"] == [h.arms[-1].label]  # last
     labels = [a.label for a in h.arms]
     assert "LA-inter" in labels and not set(HELD_OUT_SKIPPED) & set(labels)
     assert h.arms == HELD_OUT_ARMS and len(labels) == len(set(labels))
@@ -91,7 +91,7 @@ def test_quick_suite_runs_a_slice_of_the_heldout_experiment() -> None:
     h = next(e for e in quick_suite().experiments if e.id == HELD_OUT)
     assert h.scenes == ("gen:rooms:1000000", "gen:maze:1000012", "gen:clutter:1000024",
                         "map:depot")
-    assert h.arms == _heldout().arms
+    assert h.arms == tuple(a for a in _heldout().arms if a.planner != "oracle")
 
 
 def test_tiny_heldout_sweep_reports_per_scene_and_pooled(tmp_path: Path) -> None:

@@ -119,7 +119,7 @@ def _synthetic(faster: float, scenes: tuple[str, ...]) -> Results:
 def test_team_claim_reads_the_cluster_interval_of_makespans(faster: float, verdict: str) -> None:
     scenes = ("a", "b", "c", "d")
     spec = replace(next(c for c in CLAIMS if c.number == 25), scenes=scenes,
-                   targets={"robots": (2,), "level": 0.95})
+                   arms=(team_label(COORDINATED, 2), team_label(INDEPENDENT, 2)))
     results = _synthetic(faster, scenes)
     (claim,) = evaluate_claims(results, claims=[spec])
     assert claim.verdict == verdict

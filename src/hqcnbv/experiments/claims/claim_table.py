@@ -27,6 +27,7 @@ from hqcnbv.experiments.experiment_table import (
     RH_NBV,
     TEAM_ID,
     TOUR,
+    team_label,
 )
 from hqcnbv.experiments.results import Results
 
@@ -145,17 +146,27 @@ CLAIMS = (*CLAIMS,
 )
 
 _TEAM_SCENES = next(e for e in EXPERIMENTS if e.id == TEAM_ID).scenes
+
+
+def _team_pairs(*pairs: tuple[str, str, int]) -> tuple[str, ...]:
+    """The arm labels of ``(first, second, K)`` pairs, flat: first and second at each ``K``."""
+    return tuple(team_label(n, k) for first, second, k in pairs for n in (first, second))
+
+
 #: The team claims (the team-exploration targets), on TEAM's runs.
 CLAIMS = (*CLAIMS,
     ClaimSpec(25, "", "Team: coordinated (Burgard) reaches 95 % coverage in a shorter makespan "
               "than independent robots at K = 2 and 4 (pooled over scenes, cluster interval)",
-              TEAM_ID, (COORDINATED, INDEPENDENT), _TEAM_SCENES,
-              {"robots": (2, 4), "level": 0.95}, team.shorter_makespan, subject=COORDINATED),
+              TEAM_ID, _team_pairs((COORDINATED, INDEPENDENT, 2), (COORDINATED, INDEPENDENT, 4)),
+              _TEAM_SCENES, {"level": 0.95}, team.shorter_makespan,
+              subject=team_label(COORDINATED, 2)),
     ClaimSpec(26, "", "Team: joint optimisation of the round (joint-exact; joint-anneal at K = "
               "8) reaches 95 % coverage in a shorter makespan than coordinated (pooled over "
-              "scenes, cluster interval)", TEAM_ID, (JOINT_EXACT, COORDINATED), _TEAM_SCENES,
-              {"robots": (2, 4, 8), "level": 0.95, "first_at": {8: JOINT_ANNEAL}},
-              team.shorter_makespan, subject=JOINT_EXACT),
+              "scenes, cluster interval)", TEAM_ID,
+              _team_pairs((JOINT_EXACT, COORDINATED, 2), (JOINT_EXACT, COORDINATED, 4),
+                          (JOINT_ANNEAL, COORDINATED, 8)),
+              _TEAM_SCENES, {"level": 0.95}, team.shorter_makespan,
+              subject=team_label(JOINT_EXACT, 2)),
 )
 
 
