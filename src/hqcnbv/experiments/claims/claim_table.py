@@ -1,27 +1,33 @@
 """The claims table: the paper's eleven quantitative claims (1-11) and the targets beyond the
-paper (12-24), what they read and how they are checked.
+paper (12-26), what they read and how they are checked.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from hqcnbv.experiments.claims import checks, lookahead, objective
+from hqcnbv.experiments.claims import checks, lookahead, objective, team
 from hqcnbv.experiments.claims.rules import ClaimData, ClaimResult, ClaimSpec
 from hqcnbv.experiments.experiment_table import (
     CLASSICAL,
+    COORDINATED,
     EXPERIMENTS,
     FRONTIER,
     GREEDY,
     HELD_OUT,
     HQC_NBV,
+    INDEPENDENT,
+    JOINT_ANNEAL,
+    JOINT_EXACT,
     LOOKAHEAD_ID,
     OBJ_CVAR,
     OBJ_EXACT,
     OBJ_RANDOM,
     OBJECTIVE_ID,
     RH_NBV,
+    TEAM_ID,
     TOUR,
+    team_label,
 )
 from hqcnbv.experiments.results import Results
 
@@ -137,6 +143,30 @@ CLAIMS = (*CLAIMS,
               "above greedy's (pooled over scenes, cluster interval)", HELD_OUT,
               (LA_INTER, GREEDY), _H.scenes, {"views": 40}, objective.pooled_at_least,
               subject=LA_INTER),
+)
+
+_TEAM_SCENES = next(e for e in EXPERIMENTS if e.id == TEAM_ID).scenes
+
+
+def _team_pairs(*pairs: tuple[str, str, int]) -> tuple[str, ...]:
+    """The arm labels of ``(first, second, K)`` pairs, flat: first and second at each ``K``."""
+    return tuple(team_label(n, k) for first, second, k in pairs for n in (first, second))
+
+
+#: The team claims (the team-exploration targets), on TEAM's runs.
+CLAIMS = (*CLAIMS,
+    ClaimSpec(25, "", "Team: coordinated (Burgard) reaches 95 % coverage in a shorter makespan "
+              "than independent robots at K = 2 and 4 (pooled over scenes, cluster interval)",
+              TEAM_ID, _team_pairs((COORDINATED, INDEPENDENT, 2), (COORDINATED, INDEPENDENT, 4)),
+              _TEAM_SCENES, {"level": 0.95}, team.shorter_makespan,
+              subject=team_label(COORDINATED, 2)),
+    ClaimSpec(26, "", "Team: joint optimisation of the round (joint-exact; joint-anneal at K = "
+              "8) reaches 95 % coverage in a shorter makespan than coordinated (pooled over "
+              "scenes, cluster interval)", TEAM_ID,
+              _team_pairs((JOINT_EXACT, COORDINATED, 2), (JOINT_EXACT, COORDINATED, 4),
+                          (JOINT_ANNEAL, COORDINATED, 8)),
+              _TEAM_SCENES, {"level": 0.95}, team.shorter_makespan,
+              subject=team_label(JOINT_EXACT, 2)),
 )
 
 
