@@ -13,13 +13,13 @@ from typing import Any
 from hqcnbv.errors import ConfigError
 from hqcnbv.experiments.tasks import config_hash
 from hqcnbv.foundation.limits import show_number
-from hqcnbv.foundation.validation import check_int, check_real
+from hqcnbv.foundation.validation import check_int, check_mapping, check_real, check_str
+from hqcnbv.loop.episode import Episode
+from hqcnbv.loop.recordcheck import check_episode_record
 
 __all__ = ["RUN_SCHEMA", "RecordRead", "check_record", "read_record"]
 
 RUN_SCHEMA = "hqcnbv.run/1"
-
-_VIEW_NUMBERS = ("x", "y", "theta", "coverage", "path_length", "step_length", "plan_time_s")
 
 
 @dataclass(frozen=True)
@@ -44,37 +44,22 @@ class RecordRead:
         return self.record is None and self.problem is None
 
 
-def _type(value: Any) -> str:
-    return "null" if value is None else type(value).__name__
-
-
 def _bad(field: str, want: str, value: Any) -> ConfigError:
-    return ConfigError(f"expected {want}, got {_type(value)} {show_number(value)}"
+    return ConfigError(f"expected {want}, got {type(value).__name__} {show_number(value)}"
                        if value is not None else f"expected {want}, got null", field=field)
-
-
-def _mapping(value: Any, field: str) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        raise _bad(field, "a mapping", value)
-    return value
-
-
-def _text(value: Any, field: str) -> None:
-    if not isinstance(value, str):
-        raise _bad(field, "a string", value)
 
 
 def _check_config(config: Mapping[str, Any], task_id: str) -> str:
     kind = config.get("kind")
     if kind not in ("episode", "bound"):
         raise _bad("config.kind", "'episode' or 'bound'", kind)
-    _text(config.get("scene"), "config.scene")
-    _text(config.get("planner"), "config.planner")
-    _mapping(config.get("options"), "config.options")
+    check_str(config.get("scene"), "config.scene")
+    check_str(config.get("planner"), "config.planner")
+    check_mapping(config.get("options"), "config.options")
     if kind == "episode":
         check_int(config.get("seed_index"), "config.seed_index")
         check_int(config.get("max_views"), "config.max_views", minimum=1)
-        seed = _mapping(config.get("seed"), "config.seed")
+        seed = check_mapping(config.get("seed"), "config.seed")
         check_int(seed.get("entropy"), "config.seed.entropy")
         keys = seed.get("spawn_key")
         if not isinstance(keys, list):
@@ -87,37 +72,13 @@ def _check_config(config: Mapping[str, Any], task_id: str) -> str:
     return str(kind)
 
 
-def _check_view(view: Any, field: str) -> None:
-    v = _mapping(view, field)
-    for name in _VIEW_NUMBERS:
-        check_real(v.get(name), f"{field}.{name}")
-    check_real(v.get("coverage"), f"{field}.coverage", low=0.0, high=1.0)
-    if not isinstance(v.get("fallback"), bool):
-        raise _bad(f"{field}.fallback", "true or false", v.get("fallback"))
-    check_int(v.get("new_cells"), f"{field}.new_cells", allow_none=True)
-    d = v.get("diagnostics")
-    if d is not None:
-        d = _mapping(d, f"{field}.diagnostics")
-        trace = d.get("cost_trace")
-        if trace is not None:
-            if not isinstance(trace, list):
-                raise _bad(f"{field}.diagnostics.cost_trace", "a list", trace)
-            for i, c in enumerate(trace):
-                check_real(c, f"{field}.diagnostics.cost_trace[{i}]", allow_none=True)
-        for name in ("final_energy", "ground_energy"):
-            check_real(d.get(name), f"{field}.diagnostics.{name}", allow_none=True)
-
-
 def _check_episode(episode: Any) -> None:
-    from hqcnbv.loop.episode import Episode
-
-    ep = _mapping(episode, "episode")
+    ep = check_mapping(episode, "episode")
     views = ep.get("views")
     if not isinstance(views, list) or not views:
         raise _bad("episode.views", "a non-empty list of views", views)
-    for i, view in enumerate(views):
-        _check_view(view, f"episode.views[{i}]")
-    _text(ep.get("terminated_by"), "episode.terminated_by")
+    check_str(ep.get("terminated_by"), "episode.terminated_by")
+    check_episode_record(ep, field="episode")
     try:
         Episode.from_dict(ep)
     except (KeyError, TypeError, ValueError) as exc:
@@ -126,11 +87,11 @@ def _check_episode(episode: Any) -> None:
 
 
 def _check_bound(bound: Any) -> None:
-    levels = _mapping(bound, "bound").get("levels")
+    levels = check_mapping(bound, "bound").get("levels")
     if not isinstance(levels, list):
         raise _bad("bound.levels", "a list", levels)
     for i, item in enumerate(levels):
-        lv = _mapping(item, f"bound.levels[{i}]")
+        lv = check_mapping(item, f"bound.levels[{i}]")
         check_real(lv.get("level"), f"bound.levels[{i}].level", low=0.0, high=1.0)
         for name in ("best_views", "lower_bound"):
             check_int(lv.get(name), f"bound.levels[{i}].{name}", allow_none=True)
@@ -166,23 +127,23 @@ def check_record(data: Any, task_id: str) -> dict[str, Any]:
 
     The check covers every field the report and the sweep read; other fields are free.
     """
-    rec = _mapping(data, "record")
+    rec = check_mapping(data, "record")
     if rec.get("schema") != RUN_SCHEMA:
         raise ConfigError(f"expected {RUN_SCHEMA!r}, got {show_number(rec.get('schema'))}",
                           field="schema")
     if rec.get("id") != task_id:
         raise ConfigError(f"expected the run id {task_id!r}, got {show_number(rec.get('id'))}",
                           field="id")
-    kind = _check_config(_mapping(rec.get("config"), "config"), task_id)
+    kind = _check_config(check_mapping(rec.get("config"), "config"), task_id)
     status = rec.get("status")
     if status not in ("ok", "failed"):
         raise _bad("status", "'ok' or 'failed'", status)
     check_real(rec.get("wall_time_s"), "wall_time_s", allow_none=True, low=0.0)
     if rec.get("package_version") is not None:
-        _text(rec.get("package_version"), "package_version")
+        check_str(rec.get("package_version"), "package_version")
     if status == "failed":
         if rec.get("error") is not None:
-            _mapping(rec.get("error"), "error")
+            check_mapping(rec.get("error"), "error")
     elif kind == "bound":
         _check_bound(rec.get("bound"))
     else:

@@ -111,12 +111,17 @@ def check_vector(value: Any, name: str, n: int, *, source: str | None = None,
     return tuple(float(v) for v in items)
 
 
+def _kind(value: Any) -> str:
+    """The type of a parsed value as a message names it (JSON's ``null`` for ``None``)."""
+    return "null" if value is None else type(value).__name__
+
+
 def check_mapping(value: Any, name: str, *, source: str | None = None,
-                  error: type[ConfigError] = ConfigError) -> None:
-    """Raise ``error`` naming ``name`` unless ``value`` is a mapping with string keys."""
+                  error: type[ConfigError] = ConfigError) -> dict[str, Any]:
+    """``value``; ``error`` naming ``name`` unless it is a mapping with string keys."""
     if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
-        raise error(f"expected a mapping, got {type(value).__name__}", source=source,
-                    field=name)
+        raise error(f"expected a mapping, got {_kind(value)}", source=source, field=name)
+    return value
 
 
 def check_str(value: Any, name: str, *, allow_none: bool = False, source: str | None = None,
@@ -124,5 +129,4 @@ def check_str(value: Any, name: str, *, allow_none: bool = False, source: str | 
     """Raise ``error`` naming ``name`` unless ``value`` is a string (or ``None`` with
     ``allow_none``)."""
     if not (isinstance(value, str) or (allow_none and value is None)):
-        raise error(f"expected a string, got {type(value).__name__}", source=source,
-                    field=name)
+        raise error(f"expected a string, got {_kind(value)}", source=source, field=name)

@@ -1,10 +1,9 @@
 """The episode record read back: every field of ``episode.json`` checked for its type before an
 :class:`~hqcnbv.loop.episode.Episode` is built from it (``hqcnbv view``, the stored sample
-episodes of a results table)."""
+episodes of a results table, the episodes of run records)."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import fields
 from typing import Any
@@ -30,25 +29,25 @@ _VIEW_REQUIRED = ("x", "y", "theta", "coverage", "path_length", "step_length", "
                   "plan_time_s")
 
 
-def _missing(d: Mapping[str, Any], keys: tuple[str, ...], src: str, where: str) -> None:
+def _missing(d: Mapping[str, Any], keys: tuple[str, ...], src: str | None, where: str) -> None:
     for key in keys:
         if key not in d:
             raise ConfigError(f"not an episode record (no {key!r})", source=src,
                               field=f"{where}{key}" if where else None)
 
 
-def _unknown(d: Mapping[str, Any], known: set[str], src: str, where: str) -> None:
+def _unknown(d: Mapping[str, Any], known: set[str], src: str | None, where: str) -> None:
     extra = sorted(set(d) - known)
     if extra:
         raise ConfigError(f"unknown field {extra[0]!r} (known: {', '.join(sorted(known))})",
                           source=src, field=f"{where}{extra[0]}")
 
 
-def _check_view(v: Any, src: str, where: str) -> None:
+def _check_view(v: Any, src: str | None, where: str) -> None:
     check_mapping(v, where.rstrip("."), source=src)
     _missing(v, _VIEW_REQUIRED, src, where)
     _unknown(v, _VIEW, src, where)
-    for key in ("x", "y", "theta"):
+    for key in ("x", "y", "theta", "coverage"):
         check_real(v[key], f"{where}{key}", source=src)
     check_real(v["coverage"], f"{where}coverage", low=0.0, high=1.0, source=src)
     for key in ("path_length", "step_length"):
@@ -65,10 +64,20 @@ def _check_view(v: Any, src: str, where: str) -> None:
         check_vector(point, f"{where}path[{i}]", 2, source=src)
     if v.get("planned") is not None:
         check_vector(v["planned"], f"{where}planned", 3, source=src)
-    check_mapping(v.get("diagnostics", {}), f"{where}diagnostics", source=src)
+    diagnostics = check_mapping(v.get("diagnostics", {}), f"{where}diagnostics", source=src)
+    trace = diagnostics.get("cost_trace")
+    if trace is not None and not isinstance(trace, list):
+        raise ConfigError(f"expected a list, got {type(trace).__name__}", source=src,
+                          field=f"{where}diagnostics.cost_trace")
+    for i, c in enumerate(trace or ()):
+        check_real(c, f"{where}diagnostics.cost_trace[{i}]", allow_none=True, source=src)
+    for key in ("final_energy", "ground_energy"):
+        check_real(diagnostics.get(key), f"{where}diagnostics.{key}", allow_none=True,
+                   source=src)
 
 
-def check_episode_record(data: Any, *, source: str, field: str | None = None) -> None:
+def check_episode_record(data: Any, *, source: str | None = None, field: str | None = None
+                         ) -> None:
     """Raise :class:`ConfigError` naming ``source`` and the field unless ``data`` is an
     episode record (:meth:`Episode.to_dict`) with every field of its type.
 
@@ -76,7 +85,7 @@ def check_episode_record(data: Any, *, source: str, field: str | None = None) ->
     ----------
     data : Any
         Parsed JSON.
-    source : str
+    source : str, optional
         The file, as errors name it.
     field : str, optional
         Key path of the record inside ``source`` (``episodes.<run id>``).
@@ -102,11 +111,7 @@ def check_episode_record(data: Any, *, source: str, field: str | None = None) ->
     check_int(data["max_views"], f"{pre}max_views", minimum=1, source=source)
     check_str(data["terminated_by"], f"{pre}terminated_by", source=source)
     check_str(data["package_version"], f"{pre}package_version", source=source)
-    wall = data.get("wall_time_s")
-    if wall is not None and not (isinstance(wall, int | float) and not isinstance(wall, bool)
-                                 and math.isfinite(wall)):
-        raise ConfigError(f"must be a finite number or null, got {wall!r}", source=source,
-                          field=f"{pre}wall_time_s")
+    check_real(data.get("wall_time_s"), f"{pre}wall_time_s", allow_none=True, source=source)
     views = data["views"]
     if not isinstance(views, list) or not views:
         raise ConfigError("the episode has no views (expected a non-empty list)",
@@ -117,11 +122,11 @@ def check_episode_record(data: Any, *, source: str, field: str | None = None) ->
         _check_team(data["team"], len(views), source, f"{pre}team")
 
 
-def _check_team(team: Any, n_views: int, src: str, where: str) -> None:
+def _check_team(team: Any, n_views: int, src: str | None, where: str) -> None:
     """A team block (:mod:`hqcnbv.loop.teamrecord`): its schema, and every view index in
     range."""
     check_mapping(team, where, source=src)
-    record = TeamRecord.from_dict(team, source=src)
+    record = TeamRecord.from_dict(team, source=src or "episode")
     if not (len(record.tracks) == len(record.starts) == record.n_robots >= 1):
         raise ConfigError(f"{record.n_robots} robots but {len(record.tracks)} tracks and "
                           f"{len(record.starts)} starts", source=src, field=f"{where}.tracks")
@@ -135,7 +140,8 @@ def _check_team(team: Any, n_views: int, src: str, where: str) -> None:
                               source=src, field=f"{where}.rounds[{i}].views")
 
 
-def episode_from_record(data: Any, *, source: str, field: str | None = None) -> Episode:
+def episode_from_record(data: Any, *, source: str | None = None, field: str | None = None
+                        ) -> Episode:
     """The :class:`Episode` of a record checked by :func:`check_episode_record`."""
     check_episode_record(data, source=source, field=field)
     return Episode.from_dict(data)
