@@ -108,13 +108,6 @@ class DiagonalCost:
         ``J`` (so every state tied with the minimum has rank 0)."""
         return int(np.count_nonzero(self.values < self.values[int(index)]))
 
-    def expectation(self, probabilities: ArrayLike) -> NDArray[np.float64] | float:
-        """``<J> = sum_k p_k J_k`` of one ``(2**n,)`` or a batch ``(B, 2**n)`` of
-        distributions."""
-        p = np.asarray(probabilities, dtype=np.float64)
-        out = p @ self.values
-        return float(out) if p.ndim == 1 else np.asarray(out, dtype=np.float64)
-
     def pauli_op(self, *, atol: float = 0.0) -> SparsePauliOp:
         """The exact Z-string expansion, :func:`walsh_pauli_op` of ``values``."""
         return walsh_pauli_op(self.values, atol=atol)

@@ -19,7 +19,3 @@ class Pose(NamedTuple):
     x: float
     y: float
     theta: float
-
-    def distance_to(self, other: Pose) -> float:
-        """Euclidean distance between the two positions [units]."""
-        return math.hypot(other.x - self.x, other.y - self.y)

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.motion.model import Point
-from hqcnbv.planners.base import Observation, PlanningContext
+from hqcnbv.planners.base import Observation
 from hqcnbv.planners.hqc.circuit import Circuit
 from hqcnbv.planners.hqc.lookahead.pair import (
     PairCost,
@@ -51,12 +51,7 @@ class LookaheadStep(ObjectiveStep):
     def __init__(self, options: HQCOptions, circuit: Circuit | None = None):
         self.lookahead = record_of(options.lookahead, "lookahead")
         super().__init__(options, circuit)
-        self.last_pair: PairCost | None = None
         self.source: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
-
-    def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
-        super().reset(context, rng)
-        self.last_pair = None
 
     @property
     def ranked(self) -> bool:
@@ -113,8 +108,7 @@ class LookaheadStep(ObjectiveStep):
         return {**super().header(cands), "horizon": la.horizon, "entanglers": la.entanglers}
 
     def build_cost(self, obs: Observation, cands: CandidateSet) -> PairCost:
-        cost = self.last_pair = self.pair_cost(obs, cands)
-        return cost
+        return self.pair_cost(obs, cands)
 
     def decide(self, obs: Observation, cands: CandidateSet, cost: PairCost, sol: Solution
                ) -> tuple[Pose, tuple[Point, ...], dict[str, Any]]:
