@@ -445,10 +445,11 @@ class SPSA:
     """
 
     name = "spsa"
-    Options = SPSAOptions
+    Options: type[SPSAOptions] = SPSAOptions
+    adaptive = False
 
     def __init__(self, options: SPSAOptions | None = None):
-        self.options = options or SPSAOptions()
+        self.options = options or self.Options()
 
     @property
     def evaluation_budget(self) -> int:
@@ -458,10 +459,10 @@ class SPSA:
     def minimize(self, fun: BatchObjective, x0: NDArray[np.float64], *,
                  rng: np.random.Generator) -> OptimizeResult:
         """Minimise the batched ``fun`` from ``x0``; perturbations drawn from ``rng``."""
-        return _run(self.name, fun, x0, rng, self.options, adaptive=False)
+        return _run(self.name, fun, x0, rng, self.options, adaptive=self.adaptive)
 
 
-class AdaptiveSPSA:
+class AdaptiveSPSA(SPSA):
     """The paper's adaptive SPSA (section 4.2.3).
 
     Notes
@@ -481,16 +482,4 @@ class AdaptiveSPSA:
 
     name = "adaptive-spsa"
     Options = AdaptiveSPSAOptions
-
-    def __init__(self, options: AdaptiveSPSAOptions | None = None):
-        self.options = options or AdaptiveSPSAOptions()
-
-    @property
-    def evaluation_budget(self) -> int:
-        """Evaluations of one ``minimize`` call, exactly (:func:`spsa_evaluation_count`)."""
-        return spsa_evaluation_count(self.options)
-
-    def minimize(self, fun: BatchObjective, x0: NDArray[np.float64], *,
-                 rng: np.random.Generator) -> OptimizeResult:
-        """Minimise the batched ``fun`` from ``x0``; perturbations drawn from ``rng``."""
-        return _run(self.name, fun, x0, rng, self.options, adaptive=True)
+    adaptive = True
