@@ -194,8 +194,6 @@ def bag_options(args: argparse.Namespace, scene: str) -> tuple[str | None, float
     return args.topic, bag_time
 
 
-
-
 def planner_options(args: argparse.Namespace) -> dict[str, Any]:
     """The planner options from ``--options``, ``--option`` and the HQC flags, in that order."""
     opts: dict[str, Any] = {}

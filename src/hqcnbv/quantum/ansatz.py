@@ -13,6 +13,7 @@ from qiskit.circuit import ParameterVector, QuantumCircuit
 
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_circuit
+from hqcnbv.foundation.validation import check_int, check_real
 from hqcnbv.quantum.encoding import QubitLayout
 
 __all__ = [
@@ -219,8 +220,7 @@ def build_ansatz(layout: QubitLayout | None = None, *, variant: str = "FA",
     """
     layout = layout or QubitLayout()
     _check_variant(variant)
-    if not isinstance(layers, int) or isinstance(layers, bool) or layers < 1:
-        raise ConfigError(f"must be an integer >= 1, got {layers!r}", field="layers")
+    check_int(layers, "layers", minimum=1)
     check_circuit(layout.n_qubits, layers)
     if order not in ANSATZ_ORDERS:
         raise ConfigError(f"unknown order {order!r} (known: {', '.join(ANSATZ_ORDERS)})",
@@ -274,8 +274,7 @@ def initial_parameters(ansatz: Ansatz, rng: np.random.Generator | int | None, *,
     """
     gen = np.random.default_rng(rng)
     if distribution == "normal":
-        if not (scale >= 0 and np.isfinite(scale)):
-            raise ConfigError(f"must be non-negative, got {scale!r}", field="scale")
+        check_real(scale, "scale", low=0.0)
         return gen.normal(0.0, scale, size=ansatz.n_params)
     if distribution == "uniform":
         return gen.uniform(-np.pi, np.pi, size=ansatz.n_params)

@@ -62,8 +62,7 @@ class QubitLayout(OptionsMixin):
     @classmethod
     def paper(cls, q_p: int = 4) -> QubitLayout:
         """The paper's layout for ``q_p >= 3`` qubits per parameter (10 qubits for 4)."""
-        if not isinstance(q_p, int) or isinstance(q_p, bool) or q_p < 3:
-            raise ConfigError(f"must be an integer >= 3, got {q_p!r}", field="q_p")
+        check_int(q_p, "q_p", minimum=3)
         return cls(dir_size=2, dist_size=q_p - 2, adj_size=q_p - 2, orient_size=q_p)
 
     @property

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_choice, check_real
+from hqcnbv.foundation.validation import check_bool, check_choice, check_real
 from hqcnbv.quantum.optimizers.base import (
     BatchObjective,
     CountedObjective,
@@ -160,8 +160,7 @@ class AdaptiveSPSAOptions(SPSAOptions):
         check_real(self.kappa_stagnation, "kappa_stagnation", low=0.0)
         check_real(self.eta_min_ratio, "eta_min_ratio", low=0.0, high=1.0, low_open=True)
         check_real(self.eta_max_ratio, "eta_max_ratio", low=1.0)
-        if not isinstance(self.decay, bool):
-            raise ConfigError(f"must be true or false, got {self.decay!r}", field="decay")
+        check_bool(self.decay, "decay")
 
 
 class AdaptiveLearningRate:
