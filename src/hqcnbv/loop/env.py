@@ -427,11 +427,15 @@ class ExplorationEnv:
         """Reachable frontiers when the episode ended (``None`` while it runs)."""
         return self._frontiers_left
 
+    def _budget_spent(self) -> int:
+        """What counts against ``max_views``: the views recorded (a team loop: its rounds)."""
+        return len(self._views)
+
     def _end_reason(self) -> str | None:
         """Why the episode ends after the last view, ``None`` if it goes on."""
         if self._views[-1].coverage >= self.coverage_target - 1e-12:
             return "coverage"
-        if len(self._views) >= self.max_views:
+        if self._budget_spent() >= self.max_views:
             return "max_views"
         if self.stall_views is not None and self._stalled >= self.stall_views:
             return "stalled"

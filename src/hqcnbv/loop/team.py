@@ -353,11 +353,5 @@ class TeamExplorationEnv(ExplorationEnv, team=True):
         self._frontiers_left = left
         return left
 
-    def _end_reason(self) -> str | None:
-        if self._views[-1].coverage >= self.coverage_target - 1e-12:
-            return "coverage"
-        if len(self._rounds) >= self.max_views:
-            return "max_views"
-        if self.stall_views is not None and self._stalled >= self.stall_views:
-            return "stalled"
-        return None
+    def _budget_spent(self) -> int:
+        return len(self._rounds)
