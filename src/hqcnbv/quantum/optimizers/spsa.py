@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import check_count
 from hqcnbv.foundation.options import OptionsMixin
-from hqcnbv.foundation.validation import check_choice, check_real
+from hqcnbv.foundation.validation import check_bool, check_choice, check_real
 from hqcnbv.quantum.optimizers.base import (
     BatchObjective,
     CountedObjective,
@@ -160,8 +160,7 @@ class AdaptiveSPSAOptions(SPSAOptions):
         check_real(self.kappa_stagnation, "kappa_stagnation", low=0.0)
         check_real(self.eta_min_ratio, "eta_min_ratio", low=0.0, high=1.0, low_open=True)
         check_real(self.eta_max_ratio, "eta_max_ratio", low=1.0)
-        if not isinstance(self.decay, bool):
-            raise ConfigError(f"must be true or false, got {self.decay!r}", field="decay")
+        check_bool(self.decay, "decay")
 
 
 class AdaptiveLearningRate:
@@ -445,10 +444,11 @@ class SPSA:
     """
 
     name = "spsa"
-    Options = SPSAOptions
+    Options: type[SPSAOptions] = SPSAOptions
+    adaptive = False
 
     def __init__(self, options: SPSAOptions | None = None):
-        self.options = options or SPSAOptions()
+        self.options = options or self.Options()
 
     @property
     def evaluation_budget(self) -> int:
@@ -458,10 +458,10 @@ class SPSA:
     def minimize(self, fun: BatchObjective, x0: NDArray[np.float64], *,
                  rng: np.random.Generator) -> OptimizeResult:
         """Minimise the batched ``fun`` from ``x0``; perturbations drawn from ``rng``."""
-        return _run(self.name, fun, x0, rng, self.options, adaptive=False)
+        return _run(self.name, fun, x0, rng, self.options, adaptive=self.adaptive)
 
 
-class AdaptiveSPSA:
+class AdaptiveSPSA(SPSA):
     """The paper's adaptive SPSA (section 4.2.3).
 
     Notes
@@ -481,16 +481,4 @@ class AdaptiveSPSA:
 
     name = "adaptive-spsa"
     Options = AdaptiveSPSAOptions
-
-    def __init__(self, options: AdaptiveSPSAOptions | None = None):
-        self.options = options or AdaptiveSPSAOptions()
-
-    @property
-    def evaluation_budget(self) -> int:
-        """Evaluations of one ``minimize`` call, exactly (:func:`spsa_evaluation_count`)."""
-        return spsa_evaluation_count(self.options)
-
-    def minimize(self, fun: BatchObjective, x0: NDArray[np.float64], *,
-                 rng: np.random.Generator) -> OptimizeResult:
-        """Minimise the batched ``fun`` from ``x0``; perturbations drawn from ``rng``."""
-        return _run(self.name, fun, x0, rng, self.options, adaptive=True)
+    adaptive = True
