@@ -215,11 +215,17 @@ def _grid_msg(values: np.ndarray, resolution: float, origin: tuple[float, float]
               data=values.astype(np.int8).ravel())
 
 
-@given(st.floats(min_value=-math.pi, max_value=math.pi, allow_nan=False))
+# a subnormal heading cannot survive: its half angle is not a float (5e-324 / 2 rounds to 0)
+@given(st.floats(min_value=-math.pi, max_value=math.pi, allow_nan=False, allow_subnormal=False))
 def test_headings_survive_the_quaternion_exactly(theta: float) -> None:
     z, w = yaw_to_quaternion(theta)
     assert yaw_of(SimpleNamespace(x=0.0, y=0.0, z=z, w=w), "q") == theta
     assert abs(z * z + w * w - 1.0) < 1e-15
+
+
+def test_a_subnormal_heading_decodes_to_a_neighbour() -> None:
+    z, w = yaw_to_quaternion(5e-324)
+    assert abs(yaw_of(SimpleNamespace(x=0.0, y=0.0, z=z, w=w), "q")) <= 1e-323
 
 
 def test_planner_map_reads_and_resamples_by_the_loader_rules() -> None:

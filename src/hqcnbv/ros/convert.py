@@ -171,7 +171,8 @@ def yaw_to_quaternion(theta: float) -> tuple[float, float]:
     most a few units in the last place until :func:`~hqcnbv.world.rosbag.yaw_of` gives
     ``theta`` back exactly: with positions (``float64`` in the messages) and the map
     (integers) the pose survives the round trip bit for bit, and an episode over ROS equals
-    the in-process one.
+    the in-process one. A subnormal heading (``|theta|`` below about ``2.2e-308``) is the
+    exception: its half angle is not a float, and it decodes to a neighbouring heading.
     """
     z, w = math.sin(theta / 2.0), math.cos(theta / 2.0)
 
