@@ -77,7 +77,8 @@ def register(subparsers: Any) -> None:
                    help="the results.parquet of an earlier sweep: its finished runs of this "
                         "suite's tasks are taken from it, not run again (kept as "
                         "DIR/base.parquet; a suite grown by an experiment runs only the new "
-                        "tasks)")
+                        "tasks). Runs match by configuration hash, not by code: use it only "
+                        "where the planners of the base's runs behave as they did")
     p.add_argument("--wait-lock", action="store_true",
                    help="if another sweep is writing DIR, wait for it to finish (default: "
                         "exit 2 at once)")

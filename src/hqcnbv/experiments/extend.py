@@ -1,6 +1,8 @@
 """A sweep that extends an earlier one: ``DIR/base.parquet``, the results table of an earlier
 sweep, whose finished runs the sweep takes instead of running them again (``hqcnbv reproduce
---base FILE``), so that a suite grown by an experiment runs only the new tasks."""
+--base FILE``), so that a suite grown by an experiment runs only the new tasks; runs are matched
+by their configuration hash, which covers options, scene and seed but not the code, so a base is
+sound only for runs whose planners behave as they did when it was made."""
 
 from __future__ import annotations
 
