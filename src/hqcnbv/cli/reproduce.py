@@ -36,9 +36,10 @@ def register(subparsers: Any) -> None:
         "reproduce", help="run every experiment of the paper's section 6 and write a report",
         description="Run the experiments of the paper's section 6 (E1-E6 and the timing "
                     "table T), the objective (E7) and lookahead (E8) formulations, the "
-                    "device noise experiment N and the held-out experiment H (every planner "
+                    "device noise experiment N, the held-out experiment H (every planner "
                     "on generated scenes of the held-out seed range and the shipped real "
-                    "maps) as independent tasks, write each finished run to DIR/runs/, then "
+                    "maps) and the team experiment TEAM (K robots on one map) as independent "
+                    "tasks, write each finished run to DIR/runs/, then "
                     "rebuild DIR/results.csv, DIR/results.parquet, the figures and "
                     "DIR/REPORT.md. "
                     "Rerunning skips finished runs and retries failed ones.")
@@ -48,7 +49,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--master-seed", type=int, default=2025,
                    help="entropy of every run's SeedSequence (default 2025)")
     p.add_argument("--only", default=None, metavar="E1,E5",
-                   help="comma-separated experiment ids to run (E1-E8, T, N, H; default all)")
+                   help="comma-separated experiment ids to run (E1-E8, T, N, H, TEAM; default "
+                        "all)")
     p.add_argument("--quick", action="store_true",
                    help="small CI configuration: 2 seeds, 6 views (8 on S4), coarse scenes, "
                         "10 optimiser iterations, a slice of the held-out scenes")
@@ -71,6 +73,12 @@ def register(subparsers: Any) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-report", action="store_true",
                    help="only run the tasks (build the report later with `hqcnbv report DIR`)")
+    p.add_argument("--base", default=None, metavar="FILE",
+                   help="the results.parquet of an earlier sweep: its finished runs of this "
+                        "suite's tasks are taken from it, not run again (kept as "
+                        "DIR/base.parquet; a suite grown by an experiment runs only the new "
+                        "tasks). Runs match by configuration hash, not by code: use it only "
+                        "where the planners of the base's runs behave as they did")
     p.add_argument("--wait-lock", action="store_true",
                    help="if another sweep is writing DIR, wait for it to finish (default: "
                         "exit 2 at once)")
@@ -162,6 +170,12 @@ def validate(args: argparse.Namespace) -> tuple[Path, Any, list[Any]]:
                           "(Limits.max_tasks)", source="--seeds")
     tasks = build_tasks(suite)
     check_tasks(tasks, args)
+    if args.base is not None:
+        from hqcnbv.experiments.store import read_parquet
+        from hqcnbv.foundation.readers import check_input_file
+
+        check_input_file(args.base, field="--base")
+        read_parquet(args.base)
     return out, suite, tasks
 
 
@@ -185,11 +199,15 @@ def run(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace, out: Path, suite: Any, tasks: list[Any]) -> int:
     from hqcnbv.cli.report import rebuild, warn_unreadable
     from hqcnbv.experiments.directory import append_session, save_suite, save_tasks
+    from hqcnbv.experiments.extend import adopt_base, load_base
     from hqcnbv.experiments.provenance import machine_info, source_revision
     from hqcnbv.experiments.runner import open_executor, run_sweep
 
     save_suite(out, suite)
     save_tasks(out, tasks)
+    if args.base is not None:
+        adopt_base(out, args.base)
+    done = load_base(out).done
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     if args.scheduler:
         backend = f"dask scheduler {args.scheduler}"
@@ -207,7 +225,7 @@ def _sweep(args: argparse.Namespace, out: Path, suite: Any, tasks: list[Any]) ->
         with open_executor(workers=workers, scheduler=args.scheduler,
                            dask_local=args.dask_local) as ex:
             summary = run_sweep(tasks, out, executor=ex, retry_failed=not args.no_retry_failed,
-                                max_tasks=args.max_tasks, progress=progress)
+                                max_tasks=args.max_tasks, progress=progress, done=done)
     except KeyboardInterrupt:
         session.update(wall_time_s=time.perf_counter() - t0, interrupted=True)
         append_session(out, session)

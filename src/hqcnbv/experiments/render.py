@@ -16,6 +16,7 @@ from hqcnbv.experiments import bootstrap
 from hqcnbv.experiments.claims import RULES, ClaimResult
 from hqcnbv.experiments.compare import METRICS
 from hqcnbv.experiments.controls import control_lines
+from hqcnbv.experiments.cover_ratio import cover_ratio_lines
 from hqcnbv.experiments.experiment_table import NOISE
 from hqcnbv.experiments.noise import noise_lines
 from hqcnbv.experiments.readme import summary_lines
@@ -25,6 +26,7 @@ from hqcnbv.experiments.results import Results, RunSeries
 from hqcnbv.experiments.scenes import scene_label
 from hqcnbv.experiments.stats import stat
 from hqcnbv.experiments.tasks import SUITE_BUDGET_S
+from hqcnbv.experiments.team import team_lines
 
 __all__ = ["TABLE_RULES", "render_report", "verdict_text", "session_lines"]
 
@@ -206,10 +208,15 @@ def _experiments(data: ReportData, figures: ReportFigures) -> list[str]:
                 L += difference_lines(comp) + [""]
             bounds = bound_lines(data.results, exp, data.suite)
             L += bounds + ([""] if bounds else [])
+            ratios = cover_ratio_lines(data.results, exp)
+            L += ratios + ([""] if ratios else [])
         controls = control_lines(data.results, exp)
         L += controls + ([""] if controls else [])
         if exp.id == NOISE:
             L += noise_lines(data.results, exp) + [""]
+        if exp.kind == "team":
+            team = team_lines(data.results, exp)
+            L += team + ([""] if team else [])
     return L
 
 

@@ -8,7 +8,7 @@ import logging
 import multiprocessing
 import time
 import traceback
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -48,21 +48,30 @@ def load_record(path: str | Path) -> dict[str, Any] | None:
 
 def _run_episode(config: Mapping[str, Any]) -> dict[str, Any]:
     from hqcnbv.experiments.scenes import resolve_scene
-    from hqcnbv.loop import explore
-    from hqcnbv.loop.starts import random_start
+    from hqcnbv.loop import explore, explore_team
+    from hqcnbv.loop.starts import random_start, random_starts
     from hqcnbv.planners import make_planner
+    from hqcnbv.world.pose import Pose
 
     scene = resolve_scene(config["scene"], config.get("resolution"))
     planner = make_planner(config["planner"], dict(config["options"]))
     seed = np.random.SeedSequence(entropy=config["seed"]["entropy"],
                                   spawn_key=tuple(config["seed"]["spawn_key"]))
+    master, index = int(config["seed"]["entropy"]), int(config["seed_index"])
+    target, budget = float(config["coverage_target"]), int(config["max_views"])
+    stall = config.get("stall_views")
+    if "robots" in config:
+        robots = int(config["robots"])
+        starts: str | tuple[Pose, ...] = (
+            random_starts(scene, robots, master_seed=master, seed_index=index)
+            if config.get("start") == "random" else "scene")
+        return explore_team(scene, planner, robots=robots, starts=starts,
+                            coverage_target=target, max_views=budget, seed=seed,
+                            stall_views=stall).to_dict()
     if config.get("start") == "random":
-        scene = scene.with_start(random_start(scene, master_seed=int(config["seed"]["entropy"]),
-                                              seed_index=int(config["seed_index"])))
-    episode = explore(scene, planner, coverage_target=float(config["coverage_target"]),
-                      max_views=int(config["max_views"]), seed=seed,
-                      stall_views=config.get("stall_views"))
-    return episode.to_dict()
+        scene = scene.with_start(random_start(scene, master_seed=master, seed_index=index))
+    return explore(scene, planner, coverage_target=target, max_views=budget, seed=seed,
+                   stall_views=stall).to_dict()
 
 
 def _run_bound(config: Mapping[str, Any]) -> dict[str, Any]:
@@ -147,14 +156,17 @@ class SweepSummary:
                 "unreadable": list(self.unreadable)}
 
 
-def _pending(tasks: Sequence[TaskSpec], out_dir: Path, retry_failed: bool
-             ) -> tuple[list[TaskSpec], int, tuple[str, ...]]:
+def _pending(tasks: Sequence[TaskSpec], out_dir: Path, retry_failed: bool,
+             done: Collection[str] = ()) -> tuple[list[TaskSpec], int, tuple[str, ...]]:
     """The tasks to run, the tasks finished, and the unusable records (rerun)."""
     pending: list[TaskSpec] = []
     skipped = 0
     unreadable: list[str] = []
     for t in tasks:
         path = run_path(out_dir, t.id)
+        if t.id in done and not path.exists():
+            skipped += 1
+            continue
         got = read_record(path)
         rec = got.record
         if got.problem is not None:
@@ -273,6 +285,7 @@ def run_sweep(
     max_tasks: int | None = None,
     progress: bool = False,
     on_record: Callable[[dict[str, Any]], None] | None = None,
+    done: Collection[str] = (),
 ) -> SweepSummary:
     """Run every task not finished yet and write each record to ``DIR/runs/``.
 
@@ -292,6 +305,9 @@ def run_sweep(
         Show a progress bar with an ETA on stderr.
     on_record : callable, optional
         Called with every new record (in the submitting process).
+    done : collection of str
+        Ids of tasks finished elsewhere (the base of an extending sweep,
+        :mod:`hqcnbv.experiments.extend`): skipped unless ``DIR/runs/`` has their record.
 
     Returns
     -------
@@ -313,7 +329,7 @@ def run_sweep(
     out = Path(out_dir)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    pending, skipped, unreadable = _pending(tasks, out, retry_failed)
+    pending, skipped, unreadable = _pending(tasks, out, retry_failed, done)
     if max_tasks is not None:
         pending = pending[:max(0, max_tasks)]
     # expensive tasks first (better packing on a pool); stable, so deterministic
