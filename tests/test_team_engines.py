@@ -249,3 +249,24 @@ def test_the_round_record_holds_the_truncation() -> None:
     assert mps["max_bond_dimension"] == 4 and mps["shots"] == 128
     assert 1 <= mps["largest_bond"] <= 4 and 0.0 < mps["fidelity_estimate"] <= 1.0
     assert d["solver_diagnostics"]["n_energy_evaluations"] == 7  # cobyla: 3 x 2 + 1
+
+
+def test_the_hqc_team_formulation_runs_on_aer_mps_with_its_truncation_recorded() -> None:
+    """``hqc --formulation team --engine aer-mps``: the planner's circuit is the MPS engine,
+    ``engine_options`` are its truncation options, and every round records the truncation."""
+    from hqcnbv.loop import explore_team
+    from hqcnbv.planners import make_planner
+    from hqcnbv.world.scene import load_scene
+
+    opts = {"formulation": "team", "engine": "aer-mps", "iterations": 2, "shots": 64,
+            "engine_options": {"max_bond_dimension": 4},
+            "team": {"position_bits": 2, "heading_bits": 2}}
+    planner = make_planner("hqc", opts)
+    ep = explore_team(load_scene("S1"), planner, robots=2, max_views=2, seed=0).to_dict()
+    mps = ep["team"]["rounds"][1]["diagnostics"]["solver_diagnostics"]["mps"]
+    assert mps["max_bond_dimension"] == 4 and mps["largest_bond"] <= 4
+    assert 0.0 < mps["fidelity_estimate"] <= 1.0
+    with pytest.raises(ConfigError, match="engine_options.max_bond_dimension"):
+        make_planner("hqc", {**opts, "engine_options": {"max_bond_dimension": 0}})
+    with pytest.raises(ConfigError, match="unknown engine 'aer-mps'"):
+        make_planner("hqc", {"formulation": "objective", "engine": "aer-mps"})

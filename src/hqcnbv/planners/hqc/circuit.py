@@ -10,6 +10,7 @@ from hqcnbv.planners.hqc.teamoptions import TEAM
 from hqcnbv.quantum.ansatz import Ansatz, build_ansatz
 from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines import make_engine
+from hqcnbv.quantum.engines.aer_mps import MPSEngine
 from hqcnbv.quantum.exact import ExactOptions, ExactSolver
 from hqcnbv.quantum.optimizers import make_optimizer
 from hqcnbv.quantum.registers import RegisterLayout, build_register_ansatz, code_layout
@@ -64,8 +65,9 @@ def build_circuit(o: HQCOptions) -> Circuit:
     else:
         opt_opts.setdefault("iterations", o.iterations)
         optimizer = make_optimizer(o.optimizer, opt_opts)
-    return Circuit(ansatz=_ansatz(o), engine=make_engine(o.engine, o.engine_config),
-                   optimizer=optimizer)
+    engine = (MPSEngine(o.engine_config) if o.engine == MPSEngine.name
+              else make_engine(o.engine, o.engine_config))
+    return Circuit(ansatz=_ansatz(o), engine=engine, optimizer=optimizer)
 
 
 def engine_info(prepared: Any) -> dict[str, Any] | None:

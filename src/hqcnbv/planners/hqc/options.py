@@ -18,13 +18,18 @@ from hqcnbv.planners.hqc.surrogate_options import SurrogateOptions
 from hqcnbv.planners.hqc.teamoptions import TEAM, TEAM_DEFAULTS, TeamFormulationOptions
 from hqcnbv.quantum.ansatz import ANSATZ_VARIANTS
 from hqcnbv.quantum.encoding import QubitLayout
+from hqcnbv.quantum.engines.aer_mps import MPSEngine, MPSOptions
 from hqcnbv.quantum.engines.base import ENGINES
 from hqcnbv.quantum.readout import READOUTS
 
 __all__ = ["HQCOptions", "TUNED_ADAPTIVE_SPSA", "EXACT", "SURROGATE_READOUTS", "FORMULATIONS",
            "SURROGATE_DEFAULTS", "OBJECTIVE_DEFAULTS", "GRADIENT_OPTIMIZERS", "QAOA",
            "objective_default", "LOOKAHEAD_DEFAULTS", "LOOKAHEAD", "FORMULATION_STEPS",
-           "FORMULATION_RECORDS", "record_of"]
+           "FORMULATION_RECORDS", "record_of", "TEAM_ENGINES"]
+
+#: The engines of the team formulation: the statevector (the joint table as one diagonal) and
+#: Aer's matrix_product_state method (sampled assignments, beyond the table).
+TEAM_ENGINES: tuple[str, ...] = ("statevector", MPSEngine.name)
 
 TUNED_ADAPTIVE_SPSA: dict[str, Any] = {"decay": True, "target_magnitude": 0.3}
 """Adaptive-SPSA options used when ``optimizer_options`` is not given (tuned on the tuning
@@ -152,8 +157,10 @@ class HQCOptions(OptionsMixin):
         Ansatz variant (paper section 6.1); with the objective formulation also ``"QAOA"``
         (:mod:`hqcnbv.quantum.qaoa`, ``layers`` = ``p``); the lookahead formulation takes
         "FA" or "QAOA" only (its entanglement ablation is ``lookahead.entanglers``).
-    engine : {"statevector", "qiskit", "aer"}
-        Energy/sampling engine (any name of ``hqcnbv.quantum.engines.ENGINES``).
+    engine : {"statevector", "qiskit", "aer", "ibm", "aer-mps"}
+        Energy/sampling engine (any name of ``hqcnbv.quantum.engines.ENGINES``; the team
+        formulation: ``"statevector"``, or ``"aer-mps"``, Aer's matrix_product_state method
+        with ``engine_options`` of :class:`~hqcnbv.quantum.engines.aer_mps.MPSOptions`).
     optimizer : {"adaptive-spsa", "spsa", "cobyla", "powell", "exact"}
         A variational optimizer of ``hqcnbv.quantum.optimizers.OPTIMIZERS``, or ``"exact"``
         (surrogate only): no optimisation, the shots are drawn from the exact ground state of
@@ -286,12 +293,24 @@ class HQCOptions(OptionsMixin):
         if self.readout != "lowest":
             raise ConfigError("the team formulation reads out the lowest-J assignment among "
                               "its shots (readout 'lowest')", field="readout")
-        if self.engine != "statevector":
+        if self.engine not in TEAM_ENGINES:
             raise ConfigError("the team formulation runs on the statevector engine (its joint "
-                              "table is one diagonal phase pass)", field="engine")
+                              "table is one diagonal phase pass) or on aer-mps (Aer's "
+                              "matrix_product_state method, J of sampled assignments, for "
+                              "registers beyond the table)", field="engine")
 
     def _resolve_engine(self) -> None:
         """The engine's own options, made once (:attr:`engine_config`)."""
+        if self.engine == MPSEngine.name and self.formulation == TEAM:
+            try:
+                mps = MPSOptions.from_dict({"shots": self.shots, **(self.engine_options or {})},
+                                           source=f"engine {self.engine}")
+            except ConfigError as exc:
+                raise ConfigError(f"engine {self.engine!r}: {exc.message}",
+                                  field=f"engine_options.{exc.field}" if exc.field
+                                  else "engine_options") from None
+            object.__setattr__(self, "_engine_config", mps)
+            return
         try:
             engine = ENGINES.get(self.engine)
         except ConfigError as exc:

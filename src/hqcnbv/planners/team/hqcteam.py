@@ -182,7 +182,9 @@ def team_circuit_options(o: HQCOptions) -> TeamCircuitOptions:
     -----
     ``ansatz`` "FA" is the register ansatz with ``team.entanglers``, "QAOA" is QAOA with
     ``p = layers``; ``optimizer``, ``iterations``, ``shots``, ``init_scale`` and ``engine``
-    are the planner's; ``cvar_alpha`` and ``solver`` are ``objective``'s; the Adam learning
+    are the planner's (``engine="aer-mps"`` takes its truncation options from
+    ``engine_options``: ``truncation_threshold``, ``max_bond_dimension``, ``seed``);
+    ``cvar_alpha`` and ``solver`` are ``objective``'s; the Adam learning
     rate is ``optimizer_options["learning_rate"]`` (recorded only: the optimizer is the
     planner's circuit's); the rest is ``team``'s.
     """
@@ -195,7 +197,16 @@ def team_circuit_options(o: HQCOptions) -> TeamCircuitOptions:
         entanglers=t.entanglers, optimizer=o.optimizer, iterations=o.iterations,
         learning_rate=lr, cvar_alpha=obj.cvar_alpha, shots=o.shots,
         init_scale=o.init_scale, engine=o.engine, solver=obj.solver,
-        controls=t.controls)
+        controls=t.controls, **_mps_fields(o))
+
+
+def _mps_fields(o: HQCOptions) -> dict[str, Any]:
+    """The truncation options of the ``aer-mps`` engine (``engine_options``), else none."""
+    if o.engine != MPSEngine.name:
+        return {}
+    c = o.engine_config
+    return {"mps_truncation_threshold": c.truncation_threshold,
+            "mps_max_bond_dimension": c.max_bond_dimension}
 
 
 class TeamStep:
