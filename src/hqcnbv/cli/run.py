@@ -146,7 +146,8 @@ def add_planner_flags(p: argparse.ArgumentParser) -> None:
                      help="Hamiltonian: CH complete (X and XX coherence terms), NC no "
                           "coherence terms, SQX single-qubit X coherence terms only")
     hqc.add_argument("--engine", default=None, metavar="NAME",
-                     help="circuit engine: statevector, qiskit, aer or ibm")
+                     help="circuit engine: statevector, qiskit, aer or ibm; aer-mps (Aer's "
+                          "matrix_product_state) for the team formulation")
     hqc.add_argument("--optimizer", default=None, metavar="NAME",
                      help="optimizer: adaptive-spsa, spsa, cobyla, powell or exact")
     hqc.add_argument("--iterations", type=int, default=None, metavar="N",
