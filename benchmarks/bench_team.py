@@ -199,7 +199,8 @@ def mps_section(iterations: int) -> None:
     from qiskit.quantum_info import Statevector
     from qiskit_aer import AerSimulator
 
-    from hqcnbv.planners.team.circuit import TeamOutcomeCost, mps_problem, team_qaoa
+    from hqcnbv.planners.team.circuit import mps_problem
+    from hqcnbv.planners.team.phases import TeamOutcomeCost, team_qaoa
     from hqcnbv.quantum.engines import aer_mps
     from hqcnbv.quantum.engines.aer_mps import MPSEngine, MPSOptions
 
@@ -281,7 +282,7 @@ def mps_section(iterations: int) -> None:
 
 def ibm_depth_section(full_diagonal: bool) -> None:
     """The team circuits compiled for fake_torino at K = 2 and 3, b = 5."""
-    from hqcnbv.planners.team.circuit import team_circuit_depths
+    from hqcnbv.planners.team.depth import team_circuit_depths
 
     print("\nteam circuits on fake_torino (ibm engine's preset pass manager, "
           "optimization_level 3, seed_transpiler 0), b = 5 (the team planner's default)")

@@ -67,7 +67,7 @@ def test_quick_sweep_end_to_end_with_the_real_planners(quick_sweep: Path) -> Non
     assert text.index("## How to read this report") < text.index("## Setup")
     assert text.count("percentile-bootstrap interval") == 2 and "### Verdict rules" not in text
     claims = json.loads((out / "claims.json").read_text())["claims"]
-    assert [c["number"] for c in claims] == list(range(1, 25))  # the paper's 11, E7, E8, H
+    assert [c["number"] for c in claims] == list(range(1, 27))  # the paper's 11, E7, E8, H, TEAM
     assert all(c["verdict"] in VERDICTS for c in claims)
     for c in claims:
         assert f"| {c['number']} | {c['figure']} |" in text and f"**{c['verdict']}**" in text

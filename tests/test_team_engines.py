@@ -14,16 +14,10 @@ from qiskit.quantum_info import Statevector
 from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import active_limits, use_limits
 from hqcnbv.planners.team import CircuitOptions, SyntheticSpec, TeamCost, synthetic_instance
-from hqcnbv.planners.team.circuit import (
-    circuit_problem,
-    mps_problem,
-    phase_terms,
-    solve_circuit,
-    team_moments,
-    team_qaoa,
-)
+from hqcnbv.planners.team.circuit import circuit_problem, mps_problem, solve_circuit
 from hqcnbv.planners.team.cost import MAX_TABLE_QUBITS, index_assignment
 from hqcnbv.planners.team.hqcteam import TeamCircuitOptions, TeamCircuitPlanner
+from hqcnbv.planners.team.phases import phase_terms, team_moments, team_qaoa
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines.aer_mps import MPSEngine, MPSOptions, parse_mps_log
 from hqcnbv.quantum.engines.statevector import StatevectorEngine
@@ -207,7 +201,7 @@ def test_mps_options_are_checked() -> None:
 
 def test_compiled_depths_on_fake_torino() -> None:
     pytest.importorskip("qiskit_ibm_runtime")
-    from hqcnbv.planners.team.circuit import team_circuit_depths
+    from hqcnbv.planners.team.depth import team_circuit_depths
 
     cost = _instance(2, 4)
     out = team_circuit_depths(cost, full_diagonal=True)

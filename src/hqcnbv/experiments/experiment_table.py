@@ -1,5 +1,7 @@
 """The experiment table as data: :data:`EXPERIMENTS` (listed in :func:`default_experiments`) is
 the one place where experiment ids, arm labels, scenes and budgets are written.
+Longer than 400 lines: the table is one declarative value, every experiment written beside the
+arms it shares with the others; split across modules it could no longer be read in one place.
 """
 
 from __future__ import annotations

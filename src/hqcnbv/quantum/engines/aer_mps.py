@@ -97,7 +97,7 @@ class MPSOptions(OptionsMixin):
     distant qubits together, and there the estimate ``prod(1 - discarded_value)`` tracks the
     true fidelity (``benchmarks/bench_team.py --only-mps`` compares them on 2 x 5 qubits). A
     gate on more than two qubits (QAOA's diagonal gates,
-    :class:`~hqcnbv.planners.team.circuit.TeamQAOA`) is not logged and not held to
+    :class:`~hqcnbv.planners.team.phases.TeamQAOA`) is not logged and not held to
     ``max_bond_dimension`` (the bonds inside its span can exceed it; the log then shows the
     larger bond at the next swap), so for QAOA the reported truncation is a lower bound.
     """
