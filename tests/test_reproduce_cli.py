@@ -54,7 +54,8 @@ def test_quick_sweep_end_to_end_with_the_real_planners(quick_sweep: Path) -> Non
     out = quick_sweep
     for name in ("fig2_entanglement.png", "fig3_coherence.png", "fig4_convergence.png",
                  "fig4_scaling.png", "fig6_comparison.png", "fig7_metrics.png",
-                 "fig5_samples_S1.png", "fig5_samples_S2.png", "fig5_samples_S3.png"):
+                 "fig5_samples_S1.png", "fig5_samples_S2.png", "fig5_samples_S3.png",
+                 "fig_team.png"):
         assert (out / name).stat().st_size > 1000, name
     text = (out / "REPORT.md").read_text()
     for needle in ("CPUs", "Packages:", "master seed 2025", "Wall time:", "## Claims",

@@ -422,7 +422,7 @@ FIGURE_NAMES: Mapping[str, str] = {
     "E6": "fig5_samples_{scene}.png", HELD_OUT: "fig_heldout.png",
     f"{HELD_OUT}-metrics": "fig_heldout_metrics.png", NOISE: "fig_noise.png",
     "E7": "fig_objective.png", "E7-metrics": "fig_objective_metrics.png",
-    LOOKAHEAD_ID: "fig_lookahead.png",
+    LOOKAHEAD_ID: "fig_lookahead.png", TEAM_ID: "fig_team.png",
 }
 
 

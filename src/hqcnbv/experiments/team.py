@@ -23,7 +23,8 @@ from hqcnbv.experiments.experiment_table import (
 )
 from hqcnbv.experiments.results import Results, RunSeries
 
-__all__ = ["TEAM_LEVELS", "TEAM_PAIRS", "makespans", "makespan_difference", "team_lines"]
+__all__ = ["TEAM_LEVELS", "TEAM_PAIRS", "makespans", "makespan_difference", "team_lines",
+           "team_sizes", "makespan_summary"]
 
 #: The coverage levels of the team tables.
 TEAM_LEVELS: tuple[float, ...] = (0.9, 0.95)
@@ -66,6 +67,20 @@ def _runs(results: Results, exp: Experiment, label: str) -> list[RunSeries]:
     return [r for s in exp.scenes for r in results.select(exp.id, label, s)]
 
 
+def team_sizes(results: Results, exp: Experiment) -> list[int]:
+    """The team sizes that have runs in ``exp``, ascending."""
+    return sorted({r.robots for a in exp.arms for r in _runs(results, exp, a.label)})
+
+
+def makespan_summary(results: Results, exp: Experiment, name: str, robots: int, level: float
+                     ) -> tuple[int, int, float | None]:
+    """Of team arm ``name`` with ``robots`` robots: the runs, the runs that reach ``level``,
+    and their median makespan to it (``None`` if none does) [units of path]."""
+    runs = _runs(results, exp, team_label(name, robots))
+    ms = [m for r in runs if (m := r.makespan_to(level)) is not None]
+    return len(runs), len(ms), (float(np.median(ms)) if ms else None)
+
+
 def _median(values: Sequence[float]) -> str:
     return f"{float(np.median(values)):.1f}" if values else "–"
 
@@ -76,8 +91,8 @@ def _arm_row(results: Results, exp: Experiment, name: str, robots: int) -> str |
         return None
     cells = [name, str(robots), str(len(runs))]
     for level in TEAM_LEVELS:
-        ms = [m for r in runs if (m := r.makespan_to(level)) is not None]
-        cells += [f"{len(ms)}/{len(runs)}", _median(ms)]
+        n, hit, median = makespan_summary(results, exp, name, robots, level)
+        cells += [f"{hit}/{n}", "–" if median is None else f"{median:.1f}"]
     path = [float(r.path_length[-1]) for r in runs if r.n_views]
     overlap = [float(r.overlap[-1]) for r in runs if r.overlap is not None and r.n_views]
     final = [r.final_coverage for r in runs]
@@ -112,8 +127,7 @@ def team_lines(results: Results, exp: Experiment) -> list[str]:
     and the median planning time of a round [ms]. The second gives the paired differences of
     makespan (:func:`makespan_difference`).
     """
-    sizes = sorted({r.robots for label in {a.label for a in exp.arms}
-                    for r in _runs(results, exp, label)})
+    sizes = team_sizes(results, exp)
     if not sizes:
         return []
     L = ["Per arm and team size `K` (makespan: the sum of the rounds' longest moves, in units "

@@ -17,6 +17,7 @@ from hqcnbv.experiments.experiment_table import (
     BOUND_PLANNER,
     CONTROL_ARMS,
     FIGURE_NAMES,
+    TEAM_PLANNERS,
     Experiment,
     arm_title,
 )
@@ -26,6 +27,7 @@ from hqcnbv.experiments.results import Results, RunSeries
 from hqcnbv.experiments.scenes import resolve_scene, scene_label
 from hqcnbv.experiments.stats import SMOOTH_WINDOW
 from hqcnbv.experiments.tasks import SuiteConfig
+from hqcnbv.experiments.team import makespan_summary, team_sizes
 from hqcnbv.foundation.io import atomic_path
 from hqcnbv.loop.episode import Episode
 from hqcnbv.plotting.episode import plot_strip
@@ -36,6 +38,7 @@ __all__ = [
     "convergence_figure",
     "metrics_figure",
     "samples_figure",
+    "team_figure",
     "convergence_curves",
     "write_report_figures",
 ]
@@ -201,6 +204,35 @@ def metrics_figure(results: Results, experiment: Experiment, suite: SuiteConfig,
     return _save(fig, Path(path))
 
 
+def team_figure(results: Results, experiment: Experiment, path: str | Path, *,
+                level: float = 0.95) -> Path:
+    """The team experiment: per team planner, the median makespan to ``level`` over the runs
+    that reach it (left) and the share of runs that reach it (right), against team size."""
+    sizes = team_sizes(results, experiment)
+    fig, (left, right) = _figure(2)
+    for i, name in enumerate(TEAM_PLANNERS):
+        rows = [(k, *makespan_summary(results, experiment, name, k, level)) for k in sizes]
+        rows = [r for r in rows if r[1]]
+        if not rows:
+            continue
+        color = _COLORS[i % len(_COLORS)]
+        ks = [k for k, *_ in rows]
+        left.plot(ks, [np.nan if m is None else m for *_, m in rows], "o-", color=color,
+                  label=name)
+        right.plot(ks, [100.0 * hit / n for _, n, hit, _ in rows], "o-", color=color,
+                   label=name)
+    for ax, ylabel in ((left, f"median makespan to {100 * level:g} % [units]"),
+                       (right, f"runs reaching {100 * level:g} % [%]")):
+        ax.set_xscale("log", base=2)
+        ax.set_xticks(sizes, [str(k) for k in sizes])
+        ax.set_xlabel("robots K")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    left.legend(fontsize=7)
+    fig.suptitle(experiment.title, fontsize=10)
+    return _save(fig, Path(path))
+
+
 def samples_figure(scene: Scene, episode: Episode, views: Sequence[int], path: str | Path
                    ) -> Path:
     """Panels after the chosen views (:func:`hqcnbv.plotting.plot_strip`); views beyond the
@@ -260,6 +292,9 @@ def write_report_figures(data: ReportData) -> ReportFigures:
                 figures.append((exp.id, convergence_figure(results, exp, out / name)))
             elif exp.kind == "samples":
                 samples_used = _samples(data, exp, figures) or samples_used
+            elif exp.kind == "team" and team_sizes(results, exp):
+                name = FIGURE_NAMES.get(exp.id, f"{exp.id}_team.png")
+                figures.append((exp.id, team_figure(results, exp, out / name)))
         except Exception:  # noqa: BLE001 - a broken figure must not lose the report
             log.exception("figure of %s failed", exp.id)
     return ReportFigures(tuple(figures), samples_used)
