@@ -21,8 +21,8 @@ from hqcnbv.planners import Proposal, make_planner
 from hqcnbv.planners.team.joint import JointExactOptions, JointExactPlanner
 from hqcnbv.planners.teamplan import TeamPlan
 from hqcnbv.world import Pose, load_scene
+from tests.pinned import PINNED, assert_pinned
 
-PINNED = json.loads((Path(__file__).parent / "data" / "pinned_episodes.json").read_text())
 TEAM_PLANNERS = ("independent", "coordinated", "joint-exact", "joint-anneal")
 VIEW_KEYS = ("x", "y", "theta", "coverage", "path_length", "step_length", "fallback",
              "new_cells", "path", "planned")
@@ -44,12 +44,7 @@ def test_a_team_of_one_reproduces_the_pinned_episode(case: dict) -> None:
                                            "options": case["options"]})
     ep = explore_team(load_scene(case["scene"]), planner, robots=1,
                       max_views=case["max_views"], seed=case["seed"])
-    assert ep.terminated_by == case["terminated_by"]
-    poses = np.array([[v.x, v.y, v.theta] for v in ep.views])
-    np.testing.assert_allclose(poses, np.array(case["poses"]), rtol=0, atol=1e-9)
-    np.testing.assert_allclose([v.coverage for v in ep.views], case["coverage"], rtol=0,
-                               atol=1e-12)
-    assert [v.fallback for v in ep.views] == case["fallback"]
+    assert_pinned(ep, case)
 
 
 @pytest.mark.parametrize("name", ["coordinated", "joint-exact"])
