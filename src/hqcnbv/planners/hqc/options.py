@@ -300,23 +300,19 @@ class HQCOptions(OptionsMixin):
                               "registers beyond the table)", field="engine")
 
     def _resolve_engine(self) -> None:
-        """The engine's own options, made once (:attr:`engine_config`)."""
+        """The engine's own options, made once (:attr:`engine_config`); the team
+        formulation's ``aer-mps`` takes the planner's ``shots`` as its own."""
+        raw: Mapping[str, Any] | None = self.engine_options
         if self.engine == MPSEngine.name and self.formulation == TEAM:
+            options_type: Any = MPSOptions
+            raw = {"shots": self.shots, **(raw or {})}
+        else:
             try:
-                mps = MPSOptions.from_dict({"shots": self.shots, **(self.engine_options or {})},
-                                           source=f"engine {self.engine}")
+                options_type = ENGINES.get(self.engine).Options
             except ConfigError as exc:
-                raise ConfigError(f"engine {self.engine!r}: {exc.message}",
-                                  field=f"engine_options.{exc.field}" if exc.field
-                                  else "engine_options") from None
-            object.__setattr__(self, "_engine_config", mps)
-            return
+                raise ConfigError(exc.message, field="engine") from None
         try:
-            engine = ENGINES.get(self.engine)
-        except ConfigError as exc:
-            raise ConfigError(exc.message, field="engine") from None
-        try:
-            config = engine.Options.from_dict(self.engine_options, source=f"engine {self.engine}")
+            config = options_type.from_dict(raw, source=f"engine {self.engine}")
         except ConfigError as exc:
             raise ConfigError(f"engine {self.engine!r}: {exc.message}",
                               field=f"engine_options.{exc.field}" if exc.field
