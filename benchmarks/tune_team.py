@@ -33,6 +33,7 @@ ARMS: dict[str, tuple[str, dict[str, Any]]] = {
     "independent": ("independent", {}),
     "independent-objective": ("independent", {"planner": "hqc", "options": OBJECTIVE_EXACT}),
     "coordinated": ("coordinated", {}),
+    "coordinated-greedy": ("coordinated-greedy", {}),
     "coordinated-pairmax": ("coordinated", {"travel": "pairmax"}),
     "joint-exact": ("joint-exact", {}),
     "joint-exact-pairmax": ("joint-exact", {"travel": "pairmax"}),

@@ -23,7 +23,8 @@ from hqcnbv.planners.teamplan import TeamPlan
 from hqcnbv.world import Pose, load_scene
 from tests.pinned import PINNED, assert_pinned
 
-TEAM_PLANNERS = ("independent", "coordinated", "joint-exact", "joint-anneal")
+TEAM_PLANNERS = ("independent", "coordinated", "coordinated-greedy", "joint-exact",
+                 "joint-anneal")
 VIEW_KEYS = ("x", "y", "theta", "coverage", "path_length", "step_length", "fallback",
              "new_cells", "path", "planned")
 

@@ -29,8 +29,8 @@ def add_team_flags(p: argparse.ArgumentParser) -> None:
     """Add ``--robots`` and ``--starts``."""
     p.add_argument("--robots", type=int, default=1, metavar="K",
                    help="robots sharing one map, in synchronous rounds (K > 1 needs a team "
-                        "planner: independent, coordinated, joint-exact, joint-anneal or hqc "
-                        "--formulation team); "
+                        "planner: independent, coordinated, coordinated-greedy, joint-exact, "
+                        "joint-anneal or hqc --formulation team); "
                         "--max-views and --stall-views then count rounds")
     p.add_argument("--starts", default=None, metavar="SPEC",
                    help="the team's starts: 'scene' (around the scene's start, the default), "
@@ -77,7 +77,8 @@ def check_team(args: argparse.Namespace, scene: Scene, planner: Planner
         raise ConfigError(f"at most {MAX_ROBOTS} robots, got {args.robots}", source="--robots")
     if not is_team_planner(planner):
         raise ConfigError(f"{planner.name!r} plans one robot; a team needs independent, "
-                          "coordinated, joint-exact, joint-anneal or hqc --formulation team "
+                          "coordinated, coordinated-greedy, joint-exact, joint-anneal or hqc "
+                          "--formulation team "
                           "(independent runs "
                           f"--option planner={planner.name} on every robot)",
                           source="--planner")

@@ -24,7 +24,8 @@ __all__ = [
     "HELD_OUT_SKIPPED", "arm_title", "ANSATZE", "HAMILTONIANS", "ENGINES", "EXPERIMENTS",
     "EXPERIMENT_IDS", "FIGURE_NAMES", "default_experiments", "stand_in_experiments", "TEAM_ID",
     "TEAM_ROBOTS", "TEAM_ROBOTS_CLASSICAL", "TEAM_PER_KIND", "TEAM_SEEDS", "TEAM_PLANNERS",
-    "TEAM_CLASSICAL", "INDEPENDENT", "INDEPENDENT_TOUR", "COORDINATED", "JOINT_EXACT",
+    "TEAM_CLASSICAL", "INDEPENDENT", "INDEPENDENT_TOUR", "COORDINATED", "COORDINATED_GREEDY",
+    "JOINT_EXACT",
     "JOINT_ANNEAL", "HQC_TEAM", "HQC_TEAM_EXACT", "team_label", "team_arms"]
 
 #: Experiment kinds: coverage curves, optimiser convergence, sample panels, timing.
@@ -355,9 +356,10 @@ TEAM_ROBOTS_CLASSICAL: tuple[int, ...] = (8,)
 TEAM_PER_KIND = 4
 TEAM_SEEDS = 3
 #: Arm names of the team experiment (an arm's label is ``<name>-K<robots>``).
-INDEPENDENT, INDEPENDENT_TOUR, COORDINATED, JOINT_EXACT, JOINT_ANNEAL, HQC_TEAM, HQC_TEAM_EXACT = (
-    "Independent", "Independent-tour", "Coordinated", "Joint-exact", "Joint-anneal", "HQC-team",
-    "HQC-team-exact")
+(INDEPENDENT, INDEPENDENT_TOUR, COORDINATED, COORDINATED_GREEDY, JOINT_EXACT, JOINT_ANNEAL,
+ HQC_TEAM, HQC_TEAM_EXACT) = (
+    "Independent", "Independent-tour", "Coordinated", "Coordinated-greedy", "Joint-exact",
+    "Joint-anneal", "HQC-team", "HQC-team-exact")
 # the circuit's registers: 2 + 2 qubits a robot (16 at K = 4) and 10 Adam steps; the default
 # 3 + 2 take about 46 s a round at K = 4 (benchmarks/bench_team.py), beyond the suite's budget
 _HQC_TEAM: dict[str, Any] = {"formulation": "team", "iterations": 10,
@@ -367,6 +369,7 @@ TEAM_PLANNERS: Mapping[str, tuple[str, Mapping[str, Any]]] = {
     INDEPENDENT: ("independent", {}),
     INDEPENDENT_TOUR: ("independent", {"planner": "tour"}),
     COORDINATED: ("coordinated", {}),
+    COORDINATED_GREEDY: ("coordinated-greedy", {}),
     JOINT_EXACT: ("joint-exact", {}),
     JOINT_ANNEAL: ("joint-anneal", {}),
     HQC_TEAM: ("hqc", _HQC_TEAM),
@@ -374,7 +377,8 @@ TEAM_PLANNERS: Mapping[str, tuple[str, Mapping[str, Any]]] = {
 }
 #: The team arms that also run at TEAM_ROBOTS_CLASSICAL (joint-exact's brute force ends at
 #: K b = 24, and its CP-SAT fallback is beyond the suite's budget at 8 robots).
-TEAM_CLASSICAL: tuple[str, ...] = (INDEPENDENT, INDEPENDENT_TOUR, COORDINATED, JOINT_ANNEAL)
+TEAM_CLASSICAL: tuple[str, ...] = (INDEPENDENT, INDEPENDENT_TOUR, COORDINATED, COORDINATED_GREEDY,
+                                    JOINT_ANNEAL)
 
 
 def team_label(name: str, robots: int) -> str:

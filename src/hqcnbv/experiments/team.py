@@ -11,6 +11,7 @@ import numpy as np
 from hqcnbv.experiments.bootstrap import Interval, cluster_paired_difference
 from hqcnbv.experiments.experiment_table import (
     COORDINATED,
+    COORDINATED_GREEDY,
     HQC_TEAM,
     HQC_TEAM_EXACT,
     INDEPENDENT,
@@ -30,7 +31,8 @@ __all__ = ["TEAM_LEVELS", "TEAM_PAIRS", "makespans", "makespan_difference", "tea
 TEAM_LEVELS: tuple[float, ...] = (0.9, 0.95)
 #: The differences the team table shows, ``(first, second)``: first minus second.
 TEAM_PAIRS: tuple[tuple[str, str], ...] = (
-    (COORDINATED, INDEPENDENT), (JOINT_EXACT, COORDINATED), (JOINT_ANNEAL, COORDINATED),
+    (COORDINATED_GREEDY, INDEPENDENT), (COORDINATED, INDEPENDENT), (JOINT_EXACT, COORDINATED),
+    (JOINT_ANNEAL, COORDINATED),
     (INDEPENDENT_TOUR, INDEPENDENT), (HQC_TEAM, HQC_TEAM_EXACT), (HQC_TEAM, JOINT_EXACT))
 
 

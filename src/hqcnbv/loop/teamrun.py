@@ -51,8 +51,8 @@ def rollout_team(env: TeamExplorationEnv, planner: Planner, *, seed: Seed = None
     """
     if not is_team_planner(planner):
         raise ConfigError(f"planner {planner.name!r} plans one robot; a team needs a team "
-                          "planner (independent, coordinated, joint-exact, joint-anneal, hqc with "
-                          "formulation team)",
+                          "planner (independent, coordinated, coordinated-greedy, joint-exact, "
+                          "joint-anneal, hqc with formulation team)",
                           field="planner")
     obs, _ = env.reset(seed=seed)
     planner.reset_team(env.context, env.planner_rng, env.n_robots)  # type: ignore[attr-defined]

@@ -140,12 +140,13 @@ PLANNERS = Registry("planner", {
     "tour": "hqcnbv.planners.tour:TourPlanner",
     "independent": "hqcnbv.planners.team.independent:IndependentPlanner",
     "coordinated": "hqcnbv.planners.team.joint:CoordinatedPlanner",
+    "coordinated-greedy": "hqcnbv.planners.team.coordinated_greedy:CoordinatedGreedyPlanner",
     "joint-exact": "hqcnbv.planners.team.joint:JointExactPlanner",
     "joint-anneal": "hqcnbv.planners.team.joint:JointAnnealPlanner",
 }, group="hqcnbv.planners")
 """Every planner by name; other packages add theirs through the ``hqcnbv.planners`` entry points.
-The team planners (``independent``, ``coordinated``, ``joint-exact``, ``joint-anneal``) also
-plan a team of one (:mod:`hqcnbv.planners.teamplan`)."""
+The team planners (``independent``, ``coordinated``, ``coordinated-greedy``, ``joint-exact``,
+``joint-anneal``) also plan a team of one (:mod:`hqcnbv.planners.teamplan`)."""
 
 planner_names = PLANNERS.names
 planner_class = PLANNERS.get

@@ -11,6 +11,7 @@ from hqcnbv.experiments.claims.rules import ClaimData, ClaimResult, ClaimSpec
 from hqcnbv.experiments.experiment_table import (
     CLASSICAL,
     COORDINATED,
+    COORDINATED_GREEDY,
     EXPERIMENTS,
     FRONTIER,
     GREEDY,
@@ -155,11 +156,13 @@ def _team_pairs(*pairs: tuple[str, str, int]) -> tuple[str, ...]:
 
 #: The team claims (the team-exploration targets), on TEAM's runs.
 CLAIMS = (*CLAIMS,
-    ClaimSpec(25, "", "Team: coordinated (Burgard) reaches 95 % coverage in a shorter makespan "
-              "than independent robots at K = 2 and 4 (pooled over scenes, cluster interval)",
-              TEAM_ID, _team_pairs((COORDINATED, INDEPENDENT, 2), (COORDINATED, INDEPENDENT, 4)),
+    ClaimSpec(25, "", "Team: coordinated exploration (Burgard, over the greedy robots' own "
+              "viewpoints) reaches 95 % coverage in a shorter makespan than independent greedy "
+              "robots at K = 2 and 4 (pooled over scenes, cluster interval)",
+              TEAM_ID, _team_pairs((COORDINATED_GREEDY, INDEPENDENT, 2),
+                                   (COORDINATED_GREEDY, INDEPENDENT, 4)),
               _TEAM_SCENES, {"level": 0.95}, team.shorter_makespan,
-              subject=team_label(COORDINATED, 2)),
+              subject=team_label(COORDINATED_GREEDY, 2)),
     ClaimSpec(26, "", "Team: joint optimisation of the round (joint-exact; joint-anneal at K = "
               "8) reaches 95 % coverage in a shorter makespan than coordinated (pooled over "
               "scenes, cluster interval)", TEAM_ID,

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -20,7 +20,7 @@ from hqcnbv.planners.teamplan import TeamObservation, TeamPlan, is_team_planner
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
-__all__ = ["IndependentOptions", "IndependentPlanner"]
+__all__ = ["IndependentOptions", "IndependentPlanner", "union_report"]
 
 
 @dataclass(frozen=True)
@@ -95,21 +95,34 @@ class IndependentPlanner:
         t0 = time.perf_counter()
         proposals = tuple(p.plan(obs.robot(i)) for i, p in enumerate(self._robots))
         t1 = time.perf_counter()
-        m = np.asarray(obs.map)
-        blocking, unknown = m == OCCUPIED, m == UNKNOWN
-        cam, res = obs.context.camera, obs.context.resolution
-        views = []
-        for p in proposals:
-            if p.done or not all(math.isfinite(float(v)) for v in p.pose):
-                continue
-            rows, cols = visible_unknown(m, Pose(*(float(v) for v in p.pose)), cam, res,
-                                         blocking=blocking, unknown=unknown)
-            views.append(rows * m.shape[1] + cols)
-        gains = sum(v.size for v in views)
-        overlap = sum(np.intersect1d(views[a], views[b]).size
-                      for a in range(len(views)) for b in range(a + 1, len(views)))
-        union = int(np.unique(np.concatenate(views)).size) if views else 0
         return TeamPlan(proposals, {"solver": f"independent-{self.options.planner}",
-                                    "union_gain": union, "pairwise_gain": int(gains - overlap),
+                                    **union_report(obs, proposals),
                                     "cost": None, "reference_cost": None, "gap": None,
                                     "timings": {"solve_time_s": t1 - t0}})
+
+
+def union_report(obs: TeamObservation, proposals: Sequence[Proposal]) -> dict[str, int]:
+    """The round's true union gain of the proposed views beside the pairwise estimate.
+
+    Returns
+    -------
+    dict
+        ``union_gain``: the unknown cells any proposed view would see; ``pairwise_gain``:
+        the sum of the views' gains minus their pairwise overlaps [cells]. Robots that are
+        done take no view.
+    """
+    m = np.asarray(obs.map)
+    blocking, unknown = m == OCCUPIED, m == UNKNOWN
+    cam, res = obs.context.camera, obs.context.resolution
+    views = []
+    for p in proposals:
+        if p.done or not all(math.isfinite(float(v)) for v in p.pose):
+            continue
+        rows, cols = visible_unknown(m, Pose(*(float(v) for v in p.pose)), cam, res,
+                                     blocking=blocking, unknown=unknown)
+        views.append(rows * m.shape[1] + cols)
+    gains = sum(v.size for v in views)
+    overlap = sum(np.intersect1d(views[a], views[b]).size
+                  for a in range(len(views)) for b in range(a + 1, len(views)))
+    union = int(np.unique(np.concatenate(views)).size) if views else 0
+    return {"union_gain": union, "pairwise_gain": int(gains - overlap)}
