@@ -21,6 +21,7 @@ from hqcnbv.quantum.ansatz import Ansatz
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines import _kernel
 from hqcnbv.quantum.engines._adjoint import PauliApply, Tape, backward, tape_of
+from hqcnbv.quantum.engines._fused import FUSION_THRESHOLD
 from hqcnbv.quantum.engines._program import (
     I2,
     SDG,
@@ -80,6 +81,12 @@ class StatevectorOptions(OptionsMixin):
         ``"numba"`` (default): the compiled kernel of :mod:`._kernel` (one parameter set at a
         time, whole circuit and energy in one call). ``"numpy"``: the batched NumPy path of
         :mod:`._program` (the reference the benchmarks compare with).
+    fusion_threshold : int
+        From this many qubits on, a diagonal cost's states, energies and adjoint gradients
+        run the gate tape in cache-blocked passes (:mod:`._fused`, like Aer's
+        ``fusion_threshold``); below it, the per-gate kernels. Both are exact; they agree to
+        rounding, not bit for bit. The default (17) keeps every stored run (at most 16
+        qubits) bit for bit as it was.
     """
 
     shots: int | None = None
@@ -87,6 +94,7 @@ class StatevectorOptions(OptionsMixin):
     max_batch: int = 256
     energy: str = "auto"
     kernel: str = "numba"
+    fusion_threshold: int = FUSION_THRESHOLD
 
     def __post_init__(self) -> None:
         check_choice(self.energy, "energy", ENERGY_FORMS)
@@ -95,6 +103,7 @@ class StatevectorOptions(OptionsMixin):
         if self.seed is not None:
             check_int(self.seed, "seed", minimum=0)
         check_count(self.max_batch, "max_batch", minimum=1)
+        check_int(self.fusion_threshold, "fusion_threshold", minimum=1)
 
 
 def simulate(ansatz: Ansatz, thetas: NDArray[np.float64], *,

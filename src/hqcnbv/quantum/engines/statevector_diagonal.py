@@ -12,6 +12,8 @@ from hqcnbv.quantum.ansatz import Ansatz
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines import _kernel, _kernel_diag
 from hqcnbv.quantum.engines._adjoint import Tape, adjoint_gradient, tape_of, tape_states
+from hqcnbv.quantum.engines._fused import FUSION_THRESHOLD, FusedTape
+from hqcnbv.quantum.engines._fused_kernel import cvar_weights
 from hqcnbv.quantum.engines._program import Program, compilable
 from hqcnbv.quantum.engines.base import check_thetas, sample_counts
 from hqcnbv.quantum.engines.costs import (
@@ -57,6 +59,10 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
     :meth:`with_cost` re-binds the compiled program to a new cost (same ansatz) without
     recompiling anything; :meth:`value_and_gradient` gives exact adjoint gradients
     (:mod:`hqcnbv.quantum.engines._adjoint`).
+
+    From the engine option ``fusion_threshold`` qubits on (compiled kernel, no shots), states,
+    probabilities, energies and gradients all run the gate tape in cache-blocked passes
+    (:class:`~hqcnbv.quantum.engines._fused.FusedTape`; the same values to rounding).
     """
 
     def __init__(self, ansatz: Ansatz, cost: DiagonalCost, objective: Objective, options: object,
@@ -70,6 +76,10 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
             raise ConfigError("finite shots need the engine option 'seed' or an rng passed "
                               "to prepare(..., rng=...)", field="shots")
         self._tape: Tape | None = None  # the adjoint gate list, built on the first gradient
+        self._fused: FusedTape | None = None
+        self._fuse = (getattr(options, "kernel", "numba") == "numba"
+                      and ansatz.n_qubits >= getattr(options, "fusion_threshold",
+                                                     FUSION_THRESHOLD))
         if program is None and not compilable(ansatz):
             # QAOA and other tape-only ansatzes: the gate tape simulates them
             self._tape = tape_of(ansatz, getattr(ansatz, "phases", None))
@@ -100,12 +110,28 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         new = DiagonalStatevectorProblem(self.ansatz, cost, objective or self.objective,
                                          self.options, self._rng, program=self._program)
         new._tape = self._tape
+        new._fused = self._fused
         return new
+
+    def _fused_tape(self) -> FusedTape:
+        """The blocked tape (built once; :meth:`with_cost` shares it)."""
+        if self._fused is None:
+            if self._tape is None:
+                self._tape = tape_of(self.ansatz, getattr(self.ansatz, "phases", None))
+            self._fused = FusedTape(self._tape)
+        return self._fused
 
     # -- states and probabilities (not counted) -------------------------------------------
     def states(self, thetas: NDArray[np.float64]) -> NDArray[np.complex128]:
         """Statevectors ``(B, 2^n)`` (does not count as evaluations)."""
         a = check_thetas(thetas, self.ansatz.n_params, batch=True)
+        if self._fuse:
+            ft = self._fused_tape()
+            out = np.empty((a.shape[0], self.cost.size), dtype=np.complex128)
+            for b in range(a.shape[0]):
+                x = ft.forward(a[b])
+                out[b].real, out[b].imag = x[0], x[1]
+            return out
         if self._program is None:
             assert self._tape is not None
             return tape_states(self._tape, a)
@@ -114,6 +140,13 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
     def probabilities_batch(self, thetas: NDArray[np.float64]) -> NDArray[np.float64]:
         """Exact outcome probabilities of a batch ``(B, P) -> (B, 2^n)`` (not counted)."""
         a = check_thetas(thetas, self.ansatz.n_params, batch=True)
+        if self._fuse:
+            ft = self._fused_tape()
+            out = np.empty((a.shape[0], self.cost.size))
+            for b in range(a.shape[0]):
+                x = ft.forward(a[b])
+                np.add(x[0] * x[0], x[1] * x[1], out=out[b])
+            return out
         if self._kernel:
             assert self._program is not None
             out = np.empty((a.shape[0], self.cost.size))
@@ -145,8 +178,11 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         al = self.resolve_alpha(alpha)
         if self._shots is not None:
             out = self._sampled(a, al)
-        elif not self._kernel:
+        elif not self._kernel or (self._fuse and al < 1.0):
             out = objective_of_probabilities(self.probabilities_batch(a), self.cost, al)
+        elif self._fuse:
+            ft = self._fused_tape()
+            out = np.array([ft.energy(theta, self.cost.values) for theta in a])
         else:
             assert self._program is not None
             out = np.empty(a.shape[0])
@@ -189,6 +225,11 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         """
         a = check_thetas(theta, self.ansatz.n_params, batch=False)
         al = self.resolve_alpha(alpha)
+        if self._fuse:
+            value, grad = self._fused_value_and_gradient(a, al)
+            self.n_evaluations += 1
+            self.n_gradients += 1
+            return value, grad
         psi = self.states(a[None, :])[0]
         d, offset = self.reweighted(psi.real ** 2 + psi.imag ** 2, al)
         if self._tape is None:
@@ -197,6 +238,22 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         self.n_evaluations += 1
         self.n_gradients += 1
         return value + offset, grad
+
+    def _fused_value_and_gradient(self, theta: NDArray[np.float64], alpha: float
+                                  ) -> tuple[float, NDArray[np.float64]]:
+        """:meth:`value_and_gradient` on the blocked tape (no count)."""
+        ft = self._fused_tape()
+        x = ft.forward(theta, keep=True)
+        if alpha >= 1.0:
+            d, offset = np.asarray(self.cost.values, dtype=np.float64), 0.0
+        else:
+            d = np.empty(self.cost.size)
+            offset = cvar_weights(x, self.cost.order, self.cost.values, alpha, d)
+        value = float(np.dot(x[0] * x[0] + x[1] * x[1], d))
+        lam = ft.adjoint_buffer(x)
+        np.multiply(d, x[0], out=lam[0])
+        np.multiply(d, x[1], out=lam[1])
+        return value + offset, ft.backward(theta, lam)
 
     def gradient(self, theta: NDArray[np.float64], *,
                  alpha: float | None = None) -> NDArray[np.float64]:

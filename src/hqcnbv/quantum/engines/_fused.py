@@ -1,0 +1,258 @@
+"""The gate tape of :mod:`hqcnbv.quantum.engines._adjoint` run in cache-blocked passes (the
+``statevector`` engine's fast path at or above its ``fusion_threshold`` qubits): the forward
+run, its energy and the exact adjoint gradient, with the passes of
+:mod:`hqcnbv.quantum.engines._fused_kernel` (:class:`FusedTape`'s Notes).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hqcnbv.quantum.engines import _fused_kernel as fk
+from hqcnbv.quantum.engines._adjoint import Tape, _phase
+from hqcnbv.quantum.engines._kernel import _product_state
+
+__all__ = ["FusedTape", "FUSION_THRESHOLD", "BLOCK_QUBITS"]
+
+FUSION_THRESHOLD = 17
+"""Default of the ``statevector`` engine's ``fusion_threshold``: the fast path runs from this
+many qubits on. Below it every result is that of the per-gate kernels, bit for bit (the stored
+runs use at most 16 qubits); at and above it results agree with them to rounding."""
+BLOCK_QUBITS = 13
+"""``L``: a block holds ``2^L`` amplitudes (128 KiB of real and imaginary parts per state;
+the backward pass holds two states, within a 512 KiB L2 cache)."""
+RUN_QUBITS = 9
+"""``m``: the contiguous run of a high pass's block is ``2^m`` amplitudes (vectorised; long
+enough that the per-run overhead does not count)."""
+
+_H, _RY, _RX, _PERM, _PHASE = 0, 1, 2, 3, 4
+
+
+class FusedTape:
+    """A tape cut into layers and cache-blocked passes (Notes).
+
+    Parameters
+    ----------
+    tape : Tape
+    block_qubits, run_qubits : int
+        ``L`` and ``m`` (:data:`BLOCK_QUBITS`, :data:`RUN_QUBITS`; smaller ones let small
+        tapes exercise every kind of pass in tests).
+
+    Notes
+    -----
+    A *layer* is a maximal run of consecutive single-qubit gates on distinct qubits; its gates
+    commute, so it may be applied in any order: its gates on qubits ``q < L`` in one low pass,
+    the others in high passes of at most ``L - m`` qubits (:mod:`._fused_kernel`). Permutations
+    and phases are passes of their own. In the adjoint sweep (:func:`adjoint_gradient
+    <hqcnbv.quantum.engines._adjoint.adjoint_gradient>`'s Notes) each gate's term is taken from
+    the pair ``(phi, lambda)`` at that gate and the gate un-applied to both, block by block; the
+    first parametrised layer only needs its terms, and since its gates commute they are all
+    taken at its end without un-applying anything, and nothing before it is walked. The
+    per-amplitude arithmetic is the per-gate kernels', but gates within a layer are reordered
+    and sums are taken per block: results equal the per-gate kernels' to rounding, not bit for
+    bit.
+    """
+
+    def __init__(self, tape: Tape, *, block_qubits: int = BLOCK_QUBITS,
+                 run_qubits: int = RUN_QUBITS) -> None:
+        self.tape = tape
+        n = self.n = tape.n_qubits
+        self.low = low = min(block_qubits, n)
+        self.run = run = min(run_qubits, low - 1) if low > 1 else 0
+        ops = tape.ops
+        # layers: lists of tape indices (single-qubit gates), or one permutation / phase
+        layers: list[tuple[str, list[int]]] = []
+        busy: set[int] = set()
+        for t in range(ops.shape[0]):
+            code, q = int(ops[t, 0]), int(ops[t, 1])
+            if code >= _PERM:
+                layers.append(("perm" if code == _PERM else "phase", [t]))
+                busy = set()
+                continue
+            if not layers or layers[-1][0] != "gates" or q in busy:
+                layers.append(("gates", []))
+                busy = set()
+            layers[-1][1].append(t)
+            busy.add(q)
+        # passes: (kind, tape indices, high qubits, layer) with kind low / high / perm / phase
+        self.passes: list[tuple[str, NDArray[np.int64], NDArray[np.int64], int]] = []
+        first = next((t for t in range(ops.shape[0]) if ops[t, 0] in (_RY, _RX, _PHASE)),
+                     ops.shape[0])
+        first_layer = -1
+        group = max(1, low - run)
+        for li, (kind, ts) in enumerate(layers):
+            if first in ts:
+                first_layer = li
+            if kind != "gates":
+                self._add(kind, ts, [], li)
+                continue
+            lo = [t for t in ts if ops[t, 1] < low]
+            hi = [t for t in ts if ops[t, 1] >= low]
+            if lo:
+                self._add("low", lo, [], li)
+            for i in range(0, len(hi), group):
+                part = hi[i:i + group]
+                self._add("high", part, sorted(int(ops[t, 1]) for t in part), li)
+        self.first_layer = first_layer
+        self.n_layers = len(layers)
+        # the states kept by the forward run: the end of every parametrised layer
+        self.kept = {li: k for k, li in enumerate(sorted(
+            {ps[3] for ps in self.passes if ps[0] == "phase"
+             or any(ops[t, 0] in (_RY, _RX) for t in ps[1])}))}
+        # the leading gate layers act on |0...0>: a product state, made directly
+        self.prefix = 0
+        while self.prefix < len(self.passes) and self.passes[self.prefix][0] in ("low", "high"):
+            self.prefix += 1
+        self._bufs: NDArray[np.float64] | None = None
+
+    def _add(self, kind: str, ts: list[int], qs: list[int], layer: int) -> None:
+        self.passes.append((kind, np.array(ts, dtype=np.int64), np.array(qs, dtype=np.int64),
+                            layer))
+
+    # -- buffers ----------------------------------------------------------------------------
+    def _buffers(self) -> NDArray[np.float64]:
+        """Three ``(2, 2^n)`` work states and the kept ones, allocated once (no allocation
+        per call): ``[0, 1]`` the running state and its partner, ``[2]`` the adjoint's
+        partner, ``[3:]`` the kept states."""
+        if self._bufs is None:
+            self._bufs = np.empty((3 + len(self.kept), 2, 1 << self.n))
+        return self._bufs
+
+    def adjoint_buffer(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """A work buffer for ``O psi`` that is not the state ``x`` of :meth:`forward`."""
+        return next(b for b in self._buffers()[:3] if not np.shares_memory(b, x))
+
+    def _angles(self, theta: NDArray[np.float64]) -> tuple[NDArray[np.float64],
+                                                           NDArray[np.float64]]:
+        """``cos, sin`` of every gate's half angle (0 for gates without a parameter)."""
+        t = self.tape
+        h = 0.5 * t.scales * theta[t.ops[:, 2]]
+        return np.cos(h), np.sin(h)
+
+    def _apply(self, x: NDArray[np.float64], i: int, cs: NDArray[np.float64],
+               sns: NDArray[np.float64]) -> None:
+        """Gate pass ``i`` on ``x`` in place (``sns`` negated: its inverse)."""
+        kind, ts, qs, _ = self.passes[i]
+        t = self.tape
+        if kind == "low":
+            fk.low_forward(x[0], x[1], self.low, t.ops[ts, 0], t.ops[ts, 1], cs[ts], sns[ts])
+        else:
+            fk.high_forward(x[0], x[1], self.run, t.ops[ts, 0], t.ops[ts, 1], cs[ts], sns[ts],
+                            qs)
+
+    def _product(self, x: NDArray[np.float64], stop: int, cs: NDArray[np.float64],
+                 sns: NDArray[np.float64]) -> None:
+        """``x`` = the product state of the gate passes before ``stop`` on ``|0...0>``."""
+        t = self.tape
+        v = np.zeros((self.n, 2, 2), dtype=np.complex128)
+        v[:, 0, 0] = 1.0
+        r = 1.0 / np.sqrt(2.0)
+        for i in range(stop):
+            for k in self.passes[i][1]:
+                code, q = int(t.ops[k, 0]), int(t.ops[k, 1])
+                c, sn = cs[k], sns[k]
+                u = (np.array([[r, r], [r, -r]]) if code == _H
+                     else np.array([[c, -sn], [sn, c]]) if code == _RY
+                     else np.array([[c, -1j * sn], [-1j * sn, c]]))
+                v[q, :, 0] = u @ v[q, :, 0]
+        _product_state(v, x[0], x[1])
+
+    # -- forward ----------------------------------------------------------------------------
+    def forward(self, theta: NDArray[np.float64], *, keep: bool = False
+                ) -> NDArray[np.float64]:
+        """The state ``(2, 2^n)`` (real, imaginary) at ``theta`` in a work buffer (valid until
+        the next call); ``keep``: also keep the state at the end of every parametrised layer
+        (for :meth:`backward`)."""
+        theta = np.ascontiguousarray(theta, dtype=np.float64)
+        bufs = self._buffers()
+        cur, other = 0, 1
+        cs, sns = self._angles(theta)
+        t = self.tape
+        done = self.prefix
+        kept_prefix = [li for li in self.kept if any(
+            ps[3] == li for ps in self.passes[:self.prefix])] if keep else []
+        for li in kept_prefix:  # the product state at the end of each kept prefix layer
+            stop = max(i for i, ps in enumerate(self.passes) if ps[3] == li) + 1
+            self._product(bufs[3 + self.kept[li]], stop, cs, sns)
+        self._product(bufs[cur], done, cs, sns)
+        for i in range(done, len(self.passes)):
+            kind, ts, _, li = self.passes[i]
+            x = bufs[cur]
+            if kind == "perm":
+                fk.gather_pair(x, t.perms[t.ops[ts[0], 1]], bufs[other])
+                cur, other = other, cur
+            elif kind == "phase":
+                k = int(ts[0])
+                _phase(x, t.phases[t.ops[k, 1]], t.scales[k] * theta[t.ops[k, 2]])
+            else:
+                self._apply(x, i, cs, sns)
+            if keep and li in self.kept and (i + 1 == len(self.passes)
+                                             or self.passes[i + 1][3] != li):
+                np.copyto(bufs[3 + self.kept[li]], bufs[cur])
+        return bufs[cur]
+
+    # -- backward ---------------------------------------------------------------------------
+    def backward(self, theta: NDArray[np.float64], lam: NDArray[np.float64]
+                 ) -> NDArray[np.float64]:
+        """``d <psi|O|psi> / d theta`` from ``lam = O psi`` (``(2, 2^n)``, consumed; not the
+        state buffer of :meth:`forward`, which must have run with ``keep`` at ``theta``).
+
+        Notes
+        -----
+        Each layer's terms are taken at its end, from the adjoint state and the kept forward
+        state (its gates commute: every term may be taken at the same cut), then the layer is
+        un-applied to the adjoint state alone: no un-applying on the forward state.
+        """
+        theta = np.ascontiguousarray(theta, dtype=np.float64)
+        bufs = self._buffers()
+        spare = next(b for b in bufs[:3] if not np.shares_memory(b, lam))
+        cs, sns = self._angles(theta)
+        t = self.tape
+        grad = np.zeros(t.n_params)
+        for li in range(self.n_layers - 1, self.first_layer - 1, -1):
+            mine = [i for i, ps in enumerate(self.passes) if ps[3] == li]
+            kind = self.passes[mine[0]][0]
+            if kind == "perm":
+                fk.gather_pair(lam, t.inverse[t.ops[self.passes[mine[0]][1][0], 1]], spare)
+                lam, spare = spare, lam
+                continue
+            x = bufs[3 + self.kept[li]] if li in self.kept else None
+            if kind == "phase":
+                assert x is not None
+                k = int(self.passes[mine[0]][1][0])
+                d = t.phases[t.ops[k, 1]]
+                grad[t.ops[k, 2]] += 2.0 * t.scales[k] * float(
+                    np.dot(d, lam[0] * x[1] - lam[1] * x[0]))
+                _phase(lam, d, -t.scales[k] * theta[t.ops[k, 2]])
+                continue
+            if x is not None:
+                for i in mine:
+                    self._terms(x, lam, i, cs, sns, grad)
+            if li != self.first_layer:
+                for i in mine:
+                    self._apply(lam, i, cs, -sns)
+        return grad
+
+    def _terms(self, x: NDArray[np.float64], lam: NDArray[np.float64], i: int,
+               cs: NDArray[np.float64], sns: NDArray[np.float64],
+               grad: NDArray[np.float64]) -> None:
+        """Add gate pass ``i``'s terms ``scale Re <lam| -iG |x>`` to ``grad``."""
+        kind, ts, qs, _ = self.passes[i]
+        t = self.tape
+        codes, qubits = t.ops[ts, 0], t.ops[ts, 1]
+        if kind == "low":
+            part = np.empty(((1 << self.n) >> self.low, ts.size))
+            fk.low_backward(x, lam, self.low, codes, qubits, cs[ts], sns[ts], False, part)
+        else:
+            part = np.empty(((1 << self.n) >> (self.run + qs.size), ts.size))
+            fk.high_backward(x, lam, self.run, codes, qubits, cs[ts], sns[ts], qs, False, part)
+        sums = part.sum(axis=0)
+        for g, k in enumerate(ts):
+            if codes[g] in (_RY, _RX):
+                grad[t.ops[k, 2]] += t.scales[k] * sums[g]
+
+    def energy(self, theta: NDArray[np.float64], diagonal: NDArray[np.float64]) -> float:
+        """``<psi|D|psi>`` for the diagonal ``D`` at ``theta``."""
+        x = self.forward(theta)
+        return float(np.dot(x[0] * x[0] + x[1] * x[1], diagonal))
