@@ -44,14 +44,15 @@ class FusedTape:
     A *layer* is a maximal run of consecutive single-qubit gates on distinct qubits; its gates
     commute, so it may be applied in any order: its gates on qubits ``q < L`` in one low pass,
     the others in high passes of at most ``L - m`` qubits (:mod:`._fused_kernel`). Permutations
-    and phases are passes of their own. In the adjoint sweep (:func:`adjoint_gradient
-    <hqcnbv.quantum.engines._adjoint.adjoint_gradient>`'s Notes) each gate's term is taken from
-    the pair ``(phi, lambda)`` at that gate and the gate un-applied to both, block by block; the
-    first parametrised layer only needs its terms, and since its gates commute they are all
-    taken at its end without un-applying anything, and nothing before it is walked. The
-    per-amplitude arithmetic is the per-gate kernels', but gates within a layer are reordered
-    and sums are taken per block: results equal the per-gate kernels' to rounding, not bit for
-    bit.
+    and phases are passes of their own; the gate layers before the first of them act on
+    ``|0...0>`` and are made as one product state. The forward run keeps the state at the end
+    of every parametrised layer, and the adjoint sweep (:func:`adjoint_gradient
+    <hqcnbv.quantum.engines._adjoint.adjoint_gradient>`'s Notes) takes each layer's terms from
+    the adjoint state and that kept state, then un-applies the layer to the adjoint state only
+    (:meth:`backward`); the first parametrised layer is not un-applied, and nothing before it is
+    walked. The per-amplitude arithmetic is the per-gate kernels', but gates within a layer
+    are reordered and sums are taken per block: results equal the per-gate kernels' to
+    rounding, not bit for bit.
     """
 
     def __init__(self, tape: Tape, *, block_qubits: int = BLOCK_QUBITS,
@@ -105,6 +106,7 @@ class FusedTape:
         while self.prefix < len(self.passes) and self.passes[self.prefix][0] in ("low", "high"):
             self.prefix += 1
         self._bufs: NDArray[np.float64] | None = None
+        self._keep: NDArray[np.float64] | None = None
 
     def _add(self, kind: str, ts: list[int], qs: list[int], layer: int) -> None:
         self.passes.append((kind, np.array(ts, dtype=np.int64), np.array(qs, dtype=np.int64),
@@ -112,12 +114,17 @@ class FusedTape:
 
     # -- buffers ----------------------------------------------------------------------------
     def _buffers(self) -> NDArray[np.float64]:
-        """Three ``(2, 2^n)`` work states and the kept ones, allocated once (no allocation
-        per call): ``[0, 1]`` the running state and its partner, ``[2]`` the adjoint's
-        partner, ``[3:]`` the kept states."""
+        """Three ``(2, 2^n)`` work states, allocated once (no allocation per call): the running
+        state, its partner and the adjoint's partner."""
         if self._bufs is None:
-            self._bufs = np.empty((3 + len(self.kept), 2, 1 << self.n))
+            self._bufs = np.empty((3, 2, 1 << self.n))
         return self._bufs
+
+    def _kept(self) -> NDArray[np.float64]:
+        """The kept states (allocated on the first gradient only: energies need none)."""
+        if self._keep is None:
+            self._keep = np.empty((len(self.kept), 2, 1 << self.n))
+        return self._keep
 
     def adjoint_buffer(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """A work buffer for ``O psi`` that is not the state ``x`` of :meth:`forward`."""
@@ -174,7 +181,7 @@ class FusedTape:
             ps[3] == li for ps in self.passes[:self.prefix])] if keep else []
         for li in kept_prefix:  # the product state at the end of each kept prefix layer
             stop = max(i for i, ps in enumerate(self.passes) if ps[3] == li) + 1
-            self._product(bufs[3 + self.kept[li]], stop, cs, sns)
+            self._product(self._kept()[self.kept[li]], stop, cs, sns)
         self._product(bufs[cur], done, cs, sns)
         for i in range(done, len(self.passes)):
             kind, ts, _, li = self.passes[i]
@@ -189,7 +196,7 @@ class FusedTape:
                 self._apply(x, i, cs, sns)
             if keep and li in self.kept and (i + 1 == len(self.passes)
                                              or self.passes[i + 1][3] != li):
-                np.copyto(bufs[3 + self.kept[li]], bufs[cur])
+                np.copyto(self._kept()[self.kept[li]], bufs[cur])
         return bufs[cur]
 
     # -- backward ---------------------------------------------------------------------------
@@ -217,7 +224,7 @@ class FusedTape:
                 fk.gather_pair(lam, t.inverse[t.ops[self.passes[mine[0]][1][0], 1]], spare)
                 lam, spare = spare, lam
                 continue
-            x = bufs[3 + self.kept[li]] if li in self.kept else None
+            x = self._kept()[self.kept[li]] if li in self.kept else None
             if kind == "phase":
                 assert x is not None
                 k = int(self.passes[mine[0]][1][0])

@@ -1,13 +1,14 @@
 """Compiled (numba) cache-blocked passes of the gate tape above the fusion threshold (the plan
 and its driver are :mod:`hqcnbv.quantum.engines._fused`): every pass applies a run of
-single-qubit gates on distinct qubits to one cache-sized block of the state at a time, in
-parallel over the blocks, instead of one sweep over the whole state per gate.
+single-qubit gates on distinct qubits to one cache-sized block of the state at a time instead
+of one sweep over the whole state per gate (one thread: on the shared two-core machine numba's
+``parallel=True`` was measured slower, its threads waiting on each other's time slices).
 
 Two block shapes: a *low* pass takes ``2^L`` contiguous amplitudes (gates on qubits ``q < L``);
 a *high* pass fixes every index bit except the run bits ``0 .. m-1`` and the (at most
 ``L - m``) gate qubits, so a block is ``2^h`` contiguous runs of ``2^m`` amplitudes. The
 backward passes return one partial sum per block and gate (summed by the caller in block
-order, so results do not depend on the thread count).
+order).
 """
 
 from __future__ import annotations
@@ -127,7 +128,7 @@ def _terms_undo(pr: NDArray[np.float64], pi: NDArray[np.float64], lr: NDArray[np
 
 
 @_jit()
-def _high_base(block: int, m: int, qs: NDArray[np.int64]) -> int:
+def _high_base(block: int, m: int, qs: NDArray[np.int64]) -> np.int64:
     """First index of high-pass block ``block``: its number spread over the free bits (every
     bit but ``0 .. m-1`` and the gate qubits ``qs``, ascending)."""
     base = np.int64(block) << m
