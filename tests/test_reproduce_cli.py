@@ -61,7 +61,7 @@ def test_quick_sweep_end_to_end_with_the_real_planners(quick_sweep: Path) -> Non
     for needle in ("CPUs", "Packages:", "master seed 2025", "Wall time:", "## Claims",
                    "## How to read this report", "## Planning time per view", "SeedSequence",
                    "Produced by commit", "### TEAM", "| arm | K | runs | reached 90 % |",
-                   "| Coordinated-K2 - Independent-K2"):
+                   "| Coordinated-greedy-K2 - Independent-K2", "CPU time of the "):
         assert needle in text, needle
     # the rules are written once, at the top (they were a "Verdict rules" section under the
     # claims before the held-out issue)

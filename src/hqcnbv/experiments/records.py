@@ -123,7 +123,8 @@ def check_record(data: Any, task_id: str) -> dict[str, Any]:
          "episode": <the Episode record that `hqcnbv run` writes> | null,
          "bound": <OracleBound.to_dict()> | null,       # kind "bound" only
          "error": {"type", "message", "traceback"} | null,
-         "wall_time_s": <float>, "package_version": <str>}
+         "wall_time_s": <float>, "cpu_time_s": <float> (the worker's CPU time),
+         "package_version": <str>}
 
     The check covers every field the report and the sweep read; other fields are free.
     """
@@ -139,6 +140,7 @@ def check_record(data: Any, task_id: str) -> dict[str, Any]:
     if status not in ("ok", "failed"):
         raise _bad("status", "'ok' or 'failed'", status)
     check_real(rec.get("wall_time_s"), "wall_time_s", allow_none=True, low=0.0)
+    check_real(rec.get("cpu_time_s"), "cpu_time_s", allow_none=True, low=0.0)
     if rec.get("package_version") is not None:
         check_str(rec.get("package_version"), "package_version")
     if status == "failed":

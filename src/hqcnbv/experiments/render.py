@@ -22,7 +22,7 @@ from hqcnbv.experiments.noise import noise_lines
 from hqcnbv.experiments.readme import summary_lines
 from hqcnbv.experiments.render_compare import bound_lines, comparison_lines, difference_lines
 from hqcnbv.experiments.reportdata import ReportData, ReportFigures
-from hqcnbv.experiments.results import Results, RunSeries
+from hqcnbv.experiments.results import BoundRow, Results, RunSeries
 from hqcnbv.experiments.scenes import scene_label
 from hqcnbv.experiments.stats import stat
 from hqcnbv.experiments.tasks import SUITE_BUDGET_S
@@ -87,8 +87,14 @@ def _setup(data: ReportData, counts: tuple[int, int, int]) -> list[str]:
     info = next((s["machine"] for s in reversed(sessions) if s.get("machine")), None)
     revs = sorted({(s.get("revision") or {}).get("commit", "unknown") for s in sessions}) \
         or ["unknown"]
-    walls = [r.wall_time_s for r in results.runs] + [b.wall_time_s for b in results.bounds]
+    # a bound has one row per level: count its times once
+    timed: list[RunSeries | BoundRow] = [*results.runs,
+                                         *{b.run_id: b for b in results.bounds}.values()]
+    walls = [r.wall_time_s for r in timed]
     run_wall = float(np.nansum(walls)) if walls else 0.0
+    cpus = [r.cpu_time_s for r in timed]
+    n_cpu = int(np.isfinite(cpus).sum()) if cpus else 0
+    run_cpu = float(np.nansum(cpus)) if n_cpu else 0.0
     versions = sorted({r.package_version for r in results.runs if r.package_version})
     L = ["## Setup", ""]
     L.append("- Produced by commit " + ", ".join(f"`{r}`" for r in revs)
@@ -124,6 +130,10 @@ def _setup(data: ReportData, counts: tuple[int, int, int]) -> list[str]:
         f"built after it)")
     L.append(f"- Wall time: {total:.1f} s over {len(sessions)} sweep session(s){budget}; "
              f"compute time (sum over recorded runs) {run_wall:.1f} s")
+    if n_cpu:
+        # the CPU time does not grow with the machine's load as the wall time does
+        L.append(f"- CPU time of the {n_cpu} runs that record it: {run_cpu:.1f} s, "
+                 f"{run_cpu / 120:.1f} min on 2 cores kept busy")
     L += session_lines(sessions)
     return L
 

@@ -35,9 +35,9 @@ class RunSeries:
 
     ``gap_curve`` is the run's mean smoothed normalised gap against iteration
     (:func:`~hqcnbv.experiments.stats.run_gap_curve`; ``None`` without optimiser traces or
-    when read from ``results.csv``), ``wall_time_s`` the run's wall time [s]. A team run
-    (:func:`~hqcnbv.experiments.rows.team_rows`) is indexed by round and has ``robots``,
-    ``makespan`` and ``overlap``.
+    when read from ``results.csv``), ``wall_time_s`` the run's wall time [s] and
+    ``cpu_time_s`` its CPU time [s]. A team run (:func:`~hqcnbv.experiments.rows.team_rows`)
+    is indexed by round and has ``robots``, ``makespan`` and ``overlap``.
     """
 
     run_id: str
@@ -62,6 +62,7 @@ class RunSeries:
     robots: int = 1
     makespan: NDArray[np.float64] | None = None
     overlap: NDArray[np.float64] | None = None
+    cpu_time_s: float = math.nan
 
     def makespan_to(self, level: float) -> float | None:
         """A team run's makespan at the first round reaching ``level`` (``None`` if it never
@@ -156,6 +157,7 @@ class BoundRow:
     lower_bound: int | None = None
     wall_time_s: float = math.nan
     package_version: str = ""
+    cpu_time_s: float = math.nan
 
 
 def _series(rid: str, rs: list[Mapping[str, Any]]) -> RunSeries:
@@ -166,6 +168,7 @@ def _series(rid: str, rs: list[Mapping[str, Any]]) -> RunSeries:
         return np.asarray([_num(r[name]) for r in rs], dtype=float)
 
     curve = first.get("gap_curve")
+    team = first.get("robots") not in (None, "")
     return RunSeries(
         rid, first["scene"], first["planner"], first["engine"], first["options"],
         int(first["seed_index"]), int(first["max_views"]), first["terminated_by"],
@@ -174,8 +177,8 @@ def _series(rid: str, rs: list[Mapping[str, Any]]) -> RunSeries:
         None if curve is None or curve == "" else np.asarray(curve, dtype=float),
         _num(first.get("wall_time_s", "")), str(first.get("package_version", "")),
         _count(first.get("frontiers_left")), _count(first.get("robots")) or 1,
-        *((col("makespan"), col("overlap")) if first.get("robots") not in (None, "")
-          else (None, None)))
+        makespan=col("makespan") if team else None, overlap=col("overlap") if team else None,
+        cpu_time_s=_num(first.get("cpu_time_s", "")))
 
 
 def _count(value: Any) -> int | None:
@@ -296,7 +299,7 @@ class Results:
                                        float(r["level"]),
                                        int(r["view"]) if r["view"] else None,
                                        int(r["lower_bound"]) if r["lower_bound"] else None,
-                                       wall, version))
+                                       wall, version, _num(r.get("cpu_time_s", ""))))
             else:
                 per_run.setdefault(r["run_id"], []).append(r)
         runs = [_series(rid, rs) for rid, rs in per_run.items()]

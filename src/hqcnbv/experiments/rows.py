@@ -39,14 +39,14 @@ CSV_COLUMNS: tuple[str, ...] = (
     "evaluations", "lower_bound", "error", "wall_time_s", "package_version",
     "decision_is_argmin", "device_same_majority", "device_tvd", "frontiers_left",
     "control_p_samples", "control_p_evaluations", "control_p_time", "robots", "makespan",
-    "overlap",
+    "overlap", "cpu_time_s",
 )
 #: The columns of ``results.parquet`` and :meth:`Results.to_dataframe`.
 TABLE_COLUMNS: tuple[str, ...] = (*CSV_COLUMNS, "gap_curve")
 #: Columns a table written before they existed may lack (read back as empty).
 OPTIONAL_COLUMNS: tuple[str, ...] = ("frontiers_left", "control_p_samples",
                                      "control_p_evaluations", "control_p_time", "robots",
-                                     "makespan", "overlap")
+                                     "makespan", "overlap", "cpu_time_s")
 
 _INT = ("seed_index", "max_views", "n_views", "view", "new_cells", "lower_bound",
         "frontiers_left", "robots")
@@ -54,7 +54,7 @@ _BOOL = ("fallback", "decision_is_argmin", "device_same_majority")
 _FLOAT = ("level", "x", "y", "theta", "coverage", "path_length", "step_length", "plan_time_s",
           "final_energy", "ground_energy", "cost_start", "final_gap", "iters_to_tol",
           "iterations", "evaluations", "wall_time_s", "device_tvd", "control_p_samples",
-          "control_p_evaluations", "control_p_time", "makespan", "overlap")
+          "control_p_evaluations", "control_p_time", "makespan", "overlap", "cpu_time_s")
 #: The type of every column: ``"str"``, ``"int"``, ``"float"``, ``"bool"`` or ``"floats"``
 #: (a list of floats); empty text is a missing value.
 COLUMN_KINDS: Mapping[str, str] = {
@@ -153,6 +153,7 @@ def results_rows(tasks: Sequence[TaskSpec], records: Mapping[str, Mapping[str, A
             "memberships": _memberships(t.memberships), "seed_index": str(t.seed_index),
             "max_views": _fmt(cfg.get("max_views")),
             "wall_time_s": _fmt(_float(rec.get("wall_time_s"))),
+            "cpu_time_s": _fmt(_float(rec.get("cpu_time_s"))),
             "package_version": str(rec.get("package_version") or ""),
         }
         if rec.get("status") != "ok":

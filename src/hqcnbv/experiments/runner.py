@@ -90,7 +90,7 @@ def execute_task(task_id: str, config: Mapping[str, Any]) -> dict[str, Any]:
 
     Only :class:`Exception` is caught: ``KeyboardInterrupt`` stops the sweep.
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     record: dict[str, Any] = {"schema": RUN_SCHEMA, "id": task_id, "config": dict(config),
                               "status": "ok", "episode": None, "bound": None, "error": None,
                               "package_version": __version__}
@@ -104,6 +104,8 @@ def execute_task(task_id: str, config: Mapping[str, Any]) -> dict[str, Any]:
         record["error"] = {"type": type(exc).__name__, "message": str(exc),
                            "traceback": traceback.format_exc()}
     record["wall_time_s"] = time.perf_counter() - t0
+    # the CPU time measures the suite's compute on a shared machine, where wall time does not
+    record["cpu_time_s"] = time.process_time() - c0
     return record
 
 
