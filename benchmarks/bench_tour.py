@@ -2,7 +2,7 @@
 ``greedy`` and the oracle cover on the tuning split.
 
 Usage: python benchmarks/bench_tour.py [--part time|views|both] [--views 60] [--per-kind 2]
-[--option KEY=VALUE ...] [--cache FILE.json]
+[--option KEY=VALUE ...] [--cache FILE.json] [--against-objective]
 
 ``time``: one tour episode per scene (S4, depot, tb3_sandbox; ``--views`` views at most),
 the median planning step (wall clock and CPU time) and its parts as the planner records them
@@ -16,24 +16,39 @@ from ``--option``) and ``greedy`` (seeds 0-2), and the oracle's best cover at 95
 bound``; it reads the ground truth), with the mean ratio to the oracle per kind. ``--cache``
 keeps the oracle's and greedy's results between runs (they do not depend on the tour's
 options). Held-out figures come from ``hqcnbv reproduce``, not from here.
+
+``--against-objective`` (with ``--part views``): the held-out experiment's protocol on the
+tuning split instead: every (scene, seed) for seeds 0-2 starts from its own random start
+(:func:`hqcnbv.loop.starts.random_start`, master seed 2025, as ``hqcnbv reproduce``), the
+same for ``tour``, ``greedy`` and the objective formulation (``hqc`` with ``{"formulation":
+"objective"}``, its default CVaR-VQE on the statevector engine); views to 95 % (a run that
+never reaches it counts at the budget, as the report does), the path to the scene's common
+coverage level (the lowest final coverage of the three arms' runs, at most 95 %), and the
+paired differences ``tour - greedy`` and ``tour - objective`` per (scene, seed), pooled with
+the scene-level (cluster) bootstrap interval of the report. ``--cache`` keeps greedy's, the
+objective's and the oracle's runs (the objective's cost about a second a view).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import statistics
 import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
+from hqcnbv.experiments.bootstrap import cluster_paired_difference
 from hqcnbv.experiments.scenes import resolve_scene
 from hqcnbv.experiments.splits import tuning_scene_refs
 from hqcnbv.loop.env import ExplorationEnv
 from hqcnbv.loop.explore import explore
+from hqcnbv.loop.starts import random_start
 from hqcnbv.planners import make_planner
 from hqcnbv.planners.oracle import oracle_bound
 from hqcnbv.planners.tour import TourOptions
@@ -170,6 +185,115 @@ def bench_views(max_views: int, per_kind: int, options: dict[str, Any],
           f"{total_g:.1f}")
 
 
+MASTER_SEED = 2025  # the reproduction's master seed: the same random starts per seed index
+SEEDS = (0, 1, 2)
+OBJECTIVE: dict[str, Any] = {"formulation": "objective"}
+
+
+def _load(cache: Path | None) -> dict[str, Any]:
+    return json.loads(cache.read_text()) if cache and cache.exists() else {}
+
+
+def _store(cache: Path | None, key: str, value: Any) -> None:
+    """Add one entry to ``cache``, re-read first and replaced atomically, so that two runs
+    sharing the file (one filling the objective's runs) lose nothing."""
+    if cache is None:
+        return
+    store = _load(cache)
+    store[key] = value
+    tmp = cache.with_suffix(".tmp")
+    tmp.write_text(json.dumps(store, indent=1, sort_keys=True))
+    tmp.replace(cache)
+
+
+def _run(ref: str, planner: str, options: dict[str, Any], seed: int, max_views: int
+         ) -> dict[str, list[float]]:
+    """One run from seed ``seed``'s random start: coverage and path length per view."""
+    scene = resolve_scene(ref)
+    scene = scene.with_start(random_start(scene, master_seed=MASTER_SEED, seed_index=seed))
+    ep = explore(scene, make_planner(planner, dict(options)), max_views=max_views,
+                 coverage_target=0.95,
+                 seed=np.random.SeedSequence(entropy=MASTER_SEED, spawn_key=(seed,)))
+    return {"coverage": [v.coverage for v in ep.views],
+            "path": [v.path_length for v in ep.views]}
+
+
+def _cached_run(cache: Path | None, ref: str, planner: str, options: dict[str, Any],
+                seed: int, max_views: int) -> dict[str, list[float]]:
+    key = f"random-start|{ref}|{max_views}|{planner}|{json.dumps(options, sort_keys=True)}|{seed}"
+    hit = _load(cache).get(key)
+    if hit is None:
+        hit = _run(ref, planner, options, seed, max_views)
+        _store(cache, key, hit)
+    return dict(hit)
+
+
+def _first(run: dict[str, list[float]], level: float) -> int | None:
+    return next((i + 1 for i, c in enumerate(run["coverage"]) if c >= level - 1e-12), None)
+
+
+def bench_against(max_views: int, per_kind: int, options: dict[str, Any],
+                  cache: Path | None) -> None:
+    """``tour`` against greedy and the objective formulation under the held-out protocol (the
+    module docstring's ``--against-objective``)."""
+    print(f"tour options: {options or 'defaults'}; {max_views} views, seeds {SEEDS}, random "
+          f"starts (master seed {MASTER_SEED}); miss = {max_views} (the budget)")
+    print(f"{'scene':14} {'oracle':>6} {'tour':>12} {'greedy':>12} {'objective':>12} "
+          f"{'level':>6} {'tour path':>17} {'greedy path':>17} {'obj path':>17}")
+    arms = ("tour", "greedy", "objective")
+    views: dict[str, dict[str, dict[int, float]]] = {a: {} for a in arms}
+    paths: dict[str, dict[str, dict[int, float]]] = {a: {} for a in arms}
+    ratio: dict[str, list[list[float]]] = {}
+    for ref in tuning_scene_refs(per_kind):
+        okey = f"oracle|{ref}"
+        ob = _load(cache).get(okey)
+        if ob is None:
+            ob = oracle_bound(resolve_scene(ref), levels=(0.95,),
+                              time_limit=20.0).levels[0].best_views
+            _store(cache, okey, ob)
+        runs = {"tour": [_run(ref, "tour", options, s, max_views) for s in SEEDS],
+                "greedy": [_cached_run(cache, ref, "greedy", {}, s, max_views) for s in SEEDS],
+                "objective": [_cached_run(cache, ref, "hqc", OBJECTIVE, s, max_views)
+                              for s in SEEDS]}
+        finals = [r["coverage"][-1] for rs in runs.values() for r in rs]
+        level = round(min(0.95, math.floor(min(finals) / 0.001 + 1e-9) * 0.001), 6)
+        cells = []
+        for a in arms:
+            vs = [_first(r, 0.95) for r in runs[a]]
+            ps = [r["path"][(_first(r, level) or len(r["path"])) - 1] for r in runs[a]]
+            views[a][ref] = {s: float(v or max_views) for s, v in zip(SEEDS, vs, strict=True)}
+            paths[a][ref] = dict(zip(SEEDS, ps, strict=True))
+            cells.append("/".join("-" if v is None else str(v) for v in vs))
+        if ob:
+            for a in arms:
+                hits = [v / ob for r in runs[a] if (v := _first(r, 0.95)) is not None]
+                ratio.setdefault(f"{a}|{_kind(ref)}", []).append(hits)
+        label = Path(ref).stem if ref.endswith(".yaml") else ref
+        path_cells = ["/".join(f"{p:.0f}" for p in paths[a][ref].values()) for a in arms]
+        print(f"{label:14} {ob!s:>6} {cells[0]:>12} {cells[1]:>12} {cells[2]:>12} "
+              f"{100 * level:>5.1f}% {path_cells[0]:>17} {path_cells[1]:>17} "
+              f"{path_cells[2]:>17}", flush=True)
+    for a in arms:
+        allv = [v for sc in views[a].values() for v in sc.values()]
+        allp = [p for sc in paths[a].values() for p in sc.values()]
+        print(f"{a:10} views to 95 % (mean over runs) {statistics.mean(allv):6.2f}, path to "
+              f"the common level {statistics.mean(allp):6.1f}")
+    for other in arms[1:]:
+        for name, table in (("views to 95 %", views), ("path to the common level", paths)):
+            iv = cluster_paired_difference(table["tour"], table[other])
+            text = "no pairs" if iv is None else iv.fmt(2, signed=True)
+            print(f"tour - {other}, {name}: {text} ({len(table['tour'])} scenes)")
+    print("views to 95 % over the oracle cover (runs that reach 95 %; mean over scenes of "
+          "their runs' mean):")
+    for key, per_scene in ratio.items():
+        reached = [x for x in per_scene if x]
+        n_hit, n_all = sum(map(len, per_scene)), len(per_scene) * len(SEEDS)
+        mean = (f"{statistics.mean(statistics.mean(x) for x in reached):.2f}" if reached
+                else "-")
+        arm, kind = key.split("|")
+        print(f"  {arm:10} {kind:8} {mean:>5} ({n_hit} of {n_all} runs)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--part", choices=("time", "views", "both"), default="both")
@@ -180,11 +304,16 @@ def main() -> None:
                     help="a tour option for the views part (VALUE as YAML); repeatable")
     ap.add_argument("--cache", type=Path, default=None,
                     help="JSON file keeping the oracle's and greedy's results between runs")
+    ap.add_argument("--against-objective", action="store_true",
+                    help="views part: the held-out protocol against greedy and the objective "
+                         "formulation (module docstring)")
     args = ap.parse_args()
     options = {k: yaml.safe_load(v) for k, v in (o.split("=", 1) for o in args.option)}
     if args.part in ("time", "both"):
         bench_time(args.views)
-    if args.part in ("views", "both"):
+    if args.part in ("views", "both") and args.against_objective:
+        bench_against(args.views, args.per_kind, options, args.cache)
+    elif args.part in ("views", "both"):
         bench_views(args.views, args.per_kind, options, args.cache)
 
 

@@ -259,6 +259,40 @@ def test_no_early_stop_below_the_gain_threshold() -> None:
     assert prop.diagnostics["gain"] > 0
 
 
+@pytest.mark.parametrize("weight", [0.0, 0.05, 1.0])
+def test_start_gain_weight_rewards_the_tours_first_cluster(weight: float) -> None:
+    from hqcnbv.planners.gridgraph import cell_graph
+    from hqcnbv.planners.paths import reachable_distances
+    from hqcnbv.planners.tour.planner import _Targets
+
+    m = _room(False)
+    p = TourPlanner(TourOptions(start_gain_weight=weight))
+    p.reset(_context(m.shape), np.random.default_rng(0))
+    motion = _context(m.shape).motion
+    graph = cell_graph(m, motion)
+    field = reachable_distances(m, (2.0, 2.0), motion, graph=graph)
+    # near and poor, then two far and rich ones: without the reward the tour starts nearby
+    cells, gains = [(8, 8), (8, 24), (24, 24), (24, 8)], [100, 400, 350, 120]
+    targets = _Targets(list(range(4)), [[Candidate(c, 0, 0.0, g)] for c, g in
+                                        zip(cells, gains, strict=True)], "threshold")
+    order, diag = p._tour(m, graph, field, 0.0, targets)
+    # the reference: every order, path and turn cost minus the reward of the first cluster
+    assert p._cache is not None
+    robot = [float(field.distance[c]) for c in cells]
+
+    def cost(o: tuple[int, ...]) -> float:
+        total = robot[o[0]] - weight * gains[o[0]]
+        for a, b in itertools.pairwise(o):
+            total += p._cache.distance(cells[a], cells[b])
+        return total
+
+    best = min(itertools.permutations(range(4)), key=cost)
+    assert cost(tuple(order)) == pytest.approx(cost(best))
+    assert diag["tour_cost"] == pytest.approx(cost(tuple(order)) + weight * gains[order[0]])
+    if weight in (0.0, 1.0):  # pure travel starts nearby; a large reward at the richest
+        assert order[0] == (0 if weight == 0.0 else 1)
+
+
 def test_done_only_when_nothing_is_left() -> None:
     m = _room(False)
     p = TourPlanner()
@@ -317,7 +351,7 @@ def test_same_seed_same_episode_with_the_routing_solver() -> None:
 
 @pytest.mark.parametrize("bad", [{"gain_threshold": 0}, {"exact_max": 17}, {"gain": "x"},
                                  {"sample_radii": []}, {"turn_weight": -1.0},
-                                 {"relative_threshold": 1.5}])
+                                 {"relative_threshold": 1.5}, {"start_gain_weight": -0.1}])
 def test_bad_options_are_refused(bad: dict) -> None:
     with pytest.raises(ConfigError):
         TourOptions.from_dict(bad)

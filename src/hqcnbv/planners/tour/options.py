@@ -52,6 +52,11 @@ class TourOptions(OptionsMixin):
     gain_weight : float
         Reward of predicted gain in the refinement [units of path per cell]: a viewpoint's
         cost is lowered by ``gain_weight * gain`` (0: FUEL's pure path-and-turn cost).
+    start_gain_weight : float
+        Reward of the next viewpoint's predicted gain in the global tour [units of path per
+        cell]: the tour's edge from the robot to a cluster's best viewpoint is lowered by
+        ``start_gain_weight * gain``, so that the tour starts at a richer cluster when that
+        lengthens it by less than the reward (0: FUEL's pure path-and-turn tour).
     min_frontier_size : float
         Frontier clusters shorter than this [units] are not tour targets while longer ones
         with a qualifying viewpoint exist.
@@ -94,6 +99,7 @@ class TourOptions(OptionsMixin):
     solution_limit: int = 10
     turn_weight: float = 0.5
     gain_weight: float = 0.1
+    start_gain_weight: float = 0.0
     min_frontier_size: float = 0.75
     split_radius: float = 3.0
     sample_radii: tuple[float, ...] = (0.0, 2.0, 4.0)
@@ -120,6 +126,7 @@ class TourOptions(OptionsMixin):
         check_count(self.solution_limit, "solution_limit", minimum=1)
         check_positive(self.turn_weight, "turn_weight", allow_zero=True)
         check_positive(self.gain_weight, "gain_weight", allow_zero=True)
+        check_positive(self.start_gain_weight, "start_gain_weight", allow_zero=True)
         check_positive(self.min_frontier_size, "min_frontier_size", allow_zero=True)
         check_positive(self.split_radius, "split_radius")
         if not isinstance(self.sample_radii, tuple) or not self.sample_radii:

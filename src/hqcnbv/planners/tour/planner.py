@@ -18,7 +18,7 @@ from hqcnbv.planners.geometry import dilate8
 from hqcnbv.planners.gridgraph import CellGraph, cell_graph
 from hqcnbv.planners.paths import DistanceField, reachable_distances, shortest_path
 from hqcnbv.planners.tabu import ViewTabu
-from hqcnbv.planners.tour.atsp import solve_open_atsp
+from hqcnbv.planners.tour.atsp import solve_open_atsp, tour_cost
 from hqcnbv.planners.tour.costs import FieldCache, tour_matrix
 from hqcnbv.planners.tour.info import FrontierInfo
 from hqcnbv.planners.tour.options import TourOptions
@@ -62,7 +62,9 @@ class TourPlanner:
        approach goal of every frontier (as the ``frontier`` planner's) at its best heading with
        a positive gain, every unknown cell counting.
     3. *Global tour*: the open asymmetric TSP from the robot through the best target of every
-       cluster, with path plus turn costs (:mod:`~hqcnbv.planners.tour.costs`), solved exactly
+       cluster, with path plus turn costs (:mod:`~hqcnbv.planners.tour.costs`), the edge from the
+       robot lowered by ``start_gain_weight`` per cell of its end's gain (0 by default), solved
+       exactly
        up to ``exact_max`` clusters and by OR-Tools' guided local search beyond
        (:mod:`~hqcnbv.planners.tour.atsp`).
     4. *Local refinement* (:mod:`~hqcnbv.planners.tour.refine`): the viewpoints of the tour's
@@ -260,8 +262,16 @@ class TourPlanner:
         robot = [float(field.distance[c]) for c in cells]
         cost = tour_matrix(robot, theta, cells, [r.theta for r in reps], self._cache,
                            turn_weight=o.turn_weight)
-        sol = solve_open_atsp(cost, exact_max=o.exact_max, solution_limit=o.solution_limit)
-        return [k - 1 for k in sol.order], {"tour_solver": sol.solver, "tour_cost": sol.cost}
+        solved = cost
+        if o.start_gain_weight > 0:
+            # the first edge from the robot picks the next cluster; every open tour uses exactly
+            # one such edge, so the constant shift keeps the costs non-negative and the optimum
+            reward = o.start_gain_weight * np.asarray([r.gain for r in reps], dtype=np.float64)
+            solved = cost.copy()
+            solved[0, 1:] += reward.max() - reward
+        sol = solve_open_atsp(solved, exact_max=o.exact_max, solution_limit=o.solution_limit)
+        return [k - 1 for k in sol.order], {"tour_solver": sol.solver,
+                                            "tour_cost": tour_cost(cost, sol.order)}
 
     def _refine(self, m: NDArray[np.int8], graph: CellGraph, field: DistanceField, theta: float,
                 targets: _Targets, order: list[int]) -> tuple[Candidate, float]:
