@@ -64,8 +64,7 @@ class TourPlanner:
     3. *Global tour*: the open asymmetric TSP from the robot through the best target of every
        cluster, with path plus turn costs (:mod:`~hqcnbv.planners.tour.costs`), the edge from the
        robot lowered by ``start_gain_weight`` per cell of its end's gain (0 by default), solved
-       exactly
-       up to ``exact_max`` clusters and by OR-Tools' guided local search beyond
+       exactly up to ``exact_max`` clusters and by OR-Tools' guided local search beyond
        (:mod:`~hqcnbv.planners.tour.atsp`).
     4. *Local refinement* (:mod:`~hqcnbv.planners.tour.refine`): the viewpoints of the tour's
        first ``refine_depth`` clusters chosen jointly; the robot goes to the first along the
@@ -271,7 +270,8 @@ class TourPlanner:
             solved[0, 1:] += reward.max() - reward
         sol = solve_open_atsp(solved, exact_max=o.exact_max, solution_limit=o.solution_limit)
         return [k - 1 for k in sol.order], {"tour_solver": sol.solver,
-                                            "tour_cost": tour_cost(cost, sol.order)}
+                                            "tour_cost": sol.cost if solved is cost
+                                            else tour_cost(cost, sol.order)}
 
     def _refine(self, m: NDArray[np.int8], graph: CellGraph, field: DistanceField, theta: float,
                 targets: _Targets, order: list[int]) -> tuple[Candidate, float]:
