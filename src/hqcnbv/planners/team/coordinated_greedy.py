@@ -11,10 +11,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from hqcnbv.planners.base import Observation, PlanningContext, Proposal
 from hqcnbv.planners.gain import visible_unknown
 from hqcnbv.planners.greedy import GreedyOptions, GreedyPlanner, GreedyViews
-from hqcnbv.planners.team.independent import union_report
+from hqcnbv.planners.team.independent import RobotPlanners, union_report
 from hqcnbv.planners.teamplan import TeamObservation, TeamPlan
 from hqcnbv.world.pose import Pose
 
@@ -27,7 +26,7 @@ class CoordinatedGreedyOptions(GreedyOptions):
     (:class:`~hqcnbv.planners.greedy.GreedyOptions`)."""
 
 
-class CoordinatedGreedyPlanner:
+class CoordinatedGreedyPlanner(RobotPlanners):
     """``coordinated-greedy``: sequential assignment over the robots' greedy viewpoints, each
     assignment discounting the others' gains by the cells its view will see.
 
@@ -54,22 +53,8 @@ class CoordinatedGreedyPlanner:
         self.options = options or CoordinatedGreedyOptions()
         self._robots: list[GreedyPlanner] = []
 
-    def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
-        """A team of one: ``greedy``, reset with ``rng`` itself."""
-        self._robots = [GreedyPlanner(self.options)]
-        self._robots[0].reset(context, rng)
-
-    def plan(self, obs: Observation) -> Proposal:
-        return self._robots[0].plan(obs)
-
-    def reset_team(self, context: PlanningContext, rng: np.random.Generator,
-                   n_robots: int) -> None:
-        if n_robots == 1:
-            self.reset(context, rng)
-            return
-        self._robots = [GreedyPlanner(self.options) for _ in range(n_robots)]
-        for planner, child in zip(self._robots, rng.spawn(n_robots), strict=True):
-            planner.reset(context, child)
+    def _make(self) -> GreedyPlanner:
+        return GreedyPlanner(self.options)
 
     def plan_team(self, obs: TeamObservation) -> TeamPlan:
         t0 = time.perf_counter()

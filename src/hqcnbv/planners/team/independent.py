@@ -20,7 +20,7 @@ from hqcnbv.planners.teamplan import TeamObservation, TeamPlan, is_team_planner
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
 
-__all__ = ["IndependentOptions", "IndependentPlanner", "union_report"]
+__all__ = ["IndependentOptions", "IndependentPlanner", "RobotPlanners", "union_report"]
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,35 @@ class IndependentOptions(OptionsMixin):
         return {"planner": self.planner, "options": dict(self.options)}
 
 
-class IndependentPlanner:
+class RobotPlanners:
+    """One single-robot planner per robot (:meth:`_make` builds one): a team of one is that
+    planner reset with the episode's generator itself, so its episodes are that planner's;
+    for ``K > 1`` robot ``i``'s generator is the ``i``-th child spawned from the episode's."""
+
+    _robots: list[Any]
+
+    def _make(self) -> Planner:
+        raise NotImplementedError
+
+    def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
+        """A team of one: the single planner, reset with ``rng`` itself."""
+        self._robots = [self._make()]
+        self._robots[0].reset(context, rng)
+
+    def plan(self, obs: Observation) -> Proposal:
+        return self._robots[0].plan(obs)  # type: ignore[no-any-return]
+
+    def reset_team(self, context: PlanningContext, rng: np.random.Generator,
+                   n_robots: int) -> None:
+        if n_robots == 1:
+            self.reset(context, rng)
+            return
+        self._robots = [self._make() for _ in range(n_robots)]
+        for planner, child in zip(self._robots, rng.spawn(n_robots), strict=True):
+            planner.reset(context, child)
+
+
+class IndependentPlanner(RobotPlanners):
     """``independent``: one single-robot planner per robot.
 
     Notes
@@ -73,23 +101,6 @@ class IndependentPlanner:
 
     def _make(self) -> Planner:
         return make_planner(self.options.planner, dict(self.options.options))  # type: ignore[no-any-return]
-
-    def reset(self, context: PlanningContext, rng: np.random.Generator) -> None:
-        """A team of one: the single planner, reset with ``rng`` itself."""
-        self._robots = [self._make()]
-        self._robots[0].reset(context, rng)
-
-    def plan(self, obs: Observation) -> Proposal:
-        return self._robots[0].plan(obs)
-
-    def reset_team(self, context: PlanningContext, rng: np.random.Generator,
-                   n_robots: int) -> None:
-        if n_robots == 1:
-            self.reset(context, rng)
-            return
-        self._robots = [self._make() for _ in range(n_robots)]
-        for planner, child in zip(self._robots, rng.spawn(n_robots), strict=True):
-            planner.reset(context, child)
 
     def plan_team(self, obs: TeamObservation) -> TeamPlan:
         t0 = time.perf_counter()
