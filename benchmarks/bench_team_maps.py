@@ -24,6 +24,7 @@ SCENES = ("S4", "map:depot", "map:tb3_sandbox")
 PLANNERS: dict[str, tuple[str, dict[str, Any]]] = {
     "independent": ("independent", {}),
     "coordinated": ("coordinated", {}),
+    "coordinated-greedy": ("coordinated-greedy", {}),
     "joint-exact": ("joint-exact", {}),
     "joint-anneal": ("joint-anneal", {}),
     # 4 x (2 + 2) = 16 qubits, 10 Adam steps: the default 20 qubits take about 46 s a round
