@@ -13,7 +13,7 @@ from hqcnbv.quantum.encoding import QubitLayout
 from hqcnbv.quantum.engines import make_engine
 from hqcnbv.quantum.engines._adjoint import adjoint_gradient, tape_of, tape_states
 from hqcnbv.quantum.engines._fused import FUSION_THRESHOLD, FusedTape
-from hqcnbv.quantum.engines._fused_kernel import cvar_weights
+from hqcnbv.quantum.engines._fused_kernel import cvar_weights, weighted_sum
 from hqcnbv.quantum.objectives import CVaR, cvar_reweighted
 from hqcnbv.quantum.qaoa import build_qaoa
 from hqcnbv.quantum.registers import build_register_ansatz
@@ -117,3 +117,45 @@ def test_fused_path_on_a_paper_ansatz() -> None:
     v0, g0 = slow.value_and_gradient(th)
     assert v == pytest.approx(v0, abs=1e-12)
     np.testing.assert_allclose(g, g0, atol=1e-12, rtol=0)
+
+
+def test_weighted_sum_is_the_energy_and_the_adjoint_start() -> None:
+    rng = np.random.default_rng(5)
+    for n in (3, 12, 14):  # below, at and above one partial-sum chunk
+        x = rng.normal(size=(2, 1 << n))
+        d = rng.normal(size=1 << n)
+        ref = float(np.dot(x[0] ** 2 + x[1] ** 2, d))
+        lam = np.full_like(x, np.nan)
+        assert weighted_sum(x, d, lam) == pytest.approx(ref, rel=1e-13, abs=1e-12)
+        np.testing.assert_array_equal(lam, d * x)
+        assert weighted_sum(x, d, np.empty((0, 0))) == pytest.approx(ref, rel=1e-13,
+                                                                     abs=1e-12)
+
+
+@pytest.mark.parametrize("which", ["registers", "qaoa"])
+def test_kept_states_survive_successive_calls(which: str) -> None:
+    # the runs between permutations are made in the kept slots (no copies): a second call at
+    # other angles, after an energy call, must not find stale or shared buffers
+    rng = np.random.default_rng(8)
+    if which == "registers":
+        a = _registers(2, 4)
+        tape = tape_of(a)
+    else:
+        a = build_qaoa(DiagonalCost(rng.uniform(size=1 << 6)), 2)
+        tape = tape_of(a, a.phases)
+    ft = FusedTape(tape, block_qubits=4, run_qubits=2)
+    assert -1 in ft.home
+    d = rng.normal(size=1 << tape.n_qubits)
+    for _ in range(2):
+        th = rng.uniform(-np.pi, np.pi, a.n_params)
+        psi = tape_states(tape, th)[0]
+        x = ft.forward(th, keep=True)
+        np.testing.assert_allclose(x[0] + 1j * x[1], psi, atol=1e-12, rtol=0)
+        lam = ft.adjoint_buffer(x)
+        value = weighted_sum(x, d, lam)
+        ref_value, ref_grad = adjoint_gradient(tape, th, d, psi=psi)
+        assert value == pytest.approx(ref_value, abs=1e-12)
+        np.testing.assert_allclose(ft.backward(th, lam), ref_grad, atol=1e-12, rtol=0)
+        other = rng.normal(size=a.n_params)  # an energy between gradients (work buffers only)
+        assert ft.energy(other, d) == pytest.approx(
+            adjoint_gradient(tape, other, d)[0], abs=1e-12)

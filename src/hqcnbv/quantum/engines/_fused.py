@@ -46,7 +46,8 @@ class FusedTape:
     the others in high passes of at most ``L - m`` qubits (:mod:`._fused_kernel`). Permutations
     and phases are passes of their own; the gate layers before the first of them act on
     ``|0...0>`` and are made as one product state. The forward run keeps the state at the end
-    of every parametrised layer, and the adjoint sweep (:func:`adjoint_gradient
+    of every parametrised layer (a run up to a permutation whose last layer is kept is made in
+    that layer's slot: no copy), and the adjoint sweep (:func:`adjoint_gradient
     <hqcnbv.quantum.engines._adjoint.adjoint_gradient>`'s Notes) takes each layer's terms from
     the adjoint state and that kept state, then un-applies the layer to the adjoint state only
     (:meth:`backward`); the first parametrised layer is not un-applied, and nothing before it is
@@ -105,6 +106,15 @@ class FusedTape:
         self.prefix = 0
         while self.prefix < len(self.passes) and self.passes[self.prefix][0] in ("low", "high"):
             self.prefix += 1
+        # home[i]: the kept slot the run from pass i (a permutation; -1: the product state) up
+        # to the next permutation is made in, when the run's last layer is kept: that layer's
+        # end is then kept without a copy (the next permutation gathers out of the slot)
+        self.home: dict[int, int] = {}
+        starts = [-1] + [i for i, ps in enumerate(self.passes) if ps[0] == "perm"]
+        for k, i in enumerate(starts):
+            j = starts[k + 1] if k + 1 < len(starts) else len(self.passes)
+            if j - 1 > i and self.passes[j - 1][3] in self.kept:  # a run that is not empty
+                self.home[i] = self.kept[self.passes[j - 1][3]]
         self._bufs: NDArray[np.float64] | None = None
         self._keep: NDArray[np.float64] | None = None
 
@@ -173,31 +183,35 @@ class FusedTape:
         (for :meth:`backward`)."""
         theta = np.ascontiguousarray(theta, dtype=np.float64)
         bufs = self._buffers()
-        cur, other = 0, 1
         cs, sns = self._angles(theta)
         t = self.tape
         done = self.prefix
+        home = self.home.get(-1) if keep else None
         kept_prefix = [li for li in self.kept if any(
             ps[3] == li for ps in self.passes[:self.prefix])] if keep else []
         for li in kept_prefix:  # the product state at the end of each kept prefix layer
-            stop = max(i for i, ps in enumerate(self.passes) if ps[3] == li) + 1
-            self._product(self._kept()[self.kept[li]], stop, cs, sns)
-        self._product(bufs[cur], done, cs, sns)
+            if self.kept[li] != home:
+                stop = max(i for i, ps in enumerate(self.passes) if ps[3] == li) + 1
+                self._product(self._kept()[self.kept[li]], stop, cs, sns)
+        x = bufs[0] if home is None else self._kept()[home]
+        self._product(x, done, cs, sns)
         for i in range(done, len(self.passes)):
             kind, ts, _, li = self.passes[i]
-            x = bufs[cur]
             if kind == "perm":
-                fk.gather_pair(x, t.perms[t.ops[ts[0], 1]], bufs[other])
-                cur, other = other, cur
+                home = self.home.get(i) if keep else None
+                dst = (next(b for b in bufs[:2] if not np.shares_memory(b, x)) if home is None
+                       else self._kept()[home])
+                fk.gather_pair(x, t.perms[t.ops[ts[0], 1]], dst)
+                x = dst
             elif kind == "phase":
                 k = int(ts[0])
                 _phase(x, t.phases[t.ops[k, 1]], t.scales[k] * theta[t.ops[k, 2]])
             else:
                 self._apply(x, i, cs, sns)
-            if keep and li in self.kept and (i + 1 == len(self.passes)
-                                             or self.passes[i + 1][3] != li):
-                np.copyto(self._kept()[self.kept[li]], bufs[cur])
-        return bufs[cur]
+            if keep and li in self.kept and self.kept[li] != home and (
+                    i + 1 == len(self.passes) or self.passes[i + 1][3] != li):
+                np.copyto(self._kept()[self.kept[li]], x)
+        return x
 
     # -- backward ---------------------------------------------------------------------------
     def backward(self, theta: NDArray[np.float64], lam: NDArray[np.float64]
@@ -262,4 +276,5 @@ class FusedTape:
     def energy(self, theta: NDArray[np.float64], diagonal: NDArray[np.float64]) -> float:
         """``<psi|D|psi>`` for the diagonal ``D`` at ``theta``."""
         x = self.forward(theta)
-        return float(np.dot(x[0] * x[0] + x[1] * x[1], diagonal))
+        return float(fk.weighted_sum(x, np.ascontiguousarray(diagonal, dtype=np.float64),
+                                     np.empty((0, 0))))

@@ -21,9 +21,10 @@ from numpy.typing import NDArray
 from hqcnbv.quantum.engines._kernel import _jit
 
 __all__ = ["low_forward", "high_forward", "low_backward", "high_backward", "gather_pair",
-           "cvar_weights"]
+           "cvar_weights", "weighted_sum"]
 
 _H, _RY, _RX = 0, 1, 2
+_CHUNK = 4096  # amplitudes per partial sum of weighted_sum (bounds the rounding of one sum)
 _SMALL = 16  # strides below this take one scalar loop (views of fewer amplitudes do not pay)
 
 
@@ -292,3 +293,36 @@ def cvar_weights(x: NDArray[np.float64], order: NDArray[np.int64],
         k = order[j]
         d[k] = (values[k] - vb) / alpha
     return vb
+
+
+
+@_jit(fastmath=True)
+def weighted_sum(x: NDArray[np.float64], d: NDArray[np.float64],
+                 lam: NDArray[np.float64]) -> float:
+    """``sum_k d_k |x_k|^2`` of the state ``x = (re, im)`` in one sweep (no temporaries), and
+    ``lam = d x`` (the adjoint start ``O psi``) in the same sweep when ``lam`` has the shape
+    of ``x`` (pass a ``(0, 0)`` array for the sum alone). Partial sums per chunk of
+    :data:`_CHUNK` amplitudes, added in order: rounding as a pairwise sum's, not a running
+    sum's over ``2^n`` terms."""
+    size = x.shape[1]
+    xr = x[0]
+    xi = x[1]
+    out = lam.shape[0] == 2
+    total = 0.0
+    for a in range(0, size, _CHUNK):
+        b = min(a + _CHUNK, size)
+        acc = 0.0
+        if out:
+            lr = lam[0]
+            li = lam[1]
+            for k in range(a, b):
+                wr = d[k] * xr[k]
+                wi = d[k] * xi[k]
+                lr[k] = wr
+                li[k] = wi
+                acc += wr * xr[k] + wi * xi[k]
+        else:
+            for k in range(a, b):
+                acc += d[k] * (xr[k] * xr[k] + xi[k] * xi[k])
+        total += acc
+    return total

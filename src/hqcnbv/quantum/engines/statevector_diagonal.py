@@ -13,7 +13,7 @@ from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.engines import _kernel, _kernel_diag
 from hqcnbv.quantum.engines._adjoint import Tape, adjoint_gradient, tape_of, tape_states
 from hqcnbv.quantum.engines._fused import FUSION_THRESHOLD, FusedTape
-from hqcnbv.quantum.engines._fused_kernel import cvar_weights
+from hqcnbv.quantum.engines._fused_kernel import cvar_weights, weighted_sum
 from hqcnbv.quantum.engines._program import Program, compilable
 from hqcnbv.quantum.engines.base import check_thetas, sample_counts
 from hqcnbv.quantum.engines.costs import (
@@ -249,10 +249,8 @@ class DiagonalStatevectorProblem(DiagonalBookkeeping):
         else:
             d = np.empty(self.cost.size)
             offset = cvar_weights(x, self.cost.order, self.cost.values, alpha, d)
-        value = float(np.dot(x[0] * x[0] + x[1] * x[1], d))
         lam = ft.adjoint_buffer(x)
-        np.multiply(d, x[0], out=lam[0])
-        np.multiply(d, x[1], out=lam[1])
+        value = float(weighted_sum(x, d, lam))  # and lam = d x, in one sweep
         return value + offset, ft.backward(theta, lam)
 
     def gradient(self, theta: NDArray[np.float64], *,
