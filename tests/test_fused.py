@@ -10,6 +10,7 @@ from qiskit.quantum_info import Statevector
 from hqcnbv.quantum.ansatz import build_ansatz
 from hqcnbv.quantum.diagonal import DiagonalCost
 from hqcnbv.quantum.encoding import QubitLayout
+from hqcnbv.quantum.engines import _fused_kernel as fk
 from hqcnbv.quantum.engines import make_engine
 from hqcnbv.quantum.engines._adjoint import adjoint_gradient, tape_of, tape_states
 from hqcnbv.quantum.engines._fused import FUSION_THRESHOLD, FusedTape
@@ -159,3 +160,34 @@ def test_kept_states_survive_successive_calls(which: str) -> None:
         other = rng.normal(size=a.n_params)  # an energy between gradients (work buffers only)
         assert ft.energy(other, d) == pytest.approx(
             adjoint_gradient(tape, other, d)[0], abs=1e-12)
+
+
+def test_backward_passes_undo_lam_only_after_their_terms() -> None:
+    # undo: the block's terms, then its gates un-applied to lam alone (as the forward pass
+    # with negated sines, after the terms); the state p is left as it is
+    rng = np.random.default_rng(9)
+    n, low, m = 8, 4, 2
+    p = rng.normal(size=(2, 1 << n))
+    lam = rng.normal(size=(2, 1 << n))
+    cs, sns = np.cos([0.3, 1.1, -0.7]), np.sin([0.3, 1.1, -0.7])
+    codes = np.array([1, 2, 0], dtype=np.int64)
+    for kind, qubits in (("low", np.array([0, 3, 2], dtype=np.int64)),
+                         ("high", np.array([4, 6, 7], dtype=np.int64))):
+        qs = np.sort(qubits)
+        rows = (1 << n) >> (low if kind == "low" else m + qs.size)
+        parts = [np.empty((rows, 3)), np.empty((rows, 3))]
+        states = [(p.copy(), lam.copy()), (p.copy(), lam.copy())]
+        for undo, part, (pp, ll) in zip((False, True), parts, states, strict=True):
+            if kind == "low":
+                fk.low_backward(pp, ll, low, codes, qubits, cs, sns, undo, part)
+            else:
+                fk.high_backward(pp, ll, m, codes, qubits, cs, sns, qs, undo, part)
+        ref = states[0][1]
+        if kind == "low":
+            fk.low_forward(ref[0], ref[1], low, codes, qubits, cs, -sns)
+        else:
+            fk.high_forward(ref[0], ref[1], m, codes, qubits, cs, -sns, qs)
+        np.testing.assert_array_equal(parts[1], parts[0])
+        np.testing.assert_array_equal(states[1][0], p)
+        np.testing.assert_allclose(states[1][1], ref, atol=1e-14, rtol=0)
+        assert not np.allclose(ref, lam)

@@ -247,27 +247,39 @@ class FusedTape:
                     np.dot(d, lam[0] * x[1] - lam[1] * x[0]))
                 _phase(lam, d, -t.scales[k] * theta[t.ops[k, 2]])
                 continue
-            if x is not None:
+            undo = li != self.first_layer
+            if x is None:  # no parameter: un-applied only
                 for i in mine:
-                    self._terms(x, lam, i, cs, sns, grad)
-            if li != self.first_layer:
-                for i in mine:
+                    self._apply(lam, i, cs, -sns)
+                continue
+            # every term of the layer is taken before any of its passes is un-applied: the
+            # others' terms, then one pass (the low one: the costliest) with its un-applying
+            # in the same blocked sweep (its blocks are disjoint), then the others un-applied
+            fused = mine[0] if self.passes[mine[0]][0] == "low" else mine[-1]
+            rest = [i for i in mine if i != fused]
+            for i in rest:
+                self._terms(x, lam, i, cs, sns, grad, False)
+            self._terms(x, lam, fused, cs, sns, grad, undo)
+            if undo:
+                for i in rest:
                     self._apply(lam, i, cs, -sns)
         return grad
 
     def _terms(self, x: NDArray[np.float64], lam: NDArray[np.float64], i: int,
                cs: NDArray[np.float64], sns: NDArray[np.float64],
-               grad: NDArray[np.float64]) -> None:
-        """Add gate pass ``i``'s terms ``scale Re <lam| -iG |x>`` to ``grad``."""
+               grad: NDArray[np.float64], undo: bool) -> None:
+        """Add gate pass ``i``'s terms ``scale Re <lam| -iG |x>`` to ``grad``; ``undo``: then
+        un-apply the pass to ``lam`` (in the same blocked sweep)."""
         kind, ts, qs, _ = self.passes[i]
         t = self.tape
         codes, qubits = t.ops[ts, 0], t.ops[ts, 1]
         if kind == "low":
             part = np.empty(((1 << self.n) >> self.low, ts.size))
-            fk.low_backward(x, lam, self.low, codes, qubits, cs[ts], sns[ts], False, part)
+            fk.low_backward(x, lam, self.low, codes, qubits, cs[ts], sns[ts], undo, part)
         else:
             part = np.empty(((1 << self.n) >> (self.run + qs.size), ts.size))
-            fk.high_backward(x, lam, self.run, codes, qubits, cs[ts], sns[ts], qs, False, part)
+            fk.high_backward(x, lam, self.run, codes, qubits, cs[ts], sns[ts], qs, undo,
+                             part)
         sums = part.sum(axis=0)
         for g, k in enumerate(ts):
             if codes[g] in (_RY, _RX):

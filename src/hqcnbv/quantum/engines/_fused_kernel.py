@@ -8,7 +8,8 @@ Two block shapes: a *low* pass takes ``2^L`` contiguous amplitudes (gates on qub
 a *high* pass fixes every index bit except the run bits ``0 .. m-1`` and the (at most
 ``L - m``) gate qubits, so a block is ``2^h`` contiguous runs of ``2^m`` amplitudes. The
 backward passes return one partial sum per block and gate (summed by the caller in block
-order).
+order) and may un-apply their gates to the adjoint state in the same sweep (after the block's
+terms, while it is in cache).
 """
 
 from __future__ import annotations
@@ -117,17 +118,6 @@ def _small_terms(pr: NDArray[np.float64], pi: NDArray[np.float64], lr: NDArray[n
     return acc
 
 
-@_jit(fastmath=True)
-def _terms_undo(pr: NDArray[np.float64], pi: NDArray[np.float64], lr: NDArray[np.float64],
-                li: NDArray[np.float64], a: int, s: int, m: int, code: int, c: float,
-                sn: float) -> float:
-    """:func:`_terms`, then the gate un-applied to both states (``sn`` negated)."""
-    acc = _terms(pr, pi, lr, li, a, s, m, code)
-    _pairs(pr, pi, a, s, m, code, c, -sn)
-    _pairs(lr, li, a, s, m, code, c, -sn)
-    return acc
-
-
 @_jit()
 def _high_base(block: int, m: int, qs: NDArray[np.int64]) -> np.int64:
     """First index of high-pass block ``block``: its number spread over the free bits (every
@@ -195,10 +185,10 @@ def high_forward(re: NDArray[np.float64], im: NDArray[np.float64], m: int,
 def low_backward(p: NDArray[np.float64], lam: NDArray[np.float64], low: int,
                  codes: NDArray[np.int64], qubits: NDArray[np.int64], cs: NDArray[np.float64],
                  sns: NDArray[np.float64], undo: bool, part: NDArray[np.float64]) -> None:
-    """Backward over the gates (already in backward order) of a low pass on ``p, lam`` (each
-    ``(2, 2^n)``): ``part[block, g]`` = that block's ``Re <lam| -iG_g |p>`` at gate ``g``, the
-    gate then un-applied to both when ``undo`` (else both are left as they are: the gates of
-    one layer commute, so all terms may be taken at the same cut)."""
+    """The terms of a low pass's gates on ``p, lam`` (each ``(2, 2^n)``): ``part[block, g]``
+    = that block's ``Re <lam| -iG_g |p>``, every term at the same cut (the gates of one layer
+    commute); then, when ``undo``, the gates un-applied to that block of ``lam`` alone while it
+    is in cache (``p`` is left as it is)."""
     size = p.shape[1]
     blk = 1 << low
     pr = p[0]
@@ -209,21 +199,23 @@ def low_backward(p: NDArray[np.float64], lam: NDArray[np.float64], low: int,
         base = np.int64(b) << low
         for g in range(codes.shape[0]):
             s = 1 << qubits[g]
-            code = codes[g]
             if s < _SMALL:
-                acc = _small_terms(pr, pi, lr, li, base, base + blk, s, code)
-                if undo:
-                    _small(pr, pi, base, base + blk, s, code, cs[g], -sns[g])
-                    _small(lr, li, base, base + blk, s, code, cs[g], -sns[g])
-                part[np.int64(b), g] = acc
+                part[np.int64(b), g] = _small_terms(pr, pi, lr, li, base, base + blk, s,
+                                                    codes[g])
                 continue
             acc = 0.0
             for a in range(base, base + blk, 2 * s):
-                if undo:
-                    acc += _terms_undo(pr, pi, lr, li, a, s, s, code, cs[g], sns[g])
-                else:
-                    acc += _terms(pr, pi, lr, li, a, s, s, code)
+                acc += _terms(pr, pi, lr, li, a, s, s, codes[g])
             part[np.int64(b), g] = acc
+        if not undo:
+            continue
+        for g in range(codes.shape[0]):
+            s = 1 << qubits[g]
+            if s < _SMALL:
+                _small(lr, li, base, base + blk, s, codes[g], cs[g], -sns[g])
+                continue
+            for a in range(base, base + blk, 2 * s):
+                _pairs(lr, li, a, s, s, codes[g], cs[g], -sns[g])
 
 
 @_jit(fastmath=True)
@@ -248,12 +240,16 @@ def high_backward(p: NDArray[np.float64], lam: NDArray[np.float64], m: int,
             for c in range(1 << h):
                 if offs[c] & s:
                     continue
-                a = base + offs[c]
-                if undo:
-                    acc += _terms_undo(pr, pi, lr, li, a, s, run, codes[g], cs[g], sns[g])
-                else:
-                    acc += _terms(pr, pi, lr, li, a, s, run, codes[g])
+                acc += _terms(pr, pi, lr, li, base + offs[c], s, run, codes[g])
             part[np.int64(b), g] = acc
+        if not undo:
+            continue
+        for g in range(codes.shape[0]):
+            s = 1 << qubits[g]
+            for c in range(1 << h):
+                if offs[c] & s:
+                    continue
+                _pairs(lr, li, base + offs[c], s, run, codes[g], cs[g], -sns[g])
 
 
 @_jit()
