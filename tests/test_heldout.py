@@ -44,7 +44,7 @@ def test_heldout_scenes_are_thirty_six_generated_and_the_two_maps() -> None:
     seeds = [s for _, s, _ in gen]
     assert len(set(seeds)) == 36 and all(s in HELD_OUT_SEEDS for s in seeds)
     assert scenes[36:] == ("map:depot", "map:tb3_sandbox")
-    assert h.seeds == 3 and h.start == "random"  # more scenes, fewer seeds
+    assert h.seeds == 1 and h.start == "random"  # the scene is the unit: one start each
     # every one of them is refused as a tuning scene: tuning and evaluation stay apart
     for ref in scenes:
         with pytest.raises(ConfigError):
@@ -96,7 +96,7 @@ def test_quick_suite_runs_a_slice_of_the_heldout_experiment() -> None:
 
 def test_tiny_heldout_sweep_reports_per_scene_and_pooled(tmp_path: Path) -> None:
     scenes = (generated_ref("rooms", 1000000, (12.0, 12.0)), "map:tb3_sandbox")
-    exp = replace(_heldout(), scenes=scenes,
+    exp = replace(_heldout(), scenes=scenes, seeds=3,  # seeds nested in scenes
                   arms=(Arm("A", "random", {"max_step": 2.0}), Arm(GREEDY, "random",
                                                                     {"max_step": 3.0})))
     suite = SuiteConfig((exp,), seeds=3, max_views={"*": 4}, resolution=0.5)
@@ -108,6 +108,10 @@ def test_tiny_heldout_sweep_reports_per_scene_and_pooled(tmp_path: Path) -> None
     rep = build_report(tmp_path)
     assert rep.n_ok == 12
     text = (tmp_path / "REPORT.md").read_text()
+    # the suite's time against its budget, from the runs' CPU times, by experiment
+    assert "- CPU time by experiment [s]: H " in text
+    assert "- The suite without TEAM: " in text and "within its budget of 15 min" in text
+    assert "The suite with TEAM" not in text  # no team experiment in this suite
     section = text[text.index("### H:"):text.index("## Planning time")]
     assert "| rooms-1000000 (12x12) | A | 3 |" in section
     assert "| tb3_sandbox | Greedy (ours) | 3 |" in section

@@ -45,7 +45,8 @@ def register(subparsers: Any) -> None:
                     "Rerunning skips finished runs and retries failed ones.")
     p.add_argument("--out", required=True, metavar="DIR", help="sweep directory (created)")
     p.add_argument("--seeds", type=_positive, default=None,
-                   help="seeds per arm and scene (default 10; 2 with --quick)")
+                   help="at most this many seeds per arm and scene (default 10; 2 with --quick); "
+                        "each experiment's own count is in its table")
     p.add_argument("--master-seed", type=int, default=2025,
                    help="entropy of every run's SeedSequence (default 2025)")
     p.add_argument("--only", default=None, metavar="E1,E5",

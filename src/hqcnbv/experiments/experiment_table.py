@@ -20,7 +20,8 @@ __all__ = [
     "TOUR", "HQC_EXACT", "ORACLE", "CLASSICAL", "CONTROL_ARMS", "OURS_ARMS", "HELD_OUT",
     "OBJECTIVE_ID", "OBJECTIVE_ARMS", "OBJ_MEAN", "OBJ_CVAR", "OBJ_EXACT", "OBJ_RANDOM", "NOISE",
     "NOISE_DEVICES", "NOISE_ARMS", "HELD_OUT_KINDS", "HELD_OUT_PER_KIND",
-    "HELD_OUT_SEEDS_PER_SCENE", "REAL_MAPS", "heldout_scenes", "heldout_arms", "HELD_OUT_ARMS",
+    "HELD_OUT_SEEDS_PER_SCENE", "PAPER_SEEDS", "OBJECTIVE_SEEDS", "LOOKAHEAD_SEEDS",
+    "NOISE_SEEDS", "REAL_MAPS", "heldout_scenes", "heldout_arms", "HELD_OUT_ARMS",
     "HELD_OUT_SKIPPED", "arm_title", "ANSATZE", "HAMILTONIANS", "ENGINES", "EXPERIMENTS",
     "EXPERIMENT_IDS", "FIGURE_NAMES", "default_experiments", "stand_in_experiments", "TEAM_ID",
     "TEAM_ROBOTS", "TEAM_ROBOTS_CLASSICAL", "TEAM_PER_KIND", "TEAM_SEEDS", "TEAM_PLANNERS",
@@ -55,7 +56,17 @@ HELD_OUT = "H"
 #: Held-out generator kinds, scenes per kind, seeds per scene (the scene is the unit).
 HELD_OUT_KINDS: tuple[str, ...] = ("rooms", "maze", "clutter")
 HELD_OUT_PER_KIND = 12
-HELD_OUT_SEEDS_PER_SCENE = 3
+HELD_OUT_SEEDS_PER_SCENE = 1
+#: Seeds of the paper's experiments E1-E6 (fixed starts: a seed varies only the runs' own
+#: randomness, the circuit's initial angles and shots), of the objective (E7) and lookahead
+#: (E8) experiments on their fixed scene sets, and of the device-noise experiment (N). The
+#: default suite's compute is held to 15 minutes on 2 cores (``SUITE_BUDGET_S``); where seeds
+#: had to give, the held-out experiment keeps its 38 scenes (the scene is the unit) and
+#: runs one start each.
+PAPER_SEEDS = 5
+OBJECTIVE_SEEDS = 3
+LOOKAHEAD_SEEDS = 3
+NOISE_SEEDS = 2
 #: The shipped real ROS maps (``tests/data/maps/``) of the held-out experiment.
 REAL_MAPS: tuple[str, ...] = ("depot", "tb3_sandbox")
 #: Arm labels of the ablations (each is also the option value it sets).
@@ -210,22 +221,24 @@ _ORACLE = Arm(ORACLE, BOUND_PLANNER, {"exact": False})
 EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment("E1", "Entanglement ablation: coverage against views", "Fig. 2", ("S1", "S2"),
                (*(Arm(a, "hqc", _hqc(ansatz=a)) for a in ANSATZE), _GREEDY, _TOUR),
-               start="fixed"),
+               start="fixed", seeds=PAPER_SEEDS),
     Experiment("E2", "Coherence ablation: coverage against views", "Fig. 3", ("S1", "S2"),
                (*(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS), _GREEDY, _TOUR),
-               start="fixed"),
+               start="fixed", seeds=PAPER_SEEDS),
     Experiment("E3", "Convergence of one optimisation: normalised gap against iteration",
                "Fig. 4 (left)", ("S1", "S2"),
                tuple(Arm(h, "hqc", _hqc(hamiltonian=h)) for h in HAMILTONIANS),
-               kind="convergence", start="fixed"),
+               kind="convergence", start="fixed", seeds=PAPER_SEEDS),
     Experiment("E4", "Scaling: HQC-NBV coverage against views on S1-S4", "Fig. 4 (right)",
-               ("S1", "S2", "S3", "S4"), (_MAIN, _GREEDY, _TOUR, _ORACLE), start="fixed"),
+               ("S1", "S2", "S3", "S4"), (_MAIN, _GREEDY, _TOUR, _ORACLE), start="fixed",
+               seeds=PAPER_SEEDS),
     Experiment("E5", "Comparison with classical planners", "Figs. 6, 7",
                ("S1", "S2", "S3", "S4"),
                (_MAIN, Arm(RH_NBV, "rhnbv"), Arm(FRONTIER, "frontier"), _GREEDY, _TOUR,
-                Arm(HQC_EXACT, "hqc", _hqc(optimizer="exact")), _ORACLE), start="fixed"),
+                Arm(HQC_EXACT, "hqc", _hqc(optimizer="exact")), _ORACLE), start="fixed",
+               seeds=PAPER_SEEDS),
     Experiment("E6", "Sample views planned by HQC-NBV", "Fig. 5", ("S1", "S2", "S3"),
-               (_MAIN,), kind="samples", start="fixed"),
+               (_MAIN,), kind="samples", start="fixed", seeds=PAPER_SEEDS),
     Experiment("T", "Planning time per view by engine", "", ("S1",),
                tuple(Arm(e, "hqc", _hqc(engine=e)) for e in ENGINES),
                kind="timing", seeds=1, max_views=6),
@@ -287,7 +300,7 @@ NOISE_ARMS: tuple[Arm, ...] = (
 )
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     NOISE, "Device noise: HQC-NBV on fake IBM devices (fast path), coverage and decisions", "",
-    ("S1", "S2"), NOISE_ARMS, seeds=3, max_views=6))
+    ("S1", "S2"), NOISE_ARMS, seeds=NOISE_SEEDS, max_views=6))
 #: Id of the objective experiment (beyond the paper: its eq. 1 as the circuit's cost).
 OBJECTIVE_ID = "E7"
 _OBJ: dict[str, Any] = {"formulation": "objective"}
@@ -309,7 +322,8 @@ OBJECTIVE_ARMS: tuple[Arm, ...] = (
 # for the target on them (those runs are shared with H)
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     OBJECTIVE_ID, "Eq. 1 as the cost: the objective formulation, its controls and the planners",
-    "", ("S1", "S2", "S3", "S4", *heldout_scenes(per_kind=0)), OBJECTIVE_ARMS))
+    "", ("S1", "S2", "S3", "S4", *heldout_scenes(per_kind=0)), OBJECTIVE_ARMS,
+    seeds=OBJECTIVE_SEEDS))
 
 #: Id of the lookahead experiment (beyond the paper: two views chosen jointly).
 LOOKAHEAD_ID = "E8"
@@ -331,7 +345,7 @@ LOOKAHEAD_ARMS: tuple[Arm, ...] = (
 )
 EXPERIMENTS = (*EXPERIMENTS, Experiment(
     LOOKAHEAD_ID, "Lookahead: two views planned jointly on two registers (beyond the paper)",
-    "", ("S1", "S2", "S3"), LOOKAHEAD_ARMS, seeds=5))
+    "", ("S1", "S2", "S3"), LOOKAHEAD_ARMS, seeds=LOOKAHEAD_SEEDS))
 
 #: Arms of the comparison experiments left out of the held-out one, for the suite's budget:
 #: the expectation variant of the objective formulation (its default, CVaR, stays) and the

@@ -17,7 +17,7 @@ from hqcnbv.experiments.claims import RULES, ClaimResult
 from hqcnbv.experiments.compare import METRICS
 from hqcnbv.experiments.controls import control_lines
 from hqcnbv.experiments.cover_ratio import cover_ratio_lines
-from hqcnbv.experiments.experiment_table import NOISE
+from hqcnbv.experiments.experiment_table import NOISE, TEAM_ID
 from hqcnbv.experiments.noise import noise_lines
 from hqcnbv.experiments.readme import summary_lines
 from hqcnbv.experiments.render_compare import bound_lines, comparison_lines, difference_lines
@@ -25,7 +25,7 @@ from hqcnbv.experiments.reportdata import ReportData, ReportFigures
 from hqcnbv.experiments.results import BoundRow, Results, RunSeries
 from hqcnbv.experiments.scenes import scene_label
 from hqcnbv.experiments.stats import stat
-from hqcnbv.experiments.tasks import SUITE_BUDGET_S
+from hqcnbv.experiments.tasks import SUITE_BUDGET_S, TEAM_SUITE_BUDGET_S
 from hqcnbv.experiments.team import team_lines
 
 __all__ = ["TABLE_RULES", "render_report", "verdict_text", "session_lines"]
@@ -75,8 +75,11 @@ def session_lines(sessions: Sequence[dict[str, Any]]) -> list[str]:
     out = []
     for s in sessions:
         rev = (s.get("revision") or {}).get("describe", "unknown")
+        argv = list(s.get("argv") or [])
+        only = argv[argv.index("--only") + 1] if "--only" in argv[:-1] else "all"
         out.append(f"  - session {s.get('started_utc', '?')}: backend {s.get('backend', '?')}, "
-                   f"commit {rev}, {float(s.get('wall_time_s') or 0):.1f} s, ran "
+                   f"commit {rev}, experiments {only}, "
+                   f"{float(s.get('wall_time_s') or 0):.1f} s, ran "
                    f"{s.get('ran', '?')}, skipped {s.get('skipped', '?')}, failed "
                    f"{s.get('failed', '?')}" + (", interrupted" if s.get("interrupted") else ""))
     return out
@@ -107,9 +110,11 @@ def _setup(data: ReportData, counts: tuple[int, int, int]) -> list[str]:
         L.append("- Machine: not recorded (no sweep session)")
     L.append(f"- Package versions in the run records: {', '.join(versions) or 'none'}"
              + (" (**mixed**: runs from different versions)" if len(versions) > 1 else ""))
-    L.append(f"- Seeds: {suite.seeds} per arm and scene, master seed {suite.master_seed}; run "
-             f"i uses `SeedSequence(entropy={suite.master_seed}, spawn_key=(i,))` (recorded "
-             "in each run's config)")
+    per_seeds = ", ".join(f"{e.id} {min(e.seeds or suite.seeds, suite.seeds)}"
+                          for e in suite.selected())
+    L.append(f"- Seeds per arm and scene: {per_seeds} (at most {suite.seeds}); master seed "
+             f"{suite.master_seed}; run i uses `SeedSequence(entropy={suite.master_seed}, "
+             "spawn_key=(i,))` (recorded in each run's config)")
     L.append(f"- Configuration: {'quick (CI)' if suite.quick else 'full'}; coverage target "
              f"{suite.coverage_target:g} (runs go to the view budget so that curves extend); "
              f"view budget {dict(suite.max_views)}; stall after {suite.stall_views} views "
@@ -124,17 +129,37 @@ def _setup(data: ReportData, counts: tuple[int, int, int]) -> list[str]:
     L.append("- Tasks per experiment (a task shared by experiments counts in each): "
              + ", ".join(f"{k} {v}" for k, v in per_exp.items()))
     total = sum(float(s.get("wall_time_s") or 0.0) for s in sessions)
-    budget = "" if suite.quick else (
-        f" ({total / 60:.1f} min: {'within' if total <= SUITE_BUDGET_S else 'above'} the "
-        f"full suite's budget of {SUITE_BUDGET_S / 60:.0f} min on 2 cores; the report is "
-        f"built after it)")
-    L.append(f"- Wall time: {total:.1f} s over {len(sessions)} sweep session(s){budget}; "
-             f"compute time (sum over recorded runs) {run_wall:.1f} s")
+    L.append(f"- Wall time: {total:.1f} s over {len(sessions)} sweep session(s) (the report "
+             f"is built after them); compute time (sum over recorded runs) {run_wall:.1f} s")
+    L += session_lines(sessions)
     if n_cpu:
         # the CPU time does not grow with the machine's load as the wall time does
         L.append(f"- CPU time of the {n_cpu} runs that record it: {run_cpu:.1f} s, "
                  f"{run_cpu / 120:.1f} min on 2 cores kept busy")
-    L += session_lines(sessions)
+        if not suite.quick:
+            L += _budget_lines(data, timed)
+    return L
+
+
+def _budget_lines(data: ReportData, timed: Sequence[RunSeries | BoundRow]) -> list[str]:
+    """CPU time by experiment (a shared run counted with the first experiment listing it) and
+    the suite's budgets on 2 cores, without the team experiment and with it."""
+    first = {t.id: t.memberships[0][0] for t in data.tasks if t.memberships}
+    by_exp: dict[str, float] = {}
+    for r in timed:
+        if np.isfinite(r.cpu_time_s):
+            e = first.get(r.run_id, "?")
+            by_exp[e] = by_exp.get(e, 0.0) + float(r.cpu_time_s)
+    order = [e.id for e in data.suite.selected() if e.id in by_exp]
+    L = ["- CPU time by experiment [s]: " + ", ".join(f"{e} {by_exp[e]:.1f}" for e in order)]
+    rest = sum(v for e, v in by_exp.items() if e != TEAM_ID)
+    for label, cpu, cap in (("without TEAM", rest, SUITE_BUDGET_S),
+                            ("with TEAM", sum(by_exp.values()), TEAM_SUITE_BUDGET_S)):
+        if label == "with TEAM" and TEAM_ID not in by_exp:
+            continue
+        L.append(f"- The suite {label}: {cpu:.1f} s of CPU, {cpu / 120:.1f} min on 2 cores "
+                 f"kept busy: {'within' if cpu / 2 <= cap else 'above'} its budget of "
+                 f"{cap / 60:.0f} min")
     return L
 
 

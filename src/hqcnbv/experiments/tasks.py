@@ -26,6 +26,7 @@ from hqcnbv.foundation.validation import check_int, check_real
 
 __all__ = [
     "SUITE_BUDGET_S",
+    "TEAM_SUITE_BUDGET_S",
     "SuiteConfig",
     "TaskSpec",
     "default_suite",
@@ -178,9 +179,10 @@ class SuiteConfig:
                 from None
 
 
-#: The full default suite's wall-time budget on 2 cores [s] (its report prints the measured
-#: time against it).
+#: The default suite's budget on 2 cores without the team experiment, and with it [s] (its
+#: report prints the measured times against them).
 SUITE_BUDGET_S = 15 * 60.0
+TEAM_SUITE_BUDGET_S = 20 * 60.0
 
 
 def default_suite(*, seeds: int = 10, master_seed: int = 2025,
