@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hqcnbv.errors import ConfigError
+from hqcnbv.foundation.jit import jit
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_positive
@@ -36,6 +37,84 @@ def _disk_offsets(clearance: float, resolution: float) -> tuple[NDArray[np.intp]
     k = disk.shape[0] // 2
     dr, dc = np.nonzero(disk)
     return (dr - k).astype(np.intp), (dc - k).astype(np.intp)
+
+
+@jit()
+def _standable(m: NDArray[np.int8], r: int, c: int, x_lo: float, x_hi: float, y_lo: float,
+               y_hi: float, res: float, dr: NDArray[np.intp], dc: NDArray[np.intp]) -> bool:
+    """:meth:`MotionModel.standable_at` of one cell, with its arithmetic."""
+    x = (c + 0.5) * res
+    y = (r + 0.5) * res
+    if not (x_lo <= x and x <= x_hi and y_lo <= y and y <= y_hi):
+        return False
+    n_rows, n_cols = m.shape
+    for k in range(dr.size):
+        rr = r + dr[k]
+        cc = c + dc[k]
+        if rr < 0 or rr >= n_rows or cc < 0 or cc >= n_cols or m[rr, cc] != FREE:
+            return False
+    return True
+
+
+@jit()
+def _touched_standable(m: NDArray[np.int8], ax: float, ay: float, bx: float, by: float,
+                       res: float, x_lo: float, x_hi: float, y_lo: float, y_hi: float,
+                       dr: NDArray[np.intp], dc: NDArray[np.intp]) -> bool:
+    """Whether every cell :meth:`MotionModel.touched_cells` gives for ``a``-``b`` [units] is
+    standable (the same arithmetic, cell by cell)."""
+    ax, ay, bx, by = ax / res, ay / res, bx / res, by / res
+    c0 = math.floor(min(ax, bx) - _TOUCH)
+    c1 = math.floor(max(ax, bx) + _TOUCH) + 1
+    r0 = math.floor(min(ay, by) - _TOUCH)
+    r1 = math.floor(max(ay, by) + _TOUCH) + 1
+    dx, dy = bx - ax, by - ay
+    norm = math.hypot(dx, dy)
+    nx = ny = 0.0
+    if norm > 0.0:
+        nx, ny = -dy / norm, dx / norm
+    for r in range(r0, r1):
+        for c in range(c0, c1):
+            if norm > 0.0:
+                base = (c - ax) * nx + (r - ay) * ny
+                e1 = base + nx
+                e2 = base + ny
+                e3 = base + nx + ny
+                lo = min(min(base, e1), min(e2, e3))
+                hi = max(max(base, e1), max(e2, e3))
+                if not (lo <= _TOUCH and hi >= -_TOUCH):
+                    continue
+            if not _standable(m, r, c, x_lo, x_hi, y_lo, y_hi, res, dr, dc):
+                return False
+    return True
+
+
+@jit()
+def _swept_free(m: NDArray[np.int8], ax: float, ay: float, bx: float, by: float, res: float,
+                rad: float, n_rows: int, n_cols: int) -> bool:
+    """Whether every cell :meth:`MotionModel.swept_cells` gives for ``a``-``b`` [units] lies
+    in the grid and is known free in ``m`` (the same arithmetic, cell by cell)."""
+    xmin, xmax = min(ax, bx) - rad, max(ax, bx) + rad
+    ymin, ymax = min(ay, by) - rad, max(ay, by) + rad
+    c0 = math.floor(xmin / res - 0.5)
+    c1 = math.ceil(xmax / res - 0.5) + 1
+    r0 = math.floor(ymin / res - 0.5)
+    r1 = math.ceil(ymax / res - 0.5) + 1
+    dx, dy = bx - ax, by - ay
+    l2 = dx * dx + dy * dy
+    rad2 = rad * rad
+    for r in range(r0, r1):
+        yy = (r + 0.5) * res
+        for c in range(c0, c1):
+            xx = (c + 0.5) * res
+            t = 0.0
+            if l2 > 0.0:
+                t = min(max(((xx - ax) * dx + (yy - ay) * dy) / l2, 0.0), 1.0)
+            ex = xx - (ax + t * dx)
+            ey = yy - (ay + t * dy)
+            if ex * ex + ey * ey <= rad2:
+                if r < 0 or r >= n_rows or c < 0 or c >= n_cols or m[r, c] != FREE:
+                    return False
+    return True
 
 
 def polyline_length(points: list[Point] | tuple[Point, ...]) -> float:
@@ -281,7 +360,26 @@ class MotionModel(OptionsMixin):
         """
         if not (self.in_area(*a) and self.in_area(*b)):
             return False
-        rows, cols = self.touched_cells(b, b)  # the cheap test that rejects most moves first
+        # compiled: the arithmetic of touched_cells, standable_at and swept_cells, cell by
+        # cell (tested equal to the array path, _segment_is_valid_numpy)
+        mm = np.ascontiguousarray(m, dtype=np.int8)
+        res, cl = float(self.resolution), float(self.clearance)
+        dr, dc = _disk_offsets(self.clearance, self.resolution)
+        box = (cl, float(self.width - cl), cl, float(self.height - cl))
+        ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+        if not _touched_standable(mm, bx, by, bx, by, res, *box, dr, dc):
+            return False  # the cheap test that rejects most moves first
+        if not _swept_free(mm, ax, ay, bx, by, res, float(self.radius),
+                           int(round(self.height / res)), int(round(self.width / res))):
+            return False
+        return bool(_touched_standable(mm, ax, ay, bx, by, res, *box, dr, dc))
+
+    def _segment_is_valid_numpy(self, m: NDArray[np.int8], a: Point, b: Point) -> bool:
+        """:meth:`segment_is_valid` by the array methods: the reference of the compiled
+        path (tests)."""
+        if not (self.in_area(*a) and self.in_area(*b)):
+            return False
+        rows, cols = self.touched_cells(b, b)
         if not bool(self.standable_at(m, rows, cols).all()):
             return False
         rows, cols, outside = self.swept_cells(a, b)

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from hqcnbv.foundation.jit import jit
 from hqcnbv.sensor.camera import Camera, visible_cells
 from hqcnbv.world.grid import OCCUPIED, UNKNOWN
 from hqcnbv.world.pose import Pose
@@ -101,7 +102,8 @@ def wedge_sums(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
     wedge is summed from a cumulative sum by binary search, on the wedge's interval and its
     two ``2 pi`` shifts. Cells whose bearing lies within 1e-9 [rad] of
     a wedge edge are then decided by the wrap test itself, so the result equals the camera's
-    rule exactly, not just up to rounding.
+    rule exactly, not just up to rounding. Counts (``weight`` None) take the compiled
+    :func:`_wedge_counts`, the same tests cell by cell (tested equal to this path).
     """
     th = np.asarray(headings, dtype=np.float64).ravel()
     n_h = th.size
@@ -116,6 +118,10 @@ def wedge_sums(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
     half = camera.fov / 2.0 + 1e-12
     if camera.fov >= _TWO_PI - 1e-12 or half >= math.pi:  # the wedge is the whole circle
         return np.full(n_h, w.sum(), dtype=out_dtype)
+    if counting:
+        return np.asarray(_wedge_counts(np.ascontiguousarray(dx), np.ascontiguousarray(dy),
+                                        np.ascontiguousarray(th), half),
+                          dtype=np.int64)
     at_camera = dx * dx + dy * dy < 1e-18
     everywhere = w[at_camera].sum()
     if at_camera.any():
@@ -137,6 +143,55 @@ def wedge_sums(dx: NDArray[np.floating[Any]], dy: NDArray[np.floating[Any]],
     total = np.asarray(total, dtype=out_dtype)
     _settle_edges(total, b, ws, th, lo, hi, camera)
     return total
+
+
+@jit()
+def _wedge_counts(dx: NDArray[np.float64], dy: NDArray[np.float64], th: NDArray[np.float64],
+                  half: float) -> NDArray[np.int64]:
+    """The counting case of :func:`wedge_sums`, compiled: per heading and cell, the interval
+    tests of the binary search (a count per shifted interval holding the bearing), and for a
+    bearing within :data:`_EDGE` of one of the six edges the correction of
+    :func:`_settle_edges` (the camera's wrap test replaces whether any interval holds it),
+    so the counts equal the NumPy path's exactly."""
+    n_h = th.size
+    out = np.zeros(n_h, dtype=np.int64)
+    n = dx.size
+    bearing = np.empty(n, dtype=np.float64)
+    m = 0
+    everywhere = 0
+    for i in range(n):
+        if dx[i] * dx[i] + dy[i] * dy[i] < 1e-18:
+            everywhere += 1
+        else:
+            bearing[m] = math.atan2(dy[i], dx[i])
+            m += 1
+    lo = np.empty(3, dtype=np.float64)
+    hi = np.empty(3, dtype=np.float64)
+    for j in range(n_h):
+        t = th[j]
+        h = (t + math.pi) % _TWO_PI - math.pi if abs(t) > math.pi else t
+        lo[0], lo[1], lo[2] = h - half, h - half - _TWO_PI, h - half + _TWO_PI
+        hi[0], hi[1], hi[2] = h + half, h + half - _TWO_PI, h + half + _TWO_PI
+        total = everywhere
+        for i in range(m):
+            b = bearing[i]
+            inside = 0
+            near = False
+            for s in range(3):
+                if lo[s] <= b and b <= hi[s]:
+                    inside += 1
+                if ((lo[s] - _EDGE <= b and b <= lo[s] + _EDGE)
+                        or (hi[s] - _EDGE <= b and b <= hi[s] + _EDGE)):
+                    near = True
+            total += inside
+            if near:
+                a = b - t
+                a = (a + math.pi) % _TWO_PI - math.pi
+                by_camera = abs(a) <= half
+                if by_camera != (inside > 0):
+                    total += 1 if by_camera else -1
+        out[j] = total
+    return out
 
 
 def _settle_edges(total: NDArray[Any], b: NDArray[np.float64], ws: NDArray[Any],

@@ -12,7 +12,7 @@ from hqcnbv.errors import ConfigError
 from hqcnbv.foundation.limits import DEFAULT_LIMITS, Limits
 from hqcnbv.foundation.options import OptionsMixin
 from hqcnbv.foundation.validation import check_positive, check_real
-from hqcnbv.sensor.sightline import clear_mask, disc_cells
+from hqcnbv.sensor.sightline import visible_in
 from hqcnbv.world.grid import FREE, OCCUPIED
 from hqcnbv.world.pose import Pose
 
@@ -196,26 +196,21 @@ def visible_cells(
     every grid line it crosses (in grid units), and each piece of positive length is looked up
     once (Amanatides and Woo's grid traversal).
 
-    The candidates are those of :func:`candidate_cells`; each one's line of sight is decided
-    by the compiled traversal of :mod:`hqcnbv.sensor.sightline`, which does the arithmetic of
-    the vectorised :func:`_visible_numpy` operation for operation (the two are tested equal
-    cell for cell).
+    The candidates are those of :func:`candidate_cells` (restricted to ``among``), found by
+    the compiled :func:`hqcnbv.sensor.sightline.wedge_cells` with the camera's own float
+    arithmetic; each one's line of sight is decided by the compiled traversal of
+    :mod:`hqcnbv.sensor.sightline`, which does the arithmetic of the vectorised
+    :func:`_visible_numpy` operation for operation (the two are tested equal cell for cell).
     """
     if among is not None and among.shape != blocking.shape:
         raise ConfigError(f"shape {among.shape} differs from the map's {blocking.shape}",
                           field="among")
-    if camera.fov >= _FULL:  # no bearing test: the candidates are a disc
-        tested = np.ones(blocking.shape, dtype=np.bool_) if among is None else among
-        rows, cols = disc_cells(np.ascontiguousarray(tested, dtype=np.bool_), float(pose.x),
-                                float(pose.y), float(camera.range), float(resolution))
-    else:
-        rows, cols = candidate_cells(blocking.shape, pose, camera, resolution)
-        if among is not None:
-            keep = among[rows, cols]
-            rows, cols = rows[keep], cols[keep]
-    ok = clear_mask(np.ascontiguousarray(blocking, dtype=np.bool_), pose.x / resolution,
-                    pose.y / resolution, rows.astype(np.intp), cols.astype(np.intp))
-    return rows[ok], cols[ok]
+    blk = np.ascontiguousarray(blocking, dtype=np.bool_)
+    tested = blk if among is None else np.ascontiguousarray(among, dtype=np.bool_)
+    return visible_in(blk, tested, among is not None, float(pose.x), float(pose.y),
+                      float(camera.range), float(resolution), float(pose.theta),
+                      camera.fov / 2.0 + 1e-12, bool(camera.fov >= _FULL),
+                      pose.x / resolution, pose.y / resolution)
 
 
 def _visible_numpy(blocking: NDArray[np.bool_], pose: Pose, camera: Camera, resolution: float,

@@ -13,9 +13,10 @@ from numpy.typing import NDArray
 
 from hqcnbv.foundation.jit import jit
 
-__all__ = ["clear_mask", "disc_cells"]
+__all__ = ["clear_mask", "disc_cells", "wedge_cells", "visible_in"]
 
 _EPS = 1e-9
+_TWO_PI = 2.0 * math.pi
 
 
 @jit()
@@ -163,3 +164,67 @@ def disc_cells(among: NDArray[np.bool_], x: float, y: float, reach: float, resol
                 cols[n] = c
                 n += 1
     return rows[:n], cols[:n]
+
+
+@jit()
+def wedge_cells(among: NDArray[np.bool_], use_among: bool, x: float, y: float, reach: float,
+                resolution: float, theta: float, half: float, whole: bool
+                ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Cells whose centre is within ``reach`` [units] of ``(x, y)`` [units] and inside the
+    wedge of heading ``theta`` [rad], in row-major order, of ``among`` if ``use_among``: the
+    candidates of :func:`hqcnbv.sensor.camera.candidate_cells` in one compiled loop.
+
+    Notes
+    -----
+    The tests and their float arithmetic are the camera's: squared distance of the centre at
+    most ``reach**2 + 1e-9``; a centre at the camera (squared distance below 1e-18
+    [units^2]) is in every wedge, and with ``whole`` every centre is; otherwise
+    ``|((atan2(dy, dx) - theta) + pi) % (2 pi) - pi| <= half`` with ``half = fov / 2 + 1e-12``
+    (:meth:`~hqcnbv.sensor.camera.Camera.bearing_in_fov`).
+    """
+    n_rows, n_cols = among.shape
+    c0 = max(0, int(math.floor((x - reach) / resolution)))
+    c1 = min(n_cols, int(math.floor((x + reach) / resolution)) + 1)
+    r0 = max(0, int(math.floor((y - reach) / resolution)))
+    r1 = min(n_rows, int(math.floor((y + reach) / resolution)) + 1)
+    size = max(r1 - r0, 0) * max(c1 - c0, 0)
+    rows = np.empty(size, dtype=np.intp)
+    cols = np.empty(size, dtype=np.intp)
+    lim = reach * reach + _EPS
+    n = 0
+    for r in range(r0, r1):
+        ddy = (r + 0.5) * resolution - y
+        for c in range(c0, c1):
+            if use_among and not among[r, c]:
+                continue
+            ddx = (c + 0.5) * resolution - x
+            d2 = ddx * ddx + ddy * ddy
+            if d2 > lim:
+                continue
+            if not whole and not d2 < 1e-18:
+                a = math.atan2(ddy, ddx) - theta
+                a = (a + math.pi) % _TWO_PI - math.pi
+                if not abs(a) <= half:
+                    continue
+            rows[n] = r
+            cols[n] = c
+            n += 1
+    return rows[:n], cols[:n]
+
+
+@jit()
+def visible_in(blocking: NDArray[np.bool_], among: NDArray[np.bool_], use_among: bool,
+               x: float, y: float, reach: float, resolution: float, theta: float, half: float,
+               whole: bool, px: float, py: float
+               ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """The candidates of :func:`wedge_cells` whose line of sight from ``(px, py)`` [cells] is
+    clear (:func:`clear_mask`), in row-major order: the sensor's visibility in one call."""
+    rows, cols = wedge_cells(among, use_among, x, y, reach, resolution, theta, half, whole)
+    ok = clear_mask(blocking, px, py, rows, cols)
+    n = 0
+    for i in range(rows.size):
+        if ok[i]:
+            rows[n] = rows[i]
+            cols[n] = cols[i]
+            n += 1
+    return rows[:n].copy(), cols[:n].copy()
