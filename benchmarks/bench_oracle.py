@@ -3,6 +3,11 @@
 Usage: python benchmarks/bench_oracle.py [--time-limit-small 20] [--time-limit-large 40]
 The time limits are HiGHS's own per level (S1-S3 small, S4 large), to keep the run short.
 
+``--phases`` instead times the phases of ``oracle_bound(scene, exact=False)`` (how the
+reproduction suite runs it) on each scene (a name ``resolve_scene`` knows: a built-in, a YAML
+path or ``gen:KIND:SEED``): candidates, reduction, greedy and Lagrangian bound per level, and the
+whole call, e.g. ``--phases --scenes benchmarks/tuning_scenes/T2.yaml,gen:rooms:3``.
+
 ``--rhnbv`` instead runs the rhnbv planner on the same scenes (seeds 0-2, 56 views at most,
 coverage target 0.95) and prints what the bound is compared with: coverage after 11, 13, 16
 and 56 views, views to 90 %, path length, termination, median plan time and tree size.
@@ -45,6 +50,55 @@ def bench_rhnbv(scenes: list[str], seeds: range) -> None:
                   f"{statistics.median(tree):>5.0f}", flush=True)
 
 
+def bench_phases(scenes: list[str], repeat: int) -> None:
+    """Wall time [s] of each phase of the oracle bound with ``exact=False`` (best of
+    ``repeat``), and of the whole call."""
+    import math
+
+    from hqcnbv.experiments.scenes import resolve_scene
+    from hqcnbv.planners.oracle import (
+        OracleOptions,
+        candidate_views,
+        greedy_cover,
+        lagrangian_bound,
+        reduce_cover,
+    )
+
+    opts = OracleOptions(exact=False)
+    print(f"{'scene':32} {'cands':>6} {'reduce':>6} {'greedy':>6} {'lagr':>6} {'total':>6}")
+    for name in scenes:
+        scene = resolve_scene(name, None)
+        best: dict[str, float] = {}
+        for _ in range(repeat):
+            t: dict[str, float] = {}
+            t0 = time.perf_counter()
+            cands = candidate_views(scene, spacing=opts.spacing, headings=opts.headings,
+                                    camera=opts.camera, clearance=opts.clearance)
+            t["cands"] = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            red = reduce_cover(cands.cover, cands.start_cells, prune=opts.prune,
+                               merge=opts.merge)
+            t["reduce"] = time.perf_counter() - t0
+            t["greedy"] = t["lagr"] = 0.0
+            for level in opts.levels:
+                need = int(math.ceil(level * cands.n_free - 1e-9)) - int(cands.start_cells.size)
+                if need <= 0 or int(red.weights.sum()) < need:
+                    continue
+                t0 = time.perf_counter()
+                greedy_cover(red.mat, red.weights, need)
+                t["greedy"] += time.perf_counter() - t0
+                t0 = time.perf_counter()
+                # its own greedy run included: the call is the same before and after `upper`
+                lagrangian_bound(red.mat, red.weights, need, iterations=opts.lagrange_iterations)
+                t["lagr"] += time.perf_counter() - t0
+            t0 = time.perf_counter()
+            oracle_bound(scene, options=opts)
+            t["total"] = time.perf_counter() - t0
+            best = {k: min(v, best.get(k, math.inf)) for k, v in t.items()}
+        print(f"{name:32} {best['cands']:>6.2f} {best['reduce']:>6.2f} {best['greedy']:>6.2f} "
+              f"{best['lagr']:>6.2f} {best['total']:>6.2f}", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--scenes", default="S1,S2,S3,S4")
@@ -52,7 +106,13 @@ def main() -> None:
     ap.add_argument("--time-limit-large", type=float, default=40.0)
     ap.add_argument("--json", default=None, help="write every result here")
     ap.add_argument("--rhnbv", action="store_true", help="run the rhnbv episodes instead")
+    ap.add_argument("--phases", action="store_true",
+                    help="time the phases of the bound with exact=False instead")
+    ap.add_argument("--repeat", type=int, default=1, help="--phases: best of this many runs")
     args = ap.parse_args()
+    if args.phases:
+        bench_phases(args.scenes.split(","), args.repeat)
+        return
     if args.rhnbv:
         bench_rhnbv(args.scenes.split(","), range(3))
         return

@@ -10,6 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from hqcnbv.planners.oracle._kernels import BinaryCSR
 from hqcnbv.planners.oracle.solvers import greedy_cover
 
 __all__ = ["counting_bound", "lagrangian_bound"]
@@ -36,7 +37,7 @@ def counting_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int) ->
 
 
 def lagrangian_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, *,
-                     iterations: int = 300) -> float:
+                     iterations: int = 300, upper: int | None = None) -> float:
     """A valid lower bound on the fewest rows covering ``need`` weight (subgradient method).
 
     Relaxing ``y_e <= sum_j x_j`` with multipliers ``u >= 0`` gives
@@ -50,6 +51,9 @@ def lagrangian_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, 
         The problem (as in :mod:`~hqcnbv.planners.oracle.solvers`).
     iterations : int
         Polyak subgradient steps at most.
+    upper : int, optional
+        The size the Polyak steps aim at [rows] (default: :func:`greedy_cover`'s, computed
+        here, or the row count if ``need`` is out of its reach).
 
     Returns
     -------
@@ -58,21 +62,21 @@ def lagrangian_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, 
     """
     if need <= 0:
         return 0.0
-    a = mat.astype(np.float64).tocsr()
-    at = a.T.tocsr()
+    a = BinaryCSR(mat)  # its products equal SciPy's bit for bit, compiled
     w = weights.astype(np.float64)
     n, k = a.shape
-    sizes = np.asarray(a @ w).ravel()
+    sizes = a.row_sums(w)
     u = np.full(k, 1.0 / max(float(sizes.max()), 1.0))
     best = 0.0
-    target_ub = float(n)
-    g = greedy_cover(mat, weights, need)
-    if g is not None:
-        target_ub = float(len(g))
+    if upper is None:
+        g = greedy_cover(mat, weights, need)
+        upper = n if g is None else len(g)
+    target_ub = float(upper)
     step_scale = 2.0
     since = 0
     for _ in range(iterations):
-        red = 1.0 - a @ u
+        # red = 1 - a @ u; taken[e]: rows with red < 0 holding e (SciPy's figures bit for bit)
+        red, taken = a.reduced_costs(u)
         x = red < 0.0
         ratio = np.argsort(u / w, kind="stable")
         cum = np.cumsum(w[ratio])
@@ -88,10 +92,6 @@ def lagrangian_bound(mat: sp.csr_matrix, weights: NDArray[np.int64], need: int, 
             since += 1
             if since >= 20:
                 step_scale, since = step_scale / 2.0, 0
-        # the rows taken are few: summing them is exact (0/1 entries) and far cheaper
-        chosen = np.flatnonzero(x)
-        taken = (np.asarray(a[chosen].sum(axis=0)).ravel() if 4 * chosen.size < n
-                 else at @ x.astype(np.float64))
         sub = y - taken
         nrm = float(sub @ sub)
         if nrm <= 1e-18 or step_scale < 1e-6:

@@ -32,12 +32,15 @@ def _options(options: OracleOptions | None, overrides: dict[str, Any]) -> Oracle
     return dataclasses.replace(options or OracleOptions(), **overrides)
 
 
-def _lower_bounds(red: ReducedCover, need: int, mr: MilpResult,
-                  lagrange_iterations: int) -> dict[str, int]:
+def _lower_bounds(red: ReducedCover, need: int, mr: MilpResult, lagrange_iterations: int,
+                  greedy: list[int] | None) -> dict[str, int]:
     """Every lower bound on the views reaching ``need`` residual cells, start view included."""
     bounds = {"counting": 1 + counting_bound(red.mat, red.weights, need)}
     if lagrange_iterations > 0:
-        lag = lagrangian_bound(red.mat, red.weights, need, iterations=lagrange_iterations)
+        # the greedy cover was just found: the bound aims at its size without a second run
+        upper = int(red.mat.shape[0]) if greedy is None else len(greedy)
+        lag = lagrangian_bound(red.mat, red.weights, need, iterations=lagrange_iterations,
+                               upper=upper)
         bounds["lagrangian"] = 1 + int(math.ceil(lag - 1e-6))
     if mr.dual_bound is not None and math.isfinite(mr.dual_bound):
         bounds["milp"] = 1 + int(math.ceil(mr.dual_bound - 1e-6))
@@ -74,7 +77,7 @@ def _level_bound(level: float, cands: CandidateViews, red: ReducedCover, start: 
     best, source = mr.chosen, "milp"
     if greedy is not None and (best is None or len(greedy) < len(best)):
         best, source = greedy, "greedy"
-    bounds = _lower_bounds(red, need, mr, opts.lagrange_iterations)
+    bounds = _lower_bounds(red, need, mr, opts.lagrange_iterations, greedy)
     lower_source = max(bounds, key=lambda name: (bounds[name], name == "milp"))
     lower = bounds[lower_source]
     best_views = None if best is None else 1 + len(best)

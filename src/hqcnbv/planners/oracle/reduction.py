@@ -10,6 +10,8 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from hqcnbv.planners.oracle._kernels import dominated_mask
+
 __all__ = ["ReducedCover", "reduce_cover", "dominated_rows"]
 
 
@@ -62,65 +64,27 @@ def _merge_columns(mat: sp.csr_matrix, weights: NDArray[np.int64]
 def dominated_rows(mat: sp.csr_matrix, *, chunk: int = 1 << 24) -> NDArray[np.bool_]:
     """Rows whose set is a subset of another row's (equal sets: all but the first); empty rows.
 
-    Any dominator of a row must contain the row's rarest column, so rows are grouped by their
-    rarest column and compared only with the rows containing it, as packed bit sets restricted
-    to the words the group's rows occupy (``A`` is in ``B`` iff ``A & ~B == 0``).
+    Any dominator of a row must contain the row's rarest column (fewest rows, then lowest), so
+    each row is compared only with the rows containing it, as packed bit sets restricted to the
+    words the row occupies (``A`` is in ``B`` iff ``A & ~B == 0``), in a compiled loop that
+    stops at the first dominator.
 
     Parameters
     ----------
     mat : scipy.sparse matrix of bool, shape (n_rows, n_cols)
-        The sets, one per row.
+        The sets, one per row. A CSR ``mat`` has its indices sorted in place.
     chunk : int
-        Work budget of one vectorised comparison [array elements] (memory, not results).
+        Accepted for compatibility; unused (the compiled test needs no work budget).
 
     Returns
     -------
     ndarray of bool, shape (n_rows,)
         ``True`` where the row can be dropped without changing the optimum.
     """
-    n, k = mat.shape
+    del chunk
     a = mat.tocsr()
     a.sort_indices()
-    size = np.diff(a.indptr)
-    out = size == 0
-    nonempty = np.flatnonzero(size > 0)
-    if nonempty.size == 0:
-        return out
-    words = (k + 63) // 64
-    bits = np.zeros(n * words, dtype=np.uint64)
-    owner = np.repeat(np.arange(n), size)
-    np.bitwise_or.at(bits, owner * words + a.indices // 64,
-                     np.left_shift(np.uint64(1), (a.indices % 64).astype(np.uint64)))
-    bits = bits.reshape(n, words)
-    first_word = np.zeros(n, dtype=np.intp)
-    last_word = np.zeros(n, dtype=np.intp)
-    first_word[nonempty] = a.indices[a.indptr[:-1][nonempty]] // 64
-    last_word[nonempty] = a.indices[a.indptr[1:][nonempty] - 1] // 64
-    csc = a.tocsc()
-    cnt = np.diff(csc.indptr)
-    key = cnt[a.indices].astype(np.int64) * (k + 1) + a.indices
-    rare = np.minimum.reduceat(key, a.indptr[:-1][nonempty]) % (k + 1)
-    order = np.argsort(rare, kind="stable")
-    rows_sorted = nonempty[order]
-    rare_sorted = rare[order]
-    starts = np.flatnonzero(np.r_[True, rare_sorted[1:] != rare_sorted[:-1]])
-    ends = np.r_[starts[1:], rare_sorted.size]
-    for s, e in zip(starts, ends, strict=True):
-        col = int(rare_sorted[s])
-        pool = csc.indices[csc.indptr[col]:csc.indptr[col + 1]]
-        grp_all = rows_sorted[s:e]
-        w0 = int(first_word[grp_all].min())
-        w1 = int(last_word[grp_all].max()) + 1
-        notp = ~bits[pool, w0:w1]
-        sp_pool = size[pool][None, :]
-        step = max(1, chunk // max(1, pool.size * (w1 - w0)))
-        for b0 in range(0, grp_all.size, step):
-            grp = grp_all[b0:b0 + step]
-            inside = ~np.any(bits[grp, None, w0:w1] & notp[None, :, :], axis=2)
-            sg = size[grp][:, None]
-            wins = (sp_pool > sg) | ((sp_pool == sg) & (pool[None, :] < grp[:, None]))
-            out[grp] = (inside & wins).any(axis=1)
-    return out
+    return dominated_mask(a)
 
 
 def reduce_cover(cover: sp.csr_matrix, covered: NDArray[np.intp], *, prune: bool = True,
@@ -152,7 +116,7 @@ def reduce_cover(cover: sp.csr_matrix, covered: NDArray[np.intp], *, prune: bool
     keep_col[covered] = False
     mat = cover[:, np.flatnonzero(keep_col)].tocsr()
     weights = np.ones(mat.shape[1], dtype=np.int64)
-    colnnz = np.diff(mat.tocsc().indptr)
+    colnnz = np.bincount(mat.indices, minlength=mat.shape[1])  # stored entries per column
     mat = mat[:, np.flatnonzero(colnnz > 0)].tocsr()
     weights = weights[colnnz > 0]
     rows = np.flatnonzero(np.diff(mat.indptr) > 0)
