@@ -333,3 +333,31 @@ def test_noise_table_reads_the_decision_and_recheck_columns() -> None:
     line = next(x for x in noise_lines(results, exp) if x.startswith("| S1 | Torino"))
     # run rates 2/3 and 0: mean 33.3 %, 6 steps; one re-run step, same majority, TVD 0.050
     assert "| 2 | 33.3 [" in line and "(6)" in line and "| 1 | 100 | 0.050 |" in line
+
+
+def test_a_scaled_noise_leaves_the_backend_calibration_alone(small: Any, monkeypatch: Any
+                                                             ) -> None:
+    """One worker runs many tasks: a run with ``noise_scale=2`` must not change what a later
+    run on the same backend sees (the scaled target once rewrote the backend's own errors)."""
+    from hqcnbv.quantum.engines.ibm import backends
+
+    ansatz, h = small
+    thetas = np.random.default_rng(4).normal(0.0, 1.0, (2, ansatz.n_params))
+
+    def energies(scale: float) -> Any:
+        opts = IBMOptions(noise_scale=scale, shots=None, transpile_trials=1)
+        return IBMEngine(opts).prepare(ansatz, h).energies(thetas)
+
+    for cache in ("_BACKENDS", "_NOISE", "_TARGETS"):
+        monkeypatch.setattr(backends, cache, {})
+    alone = energies(1.0)
+    for cache in ("_BACKENDS", "_NOISE", "_TARGETS"):
+        monkeypatch.setattr(backends, cache, {})
+    backend = backends.load_backend("fake_torino")
+    q = 3
+    error = backend.target["measure"][(q,)].error
+    scaled = backends.scaled_target(backend, 2.0, [q])
+    assert scaled["measure"][(q,)].error == pytest.approx(min(0.5, 2 * error))
+    assert backend.target["measure"][(q,)].error == error
+    energies(2.0)
+    np.testing.assert_array_equal(energies(1.0), alone)

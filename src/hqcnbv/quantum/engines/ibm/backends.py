@@ -117,15 +117,18 @@ def _is_fake(backend: Any) -> bool:
 
 
 def restricted_target(target: Any, qubits: Sequence[int]) -> Any:
-    """A ``Target`` of the same size holding only the instructions on ``qubits`` (their
-    calibration unchanged; variable-width instructions dropped)."""
+    """A ``Target`` of the same size holding only the instructions on ``qubits`` (copies of
+    their calibration; variable-width instructions dropped)."""
     from qiskit.transpiler import Target
 
     keep = set(int(q) for q in qubits)
     out = Target(num_qubits=target.num_qubits, dt=target.dt,
                  qubit_properties=target.qubit_properties)
     for name in target.operation_names:
-        sub = {q: p for q, p in target[name].items() if q is not None and set(q) <= keep}
+        # copies: a scaled target rewrites its errors in place, which must not reach the
+        # backend's own calibration (the next run on the backend would see them)
+        sub = {q: copy.copy(p) for q, p in target[name].items()
+               if q is not None and set(q) <= keep}
         if sub:
             out.add_instruction(target.operation_from_name(name), sub, name=name)
     return out
