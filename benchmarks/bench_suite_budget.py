@@ -7,12 +7,13 @@ the class's task count; the wall time on W workers is the sum divided by W. Task
 between experiments are counted once, with the first experiment of the table that uses them.
 
 On a machine shared with other jobs the absolute times are inflated. A stored full
-reproduction's measured wall time (--reference-s, e.g. 639.5 s for the paper's experiments
-E1-E6 and T in docs/reproduction/REPORT.md) calibrates them: the estimate of those same
+reproduction's measured time (--reference-s: 260.2 s, half the 520.4 s of CPU that
+docs/reproduction/REPORT.md's "CPU time by experiment" gives E1-E6 and T, i.e. their time on
+2 cores kept busy) calibrates them: the estimate of those same
 experiments measured now gives the slowdown factor, and the other experiments are scaled by
 it (--only: sample only those experiments, no calibration).
 
-    .venv/bin/python benchmarks/bench_suite_budget.py [--workers 2] [--reference-s 639.5]
+    .venv/bin/python benchmarks/bench_suite_budget.py [--workers 2] [--reference-s 260.2]
         [--only H] [--max-classes N]
 """
 
@@ -41,8 +42,8 @@ def cost_class(t: TaskSpec) -> tuple[str, str, str, str]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--reference-s", type=float, default=639.5,
-                    help="measured wall time of the paper's experiments (E1-E6, T) [s]")
+    ap.add_argument("--reference-s", type=float, default=260.2,
+                    help="measured time of the paper's experiments (E1-E6, T) on the workers [s]")
     ap.add_argument("--only", default=None, help="comma-separated experiment ids to sample")
     ap.add_argument("--max-classes", type=int, default=None, help="sample at most N classes")
     args = ap.parse_args()
