@@ -1,4 +1,4 @@
-"""The compiled candidate kernel of the sensor (:func:`hqcnbv.sensor.sightline.wedge_cells`,
+"""The compiled candidate kernel of the sensor (:func:`hqcnbv.sensor.sightline.view_candidates`,
 behind :func:`hqcnbv.sensor.camera.visible_cells`) against the NumPy candidates and the NumPy
 visibility reference, cell for cell, with headings placed on wedge edges."""
 
@@ -11,7 +11,7 @@ import numpy as np
 from hqcnbv.planners.gain import even_headings, wedge_sums
 from hqcnbv.sensor import Camera, visible_cells
 from hqcnbv.sensor.camera import _visible_numpy, candidate_cells
-from hqcnbv.sensor.sightline import wedge_cells
+from hqcnbv.sensor.sightline import view_candidates
 from hqcnbv.world import Pose
 
 FOVS = (2 * math.pi, 2 * math.pi - 1e-13, 2 * math.pi / 3, 1.0, 0.05, 1e-3, math.pi)
@@ -42,7 +42,7 @@ def _numpy_candidates(shape: tuple[int, int], pose: Pose, cam: Camera, res: floa
     return rows, cols
 
 
-def test_wedge_cells_equal_candidate_cells() -> None:
+def test_view_candidates_equal_candidate_cells() -> None:
     rng = np.random.default_rng(3)
     n_cells = n_edge = 0
     for trial in range(400):
@@ -60,7 +60,7 @@ def test_wedge_cells_equal_candidate_cells() -> None:
         among = rng.random(shape) < 0.6
         for sub in (None, among):
             want = _numpy_candidates(shape, pose, cam, res, sub)
-            got = wedge_cells(among, sub is not None, x, y, float(cam.range), res, theta,
+            got = view_candidates(among, sub is not None, x, y, float(cam.range), res, theta,
                               fov / 2.0 + 1e-12, bool(fov >= 2 * math.pi - 1e-12))
             assert got[0].dtype == want[0].dtype == np.intp
             assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])

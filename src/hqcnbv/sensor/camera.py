@@ -197,7 +197,7 @@ def visible_cells(
     once (Amanatides and Woo's grid traversal).
 
     The candidates are those of :func:`candidate_cells` (restricted to ``among``), found by
-    the compiled :func:`hqcnbv.sensor.sightline.wedge_cells` with the camera's own float
+    the compiled :func:`hqcnbv.sensor.sightline.view_candidates` with the camera's own float
     arithmetic; each one's line of sight is decided by the compiled traversal of
     :mod:`hqcnbv.sensor.sightline`, which does the arithmetic of the vectorised
     :func:`_visible_numpy` operation for operation (the two are tested equal cell for cell).

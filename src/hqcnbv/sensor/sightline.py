@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.foundation.jit import jit
 
-__all__ = ["clear_mask", "disc_cells", "wedge_cells", "visible_in"]
+__all__ = ["clear_mask", "view_candidates", "visible_in"]
 
 _EPS = 1e-9
 _TWO_PI = 2.0 * math.pi
@@ -138,36 +138,7 @@ def clear_mask(blocking: NDArray[np.bool_], px: float, py: float,
 
 
 @jit()
-def disc_cells(among: NDArray[np.bool_], x: float, y: float, reach: float, resolution: float
-               ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """Cells of ``among`` whose centre is within ``reach`` [units] of ``(x, y)`` [units], in
-    row-major order (a 360-degree camera's candidates; the same tests as
-    :func:`hqcnbv.sensor.camera.candidate_cells`)."""
-    n_rows, n_cols = among.shape
-    c0 = max(0, int(math.floor((x - reach) / resolution)))
-    c1 = min(n_cols, int(math.floor((x + reach) / resolution)) + 1)
-    r0 = max(0, int(math.floor((y - reach) / resolution)))
-    r1 = min(n_rows, int(math.floor((y + reach) / resolution)) + 1)
-    size = max(r1 - r0, 0) * max(c1 - c0, 0)
-    rows = np.empty(size, dtype=np.intp)
-    cols = np.empty(size, dtype=np.intp)
-    lim = reach * reach + _EPS
-    n = 0
-    for r in range(r0, r1):
-        ddy = (r + 0.5) * resolution - y
-        for c in range(c0, c1):
-            if not among[r, c]:
-                continue
-            ddx = (c + 0.5) * resolution - x
-            if ddx * ddx + ddy * ddy <= lim:
-                rows[n] = r
-                cols[n] = c
-                n += 1
-    return rows[:n], cols[:n]
-
-
-@jit()
-def wedge_cells(among: NDArray[np.bool_], use_among: bool, x: float, y: float, reach: float,
+def view_candidates(among: NDArray[np.bool_], use_among: bool, x: float, y: float, reach: float,
                 resolution: float, theta: float, half: float, whole: bool
                 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """Cells whose centre is within ``reach`` [units] of ``(x, y)`` [units] and inside the
@@ -217,9 +188,9 @@ def visible_in(blocking: NDArray[np.bool_], among: NDArray[np.bool_], use_among:
                x: float, y: float, reach: float, resolution: float, theta: float, half: float,
                whole: bool, px: float, py: float
                ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
-    """The candidates of :func:`wedge_cells` whose line of sight from ``(px, py)`` [cells] is
+    """The candidates of :func:`view_candidates` whose line of sight from ``(px, py)`` [cells] is
     clear (:func:`clear_mask`), in row-major order: the sensor's visibility in one call."""
-    rows, cols = wedge_cells(among, use_among, x, y, reach, resolution, theta, half, whole)
+    rows, cols = view_candidates(among, use_among, x, y, reach, resolution, theta, half, whole)
     ok = clear_mask(blocking, px, py, rows, cols)
     n = 0
     for i in range(rows.size):
