@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from hqcnbv.foundation.jit import jit
 
-__all__ = ["clear_mask", "view_candidates", "visible_in"]
+__all__ = ["clear_mask", "disc_cells", "view_candidates", "visible_in"]
 
 _EPS = 1e-9
 _TWO_PI = 2.0 * math.pi
@@ -181,6 +181,14 @@ def view_candidates(among: NDArray[np.bool_], use_among: bool, x: float, y: floa
             cols[n] = c
             n += 1
     return rows[:n], cols[:n]
+
+
+@jit()
+def disc_cells(among: NDArray[np.bool_], x: float, y: float, reach: float, resolution: float
+               ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Cells of ``among`` whose centre is within ``reach`` [units] of ``(x, y)`` [units], in
+    row-major order: a 360-degree camera's candidates (:func:`view_candidates`, whole)."""
+    return view_candidates(among, True, x, y, reach, resolution, 0.0, 0.0, True)
 
 
 @jit()
