@@ -466,7 +466,7 @@ def test_bound_checks_before_solving(capsys, tmp_path: Path, extra: tuple[str, .
 @pytest.mark.parametrize("extra,needle", [
     (("--engine", "bogus"), "hqcnbv: --engine: unknown engine 'bogus'"),
     (("--iterations", "1000000"), "hqcnbv: --iterations: 1000000 is above the limit of 100000"),
-    (("--seeds", "1000000"), "hqcnbv: --seeds: 1000000 seeds give"),
+    (("--seeds", "1000000"), "hqcnbv: --seeds: 1000000 is above the 5 seeds"),
     (("--workers", "1000"), "hqcnbv: --workers: 1000 is above the limit of 64"),
 ])
 def test_reproduce_checks_every_task_before_any_run(capsys, tmp_path: Path,  # type: ignore[no-untyped-def]
@@ -784,7 +784,10 @@ def test_a_killed_sweep_resumes_with_identical_records(capsys, tmp_path: Path,  
         _, err = proc.communicate(timeout=120)
         outcomes.append(proc.returncode)
         if proc.returncode == 130:
-            assert "interrupted; finished runs are in" in err and "Traceback" not in err
+            # mid-sweep: the resume hint; after the sweep's last run (a fast sweep): one line
+            assert ("interrupted; finished runs are in" in err
+                    or (err == "hqcnbv: interrupted\n" and done() == len(want))), err
+            assert "Traceback" not in err
         else:  # killed outright, or finished before the signal
             assert proc.returncode in (-signal.SIGKILL, 0), err
     assert sum(c != 0 for c in outcomes) >= 2, outcomes  # the kills landed mid-sweep

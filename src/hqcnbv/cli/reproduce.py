@@ -45,8 +45,8 @@ def register(subparsers: Any) -> None:
                     "Rerunning skips finished runs and retries failed ones.")
     p.add_argument("--out", required=True, metavar="DIR", help="sweep directory (created)")
     p.add_argument("--seeds", type=_positive, default=None,
-                   help="at most this many seeds per arm and scene (default 10; 2 with --quick); "
-                        "each experiment's own count is in its table")
+                   help="lower every experiment's seeds per arm and scene to at most N (default: "
+                        "each experiment's own, from its table; at most 2 with --quick)")
     p.add_argument("--master-seed", type=int, default=2025,
                    help="entropy of every run's SeedSequence (default 2025)")
     p.add_argument("--only", default=None, metavar="E1,E5",
@@ -163,6 +163,11 @@ def validate(args: argparse.Namespace) -> tuple[Path, Any, list[Any]]:
                 check_count(getattr(args, flag[2:].replace("-", "_")), "workers", minimum=1,
                             limit="max_workers")
     suite = suite_from_args(args)
+    most = max((e.seeds or suite.seeds for e in suite.selected()), default=suite.seeds)
+    if args.seeds is not None and args.seeds > most:
+        raise ConfigError(f"{args.seeds} is above the {most} seeds the selected experiments run "
+                          "at most; --seeds lowers an experiment's seeds, it cannot raise them",
+                          source="--seeds")
     runs = sum(len(e.scenes) * len(e.arms) * min(e.seeds or suite.seeds, suite.seeds)
                for e in suite.selected())
     limit = active_limits().max_tasks
