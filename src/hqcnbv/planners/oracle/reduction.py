@@ -61,7 +61,7 @@ def _merge_columns(mat: sp.csr_matrix, weights: NDArray[np.int64]
     return merged, np.array(w, dtype=np.int64)
 
 
-def dominated_rows(mat: sp.csr_matrix, *, chunk: int = 1 << 24) -> NDArray[np.bool_]:
+def dominated_rows(mat: sp.csr_matrix) -> NDArray[np.bool_]:
     """Rows whose set is a subset of another row's (equal sets: all but the first); empty rows.
 
     Any dominator of a row must contain the row's rarest column (fewest rows, then lowest), so
@@ -73,15 +73,12 @@ def dominated_rows(mat: sp.csr_matrix, *, chunk: int = 1 << 24) -> NDArray[np.bo
     ----------
     mat : scipy.sparse matrix of bool, shape (n_rows, n_cols)
         The sets, one per row. A CSR ``mat`` has its indices sorted in place.
-    chunk : int
-        Accepted for compatibility; unused (the compiled test needs no work budget).
 
     Returns
     -------
     ndarray of bool, shape (n_rows,)
         ``True`` where the row can be dropped without changing the optimum.
     """
-    del chunk
     a = mat.tocsr()
     a.sort_indices()
     return dominated_mask(a)
